@@ -1,0 +1,324 @@
+//! Rigid-body dynamics of the bicopter on SE(3), eqs. (4)-(7), and a Lie-group integrator.
+//!
+//! `xi_dot = v`, `m v_dot = -m g e3 + R F_b` (eqs. 4, 6); `R_dot = R hat(Omega)`,
+//! `J Omega_dot = -Omega x J Omega + tau` (eqs. 5, 7), with the wrench of the actuators
+//! from [`crate::allocation::forward`] (eqs. 2-3, 11).
+//!
+//! Integration is RKMK4 (Runge-Kutta-Munthe-Kaas of order 4): `R` is never integrated as
+//! nine free numbers but written `R = R0 exp(hat(u))` over a step, with
+//! `u_dot = dexp^-1_{-u}(Omega) = Omega + u x Omega / 2 + u x (u x Omega) / 12`;
+//! `xi`, `v`, `Omega` and the actuator states are integrated by classical RK4 over the same
+//! stages. Optional actuator models (servo rate limit and first-order lag, motor lag) are
+//! off by default.
+
+use crate::allocation::{forward, Actuators, Wrench};
+use crate::math::clamp;
+use crate::params::Params;
+use crate::so3::{exp, project, Mat3, Vec3};
+
+/// The rigid-body state: position, velocity (inertial), attitude, body angular velocity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidBodyState {
+    /// Position `xi` of the centre of mass, inertial NWU (m).
+    pub xi: Vec3,
+    /// Velocity `v`, inertial (m/s).
+    pub v: Vec3,
+    /// Attitude `R` (body to inertial).
+    pub r: Mat3,
+    /// Body angular velocity `Omega` (rad/s).
+    pub omega: Vec3,
+}
+
+impl Default for RigidBodyState {
+    fn default() -> Self {
+        Self {
+            xi: Vec3::zeros(),
+            v: Vec3::zeros(),
+            r: Mat3::identity(),
+            omega: Vec3::zeros(),
+        }
+    }
+}
+
+impl RigidBodyState {
+    /// All components finite.
+    pub fn is_finite(&self) -> bool {
+        self.xi
+            .iter()
+            .chain(self.v.iter())
+            .chain(self.r.iter())
+            .chain(self.omega.iter())
+            .all(|x| x.is_finite())
+    }
+
+    /// Spatial (inertial-frame) angular momentum `R J Omega`, conserved without torque.
+    pub fn spatial_angular_momentum(&self, inertia: &[f64; 3]) -> Vec3 {
+        self.r * Vec3::from(*inertia).component_mul(&self.omega)
+    }
+
+    /// Rotational kinetic energy `Omega . J Omega / 2`.
+    pub fn rotational_energy(&self, inertia: &[f64; 3]) -> f64 {
+        0.5 * self
+            .omega
+            .dot(&Vec3::from(*inertia).component_mul(&self.omega))
+    }
+}
+
+/// Optional actuator dynamics. All off (zero) by default: the command acts instantly.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default)
+)]
+pub struct ActuatorModel {
+    /// Servo first-order time constant (s); 0 = none.
+    pub servo_tau: f64,
+    /// Servo slew-rate limit (rad/s); 0 = none. (AX-12A no load: 59 rpm = 6.2 rad/s.)
+    /// A rate limit without a time constant uses a 1 ms lag that saturates at the rate.
+    pub servo_rate_max: f64,
+    /// Motor thrust first-order time constant (s); 0 = none.
+    pub motor_tau: f64,
+}
+
+impl ActuatorModel {
+    /// Whether any actuator dynamics is modelled.
+    pub fn is_active(&self) -> bool {
+        self.servo_tau > 0.0 || self.servo_rate_max > 0.0 || self.motor_tau > 0.0
+    }
+}
+
+/// Constant disturbances: an inertial force and a body torque (both zero by default).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Disturbance {
+    /// Force in the inertial frame (N).
+    pub force_inertial: Vec3,
+    /// Torque in the body frame (N m).
+    pub torque_body: Vec3,
+}
+
+/// What drives the plant during a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Input {
+    /// Actuator commands `U_1` (through the actuator model and eq. 11).
+    Actuators(Actuators),
+    /// A body wrench applied directly (bypasses allocation and actuator limits; used to
+    /// study the attitude dynamics alone, as in Proposition 2).
+    Wrench(Wrench),
+}
+
+/// The bicopter plant: parameters, state, actuator model and state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plant {
+    /// Physical parameters (`m`, `g`, `J`, `l_m`, `l_p` are used).
+    pub params: Params,
+    /// Rigid-body state.
+    pub state: RigidBodyState,
+    /// Actuator model.
+    pub actuator_model: ActuatorModel,
+    /// Actual actuator positions / thrusts (equal the command when the model is off).
+    pub actuators: Actuators,
+    /// Constant disturbances.
+    pub disturbance: Disturbance,
+}
+
+/// Time derivative of the full state at one RK stage.
+#[derive(Clone, Copy)]
+struct Deriv {
+    xi: Vec3,
+    v: Vec3,
+    omega_body: Vec3, // R_dot = R hat(omega_body)
+    omega: Vec3,
+    act: [f64; 4],
+}
+
+impl Plant {
+    /// A plant at `state` with actuators at rest.
+    pub fn new(params: Params, state: RigidBodyState) -> Self {
+        Self {
+            params,
+            state,
+            actuator_model: ActuatorModel::default(),
+            actuators: Actuators::default(),
+            disturbance: Disturbance::default(),
+        }
+    }
+
+    /// The body wrench the current actuator state produces (eq. 11).
+    pub fn wrench(&self) -> Wrench {
+        forward(&self.params, &self.actuators)
+    }
+
+    /// Inertial acceleration `v_dot` for a body force (eq. 6).
+    pub fn acceleration(&self, state: &RigidBodyState, body_force: &Vec3) -> Vec3 {
+        let p = &self.params;
+        (state.r * body_force + self.disturbance.force_inertial) / p.m - Vec3::new(0.0, 0.0, p.g)
+    }
+
+    fn deriv(&self, s: &RigidBodyState, act: &[f64; 4], input: &Input) -> Deriv {
+        let p = &self.params;
+        let (w, act_dot) = match input {
+            Input::Wrench(w) => (*w, [0.0; 4]),
+            Input::Actuators(cmd) => {
+                let a = Actuators {
+                    f_l: act[0],
+                    f_r: act[1],
+                    beta_l: act[2],
+                    beta_r: act[3],
+                };
+                (forward(p, &a), self.actuator_rates(cmd, act))
+            }
+        };
+        let j = Vec3::from(p.inertia);
+        let torque = w.torque + self.disturbance.torque_body;
+        // (7): J Omega_dot = -Omega x J Omega + tau
+        let omega_dot = (torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j);
+        Deriv {
+            xi: s.v,
+            v: self.acceleration(s, &w.force),
+            omega_body: s.omega,
+            omega: omega_dot,
+            act: act_dot,
+        }
+    }
+
+    fn actuator_rates(&self, cmd: &Actuators, act: &[f64; 4]) -> [f64; 4] {
+        let m = &self.actuator_model;
+        let motor = |c: f64, x: f64| {
+            if m.motor_tau > 0.0 {
+                (c - x) / m.motor_tau
+            } else {
+                0.0
+            }
+        };
+        let servo = |c: f64, x: f64| {
+            let r = if m.servo_tau > 0.0 {
+                (c - x) / m.servo_tau
+            } else {
+                0.0
+            };
+            if m.servo_rate_max > 0.0 {
+                clamp(r, -m.servo_rate_max, m.servo_rate_max)
+            } else {
+                r
+            }
+        };
+        [
+            motor(cmd.f_l, act[0]),
+            motor(cmd.f_r, act[1]),
+            servo(cmd.beta_l, act[2]),
+            servo(cmd.beta_r, act[3]),
+        ]
+    }
+
+    /// Advances the plant by `h` seconds under `input` with one RKMK4 step.
+    pub fn step(&mut self, input: &Input, h: f64) {
+        let m = self.actuator_model;
+        // Without a lag the actuator follows its command at once; a pure rate limit
+        // (no time constant) is modelled as a very fast lag that saturates at the rate.
+        let mut model = m;
+        if let Input::Actuators(cmd) = input {
+            if m.motor_tau <= 0.0 {
+                self.actuators.f_l = cmd.f_l;
+                self.actuators.f_r = cmd.f_r;
+            }
+            if m.servo_tau <= 0.0 && m.servo_rate_max <= 0.0 {
+                self.actuators.beta_l = cmd.beta_l;
+                self.actuators.beta_r = cmd.beta_r;
+            } else if m.servo_tau <= 0.0 {
+                model.servo_tau = 1e-3;
+            }
+        }
+        let saved = self.actuator_model;
+        self.actuator_model = model;
+
+        let s0 = self.state;
+        let a0 = [
+            self.actuators.f_l,
+            self.actuators.f_r,
+            self.actuators.beta_l,
+            self.actuators.beta_r,
+        ];
+        let stage = |u: &Vec3, d: &Deriv, c: f64, a: &[f64; 4]| -> (RigidBodyState, [f64; 4]) {
+            let st = RigidBodyState {
+                xi: s0.xi + d.xi * c,
+                v: s0.v + d.v * c,
+                r: s0.r * exp(u),
+                omega: s0.omega + d.omega * c,
+            };
+            let mut an = *a;
+            for (x, dx) in an.iter_mut().zip(d.act) {
+                *x += dx * c;
+            }
+            (st, an)
+        };
+        let dexpinv = |u: &Vec3, w: &Vec3| -> Vec3 {
+            let uw = u.cross(w);
+            w + uw * 0.5 + u.cross(&uw) / 12.0
+        };
+
+        let d1 = self.deriv(&s0, &a0, input);
+        let k1 = d1.omega_body; // u = 0
+        let u2 = k1 * (h / 2.0);
+        let (s2, a2) = stage(&u2, &d1, h / 2.0, &a0);
+        let d2 = self.deriv(&s2, &a2, input);
+        let k2 = dexpinv(&u2, &d2.omega_body);
+        let u3 = k2 * (h / 2.0);
+        let (s3, a3) = stage(&u3, &d2, h / 2.0, &a0);
+        let d3 = self.deriv(&s3, &a3, input);
+        let k3 = dexpinv(&u3, &d3.omega_body);
+        let u4 = k3 * h;
+        let (s4, a4) = stage(&u4, &d3, h, &a0);
+        let d4 = self.deriv(&s4, &a4, input);
+        let k4 = dexpinv(&u4, &d4.omega_body);
+
+        let w = h / 6.0;
+        let u = (k1 + (k2 + k3) * 2.0 + k4) * w;
+        let comb = |a: Vec3, b: Vec3, c: Vec3, d: Vec3| (a + (b + c) * 2.0 + d) * w;
+        let mut r = s0.r * exp(&u);
+        // exp keeps R on SO(3) to rounding; re-project only if rounding has accumulated.
+        if (r.transpose() * r - Mat3::identity()).norm() > 1e-12 {
+            r = project(&r);
+        }
+        self.state = RigidBodyState {
+            xi: s0.xi + comb(d1.xi, d2.xi, d3.xi, d4.xi),
+            v: s0.v + comb(d1.v, d2.v, d3.v, d4.v),
+            r,
+            omega: s0.omega + comb(d1.omega, d2.omega, d3.omega, d4.omega),
+        };
+        if let Input::Actuators(_) = input {
+            let mut a = a0;
+            for (i, x) in a.iter_mut().enumerate() {
+                *x += w * (d1.act[i] + 2.0 * (d2.act[i] + d3.act[i]) + d4.act[i]);
+            }
+            self.actuators = Actuators {
+                f_l: a[0],
+                f_r: a[1],
+                beta_l: a[2],
+                beta_r: a[3],
+            };
+        }
+        self.actuator_model = saved;
+    }
+
+    /// Advances by `dt` in `n = ceil(dt / h_max)` equal sub-steps under a held input.
+    /// This is the sample-and-hold rule shared by the native simulator and the plant FMU.
+    pub fn advance(&mut self, input: &Input, dt: f64, h_max: f64) {
+        let n = substeps(dt, h_max);
+        let h = dt / n as f64;
+        for _ in 0..n {
+            self.step(input, h);
+        }
+    }
+}
+
+/// Number of equal sub-steps no longer than `h_max` that cover `dt` (at least 1).
+/// A relative slack of 1e-9 keeps `dt = k h_max` from rounding up to `k + 1`.
+pub fn substeps(dt: f64, h_max: f64) -> usize {
+    let n = crate::math::ceil(dt / h_max * (1.0 - 1e-9));
+    if n < 1.0 {
+        1
+    } else {
+        n as usize
+    }
+}

@@ -1,0 +1,324 @@
+//! Physical parameters, gains and limits, with the paper's values as defaults
+//! (section 6 and DESIGN.md section 3), validated with an error that names the bad field.
+//!
+//! Field names in files are the paper's (`J`, `k_R`, `k_Omega`, ...). With the `std`
+//! feature, [`Params::from_toml_str`] and [`Params::from_json_str`] parse a configuration;
+//! a missing field keeps its default, an unknown field is an error.
+
+use core::f64::consts::PI;
+use core::fmt;
+
+/// Everything the model, the controllers and the allocator need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+pub struct Params {
+    /// Mass `m` (kg). Paper: 4.7.
+    pub m: f64,
+    /// Gravity `g` (m/s^2). Paper: 9.8.
+    pub g: f64,
+    /// Principal inertia `J = diag(J_x, J_y, J_z)` (kg m^2). Paper: (0.366, 0.171, 0.391).
+    #[cfg_attr(feature = "serde", serde(rename = "J"))]
+    pub inertia: [f64; 3],
+    /// Lateral arm `l_m` (m): rotors at `y = +/- l_m`. Paper: 0.2539.
+    pub l_m: f64,
+    /// Vertical arm `l_p` (m): rotors at `z = l_p` above the centre of mass. Paper: 0.1483.
+    pub l_p: f64,
+    /// Attitude gain `k_R` (diagonal). Paper: (6, 7, 6).
+    #[cfg_attr(feature = "serde", serde(rename = "k_R"))]
+    pub k_r: [f64; 3],
+    /// Angular-rate gain `k_Omega` (diagonal). Paper: (2.5, 2, 2.5).
+    #[cfg_attr(feature = "serde", serde(rename = "k_Omega"))]
+    pub k_omega: [f64; 3],
+    /// Altitude gain `k_z` (1/s^2). Paper: 2.5.
+    pub k_z: f64,
+    /// Vertical-velocity gain `k_v` (1/s). Paper: 1.9.
+    pub k_v: f64,
+    /// Complementary-filter attitude gain `k_p` (rad/s). Paper: 1.6 pi (f_p = 0.8 Hz).
+    pub k_p: f64,
+    /// Complementary-filter bias gain `k_b`. Paper: 0.05.
+    pub k_b: f64,
+    /// Minimum thrust per rotor (N).
+    pub f_min: f64,
+    /// Maximum thrust per rotor (N). Paper: 3.5 kgf = 34.3 N.
+    pub f_max: f64,
+    /// Tilt limit `|beta| <= beta_max` (rad), below pi/2. The paper only requires
+    /// `|beta| < 90 deg`; 80 deg is this project's default.
+    pub beta_max: f64,
+    /// Propeller thrust coefficient `c_t` (N/rpm^2). Paper: 1.39e-6.
+    pub c_t: f64,
+    /// Propeller drag coefficient `c_d` (N m/rpm^2). Paper: 6.567e-8.
+    pub c_d: f64,
+    /// Control-loop rate (Hz). Paper: 50.
+    pub control_rate_hz: f64,
+    /// The altitude law (eq. 33) divides by `e3^T R e3`; below this value the thrust axis
+    /// is treated as not pointing up and the altitude controller reports a fault.
+    pub min_cos_tilt: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self::PAPER
+    }
+}
+
+/// A parameter that fails validation: which one, its value, and what it must satisfy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamError {
+    /// The field as named in configuration files, e.g. `J[2]`.
+    pub field: &'static str,
+    /// The offending value.
+    pub value: f64,
+    /// What the value must satisfy.
+    pub requirement: &'static str,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "parameter `{}` = {} is invalid: it {}",
+            self.field, self.value, self.requirement
+        )
+    }
+}
+
+impl core::error::Error for ParamError {}
+
+impl Params {
+    /// The paper's parameters (section 6; DESIGN.md section 3).
+    pub const PAPER: Params = Params {
+        m: 4.7,
+        g: 9.8,
+        inertia: [0.366, 0.171, 0.391],
+        l_m: 0.2539,
+        l_p: 0.1483,
+        k_r: [6.0, 7.0, 6.0],
+        k_omega: [2.5, 2.0, 2.5],
+        k_z: 2.5,
+        k_v: 1.9,
+        k_p: 1.6 * PI,
+        k_b: 0.05,
+        f_min: 0.0,
+        f_max: 3.5 * 9.8,
+        beta_max: 80.0 * PI / 180.0,
+        c_t: 1.39e-6,
+        c_d: 6.567e-8,
+        control_rate_hz: 50.0,
+        min_cos_tilt: 0.05,
+    };
+
+    /// Checks every field; the first violation is returned, named as in files.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        const POS: &str = "must be finite and positive";
+        fn pos(field: &'static str, v: f64) -> Result<(), ParamError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ParamError {
+                    field,
+                    value: v,
+                    requirement: POS,
+                })
+            }
+        }
+        fn check(
+            ok: bool,
+            field: &'static str,
+            value: f64,
+            requirement: &'static str,
+        ) -> Result<(), ParamError> {
+            if ok {
+                Ok(())
+            } else {
+                Err(ParamError {
+                    field,
+                    value,
+                    requirement,
+                })
+            }
+        }
+        pos("m", self.m)?;
+        pos("g", self.g)?;
+        for (name, v) in ["J[1]", "J[2]", "J[3]"].into_iter().zip(self.inertia) {
+            pos(name, v)?;
+        }
+        pos("l_m", self.l_m)?;
+        pos("l_p", self.l_p)?;
+        for (name, v) in ["k_R[1]", "k_R[2]", "k_R[3]"].into_iter().zip(self.k_r) {
+            pos(name, v)?;
+        }
+        for (name, v) in ["k_Omega[1]", "k_Omega[2]", "k_Omega[3]"]
+            .into_iter()
+            .zip(self.k_omega)
+        {
+            pos(name, v)?;
+        }
+        pos("k_z", self.k_z)?;
+        pos("k_v", self.k_v)?;
+        pos("k_p", self.k_p)?;
+        check(
+            self.k_b.is_finite() && self.k_b >= 0.0,
+            "k_b",
+            self.k_b,
+            "must be finite and non-negative",
+        )?;
+        check(
+            self.f_min.is_finite() && self.f_min >= 0.0,
+            "f_min",
+            self.f_min,
+            "must be finite and non-negative",
+        )?;
+        check(
+            self.f_max.is_finite() && self.f_max > self.f_min,
+            "f_max",
+            self.f_max,
+            "must be finite and greater than f_min",
+        )?;
+        check(
+            2.0 * self.f_max > self.m * self.g,
+            "f_max",
+            self.f_max,
+            "must let two rotors lift the vehicle (2 f_max > m g)",
+        )?;
+        check(
+            2.0 * self.f_min < self.m * self.g,
+            "f_min",
+            self.f_min,
+            "must let the vehicle descend (2 f_min < m g)",
+        )?;
+        check(
+            self.beta_max.is_finite() && self.beta_max > 0.0 && self.beta_max < PI / 2.0,
+            "beta_max",
+            self.beta_max,
+            "must lie in (0, pi/2) rad",
+        )?;
+        pos("c_t", self.c_t)?;
+        pos("c_d", self.c_d)?;
+        pos("control_rate_hz", self.control_rate_hz)?;
+        check(
+            self.min_cos_tilt.is_finite() && self.min_cos_tilt > 0.0 && self.min_cos_tilt < 1.0,
+            "min_cos_tilt",
+            self.min_cos_tilt,
+            "must lie in (0, 1)",
+        )?;
+        Ok(())
+    }
+
+    /// The control period `1 / control_rate_hz` (s).
+    pub fn control_period(&self) -> f64 {
+        1.0 / self.control_rate_hz
+    }
+}
+
+#[cfg(feature = "std")]
+mod config {
+    use super::{ParamError, Params};
+    use std::fmt;
+
+    /// Why a configuration could not be turned into valid [`Params`].
+    #[derive(Debug)]
+    pub enum ConfigError {
+        /// The TOML text does not parse or has an unknown / mistyped field.
+        Toml(toml::de::Error),
+        /// The JSON text does not parse or has an unknown / mistyped field.
+        Json(serde_json::Error),
+        /// It parsed, but a value is out of range.
+        Invalid(ParamError),
+    }
+
+    impl fmt::Display for ConfigError {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            match self {
+                ConfigError::Toml(e) => write!(f, "TOML: {e}"),
+                ConfigError::Json(e) => write!(f, "JSON: {e}"),
+                ConfigError::Invalid(e) => e.fmt(f),
+            }
+        }
+    }
+
+    impl std::error::Error for ConfigError {}
+
+    impl Params {
+        /// Parses TOML (missing fields keep the paper's defaults) and validates.
+        pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+            let p: Params = toml::from_str(text).map_err(ConfigError::Toml)?;
+            p.validate().map_err(ConfigError::Invalid)?;
+            Ok(p)
+        }
+
+        /// Parses JSON (missing fields keep the paper's defaults) and validates.
+        pub fn from_json_str(text: &str) -> Result<Self, ConfigError> {
+            let p: Params = serde_json::from_str(text).map_err(ConfigError::Json)?;
+            p.validate().map_err(ConfigError::Invalid)?;
+            Ok(p)
+        }
+
+        /// The parameters as TOML, with the paper's field names.
+        pub fn to_toml_string(&self) -> String {
+            toml::to_string(self).expect("Params always serialises")
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+pub use config::ConfigError;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_defaults_validate() {
+        Params::PAPER.validate().unwrap();
+        assert!((Params::PAPER.f_max - 34.3).abs() < 1e-12);
+        assert!((Params::PAPER.k_p / (2.0 * PI) - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_field_is_named() {
+        let mut p = Params::PAPER;
+        p.inertia[1] = -0.1;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "J[2]");
+        let mut p = Params::PAPER;
+        p.f_max = 20.0; // 2 * 20 < 4.7 * 9.8
+        assert_eq!(p.validate().unwrap_err().field, "f_max");
+        let mut p = Params::PAPER;
+        p.beta_max = 2.0;
+        assert_eq!(p.validate().unwrap_err().field, "beta_max");
+        let mut p = Params::PAPER;
+        p.k_omega[2] = f64::NAN;
+        assert_eq!(p.validate().unwrap_err().field, "k_Omega[3]");
+    }
+
+    #[cfg(feature = "std")]
+    #[test]
+    fn toml_and_json_round_trip_with_paper_names() {
+        let text = Params::PAPER.to_toml_string();
+        assert!(text.contains("k_Omega") && text.contains("J = "));
+        assert_eq!(Params::from_toml_str(&text).unwrap(), Params::PAPER);
+        let p = Params::from_toml_str("m = 5.0\nk_R = [1.0, 2.0, 3.0]\n").unwrap();
+        assert_eq!(p.m, 5.0);
+        assert_eq!(p.k_r, [1.0, 2.0, 3.0]);
+        assert_eq!(p.l_m, Params::PAPER.l_m);
+        let p = Params::from_json_str(r#"{"k_z": 3.0}"#).unwrap();
+        assert_eq!(p.k_z, 3.0);
+    }
+
+    #[cfg(feature = "std")]
+    #[test]
+    fn config_errors_name_the_problem() {
+        let e = Params::from_toml_str("mass = 5.0").unwrap_err().to_string();
+        assert!(e.contains("mass"), "{e}");
+        let e = Params::from_toml_str("l_m = -1.0").unwrap_err().to_string();
+        assert!(e.contains("l_m"), "{e}");
+        let e = Params::from_json_str(r#"{"J": [1, 2]}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("JSON"), "{e}");
+    }
+}

@@ -1,0 +1,301 @@
+//! The SO(3) toolkit: hat / vee (eqs. 8-9), exponential and logarithm maps, projection
+//! onto SO(3), ZYX Euler angles and the Euler-rate kinematics.
+//!
+//! Conventions (DESIGN.md section 3): frames are NWU, right-handed, z up; `R` maps body
+//! to inertial; Euler angles are ZYX, `R = Rz(psi) Ry(theta) Rx(phi)`.
+
+use crate::math::{abs, atan2, clamp, cos, sin, sqrt};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// A 3-vector of `f64`.
+pub type Vec3 = Vector3<f64>;
+/// A 3x3 matrix of `f64`.
+pub type Mat3 = Matrix3<f64>;
+
+/// Hat map `R^3 -> so(3)`, eq. (8): `hat(a) b = a x b`.
+#[inline]
+pub fn hat(w: &Vec3) -> Mat3 {
+    Mat3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
+}
+
+/// Vee map `so(3) -> R^3`, eq. (9): the inverse of [`hat`]. Only the lower-left /
+/// upper-right entries named in eq. (9) are read.
+#[inline]
+pub fn vee(c: &Mat3) -> Vec3 {
+    Vec3::new(c[(2, 1)], c[(0, 2)], c[(1, 0)])
+}
+
+/// `(A - A^T)^vee`, the form in which the paper uses vee (eqs. 22, 24, 45).
+#[inline]
+pub fn vee_antisym(a: &Mat3) -> Vec3 {
+    Vec3::new(
+        a[(2, 1)] - a[(1, 2)],
+        a[(0, 2)] - a[(2, 0)],
+        a[(1, 0)] - a[(0, 1)],
+    )
+}
+
+/// Exponential map `exp(hat(w))` (Rodrigues' formula), with a Taylor expansion near zero.
+pub fn exp(w: &Vec3) -> Mat3 {
+    let t2 = w.norm_squared();
+    let (a, b) = if t2 < 1e-8 {
+        // sin(t)/t and (1-cos t)/t^2 to O(t^6); exact to rounding for t < 1e-4.
+        (
+            1.0 - t2 / 6.0 + t2 * t2 / 120.0,
+            0.5 - t2 / 24.0 + t2 * t2 / 720.0,
+        )
+    } else {
+        let t = sqrt(t2);
+        (sin(t) / t, (1.0 - cos(t)) / t2)
+    };
+    let k = hat(w);
+    Mat3::identity() + k * a + k * k * b
+}
+
+/// Logarithm map: the rotation vector `w` (|w| <= pi) with `exp(hat(w)) = R`.
+///
+/// Accurate over the whole range, including angles near pi where `sin` vanishes
+/// (there the axis is read from the symmetric part of `R`).
+pub fn log(r: &Mat3) -> Vec3 {
+    let c = clamp(0.5 * (r.trace() - 1.0), -1.0, 1.0);
+    let anti = vee_antisym(r); // = 2 sin(t) s
+    let s2 = 0.5 * anti.norm(); // sin(t) >= 0
+    let t = atan2(s2, c);
+    if t < 1e-6 {
+        // t/(2 sin t) = 1/2 (1 + t^2/6 + ...)
+        return anti * (0.5 * (1.0 + t * t / 6.0));
+    }
+    if c > -0.9 {
+        return anti * (t / (2.0 * s2));
+    }
+    // Near pi: R + R^T = 2 cos(t) I + 2 (1 - cos t) s s^T.
+    let sym = (r + r.transpose()) * 0.5;
+    let d = Vec3::new(sym[(0, 0)], sym[(1, 1)], sym[(2, 2)]) - Vec3::repeat(c);
+    let i = if d.x >= d.y && d.x >= d.z {
+        0
+    } else if d.y >= d.z {
+        1
+    } else {
+        2
+    };
+    let mut col: Vec3 = sym.column(i).into_owned();
+    col[i] -= c;
+    let mut s = col / col.norm();
+    if s.dot(&anti) < 0.0 {
+        s = -s;
+    }
+    s * t
+}
+
+/// The closest rotation to `m` (in the Frobenius norm), by Mueller's iterative method.
+/// Used to re-project a numerically drifted rotation; `m` must be finite.
+pub fn project(m: &Mat3) -> Mat3 {
+    Rotation3::from_matrix_eps(m, 1e-15, 200, Rotation3::identity()).into_inner()
+}
+
+/// `|R^T R - I|_F + |det R - 1|`: how far `r` is from SO(3).
+pub fn orthogonality_error(r: &Mat3) -> f64 {
+    (r.transpose() * r - Mat3::identity()).norm() + abs(r.determinant() - 1.0)
+}
+
+/// Rotation about x by `a` (roll).
+pub fn rot_x(a: f64) -> Mat3 {
+    let (s, c) = (sin(a), cos(a));
+    Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+/// Rotation about y by `a`, eq. (10) (the servo tilt `R_Y(beta)`).
+pub fn rot_y(a: f64) -> Mat3 {
+    let (s, c) = (sin(a), cos(a));
+    Mat3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+}
+
+/// Rotation about z by `a` (yaw).
+pub fn rot_z(a: f64) -> Mat3 {
+    let (s, c) = (sin(a), cos(a));
+    Mat3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// ZYX Euler angles (radians): roll `phi` about x, pitch `theta` about y, yaw `psi` about z.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Euler {
+    /// Roll (rad).
+    pub phi: f64,
+    /// Pitch (rad).
+    pub theta: f64,
+    /// Yaw (rad).
+    pub psi: f64,
+}
+
+impl Euler {
+    /// Euler angles from roll, pitch, yaw in radians.
+    pub const fn new(phi: f64, theta: f64, psi: f64) -> Self {
+        Self { phi, theta, psi }
+    }
+
+    /// The angles as a vector `[phi, theta, psi]`.
+    pub fn to_vec(self) -> Vec3 {
+        Vec3::new(self.phi, self.theta, self.psi)
+    }
+
+    /// `R = Rz(psi) Ry(theta) Rx(phi)`.
+    pub fn to_rotation(self) -> Mat3 {
+        let (sf, cf) = (sin(self.phi), cos(self.phi));
+        let (st, ct) = (sin(self.theta), cos(self.theta));
+        let (sp, cp) = (sin(self.psi), cos(self.psi));
+        Mat3::new(
+            cp * ct,
+            cp * st * sf - sp * cf,
+            cp * st * cf + sp * sf,
+            sp * ct,
+            sp * st * sf + cp * cf,
+            sp * st * cf - cp * sf,
+            -st,
+            ct * sf,
+            ct * cf,
+        )
+    }
+
+    /// ZYX angles of a rotation matrix, `theta` in `[-pi/2, pi/2]`. At gimbal lock
+    /// (`|theta| = pi/2`) roll is set to zero and the rotation is carried by yaw.
+    pub fn from_rotation(r: &Mat3) -> Self {
+        let st = clamp(-r[(2, 0)], -1.0, 1.0);
+        let theta = crate::math::asin(st);
+        if abs(st) > 1.0 - 1e-12 {
+            // r01 = -sin(psi - s*phi) ... choose phi = 0.
+            let psi = atan2(-r[(0, 1)], r[(1, 1)]);
+            return Self::new(0.0, theta, psi);
+        }
+        Self::new(
+            atan2(r[(2, 1)], r[(2, 2)]),
+            theta,
+            atan2(r[(1, 0)], r[(0, 0)]),
+        )
+    }
+}
+
+/// The matrix `W(phi, theta)` of the ZYX kinematics, `Omega = W eta_dot` with
+/// `eta = [phi, theta, psi]` (body angular velocity from Euler rates).
+pub fn euler_rate_matrix(e: Euler) -> Mat3 {
+    let (sf, cf) = (sin(e.phi), cos(e.phi));
+    let (st, ct) = (sin(e.theta), cos(e.theta));
+    Mat3::new(1.0, 0.0, -st, 0.0, cf, sf * ct, 0.0, -sf, cf * ct)
+}
+
+/// Body angular velocity from Euler angles and their rates: `Omega = W(eta) eta_dot`.
+pub fn euler_rates_to_body(e: Euler, eta_dot: &Vec3) -> Vec3 {
+    euler_rate_matrix(e) * eta_dot
+}
+
+/// Body angular acceleration from the Euler angles, rates and accelerations:
+/// `Omega_dot = W eta_ddot + W_dot eta_dot` (the time derivative of the ZYX kinematics).
+pub fn euler_accel_to_body(e: Euler, eta_dot: &Vec3, eta_ddot: &Vec3) -> Vec3 {
+    let (sf, cf) = (sin(e.phi), cos(e.phi));
+    let (st, ct) = (sin(e.theta), cos(e.theta));
+    let (fd, td) = (eta_dot.x, eta_dot.y);
+    let w_dot = Mat3::new(
+        0.0,
+        0.0,
+        -ct * td,
+        0.0,
+        -sf * fd,
+        cf * ct * fd - sf * st * td,
+        0.0,
+        -cf * fd,
+        -sf * ct * fd - cf * st * td,
+    );
+    euler_rate_matrix(e) * eta_ddot + w_dot * eta_dot
+}
+
+/// Euler rates from the body angular velocity: `eta_dot = W^-1 Omega`.
+/// `None` at gimbal lock (`|cos theta| < 1e-9`), where ZYX rates are undefined.
+pub fn body_to_euler_rates(e: Euler, omega: &Vec3) -> Option<Vec3> {
+    let (sf, cf) = (sin(e.phi), cos(e.phi));
+    let ct = cos(e.theta);
+    if abs(ct) < 1e-9 {
+        return None;
+    }
+    let tt = crate::math::tan(e.theta);
+    let (p, q, r) = (omega.x, omega.y, omega.z);
+    Some(Vec3::new(
+        p + (sf * q + cf * r) * tt,
+        cf * q - sf * r,
+        (sf * q + cf * r) / ct,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: &Mat3, b: &Mat3, tol: f64) -> bool {
+        (a - b).norm() < tol
+    }
+
+    #[test]
+    fn hat_matches_cross_product_and_vee_inverts_it() {
+        let a = Vec3::new(0.3, -1.2, 2.5);
+        let b = Vec3::new(-0.7, 0.4, 1.1);
+        assert!((hat(&a) * b - a.cross(&b)).norm() < 1e-15);
+        assert_eq!(vee(&hat(&a)), a);
+        assert_eq!(vee_antisym(&hat(&a)), a * 2.0);
+    }
+
+    #[test]
+    fn exp_of_axis_angle_is_the_elementary_rotation() {
+        assert!(close(&exp(&Vec3::new(0.7, 0.0, 0.0)), &rot_x(0.7), 1e-15));
+        assert!(close(&exp(&Vec3::new(0.0, -1.3, 0.0)), &rot_y(-1.3), 1e-15));
+        assert!(close(&exp(&Vec3::new(0.0, 0.0, 3.0)), &rot_z(3.0), 1e-15));
+        // small-angle branch against nalgebra's own exponential
+        let w = Vec3::new(3e-5, -2e-5, 1e-5);
+        let reference = Rotation3::new(w).into_inner();
+        assert!(close(&exp(&w), &reference, 1e-15));
+    }
+
+    #[test]
+    fn log_inverts_exp_across_the_whole_range_including_near_pi() {
+        for &t in &[0.0, 1e-9, 1e-5, 0.3, 1.5, 2.6, 3.0, 3.1, core::f64::consts::PI - 1e-5] {
+            let axis = Vec3::new(0.2, -0.5, 0.84).normalize();
+            let w = axis * t;
+            let back = log(&exp(&w));
+            assert!((back - w).norm() < 1e-9, "t = {t}: {back:?} vs {w:?}");
+        }
+    }
+
+    #[test]
+    fn euler_round_trip_and_composition_order() {
+        let e = Euler::new(0.3, -0.4, 2.0);
+        let r = e.to_rotation();
+        assert!(close(
+            &r,
+            &(rot_z(e.psi) * rot_y(e.theta) * rot_x(e.phi)),
+            1e-15
+        ));
+        let back = Euler::from_rotation(&r);
+        assert!((back.to_vec() - e.to_vec()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn euler_rates_round_trip() {
+        let e = Euler::new(0.2, 0.5, -1.0);
+        let eta_dot = Vec3::new(0.3, -0.2, 0.7);
+        let omega = euler_rates_to_body(e, &eta_dot);
+        let back = body_to_euler_rates(e, &omega).unwrap();
+        assert!((back - eta_dot).norm() < 1e-14);
+        assert!(
+            body_to_euler_rates(Euler::new(0.0, core::f64::consts::FRAC_PI_2, 0.0), &omega)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn projection_recovers_a_perturbed_rotation() {
+        let r = Euler::new(0.4, 0.1, -2.2).to_rotation();
+        let noisy = r + Mat3::new(1e-4, -2e-4, 0.0, 3e-5, 0.0, 1e-4, 0.0, -5e-5, 2e-4);
+        let p = project(&noisy);
+        assert!(orthogonality_error(&p) < 1e-13);
+        assert!((p - r).norm() < 1e-3);
+        assert!(close(&project(&r), &r, 1e-14));
+    }
+}
