@@ -1,1 +1,72 @@
-fn main() {}
+//! One control step (attitude + altitude + allocation + power) and one RKMK4 plant step.
+
+use controller::allocation::Actuators;
+use controller::control::{step, AttitudeLaw, Measured};
+use controller::dynamics::{Input, Plant, RigidBodyState};
+use controller::params::Params;
+use controller::reference::{PaperTrajectory, Trajectory};
+use controller::so3::{Euler, Vec3};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let p = Params::PAPER;
+    let traj = Trajectory::Paper(PaperTrajectory::default());
+    let desired = traj.at(25.3);
+    let m = Measured {
+        r: Euler::new(0.2, -0.1, 0.05).to_rotation(),
+        omega: Vec3::new(0.1, -0.3, 0.2),
+        z: 0.55,
+        v_z: 0.1,
+    };
+    c.bench_function("control_step_geometric", |b| {
+        b.iter(|| {
+            step(
+                black_box(&p),
+                AttitudeLaw::Geometric,
+                black_box(&m),
+                black_box(&desired),
+            )
+        })
+    });
+    c.bench_function("control_step_lmi", |b| {
+        b.iter(|| {
+            step(
+                black_box(&p),
+                AttitudeLaw::Lmi,
+                black_box(&m),
+                black_box(&desired),
+            )
+        })
+    });
+    c.bench_function("reference_eq36", |b| b.iter(|| traj.at(black_box(25.3))));
+    c.bench_function("control_step_with_reference", |b| {
+        b.iter(|| {
+            step(
+                &p,
+                AttitudeLaw::Geometric,
+                black_box(&m),
+                &traj.at(black_box(25.3)),
+            )
+        })
+    });
+    let mut plant = Plant::new(
+        p,
+        RigidBodyState {
+            omega: Vec3::new(0.3, 4.0, 0.2),
+            ..Default::default()
+        },
+    );
+    let input = Input::Actuators(Actuators {
+        f_l: 23.0,
+        f_r: 23.1,
+        beta_l: 0.01,
+        beta_r: -0.02,
+    });
+    c.bench_function("plant_rkmk4_step", |b| {
+        b.iter(|| plant.step(black_box(&input), 1e-3))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -54,7 +54,7 @@ pub fn altitude(
 ) -> Result<f64, ThrustAxisNotUp> {
     let r33 = r[(2, 2)]; // e3^T R e3
     let r31 = r[(2, 0)]; // e3^T R e1
-    // also catches a NaN entry
+                         // also catches a NaN entry
     if r33.is_nan() || r33 <= p.min_cos_tilt {
         return Err(ThrustAxisNotUp {
             cos_tilt: r33,

@@ -13,7 +13,7 @@
 //! | [`allocation`] | forward map (10-12) and exact inverse (13-17) |
 //! | [`attitude`] | geometric tracking law (18-27) |
 //! | [`altitude`] | altitude law (31-33) |
-//! | [`reference`] | trajectory (36), hover, step |
+//! | [`reference`](mod@reference) | trajectory (36), hover, step |
 //! | [`lmi`] | LMI baseline (37-42) and its certificate |
 //! | [`power`] | thruster power (section 6) |
 //! | [`control`] | one step of fig. 2: laws, allocation, power |

@@ -255,7 +255,17 @@ mod tests {
 
     #[test]
     fn log_inverts_exp_across_the_whole_range_including_near_pi() {
-        for &t in &[0.0, 1e-9, 1e-5, 0.3, 1.5, 2.6, 3.0, 3.1, core::f64::consts::PI - 1e-5] {
+        for &t in &[
+            0.0,
+            1e-9,
+            1e-5,
+            0.3,
+            1.5,
+            2.6,
+            3.0,
+            3.1,
+            core::f64::consts::PI - 1e-5,
+        ] {
             let axis = Vec3::new(0.2, -0.5, 0.84).normalize();
             let w = axis * t;
             let back = log(&exp(&w));

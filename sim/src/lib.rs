@@ -1,0 +1,488 @@
+//! Native closed-loop simulation of the bicopter: the plant of eqs. (6)-(7) integrated by
+//! RKMK4, the control step of fig. 2 sampled at the control rate and held in between.
+//!
+//! The loop, shared in spirit with the FMU master (`scripts/closed_loop.py`): at
+//! `t_k = k T` (`T = 1 / control_rate_hz`, never accumulated) read the state, compute the
+//! reference and the control, log a [`Sample`], then advance the plant by `T` in
+//! `ceil(T / h_max)` equal RKMK4 sub-steps under the held command.
+
+use anyhow::{bail, Context, Result};
+use controller::allocation::Wrench;
+use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
+use controller::dynamics::{ActuatorModel, Disturbance, Input, Plant, RigidBodyState};
+use controller::params::Params;
+use controller::reference::{Desired, PaperTrajectory, Trajectory};
+use controller::so3::{log, Euler, Vec3};
+use serde::Serialize;
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// One simulated experiment.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Short name, used in file names.
+    pub name: String,
+    /// Attitude law.
+    pub law: AttitudeLaw,
+    /// Reference generator.
+    pub trajectory: Trajectory,
+    /// Initial state.
+    pub initial: RigidBodyState,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Largest plant integration step (s).
+    pub h_max: f64,
+    /// Apply the requested wrench directly instead of through allocation and actuator
+    /// limits (to study the attitude dynamics alone, Proposition 2).
+    pub direct_wrench: bool,
+    /// Actuator dynamics of the plant.
+    pub actuator_model: ActuatorModel,
+    /// Constant disturbances on the plant.
+    pub disturbance: Disturbance,
+}
+
+/// The named scenarios of the paper.
+pub const SCENARIOS: [(&str, &str); 5] = [
+    (
+        "track",
+        "fig. 4: attitude tracking of eq. (36) and altitude 0 -> 0.6 m, 60 s",
+    ),
+    (
+        "stabilise-geometric",
+        "figs. 5-7: geometric law from (pi/6, -pi/6, pi/6) to level, 15 s",
+    ),
+    (
+        "stabilise-lmi",
+        "figs. 5-7: LMI law from (pi/6, -pi/6, pi/6) to level, 15 s",
+    ),
+    (
+        "hover-drift",
+        "figs. 11-12: take-off to 0.6 m holding R_d = I, from a 2 deg tilt; XY drifts, 12 s",
+    ),
+    (
+        "almost-global",
+        "Proposition 2: 170 deg initial attitude error, torque applied directly, 20 s",
+    ),
+];
+
+impl Scenario {
+    /// A named scenario of [`SCENARIOS`] with default settings.
+    pub fn preset(name: &str) -> Result<Scenario> {
+        let base = Scenario {
+            name: name.to_string(),
+            law: AttitudeLaw::Geometric,
+            trajectory: Trajectory::Hover {
+                z_d: 0.0,
+                psi_d: 0.0,
+            },
+            initial: RigidBodyState::default(),
+            duration: 15.0,
+            h_max: 1e-3,
+            direct_wrench: false,
+            actuator_model: ActuatorModel::default(),
+            disturbance: Disturbance::default(),
+        };
+        let stab = RigidBodyState {
+            r: Euler::new(PI / 6.0, -PI / 6.0, PI / 6.0).to_rotation(),
+            ..Default::default()
+        };
+        Ok(match name {
+            "track" => Scenario {
+                trajectory: Trajectory::Paper(PaperTrajectory::default()),
+                duration: 60.0,
+                ..base
+            },
+            "stabilise-geometric" => Scenario {
+                initial: stab,
+                ..base
+            },
+            "stabilise-lmi" => Scenario {
+                initial: stab,
+                law: AttitudeLaw::Lmi,
+                ..base
+            },
+            "hover-drift" => Scenario {
+                trajectory: Trajectory::Hover {
+                    z_d: 0.6,
+                    psi_d: 0.0,
+                },
+                initial: RigidBodyState {
+                    r: Euler::new(2f64.to_radians(), -1.5f64.to_radians(), 0.0).to_rotation(),
+                    ..Default::default()
+                },
+                duration: 12.0,
+                ..base
+            },
+            "almost-global" => Scenario {
+                initial: RigidBodyState {
+                    r: controller::so3::exp(
+                        &(Vec3::new(1.0, -0.6, 0.4).normalize() * 170f64.to_radians()),
+                    ),
+                    ..Default::default()
+                },
+                direct_wrench: true,
+                duration: 20.0,
+                ..base
+            },
+            other => bail!(
+                "unknown scenario `{other}`; choose one of: {}",
+                SCENARIOS.map(|s| s.0).join(", ")
+            ),
+        })
+    }
+}
+
+/// Everything logged at one control instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Plant state at `t`.
+    pub state: RigidBodyState,
+    /// The reference at `t`.
+    pub desired: Desired,
+    /// The control computed at `t` and held until the next instant.
+    pub control: ControlOutput,
+}
+
+impl Sample {
+    /// Attitude error angle `|log(R_d^T R)|` (rad).
+    pub fn attitude_error(&self) -> f64 {
+        log(&self.control.errors.r_e).norm()
+    }
+}
+
+/// Aggregate figures of a run.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// `geometric` or `lmi`.
+    pub law: String,
+    /// Samples logged.
+    pub samples: usize,
+    /// Attitude error angle at the end (rad).
+    pub final_attitude_error: f64,
+    /// First time after which the attitude error stays below 1 mrad (s), if it does.
+    pub settle_time_1mrad: Option<f64>,
+    /// Largest attitude error over the last `tail` seconds (rad).
+    pub tail_max_attitude_error: f64,
+    /// RMS attitude error over the whole run, excluding 0.5 s after each reference jump (rad).
+    pub rms_attitude_error: f64,
+    /// Altitude error `z - z_d` at the end (m).
+    pub final_altitude_error: f64,
+    /// Horizontal distance from the start at the end (m).
+    pub final_xy_drift: f64,
+    /// Samples in which the allocator saturated.
+    pub saturated_samples: usize,
+    /// Samples in which a law was undefined (see `controller::control::Faults`).
+    pub fault_samples: usize,
+    /// Largest commanded tilt (rad).
+    pub max_abs_tilt: f64,
+    /// Largest commanded thrust (N).
+    pub max_thrust: f64,
+}
+
+/// How the summary's tail window is chosen: the last 2 s of the run.
+pub const TAIL: f64 = 2.0;
+
+/// Runs `scenario` with `params`, calling `on_sample` at every control instant.
+pub fn run(
+    params: &Params,
+    scenario: &Scenario,
+    mut on_sample: impl FnMut(&Sample),
+) -> Result<Summary> {
+    params.validate().context("invalid parameters")?;
+    if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
+        bail!("duration must be positive, got {}", scenario.duration);
+    }
+    if !(scenario.h_max.is_finite() && scenario.h_max > 0.0) {
+        bail!("h_max must be positive, got {}", scenario.h_max);
+    }
+    let period = params.control_period();
+    let steps = (scenario.duration / period).round() as usize;
+    let mut plant = Plant::new(*params, scenario.initial);
+    plant.actuator_model = scenario.actuator_model;
+    plant.disturbance = scenario.disturbance;
+
+    let mut acc = Accumulator::new(scenario);
+    for k in 0..=steps {
+        let t = k as f64 * period;
+        let s = plant.state;
+        if !s.is_finite() {
+            bail!("plant state became non-finite at t = {t} s");
+        }
+        let desired = scenario.trajectory.at(t);
+        let measured = Measured {
+            r: s.r,
+            omega: s.omega,
+            z: s.xi.z,
+            v_z: s.v.z,
+        };
+        let out = control::step(params, scenario.law, &measured, &desired)
+            .with_context(|| format!("control step at t = {t} s"))?;
+        let sample = Sample {
+            t,
+            state: s,
+            desired,
+            control: out,
+        };
+        acc.add(&sample);
+        on_sample(&sample);
+        if k == steps {
+            break;
+        }
+        let input = if scenario.direct_wrench {
+            Input::Wrench(Wrench {
+                force: Vec3::new(out.tau.y / params.l_p, 0.0, out.f_z),
+                torque: out.tau,
+            })
+        } else {
+            Input::Actuators(out.allocation.actuators)
+        };
+        plant.advance(&input, period, scenario.h_max);
+    }
+    Ok(acc.finish(scenario, steps as f64 * period))
+}
+
+struct Accumulator {
+    n: usize,
+    sum_sq: f64,
+    n_rms: usize,
+    last_above: Option<f64>,
+    tail: Vec<(f64, f64)>,
+    last: Option<Sample>,
+    start_xy: (f64, f64),
+    saturated: usize,
+    faults: usize,
+    max_tilt: f64,
+    max_thrust: f64,
+    last_euler: Option<Euler>,
+    since_jump: f64,
+}
+
+impl Accumulator {
+    fn new(s: &Scenario) -> Self {
+        Self {
+            n: 0,
+            sum_sq: 0.0,
+            n_rms: 0,
+            last_above: None,
+            tail: Vec::new(),
+            last: None,
+            start_xy: (s.initial.xi.x, s.initial.xi.y),
+            saturated: 0,
+            faults: 0,
+            max_tilt: 0.0,
+            max_thrust: 0.0,
+            last_euler: None,
+            since_jump: f64::INFINITY,
+        }
+    }
+
+    fn add(&mut self, s: &Sample) {
+        let e = s.attitude_error();
+        self.n += 1;
+        // eq. (36) jumps at segment boundaries: leave 0.5 s after each out of the RMS
+        if let Some(prev) = self.last_euler {
+            if (prev.to_vec() - s.desired.euler.to_vec()).norm() > 0.05 {
+                self.since_jump = 0.0;
+            }
+        }
+        self.last_euler = Some(s.desired.euler);
+        if self.since_jump > 0.5 {
+            self.sum_sq += e * e;
+            self.n_rms += 1;
+        }
+        if let Some(prev) = &self.last {
+            self.since_jump += s.t - prev.t;
+        }
+        if e >= 1e-3 {
+            self.last_above = Some(s.t);
+        }
+        self.tail.push((s.t, e));
+        if !s.control.allocation.saturation.is_none() {
+            self.saturated += 1;
+        }
+        if !s.control.faults.is_none() {
+            self.faults += 1;
+        }
+        let a = s.control.allocation.actuators;
+        self.max_tilt = self.max_tilt.max(a.beta_l.abs()).max(a.beta_r.abs());
+        self.max_thrust = self.max_thrust.max(a.f_l).max(a.f_r);
+        self.last = Some(*s);
+    }
+
+    fn finish(self, scenario: &Scenario, t_end: f64) -> Summary {
+        let last = self.last.expect("at least one sample");
+        let tail_max = self
+            .tail
+            .iter()
+            .filter(|(t, _)| *t >= t_end - TAIL)
+            .map(|(_, e)| *e)
+            .fold(0.0, f64::max);
+        let settle = match self.last_above {
+            None => Some(0.0),
+            Some(t) if t < t_end => self.tail.iter().find(|(tt, _)| *tt > t).map(|(tt, _)| *tt),
+            Some(_) => None,
+        };
+        Summary {
+            scenario: scenario.name.clone(),
+            law: law_name(scenario.law).to_string(),
+            samples: self.n,
+            final_attitude_error: last.attitude_error(),
+            settle_time_1mrad: settle,
+            tail_max_attitude_error: tail_max,
+            rms_attitude_error: (self.sum_sq / self.n_rms.max(1) as f64).sqrt(),
+            final_altitude_error: last.state.xi.z - last.desired.altitude.z_d,
+            final_xy_drift: (last.state.xi.x - self.start_xy.0)
+                .hypot(last.state.xi.y - self.start_xy.1),
+            saturated_samples: self.saturated,
+            fault_samples: self.faults,
+            max_abs_tilt: self.max_tilt,
+            max_thrust: self.max_thrust,
+        }
+    }
+}
+
+/// `geometric` or `lmi`.
+pub fn law_name(law: AttitudeLaw) -> &'static str {
+    match law {
+        AttitudeLaw::Geometric => "geometric",
+        AttitudeLaw::Lmi => "lmi",
+    }
+}
+
+/// The CSV columns of a run log, in order (SI units, radians).
+pub fn csv_header() -> Vec<String> {
+    let mut h: Vec<String> = ["t", "x", "y", "z", "v_x", "v_y", "v_z"]
+        .map(String::from)
+        .to_vec();
+    for i in 1..=3 {
+        for j in 1..=3 {
+            h.push(format!("R[{i},{j}]"));
+        }
+    }
+    for name in [
+        "Omega[1]",
+        "Omega[2]",
+        "Omega[3]",
+        "phi",
+        "theta",
+        "psi",
+        "phi_d",
+        "theta_d",
+        "psi_d",
+        "z_d",
+        "e_R[1]",
+        "e_R[2]",
+        "e_R[3]",
+        "e_Omega[1]",
+        "e_Omega[2]",
+        "e_Omega[3]",
+        "Psi",
+        "att_err",
+        "tau[1]",
+        "tau[2]",
+        "tau[3]",
+        "F_z",
+        "f_l",
+        "f_r",
+        "beta_l",
+        "beta_r",
+        "P_l",
+        "P_r",
+        "saturated",
+        "faults",
+    ] {
+        h.push(name.to_string());
+    }
+    h
+}
+
+/// One CSV row for `s`, matching [`csv_header`]; floats print in shortest round-trip form.
+pub fn csv_row(s: &Sample) -> Vec<String> {
+    let st = &s.state;
+    let e = Euler::from_rotation(&st.r);
+    let c = &s.control;
+    let a = c.allocation.actuators;
+    let mut v: Vec<f64> = vec![s.t, st.xi.x, st.xi.y, st.xi.z, st.v.x, st.v.y, st.v.z];
+    for i in 0..3 {
+        for j in 0..3 {
+            v.push(st.r[(i, j)]);
+        }
+    }
+    v.extend_from_slice(&[st.omega.x, st.omega.y, st.omega.z, e.phi, e.theta, e.psi]);
+    v.extend_from_slice(&[
+        s.desired.euler.phi,
+        s.desired.euler.theta,
+        s.desired.euler.psi,
+    ]);
+    v.push(s.desired.altitude.z_d);
+    v.extend(c.errors.e_r.iter());
+    v.extend(c.errors.e_omega.iter());
+    v.extend_from_slice(&[c.errors.psi, s.attitude_error()]);
+    v.extend(c.tau.iter());
+    v.extend_from_slice(&[
+        c.f_z,
+        a.f_l,
+        a.f_r,
+        a.beta_l,
+        a.beta_r,
+        c.power_l.power,
+        c.power_r.power,
+    ]);
+    let mut row: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    row.push(c.allocation.saturation.0.to_string());
+    row.push(c.faults.0.to_string());
+    row
+}
+
+/// Runs `scenario` and writes its CSV log to `path`; `progress` gets the simulated time.
+pub fn run_to_csv(
+    params: &Params,
+    scenario: &Scenario,
+    path: &Path,
+    mut progress: impl FnMut(f64),
+) -> Result<Summary> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+    }
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record(csv_header())?;
+    let mut err = None;
+    let summary = run(params, scenario, |s| {
+        if err.is_none() {
+            if let Err(e) = w.write_record(csv_row(s)) {
+                err = Some(e);
+            }
+        }
+        progress(s.t);
+    });
+    // flush what was logged even if the run failed part-way
+    w.flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    if let Some(e) = err {
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    summary
+}
+
+/// Reads parameters from a `.toml` or `.json` file (by extension; TOML otherwise).
+pub fn load_params(path: &Path) -> Result<Params> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read parameter file {}", path.display()))?;
+    let parsed = if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+    {
+        Params::from_json_str(&text)
+    } else {
+        Params::from_toml_str(&text)
+    };
+    parsed.with_context(|| format!("in parameter file {}", path.display()))
+}

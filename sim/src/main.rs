@@ -1,0 +1,223 @@
+//! `bicopter-sim`: runs the paper's closed-loop scenarios natively and writes a CSV per run.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, ValueEnum};
+use controller::control::AttitudeLaw;
+use controller::params::Params;
+use controller::reference::{PaperTrajectory, Trajectory};
+use controller::so3::Euler;
+use indicatif::{ProgressBar, ProgressStyle};
+use sim::{law_name, run_to_csv, Scenario, Summary, SCENARIOS};
+use std::path::PathBuf;
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum Law {
+    /// The paper's geometric law, eq. (27).
+    Geometric,
+    /// The LMI baseline, eq. (42).
+    Lmi,
+}
+
+const AFTER_HELP: &str = "\
+SCENARIOS:
+  track                fig. 4: attitude tracking of eq. (36) and altitude 0 -> 0.6 m, 60 s
+  stabilise-geometric  figs. 5-7: geometric law from (pi/6, -pi/6, pi/6) to level, 15 s
+  stabilise-lmi        figs. 5-7: LMI law from (pi/6, -pi/6, pi/6) to level, 15 s
+  hover-drift          figs. 11-12: take-off to 0.6 m holding R_d = I from a 2 deg tilt; XY drifts
+  almost-global        Proposition 2: 170 deg initial attitude error, torque applied directly
+  all                  every scenario above
+
+Each run writes OUT_DIR/<scenario>.csv (SI units, radians; columns t, x..z, v_*, R[i,j], Omega[i],
+phi/theta/psi and their desired values, e_R, e_Omega, Psi, att_err, tau, F_z, f_l, f_r, beta_l,
+beta_r, P_l, P_r, saturated, faults) and OUT_DIR/summary.json. The plant integrates with RKMK4 at
+steps <= --h-max; the controller runs at --rate Hz with sample-and-hold in between.
+
+EXAMPLES:
+  bicopter-sim all --out-dir out/sim
+  bicopter-sim track --phase-continuous --duration 30
+  bicopter-sim stabilise-geometric --initial-euler-deg 45,-20,90 --controller lmi";
+
+/// Native closed-loop simulation of the tilt-rotor bicopter (Vundela & Muralidharan 2024).
+#[derive(Parser, Debug)]
+#[command(version, about, after_help = AFTER_HELP)]
+struct Cli {
+    /// Scenario to run (see below), or `all`.
+    scenario: String,
+    /// Directory for the CSV logs and summary.json.
+    #[arg(long, default_value = "out/sim")]
+    out_dir: PathBuf,
+    /// Attitude law (overrides the scenario's).
+    #[arg(long, value_enum)]
+    controller: Option<Law>,
+    /// Simulated time in seconds (overrides the scenario's).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Largest plant integration step in seconds.
+    #[arg(long, default_value_t = 1e-3)]
+    h_max: f64,
+    /// Control-loop rate in Hz (overrides the parameter file; paper: 50).
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Parameter file (TOML or JSON, paper names: m, J, k_R, ...); defaults are the paper's.
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// Use the phase-continuous variant of eq. (36), sin(omega (t - t_segment)).
+    #[arg(long)]
+    phase_continuous: bool,
+    /// Desired altitude in metres (overrides the scenario's).
+    #[arg(long)]
+    z_d: Option<f64>,
+    /// Initial roll,pitch,yaw in degrees (overrides the scenario's).
+    #[arg(long, value_name = "PHI,THETA,PSI", allow_hyphen_values = true)]
+    initial_euler_deg: Option<String>,
+    /// Apply the requested wrench directly, bypassing allocation and actuator limits.
+    #[arg(long)]
+    direct_wrench: bool,
+    /// Servo slew-rate limit in deg/s (0: none).
+    #[arg(long, default_value_t = 0.0)]
+    servo_rate_deg: f64,
+    /// Motor thrust lag time constant in seconds (0: none).
+    #[arg(long, default_value_t = 0.0)]
+    motor_tau: f64,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn parse_euler_deg(s: &str) -> Result<Euler> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| {
+            format!("--initial-euler-deg `{s}`: expected three numbers, e.g. 30,-30,30")
+        })?;
+    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+        bail!("--initial-euler-deg `{s}`: expected three finite numbers, e.g. 30,-30,30");
+    }
+    Ok(Euler::new(
+        v[0].to_radians(),
+        v[1].to_radians(),
+        v[2].to_radians(),
+    ))
+}
+
+fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
+    let mut s = Scenario::preset(name)?;
+    if let Some(law) = cli.controller {
+        s.law = match law {
+            Law::Geometric => AttitudeLaw::Geometric,
+            Law::Lmi => AttitudeLaw::Lmi,
+        };
+    }
+    if let Some(d) = cli.duration {
+        s.duration = d;
+    }
+    s.h_max = cli.h_max;
+    if let Some(e) = &cli.initial_euler_deg {
+        s.initial.r = parse_euler_deg(e)?.to_rotation();
+    }
+    s.direct_wrench |= cli.direct_wrench;
+    s.actuator_model.servo_rate_max = cli.servo_rate_deg.to_radians();
+    s.actuator_model.motor_tau = cli.motor_tau;
+    if cli.phase_continuous || cli.z_d.is_some() {
+        s.trajectory = match s.trajectory {
+            Trajectory::Paper(p) => Trajectory::Paper(PaperTrajectory {
+                phase_continuous: cli.phase_continuous,
+                z_d: cli.z_d.unwrap_or(p.z_d),
+                ..p
+            }),
+            Trajectory::Hover { z_d, psi_d } => Trajectory::Hover {
+                z_d: cli.z_d.unwrap_or(z_d),
+                psi_d,
+            },
+            Trajectory::Step { t_step, euler, z_d } => Trajectory::Step {
+                t_step,
+                euler,
+                z_d: cli.z_d.unwrap_or(z_d),
+            },
+        };
+        if cli.phase_continuous && !matches!(s.trajectory, Trajectory::Paper(_)) {
+            bail!("--phase-continuous applies to the `track` scenario only");
+        }
+    }
+    Ok(s)
+}
+
+fn print_summary(s: &Summary) {
+    let settle = s
+        .settle_time_1mrad
+        .map(|t| format!("{t:.2} s"))
+        .unwrap_or_else(|| "not settled".into());
+    println!(
+        "{:<20} {:<9} final att. err {:>9.2e} rad | settle(<1 mrad) {:>11} | RMS att. err {:>8.2e} rad | \
+         z - z_d {:>9.2e} m | XY drift {:>7.3} m | saturated {:>4} | faults {}",
+        s.scenario,
+        s.law,
+        s.final_attitude_error,
+        settle,
+        s.rms_attitude_error,
+        s.final_altitude_error,
+        s.final_xy_drift,
+        s.saturated_samples,
+        s.fault_samples
+    );
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    let mut params = match &cli.params {
+        Some(path) => sim::load_params(path)?,
+        None => Params::PAPER,
+    };
+    if let Some(rate) = cli.rate {
+        params.control_rate_hz = rate;
+    }
+    params
+        .validate()
+        .context("invalid parameters (check --rate and --params)")?;
+    let names: Vec<&str> = if cli.scenario == "all" {
+        SCENARIOS.iter().map(|s| s.0).collect()
+    } else {
+        vec![cli.scenario.as_str()]
+    };
+    let scenarios: Vec<Scenario> = names
+        .iter()
+        .map(|n| configure(&cli, n))
+        .collect::<Result<_>>()?;
+    std::fs::create_dir_all(&cli.out_dir)
+        .with_context(|| format!("cannot create {}", cli.out_dir.display()))?;
+
+    let mut summaries = Vec::new();
+    for s in &scenarios {
+        let path = cli.out_dir.join(format!("{}.csv", s.name));
+        let bar = if cli.quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new((s.duration * 1000.0) as u64)
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>20} [{bar:40}] {msg} ({elapsed})")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(s.name.clone());
+        let summary = run_to_csv(&params, s, &path, |t| {
+            bar.set_position((t * 1000.0) as u64);
+            bar.set_message(format!("t = {t:6.2} s"));
+        })
+        .with_context(|| format!("scenario `{}` ({})", s.name, law_name(s.law)))?;
+        bar.finish_and_clear();
+        print_summary(&summary);
+        summaries.push(summary);
+    }
+    let summary_path = cli.out_dir.join("summary.json");
+    std::fs::write(&summary_path, serde_json::to_string_pretty(&summaries)?)
+        .with_context(|| format!("cannot write {}", summary_path.display()))?;
+    eprintln!(
+        "wrote {} run(s) to {}",
+        summaries.len(),
+        cli.out_dir.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,183 @@
+//! Closed-loop behaviour of the paper's scenarios on the native simulator.
+
+use controller::control::AttitudeLaw;
+use controller::dynamics::RigidBodyState;
+use controller::params::Params;
+use controller::so3::{exp, Vec3};
+use sim::{run, Sample, Scenario};
+
+fn collect(s: &Scenario) -> (sim::Summary, Vec<Sample>) {
+    let mut v = Vec::new();
+    let summary = run(&Params::PAPER, s, |x| v.push(*x)).unwrap();
+    (summary, v)
+}
+
+fn max_err_after(samples: &[Sample], t0: f64) -> f64 {
+    samples
+        .iter()
+        .filter(|s| s.t >= t0)
+        .map(|s| s.attitude_error())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn both_laws_stabilise_from_pi6_within_10s() {
+    for name in ["stabilise-geometric", "stabilise-lmi"] {
+        let s = Scenario::preset(name).unwrap();
+        let e0 = controller::so3::Euler::from_rotation(&s.initial.r).to_vec();
+        let pi6 = std::f64::consts::FRAC_PI_6;
+        assert!((e0 - Vec3::new(pi6, -pi6, pi6)).norm() < 1e-12);
+        let (summary, samples) = collect(&s);
+        let after = max_err_after(&samples, 10.0);
+        assert!(
+            after < 1e-3,
+            "{name}: attitude error {after} rad after 10 s"
+        );
+        assert!(
+            summary.settle_time_1mrad.unwrap() < 10.0,
+            "{name}: {summary:?}"
+        );
+        // the altitude hold keeps z near z_d = 0 throughout
+        assert!(summary.final_altitude_error.abs() < 1e-3);
+        assert_eq!(summary.fault_samples, 0);
+    }
+}
+
+#[test]
+fn geometric_law_converges_from_170_deg_error_when_torque_drives_the_attitude() {
+    // Proposition 2 (almost-global convergence): several axes, 170 deg each, plus spin.
+    let axes = [
+        Vec3::new(1.0, -0.6, 0.4),
+        Vec3::new(0.0, 0.0, 1.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(-0.3, 0.8, -0.5),
+        Vec3::new(0.2, 0.9, 0.1),
+    ];
+    for (i, axis) in axes.iter().enumerate() {
+        let mut s = Scenario::preset("almost-global").unwrap();
+        s.initial = RigidBodyState {
+            r: exp(&(axis.normalize() * 170f64.to_radians())),
+            omega: Vec3::new(0.2, -0.1, 0.3) * (i as f64),
+            ..Default::default()
+        };
+        let (_, samples) = collect(&s);
+        assert!((samples[0].attitude_error() - 170f64.to_radians()).abs() < 1e-9);
+        let end = samples.last().unwrap().attitude_error();
+        assert!(end < 1e-6, "axis {axis:?}: final error {end} rad");
+        // Lyapunov function (29) decreases: Psi at the end is ~0 from ~4
+        assert!(
+            samples[0].control.errors.psi > 3.9
+                && samples.last().unwrap().control.errors.psi < 1e-10
+        );
+    }
+}
+
+/// Measured on this simulator (50 Hz control, 1 ms RKMK4): inside each sinusoidal segment
+/// of eq. (36), from 4 s after its start, the attitude error stays below 3.4e-4 rad (the lag
+/// of the 50 Hz sample-and-hold). The bound asserted carries a 1.5x margin.
+pub const TRACKING_BOUND: f64 = 5e-4;
+
+#[test]
+fn eq36_tracking_steady_state_error_and_altitude() {
+    let (summary, samples) = collect(&Scenario::preset("track").unwrap());
+    for (start, end) in [(4.0, 16.0), (20.0, 32.0), (36.0, 48.0)] {
+        let worst = samples
+            .iter()
+            .filter(|s| s.t >= start + 4.0 && s.t <= end)
+            .map(|s| s.attitude_error())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < TRACKING_BOUND,
+            "segment ({start}, {end}]: {worst} rad"
+        );
+        // and the segment really moves: the reference swings by +/- A = 30 deg
+        let swing = samples
+            .iter()
+            .filter(|s| s.t > start && s.t <= end)
+            .map(|s| s.desired.euler.to_vec().amax())
+            .fold(0.0, f64::max);
+        assert!(swing > 0.5);
+    }
+    // altitude: from 0 to z_d = 0.6 m
+    assert_eq!(samples[0].state.xi.z, 0.0);
+    let z_at = |t: f64| {
+        samples
+            .iter()
+            .find(|s| (s.t - t).abs() < 1e-9)
+            .unwrap()
+            .state
+            .xi
+            .z
+    };
+    assert!((z_at(10.0) - 0.6).abs() < 1e-3, "z(10) = {}", z_at(10.0));
+    assert!(summary.final_altitude_error.abs() < 1e-6);
+    assert_eq!(summary.saturated_samples, 0);
+}
+
+#[test]
+fn hover_takeoff_settles_altitude_and_drifts_in_xy() {
+    let (summary, samples) = collect(&Scenario::preset("hover-drift").unwrap());
+    assert!(summary.final_altitude_error.abs() < 1e-3, "{summary:?}");
+    // position is not controlled: the initial tilt leaves a horizontal velocity (fig. 12)
+    let last = samples.last().unwrap();
+    assert!(summary.final_xy_drift > 0.1, "{summary:?}");
+    assert!(last.state.v.xy().norm() > 0.01);
+    assert!(max_err_after(&samples, 5.0) < 1e-3);
+}
+
+#[test]
+fn integration_step_is_converged_at_1ms() {
+    // Halving h_max changes the 15 s stabilisation run by far less than the control effects.
+    let mut a = Scenario::preset("stabilise-lmi").unwrap();
+    a.law = AttitudeLaw::Lmi;
+    let (_, s1) = collect(&a);
+    a.h_max = 5e-4;
+    let (_, s2) = collect(&a);
+    let worst = s1
+        .iter()
+        .zip(&s2)
+        .map(|(x, y)| (x.state.r - y.state.r).norm() + (x.state.xi - y.state.xi).norm())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn csv_log_has_one_row_per_control_instant_and_parses_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.csv");
+    let mut s = Scenario::preset("stabilise-geometric").unwrap();
+    s.duration = 1.0;
+    let summary = sim::run_to_csv(&Params::PAPER, &s, &path, |_| {}).unwrap();
+    let mut r = csv::Reader::from_path(&path).unwrap();
+    let header = r.headers().unwrap().clone();
+    assert_eq!(header.len(), sim::csv_header().len());
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 51);
+    assert_eq!(summary.samples, 51);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    // Euler columns agree with R[i,j] columns, and the time grid is k / 50
+    let row = &rows[20];
+    let t: f64 = row[col("t")].parse().unwrap();
+    assert_eq!(t, 20.0 / 50.0);
+    let r31: f64 = row[col("R[3,1]")].parse().unwrap();
+    let theta: f64 = row[col("theta")].parse().unwrap();
+    assert!((theta + r31.asin()).abs() < 1e-12);
+}
+
+#[test]
+fn bad_inputs_are_named() {
+    let e = Scenario::preset("loop-the-loop").unwrap_err().to_string();
+    assert!(e.contains("loop-the-loop") && e.contains("track"), "{e}");
+    let mut p = Params::PAPER;
+    p.m = -1.0;
+    let e = format!(
+        "{:#}",
+        run(&p, &Scenario::preset("track").unwrap(), |_| {}).unwrap_err()
+    );
+    assert!(e.contains("`m`"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("p.toml");
+    std::fs::write(&bad, "k_R = [1.0, 2.0]\n").unwrap();
+    let e = format!("{:#}", sim::load_params(&bad).unwrap_err());
+    assert!(e.contains("p.toml") && e.contains("k_R"), "{e}");
+}
