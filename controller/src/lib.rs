@@ -17,6 +17,7 @@
 //! | [`lmi`] | LMI baseline (37-42) and its certificate |
 //! | [`power`] | thruster power (section 6) |
 //! | [`control`] | one step of fig. 2: laws, allocation, power |
+//! | [`estimation`] | low-pass, TRIAD (43-44), complementary filter (45-46), magnetometer fit, lidar, sensor models |
 //!
 //! Conventions: NWU frames, z up; `R` maps body to inertial; ZYX Euler angles
 //! `R = Rz(psi) Ry(theta) Rx(phi)`; SI units and radians.
@@ -42,6 +43,7 @@ pub mod altitude;
 pub mod attitude;
 pub mod control;
 pub mod dynamics;
+pub mod estimation;
 pub mod lmi;
 mod math;
 pub mod params;

@@ -49,3 +49,8 @@ pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
         x
     }
 }
+
+#[inline]
+pub fn exp(x: f64) -> f64 {
+    libm::exp(x)
+}
