@@ -68,6 +68,32 @@ impl MagCalibration {
     }
 }
 
+#[cfg(feature = "std")]
+impl MagCalibration {
+    /// The calibration as TOML (`offset`, `soft_iron`, `field_strength`, fit figures).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("MagCalibration always serialises")
+    }
+
+    /// Reads a calibration written by [`MagCalibration::to_toml_string`]; rejects
+    /// non-finite entries and a singular soft-iron matrix.
+    pub fn from_toml_str(text: &str) -> Result<Self, String> {
+        let c: MagCalibration = toml::from_str(text).map_err(|e| e.to_string())?;
+        let finite = c
+            .offset
+            .iter()
+            .chain(c.soft_iron.iter().flatten())
+            .all(|x| x.is_finite());
+        if !finite || !c.field_strength.is_finite() {
+            return Err("magnetometer calibration holds a non-finite value".into());
+        }
+        if c.soft_iron_matrix().determinant().abs() < 1e-12 {
+            return Err("magnetometer calibration: soft_iron matrix is singular".into());
+        }
+        Ok(c)
+    }
+}
+
 /// Why the fit failed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MagCalError {
@@ -282,6 +308,28 @@ impl EllipsoidFit {
             cal.rms_relative_residual = libm::sqrt(ss / points.len() as f64);
         }
         Ok(cal)
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibration_round_trips_through_toml_and_rejects_bad_files() {
+        let mut c = MagCalibration::identity();
+        c.offset = [0.1, -0.2, 0.05];
+        c.soft_iron[0][1] = 0.03;
+        c.rms_relative_residual = 0.004;
+        let text = c.to_toml_string();
+        assert!(text.contains("offset") && text.contains("soft_iron"));
+        assert_eq!(MagCalibration::from_toml_str(&text).unwrap(), c);
+        assert!(MagCalibration::from_toml_str("offset = [1.0]").is_err());
+        let mut z = c;
+        z.soft_iron = [[0.0; 3]; 3];
+        assert!(MagCalibration::from_toml_str(&z.to_toml_string())
+            .unwrap_err()
+            .contains("singular"));
     }
 }
 
