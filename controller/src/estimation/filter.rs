@@ -294,6 +294,48 @@ impl Estimator {
         self.filter.as_ref()
     }
 
+    /// Length of [`Estimator::state`].
+    pub const STATE_LEN: usize = 30;
+
+    /// The complete internal state as numbers (for FMU state serialisation); restoring
+    /// it with [`Estimator::set_state`] continues bit-identically.
+    pub fn state(&self) -> [f64; Self::STATE_LEN] {
+        let mut s = [0.0; Self::STATE_LEN];
+        s[0..4].copy_from_slice(&self.lp_acc.state());
+        s[4..8].copy_from_slice(&self.lp_gyro.state());
+        s[8..12].copy_from_slice(&self.lp_mag.state());
+        if let Some(f) = &self.filter {
+            s[12] = 1.0;
+            for i in 0..3 {
+                for j in 0..3 {
+                    s[13 + 3 * i + j] = f.r_hat[(i, j)];
+                }
+            }
+            s[22..25].copy_from_slice(f.b_hat.as_slice());
+            s[25] = f.steps_since_projection as f64;
+        }
+        if let Some(t) = self.t_last {
+            s[26] = 1.0;
+            s[27] = t;
+        }
+        s
+    }
+
+    /// Restores a state from [`Estimator::state`] (the configuration stays this one's).
+    pub fn set_state(&mut self, s: &[f64; Self::STATE_LEN]) {
+        let four = |a: usize| [s[a], s[a + 1], s[a + 2], s[a + 3]];
+        self.lp_acc.set_state(&four(0));
+        self.lp_gyro.set_state(&four(4));
+        self.lp_mag.set_state(&four(8));
+        self.filter = (s[12] != 0.0).then(|| {
+            let mut f = self.config.filter(Mat3::from_row_slice(&s[13..22]));
+            f.b_hat = Vec3::new(s[22], s[23], s[24]);
+            f.steps_since_projection = s[25] as u32;
+            f
+        });
+        self.t_last = (s[26] != 0.0).then_some(s[27]);
+    }
+
     /// Forgets everything; the next sample initialises again from TRIAD.
     pub fn reset(&mut self) {
         *self = Self::new(self.config);

@@ -38,6 +38,19 @@ impl LowPass3 {
         y
     }
 
+    /// The state as `[initialised, x, y, z]`.
+    pub fn state(&self) -> [f64; 4] {
+        match self.state {
+            None => [0.0; 4],
+            Some(v) => [1.0, v.x, v.y, v.z],
+        }
+    }
+
+    /// Restores what [`LowPass3::state`] returned.
+    pub fn set_state(&mut self, s: &[f64; 4]) {
+        self.state = (s[0] != 0.0).then(|| Vec3::new(s[1], s[2], s[3]));
+    }
+
     /// Forgets the state.
     pub fn reset(&mut self) {
         self.state = None;

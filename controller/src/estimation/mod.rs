@@ -15,6 +15,7 @@ pub mod rng;
 #[cfg(feature = "std")]
 pub mod sensors;
 pub mod triad;
+pub mod vertical;
 
 pub use filter::{
     ComplementaryFilter, Discretisation, Estimate, Estimator, EstimatorConfig, FilterGains,

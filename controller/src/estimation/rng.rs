@@ -28,6 +28,24 @@ impl Rng {
         }
     }
 
+    /// The generator words (with [`Rng::spare`], the complete state).
+    pub fn state(&self) -> [u64; 4] {
+        self.s
+    }
+
+    /// Restores a generator from [`Rng::state`] and [`Rng::spare`].
+    pub fn from_state(s: [u64; 4], spare: Option<u64>) -> Self {
+        Self {
+            s: [s[0], s[1], s[2], s[3]],
+            spare,
+        }
+    }
+
+    /// The cached second normal deviate's bits, if any.
+    pub fn spare(&self) -> Option<u64> {
+        self.spare
+    }
+
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         let result = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);

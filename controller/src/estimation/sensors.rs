@@ -170,6 +170,21 @@ impl SensorModel {
         self.bias
     }
 
+    /// Sets the current gyro bias (restoring a saved state).
+    pub fn set_gyro_bias(&mut self, b: Vec3) {
+        self.bias = b;
+    }
+
+    /// The noise generator (for saving a stream exactly).
+    pub fn rng(&self) -> &Rng {
+        &self.rng
+    }
+
+    /// Replaces the noise generator (restoring a saved stream).
+    pub fn set_rng(&mut self, rng: Rng) {
+        self.rng = rng;
+    }
+
     /// The noise-free specific force at the sensor.
     pub fn specific_force(&self, t: &Truth) -> Vec3 {
         let r = &self.lever_arm;

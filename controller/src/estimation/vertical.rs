@@ -1,0 +1,99 @@
+//! Vertical channel: altitude and vertical velocity from the lidar altitude
+//! (`z = e3^T R_hat h e3`) fused with the accelerometer's vertical acceleration
+//! (`a_z = e3^T R_hat acc - g`, specific force rotated to inertial, minus gravity).
+//!
+//! Second-order complementary filter: `z_dot = v + k1 (z_m - z)`, `v_dot = a_z + k2 (z_m - z)`
+//! with `k1 = 2 zeta w`, `k2 = w^2`: below `w` the lidar dominates, above it the
+//! accelerometer. Without a valid lidar sample the filter predicts with `a_z` alone.
+
+use crate::so3::{Mat3, Vec3};
+
+/// State and gains of the vertical filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VerticalFilter {
+    /// Crossover `w` (rad/s).
+    pub omega: f64,
+    /// Damping `zeta`.
+    pub zeta: f64,
+    /// Altitude estimate (m).
+    pub z: f64,
+    /// Vertical velocity estimate (m/s).
+    pub v_z: f64,
+    initialised: bool,
+}
+
+impl Default for VerticalFilter {
+    fn default() -> Self {
+        Self::new(4.0, 1.0)
+    }
+}
+
+impl VerticalFilter {
+    /// A filter with crossover `omega` (rad/s) and damping `zeta`.
+    pub fn new(omega: f64, zeta: f64) -> Self {
+        Self {
+            omega,
+            zeta,
+            z: 0.0,
+            v_z: 0.0,
+            initialised: false,
+        }
+    }
+
+    /// Whether a lidar sample has initialised the altitude.
+    pub fn is_initialised(&self) -> bool {
+        self.initialised
+    }
+
+    /// The state as `[z, v_z, initialised]`.
+    pub fn state(&self) -> [f64; 3] {
+        [self.z, self.v_z, self.initialised as u8 as f64]
+    }
+
+    /// Restores what [`VerticalFilter::state`] returned.
+    pub fn set_state(&mut self, s: &[f64; 3]) {
+        self.z = s[0];
+        self.v_z = s[1];
+        self.initialised = s[2] != 0.0;
+    }
+
+    /// One step of `dt` with the attitude estimate, specific force, gravity and an
+    /// optional lidar altitude (already `e3^T R_hat h e3`).
+    pub fn update(&mut self, r_hat: &Mat3, acc: &Vec3, g: f64, z_lidar: Option<f64>, dt: f64) {
+        let a_z = (r_hat * acc).z - g;
+        match (self.initialised, z_lidar) {
+            (false, Some(z)) => {
+                self.z = z;
+                self.v_z = 0.0;
+                self.initialised = true;
+            }
+            (false, None) => {}
+            (true, m) => {
+                let e = m.map_or(0.0, |z| z - self.z);
+                let (k1, k2) = (2.0 * self.zeta * self.omega, self.omega * self.omega);
+                self.z += (self.v_z + k1 * e) * dt + 0.5 * a_z * dt * dt;
+                self.v_z += (a_z + k2 * e) * dt;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tracks_a_climb_from_lidar_and_accelerometer() {
+        // z = 0.3 t^2 (a = 0.6): the velocity estimate converges to 0.6 t
+        let mut f = VerticalFilter::default();
+        let dt = 0.01;
+        for k in 0..500 {
+            let t = k as f64 * dt;
+            let acc = Vec3::new(0.0, 0.0, 9.8 + 0.6);
+            f.update(&Mat3::identity(), &acc, 9.8, Some(0.3 * t * t), dt);
+        }
+        let t = 499.0 * dt + dt;
+        assert!((f.v_z - 0.6 * t).abs() < 0.01, "{} vs {}", f.v_z, 0.6 * t);
+        assert!((f.z - 0.3 * t * t).abs() < 0.01);
+    }
+}

@@ -1,0 +1,44 @@
+//! FMI 2.0 Co-Simulation export for the bicopter: one shared layer ([`fmi2`]), the variable
+//! table and model trait ([`model`]), the two models ([`models`]), and the generated
+//! `modelDescription.xml` and documentation ([`xml`]).
+
+pub mod fmi2;
+pub mod model;
+pub mod models {
+    //! The two FMUs.
+    pub mod controller;
+    pub mod plant;
+}
+pub mod xml;
+
+/// The model identifiers, the cdylib each is built from, and its generators.
+pub struct FmuInfo {
+    /// `modelIdentifier`.
+    pub identifier: &'static str,
+    /// The Cargo package of its cdylib.
+    pub package: &'static str,
+    /// The library file Cargo writes (`lib<name>.so`).
+    pub library: &'static str,
+    /// `modelDescription.xml`.
+    pub model_description: fn() -> String,
+    /// `documentation/index.html`.
+    pub documentation: fn() -> String,
+}
+
+/// Both FMUs.
+pub const FMUS: [FmuInfo; 2] = [
+    FmuInfo {
+        identifier: "BicopterController",
+        package: "bicopter-controller-fmu",
+        library: "libbicopter_controller_fmu.so",
+        model_description: xml::model_description::<models::controller::BicopterController>,
+        documentation: xml::documentation::<models::controller::BicopterController>,
+    },
+    FmuInfo {
+        identifier: "BicopterPlant",
+        package: "bicopter-plant-fmu",
+        library: "libbicopter_plant_fmu.so",
+        model_description: xml::model_description::<models::plant::BicopterPlant>,
+        documentation: xml::documentation::<models::plant::BicopterPlant>,
+    },
+];

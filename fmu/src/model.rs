@@ -1,0 +1,333 @@
+//! What a model provides to the FMI layer: its variable table and four behaviours.
+//!
+//! The variable table is the single source of truth: the binary reads and writes values
+//! through it, and `modelDescription.xml` is generated from it (see [`crate::xml`]).
+//! Value references are the positions in the table.
+
+/// FMI 2.0 base types used here.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    /// `fmi2Real`.
+    Real,
+    /// `fmi2Integer`.
+    Integer,
+    /// `fmi2Boolean`.
+    Boolean,
+}
+
+/// FMI 2.0 causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the environment before initialisation (or between steps if tunable).
+    Parameter,
+    /// Set by the environment at communication points.
+    Input,
+    /// Computed by the FMU.
+    Output,
+}
+
+/// FMI 2.0 variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Fixed after initialisation.
+    Fixed,
+    /// May change between steps.
+    Tunable,
+    /// Changes only at communication points.
+    Discrete,
+    /// Real signal.
+    Continuous,
+}
+
+/// One model variable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Var {
+    /// Structured name, e.g. `R[1,2]`.
+    pub name: String,
+    /// Base type.
+    pub ty: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// Start value (parameters and inputs); outputs are `initial="calculated"` without one.
+    pub start: Option<f64>,
+    /// Unit name from [`UNITS`], if any.
+    pub unit: Option<&'static str>,
+    /// One-line description.
+    pub description: String,
+    /// For outputs: whether the value depends directly on inputs (feedthrough).
+    pub feedthrough: bool,
+}
+
+/// The units used by the models: `(name, kg, m, s, rad)` exponents.
+pub const UNITS: [(&str, [i32; 4]); 13] = [
+    ("kg", [1, 0, 0, 0]),
+    ("m", [0, 1, 0, 0]),
+    ("s", [0, 0, 1, 0]),
+    ("rad", [0, 0, 0, 1]),
+    ("m/s", [0, 1, -1, 0]),
+    ("m/s2", [0, 1, -2, 0]),
+    ("rad/s", [0, 0, -1, 1]),
+    ("rad/s2", [0, 0, -2, 1]),
+    ("N", [1, 1, -2, 0]),
+    ("N.m", [1, 2, -2, 0]),
+    ("kg.m2", [1, 2, 0, 0]),
+    ("W", [1, 2, -3, 0]),
+    ("1/s2", [0, 0, -2, 0]),
+];
+
+/// Shorthand builders for the model files.
+impl Var {
+    fn new(
+        name: impl Into<String>,
+        ty: VarType,
+        c: Causality,
+        v: Variability,
+        start: Option<f64>,
+        unit: Option<&'static str>,
+        d: impl Into<String>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            ty,
+            causality: c,
+            variability: v,
+            start,
+            unit,
+            description: d.into(),
+            feedthrough: false,
+        }
+    }
+    /// A fixed Real parameter.
+    pub fn param(
+        name: impl Into<String>,
+        start: f64,
+        unit: Option<&'static str>,
+        d: impl Into<String>,
+    ) -> Self {
+        Self::new(
+            name,
+            VarType::Real,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(start),
+            unit,
+            d,
+        )
+    }
+    /// A tunable Real parameter.
+    pub fn tunable(
+        name: impl Into<String>,
+        start: f64,
+        unit: Option<&'static str>,
+        d: impl Into<String>,
+    ) -> Self {
+        Self::new(
+            name,
+            VarType::Real,
+            Causality::Parameter,
+            Variability::Tunable,
+            Some(start),
+            unit,
+            d,
+        )
+    }
+    /// A fixed Integer parameter.
+    pub fn int_param(name: impl Into<String>, start: i32, d: impl Into<String>) -> Self {
+        Self::new(
+            name,
+            VarType::Integer,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(start as f64),
+            None,
+            d,
+        )
+    }
+    /// A fixed Boolean parameter.
+    pub fn bool_param(name: impl Into<String>, start: bool, d: impl Into<String>) -> Self {
+        Self::new(
+            name,
+            VarType::Boolean,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(start as u8 as f64),
+            None,
+            d,
+        )
+    }
+    /// A continuous Real input.
+    pub fn input(
+        name: impl Into<String>,
+        start: f64,
+        unit: Option<&'static str>,
+        d: impl Into<String>,
+    ) -> Self {
+        Self::new(
+            name,
+            VarType::Real,
+            Causality::Input,
+            Variability::Continuous,
+            Some(start),
+            unit,
+            d,
+        )
+    }
+    /// A continuous Real output; `feedthrough` when it depends directly on inputs.
+    pub fn output(
+        name: impl Into<String>,
+        unit: Option<&'static str>,
+        feedthrough: bool,
+        d: impl Into<String>,
+    ) -> Self {
+        let mut v = Self::new(
+            name,
+            VarType::Real,
+            Causality::Output,
+            Variability::Continuous,
+            None,
+            unit,
+            d,
+        );
+        v.feedthrough = feedthrough;
+        v
+    }
+    /// A discrete Integer output.
+    pub fn int_output(name: impl Into<String>, feedthrough: bool, d: impl Into<String>) -> Self {
+        let mut v = Self::new(
+            name,
+            VarType::Integer,
+            Causality::Output,
+            Variability::Discrete,
+            None,
+            None,
+            d,
+        );
+        v.feedthrough = feedthrough;
+        v
+    }
+    /// A discrete Boolean output.
+    pub fn bool_output(name: impl Into<String>, feedthrough: bool, d: impl Into<String>) -> Self {
+        let mut v = Self::new(
+            name,
+            VarType::Boolean,
+            Causality::Output,
+            Variability::Discrete,
+            None,
+            None,
+            d,
+        );
+        v.feedthrough = feedthrough;
+        v
+    }
+}
+
+/// Adds `base[1]..base[3]` with descriptions `desc (axis i)`.
+pub fn vec3(out: &mut Vec<Var>, base: &str, mk: impl Fn(String, String) -> Var, desc: &str) {
+    for i in 1..=3 {
+        out.push(mk(format!("{base}[{i}]"), format!("{desc}, component {i}")));
+    }
+}
+
+/// Adds `base[i,j]` for i, j = 1..3 (row-major), descriptions `desc, row i column j`.
+pub fn mat3(out: &mut Vec<Var>, base: &str, mk: impl Fn(String, String) -> Var, desc: &str) {
+    for i in 1..=3 {
+        for j in 1..=3 {
+            out.push(mk(
+                format!("{base}[{i},{j}]"),
+                format!("{desc}, row {i} column {j}"),
+            ));
+        }
+    }
+}
+
+/// The model-specific part of an FMU.
+pub trait Model: Clone + Send + 'static {
+    /// `modelIdentifier` and `modelName`.
+    const IDENTIFIER: &'static str;
+    /// One-line description for the XML and the documentation.
+    const DESCRIPTION: &'static str;
+    /// Longer notes for `documentation/index.html` (paragraphs separated by blank lines).
+    const NOTES: &'static str;
+    /// `DefaultExperiment` start time (s).
+    const DEFAULT_START: f64 = 0.0;
+    /// `DefaultExperiment` stop time (s).
+    const DEFAULT_STOP: f64 = 60.0;
+    /// `DefaultExperiment` step size (s).
+    const DEFAULT_STEP: f64 = 0.02;
+
+    /// The variable table (value reference = index).
+    fn variables() -> &'static [Var];
+
+    /// A model in its start state.
+    fn new() -> Self;
+
+    /// Validates parameters and initialises internal state at the end of initialisation.
+    fn initialize(&mut self, t0: f64, v: &mut [f64]) -> Result<(), String>;
+
+    /// Recomputes outputs from the values at communication point `t` (called when outputs
+    /// are read after inputs changed, after initialisation and after each step).
+    fn calculate(&mut self, t: f64, v: &mut [f64]) -> Result<(), String>;
+
+    /// Advances internal state from `t` to `t + h`.
+    fn do_step(&mut self, t: f64, h: f64, v: &mut [f64]) -> Result<(), String>;
+
+    /// Internal state (beyond the variable values) as numbers.
+    fn save(&self, out: &mut Vec<f64>);
+
+    /// Restores what [`Model::save`] wrote; `values` are the restored variable values
+    /// (parameters included), from which the model may rebuild its configuration.
+    fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String>;
+}
+
+/// Builds a variable table and remembers where each group starts.
+#[derive(Default)]
+pub struct Table {
+    /// The variables so far.
+    pub vars: Vec<Var>,
+}
+
+impl Table {
+    /// Adds one variable; returns its value reference.
+    pub fn add(&mut self, v: Var) -> usize {
+        self.vars.push(v);
+        self.vars.len() - 1
+    }
+    /// Adds `base[1..3]`; returns the first value reference.
+    pub fn add3(&mut self, base: &str, mk: impl Fn(String, String) -> Var, desc: &str) -> usize {
+        let first = self.vars.len();
+        vec3(&mut self.vars, base, mk, desc);
+        first
+    }
+    /// Adds `base[i,j]`, row-major; returns the first value reference.
+    pub fn add9(&mut self, base: &str, mk: impl Fn(String, String) -> Var, desc: &str) -> usize {
+        let first = self.vars.len();
+        mat3(&mut self.vars, base, mk, desc);
+        first
+    }
+}
+
+/// Reads three consecutive values as a vector.
+pub fn get3(v: &[f64], at: usize) -> controller::so3::Vec3 {
+    controller::so3::Vec3::new(v[at], v[at + 1], v[at + 2])
+}
+
+/// Writes a vector into three consecutive values.
+pub fn put3(v: &mut [f64], at: usize, x: &controller::so3::Vec3) {
+    v[at..at + 3].copy_from_slice(x.as_slice());
+}
+
+/// Reads nine consecutive values as a row-major matrix.
+pub fn get9(v: &[f64], at: usize) -> controller::so3::Mat3 {
+    controller::so3::Mat3::from_row_slice(&v[at..at + 9])
+}
+
+/// Writes a matrix row-major into nine consecutive values.
+pub fn put9(v: &mut [f64], at: usize, m: &controller::so3::Mat3) {
+    for i in 0..3 {
+        for j in 0..3 {
+            v[at + 3 * i + j] = m[(i, j)];
+        }
+    }
+}

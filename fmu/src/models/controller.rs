@@ -1,0 +1,520 @@
+//! `BicopterController`: attitude law (geometric eq. 27 or LMI eq. 42), altitude law
+//! (eq. 33) and allocation (eqs. 13-17), from the control crate; the reference from
+//! inputs, the paper's trajectory (eq. 36) or hover; optionally the estimator
+//! (TRIAD + eq. 46 filter + lidar altitude) on raw sensor inputs.
+//!
+//! Timing: the control law runs at `control_rate` (50 Hz) on ticks `t0 + k T`. At a
+//! communication point on or after a new tick the outputs are recomputed from the current
+//! inputs (direct feedthrough, declared in ModelStructure); between ticks they are held.
+//! A master stepping at `T` therefore sees the native simulator's sample-and-hold loop.
+//! In estimator mode the sensor inputs at each communication point are filtered, and the
+//! filter state advances in `fmi2DoStep`.
+
+use crate::model::{get3, get9, put3, put9, Model, Table, Var};
+use controller::control::{self, AttitudeLaw, Measured};
+use controller::estimation::filter::{EstimatorConfig, ImuSample};
+use controller::estimation::vertical::VerticalFilter;
+use controller::estimation::Estimator;
+use controller::params::Params;
+use controller::reference::{Desired, PaperTrajectory, Trajectory};
+use controller::so3::{Euler, Vec3};
+use std::sync::OnceLock;
+
+/// Value references of the variable groups.
+#[derive(Debug)]
+struct Layout {
+    // parameters
+    m: usize,
+    g: usize,
+    j: usize,
+    l_m: usize,
+    l_p: usize,
+    k_r: usize,
+    k_omega: usize,
+    k_z: usize,
+    k_v: usize,
+    k_p: usize,
+    k_b: usize,
+    f_min: usize,
+    f_max: usize,
+    beta_max: usize,
+    c_t: usize,
+    c_d: usize,
+    control_rate: usize,
+    min_cos_tilt: usize,
+    lowpass: usize,
+    law: usize,
+    reference: usize,
+    use_estimator: usize,
+    phase_continuous: usize,
+    // inputs
+    r: usize,
+    omega: usize,
+    z: usize,
+    v_z: usize,
+    r_d: usize,
+    omega_d: usize,
+    omega_d_dot: usize,
+    z_d: usize,
+    v_zd: usize,
+    a_zd: usize,
+    acc: usize,
+    gyro: usize,
+    mag: usize,
+    lidar_h: usize,
+    // outputs
+    f_l: usize,
+    f_r: usize,
+    beta_l: usize,
+    beta_r: usize,
+    tau: usize,
+    f_z: usize,
+    e_r: usize,
+    e_omega: usize,
+    psi_err: usize,
+    phi_d: usize,
+    theta_d: usize,
+    psi_d: usize,
+    p_l: usize,
+    p_r: usize,
+    saturated: usize,
+    saturation_bits: usize,
+    faults: usize,
+    r_hat: usize,
+    b_hat: usize,
+    z_hat: usize,
+    v_z_hat: usize,
+}
+
+fn table() -> &'static (Vec<Var>, Layout) {
+    static T: OnceLock<(Vec<Var>, Layout)> = OnceLock::new();
+    T.get_or_init(|| {
+        let p = Params::PAPER;
+        let mut t = Table::default();
+        let prm = |v: f64, u: Option<&'static str>| move |n: String, d: String| Var::param(n, v, u, d);
+        let l = Layout {
+            m: t.add(Var::param("m", p.m, Some("kg"), "Mass (paper: 4.7 kg)")),
+            g: t.add(Var::param("g", p.g, Some("m/s2"), "Gravity (paper: 9.8)")),
+            j: {
+                let first = t.add3("J", prm(0.0, Some("kg.m2")), "Principal inertia J = diag(0.366, 0.171, 0.391)");
+                for i in 0..3 {
+                    t.vars[first + i].start = Some(p.inertia[i]);
+                }
+                first
+            },
+            l_m: t.add(Var::param("l_m", p.l_m, Some("m"), "Lateral rotor arm l_m (paper: 0.2539 m)")),
+            l_p: t.add(Var::param("l_p", p.l_p, Some("m"), "Vertical rotor arm l_p (paper: 0.1483 m)")),
+            k_r: {
+                let first = t.add3("k_R", prm(0.0, None), "Attitude gain k_R (paper: diag(6, 7, 6))");
+                for i in 0..3 {
+                    t.vars[first + i].start = Some(p.k_r[i]);
+                }
+                first
+            },
+            k_omega: {
+                let first = t.add3("k_Omega", prm(0.0, None), "Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5))");
+                for i in 0..3 {
+                    t.vars[first + i].start = Some(p.k_omega[i]);
+                }
+                first
+            },
+            k_z: t.add(Var::param("k_z", p.k_z, Some("1/s2"), "Altitude gain k_z (paper: 2.5)")),
+            k_v: t.add(Var::param("k_v", p.k_v, None, "Vertical-velocity gain k_v (paper: 1.9)")),
+            k_p: t.add(Var::param("k_p", p.k_p, Some("rad/s"), "Complementary-filter attitude gain k_p (paper: 1.6 pi)")),
+            k_b: t.add(Var::param("k_b", p.k_b, None, "Complementary-filter bias gain k_b (paper: 0.05)")),
+            f_min: t.add(Var::param("f_min", p.f_min, Some("N"), "Minimum thrust per rotor")),
+            f_max: t.add(Var::param("f_max", p.f_max, Some("N"), "Maximum thrust per rotor (paper: 3.5 kgf = 34.3 N)")),
+            beta_max: t.add(Var::param("beta_max", p.beta_max, Some("rad"), "Tilt limit |beta| <= beta_max (default 80 deg)")),
+            c_t: t.add(Var::param("c_t", p.c_t, None, "Thrust coefficient c_t in N/rpm^2 (paper: 1.39e-6)")),
+            c_d: t.add(Var::param("c_d", p.c_d, None, "Drag coefficient c_d in N m/rpm^2 (paper: 6.567e-8)")),
+            control_rate: t.add(Var::param("control_rate", p.control_rate_hz, None, "Control-loop rate in Hz (paper: 50)")),
+            min_cos_tilt: t.add(Var::param("min_cos_tilt", p.min_cos_tilt, None, "Below this e3^T R e3 the altitude law (33) is undefined and F_z = 0")),
+            lowpass: {
+                let first = t.add(Var::param("lowpass_acc", 10.0, None, "Estimator: accelerometer low-pass cut-off in Hz (0 = off)"));
+                t.add(Var::param("lowpass_gyro", 40.0, None, "Estimator: gyroscope low-pass cut-off in Hz (0 = off)"));
+                t.add(Var::param("lowpass_mag", 10.0, None, "Estimator: magnetometer low-pass cut-off in Hz (0 = off)"));
+                first
+            },
+            law: t.add(Var::int_param("controller", 0, "Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)")),
+            reference: t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d")),
+            use_estimator: t.add(Var::bool_param("use_estimator", false, "Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z")),
+            phase_continuous: t.add(Var::bool_param("phase_continuous", false, "Reference 1: sin(omega (t - t_segment)) instead of the paper's absolute-time form")),
+            r: {
+                let f = t.add9("R", |n, d| Var::input(n, 0.0, None, d), "Attitude R (body to inertial), input");
+                identity_start(&mut t, f)
+            },
+            omega: t.add3("Omega", |n, d| Var::input(n, 0.0, Some("rad/s"), d), "Body angular velocity"),
+            z: t.add(Var::input("z", 0.0, Some("m"), "Altitude (NWU, up)")),
+            v_z: t.add(Var::input("v_z", 0.0, Some("m/s"), "Vertical velocity")),
+            r_d: {
+                let f = t.add9("R_d", |n, d| Var::input(n, 0.0, None, d), "Desired attitude R_d (reference 0)");
+                identity_start(&mut t, f)
+            },
+            omega_d: t.add3("Omega_d", |n, d| Var::input(n, 0.0, Some("rad/s"), d), "Desired body angular velocity (reference 0)"),
+            omega_d_dot: t.add3("Omega_d_dot", |n, d| Var::input(n, 0.0, Some("rad/s2"), d), "Desired angular acceleration (reference 0)"),
+            z_d: t.add(Var::input("z_d", 0.6, Some("m"), "Desired altitude (all references)")),
+            v_zd: t.add(Var::input("v_zd", 0.0, Some("m/s"), "Desired vertical velocity (reference 0)")),
+            a_zd: t.add(Var::input("a_zd", 0.0, Some("m/s2"), "Desired vertical acceleration (reference 0)")),
+            acc: t.add3("acc", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Accelerometer specific force, body axes (estimator mode)"),
+            gyro: t.add3("gyro", |n, d| Var::input(n, 0.0, Some("rad/s"), d), "Gyroscope rate, body axes (estimator mode)"),
+            mag: t.add3("mag", |n, d| Var::input(n, 0.0, None, d), "Magnetometer field in gauss, body axes (estimator mode)"),
+            lidar_h: t.add(Var::input("lidar_h", 0.0, Some("m"), "Lidar range along body -z; <= 0 means invalid (estimator mode)")),
+            f_l: t.add(Var::output("f_l", Some("N"), true, "Left rotor thrust command")),
+            f_r: t.add(Var::output("f_r", Some("N"), true, "Right rotor thrust command")),
+            beta_l: t.add(Var::output("beta_l", Some("rad"), true, "Left tilt command")),
+            beta_r: t.add(Var::output("beta_r", Some("rad"), true, "Right tilt command")),
+            tau: t.add3("tau", |n, d| Var::output(n, Some("N.m"), true, d), "Requested torque tau_ext"),
+            f_z: t.add(Var::output("F_z", Some("N"), true, "Requested vertical body force F_z (eq. 33)")),
+            e_r: t.add3("e_R", |n, d| Var::output(n, None, true, d), "Attitude error e_R = (R_e - R_e^T)^vee (eq. 22)"),
+            e_omega: t.add3("e_Omega", |n, d| Var::output(n, Some("rad/s"), true, d), "Angular-velocity error e_Omega (eq. 18)"),
+            psi_err: t.add(Var::output("Psi", None, true, "Attitude error function Psi = tr(I - R_e) (eq. 21)")),
+            phi_d: t.add(Var::output("phi_d", Some("rad"), true, "Desired roll (ZYX)")),
+            theta_d: t.add(Var::output("theta_d", Some("rad"), true, "Desired pitch (ZYX)")),
+            psi_d: t.add(Var::output("psi_d", Some("rad"), true, "Desired yaw (ZYX)")),
+            p_l: t.add(Var::output("P_l", Some("W"), true, "Left rotor power")),
+            p_r: t.add(Var::output("P_r", Some("W"), true, "Right rotor power")),
+            saturated: t.add(Var::bool_output("saturated", true, "The allocator hit a thrust or tilt limit")),
+            saturation_bits: t.add(Var::int_output("saturation_bits", true, "Which limits: 1 f_l<min, 2 f_l>max, 4 beta_l, 8 f_r<min, 16 f_r>max, 32 beta_r, 64 F_z<=|tau_1|/l_m")),
+            faults: t.add(Var::int_output("faults", true, "1: altitude law undefined (body z not up), 2: LMI at the Euler singularity")),
+            r_hat: t.add9("R_hat", |n, d| Var::output(n, None, true, d), "Attitude used by the law (estimate in estimator mode)"),
+            b_hat: t.add3("b_hat", |n, d| Var::output(n, Some("rad/s"), true, d), "Gyro-bias estimate (estimator mode)"),
+            z_hat: t.add(Var::output("z_hat", Some("m"), true, "Altitude used by the law (estimate in estimator mode)")),
+            v_z_hat: t.add(Var::output("v_z_hat", Some("m/s"), true, "Vertical velocity used by the law (estimate in estimator mode)")),
+        };
+        (t.vars, l)
+    })
+}
+
+fn identity_start(t: &mut Table, first: usize) -> usize {
+    for k in [0, 4, 8] {
+        t.vars[first + k].start = Some(1.0);
+    }
+    first
+}
+
+fn lay() -> &'static Layout {
+    &table().1
+}
+
+/// The controller FMU's internal state.
+#[derive(Clone, Debug)]
+pub struct BicopterController {
+    params: Params,
+    law: AttitudeLaw,
+    reference: i32,
+    phase_continuous: bool,
+    estimator: Option<(Estimator, VerticalFilter)>,
+    t0: f64,
+    period: f64,
+    last_tick: i64,
+    last_eval_t: f64,
+    last_sensor_t: f64,
+}
+
+fn cutoff(hz: f64) -> Option<f64> {
+    (hz > 0.0).then_some(hz)
+}
+
+impl BicopterController {
+    fn params_from(v: &[f64]) -> Result<Params, String> {
+        let l = lay();
+        let p = Params {
+            m: v[l.m],
+            g: v[l.g],
+            inertia: [v[l.j], v[l.j + 1], v[l.j + 2]],
+            l_m: v[l.l_m],
+            l_p: v[l.l_p],
+            k_r: [v[l.k_r], v[l.k_r + 1], v[l.k_r + 2]],
+            k_omega: [v[l.k_omega], v[l.k_omega + 1], v[l.k_omega + 2]],
+            k_z: v[l.k_z],
+            k_v: v[l.k_v],
+            k_p: v[l.k_p],
+            k_b: v[l.k_b],
+            f_min: v[l.f_min],
+            f_max: v[l.f_max],
+            beta_max: v[l.beta_max],
+            c_t: v[l.c_t],
+            c_d: v[l.c_d],
+            control_rate_hz: v[l.control_rate],
+            min_cos_tilt: v[l.min_cos_tilt],
+        };
+        p.validate()
+            .map_err(|e| e.to_string().replace("control_rate_hz", "control_rate"))?;
+        Ok(p)
+    }
+
+    fn desired(&self, t: f64, v: &[f64]) -> Desired {
+        let l = lay();
+        let z_d = v[l.z_d];
+        match self.reference {
+            1 => PaperTrajectory {
+                phase_continuous: self.phase_continuous,
+                z_d,
+                ..Default::default()
+            }
+            .at(t - self.t0),
+            2 => Trajectory::Hover { z_d, psi_d: 0.0 }.at(t - self.t0),
+            _ => {
+                let r_d = get9(v, l.r_d);
+                let mut d = Desired {
+                    euler: Euler::from_rotation(&r_d),
+                    ..Default::default()
+                };
+                d.attitude.r_d = r_d;
+                d.attitude.omega_d = get3(v, l.omega_d);
+                d.attitude.omega_d_dot = get3(v, l.omega_d_dot);
+                d.euler_rate = controller::so3::body_to_euler_rates(d.euler, &d.attitude.omega_d)
+                    .unwrap_or_default();
+                d.altitude.z_d = z_d;
+                d.altitude.v_zd = v[l.v_zd];
+                d.altitude.a_zd = v[l.a_zd];
+                d
+            }
+        }
+    }
+
+    fn sample(&self, t: f64, v: &[f64]) -> ImuSample {
+        let l = lay();
+        ImuSample {
+            t,
+            acc: get3(v, l.acc),
+            gyro: get3(v, l.gyro),
+            mag: get3(v, l.mag),
+        }
+    }
+
+    /// The estimator advanced by the sensor sample at `t` (without committing it).
+    fn estimate(
+        &self,
+        t: f64,
+        v: &[f64],
+    ) -> Result<Option<(Estimator, VerticalFilter, Vec3)>, String> {
+        let Some((est, vert)) = &self.estimator else {
+            return Ok(None);
+        };
+        let (mut est, mut vert) = (*est, *vert);
+        let s = self.sample(t, v);
+        if t > self.last_sensor_t || est.filter().is_none() {
+            est.update(&s).map_err(|e| format!("estimator: {e}"))?;
+            let dt = if self.last_sensor_t.is_finite() {
+                t - self.last_sensor_t
+            } else {
+                0.0
+            };
+            let f = est.filter().expect("updated");
+            let h = v[lay().lidar_h];
+            let z_m = (h > 0.0).then(|| controller::estimation::lidar::altitude(&f.r_hat, h));
+            vert.update(&f.r_hat, &s.acc, self.params.g, z_m, dt);
+        }
+        let f = est.filter().expect("updated");
+        let omega = s.gyro - f.b_hat;
+        Ok(Some((est, vert, omega)))
+    }
+}
+
+impl Model for BicopterController {
+    const IDENTIFIER: &'static str = "BicopterController";
+    const DESCRIPTION: &'static str =
+        "Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela & Muralidharan 2024)";
+    const NOTES: &'static str = "Inputs R[i,j] (row-major), Omega, z and v_z come from the plant; outputs f_l, f_r, beta_l and beta_r drive it. The output names of BicopterPlant equal these input names, so a master can connect by name.
+
+The control law runs at control_rate Hz on ticks t0 + k/control_rate. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate reproduces the native simulator exactly.
+
+reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. use_estimator = true estimates the attitude from acc, gyro and mag (TRIAD + the complementary filter of eq. 46) and the altitude from lidar_h fused with acc. The filter state advances in fmi2DoStep.";
+
+    fn variables() -> &'static [Var] {
+        &table().0
+    }
+
+    fn new() -> Self {
+        Self {
+            params: Params::PAPER,
+            law: AttitudeLaw::Geometric,
+            reference: 0,
+            phase_continuous: false,
+            estimator: None,
+            t0: 0.0,
+            period: 0.02,
+            last_tick: -1,
+            last_eval_t: f64::NAN,
+            last_sensor_t: f64::NEG_INFINITY,
+        }
+    }
+
+    fn initialize(&mut self, t0: f64, v: &mut [f64]) -> Result<(), String> {
+        let l = lay();
+        self.params = Self::params_from(v)?;
+        self.law = match v[l.law] as i32 {
+            0 => AttitudeLaw::Geometric,
+            1 => AttitudeLaw::Lmi,
+            k => {
+                return Err(format!(
+                    "parameter `controller` = {k}: use 0 (geometric) or 1 (LMI)"
+                ))
+            }
+        };
+        self.reference = v[l.reference] as i32;
+        if !(0..=2).contains(&self.reference) {
+            return Err(format!(
+                "parameter `reference` = {}: use 0 (inputs), 1 (paper eq. 36) or 2 (hover)",
+                self.reference
+            ));
+        }
+        self.phase_continuous = v[l.phase_continuous] != 0.0;
+        for (k, name) in ["lowpass_acc", "lowpass_gyro", "lowpass_mag"]
+            .iter()
+            .enumerate()
+        {
+            if v[l.lowpass + k] < 0.0 {
+                return Err(format!(
+                    "parameter `{name}` = {} must be >= 0 (0 = off)",
+                    v[l.lowpass + k]
+                ));
+            }
+        }
+        self.estimator = (v[l.use_estimator] != 0.0).then(|| {
+            let cfg = EstimatorConfig {
+                k_p: self.params.k_p,
+                k_b: self.params.k_b,
+                acc_cutoff_hz: cutoff(v[l.lowpass]),
+                gyro_cutoff_hz: cutoff(v[l.lowpass + 1]),
+                mag_cutoff_hz: cutoff(v[l.lowpass + 2]),
+                ..Default::default()
+            };
+            (Estimator::new(cfg), VerticalFilter::default())
+        });
+        self.t0 = t0;
+        self.period = self.params.control_period();
+        self.last_tick = -1;
+        self.last_eval_t = f64::NAN;
+        self.last_sensor_t = f64::NEG_INFINITY;
+        Ok(())
+    }
+
+    fn calculate(&mut self, t: f64, v: &mut [f64]) -> Result<(), String> {
+        let l = lay();
+        let tick = ((t - self.t0) / self.period + 1e-9).floor() as i64;
+        let same_instant = (t - self.last_eval_t).abs() <= 1e-12 * t.abs().max(1.0);
+        if tick <= self.last_tick && !same_instant {
+            return Ok(()); // between ticks: hold
+        }
+        let (m, b_hat) = match self.estimate(t, v)? {
+            None => (
+                Measured {
+                    r: get9(v, l.r),
+                    omega: get3(v, l.omega),
+                    z: v[l.z],
+                    v_z: v[l.v_z],
+                },
+                Vec3::zeros(),
+            ),
+            Some((est, vert, omega)) => {
+                let f = est.filter().expect("initialised");
+                (
+                    Measured {
+                        r: f.r_hat,
+                        omega,
+                        z: vert.z,
+                        v_z: vert.v_z,
+                    },
+                    f.b_hat,
+                )
+            }
+        };
+        // on a tick, evaluate the reference at t0 + k T exactly (not at an accumulated sum
+        // of steps), so that jumps of eq. (36) fall on the same samples as the native loop
+        let t_tick = self.t0 + tick as f64 * self.period;
+        let t_ref = if (t - t_tick).abs() <= 1e-9 * self.period {
+            t_tick
+        } else {
+            t
+        };
+        let d = self.desired(t_ref, v);
+        let out = control::step(&self.params, self.law, &m, &d).map_err(|e| e.to_string())?;
+        let a = out.allocation.actuators;
+        v[l.f_l] = a.f_l;
+        v[l.f_r] = a.f_r;
+        v[l.beta_l] = a.beta_l;
+        v[l.beta_r] = a.beta_r;
+        put3(v, l.tau, &out.tau);
+        v[l.f_z] = out.f_z;
+        put3(v, l.e_r, &out.errors.e_r);
+        put3(v, l.e_omega, &out.errors.e_omega);
+        v[l.psi_err] = out.errors.psi;
+        v[l.phi_d] = d.euler.phi;
+        v[l.theta_d] = d.euler.theta;
+        v[l.psi_d] = d.euler.psi;
+        v[l.p_l] = out.power_l.power;
+        v[l.p_r] = out.power_r.power;
+        v[l.saturated] = (!out.allocation.saturation.is_none()) as u8 as f64;
+        v[l.saturation_bits] = out.allocation.saturation.0 as f64;
+        v[l.faults] = out.faults.0 as f64;
+        put9(v, l.r_hat, &m.r);
+        put3(v, l.b_hat, &b_hat);
+        v[l.z_hat] = m.z;
+        v[l.v_z_hat] = m.v_z;
+        self.last_tick = tick.max(self.last_tick);
+        self.last_eval_t = t;
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, _h: f64, v: &mut [f64]) -> Result<(), String> {
+        // commit the estimator update with the sensor sample at t
+        if let Some((est, vert, _)) = self.estimate(t, v)? {
+            self.estimator = Some((est, vert));
+            self.last_sensor_t = t;
+        }
+        Ok(())
+    }
+
+    fn save(&self, out: &mut Vec<f64>) {
+        out.extend_from_slice(&[
+            self.t0,
+            self.period,
+            self.last_tick as f64,
+            self.last_eval_t,
+            self.last_sensor_t,
+        ]);
+        match &self.estimator {
+            None => out.push(0.0),
+            Some((est, vert)) => {
+                out.push(1.0);
+                out.extend_from_slice(&est.state());
+                out.extend_from_slice(&vert.state());
+            }
+        }
+    }
+
+    fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
+        let bad = || "controller state: truncated or malformed".to_string();
+        let head = d.get(..6).ok_or_else(bad)?;
+        let (flag, rest) = (head[5], &d[6..]);
+        // rebuild parameters and mode from the restored values, then the dynamic state
+        let mut v = values.to_vec();
+        self.initialize(head[0], &mut v)?;
+        match (flag != 0.0, &mut self.estimator) {
+            (false, _) if rest.is_empty() => {}
+            (true, Some((est, vert))) if rest.len() == Estimator::STATE_LEN + 3 => {
+                est.set_state(
+                    rest[..Estimator::STATE_LEN]
+                        .try_into()
+                        .expect("length checked"),
+                );
+                vert.set_state(
+                    rest[Estimator::STATE_LEN..]
+                        .try_into()
+                        .expect("length checked"),
+                );
+            }
+            _ => {
+                return Err("controller state: estimator mode differs from this instance's".into())
+            }
+        }
+        self.t0 = head[0];
+        self.period = head[1];
+        self.last_tick = head[2] as i64;
+        self.last_eval_t = head[3];
+        self.last_sensor_t = head[4];
+        Ok(())
+    }
+}

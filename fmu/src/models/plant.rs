@@ -1,0 +1,524 @@
+//! `BicopterPlant`: the rigid-body dynamics of eqs. (6)-(7) integrated with RKMK4 in
+//! `ceil(h / h_max)` equal sub-steps per communication step (the native simulator's rule),
+//! with optional actuator models and seeded LSM9DS1-like sensor outputs.
+//!
+//! Outputs are functions of the state only (no direct feedthrough). `acc` is the specific
+//! force at the end of the last step under the input held during it.
+
+use crate::model::{put3, put9, Model, Table, Var};
+use controller::allocation::{forward, Actuators};
+use controller::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
+use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
+use controller::params::Params;
+use controller::so3::{Euler, Mat3, Vec3};
+use std::sync::OnceLock;
+
+#[derive(Debug)]
+struct Layout {
+    m: usize,
+    g: usize,
+    j: usize,
+    l_m: usize,
+    l_p: usize,
+    xi0: usize,
+    v0: usize,
+    euler0: usize,
+    omega0: usize,
+    h_max: usize,
+    servo_tau: usize,
+    servo_rate_max: usize,
+    motor_tau: usize,
+    acc_sigma: usize,
+    gyro_sigma: usize,
+    mag_sigma: usize,
+    gyro_bias: usize,
+    gyro_bias_walk: usize,
+    field: usize,
+    hard_iron: usize,
+    lever_arm: usize,
+    lidar_sigma: usize,
+    seed: usize,
+    // inputs
+    f_l: usize,
+    // outputs
+    xi: usize,
+    v: usize,
+    z: usize,
+    v_z: usize,
+    r: usize,
+    omega: usize,
+    euler: usize,
+    acc: usize,
+    gyro: usize,
+    mag: usize,
+    lidar_h: usize,
+}
+
+fn table() -> &'static (Vec<Var>, Layout) {
+    static T: OnceLock<(Vec<Var>, Layout)> = OnceLock::new();
+    T.get_or_init(|| {
+        let p = Params::PAPER;
+        let mut t = Table::default();
+        let zero3 = |u: Option<&'static str>| move |n: String, d: String| Var::param(n, 0.0, u, d);
+        let set3 = |t: &mut Table, first: usize, x: [f64; 3]| {
+            for (i, x) in x.iter().enumerate() {
+                t.vars[first + i].start = Some(*x);
+            }
+            first
+        };
+        let l = Layout {
+            m: t.add(Var::param("m", p.m, Some("kg"), "Mass (paper: 4.7 kg)")),
+            g: t.add(Var::param("g", p.g, Some("m/s2"), "Gravity (paper: 9.8)")),
+            j: {
+                let f = t.add3(
+                    "J",
+                    zero3(Some("kg.m2")),
+                    "Principal inertia J = diag(0.366, 0.171, 0.391)",
+                );
+                set3(&mut t, f, p.inertia)
+            },
+            l_m: t.add(Var::param(
+                "l_m",
+                p.l_m,
+                Some("m"),
+                "Lateral rotor arm l_m (paper: 0.2539 m)",
+            )),
+            l_p: t.add(Var::param(
+                "l_p",
+                p.l_p,
+                Some("m"),
+                "Vertical rotor arm l_p (paper: 0.1483 m)",
+            )),
+            xi0: t.add3("xi0", zero3(Some("m")), "Initial position, NWU"),
+            v0: t.add3("v0", zero3(Some("m/s")), "Initial velocity, NWU"),
+            euler0: {
+                let f = t.add(Var::param("phi0", 0.0, Some("rad"), "Initial roll (ZYX)"));
+                t.add(Var::param(
+                    "theta0",
+                    0.0,
+                    Some("rad"),
+                    "Initial pitch (ZYX)",
+                ));
+                t.add(Var::param("psi0", 0.0, Some("rad"), "Initial yaw (ZYX)"));
+                f
+            },
+            omega0: t.add3(
+                "Omega0",
+                zero3(Some("rad/s")),
+                "Initial body angular velocity",
+            ),
+            h_max: t.add(Var::param(
+                "h_max",
+                1e-3,
+                Some("s"),
+                "Largest internal RKMK4 step",
+            )),
+            servo_tau: t.add(Var::param(
+                "servo_tau",
+                0.0,
+                Some("s"),
+                "Servo first-order lag (0 = none)",
+            )),
+            servo_rate_max: t.add(Var::param(
+                "servo_rate_max",
+                0.0,
+                Some("rad/s"),
+                "Servo slew-rate limit (0 = none; AX-12A about 6.2)",
+            )),
+            motor_tau: t.add(Var::param(
+                "motor_tau",
+                0.0,
+                Some("s"),
+                "Motor thrust first-order lag (0 = none)",
+            )),
+            acc_sigma: t.add(Var::param(
+                "acc_sigma",
+                0.0,
+                Some("m/s2"),
+                "Accelerometer white noise per sample (0 = ideal)",
+            )),
+            gyro_sigma: t.add(Var::param(
+                "gyro_sigma",
+                0.0,
+                Some("rad/s"),
+                "Gyroscope white noise per sample (0 = ideal)",
+            )),
+            mag_sigma: t.add(Var::param(
+                "mag_sigma",
+                0.0,
+                None,
+                "Magnetometer white noise per sample, gauss (0 = ideal)",
+            )),
+            gyro_bias: t.add3("gyro_bias", zero3(Some("rad/s")), "Initial gyro bias"),
+            gyro_bias_walk: t.add(Var::param(
+                "gyro_bias_walk",
+                0.0,
+                None,
+                "Gyro bias random walk, rad/s per sqrt(s) (0 = constant)",
+            )),
+            field: {
+                let f = t.add3("field", zero3(None), "Local magnetic field, NWU, gauss");
+                set3(&mut t, f, MagneticModel::default().field_nwu)
+            },
+            hard_iron: t.add3(
+                "hard_iron",
+                zero3(None),
+                "Magnetometer hard-iron offset, gauss",
+            ),
+            lever_arm: t.add3(
+                "lever_arm",
+                zero3(Some("m")),
+                "IMU position from the centre of mass, body frame",
+            ),
+            lidar_sigma: t.add(Var::param(
+                "lidar_sigma",
+                0.0,
+                Some("m"),
+                "Lidar range white noise (0 = ideal)",
+            )),
+            seed: t.add(Var::int_param("seed", 1, "Seed of the sensor noise")),
+            f_l: {
+                let f = t.add(Var::input("f_l", 0.0, Some("N"), "Left rotor thrust"));
+                t.add(Var::input("f_r", 0.0, Some("N"), "Right rotor thrust"));
+                t.add(Var::input(
+                    "beta_l",
+                    0.0,
+                    Some("rad"),
+                    "Left rotor tilt about body y",
+                ));
+                t.add(Var::input(
+                    "beta_r",
+                    0.0,
+                    Some("rad"),
+                    "Right rotor tilt about body y",
+                ));
+                f
+            },
+            xi: t.add3(
+                "xi",
+                |n, d| Var::output(n, Some("m"), false, d),
+                "Position of the centre of mass, NWU",
+            ),
+            v: t.add3(
+                "v",
+                |n, d| Var::output(n, Some("m/s"), false, d),
+                "Velocity, NWU",
+            ),
+            z: t.add(Var::output("z", Some("m"), false, "Altitude xi[3]")),
+            v_z: t.add(Var::output(
+                "v_z",
+                Some("m/s"),
+                false,
+                "Vertical velocity v[3]",
+            )),
+            r: t.add9(
+                "R",
+                |n, d| Var::output(n, None, false, d),
+                "Attitude R (body to inertial)",
+            ),
+            omega: t.add3(
+                "Omega",
+                |n, d| Var::output(n, Some("rad/s"), false, d),
+                "Body angular velocity",
+            ),
+            euler: {
+                let f = t.add(Var::output("phi", Some("rad"), false, "Roll (ZYX)"));
+                t.add(Var::output("theta", Some("rad"), false, "Pitch (ZYX)"));
+                t.add(Var::output("psi", Some("rad"), false, "Yaw (ZYX)"));
+                f
+            },
+            acc: t.add3(
+                "acc",
+                |n, d| Var::output(n, Some("m/s2"), false, d),
+                "Accelerometer: specific force at the IMU, body axes",
+            ),
+            gyro: t.add3(
+                "gyro",
+                |n, d| Var::output(n, Some("rad/s"), false, d),
+                "Gyroscope: body rate plus bias and noise",
+            ),
+            mag: t.add3(
+                "mag",
+                |n, d| Var::output(n, None, false, d),
+                "Magnetometer, body axes, gauss",
+            ),
+            lidar_h: t.add(Var::output(
+                "lidar_h",
+                Some("m"),
+                false,
+                "Lidar range along body -z to the ground z = 0; -1 when invalid",
+            )),
+        };
+        (t.vars, l)
+    })
+}
+
+fn lay() -> &'static Layout {
+    &table().1
+}
+
+/// The plant FMU's internal state.
+#[derive(Clone, Debug)]
+pub struct BicopterPlant {
+    plant: Plant,
+    sensors: SensorModel,
+    held: Actuators,
+    h_max: f64,
+    lidar_sigma: f64,
+    lidar_h: f64,
+    readings: [Vec3; 3],
+}
+
+fn p3(v: &[f64], at: usize) -> [f64; 3] {
+    [v[at], v[at + 1], v[at + 2]]
+}
+
+impl BicopterPlant {
+    fn truth(&self) -> Truth {
+        let p = &self.plant;
+        let s = &p.state;
+        let w = forward(&p.params, &p.actuators);
+        let j = Vec3::from(p.params.inertia);
+        let torque = w.torque + p.disturbance.torque_body;
+        Truth {
+            r: s.r,
+            omega: s.omega,
+            omega_dot: (torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j),
+            accel: p.acceleration(s, &w.force),
+        }
+    }
+
+    fn sense(&mut self, dt: f64) {
+        let truth = self.truth();
+        let r = self.sensors.sample(&truth, dt);
+        self.readings = [r.acc, r.gyro, r.mag];
+        let s = &self.plant.state;
+        let c = s.r[(2, 2)];
+        self.lidar_h = if c > 0.05 && s.xi.z >= 0.0 {
+            (s.xi.z / c
+                + self.lidar_sigma
+                    * controller::estimation::rng::Rng::new(self.sensors_seed_mix(s.xi.z)).normal())
+            .max(0.0)
+        } else {
+            -1.0
+        };
+    }
+
+    /// A reproducible noise source for the lidar that does not disturb the IMU stream.
+    fn sensors_seed_mix(&self, z: f64) -> u64 {
+        z.to_bits() ^ 0x9E37_79B9_7F4A_7C15
+    }
+}
+
+impl Model for BicopterPlant {
+    const IDENTIFIER: &'static str = "BicopterPlant";
+    const DESCRIPTION: &'static str = "Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs";
+    const NOTES: &'static str = "Inputs f_l, f_r, beta_l and beta_r are held over each communication step. The step is integrated in ceil(h / h_max) equal RKMK4 sub-steps, the same rule as the native simulator, so that controller + plant reproduce it.
+
+Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. There is no ground: the vehicle falls freely without thrust. Position is not controlled, so XY drifts (paper fig. 12).";
+
+    fn variables() -> &'static [Var] {
+        &table().0
+    }
+
+    fn new() -> Self {
+        Self {
+            plant: Plant::new(Params::PAPER, RigidBodyState::default()),
+            sensors: SensorModel::new(
+                9.8,
+                Vec3::zeros(),
+                SensorNoise::ideal(),
+                MagneticModel::default(),
+                1,
+            ),
+            held: Actuators::default(),
+            h_max: 1e-3,
+            lidar_sigma: 0.0,
+            lidar_h: -1.0,
+            readings: [Vec3::zeros(); 3],
+        }
+    }
+
+    fn initialize(&mut self, _t0: f64, v: &mut [f64]) -> Result<(), String> {
+        let l = lay();
+        let mut p = Params::PAPER;
+        p.m = v[l.m];
+        p.g = v[l.g];
+        p.inertia = p3(v, l.j);
+        p.l_m = v[l.l_m];
+        p.l_p = v[l.l_p];
+        for (name, x) in [
+            ("m", p.m),
+            ("g", p.g),
+            ("J[1]", p.inertia[0]),
+            ("J[2]", p.inertia[1]),
+            ("J[3]", p.inertia[2]),
+            ("l_m", p.l_m),
+            ("l_p", p.l_p),
+            ("h_max", v[l.h_max]),
+        ] {
+            if x <= 0.0 {
+                return Err(format!("parameter `{name}` = {x} must be positive"));
+            }
+        }
+        for (name, at) in [
+            ("servo_tau", l.servo_tau),
+            ("servo_rate_max", l.servo_rate_max),
+            ("motor_tau", l.motor_tau),
+            ("acc_sigma", l.acc_sigma),
+            ("gyro_sigma", l.gyro_sigma),
+            ("mag_sigma", l.mag_sigma),
+            ("gyro_bias_walk", l.gyro_bias_walk),
+            ("lidar_sigma", l.lidar_sigma),
+        ] {
+            if v[at] < 0.0 {
+                return Err(format!("parameter `{name}` = {} must be >= 0", v[at]));
+            }
+        }
+        let state = RigidBodyState {
+            xi: Vec3::from(p3(v, l.xi0)),
+            v: Vec3::from(p3(v, l.v0)),
+            r: Euler::new(v[l.euler0], v[l.euler0 + 1], v[l.euler0 + 2]).to_rotation(),
+            omega: Vec3::from(p3(v, l.omega0)),
+        };
+        self.plant = Plant::new(p, state);
+        self.plant.actuator_model = ActuatorModel {
+            servo_tau: v[l.servo_tau],
+            servo_rate_max: v[l.servo_rate_max],
+            motor_tau: v[l.motor_tau],
+        };
+        self.held = Actuators {
+            f_l: v[l.f_l],
+            f_r: v[l.f_l + 1],
+            beta_l: v[l.f_l + 2],
+            beta_r: v[l.f_l + 3],
+        };
+        if !self.plant.actuator_model.is_active() {
+            self.plant.actuators = self.held;
+        }
+        self.h_max = v[l.h_max];
+        self.lidar_sigma = v[l.lidar_sigma];
+        let noise = SensorNoise {
+            acc_sigma: v[l.acc_sigma],
+            gyro_sigma: v[l.gyro_sigma],
+            mag_sigma: v[l.mag_sigma],
+            gyro_bias: p3(v, l.gyro_bias),
+            gyro_bias_walk: v[l.gyro_bias_walk],
+        };
+        let magnetic = MagneticModel {
+            field_nwu: p3(v, l.field),
+            hard_iron: p3(v, l.hard_iron),
+            ..MagneticModel::default()
+        };
+        self.sensors = SensorModel::new(
+            p.g,
+            Vec3::from(p3(v, l.lever_arm)),
+            noise,
+            magnetic,
+            v[l.seed] as i64 as u64,
+        );
+        self.sense(0.0);
+        Ok(())
+    }
+
+    fn calculate(&mut self, _t: f64, v: &mut [f64]) -> Result<(), String> {
+        let l = lay();
+        let s = self.plant.state;
+        put3(v, l.xi, &s.xi);
+        put3(v, l.v, &s.v);
+        v[l.z] = s.xi.z;
+        v[l.v_z] = s.v.z;
+        put9(v, l.r, &s.r);
+        put3(v, l.omega, &s.omega);
+        let e = Euler::from_rotation(&s.r);
+        v[l.euler] = e.phi;
+        v[l.euler + 1] = e.theta;
+        v[l.euler + 2] = e.psi;
+        put3(v, l.acc, &self.readings[0]);
+        put3(v, l.gyro, &self.readings[1]);
+        put3(v, l.mag, &self.readings[2]);
+        v[l.lidar_h] = self.lidar_h;
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64, v: &mut [f64]) -> Result<(), String> {
+        let l = lay();
+        self.held = Actuators {
+            f_l: v[l.f_l],
+            f_r: v[l.f_l + 1],
+            beta_l: v[l.f_l + 2],
+            beta_r: v[l.f_l + 3],
+        };
+        self.plant
+            .advance(&Input::Actuators(self.held), h, self.h_max);
+        if !self.plant.state.is_finite() {
+            return Err("the state became non-finite (inputs too large?)".into());
+        }
+        self.sense(h);
+        Ok(())
+    }
+
+    fn save(&self, out: &mut Vec<f64>) {
+        let s = &self.plant.state;
+        out.extend(
+            s.xi.iter()
+                .chain(s.v.iter())
+                .chain(s.r.transpose().iter())
+                .chain(s.omega.iter()),
+        );
+        let a = self.plant.actuators;
+        out.extend_from_slice(&[a.f_l, a.f_r, a.beta_l, a.beta_r]);
+        let h = self.held;
+        out.extend_from_slice(&[h.f_l, h.f_r, h.beta_l, h.beta_r, self.lidar_h]);
+        out.extend(self.sensors.gyro_bias().iter());
+        for r in &self.readings {
+            out.extend(r.iter());
+        }
+        // the noise stream, bit for bit
+        let rng = self.sensors.rng();
+        out.extend(rng.state().iter().map(|w| f64::from_bits(*w)));
+        out.push(rng.spare().is_some() as u8 as f64);
+        out.push(f64::from_bits(rng.spare().unwrap_or(0)));
+    }
+
+    fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
+        if d.len() != 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6 {
+            return Err("plant state: wrong length".into());
+        }
+        let mut v = values.to_vec();
+        self.initialize(0.0, &mut v)?;
+        self.plant.state = RigidBodyState {
+            xi: Vec3::new(d[0], d[1], d[2]),
+            v: Vec3::new(d[3], d[4], d[5]),
+            r: Mat3::from_row_slice(&d[6..15]),
+            omega: Vec3::new(d[15], d[16], d[17]),
+        };
+        self.plant.actuators = Actuators {
+            f_l: d[18],
+            f_r: d[19],
+            beta_l: d[20],
+            beta_r: d[21],
+        };
+        self.held = Actuators {
+            f_l: d[22],
+            f_r: d[23],
+            beta_l: d[24],
+            beta_r: d[25],
+        };
+        self.lidar_h = d[26];
+        self.sensors.set_gyro_bias(Vec3::new(d[27], d[28], d[29]));
+        for k in 0..3 {
+            self.readings[k] = Vec3::new(d[30 + 3 * k], d[31 + 3 * k], d[32 + 3 * k]);
+        }
+        let words = [
+            d[39].to_bits(),
+            d[40].to_bits(),
+            d[41].to_bits(),
+            d[42].to_bits(),
+        ];
+        let spare = (d[43] != 0.0).then(|| d[44].to_bits());
+        self.sensors
+            .set_rng(controller::estimation::rng::Rng::from_state(words, spare));
+        Ok(())
+    }
+}

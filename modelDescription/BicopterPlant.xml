@@ -1,0 +1,348 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{f36e3bb9-10ca-3f8d-900d-7b8f9dc1cbb4}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Initialisation, steps, resets, state save and restore"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusError" description="Errors (always logged)"/>
+    <Category name="logCalls" description="Every FMI call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="60.0" stepSize="0.02"/>
+  <ModelVariables>
+    <ScalarVariable name="m" valueReference="0" description="Mass (paper: 4.7 kg)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.7" unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="g" valueReference="1" description="Gravity (paper: 9.8)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="9.8" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="J[1]" valueReference="2" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.366" unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="J[2]" valueReference="3" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.171" unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="J[3]" valueReference="4" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.391" unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="l_m" valueReference="5" description="Lateral rotor arm l_m (paper: 0.2539 m)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.2539" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="l_p" valueReference="6" description="Vertical rotor arm l_p (paper: 0.1483 m)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1483" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi0[1]" valueReference="7" description="Initial position, NWU, component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi0[2]" valueReference="8" description="Initial position, NWU, component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi0[3]" valueReference="9" description="Initial position, NWU, component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="v0[1]" valueReference="10" description="Initial velocity, NWU, component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="v0[2]" valueReference="11" description="Initial velocity, NWU, component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="v0[3]" valueReference="12" description="Initial velocity, NWU, component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="phi0" valueReference="13" description="Initial roll (ZYX)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta0" valueReference="14" description="Initial pitch (ZYX)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="psi0" valueReference="15" description="Initial yaw (ZYX)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega0[1]" valueReference="16" description="Initial body angular velocity, component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega0[2]" valueReference="17" description="Initial body angular velocity, component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega0[3]" valueReference="18" description="Initial body angular velocity, component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="h_max" valueReference="19" description="Largest internal RKMK4 step" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="servo_tau" valueReference="20" description="Servo first-order lag (0 = none)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="servo_rate_max" valueReference="21" description="Servo slew-rate limit (0 = none; AX-12A about 6.2)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="motor_tau" valueReference="22" description="Motor thrust first-order lag (0 = none)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc_sigma" valueReference="23" description="Accelerometer white noise per sample (0 = ideal)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_sigma" valueReference="24" description="Gyroscope white noise per sample (0 = ideal)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="mag_sigma" valueReference="25" description="Magnetometer white noise per sample, gauss (0 = ideal)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_bias[1]" valueReference="26" description="Initial gyro bias, component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_bias[2]" valueReference="27" description="Initial gyro bias, component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_bias[3]" valueReference="28" description="Initial gyro bias, component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_bias_walk" valueReference="29" description="Gyro bias random walk, rad/s per sqrt(s) (0 = constant)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="field[1]" valueReference="30" description="Local magnetic field, NWU, gauss, component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="field[2]" valueReference="31" description="Local magnetic field, NWU, gauss, component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="field[3]" valueReference="32" description="Local magnetic field, NWU, gauss, component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="hard_iron[1]" valueReference="33" description="Magnetometer hard-iron offset, gauss, component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hard_iron[2]" valueReference="34" description="Magnetometer hard-iron offset, gauss, component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hard_iron[3]" valueReference="35" description="Magnetometer hard-iron offset, gauss, component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="lever_arm[1]" valueReference="36" description="IMU position from the centre of mass, body frame, component 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="lever_arm[2]" valueReference="37" description="IMU position from the centre of mass, body frame, component 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="lever_arm[3]" valueReference="38" description="IMU position from the centre of mass, body frame, component 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="lidar_sigma" valueReference="39" description="Lidar range white noise (0 = ideal)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="seed" valueReference="40" description="Seed of the sensor noise" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_l" valueReference="41" description="Left rotor thrust" causality="input" variability="continuous">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_r" valueReference="42" description="Right rotor thrust" causality="input" variability="continuous">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta_l" valueReference="43" description="Left rotor tilt about body y" causality="input" variability="continuous">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta_r" valueReference="44" description="Right rotor tilt about body y" causality="input" variability="continuous">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi[1]" valueReference="45" description="Position of the centre of mass, NWU, component 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi[2]" valueReference="46" description="Position of the centre of mass, NWU, component 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi[3]" valueReference="47" description="Position of the centre of mass, NWU, component 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="v[1]" valueReference="48" description="Velocity, NWU, component 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="v[2]" valueReference="49" description="Velocity, NWU, component 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="v[3]" valueReference="50" description="Velocity, NWU, component 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="z" valueReference="51" description="Altitude xi[3]" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_z" valueReference="52" description="Vertical velocity v[3]" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="R[1,1]" valueReference="53" description="Attitude R (body to inertial), row 1 column 1" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[1,2]" valueReference="54" description="Attitude R (body to inertial), row 1 column 2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[1,3]" valueReference="55" description="Attitude R (body to inertial), row 1 column 3" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[2,1]" valueReference="56" description="Attitude R (body to inertial), row 2 column 1" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[2,2]" valueReference="57" description="Attitude R (body to inertial), row 2 column 2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[2,3]" valueReference="58" description="Attitude R (body to inertial), row 2 column 3" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[3,1]" valueReference="59" description="Attitude R (body to inertial), row 3 column 1" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[3,2]" valueReference="60" description="Attitude R (body to inertial), row 3 column 2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="R[3,3]" valueReference="61" description="Attitude R (body to inertial), row 3 column 3" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega[1]" valueReference="62" description="Body angular velocity, component 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega[2]" valueReference="63" description="Body angular velocity, component 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega[3]" valueReference="64" description="Body angular velocity, component 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="phi" valueReference="65" description="Roll (ZYX)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta" valueReference="66" description="Pitch (ZYX)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="psi" valueReference="67" description="Yaw (ZYX)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc[1]" valueReference="68" description="Accelerometer: specific force at the IMU, body axes, component 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc[2]" valueReference="69" description="Accelerometer: specific force at the IMU, body axes, component 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc[3]" valueReference="70" description="Accelerometer: specific force at the IMU, body axes, component 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro[1]" valueReference="71" description="Gyroscope: body rate plus bias and noise, component 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro[2]" valueReference="72" description="Gyroscope: body rate plus bias and noise, component 2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro[3]" valueReference="73" description="Gyroscope: body rate plus bias and noise, component 3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="mag[1]" valueReference="74" description="Magnetometer, body axes, gauss, component 1" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="mag[2]" valueReference="75" description="Magnetometer, body axes, gauss, component 2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="mag[3]" valueReference="76" description="Magnetometer, body axes, gauss, component 3" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="lidar_h" valueReference="77" description="Lidar range along body -z to the ground z = 0; -1 when invalid" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
+      <Unknown index="78" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
