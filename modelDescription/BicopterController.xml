@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{f5ddc4de-798c-820e-317f-68b4e5c0d6b1}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{9b314be7-edc0-0670-deb6-814bf7786e93}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -263,7 +263,7 @@
     <ScalarVariable name="mag[3]" valueReference="71" description="Magnetometer field in gauss, body axes (estimator mode), component 3" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="lidar_h" valueReference="72" description="Lidar range along body -z; &lt;= 0 means invalid (estimator mode)" causality="input" variability="continuous">
+    <ScalarVariable name="lidar_h" valueReference="72" description="Lidar range along body -z; negative means invalid (estimator mode)" causality="input" variability="continuous">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="f_l" valueReference="73" description="Left rotor thrust command" causality="output" variability="continuous" initial="calculated">
@@ -332,7 +332,7 @@
     <ScalarVariable name="saturation_bits" valueReference="94" description="Which limits: 1 f_l&lt;min, 2 f_l&gt;max, 4 beta_l, 8 f_r&lt;min, 16 f_r&gt;max, 32 beta_r, 64 F_z&lt;=|tau_1|/l_m" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="faults" valueReference="95" description="1: altitude law undefined (body z not up), 2: LMI at the Euler singularity" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="faults" valueReference="95" description="1: altitude law undefined (body z not up), 2: LMI at the Euler singularity, 4: estimator has no attitude yet (motors off)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="R_hat[1,1]" valueReference="96" description="Attitude used by the law (estimate in estimator mode), row 1 column 1" causality="output" variability="continuous" initial="calculated">

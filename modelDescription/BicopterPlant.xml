@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{f36e3bb9-10ca-3f8d-900d-7b8f9dc1cbb4}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{3b410bd2-c336-599c-c12a-e409af935327}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -161,121 +161,123 @@
     <ScalarVariable name="seed" valueReference="40" description="Seed of the sensor noise" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="f_l" valueReference="41" description="Left rotor thrust" causality="input" variability="continuous">
+    <ScalarVariable name="ground" valueReference="41" description="Model the ground z = 0: the vehicle rests on it until the thrust lifts it (off: free fall)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_l" valueReference="42" description="Left rotor thrust" causality="input" variability="continuous">
       <Real start="0.0" unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="f_r" valueReference="42" description="Right rotor thrust" causality="input" variability="continuous">
+    <ScalarVariable name="f_r" valueReference="43" description="Right rotor thrust" causality="input" variability="continuous">
       <Real start="0.0" unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_l" valueReference="43" description="Left rotor tilt about body y" causality="input" variability="continuous">
+    <ScalarVariable name="beta_l" valueReference="44" description="Left rotor tilt about body y" causality="input" variability="continuous">
       <Real start="0.0" unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_r" valueReference="44" description="Right rotor tilt about body y" causality="input" variability="continuous">
+    <ScalarVariable name="beta_r" valueReference="45" description="Right rotor tilt about body y" causality="input" variability="continuous">
       <Real start="0.0" unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="xi[1]" valueReference="45" description="Position of the centre of mass, NWU, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi[1]" valueReference="46" description="Position of the centre of mass, NWU, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="xi[2]" valueReference="46" description="Position of the centre of mass, NWU, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi[2]" valueReference="47" description="Position of the centre of mass, NWU, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="xi[3]" valueReference="47" description="Position of the centre of mass, NWU, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi[3]" valueReference="48" description="Position of the centre of mass, NWU, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="v[1]" valueReference="48" description="Velocity, NWU, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[1]" valueReference="49" description="Velocity, NWU, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="v[2]" valueReference="49" description="Velocity, NWU, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[2]" valueReference="50" description="Velocity, NWU, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="v[3]" valueReference="50" description="Velocity, NWU, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[3]" valueReference="51" description="Velocity, NWU, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="z" valueReference="51" description="Altitude xi[3]" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z" valueReference="52" description="Altitude xi[3]" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="v_z" valueReference="52" description="Vertical velocity v[3]" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v_z" valueReference="53" description="Vertical velocity v[3]" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,1]" valueReference="53" description="Attitude R (body to inertial), row 1 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[1,1]" valueReference="54" description="Attitude R (body to inertial), row 1 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,2]" valueReference="54" description="Attitude R (body to inertial), row 1 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[1,2]" valueReference="55" description="Attitude R (body to inertial), row 1 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,3]" valueReference="55" description="Attitude R (body to inertial), row 1 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[1,3]" valueReference="56" description="Attitude R (body to inertial), row 1 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,1]" valueReference="56" description="Attitude R (body to inertial), row 2 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[2,1]" valueReference="57" description="Attitude R (body to inertial), row 2 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,2]" valueReference="57" description="Attitude R (body to inertial), row 2 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[2,2]" valueReference="58" description="Attitude R (body to inertial), row 2 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,3]" valueReference="58" description="Attitude R (body to inertial), row 2 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[2,3]" valueReference="59" description="Attitude R (body to inertial), row 2 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,1]" valueReference="59" description="Attitude R (body to inertial), row 3 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[3,1]" valueReference="60" description="Attitude R (body to inertial), row 3 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,2]" valueReference="60" description="Attitude R (body to inertial), row 3 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[3,2]" valueReference="61" description="Attitude R (body to inertial), row 3 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,3]" valueReference="61" description="Attitude R (body to inertial), row 3 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[3,3]" valueReference="62" description="Attitude R (body to inertial), row 3 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[1]" valueReference="62" description="Body angular velocity, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="Omega[1]" valueReference="63" description="Body angular velocity, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[2]" valueReference="63" description="Body angular velocity, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="Omega[2]" valueReference="64" description="Body angular velocity, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[3]" valueReference="64" description="Body angular velocity, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="Omega[3]" valueReference="65" description="Body angular velocity, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="phi" valueReference="65" description="Roll (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi" valueReference="66" description="Roll (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="theta" valueReference="66" description="Pitch (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="theta" valueReference="67" description="Pitch (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="psi" valueReference="67" description="Yaw (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="psi" valueReference="68" description="Yaw (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[1]" valueReference="68" description="Accelerometer: specific force at the IMU, body axes, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="acc[1]" valueReference="69" description="Accelerometer: specific force at the IMU, body axes, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[2]" valueReference="69" description="Accelerometer: specific force at the IMU, body axes, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="acc[2]" valueReference="70" description="Accelerometer: specific force at the IMU, body axes, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[3]" valueReference="70" description="Accelerometer: specific force at the IMU, body axes, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="acc[3]" valueReference="71" description="Accelerometer: specific force at the IMU, body axes, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[1]" valueReference="71" description="Gyroscope: body rate plus bias and noise, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gyro[1]" valueReference="72" description="Gyroscope: body rate plus bias and noise, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[2]" valueReference="72" description="Gyroscope: body rate plus bias and noise, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gyro[2]" valueReference="73" description="Gyroscope: body rate plus bias and noise, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[3]" valueReference="73" description="Gyroscope: body rate plus bias and noise, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gyro[3]" valueReference="74" description="Gyroscope: body rate plus bias and noise, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="mag[1]" valueReference="74" description="Magnetometer, body axes, gauss, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mag[1]" valueReference="75" description="Magnetometer, body axes, gauss, component 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="mag[2]" valueReference="75" description="Magnetometer, body axes, gauss, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mag[2]" valueReference="76" description="Magnetometer, body axes, gauss, component 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="mag[3]" valueReference="76" description="Magnetometer, body axes, gauss, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mag[3]" valueReference="77" description="Magnetometer, body axes, gauss, component 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="lidar_h" valueReference="77" description="Lidar range along body -z to the ground z = 0; -1 when invalid" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="lidar_h" valueReference="78" description="Lidar range along body -z to the ground z = 0; -1 when invalid" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
       <Unknown index="48" dependencies=""/>
       <Unknown index="49" dependencies=""/>
@@ -308,9 +310,9 @@
       <Unknown index="76" dependencies=""/>
       <Unknown index="77" dependencies=""/>
       <Unknown index="78" dependencies=""/>
+      <Unknown index="79" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
@@ -343,6 +345,7 @@
       <Unknown index="76"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
+      <Unknown index="79"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -85,7 +85,10 @@ class Fmu:
         self.fmu.exitInitializationMode()
 
     def close(self):
-        self.fmu.terminate()
+        try:
+            self.fmu.terminate()
+        except Exception:  # noqa: BLE001 - already in error; the original error is what matters
+            pass
         self.fmu.freeInstance()
         shutil.rmtree(self.unzipdir, ignore_errors=True)
 

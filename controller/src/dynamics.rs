@@ -120,6 +120,11 @@ pub struct Plant {
     pub actuators: Actuators,
     /// Constant disturbances.
     pub disturbance: Disturbance,
+    /// Optional ground plane `z = ground` (None: no ground, free fall below any height).
+    /// On it, with net vertical force pointing down, the vehicle rests on its legs:
+    /// position and attitude held, velocities zero.
+    pub ground: Option<f64>,
+    resting: bool,
 }
 
 /// Time derivative of the full state at one RK stage.
@@ -141,6 +146,36 @@ impl Plant {
             actuator_model: ActuatorModel::default(),
             actuators: Actuators::default(),
             disturbance: Disturbance::default(),
+            ground: None,
+            resting: false,
+        }
+    }
+
+    /// Whether the vehicle is resting on the ground (see [`Plant::ground`]).
+    pub fn is_resting(&self) -> bool {
+        self.resting
+    }
+
+    /// Applies the ground contact to the current state: on or below the ground with the net
+    /// vertical force pointing down, the vehicle rests; lifting off releases it.
+    pub fn settle(&mut self) {
+        let Some(zg) = self.ground else {
+            self.resting = false;
+            return;
+        };
+        if self.state.xi.z > zg {
+            self.resting = false;
+            return;
+        }
+        let a = self.acceleration(&self.state, &self.wrench().force);
+        self.state.xi.z = zg;
+        if a.z <= 0.0 {
+            self.state.v = Vec3::zeros();
+            self.state.omega = Vec3::zeros();
+            self.resting = true;
+        } else {
+            self.state.v.z = self.state.v.z.max(0.0);
+            self.resting = false;
         }
     }
 
@@ -299,6 +334,7 @@ impl Plant {
             };
         }
         self.actuator_model = saved;
+        self.settle();
     }
 
     /// Advances by `dt` in `n = ceil(dt / h_max)` equal sub-steps under a held input.

@@ -143,3 +143,32 @@ fn motor_lag_and_servo_rate_limit_shape_the_actuator_response() {
     plant.advance(&cmd, 1.0, 1e-3);
     assert!((plant.actuators.beta_l - 0.5).abs() < 1e-6);
 }
+
+#[test]
+fn ground_holds_a_vehicle_without_enough_thrust_and_releases_it_at_lift_off() {
+    let p = Params::PAPER;
+    let mut plant = Plant::new(p, RigidBodyState::default());
+    plant.ground = Some(0.0);
+    let weak = Input::Actuators(Actuators {
+        f_l: 10.0,
+        f_r: 10.0,
+        beta_l: 0.0,
+        beta_r: 0.0,
+    });
+    plant.advance(&weak, 1.0, 1e-3);
+    assert!(plant.is_resting() && plant.state.xi.z == 0.0 && plant.state.v.z == 0.0);
+    let strong = Input::Actuators(Actuators {
+        f_l: 30.0,
+        f_r: 30.0,
+        beta_l: 0.0,
+        beta_r: 0.0,
+    });
+    plant.advance(&strong, 1.0, 1e-3);
+    let a = 60.0 / p.m - p.g;
+    assert!(!plant.is_resting());
+    assert!(
+        (plant.state.xi.z - a / 2.0).abs() < 1e-3,
+        "{}",
+        plant.state.xi.z
+    );
+}

@@ -1570,8 +1570,72 @@ macro_rules! export_fmu {
 
 #[cfg(test)]
 mod tests {
-    use super::parse_file_uri;
+    use super::*;
+    use crate::model::Var;
     use std::path::PathBuf;
+
+    /// A model whose step panics, to show the panic stays inside the FMU.
+    #[derive(Clone)]
+    struct Panicky;
+
+    impl Model for Panicky {
+        const IDENTIFIER: &'static str = "Panicky";
+        const DESCRIPTION: &'static str = "test";
+        const NOTES: &'static str = "";
+        fn variables() -> &'static [Var] {
+            static V: std::sync::OnceLock<Vec<Var>> = std::sync::OnceLock::new();
+            V.get_or_init(|| vec![Var::output("y", None, false, "output")])
+        }
+        fn new() -> Self {
+            Panicky
+        }
+        fn initialize(&mut self, _: f64, _: &mut [f64]) -> Result<(), String> {
+            Ok(())
+        }
+        fn calculate(&mut self, _: f64, _: &mut [f64]) -> Result<(), String> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64, _: &mut [f64]) -> Result<(), String> {
+            panic!("deliberate test panic")
+        }
+        fn save(&self, _: &mut Vec<f64>) {}
+        fn load(&mut self, _: &[f64], _: &[f64]) -> Result<(), String> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_panic_in_the_model_becomes_fatal_not_an_abort() {
+        let cb = CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        let guid = CString::new(guid::<Panicky>()).unwrap();
+        // SAFETY: valid strings and callbacks, as an importer passes them.
+        let c = unsafe {
+            instantiate::<Panicky>(
+                c"p".as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        assert_eq!(setup_experiment::<Panicky>(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(enter_initialization_mode::<Panicky>(c), OK);
+        assert_eq!(exit_initialization_mode::<Panicky>(c), OK);
+        assert_eq!(do_step::<Panicky>(c, 0.0, 0.1, 0), FATAL);
+        // a fatal instance stays fatal; freeing it is still safe
+        assert_eq!(do_step::<Panicky>(c, 0.0, 0.1, 0), FATAL);
+        free_instance::<Panicky>(c);
+        assert_eq!(do_step::<Panicky>(c, 0.0, 0.1, 0), ERROR);
+    }
 
     #[test]
     fn resource_uris() {

@@ -7,6 +7,7 @@ pub mod model;
 pub mod models {
     //! The two FMUs.
     pub mod controller;
+    pub mod null;
     pub mod plant;
 }
 pub mod xml;
@@ -42,3 +43,12 @@ pub const FMUS: [FmuInfo; 2] = [
         documentation: xml::documentation::<models::plant::BicopterPlant>,
     },
 ];
+
+/// Benchmark-only FMUs (packaged with `fmu-pack --bench`, never into `dist/` proper).
+pub const BENCH_FMUS: [FmuInfo; 1] = [FmuInfo {
+    identifier: "NullController",
+    package: "bicopter-null-fmu",
+    library: "libbicopter_null_fmu.so",
+    model_description: xml::model_description::<models::null::NullController>,
+    documentation: xml::documentation::<models::null::NullController>,
+}];

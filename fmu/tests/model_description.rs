@@ -27,13 +27,29 @@ fn structure<M: Model>() {
     names.sort();
     names.dedup();
     assert_eq!(names.len(), vars.len());
-    let outputs = xml.split("<Outputs>").nth(1).unwrap().split("</Outputs>").next().unwrap();
+    let outputs = xml
+        .split("<Outputs>")
+        .nth(1)
+        .unwrap()
+        .split("</Outputs>")
+        .next()
+        .unwrap();
     for (i, v) in vars.iter().enumerate() {
         let tag = format!("<Unknown index=\"{}\"", i + 1);
-        assert_eq!(outputs.contains(&tag), v.causality == Causality::Output, "{}", v.name);
+        assert_eq!(
+            outputs.contains(&tag),
+            v.causality == Causality::Output,
+            "{}",
+            v.name
+        );
         assert!(!v.description.is_empty(), "{} has no description", v.name);
         // outputs are calculated (no start); parameters and inputs have one
-        assert_eq!(v.start.is_none(), v.causality == Causality::Output, "{}", v.name);
+        assert_eq!(
+            v.start.is_none(),
+            v.causality == Causality::Output,
+            "{}",
+            v.name
+        );
     }
     assert!(xml.contains(&format!("guid=\"{}\"", fmu::xml::guid_of::<M>())));
 }
@@ -51,6 +67,12 @@ fn model_structure_follows_fmi2_rules() {
 
 #[test]
 fn guid_changes_with_the_interface() {
-    assert_ne!(fmu::xml::guid_of::<BicopterController>(), fmu::xml::guid_of::<BicopterPlant>());
-    assert_eq!(fmu::xml::guid_of::<BicopterPlant>(), fmu::xml::guid_of::<BicopterPlant>());
+    assert_ne!(
+        fmu::xml::guid_of::<BicopterController>(),
+        fmu::xml::guid_of::<BicopterPlant>()
+    );
+    assert_eq!(
+        fmu::xml::guid_of::<BicopterPlant>(),
+        fmu::xml::guid_of::<BicopterPlant>()
+    );
 }

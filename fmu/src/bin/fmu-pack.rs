@@ -24,15 +24,23 @@ struct Cli {
     /// Only check that the checked-in XML files match the code; write nothing.
     #[arg(long)]
     check: bool,
+    /// Package the benchmark baseline (NullController) into OUT instead; no XML is written.
+    #[arg(long)]
+    bench: bool,
 }
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let mut drift = Vec::new();
-    for f in &fmu::FMUS {
+    let list: &[fmu::FmuInfo] = if cli.bench {
+        &fmu::BENCH_FMUS
+    } else {
+        &fmu::FMUS
+    };
+    for f in list {
         let xml = (f.model_description)();
         let xml_path = cli.xml_dir.join(format!("{}.xml", f.identifier));
-        if cli.check {
+        if cli.check && !cli.bench {
             let on_disk = std::fs::read_to_string(&xml_path).unwrap_or_default();
             if on_disk != xml {
                 drift.push(xml_path.display().to_string());

@@ -12,7 +12,7 @@
 
 use crate::model::{get3, get9, put3, put9, Model, Table, Var};
 use controller::control::{self, AttitudeLaw, Measured};
-use controller::estimation::filter::{EstimatorConfig, ImuSample};
+use controller::estimation::filter::{EstimatorConfig, EstimatorError, ImuSample};
 use controller::estimation::vertical::VerticalFilter;
 use controller::estimation::Estimator;
 use controller::params::Params;
@@ -158,7 +158,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
             acc: t.add3("acc", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Accelerometer specific force, body axes (estimator mode)"),
             gyro: t.add3("gyro", |n, d| Var::input(n, 0.0, Some("rad/s"), d), "Gyroscope rate, body axes (estimator mode)"),
             mag: t.add3("mag", |n, d| Var::input(n, 0.0, None, d), "Magnetometer field in gauss, body axes (estimator mode)"),
-            lidar_h: t.add(Var::input("lidar_h", 0.0, Some("m"), "Lidar range along body -z; <= 0 means invalid (estimator mode)")),
+            lidar_h: t.add(Var::input("lidar_h", 0.0, Some("m"), "Lidar range along body -z; negative means invalid (estimator mode)")),
             f_l: t.add(Var::output("f_l", Some("N"), true, "Left rotor thrust command")),
             f_r: t.add(Var::output("f_r", Some("N"), true, "Right rotor thrust command")),
             beta_l: t.add(Var::output("beta_l", Some("rad"), true, "Left tilt command")),
@@ -175,7 +175,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
             p_r: t.add(Var::output("P_r", Some("W"), true, "Right rotor power")),
             saturated: t.add(Var::bool_output("saturated", true, "The allocator hit a thrust or tilt limit")),
             saturation_bits: t.add(Var::int_output("saturation_bits", true, "Which limits: 1 f_l<min, 2 f_l>max, 4 beta_l, 8 f_r<min, 16 f_r>max, 32 beta_r, 64 F_z<=|tau_1|/l_m")),
-            faults: t.add(Var::int_output("faults", true, "1: altitude law undefined (body z not up), 2: LMI at the Euler singularity")),
+            faults: t.add(Var::int_output("faults", true, "1: altitude law undefined (body z not up), 2: LMI at the Euler singularity, 4: estimator has no attitude yet (motors off)")),
             r_hat: t.add9("R_hat", |n, d| Var::output(n, None, true, d), "Attitude used by the law (estimate in estimator mode)"),
             b_hat: t.add3("b_hat", |n, d| Var::output(n, Some("rad/s"), true, d), "Gyro-bias estimate (estimator mode)"),
             z_hat: t.add(Var::output("z_hat", Some("m"), true, "Altitude used by the law (estimate in estimator mode)")),
@@ -284,18 +284,18 @@ impl BicopterController {
     }
 
     /// The estimator advanced by the sensor sample at `t` (without committing it).
-    fn estimate(
-        &self,
-        t: f64,
-        v: &[f64],
-    ) -> Result<Option<(Estimator, VerticalFilter, Vec3)>, String> {
+    fn estimate(&self, t: f64, v: &[f64]) -> Result<Est, String> {
         let Some((est, vert)) = &self.estimator else {
-            return Ok(None);
+            return Ok(Est::Off);
         };
         let (mut est, mut vert) = (*est, *vert);
         let s = self.sample(t, v);
         if t > self.last_sensor_t || est.filter().is_none() {
-            est.update(&s).map_err(|e| format!("estimator: {e}"))?;
+            match est.update(&s) {
+                Ok(_) => {}
+                Err(EstimatorError::NotInitialised(_)) => return Ok(Est::NotReady),
+                Err(e) => return Err(format!("estimator: {e}")),
+            }
             let dt = if self.last_sensor_t.is_finite() {
                 t - self.last_sensor_t
             } else {
@@ -303,13 +303,54 @@ impl BicopterController {
             };
             let f = est.filter().expect("updated");
             let h = v[lay().lidar_h];
-            let z_m = (h > 0.0).then(|| controller::estimation::lidar::altitude(&f.r_hat, h));
+            let z_m = (h >= 0.0).then(|| controller::estimation::lidar::altitude(&f.r_hat, h));
             vert.update(&f.r_hat, &s.acc, self.params.g, z_m, dt);
         }
         let f = est.filter().expect("updated");
         let omega = s.gyro - f.b_hat;
-        Ok(Some((est, vert, omega)))
+        Ok(Est::Ready(est, vert, omega))
     }
+
+    /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
+    fn safe_outputs(&mut self, t: f64, tick: i64, v: &mut [f64]) {
+        let l = lay();
+        for at in [
+            l.f_l,
+            l.f_r,
+            l.beta_l,
+            l.beta_r,
+            l.f_z,
+            l.psi_err,
+            l.p_l,
+            l.p_r,
+            l.saturated,
+            l.saturation_bits,
+            l.z_hat,
+            l.v_z_hat,
+        ] {
+            v[at] = 0.0;
+        }
+        for at in [l.tau, l.e_r, l.e_omega, l.b_hat] {
+            put3(v, at, &Vec3::zeros());
+        }
+        v[l.faults] = FAULT_ESTIMATOR_NOT_READY as f64;
+        self.last_tick = tick.max(self.last_tick);
+        self.last_eval_t = t;
+    }
+}
+
+/// Fault bit: estimator mode and no usable sensor sample yet; the command is motors off.
+pub const FAULT_ESTIMATOR_NOT_READY: u8 = 4;
+
+/// The estimator's answer for one communication point.
+#[allow(clippy::large_enum_variant)] // a short-lived value on the stack, never stored
+enum Est {
+    /// Estimator mode is off: the law uses the R, Omega, z, v_z inputs.
+    Off,
+    /// No attitude yet.
+    NotReady,
+    /// Updated estimator, vertical filter and bias-corrected rate.
+    Ready(Estimator, VerticalFilter, Vec3),
 }
 
 impl Model for BicopterController {
@@ -399,7 +440,11 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
             return Ok(()); // between ticks: hold
         }
         let (m, b_hat) = match self.estimate(t, v)? {
-            None => (
+            Est::NotReady => {
+                self.safe_outputs(t, tick, v);
+                return Ok(());
+            }
+            Est::Off => (
                 Measured {
                     r: get9(v, l.r),
                     omega: get3(v, l.omega),
@@ -408,7 +453,7 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
                 },
                 Vec3::zeros(),
             ),
-            Some((est, vert, omega)) => {
+            Est::Ready(est, vert, omega) => {
                 let f = est.filter().expect("initialised");
                 (
                     Measured {
@@ -460,7 +505,7 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
 
     fn do_step(&mut self, t: f64, _h: f64, v: &mut [f64]) -> Result<(), String> {
         // commit the estimator update with the sensor sample at t
-        if let Some((est, vert, _)) = self.estimate(t, v)? {
+        if let Est::Ready(est, vert, _) = self.estimate(t, v)? {
             self.estimator = Some((est, vert));
             self.last_sensor_t = t;
         }

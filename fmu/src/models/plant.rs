@@ -38,6 +38,7 @@ struct Layout {
     lever_arm: usize,
     lidar_sigma: usize,
     seed: usize,
+    ground: usize,
     // inputs
     f_l: usize,
     // outputs
@@ -177,6 +178,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 "Lidar range white noise (0 = ideal)",
             )),
             seed: t.add(Var::int_param("seed", 1, "Seed of the sensor noise")),
+            ground: t.add(Var::bool_param("ground", false, "Model the ground z = 0: the vehicle rests on it until the thrust lifts it (off: free fall)")),
             f_l: {
                 let f = t.add(Var::input("f_l", 0.0, Some("N"), "Left rotor thrust"));
                 t.add(Var::input("f_r", 0.0, Some("N"), "Right rotor thrust"));
@@ -280,6 +282,14 @@ impl BicopterPlant {
         let w = forward(&p.params, &p.actuators);
         let j = Vec3::from(p.params.inertia);
         let torque = w.torque + p.disturbance.torque_body;
+        if p.is_resting() {
+            return Truth {
+                r: s.r,
+                omega: Vec3::zeros(),
+                omega_dot: Vec3::zeros(),
+                accel: Vec3::zeros(),
+            };
+        }
         Truth {
             r: s.r,
             omega: s.omega,
@@ -315,7 +325,7 @@ impl Model for BicopterPlant {
     const DESCRIPTION: &'static str = "Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs";
     const NOTES: &'static str = "Inputs f_l, f_r, beta_l and beta_r are held over each communication step. The step is integrated in ceil(h / h_max) equal RKMK4 sub-steps, the same rule as the native simulator, so that controller + plant reproduce it.
 
-Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. There is no ground: the vehicle falls freely without thrust. Position is not controlled, so XY drifts (paper fig. 12).";
+Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12).";
 
     fn variables() -> &'static [Var] {
         &table().0
@@ -396,6 +406,8 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         if !self.plant.actuator_model.is_active() {
             self.plant.actuators = self.held;
         }
+        self.plant.ground = (v[l.ground] != 0.0).then_some(0.0);
+        self.plant.settle();
         self.h_max = v[l.h_max];
         self.lidar_sigma = v[l.lidar_sigma];
         let noise = SensorNoise {
