@@ -276,6 +276,9 @@ pub struct Reading {
     pub mag: [f64; 3],
 }
 
+/// Raw counts `(acc, gyro, mag)` as read from the output registers.
+pub type RawCounts = ([f64; 3], [f64; 3], [f64; 3]);
+
 /// The LSM9DS1 driver over any [`I2cBus`].
 pub struct Lsm9ds1<B: I2cBus> {
     bus: B,
@@ -353,7 +356,7 @@ impl<B: I2cBus> Lsm9ds1<B> {
     }
 
     /// The raw int16 counts `(acc, gyro, mag)` in the part's own axes.
-    pub fn read_raw(&mut self) -> Result<([f64; 3], [f64; 3], [f64; 3]), ImuError> {
+    pub fn read_raw(&mut self) -> Result<RawCounts, ImuError> {
         let (mut a, mut g, mut m) = ([0u8; 6], [0u8; 6], [0u8; 6]);
         self.bus
             .write_read(self.cfg.ag_addr, &[OUT_X_L_G], &mut g)?;
