@@ -19,9 +19,9 @@ fn configures_the_control_registers_as_the_datasheet_says() {
     let imu = Lsm9ds1::new(device(), Config::default()).unwrap();
     let dev = imu.release();
     // 238 Hz (ODR 4) and +/-500 dps (FS_G 01): 100 01 0 00
-    assert_eq!(dev.ag_register(CTRL_REG1_G), 0b100_01_000);
+    assert_eq!(dev.ag_register(CTRL_REG1_G), (0b100 << 5) | (0b01 << 3));
     // 238 Hz and +/-4 g (FS_XL 10)
-    assert_eq!(dev.ag_register(CTRL_REG6_XL), 0b100_10_000);
+    assert_eq!(dev.ag_register(CTRL_REG6_XL), (0b100 << 5) | (0b10 << 3));
     assert_eq!(dev.ag_register(CTRL_REG8), 0x44); // BDU + IF_ADD_INC
     assert_eq!(dev.m_register(CTRL_REG2_M), 0x00); // 4 gauss
     assert_eq!(dev.m_register(CTRL_REG3_M), 0x00); // continuous
