@@ -1,0 +1,297 @@
+//! Dynamixel Protocol 1.0 framing (ROBOTIS eManual, reference/hardware.md 1).
+//!
+//! Instruction `FF FF ID LEN INSTR P1..PN CHK` and status `FF FF ID LEN ERROR P1..PN CHK`,
+//! `LEN = N + 2`, `CHK = !(ID + LEN + INSTR/ERROR + sum P)` (low byte). The same framing
+//! serves the driver (building instructions, parsing status) and the simulated servo
+//! (parsing instructions, building status). The parser resynchronises on `FF FF`.
+
+use std::fmt;
+
+/// Broadcast ID: every servo acts, none answers.
+pub const BROADCAST: u8 = 0xFE;
+
+/// Protocol 1.0 instructions the AX-12A supports (no SYNC READ or BULK READ on the AX).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Instruction {
+    /// 0x01: answered even at status return level 0.
+    Ping = 0x01,
+    /// 0x02: address, length.
+    Read = 0x02,
+    /// 0x03: address, data.
+    Write = 0x03,
+    /// 0x04: address, data; executed at ACTION.
+    RegWrite = 0x04,
+    /// 0x05: executes a registered write.
+    Action = 0x05,
+    /// 0x06: restores the factory control table (ID and baud rate too).
+    FactoryReset = 0x06,
+    /// 0x83: address, length, then (ID, data) per servo; broadcast only.
+    SyncWrite = 0x83,
+}
+
+impl Instruction {
+    /// The instruction for a code, if it is one.
+    pub fn from_code(c: u8) -> Option<Self> {
+        Some(match c {
+            0x01 => Self::Ping,
+            0x02 => Self::Read,
+            0x03 => Self::Write,
+            0x04 => Self::RegWrite,
+            0x05 => Self::Action,
+            0x06 => Self::FactoryReset,
+            0x83 => Self::SyncWrite,
+            _ => return None,
+        })
+    }
+}
+
+/// The error byte of a status packet.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ErrorBits(pub u8);
+
+impl ErrorBits {
+    /// Bit 0: input voltage out of range.
+    pub const INPUT_VOLTAGE: u8 = 1 << 0;
+    /// Bit 1: goal position outside the angle limits.
+    pub const ANGLE_LIMIT: u8 = 1 << 1;
+    /// Bit 2: temperature above the limit.
+    pub const OVERHEATING: u8 = 1 << 2;
+    /// Bit 3: instruction out of range.
+    pub const RANGE: u8 = 1 << 3;
+    /// Bit 4: checksum of the instruction wrong.
+    pub const CHECKSUM: u8 = 1 << 4;
+    /// Bit 5: load beyond the torque limit.
+    pub const OVERLOAD: u8 = 1 << 5;
+    /// Bit 6: undefined instruction, or ACTION without REG_WRITE.
+    pub const INSTRUCTION: u8 = 1 << 6;
+
+    const NAMES: [(u8, &'static str); 7] = [
+        (Self::INPUT_VOLTAGE, "input voltage"),
+        (Self::ANGLE_LIMIT, "angle limit"),
+        (Self::OVERHEATING, "overheating"),
+        (Self::RANGE, "range"),
+        (Self::CHECKSUM, "checksum"),
+        (Self::OVERLOAD, "overload"),
+        (Self::INSTRUCTION, "instruction"),
+    ];
+
+    /// No error bit set.
+    pub fn is_ok(self) -> bool {
+        self.0 == 0
+    }
+
+    /// The names of the set bits.
+    pub fn names(self) -> Vec<&'static str> {
+        Self::NAMES
+            .iter()
+            .filter(|(b, _)| self.0 & b != 0)
+            .map(|(_, n)| *n)
+            .collect()
+    }
+}
+
+impl fmt::Display for ErrorBits {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.is_ok() {
+            return f.write_str("no error");
+        }
+        f.write_str(&self.names().join(" + "))
+    }
+}
+
+/// `!(sum of bytes)`, the Protocol 1.0 checksum over ID .. last parameter.
+pub fn checksum(body: &[u8]) -> u8 {
+    !body.iter().fold(0u8, |a, b| a.wrapping_add(*b))
+}
+
+/// A framed packet: `FF FF id (params.len() + 2) code params.. chk`. `code` is the
+/// instruction (host to servo) or the error byte (servo to host).
+pub fn frame(id: u8, code: u8, params: &[u8]) -> Vec<u8> {
+    let mut p = Vec::with_capacity(params.len() + 6);
+    p.extend_from_slice(&[0xFF, 0xFF, id, (params.len() + 2) as u8, code]);
+    p.extend_from_slice(params);
+    let chk = checksum(&p[2..]);
+    p.push(chk);
+    p
+}
+
+/// An instruction packet.
+pub fn instruction(id: u8, instr: Instruction, params: &[u8]) -> Vec<u8> {
+    frame(id, instr as u8, params)
+}
+
+/// A SYNC WRITE of `len` bytes at `addr` to several servos: `(id, data)` pairs.
+pub fn sync_write(addr: u8, len: u8, entries: &[(u8, &[u8])]) -> Vec<u8> {
+    let mut params = vec![addr, len];
+    for (id, data) in entries {
+        debug_assert_eq!(data.len(), len as usize);
+        params.push(*id);
+        params.extend_from_slice(data);
+    }
+    instruction(BROADCAST, Instruction::SyncWrite, &params)
+}
+
+/// A parsed packet.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Packet {
+    /// Servo ID.
+    pub id: u8,
+    /// Instruction code or error byte.
+    pub code: u8,
+    /// Parameters.
+    pub params: Vec<u8>,
+}
+
+/// What the parser found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Parsed {
+    /// A complete, checksum-valid packet.
+    Packet(Packet),
+    /// A complete frame whose checksum is wrong (its ID given).
+    BadChecksum(u8),
+}
+
+/// Incremental parser: feed bytes, take packets. Bytes before `FF FF` are skipped and
+/// counted as a resync; a bad checksum drops the frame's first byte and searches again.
+#[derive(Default, Debug)]
+pub struct Parser {
+    buf: Vec<u8>,
+    /// Bytes skipped while looking for a header.
+    pub skipped: u64,
+}
+
+impl Parser {
+    /// Appends received bytes.
+    pub fn feed(&mut self, bytes: &[u8]) {
+        self.buf.extend_from_slice(bytes);
+    }
+
+    /// Forgets buffered bytes.
+    pub fn clear(&mut self) {
+        self.buf.clear();
+    }
+
+    /// Bytes waiting.
+    pub fn pending(&self) -> usize {
+        self.buf.len()
+    }
+
+    /// The next packet, if a complete frame is buffered.
+    pub fn next_packet(&mut self) -> Option<Parsed> {
+        loop {
+            // find FF FF followed by an ID that is not FF (a third FF shifts the header)
+            let start = (0..self.buf.len().saturating_sub(1))
+                .find(|&i| self.buf[i] == 0xFF && self.buf[i + 1] == 0xFF);
+            let Some(start) = start else {
+                // keep a trailing FF: it may start a header
+                let keep = usize::from(self.buf.last() == Some(&0xFF));
+                self.skipped += (self.buf.len() - keep) as u64;
+                self.buf.drain(..self.buf.len() - keep);
+                return None;
+            };
+            if start > 0 {
+                self.skipped += start as u64;
+                self.buf.drain(..start);
+            }
+            if self.buf.len() < 4 {
+                return None;
+            }
+            if self.buf[2] == 0xFF {
+                self.skipped += 1;
+                self.buf.remove(0);
+                continue;
+            }
+            let len = self.buf[3] as usize;
+            if len < 2 {
+                self.skipped += 2;
+                self.buf.drain(..2);
+                continue;
+            }
+            let total = 4 + len;
+            if self.buf.len() < total {
+                return None;
+            }
+            let frame: Vec<u8> = self.buf[..total].to_vec();
+            if checksum(&frame[2..total - 1]) != frame[total - 1] {
+                self.skipped += 1;
+                self.buf.remove(0);
+                return Some(Parsed::BadChecksum(frame[2]));
+            }
+            self.buf.drain(..total);
+            return Some(Parsed::Packet(Packet {
+                id: frame[2],
+                code: frame[4],
+                params: frame[5..total - 1].to_vec(),
+            }));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Byte-exact vectors from the ROBOTIS Protocol 1.0 eManual (reference/hardware.md 1).
+    #[test]
+    fn manual_vectors() {
+        assert_eq!(
+            instruction(1, Instruction::Write, &[0x0C, 0x64]),
+            [0xFF, 0xFF, 0x01, 0x05, 0x03, 0x0C, 0x64, 0xAA, 0xDC]
+        );
+        assert_eq!(
+            instruction(1, Instruction::Ping, &[]),
+            [0xFF, 0xFF, 0x01, 0x02, 0x01, 0xFB]
+        );
+        assert_eq!(frame(1, 0, &[]), [0xFF, 0xFF, 0x01, 0x02, 0x00, 0xFC]);
+        assert_eq!(
+            instruction(1, Instruction::Read, &[0x2B, 0x01]),
+            [0xFF, 0xFF, 0x01, 0x04, 0x02, 0x2B, 0x01, 0xCC]
+        );
+        assert_eq!(
+            frame(1, 0, &[0x20]),
+            [0xFF, 0xFF, 0x01, 0x03, 0x00, 0x20, 0xDB]
+        );
+        // FF FF 01 02 24 D8: overload + overheating
+        let mut p = Parser::default();
+        p.feed(&[0xFF, 0xFF, 0x01, 0x02, 0x24, 0xD8]);
+        let Some(Parsed::Packet(s)) = p.next_packet() else {
+            panic!()
+        };
+        assert_eq!(ErrorBits(s.code).to_string(), "overheating + overload");
+    }
+
+    #[test]
+    fn sync_write_layout() {
+        // LEN = (L + 1) n + 4
+        let p = sync_write(30, 2, &[(1, &[0x00, 0x02]), (2, &[0xFF, 0x01])]);
+        assert_eq!(p[2], BROADCAST);
+        assert_eq!(p[3] as usize, (2 + 1) * 2 + 4);
+        assert_eq!(p[4], 0x83);
+        assert_eq!(&p[5..12], &[30, 2, 1, 0x00, 0x02, 2, 0xFF]);
+    }
+
+    #[test]
+    fn parser_resyncs_through_garbage_and_rejects_bad_checksums() {
+        let mut p = Parser::default();
+        let good = frame(3, 0, &[0x10, 0x02]);
+        let mut bad = good.clone();
+        *bad.last_mut().unwrap() ^= 0x55;
+        p.feed(&[0x12, 0xFF, 0x00, 0x34]);
+        p.feed(&bad);
+        p.feed(&[0xFF]);
+        p.feed(&good);
+        assert_eq!(p.next_packet(), Some(Parsed::BadChecksum(3)));
+        let Some(Parsed::Packet(k)) = p.next_packet() else {
+            panic!("expected the good packet")
+        };
+        assert_eq!((k.id, k.params.clone()), (3, vec![0x10, 0x02]));
+        assert!(p.skipped >= 4);
+        assert_eq!(p.next_packet(), None);
+        // split delivery
+        for b in &good {
+            p.feed(&[*b]);
+        }
+        assert!(matches!(p.next_packet(), Some(Parsed::Packet(_))));
+    }
+}

@@ -1,0 +1,225 @@
+//! The HTML tuning report: estimate against ground truth per axis and frequency (the
+//! layout of the paper's fig. 10), error over time, the RMS heat map over the
+//! `(k_p, k_b)` grid, the best gains per frequency, and the run's settings.
+
+use crate::log::Log;
+use crate::svg::{heat_map, line_chart};
+use crate::tune::{self, Grid, Prepared, Tuning};
+use anyhow::{Context, Result};
+use controller::estimation::filter::{replay, Estimate, EstimatorConfig};
+use controller::so3::Euler;
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Estimated roll and pitch over a log with `(k_p, k_b)`.
+fn estimates(p: &Prepared, log: &Log, k_p: f64, k_b: f64) -> Vec<(f64, f64, [f64; 3])> {
+    let s = &log.settings;
+    let cfg = EstimatorConfig {
+        k_p,
+        k_b,
+        acc_cutoff_hz: s.lowpass_hz[0],
+        gyro_cutoff_hz: s.lowpass_hz[1],
+        mag_cutoff_hz: s.lowpass_hz[2],
+        ..Default::default()
+    };
+    let samples: Vec<_> = log
+        .rows
+        .iter()
+        .map(|r| r.sample(s.mag_calibration.as_ref()))
+        .collect();
+    let mut out = vec![Estimate::default(); samples.len()];
+    let _ = p;
+    if replay(&cfg, &samples, &mut out).is_err() {
+        return vec![];
+    }
+    out.iter()
+        .map(|e| {
+            let eu = Euler::from_rotation(&e.r_hat);
+            (eu.phi, eu.theta, [e.b_hat.x, e.b_hat.y, e.b_hat.z])
+        })
+        .collect()
+}
+
+/// Writes `DIR/index.html` and `DIR/summary.json` for `log` with the tuned gains
+/// `gains` (or the best of a fresh grid when `None`). Returns the tuning used.
+pub fn write(
+    log: &Log,
+    gains: Option<(f64, f64)>,
+    dir: &Path,
+    grid: Grid,
+    warmup: f64,
+) -> Result<Tuning> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let prepared = vec![tune::prepare(log)];
+    let tuning = tune::tune(&prepared, grid, warmup, &|_, _| {});
+    let (kp, kb) = gains.unwrap_or((tuning.best.k_p, tuning.best.k_b));
+    let tuned = tune::evaluate(&prepared, kp, kb, warmup);
+    let s = &log.settings;
+    let est_rec = estimates(&prepared[0], log, s.k_p, s.k_b);
+    let est_tuned = estimates(&prepared[0], log, kp, kb);
+
+    let mut h = String::new();
+    let _ = write!(h, "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>gimbal_rig report</title><style>body{{font-family:sans-serif;max-width:80em;margin:1.5em auto}}table{{border-collapse:collapse;margin:0.5em 0}}td,th{{border:1px solid #ccc;padding:2px 8px;text-align:left}}h2{{margin-top:1.5em}}</style></head><body>");
+    let _ = write!(h, "<h1>Complementary filter tuning report</h1><p>Log <code>{}</code>, {} samples, started {}. Gimbal ground truth is the servos' present positions; the filter is eq. (46) of Vundela &amp; Muralidharan (2024) after TRIAD (eqs. 43-44).</p>", esc(&log.path.display().to_string()), log.rows.len(), esc(&s.started));
+    let deg = |x: f64| format!("{:.3}", x.to_degrees());
+    let _ = write!(h, "<h2>Result</h2><table><tr><th>gains</th><th>k_p (rad/s)</th><th>k_b</th><th>f_p = k_p/2&pi; (Hz)</th><th>RMS roll (deg)</th><th>RMS pitch (deg)</th><th>peak roll (deg)</th><th>peak pitch (deg)</th></tr>");
+    for (name, sc) in [
+        ("recorded (live)", &tuning.baseline),
+        (
+            if gains.is_some() {
+                "tuned (from file)"
+            } else {
+                "tuned (grid + refinement)"
+            },
+            &tuned,
+        ),
+    ] {
+        let _ = write!(h, "<tr><td>{name}</td><td>{:.4}</td><td>{:.5}</td><td>{:.3}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", sc.k_p, sc.k_b, sc.k_p / (2.0 * std::f64::consts::PI), deg(sc.rms_roll), deg(sc.rms_pitch), deg(sc.peak_roll), deg(sc.peak_pitch));
+    }
+    let _ = write!(
+        h,
+        "</table><p>The first {warmup} s are left out of the scores (bias settling).</p>"
+    );
+
+    let _ = write!(h, "<h2>Estimate against ground truth (fig. 10 layout)</h2>");
+    let mut freqs: Vec<f64> = log.rows.iter().map(|r| r.get("freq_hz")).collect();
+    freqs.dedup();
+    for f in &freqs {
+        let idx: Vec<usize> = (0..log.rows.len())
+            .filter(|&i| log.rows[i].get("freq_hz") == *f)
+            .collect();
+        // plot at most the last 5 periods of the segment
+        let t_end = idx.last().map(|&i| log.rows[i].v[0]).unwrap_or(0.0);
+        let span = (5.0 / f).min(t_end);
+        let sel: Vec<usize> = idx
+            .into_iter()
+            .filter(|&i| log.rows[i].v[0] >= t_end - span)
+            .collect();
+        for (axis, col, k) in [
+            ("roll", "roll_true", 0usize),
+            ("pitch", "pitch_true", 1usize),
+        ] {
+            let truth: Vec<(f64, f64)> = sel
+                .iter()
+                .map(|&i| (log.rows[i].v[0], log.rows[i].get(col).to_degrees()))
+                .collect();
+            let pick = |e: &Vec<(f64, f64, [f64; 3])>| -> Vec<(f64, f64)> {
+                sel.iter()
+                    .filter(|&&i| i < e.len())
+                    .map(|&i| {
+                        (
+                            log.rows[i].v[0],
+                            if k == 0 { e[i].0 } else { e[i].1 }.to_degrees(),
+                        )
+                    })
+                    .collect()
+            };
+            let chart = line_chart(
+                &format!("{axis} at {f} Hz, +/-{} deg", s.amplitude_deg),
+                "t (s)",
+                &format!("{axis} (deg)"),
+                &[
+                    ("ground truth", "#000", truth),
+                    ("estimate, recorded gains", "#d62728", pick(&est_rec)),
+                    ("estimate, tuned gains", "#1f77b4", pick(&est_tuned)),
+                ],
+            );
+            h.push_str(&chart);
+        }
+    }
+    let _ = write!(h, "<h2>Error over time (tuned gains)</h2>");
+    let err = |k: usize| -> Vec<(f64, f64)> {
+        log.rows
+            .iter()
+            .zip(&est_tuned)
+            .map(|(r, e)| {
+                (
+                    r.v[0],
+                    (if k == 0 {
+                        e.0 - r.get("roll_true")
+                    } else {
+                        e.1 - r.get("pitch_true")
+                    })
+                    .to_degrees(),
+                )
+            })
+            .collect()
+    };
+    h.push_str(&line_chart(
+        "estimation error",
+        "t (s)",
+        "error (deg)",
+        &[("roll", "#d62728", err(0)), ("pitch", "#1f77b4", err(1))],
+    ));
+    let bias: Vec<Vec<(f64, f64)>> = (0..3)
+        .map(|k| {
+            log.rows
+                .iter()
+                .zip(&est_tuned)
+                .map(|(r, e)| (r.v[0], e.2[k]))
+                .collect()
+        })
+        .collect();
+    h.push_str(&line_chart(
+        "gyro-bias estimate (tuned gains)",
+        "t (s)",
+        "b_hat (rad/s)",
+        &[
+            ("x", "#d62728", bias[0].clone()),
+            ("y", "#2ca02c", bias[1].clone()),
+            ("z", "#1f77b4", bias[2].clone()),
+        ],
+    ));
+
+    let _ = write!(h, "<h2>RMS error over the (k_p, k_b) grid</h2>");
+    let n = tuning.grid_spec.n;
+    let xs: Vec<f64> = (0..n).map(|i| tuning.grid[i].k_p).collect();
+    let ys: Vec<f64> = (0..n).map(|j| tuning.grid[j * n].k_b).collect();
+    let values: Vec<Vec<f64>> = (0..n)
+        .map(|j| (0..n).map(|i| tuning.grid[j * n + i].objective()).collect())
+        .collect();
+    h.push_str(&heat_map(
+        "sqrt((RMS roll^2 + RMS pitch^2)/2), red: tuned",
+        "k_p (rad/s)",
+        "k_b",
+        &xs,
+        &ys,
+        &values,
+        Some((kp, kb)),
+    ));
+
+    let _ = write!(h, "<h2>Best gains per frequency (grid)</h2><table><tr><th>frequency (Hz)</th><th>k_p</th><th>k_b</th><th>f_p (Hz)</th><th>RMS (deg)</th></tr>");
+    for (f, p, b, r) in &tuning.best_per_frequency {
+        let _ = write!(
+            h,
+            "<tr><td>{f}</td><td>{p:.4}</td><td>{b:.5}</td><td>{:.3}</td><td>{}</td></tr>",
+            p / (2.0 * std::f64::consts::PI),
+            deg(*r)
+        );
+    }
+    let _ = write!(h, "</table><h2>Run settings</h2><table>");
+    let settings_toml = toml::to_string(s).unwrap_or_default();
+    for line in settings_toml.lines().filter(|l| !l.trim().is_empty()) {
+        let _ = write!(h, "<tr><td><code>{}</code></td></tr>", esc(line));
+    }
+    let _ = write!(h, "</table></body></html>");
+    let index = dir.join("index.html");
+    std::fs::write(&index, h).with_context(|| format!("cannot write {}", index.display()))?;
+    let summary = serde_json::json!({
+        "log": log.path.display().to_string(),
+        "recorded": tuning.baseline,
+        "tuned": tuned,
+        "best_per_frequency": tuning.best_per_frequency,
+    });
+    std::fs::write(
+        dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )?;
+    Ok(tuning)
+}

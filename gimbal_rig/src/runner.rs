@@ -1,0 +1,270 @@
+//! The sinusoid run: both servos follow `A sin(2 pi f t)` per frequency segment at a fixed
+//! loop rate on absolute deadlines; each cycle writes the goals (SYNC WRITE), reads both
+//! present positions and the IMU, runs the estimator live and logs a row.
+//!
+//! Every exit path (completion, Ctrl-C, a servo or IMU fault, a write error) disables the
+//! servo torque and flushes the log, so the log is complete up to the last cycle.
+
+use crate::ax12::{self, Ax12};
+use crate::bus::{Bus, BusStats, DxlError, Port};
+use crate::gimbal::Gimbal;
+use crate::log::{LogWriter, Row, RunSettings};
+use anyhow::Result;
+use controller::estimation::filter::{Estimator, EstimatorConfig};
+use controller::so3::Euler;
+use imu::{I2cBus, Lsm9ds1};
+use std::f64::consts::PI;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// How time passes.
+pub enum Clock<'a> {
+    /// Wall clock: sleep to each deadline.
+    Real,
+    /// Simulated time: each cycle sets the simulator's clock (no sleeping).
+    Simulated(&'a dyn Fn(f64)),
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ending {
+    /// All segments done.
+    Completed,
+    /// Stopped by Ctrl-C (or the stop flag).
+    Interrupted,
+    /// A device fault; the message says which.
+    Fault(String),
+}
+
+/// What a run did.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    /// How it ended.
+    pub ending: Ending,
+    /// Cycles logged.
+    pub samples: usize,
+    /// Deadlines missed.
+    pub overruns: usize,
+    /// Loop period percentiles (s): p50, p99, max.
+    pub period: [f64; 3],
+    /// Bus counters.
+    pub bus: BusStats,
+    /// Final bias estimate (rad/s).
+    pub bias: [f64; 3],
+    /// RMS roll and pitch error of the live estimate after the first 5 s (rad).
+    pub rms_error: [f64; 2],
+    /// Whether torque was switched off at the end.
+    pub torque_off: bool,
+}
+
+fn goal_units(g: &Gimbal, settings: &RunSettings, t_seg: f64, f: f64) -> (u16, u16, f64, f64) {
+    let a = settings.amplitude_deg.to_radians() * (2.0 * PI * f * t_seg).sin();
+    let (a1, a2) = match settings.axes.as_str() {
+        "outer" => (a, 0.0),
+        "inner" => (0.0, a),
+        _ => (a, a),
+    };
+    let (u1, u2) = (g.outer.units(a1), g.inner.units(a2));
+    (
+        u1.round().clamp(0.0, 1023.0) as u16,
+        u2.round().clamp(0.0, 1023.0) as u16,
+        u1,
+        u2,
+    )
+}
+
+/// Prepares the servos: checks both, sets the angle limits around the zero, the return
+/// delay, maximum speed, torque on, and moves to level.
+pub fn prepare<P: Port>(bus: &mut Bus<P>, g: &Gimbal, amplitude_deg: f64) -> Result<(), DxlError> {
+    let margin = (amplitude_deg + 10.0).to_radians();
+    for j in [g.outer, g.inner] {
+        Ax12::check(bus, j.id)?;
+        let lo = j.units(-margin).round().clamp(0.0, 1023.0) as u16;
+        let hi = j.units(margin).round().clamp(0.0, 1023.0) as u16;
+        Ax12::set_angle_limits(bus, j.id, lo.min(hi), lo.max(hi))?;
+        if bus.read(j.id, ax12::RETURN_DELAY, 1)?[0] != 0 {
+            bus.write(j.id, ax12::RETURN_DELAY, &[0])?; // fastest replies; EEPROM, so only when needed
+        }
+        Ax12::set_speed(bus, j.id, 0)?;
+        Ax12::torque(bus, j.id, true)?;
+    }
+    Ax12::sync_goals(
+        bus,
+        &[
+            (g.outer.id, g.outer.units(0.0).round() as u16),
+            (g.inner.id, g.inner.units(0.0).round() as u16),
+        ],
+    )
+}
+
+/// Torque off on every servo (broadcast, so a silent servo does not stop the others).
+pub fn torque_off<P: Port>(bus: &mut Bus<P>) -> bool {
+    bus.write(crate::dynamixel::BROADCAST, ax12::TORQUE_ENABLE, &[0])
+        .is_ok()
+}
+
+/// Runs the sinusoid segments. `progress(t, total)` is called every cycle.
+#[allow(clippy::too_many_arguments)]
+pub fn run<P: Port, B: I2cBus>(
+    bus: &mut Bus<P>,
+    imu: &mut Lsm9ds1<B>,
+    settings: &RunSettings,
+    cal: Option<&controller::estimation::magcal::MagCalibration>,
+    log: &mut LogWriter,
+    stop: &AtomicBool,
+    clock: Clock<'_>,
+    mut progress: impl FnMut(f64, f64),
+) -> Summary {
+    let g = settings.gimbal;
+    let period = 1.0 / settings.rate_hz;
+    let total = settings.duration_s * settings.frequencies_hz.len() as f64;
+    let mut est = Estimator::new(EstimatorConfig {
+        k_p: settings.k_p,
+        k_b: settings.k_b,
+        acc_cutoff_hz: settings.lowpass_hz[0],
+        gyro_cutoff_hz: settings.lowpass_hz[1],
+        mag_cutoff_hz: settings.lowpass_hz[2],
+        ..Default::default()
+    });
+    let mut periods = Vec::new();
+    let mut overruns = 0;
+    let mut sq = [0.0f64; 2];
+    let mut n_sq = 0usize;
+    let mut bias = [0.0; 3];
+    let start = Instant::now();
+    let mut last_start: Option<f64> = None;
+    let mut ending = Ending::Completed;
+    let mut k: u64 = 0;
+    let mut last_flush = 0.0;
+    loop {
+        let deadline = k as f64 * period;
+        if deadline > total + 1e-9 {
+            break;
+        }
+        let now = match clock {
+            Clock::Real => {
+                let el = start.elapsed().as_secs_f64();
+                if el < deadline {
+                    std::thread::sleep(Duration::from_secs_f64(deadline - el));
+                }
+                start.elapsed().as_secs_f64()
+            }
+            Clock::Simulated(set) => {
+                set(deadline);
+                deadline
+            }
+        };
+        if stop.load(Ordering::Relaxed) {
+            ending = Ending::Interrupted;
+            break;
+        }
+        let overrun = now - deadline > period;
+        if overrun {
+            overruns += 1;
+        }
+        let measured_period = last_start.map_or(period, |p| now - p);
+        last_start = Some(now);
+        periods.push(measured_period);
+        let seg = ((deadline / settings.duration_s).floor() as usize)
+            .min(settings.frequencies_hz.len() - 1);
+        let f = settings.frequencies_hz[seg];
+        let t_seg = deadline - seg as f64 * settings.duration_s;
+        let (g1, g2, g1f, g2f) = goal_units(&g, settings, t_seg, f);
+        let mut step = || -> Result<(f64, f64, imu::Reading), String> {
+            Ax12::sync_goals(bus, &[(g.outer.id, g1), (g.inner.id, g2)])
+                .map_err(|e| e.to_string())?;
+            let p1 = Ax12::present_position(bus, g.outer.id).map_err(|e| e.to_string())? as f64;
+            let p2 = Ax12::present_position(bus, g.inner.id).map_err(|e| e.to_string())? as f64;
+            let r = imu.read().map_err(|e| e.to_string())?;
+            Ok((p1, p2, r))
+        };
+        let (p1, p2, reading) = match step() {
+            Ok(x) => x,
+            Err(e) => {
+                ending = Ending::Fault(e);
+                break;
+            }
+        };
+        let t_imu = match clock {
+            Clock::Real => start.elapsed().as_secs_f64(),
+            Clock::Simulated(_) => deadline,
+        };
+        let (roll_t, pitch_t) = g.roll_pitch(p1, p2);
+        let mut row = Row::default();
+        let mut v = [0.0; 25];
+        v[0] = t_imu;
+        v[1] = f;
+        v[2] = g.outer.angle(g1f).to_degrees();
+        v[3] = g.inner.angle(g2f).to_degrees();
+        v[4] = g.outer.angle(p1).to_degrees();
+        v[5] = g.inner.angle(p2).to_degrees();
+        v[6] = roll_t;
+        v[7] = pitch_t;
+        v[8..11].copy_from_slice(&reading.acc);
+        v[11..14].copy_from_slice(&reading.gyro);
+        v[14..17].copy_from_slice(&reading.mag);
+        let sample = {
+            let mut r = Row { v };
+            r.v[0] = t_imu;
+            r.sample(cal)
+        };
+        match est.update(&sample) {
+            Ok(e) => {
+                let eu = Euler::from_rotation(&e.r_hat);
+                v[17] = eu.phi;
+                v[18] = eu.theta;
+                v[19] = eu.psi;
+                v[20..23].copy_from_slice(e.b_hat.as_slice());
+                bias = [e.b_hat.x, e.b_hat.y, e.b_hat.z];
+                if t_imu > 5.0 {
+                    sq[0] += (eu.phi - roll_t).powi(2);
+                    sq[1] += (eu.theta - pitch_t).powi(2);
+                    n_sq += 1;
+                }
+            }
+            Err(e) => {
+                ending = Ending::Fault(format!("estimator: {e}"));
+                break;
+            }
+        }
+        v[23] = measured_period;
+        v[24] = overrun as u8 as f64;
+        row.v = v;
+        if let Err(e) = log.push(&row) {
+            ending = Ending::Fault(format!("{e:#}"));
+            break;
+        }
+        if now - last_flush >= 1.0 {
+            if let Err(e) = log.flush() {
+                ending = Ending::Fault(format!("{e:#}"));
+                break;
+            }
+            last_flush = now;
+        }
+        progress(deadline, total);
+        k += 1;
+    }
+    let torque_off = torque_off(bus);
+    let _ = log.flush();
+    let mut sorted = periods.clone();
+    sorted.sort_by(f64::total_cmp);
+    let pct = |q: f64| {
+        sorted
+            .get(((sorted.len() as f64 - 1.0) * q).round() as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
+    Summary {
+        ending,
+        samples: log.rows(),
+        overruns,
+        period: [pct(0.5), pct(0.99), sorted.last().copied().unwrap_or(0.0)],
+        bus: bus.stats,
+        bias,
+        rms_error: [
+            (sq[0] / n_sq.max(1) as f64).sqrt(),
+            (sq[1] / n_sq.max(1) as f64).sqrt(),
+        ],
+        torque_off,
+    }
+}
