@@ -191,8 +191,9 @@ mod tests {
         assert_eq!(deg_to_units(-150.0), 0);
         assert_eq!(deg_to_units(150.0), 1023);
         assert!((units_to_deg(deg_to_units(20.0) as f64) - 20.0).abs() < DEG_PER_UNIT / 2.0);
-        // +/-20 deg is about +/-68 units around the centre (hardware.md)
-        assert_eq!(deg_to_units(20.0) as i32 - deg_to_units(-20.0) as i32, 136);
+        // +/-20 deg is about +/-68 units around 512 (hardware.md): 580 and 443
+        assert_eq!(deg_to_units(20.0), 580);
+        assert_eq!(deg_to_units(-20.0), 443);
         assert_eq!(signed_10bit(0x400 | 100), -100);
         assert_eq!(encode_signed_10bit(-100), 0x400 | 100);
     }

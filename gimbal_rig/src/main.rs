@@ -207,7 +207,9 @@ struct ServeArgs {
 }
 
 /// Parses "silent:2@5", "garbage:1@3.5", "overload:2@10", "noise:1/7".
-fn parse_fault(s: &str) -> Result<(u8, Box<dyn Fn(&mut Faults)>)> {
+type FaultSetter = Box<dyn Fn(&mut Faults)>;
+
+fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
     let bad = || {
         anyhow::anyhow!(
             "--fault {s:?}: expected silent:ID@T, garbage:ID@T, overload:ID@T or noise:ID/N"
