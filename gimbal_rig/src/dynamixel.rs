@@ -235,8 +235,9 @@ mod tests {
     // Byte-exact vectors from the ROBOTIS Protocol 1.0 eManual (reference/hardware.md 1).
     #[test]
     fn manual_vectors() {
+        // WRITE at 0x0C the bytes 0x64 0xAA
         assert_eq!(
-            instruction(1, Instruction::Write, &[0x0C, 0x64]),
+            instruction(1, Instruction::Write, &[0x0C, 0x64, 0xAA]),
             [0xFF, 0xFF, 0x01, 0x05, 0x03, 0x0C, 0x64, 0xAA, 0xDC]
         );
         assert_eq!(
