@@ -6,6 +6,7 @@
 //! | [`dynamixel`] | Protocol 1.0 framing, checksum, resynchronising parser |
 //! | [`bus`] | bus master: ping, read, write, reg-write/action, sync-write, retries, counters |
 //! | [`ax12`] | AX-12A control table, unit conversions |
+//! | [`backend`] | opening the hardware or the simulated rig |
 //! | [`simservo`] | simulated AX-12A servos on a pty (or in process), with fault injection |
 //! | [`gimbal`] | geometry: servo angles to ground-truth attitude and rates |
 //! | [`simrig`] | simulated rig: servos + simulated LSM9DS1 fed by the sensor models |
@@ -15,6 +16,7 @@
 //! | [`report`], [`svg`] | HTML report with SVG charts |
 
 pub mod ax12;
+pub mod backend;
 pub mod bus;
 pub mod dynamixel;
 pub mod gimbal;

@@ -8,14 +8,12 @@ use clap::{Args, Parser, Subcommand};
 use controller::estimation::filter::{replay, Estimate, EstimatorConfig};
 use controller::estimation::magcal::{fit, MagCalibration};
 use controller::so3::{Euler, Vec3};
-use gimbal_rig::bus::{Bus, BusConfig, Port};
+use gimbal_rig::backend::{open_rig, BackendOptions};
 use gimbal_rig::gimbal::Gimbal;
 use gimbal_rig::log::{self as rlog, LogWriter, RunSettings};
 use gimbal_rig::runner::{self, Clock, Ending};
-use gimbal_rig::simrig::{SimConfig, SimRig};
-use gimbal_rig::simservo::{self, Faults, LoopbackPort};
+use gimbal_rig::simservo;
 use gimbal_rig::tune::{self, Grid};
-use imu::{AxisMap, I2cBus, Lsm9ds1};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -206,119 +204,15 @@ struct ServeArgs {
     fault: Vec<String>,
 }
 
-/// Parses "silent:2@5", "garbage:1@3.5", "overload:2@10", "noise:1/7".
-type FaultSetter = Box<dyn Fn(&mut Faults)>;
-
-fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
-    let bad = || {
-        anyhow::anyhow!(
-            "--fault {s:?}: expected silent:ID@T, garbage:ID@T, overload:ID@T or noise:ID/N"
-        )
-    };
-    let (kind, rest) = s.split_once(':').ok_or_else(bad)?;
-    if kind == "noise" {
-        let (id, n) = rest.split_once('/').ok_or_else(bad)?;
-        let (id, n): (u8, u32) = (
-            id.parse().map_err(|_| bad())?,
-            n.parse().map_err(|_| bad())?,
-        );
-        return Ok((id, Box::new(move |f| f.noise_every = Some(n))));
-    }
-    let (id, t) = rest.split_once('@').ok_or_else(bad)?;
-    let (id, t): (u8, f64) = (
-        id.parse().map_err(|_| bad())?,
-        t.parse().map_err(|_| bad())?,
-    );
-    Ok((
-        id,
-        match kind {
-            "silent" => Box::new(move |f| f.silent_after = Some(t)),
-            "garbage" => Box::new(move |f| f.garbage_after = Some(t)),
-            "overload" => Box::new(move |f| f.overload_after = Some(t)),
-            _ => return Err(bad()),
-        },
-    ))
-}
-
-struct Rig {
-    bus: Bus<Box<dyn Port>>,
-    imu: Lsm9ds1<Box<dyn I2cBus>>,
-    sim: Option<SimRig>,
-    stop_sim: Option<Arc<AtomicBool>>,
-    _slave: Option<serialport::TTYPort>,
-    backend: String,
-    port: String,
-    i2c: String,
-    sim_cfg: Option<SimConfig>,
-}
-
-impl Drop for Rig {
-    fn drop(&mut self) {
-        if let Some(s) = &self.stop_sim {
-            s.store(true, Ordering::Relaxed);
-        }
-    }
-}
-
-fn load_toml<T: serde::de::DeserializeOwned>(path: &PathBuf, what: &str) -> Result<T> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read {what} file {}", path.display()))?;
-    toml::from_str(&text).with_context(|| format!("in {what} file {}", path.display()))
-}
-
 fn gimbal_of(b: &Backend) -> Result<Gimbal> {
-    let g = match &b.gimbal {
-        Some(p) => load_toml(p, "gimbal")?,
-        None => Gimbal::default(),
-    };
-    g.validate().map_err(anyhow::Error::msg)?;
-    Ok(g)
+    gimbal_rig::backend::load_gimbal(b.gimbal.as_ref())
 }
 
-fn open_rig(b: &Backend, gimbal: &Gimbal) -> Result<Rig> {
-    let imu_cfg = imu::Config {
-        mag_axes: AxisMap::parse(&b.mag_axes).context("--mag-axes")?,
-        body_axes: AxisMap::parse(&b.imu_axes).context("--imu-axes")?,
-        ..imu::Config::default()
-    };
-    let bus_cfg = BusConfig {
-        discard_echo: b.echo,
-        ..BusConfig::default()
-    };
-    match (&b.port, &b.i2c) {
-        (Some(port), Some(i2c)) => {
-            if b.fast || !b.fault.is_empty() || b.sim.is_some() {
-                bail!("--fast, --fault and --sim apply to the simulated rig, not to --port/--i2c hardware");
-            }
-            let sp = serialport::new(port, b.baud)
-                .timeout(Duration::from_millis(2))
-                .open()
-                .with_context(|| {
-                    format!(
-                        "cannot open servo port {port} (plugged in? permission: dialout group?)"
-                    )
-                })?;
-            let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
-            let dev = imu::linux::LinuxI2c::open(i2c)?;
-            let imu = Lsm9ds1::new(Box::new(dev) as Box<dyn I2cBus>, imu_cfg)?;
-            Ok(Rig {
-                bus,
-                imu,
-                sim: None,
-                stop_sim: None,
-                _slave: None,
-                backend: "hardware".into(),
-                port: port.clone(),
-                i2c: i2c.clone(),
-                sim_cfg: None,
-            })
-        }
-        (None, None) => {
-            let mut cfg: SimConfig = match &b.sim {
-                Some(p) => load_toml(p, "simulator")?,
-                None => SimConfig::default(),
-            };
-            if let Some(s) = &b.sim_gyro_bias {
+impl Backend {
+    fn options(&self) -> Result<BackendOptions> {
+        let sim_gyro_bias = match &self.sim_gyro_bias {
+            None => None,
+            Some(s) => {
                 let v: Vec<f64> = s
                     .split(',')
                     .map(|x| x.trim().parse::<f64>())
@@ -327,59 +221,21 @@ fn open_rig(b: &Backend, gimbal: &Gimbal) -> Result<Rig> {
                 if v.len() != 3 {
                     bail!("--sim-gyro-bias {s:?}: expected three numbers");
                 }
-                cfg.noise.gyro_bias = [v[0], v[1], v[2]];
+                Some([v[0], v[1], v[2]])
             }
-            let rig = SimRig::new(2.max(gimbal.outer.id.max(gimbal.inner.id)), !b.fast);
-            {
-                let mut bus = rig.bus.lock().unwrap_or_else(|e| e.into_inner());
-                for f in &b.fault {
-                    let (id, apply) = parse_fault(f)?;
-                    let s = bus
-                        .servo_mut(id)
-                        .with_context(|| format!("--fault {f:?}: no simulated servo {id}"))?;
-                    apply(&mut s.faults);
-                }
-            }
-            let dev = rig.imu(*gimbal, &cfg, imu::G0);
-            let mut dev = dev;
-            dev.mag_axes = imu::Config::default().mag_axes; // the simulated part's physical mapping
-            let imu = Lsm9ds1::new(Box::new(dev) as Box<dyn I2cBus>, imu_cfg)?;
-            if b.fast {
-                let port = LoopbackPort::new(rig.bus.clone(), false);
-                let bus = Bus::new(Box::new(port) as Box<dyn Port>, bus_cfg)?;
-                Ok(Rig {
-                    bus,
-                    imu,
-                    sim: Some(rig),
-                    stop_sim: None,
-                    _slave: None,
-                    backend: "sim-fast".into(),
-                    port: "in-process".into(),
-                    i2c: "sim".into(),
-                    sim_cfg: Some(cfg),
-                })
-            } else {
-                let (path, slave, stop, _h) = simservo::spawn_pty(rig.bus.clone())
-                    .context("cannot create a pseudo-terminal for the simulated servos")?;
-                let sp = serialport::new(&path, b.baud)
-                    .timeout(Duration::from_millis(2))
-                    .open()
-                    .with_context(|| format!("cannot open the simulated servo pty {path}"))?;
-                let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
-                Ok(Rig {
-                    bus,
-                    imu,
-                    sim: Some(rig),
-                    stop_sim: Some(stop),
-                    _slave: Some(slave),
-                    backend: "sim".into(),
-                    port: path,
-                    i2c: "sim".into(),
-                    sim_cfg: Some(cfg),
-                })
-            }
-        }
-        _ => bail!("give both --port and --i2c for hardware, or neither for the simulated rig"),
+        };
+        Ok(BackendOptions {
+            port: self.port.clone(),
+            baud: self.baud,
+            i2c: self.i2c.clone(),
+            echo: self.echo,
+            fast: self.fast,
+            sim: self.sim.clone(),
+            sim_gyro_bias,
+            faults: self.fault.clone(),
+            mag_axes: self.mag_axes.clone(),
+            imu_axes: self.imu_axes.clone(),
+        })
     }
 }
 
@@ -447,7 +303,7 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         None => None,
     };
     let defaults = EstimatorConfig::default();
-    let mut rig = open_rig(&a.backend, &gimbal)?;
+    let mut rig = open_rig(&a.backend.options()?, &gimbal)?;
     let settings = RunSettings {
         amplitude_deg: a.amplitude_deg,
         frequencies_hz: a.freq.clone(),
@@ -492,7 +348,7 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     } else {
         Clock::Real
     };
-    let Rig { bus, imu, .. } = &mut rig;
+    let gimbal_rig::backend::Rig { bus, imu, .. } = &mut rig;
     let summary = runner::run(
         bus,
         imu,
@@ -685,7 +541,7 @@ fn cmd_calibrate(a: CalArgs) -> Result<ExitCode> {
             .collect(),
         None => {
             let gimbal = gimbal_of(&a.backend)?;
-            let mut rig = open_rig(&a.backend, &gimbal)?;
+            let mut rig = open_rig(&a.backend.options()?, &gimbal)?;
             let margin = a.sweep_deg + 10.0;
             runner::prepare(&mut rig.bus, &gimbal, margin.min(140.0) - 10.0)
                 .map_err(|e| anyhow::anyhow!("preparing the servos: {e}"))?;
@@ -753,7 +609,7 @@ fn cmd_serve(a: ServeArgs) -> Result<ExitCode> {
     {
         let mut b = bus.lock().unwrap_or_else(|e| e.into_inner());
         for f in &a.fault {
-            let (id, apply) = parse_fault(f)?;
+            let (id, apply) = gimbal_rig::backend::parse_fault(f)?;
             apply(
                 &mut b
                     .servo_mut(id)

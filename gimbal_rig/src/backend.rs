@@ -1,0 +1,219 @@
+//! Opening the rig: hardware (a serial port and an I2C bus) or the simulated rig (servos on
+//! a pseudo-terminal, or in process in simulated time), with fault injection.
+
+use crate::bus::{Bus, BusConfig, Port};
+use crate::gimbal::Gimbal;
+use crate::simrig::{SimConfig, SimRig};
+use crate::simservo::{self, Faults, LoopbackPort};
+use anyhow::{bail, Context, Result};
+use imu::{AxisMap, I2cBus, Lsm9ds1};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Where the servos and the IMU are.
+#[derive(Clone, Debug, Default)]
+pub struct BackendOptions {
+    /// Servo serial port (hardware).
+    pub port: Option<String>,
+    /// Baud rate.
+    pub baud: u32,
+    /// I2C bus (hardware).
+    pub i2c: Option<String>,
+    /// TX and RX joined: drop the echo.
+    pub echo: bool,
+    /// Simulated time (no pty, no sleeping).
+    pub fast: bool,
+    /// Simulator settings file.
+    pub sim: Option<PathBuf>,
+    /// Gyro bias of the simulated IMU (overrides the file).
+    pub sim_gyro_bias: Option<[f64; 3]>,
+    /// Fault specifications.
+    pub faults: Vec<String>,
+    /// Magnetometer axes.
+    pub mag_axes: String,
+    /// IMU mounting.
+    pub imu_axes: String,
+}
+
+/// Parses "silent:2@5", "garbage:1@3.5", "overload:2@10", "noise:1/7".
+/// Applies one parsed fault to a servo's fault settings.
+pub type FaultSetter = Box<dyn Fn(&mut Faults)>;
+
+pub fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
+    let bad = || {
+        anyhow::anyhow!(
+            "--fault {s:?}: expected silent:ID@T, garbage:ID@T, overload:ID@T or noise:ID/N"
+        )
+    };
+    let (kind, rest) = s.split_once(':').ok_or_else(bad)?;
+    if kind == "noise" {
+        let (id, n) = rest.split_once('/').ok_or_else(bad)?;
+        let (id, n): (u8, u32) = (
+            id.parse().map_err(|_| bad())?,
+            n.parse().map_err(|_| bad())?,
+        );
+        return Ok((id, Box::new(move |f| f.noise_every = Some(n))));
+    }
+    let (id, t) = rest.split_once('@').ok_or_else(bad)?;
+    let (id, t): (u8, f64) = (
+        id.parse().map_err(|_| bad())?,
+        t.parse().map_err(|_| bad())?,
+    );
+    Ok((
+        id,
+        match kind {
+            "silent" => Box::new(move |f| f.silent_after = Some(t)),
+            "garbage" => Box::new(move |f| f.garbage_after = Some(t)),
+            "overload" => Box::new(move |f| f.overload_after = Some(t)),
+            _ => return Err(bad()),
+        },
+    ))
+}
+
+/// An open rig.
+pub struct Rig {
+    /// The servo bus.
+    pub bus: Bus<Box<dyn Port>>,
+    /// The IMU.
+    pub imu: Lsm9ds1<Box<dyn I2cBus>>,
+    /// The simulated rig, if simulated.
+    pub sim: Option<SimRig>,
+    stop_sim: Option<Arc<AtomicBool>>,
+    _slave: Option<serialport::TTYPort>,
+    /// "hardware", "sim" or "sim-fast".
+    pub backend: String,
+    /// The servo port's name.
+    pub port: String,
+    /// The I2C bus's name.
+    pub i2c: String,
+    /// The simulator's settings.
+    pub sim_cfg: Option<SimConfig>,
+}
+
+impl Drop for Rig {
+    fn drop(&mut self) {
+        if let Some(s) = &self.stop_sim {
+            s.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+/// Reads a TOML file into `T`, naming the file on errors.
+pub fn load_toml<T: serde::de::DeserializeOwned>(path: &PathBuf, what: &str) -> Result<T> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read {what} file {}", path.display()))?;
+    toml::from_str(&text).with_context(|| format!("in {what} file {}", path.display()))
+}
+
+/// The gimbal geometry from a TOML file, or the default.
+pub fn load_gimbal(path: Option<&PathBuf>) -> Result<Gimbal> {
+    let g = match path {
+        Some(p) => load_toml(p, "gimbal")?,
+        None => Gimbal::default(),
+    };
+    g.validate().map_err(anyhow::Error::msg)?;
+    Ok(g)
+}
+
+/// Opens the rig the options describe.
+pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
+    let imu_cfg = imu::Config {
+        mag_axes: AxisMap::parse(&b.mag_axes).context("--mag-axes")?,
+        body_axes: AxisMap::parse(&b.imu_axes).context("--imu-axes")?,
+        ..imu::Config::default()
+    };
+    let bus_cfg = BusConfig {
+        discard_echo: b.echo,
+        ..BusConfig::default()
+    };
+    match (&b.port, &b.i2c) {
+        (Some(port), Some(i2c)) => {
+            if b.fast || !b.faults.is_empty() || b.sim.is_some() {
+                bail!("--fast, --fault and --sim apply to the simulated rig, not to --port/--i2c hardware");
+            }
+            let sp = serialport::new(port, b.baud)
+                .timeout(Duration::from_millis(2))
+                .open()
+                .with_context(|| {
+                    format!(
+                        "cannot open servo port {port} (plugged in? permission: dialout group?)"
+                    )
+                })?;
+            let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
+            let dev = imu::linux::LinuxI2c::open(i2c)?;
+            let imu = Lsm9ds1::new(Box::new(dev) as Box<dyn I2cBus>, imu_cfg)?;
+            Ok(Rig {
+                bus,
+                imu,
+                sim: None,
+                stop_sim: None,
+                _slave: None,
+                backend: "hardware".into(),
+                port: port.clone(),
+                i2c: i2c.clone(),
+                sim_cfg: None,
+            })
+        }
+        (None, None) => {
+            let mut cfg: SimConfig = match &b.sim {
+                Some(p) => load_toml(p, "simulator")?,
+                None => SimConfig::default(),
+            };
+            if let Some(bias) = b.sim_gyro_bias {
+                cfg.noise.gyro_bias = bias;
+            }
+            let rig = SimRig::new(2.max(gimbal.outer.id.max(gimbal.inner.id)), !b.fast);
+            {
+                let mut bus = rig.bus.lock().unwrap_or_else(|e| e.into_inner());
+                for f in &b.faults {
+                    let (id, apply) = parse_fault(f)?;
+                    let s = bus
+                        .servo_mut(id)
+                        .with_context(|| format!("--fault {f:?}: no simulated servo {id}"))?;
+                    apply(&mut s.faults);
+                }
+            }
+            let dev = rig.imu(*gimbal, &cfg, imu::G0);
+            let mut dev = dev;
+            dev.mag_axes = imu::Config::default().mag_axes; // the simulated part's physical mapping
+            let imu = Lsm9ds1::new(Box::new(dev) as Box<dyn I2cBus>, imu_cfg)?;
+            if b.fast {
+                let port = LoopbackPort::new(rig.bus.clone(), false);
+                let bus = Bus::new(Box::new(port) as Box<dyn Port>, bus_cfg)?;
+                Ok(Rig {
+                    bus,
+                    imu,
+                    sim: Some(rig),
+                    stop_sim: None,
+                    _slave: None,
+                    backend: "sim-fast".into(),
+                    port: "in-process".into(),
+                    i2c: "sim".into(),
+                    sim_cfg: Some(cfg),
+                })
+            } else {
+                let (path, slave, stop, _h) = simservo::spawn_pty(rig.bus.clone())
+                    .context("cannot create a pseudo-terminal for the simulated servos")?;
+                let sp = serialport::new(&path, b.baud)
+                    .timeout(Duration::from_millis(2))
+                    .open()
+                    .with_context(|| format!("cannot open the simulated servo pty {path}"))?;
+                let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
+                Ok(Rig {
+                    bus,
+                    imu,
+                    sim: Some(rig),
+                    stop_sim: Some(stop),
+                    _slave: Some(slave),
+                    backend: "sim".into(),
+                    port: path,
+                    i2c: "sim".into(),
+                    sim_cfg: Some(cfg),
+                })
+            }
+        }
+        _ => bail!("give both --port and --i2c for hardware, or neither for the simulated rig"),
+    }
+}
