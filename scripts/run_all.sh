@@ -4,6 +4,8 @@
 #   2. the paper's scenarios on the native simulator, plots      -> out/sim/
 #   3. the FMUs built and packaged                               -> dist/*.fmu, modelDescription/
 #   4. the FMPy closed loop of the two FMUs, plots               -> out/fmu/
+#   5. the simulated gimbal rig: magnetometer calibration, a 60 s real-time sinusoid run
+#      (servos on a pty), k_p/k_b tuning and the HTML report      -> out/rig/
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-out}
@@ -20,4 +22,10 @@ log "FMUs -> dist/"
 scripts/build_fmus.sh
 log "FMPy closed loop (BicopterController + BicopterPlant) -> $OUT/fmu"
 .venv/bin/python scripts/closed_loop.py all --out-dir "$OUT/fmu"
-log "done: native logs and figures in $OUT/sim, FMU closed-loop logs and figures in $OUT/fmu, FMUs in dist/"
+log "gimbal rig (simulated): calibrate-mag, run, tune, report -> $OUT/rig"
+RIG=./target/release/gimbal_rig
+$RIG calibrate-mag --fast --out "$OUT/rig/mag.toml"
+$RIG run --out "$OUT/rig/run.csv" --mag-cal "$OUT/rig/mag.toml"
+$RIG tune "$OUT/rig/run.csv" --out "$OUT/rig/gains.toml"
+$RIG report "$OUT/rig/run.csv" --gains "$OUT/rig/gains.toml" --out "$OUT/rig/report"
+log "done: native runs in $OUT/sim, FMU closed loop in $OUT/fmu (FMUs in dist/), rig report $OUT/rig/report/index.html"
