@@ -212,6 +212,27 @@ fn end_to_end_over_a_pseudo_terminal_opened_by_path() {
         .and_then(|_| bus.write_u16(1, ax12::GOAL_POSITION, 100))
         .unwrap_err();
     assert!(e.to_string().contains("angle limit"), "{e}");
+    // a corrupted instruction on the wire: the servo answers with the checksum bit
+    let mut bad = gimbal_rig::dynamixel::instruction(
+        1,
+        gimbal_rig::dynamixel::Instruction::Read,
+        &[ax12::MODEL_NUMBER, 2],
+    );
+    let last = bad.len() - 1;
+    bad[last] ^= 0xFF;
+    bus.port_mut().write_all(&bad).unwrap();
+    let mut reply = Vec::new();
+    let t0 = std::time::Instant::now();
+    while reply.len() < 6 && t0.elapsed() < Duration::from_secs(1) {
+        let mut b = [0u8; 16];
+        if let Ok(n) = bus.port_mut().read(&mut b) {
+            reply.extend_from_slice(&b[..n]);
+        }
+    }
+    assert_eq!(
+        reply,
+        gimbal_rig::dynamixel::frame(1, ErrorBits::CHECKSUM, &[])
+    );
     sim.lock()
         .unwrap()
         .servo_mut(2)
