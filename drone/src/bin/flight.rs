@@ -1,0 +1,93 @@
+//! `bicopter-flight`: the 50 Hz sensing-estimation-control-allocation loop of the paper's
+//! fig. 2, for the drone's Raspberry Pi.
+
+use anyhow::Result;
+use clap::Parser;
+use drone::config::Config;
+use drone::io::{fly, Ports};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Bicopter flight loop (Vundela & Muralidharan 2024): LSM9DS1 + TFmini-S -> TRIAD +
+/// complementary filter -> geometric attitude + altitude control -> allocation -> flight board.
+#[derive(Parser, Debug)]
+#[command(
+    version,
+    about,
+    after_help = "The vehicle starts disarmed. It arms on the pilot's switch (sent by the flight board), or with\n--auto-arm-after S, and only with fresh IMU, lidar and heartbeat, a finite estimate and a\nnear-level attitude. A failsafe stops the motors and says why on stderr and in the log.\nSIGINT/SIGTERM disarm before exit.\n\nON THE PI:\n  bicopter-flight --config flight.toml --imu i2c:/dev/i2c-1 --lidar /dev/ttyAMA1 --board /dev/ttyAMA0 --log flight.csv"
+)]
+struct Cli {
+    /// Configuration (TOML: [vehicle], [estimator] k_p/k_b, [esc] table, [servos], [failsafe], [mission]).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// IMU: i2c:/dev/i2c-N (LSM9DS1) or stream:PATH (SIL).
+    #[arg(long, default_value = "i2c:/dev/i2c-1")]
+    imu: String,
+    /// TFmini-S serial port.
+    #[arg(long, default_value = "/dev/ttyAMA1")]
+    lidar: String,
+    /// Flight-board serial port.
+    #[arg(long, default_value = "/dev/ttyAMA0")]
+    board: String,
+    /// Log (CSV, one row per cycle).
+    #[arg(long, default_value = "flight.csv")]
+    log: PathBuf,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Arm automatically after this many seconds (tests; in flight use the pilot's switch).
+    #[arg(long)]
+    auto_arm_after: Option<f64>,
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    let cfg = match &cli.config {
+        Some(p) => Config::load(p)?,
+        None => {
+            let c = Config::default();
+            c.validate()?;
+            c
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))?;
+    let mut ports = Ports::open(&cli.imu, &cli.lidar, &cli.board)?;
+    eprintln!(
+        "bicopter-flight: {} Hz loop, hover at z_d = {} m; disarmed",
+        cfg.vehicle.control_rate_hz, cfg.mission.z_d
+    );
+    let sum = fly(
+        cfg,
+        &mut ports,
+        &cli.log,
+        cli.duration,
+        cli.auto_arm_after,
+        &stop,
+    )?;
+    eprintln!(
+        "{} cycles, {} overruns, compute p50 {:.1} us, board link: {} messages, {} CRC errors, {} malformed; lidar: {} bad frames, {} invalid readings; motors stopped",
+        sum.cycles, sum.overruns, sum.compute_us_p50, sum.board.messages, sum.board.crc_errors, sum.board.malformed, sum.lidar_errors.0, sum.lidar_errors.1
+    );
+    for (t, c) in &sum.failsafes {
+        eprintln!("failsafe at t = {t:.3} s: {}", c.name());
+    }
+    Ok(if sum.failsafes.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}

@@ -1,0 +1,309 @@
+//! The flight-board link: UART at 115200 between the Raspberry Pi and the microcontroller
+//! board that drives the two ESCs (PWM) and the two AX-12A tilt servos. The protocol is
+//! this project's (specified in docs/board-protocol.md):
+//!
+//! `AA 55 LEN TYPE PAYLOAD[LEN] CRC_L CRC_H`, with CRC-16/CCITT-FALSE (poly 0x1021, init
+//! 0xFFFF, no reflection, no final XOR) over `LEN TYPE PAYLOAD`. All multi-byte fields are
+//! little endian. The parser resynchronises on `AA 55`; bad CRCs and impossible lengths are
+//! rejected and counted.
+
+/// Start-of-frame bytes.
+pub const SYNC: [u8; 2] = [0xAA, 0x55];
+/// Largest payload.
+pub const MAX_PAYLOAD: usize = 64;
+
+/// CRC-16/CCITT-FALSE.
+pub fn crc16(data: &[u8]) -> u16 {
+    let mut crc: u16 = 0xFFFF;
+    for &b in data {
+        crc ^= (b as u16) << 8;
+        for _ in 0..8 {
+            crc = if crc & 0x8000 != 0 {
+                (crc << 1) ^ 0x1021
+            } else {
+                crc << 1
+            };
+        }
+    }
+    crc
+}
+
+/// Messages on the link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Message {
+    /// 0x01, host to board: ESC pulse widths (us) and servo goal positions (AX units),
+    /// `armed` (0/1): the board drives the ESCs only while armed and otherwise holds them
+    /// at their minimum.
+    Actuators {
+        /// Left and right ESC pulse (us).
+        esc_us: [u16; 2],
+        /// Left and right servo goal (AX-12A units).
+        servo: [u16; 2],
+        /// Armed flag.
+        armed: bool,
+    },
+    /// 0x02, both ways: a heartbeat with a counter.
+    Heartbeat {
+        /// Sequence number.
+        seq: u32,
+    },
+    /// 0x03, board to host: the pilot's arm switch (from the RC receiver).
+    ArmSwitch {
+        /// Requested state.
+        arm: bool,
+    },
+    /// 0x81, board to host: battery, servo positions and error bits, the ESC pulses applied.
+    Status {
+        /// Battery voltage (mV).
+        battery_mv: u16,
+        /// Servo present positions (units).
+        servo_pos: [u16; 2],
+        /// Servo error bits (Dynamixel status error byte).
+        servo_err: [u8; 2],
+        /// ESC pulses being output (us).
+        esc_us: [u16; 2],
+    },
+    /// 0x10, SIL only: one IMU sample (specific force m/s^2, rate rad/s, field gauss, body
+    /// axes) streamed on its own pty in place of the I2C bus.
+    Imu {
+        /// Accelerometer.
+        acc: [f32; 3],
+        /// Gyroscope.
+        gyro: [f32; 3],
+        /// Magnetometer.
+        mag: [f32; 3],
+    },
+}
+
+impl Message {
+    fn type_code(&self) -> u8 {
+        match self {
+            Message::Actuators { .. } => 0x01,
+            Message::Heartbeat { .. } => 0x02,
+            Message::ArmSwitch { .. } => 0x03,
+            Message::Status { .. } => 0x81,
+            Message::Imu { .. } => 0x10,
+        }
+    }
+
+    fn payload(&self) -> Vec<u8> {
+        let mut p = Vec::new();
+        match *self {
+            Message::Actuators {
+                esc_us,
+                servo,
+                armed,
+            } => {
+                for v in esc_us.iter().chain(servo.iter()) {
+                    p.extend_from_slice(&v.to_le_bytes());
+                }
+                p.push(armed as u8);
+            }
+            Message::Heartbeat { seq } => p.extend_from_slice(&seq.to_le_bytes()),
+            Message::ArmSwitch { arm } => p.push(arm as u8),
+            Message::Status {
+                battery_mv,
+                servo_pos,
+                servo_err,
+                esc_us,
+            } => {
+                p.extend_from_slice(&battery_mv.to_le_bytes());
+                for v in servo_pos {
+                    p.extend_from_slice(&v.to_le_bytes());
+                }
+                p.extend_from_slice(&servo_err);
+                for v in esc_us {
+                    p.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            Message::Imu { acc, gyro, mag } => {
+                for v in acc.iter().chain(gyro.iter()).chain(mag.iter()) {
+                    p.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+        }
+        p
+    }
+
+    /// The framed bytes.
+    pub fn encode(&self) -> Vec<u8> {
+        let payload = self.payload();
+        let mut f = Vec::with_capacity(payload.len() + 6);
+        f.extend_from_slice(&SYNC);
+        f.push(payload.len() as u8);
+        f.push(self.type_code());
+        f.extend_from_slice(&payload);
+        let crc = crc16(&f[2..]);
+        f.extend_from_slice(&crc.to_le_bytes());
+        f
+    }
+
+    fn decode(ty: u8, p: &[u8]) -> Option<Message> {
+        let u16at = |i: usize| u16::from_le_bytes([p[i], p[i + 1]]);
+        let f32at = |i: usize| f32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
+        Some(match (ty, p.len()) {
+            (0x01, 9) => Message::Actuators {
+                esc_us: [u16at(0), u16at(2)],
+                servo: [u16at(4), u16at(6)],
+                armed: p[8] != 0,
+            },
+            (0x02, 4) => Message::Heartbeat {
+                seq: u32::from_le_bytes([p[0], p[1], p[2], p[3]]),
+            },
+            (0x03, 1) => Message::ArmSwitch { arm: p[0] != 0 },
+            (0x81, 12) => Message::Status {
+                battery_mv: u16at(0),
+                servo_pos: [u16at(2), u16at(4)],
+                servo_err: [p[6], p[7]],
+                esc_us: [u16at(8), u16at(10)],
+            },
+            (0x10, 36) => {
+                let v = |k: usize| [f32at(k), f32at(k + 4), f32at(k + 8)];
+                Message::Imu {
+                    acc: v(0),
+                    gyro: v(12),
+                    mag: v(24),
+                }
+            }
+            _ => return None,
+        })
+    }
+}
+
+/// Counters of the parser.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LinkStats {
+    /// Valid messages.
+    pub messages: u64,
+    /// Frames with a bad CRC.
+    pub crc_errors: u64,
+    /// Frames of an unknown type or a wrong length for their type.
+    pub malformed: u64,
+    /// Bytes skipped while resynchronising.
+    pub skipped: u64,
+}
+
+/// Incremental parser.
+#[derive(Default, Debug)]
+pub struct Parser {
+    buf: Vec<u8>,
+    /// Counters.
+    pub stats: LinkStats,
+}
+
+impl Parser {
+    /// Feeds bytes; appends the valid messages found.
+    pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Message>) {
+        self.buf.extend_from_slice(bytes);
+        loop {
+            let Some(start) = (0..self.buf.len().saturating_sub(1))
+                .find(|&i| self.buf[i] == SYNC[0] && self.buf[i + 1] == SYNC[1])
+            else {
+                let keep = usize::from(self.buf.last() == Some(&SYNC[0]));
+                self.stats.skipped += (self.buf.len() - keep) as u64;
+                self.buf.drain(..self.buf.len() - keep);
+                return;
+            };
+            self.stats.skipped += start as u64;
+            self.buf.drain(..start);
+            if self.buf.len() < 4 {
+                return;
+            }
+            let len = self.buf[2] as usize;
+            if len > MAX_PAYLOAD {
+                self.stats.malformed += 1;
+                self.buf.drain(..2);
+                continue;
+            }
+            let total = 4 + len + 2;
+            if self.buf.len() < total {
+                return;
+            }
+            let crc = u16::from_le_bytes([self.buf[total - 2], self.buf[total - 1]]);
+            if crc16(&self.buf[2..total - 2]) != crc {
+                self.stats.crc_errors += 1;
+                self.buf.drain(..2);
+                continue;
+            }
+            match Message::decode(self.buf[3], &self.buf[4..4 + len]) {
+                Some(m) => {
+                    self.stats.messages += 1;
+                    out.push(m);
+                }
+                None => self.stats.malformed += 1,
+            }
+            self.buf.drain(..total);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crc16_ccitt_false_check_value() {
+        // the catalogue check value of CRC-16/CCITT-FALSE
+        assert_eq!(crc16(b"123456789"), 0x29B1);
+        assert_eq!(crc16(b""), 0xFFFF);
+    }
+
+    #[test]
+    fn every_message_round_trips() {
+        let msgs = [
+            Message::Actuators {
+                esc_us: [1100, 1900],
+                servo: [512, 600],
+                armed: true,
+            },
+            Message::Heartbeat { seq: 0xDEADBEEF },
+            Message::ArmSwitch { arm: true },
+            Message::Status {
+                battery_mv: 22_200,
+                servo_pos: [500, 530],
+                servo_err: [0, 0x20],
+                esc_us: [1000, 1000],
+            },
+            Message::Imu {
+                acc: [0.1, -0.2, 9.8],
+                gyro: [0.01, 0.02, 0.03],
+                mag: [0.4, 0.0, -0.1],
+            },
+        ];
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        for m in &msgs {
+            p.feed(&m.encode(), &mut out);
+        }
+        assert_eq!(out, msgs);
+        // byte layout of a heartbeat: AA 55 04 02 EF BE AD DE crc
+        let hb = Message::Heartbeat { seq: 0xDEADBEEF }.encode();
+        assert_eq!(&hb[..8], &[0xAA, 0x55, 0x04, 0x02, 0xEF, 0xBE, 0xAD, 0xDE]);
+        assert_eq!(u16::from_le_bytes([hb[8], hb[9]]), crc16(&hb[2..8]));
+    }
+
+    #[test]
+    fn corrupted_truncated_and_unknown_frames_are_rejected_and_counted() {
+        let good = Message::Heartbeat { seq: 7 }.encode();
+        let mut corrupt = good.clone();
+        corrupt[5] ^= 0x01;
+        let unknown = {
+            let mut f = vec![0xAA, 0x55, 1, 0x7E, 0];
+            let c = crc16(&f[2..]);
+            f.extend_from_slice(&c.to_le_bytes());
+            f
+        };
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        let mut stream = vec![0x13, 0xAA];
+        stream.extend_from_slice(&corrupt);
+        stream.extend_from_slice(&good[..6]); // truncated, then a new frame starts
+        stream.extend_from_slice(&unknown);
+        stream.extend_from_slice(&good);
+        p.feed(&stream, &mut out);
+        assert_eq!(out, vec![Message::Heartbeat { seq: 7 }]);
+        assert_eq!(p.stats.crc_errors, 2); // the corrupted one, and the truncated one swallowing the next bytes
+        assert_eq!(p.stats.malformed, 1);
+        assert!(p.stats.skipped > 0);
+    }
+}

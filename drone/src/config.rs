@@ -1,0 +1,305 @@
+//! The flight configuration (TOML). Every section has defaults (the paper's vehicle), so
+//! an empty file is a valid configuration; unknown keys are errors.
+
+use anyhow::{bail, Context, Result};
+use controller::params::Params;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The whole configuration.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Vehicle parameters, gains and limits (paper names: m, J, k_R, ...).
+    pub vehicle: Params,
+    /// Attitude estimator (k_p, k_b from `gimbal_rig tune`).
+    pub estimator: Estimator,
+    /// Thrust -> ESC pulse calibration.
+    pub esc: Esc,
+    /// Tilt -> servo position mapping.
+    pub servos: Servos,
+    /// Failsafe thresholds.
+    pub failsafe: Failsafe,
+    /// What to fly.
+    pub mission: Mission,
+    /// Lidar mounting.
+    pub lidar: Lidar,
+}
+
+/// Estimator settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Estimator {
+    /// k_p (rad/s).
+    pub k_p: f64,
+    /// k_b.
+    pub k_b: f64,
+    /// Low-pass cut-offs (Hz, 0 = off): accelerometer, gyroscope, magnetometer.
+    pub lowpass_hz: [f64; 3],
+    /// Vertical filter crossover (rad/s).
+    pub vertical_omega: f64,
+}
+
+impl Default for Estimator {
+    fn default() -> Self {
+        Self {
+            k_p: 1.6 * std::f64::consts::PI,
+            k_b: 0.05,
+            lowpass_hz: [10.0, 40.0, 10.0],
+            vertical_omega: 4.0,
+        }
+    }
+}
+
+/// ESC calibration: pairs (thrust N, pulse us), thrust increasing; linear in between.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Esc {
+    /// The table.
+    pub table: Vec<[f64; 2]>,
+    /// Pulse that stops the motor (us).
+    pub stop_us: u16,
+}
+
+impl Default for Esc {
+    /// A static-thrust-like curve of the paper's 3.5 kg motor/propeller: 0 N at 1100 us to
+    /// 34.3 N at 1900 us, thrust roughly quadratic in the pulse.
+    fn default() -> Self {
+        Self {
+            table: vec![
+                [0.0, 1100.0],
+                [2.0, 1200.0],
+                [6.0, 1330.0],
+                [12.0, 1460.0],
+                [20.0, 1600.0],
+                [28.0, 1750.0],
+                [34.3, 1900.0],
+            ],
+            stop_us: 1000,
+        }
+    }
+}
+
+fn interp(table: &[[f64; 2]], x: f64, from: usize) -> f64 {
+    let to = 1 - from;
+    if x <= table[0][from] {
+        return table[0][to];
+    }
+    for w in table.windows(2) {
+        if x <= w[1][from] {
+            let u = (x - w[0][from]) / (w[1][from] - w[0][from]);
+            return w[0][to] + u * (w[1][to] - w[0][to]);
+        }
+    }
+    table[table.len() - 1][to]
+}
+
+impl Esc {
+    /// Checks the table is strictly increasing in both columns.
+    pub fn validate(&self) -> Result<()> {
+        if self.table.len() < 2 {
+            bail!("[esc] table needs at least two [thrust_N, pulse_us] pairs");
+        }
+        for (i, w) in self.table.windows(2).enumerate() {
+            if !(w[1][0] > w[0][0] && w[1][1] > w[0][1]) {
+                bail!(
+                    "[esc] table row {}: thrust and pulse must both increase ({:?} -> {:?})",
+                    i + 2,
+                    w[0],
+                    w[1]
+                );
+            }
+        }
+        if self.stop_us as f64 > self.table[0][1] {
+            bail!(
+                "[esc] stop_us {} is above the table's first pulse {}",
+                self.stop_us,
+                self.table[0][1]
+            );
+        }
+        Ok(())
+    }
+
+    /// Pulse (us) for a thrust (N), clamped to the table.
+    pub fn pulse(&self, thrust: f64) -> u16 {
+        interp(&self.table, thrust, 0).round() as u16
+    }
+
+    /// Thrust (N) for a pulse (us), clamped to the table (the SIL's ESC).
+    pub fn thrust(&self, pulse: u16) -> f64 {
+        if pulse < self.table[0][1].round() as u16 {
+            return 0.0;
+        }
+        interp(&self.table, pulse as f64, 1)
+    }
+}
+
+/// Tilt servos (AX-12A).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Servos {
+    /// Position (units) at zero tilt: left, right.
+    pub offset: [f64; 2],
+    /// +1 / -1: whether a positive tilt is a higher position (the two are mirrored).
+    pub sign: [f64; 2],
+}
+
+impl Default for Servos {
+    fn default() -> Self {
+        Self {
+            offset: [512.0, 512.0],
+            sign: [1.0, -1.0],
+        }
+    }
+}
+
+/// Units per radian of the AX-12A (1023 units over 300 deg).
+pub const UNITS_PER_RAD: f64 = 1023.0 / 300.0 * 180.0 / std::f64::consts::PI;
+
+impl Servos {
+    /// Servo goal (units) for a tilt (rad).
+    pub fn units(&self, i: usize, beta: f64) -> u16 {
+        (self.offset[i] + self.sign[i] * beta * UNITS_PER_RAD)
+            .round()
+            .clamp(0.0, 1023.0) as u16
+    }
+
+    /// Tilt (rad) for a servo position (units).
+    pub fn beta(&self, i: usize, units: u16) -> f64 {
+        (units as f64 - self.offset[i]) / (self.sign[i] * UNITS_PER_RAD)
+    }
+}
+
+/// Failsafe thresholds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Failsafe {
+    /// A sensor or the board heartbeat older than this is stale (ms).
+    pub stale_ms: f64,
+    /// Failsafe when roll or pitch exceeds this (deg).
+    pub max_tilt_deg: f64,
+    /// Arming needs roll and pitch within this (deg).
+    pub arm_max_tilt_deg: f64,
+}
+
+impl Default for Failsafe {
+    fn default() -> Self {
+        Self {
+            stale_ms: 100.0,
+            max_tilt_deg: 45.0,
+            arm_max_tilt_deg: 10.0,
+        }
+    }
+}
+
+/// The mission: hover at an altitude holding `R_d = I` (the paper's experiments).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Mission {
+    /// Desired altitude (m). Paper case 1: 0.6, case 2: 0.4.
+    pub z_d: f64,
+}
+
+impl Default for Mission {
+    fn default() -> Self {
+        Self { z_d: 0.6 }
+    }
+}
+
+/// Lidar mounting.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Lidar {
+    /// Range the lidar reads with the vehicle on the ground, subtracted (m).
+    pub ground_offset_m: f64,
+}
+
+impl Default for Lidar {
+    fn default() -> Self {
+        Self {
+            ground_offset_m: 0.0,
+        }
+    }
+}
+
+impl Config {
+    /// Checks every section.
+    pub fn validate(&self) -> Result<()> {
+        self.vehicle
+            .validate()
+            .map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
+        self.esc.validate()?;
+        for (i, s) in self.servos.sign.iter().enumerate() {
+            if s.abs() != 1.0 {
+                bail!("[servos] sign[{i}] = {s}: must be 1 or -1");
+            }
+        }
+        if !(self.estimator.k_p > 0.0 && self.estimator.k_b >= 0.0) {
+            bail!("[estimator] k_p must be positive and k_b non-negative");
+        }
+        if !(self.failsafe.stale_ms > 0.0
+            && self.failsafe.max_tilt_deg > 0.0
+            && self.failsafe.arm_max_tilt_deg > 0.0)
+        {
+            bail!("[failsafe] thresholds must be positive");
+        }
+        if !(self.mission.z_d >= 0.0 && self.mission.z_d < 12.0) {
+            bail!(
+                "[mission] z_d = {} m: must be in [0, 12) (the lidar's range)",
+                self.mission.z_d
+            );
+        }
+        Ok(())
+    }
+
+    /// Reads and validates a file.
+    pub fn load(path: &Path) -> Result<Config> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read config {}", path.display()))?;
+        let mut c: Config =
+            toml::from_str(&text).with_context(|| format!("in config {}", path.display()))?;
+        // gains from `gimbal_rig tune` may sit at the top level of an included file
+        c.vehicle.k_p = c.estimator.k_p;
+        c.vehicle.k_b = c.estimator.k_b;
+        c.validate()
+            .with_context(|| format!("in config {}", path.display()))?;
+        Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn esc_table_round_trips_and_servo_mapping_mirrors() {
+        let e = Esc::default();
+        e.validate().unwrap();
+        for f in [0.0, 1.0, 11.5, 23.03, 34.3] {
+            assert!((e.thrust(e.pulse(f)) - f).abs() < 0.1, "{f}");
+        }
+        assert_eq!(e.pulse(100.0), 1900);
+        let s = Servos::default();
+        assert_eq!(s.units(0, 0.0), 512);
+        assert!(s.units(0, 0.2) > 512 && s.units(1, 0.2) < 512);
+        assert!((s.beta(1, s.units(1, 0.2)) - 0.2).abs() < 0.005);
+    }
+
+    #[test]
+    fn bad_configs_name_the_section() {
+        let e = toml::from_str::<Config>("[esc]\ntable = [[0.0, 1500.0], [10.0, 1400.0]]")
+            .unwrap()
+            .validate()
+            .unwrap_err();
+        assert!(e.to_string().contains("[esc] table row 2"), "{e}");
+        let e = toml::from_str::<Config>("[vehicle]\nm = -2.0")
+            .unwrap()
+            .validate()
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("[vehicle]") && e.to_string().contains("`m`"),
+            "{e}"
+        );
+        assert!(toml::from_str::<Config>("[mission]\naltitude = 3").is_err());
+    }
+}

@@ -1,0 +1,19 @@
+//! The bicopter's flight software for the Raspberry Pi and its software-in-the-loop rig.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`tfmini`] | TFmini-S UART frames, resynchronising parser |
+//! | [`board`] | the flight-board link: framed messages with CRC-16 (docs/board-protocol.md) |
+//! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes |
+//! | [`flight`] | the 50 Hz logic: estimator, control, allocation, arming and failsafes (no I/O) |
+//! | [`io`] | ports, the IMU sources (I2C or the SIL stream), the real-time loop and its log |
+//! | [`sil`] | the host simulator serving lidar, board and IMU on pseudo-terminals |
+//! | [`uart`] | a raw termios UART (classic ioctls only, so it also runs under qemu-user) |
+
+pub mod board;
+pub mod config;
+pub mod flight;
+pub mod io;
+pub mod sil;
+pub mod tfmini;
+pub mod uart;

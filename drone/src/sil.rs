@@ -1,0 +1,352 @@
+//! Software in the loop: the plant (eqs. 6-7, RKMK4, ground contact, motor lag and servo
+//! rate limit) and the sensor models of the control crate run on the host, in real time,
+//! behind the real byte protocols on pseudo-terminals. The TFmini-S frames come at 100 Hz
+//! and the flight-board link runs at 50 Hz (status + heartbeat + the pilot's arm switch;
+//! actuator commands in). IMU samples come at 200 Hz as `Message::Imu` on a third pty, the
+//! only transport that differs from flight (I2C). The flight binary is a child process,
+//! native or the aarch64 build under qemu-aarch64.
+
+use crate::board::{self, Message};
+use crate::config::Config;
+use crate::tfmini;
+use anyhow::{bail, Context, Result};
+use controller::allocation::{forward, Actuators};
+use controller::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
+use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
+use controller::so3::{Euler, Vec3};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+/// Faults to inject (times in seconds since the start).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SilFaults {
+    /// The IMU stream stops.
+    pub imu_stop_at: Option<f64>,
+    /// The lidar stops sending.
+    pub lidar_stop_at: Option<f64>,
+    /// The board stops sending heartbeats and status.
+    pub heartbeat_stop_at: Option<f64>,
+    /// The lidar sends only invalid readings (weak signal, dist = -1).
+    pub lidar_invalid_at: Option<f64>,
+}
+
+/// A SIL run.
+#[derive(Clone, Debug)]
+pub struct SilRun {
+    /// Flight configuration (the SIL inverts its ESC table and servo mapping).
+    pub config: Config,
+    /// Duration (s).
+    pub duration: f64,
+    /// The pilot's arm switch goes on at this time (s). The paper's take-off starts at 1.2 s.
+    pub arm_at: f64,
+    /// Faults.
+    pub faults: SilFaults,
+    /// Sensor noise (LSM9DS1-like by default, gyro bias zero: see the README on estimator mode).
+    pub noise: SensorNoise,
+    /// Seed.
+    pub seed: u64,
+    /// Output directory: truth.csv (the plant), flight.csv (the flight binary's log).
+    pub out: PathBuf,
+    /// The flight program and its leading arguments (e.g. `qemu-aarch64 -L /usr/aarch64-linux-gnu path/bicopter-flight`).
+    pub flight: Vec<String>,
+    /// Flight configuration file handed to the flight binary (None: its defaults).
+    pub config_path: Option<PathBuf>,
+}
+
+/// What the SIL observed.
+#[derive(Clone, Debug)]
+pub struct SilSummary {
+    /// Final altitude (m).
+    pub final_z: f64,
+    /// Largest roll or pitch after take-off (deg).
+    pub max_tilt_deg: f64,
+    /// Horizontal distance from the start at the end (m).
+    pub xy_drift: f64,
+    /// The first time (s) after a fault at which the board received motors-off.
+    pub motors_off_at: Option<f64>,
+    /// The time the first fault was injected.
+    pub fault_at: Option<f64>,
+    /// The flight binary's exit code.
+    pub flight_exit: Option<i32>,
+    /// The flight binary's stderr.
+    pub flight_stderr: String,
+}
+
+static PTY_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(()); // TTYPort::pair is not thread-safe
+
+fn pty() -> Result<(serialport::TTYPort, serialport::TTYPort, String)> {
+    let _g = PTY_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let (mut m, s) = serialport::TTYPort::pair().context("cannot create a pseudo-terminal")?;
+    serialport::SerialPort::set_timeout(&mut m, Duration::from_millis(0)).ok();
+    let name = serialport::SerialPort::name(&s).context("pty without a name")?;
+    Ok((m, s, name))
+}
+
+fn sigint(child: &Child) {
+    // SAFETY: sending a signal to our own child's pid has no memory-safety preconditions.
+    unsafe {
+        libc::kill(child.id() as libc::pid_t, libc::SIGINT);
+    }
+}
+
+/// Runs the SIL: spawns the flight binary on the three ptys, simulates in real time,
+/// stops the flight binary with SIGINT at the end, and writes `truth.csv`.
+pub fn run(r: &SilRun) -> Result<SilSummary> {
+    std::fs::create_dir_all(&r.out)
+        .with_context(|| format!("cannot create {}", r.out.display()))?;
+    let cfg = &r.config;
+    let (mut imu_m, _imu_s, imu_path) = pty()?;
+    let (mut lidar_m, _lidar_s, lidar_path) = pty()?;
+    let (mut board_m, _board_s, board_path) = pty()?;
+    let flight_log = r.out.join("flight.csv");
+    let (prog, lead) = r.flight.split_first().context("no flight program given")?;
+    let mut cmd = Command::new(prog);
+    cmd.args(lead)
+        .args([
+            "--imu",
+            &format!("stream:{imu_path}"),
+            "--lidar",
+            &lidar_path,
+            "--board",
+            &board_path,
+            "--log",
+        ])
+        .arg(&flight_log);
+    if let Some(c) = &r.config_path {
+        cmd.arg("--config").arg(c);
+    }
+    let mut child = cmd
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .with_context(|| format!("cannot start the flight program {prog}"))?;
+
+    let mut plant = Plant::new(cfg.vehicle, RigidBodyState::default());
+    plant.ground = Some(0.0);
+    plant.actuator_model = ActuatorModel {
+        servo_tau: 0.02,
+        servo_rate_max: 5.0,
+        motor_tau: 0.03,
+    };
+    let mut sensors = SensorModel::new(
+        cfg.vehicle.g,
+        Vec3::zeros(),
+        r.noise,
+        MagneticModel::default(),
+        r.seed,
+    );
+    let mut rng = controller::estimation::rng::Rng::new(r.seed ^ 0xA5A5);
+    let mut truth = std::io::BufWriter::new(std::fs::File::create(r.out.join("truth.csv"))?);
+    writeln!(
+        truth,
+        "t,x,y,z,v_z,phi,theta,psi,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,armed"
+    )?;
+    let mut parser = board::Parser::default();
+    let mut msgs = Vec::new();
+    let mut cmd_act = Actuators::default();
+    let (mut esc, mut armed) = ([cfg.esc.stop_us; 2], false);
+    let (mut was_armed, mut motors_off_at) = (false, None::<f64>);
+    let fault_at = [
+        r.faults.imu_stop_at,
+        r.faults.lidar_stop_at,
+        r.faults.heartbeat_stop_at,
+        r.faults.lidar_invalid_at,
+    ]
+    .into_iter()
+    .flatten()
+    .reduce(f64::min);
+    let (mut max_tilt, mut seq) = (0.0f64, 0u32);
+    let h = 1e-3;
+    let start = Instant::now();
+    let mut buf = [0u8; 1024];
+    let n_steps = (r.duration / h).round() as u64;
+    for k in 0..n_steps {
+        let t = k as f64 * h;
+        let el = start.elapsed().as_secs_f64();
+        if el < t {
+            std::thread::sleep(Duration::from_secs_f64(t - el));
+        }
+        // actuator commands from the flight computer
+        if let Ok(n) = board_m.read(&mut buf) {
+            parser.feed(&buf[..n], &mut msgs);
+        }
+        for m in msgs.drain(..) {
+            if let Message::Actuators {
+                esc_us,
+                servo,
+                armed: a,
+            } = m
+            {
+                esc = esc_us;
+                armed = a;
+                let f = |i: usize| if a { cfg.esc.thrust(esc_us[i]) } else { 0.0 };
+                cmd_act = Actuators {
+                    f_l: f(0),
+                    f_r: f(1),
+                    beta_l: cfg.servos.beta(0, servo[0]),
+                    beta_r: cfg.servos.beta(1, servo[1]),
+                };
+                if a {
+                    was_armed = true;
+                } else if was_armed && motors_off_at.is_none() && fault_at.is_some_and(|ft| t >= ft)
+                {
+                    motors_off_at = Some(t);
+                }
+            }
+        }
+        plant.step(&Input::Actuators(cmd_act), h);
+        let s = plant.state;
+        let e = Euler::from_rotation(&s.r);
+        if s.xi.z > 0.05 {
+            max_tilt = max_tilt.max(e.phi.abs().max(e.theta.abs()).to_degrees());
+        }
+        let past = |x: Option<f64>| x.is_some_and(|ft| t >= ft);
+        // IMU at 200 Hz
+        if k % 5 == 0 && !past(r.faults.imu_stop_at) {
+            let w = forward(&plant.params, &plant.actuators);
+            let j = Vec3::from(plant.params.inertia);
+            let (omega_dot, accel) = if plant.is_resting() {
+                (Vec3::zeros(), Vec3::zeros())
+            } else {
+                (
+                    (w.torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j),
+                    plant.acceleration(&s, &w.force),
+                )
+            };
+            let rd = sensors.sample(
+                &Truth {
+                    r: s.r,
+                    omega: if plant.is_resting() {
+                        Vec3::zeros()
+                    } else {
+                        s.omega
+                    },
+                    omega_dot,
+                    accel,
+                },
+                5e-3,
+            );
+            let f = |v: Vec3| [v.x as f32, v.y as f32, v.z as f32];
+            let _ = imu_m.write_all(
+                &Message::Imu {
+                    acc: f(rd.acc),
+                    gyro: f(rd.gyro),
+                    mag: f(rd.mag),
+                }
+                .encode(),
+            );
+        }
+        // lidar at 100 Hz
+        if k % 10 == 0 && !past(r.faults.lidar_stop_at) {
+            let c = s.r[(2, 2)];
+            let frame = if past(r.faults.lidar_invalid_at) || c < 0.5 {
+                tfmini::Frame {
+                    dist_cm: 0xFFFF,
+                    strength: 40,
+                    temp_raw: 2248,
+                }
+            } else {
+                let hcm = ((s.xi.z.max(0.0) / c + 0.005 * rng.normal()) * 100.0)
+                    .round()
+                    .clamp(0.0, 1200.0);
+                tfmini::Frame {
+                    dist_cm: hcm as u16,
+                    strength: 900,
+                    temp_raw: 2248,
+                }
+            };
+            let _ = lidar_m.write_all(&frame.encode());
+        }
+        // board: status + heartbeat + arm switch at 50 Hz
+        if k % 20 == 0 && !past(r.faults.heartbeat_stop_at) {
+            seq += 1;
+            let mut out = Message::Heartbeat { seq }.encode();
+            let pos = |i: usize, b: f64| cfg.servos.units(i, b);
+            out.extend(
+                Message::Status {
+                    battery_mv: 22_200,
+                    servo_pos: [
+                        pos(0, plant.actuators.beta_l),
+                        pos(1, plant.actuators.beta_r),
+                    ],
+                    servo_err: [0, 0],
+                    esc_us: esc,
+                }
+                .encode(),
+            );
+            if t >= r.arm_at {
+                out.extend(Message::ArmSwitch { arm: true }.encode());
+            }
+            let _ = board_m.write_all(&out);
+        }
+        if k % 10 == 0 {
+            writeln!(
+                truth,
+                "{t},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                s.xi.x,
+                s.xi.y,
+                s.xi.z,
+                s.v.z,
+                e.phi,
+                e.theta,
+                e.psi,
+                plant.actuators.f_l,
+                plant.actuators.f_r,
+                plant.actuators.beta_l,
+                plant.actuators.beta_r,
+                esc[0],
+                esc[1],
+                armed as u8
+            )?;
+        }
+        if let Ok(Some(status)) = child.try_wait() {
+            truth.flush()?;
+            let mut err = String::new();
+            if let Some(mut e) = child.stderr.take() {
+                let _ = e.read_to_string(&mut err);
+            }
+            bail!("the flight program exited early ({status}): {err}");
+        }
+    }
+    truth.flush()?;
+    sigint(&child);
+    let t_wait = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait()? {
+            break Some(s);
+        }
+        // keep draining the board so the child's final stop commands are not blocked
+        let _ = board_m.read(&mut buf);
+        if t_wait.elapsed() > Duration::from_secs(10) {
+            let _ = child.kill();
+            break child.wait().ok();
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    let s = plant.state;
+    Ok(SilSummary {
+        final_z: s.xi.z,
+        max_tilt_deg: max_tilt,
+        xy_drift: s.xi.xy().norm(),
+        motors_off_at,
+        fault_at,
+        flight_exit: status.and_then(|s| s.code()),
+        flight_stderr: err,
+    })
+}
+
+/// The flight program to run: `BICOPTER_FLIGHT` (with `BICOPTER_QEMU` before it, e.g.
+/// `qemu-aarch64 -L /usr/aarch64-linux-gnu`), or the native binary next to this one.
+pub fn flight_command(native: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::env::var("BICOPTER_QEMU")
+        .ok()
+        .map(|q| q.split_whitespace().map(String::from).collect())
+        .unwrap_or_default();
+    v.push(std::env::var("BICOPTER_FLIGHT").unwrap_or_else(|_| native.display().to_string()));
+    v
+}

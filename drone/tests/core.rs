@@ -1,0 +1,123 @@
+//! The flight logic without I/O: arming rules and failsafe latching.
+
+use drone::board::Message;
+use drone::config::Config;
+use drone::flight::{Cause, FlightCore, Mode};
+use drone::tfmini::Frame;
+
+const LEVEL: ([f64; 3], [f64; 3], [f64; 3]) = ([0.0, 0.0, 9.8], [0.0; 3], [0.40, 0.0, -0.10]);
+
+fn feed(core: &mut FlightCore, t: f64, imu: bool, lidar: bool, hb: bool) -> drone::flight::Tick {
+    if imu {
+        for _ in 0..4 {
+            core.on_imu(LEVEL.0, LEVEL.1, LEVEL.2, t);
+        }
+    }
+    if lidar {
+        core.on_lidar(
+            &Frame {
+                dist_cm: 0,
+                strength: 900,
+                temp_raw: 2248,
+            },
+            t,
+        );
+    }
+    if hb {
+        core.on_board(&Message::Heartbeat { seq: 1 }, t);
+    }
+    core.tick(t)
+}
+
+#[test]
+fn stays_disarmed_without_command_or_with_stale_sensors() {
+    let mut c = FlightCore::new(Config::default());
+    for k in 0..50 {
+        let tk = feed(&mut c, k as f64 * 0.02, true, true, true);
+        assert_eq!(tk.mode, Mode::Disarmed);
+        assert!(matches!(
+            tk.command,
+            Message::Actuators {
+                armed: false,
+                esc_us: [1000, 1000],
+                ..
+            }
+        ));
+    }
+    // the lidar goes silent; then the command alone does not arm
+    for k in 0..10 {
+        feed(&mut c, 1.0 + k as f64 * 0.02, true, false, true);
+    }
+    c.request_arm(true);
+    for k in 10..15 {
+        feed(&mut c, 1.0 + k as f64 * 0.02, true, false, true);
+    }
+    assert_eq!(c.mode(), Mode::Disarmed);
+    // everything fresh: it arms
+    let tk = feed(&mut c, 1.32, true, true, true);
+    assert_eq!(tk.mode, Mode::Armed);
+    assert!(matches!(tk.command, Message::Actuators { armed: true, .. }));
+}
+
+#[test]
+fn a_tilted_vehicle_cannot_arm() {
+    let mut c = FlightCore::new(Config::default());
+    c.request_arm(true);
+    let tilted = [9.8 * 0.5f64.sin(), 0.0, 9.8 * 0.5f64.cos()]; // 29 deg
+    for k in 0..100 {
+        let t = k as f64 * 0.02;
+        for _ in 0..4 {
+            c.on_imu(tilted, [0.0; 3], [0.4, 0.0, -0.1], t);
+        }
+        c.on_lidar(
+            &Frame {
+                dist_cm: 0,
+                strength: 900,
+                temp_raw: 0,
+            },
+            t,
+        );
+        c.on_board(&Message::Heartbeat { seq: 1 }, t);
+        assert_eq!(c.tick(t).mode, Mode::Disarmed);
+    }
+}
+
+#[test]
+fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
+    let mut c = FlightCore::new(Config::default());
+    c.request_arm(true);
+    for k in 0..20 {
+        feed(&mut c, k as f64 * 0.02, true, true, true);
+    }
+    assert_eq!(c.mode(), Mode::Armed);
+    // heartbeat silent for 120 ms: failsafe
+    let mut t = 0.4;
+    while c.mode() == Mode::Armed {
+        t += 0.02;
+        feed(&mut c, t, true, true, false);
+    }
+    assert_eq!(c.mode(), Mode::Failsafe(Cause::HeartbeatLost));
+    assert!(
+        t - 0.38 > 0.1 && t - 0.38 <= 0.12 + 1e-9,
+        "after {} s",
+        t - 0.38
+    );
+    // the heartbeat returning does not re-arm: latched
+    let tk = feed(&mut c, t + 0.02, true, true, true);
+    assert_eq!(tk.mode, Mode::Failsafe(Cause::HeartbeatLost));
+    assert!(matches!(
+        tk.command,
+        Message::Actuators { armed: false, .. }
+    ));
+    // switch off: disarmed
+    c.request_arm(false);
+    assert_eq!(
+        feed(&mut c, t + 0.04, true, true, true).mode,
+        Mode::Disarmed
+    );
+    c.shutdown();
+    assert_eq!(
+        feed(&mut c, t + 0.06, true, true, true).mode,
+        Mode::Failsafe(Cause::Signal)
+    );
+}

@@ -1,0 +1,176 @@
+//! Software-in-the-loop runs of `bicopter-flight`: by default the native build, and with
+//! `BICOPTER_FLIGHT` / `BICOPTER_QEMU` set (as scripts/test.sh does) the aarch64 build under
+//! qemu-aarch64. The paper's experiments (section 6.2.4: take-off to 0.6 m and to 0.4 m
+//! holding R_d = I) and the failsafes (IMU, lidar, heartbeat, invalid lidar).
+
+use drone::config::Config;
+use drone::sil::{flight_command, run, SilFaults, SilRun, SilSummary};
+use std::path::{Path, PathBuf};
+
+fn config(z_d: f64) -> (Config, PathBuf) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("flight.toml");
+    let mut c = Config::load(&path).unwrap();
+    c.mission.z_d = z_d;
+    (c, path)
+}
+
+fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
+    let (cfg, _) = config(z_d);
+    let cfg_path = out.join("config.toml");
+    std::fs::create_dir_all(out).unwrap();
+    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
+    let r = SilRun {
+        config: cfg,
+        duration,
+        arm_at: 1.2,
+        faults,
+        noise: controller::estimation::sensors::SensorNoise {
+            gyro_bias: [0.0; 3],
+            ..Default::default()
+        },
+        seed: 3,
+        out: out.to_path_buf(),
+        flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
+        config_path: Some(cfg_path),
+    };
+    run(&r).unwrap()
+}
+
+fn column(path: &Path, name: &str) -> Vec<(f64, String)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f.len() > k)
+        .map(|f| (f[0].parse().unwrap_or(f64::NAN), f[k].to_string()))
+        .collect()
+}
+
+/// Measured (native and under qemu-aarch64): the altitude settles to within 1 cm of z_d
+/// from 6 s after arming, roll and pitch stay below 0.5 deg, XY drifts 0.5-2 m in 12 s.
+/// The asserted bounds: 3 cm, 2 deg, more than 0.2 m of drift.
+fn takeoff(z_d: f64, name: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(name);
+    let s = sil(z_d, 12.0, SilFaults::default(), &out);
+    assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
+    let z = column(&out.join("truth.csv"), "z");
+    let settled: Vec<f64> = z
+        .iter()
+        .filter(|(t, _)| *t >= 7.2)
+        .map(|(_, v)| v.parse::<f64>().unwrap())
+        .collect();
+    let worst = settled.iter().map(|v| (v - z_d).abs()).fold(0.0, f64::max);
+    assert!(worst < 0.03, "altitude off by {worst} m after settling");
+    assert!(s.max_tilt_deg < 2.0, "tilt {}", s.max_tilt_deg);
+    assert!(
+        s.xy_drift > 0.2,
+        "no XY drift ({} m): position is not controlled, it should drift",
+        s.xy_drift
+    );
+    // disarmed until the pilot's switch, armed after
+    let mode = column(&out.join("flight.csv"), "mode");
+    assert_eq!(mode.first().unwrap().1, "0");
+    assert!(mode.iter().any(|(_, m)| m == "1"));
+}
+
+#[test]
+fn case_1_takeoff_to_0_6_m_holding_level() {
+    takeoff(0.6, "case1");
+}
+
+#[test]
+fn case_2_takeoff_to_0_4_m_holding_level() {
+    takeoff(0.4, "case2");
+}
+
+fn failsafe(faults: SilFaults, cause: &str, code: &str, name: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(name);
+    let s = sil(0.6, 8.0, faults, &out);
+    assert_eq!(s.flight_exit, Some(3), "{}", s.flight_stderr);
+    assert!(
+        s.flight_stderr.contains(&format!("FAILSAFE: {cause}")),
+        "{}",
+        s.flight_stderr
+    );
+    // stale for more than 100 ms, detected at the next 20 ms tick, one frame to the board
+    let latency = s.motors_off_at.expect("motors commanded off") - s.fault_at.unwrap();
+    assert!(
+        (0.09..0.16).contains(&latency),
+        "motors off {latency} s after the fault"
+    );
+    // the flight log says why
+    let events = column(&out.join("flight.csv"), "event");
+    assert!(
+        events.iter().any(|(_, e)| e.contains(cause)),
+        "no event naming {cause}"
+    );
+    let causes = column(&out.join("flight.csv"), "cause");
+    assert!(causes.iter().any(|(_, c)| c == code));
+    // and the motors stay stopped afterwards
+    let esc = column(&out.join("truth.csv"), "esc_l_us");
+    let after: Vec<&String> = esc
+        .iter()
+        .filter(|(t, _)| *t > s.motors_off_at.unwrap() + 0.05)
+        .map(|(_, v)| v)
+        .collect();
+    assert!(
+        !after.is_empty() && after.iter().all(|v| *v == "1000"),
+        "ESC not at stop after the failsafe"
+    );
+}
+
+#[test]
+fn imu_stream_stopped_triggers_the_imu_failsafe() {
+    failsafe(
+        SilFaults {
+            imu_stop_at: Some(6.0),
+            ..Default::default()
+        },
+        "IMU stale",
+        "1",
+        "imu",
+    );
+}
+
+#[test]
+fn lidar_stopped_triggers_the_lidar_failsafe() {
+    failsafe(
+        SilFaults {
+            lidar_stop_at: Some(6.0),
+            ..Default::default()
+        },
+        "lidar stale",
+        "2",
+        "lidar",
+    );
+}
+
+#[test]
+fn board_heartbeat_lost_triggers_its_failsafe() {
+    failsafe(
+        SilFaults {
+            heartbeat_stop_at: Some(6.0),
+            ..Default::default()
+        },
+        "board heartbeat lost",
+        "3",
+        "heartbeat",
+    );
+}
+
+#[test]
+fn lidar_returning_only_invalid_readings_triggers_the_lidar_failsafe() {
+    failsafe(
+        SilFaults {
+            lidar_invalid_at: Some(6.0),
+            ..Default::default()
+        },
+        "lidar stale",
+        "2",
+        "invalid",
+    );
+}
