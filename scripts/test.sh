@@ -13,6 +13,11 @@ log "cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 log "no_std build of the control crate for thumbv7em-none-eabihf"
 cargo build -p controller --no-default-features --target thumbv7em-none-eabihf --quiet
+log "cross build of bicopter-flight for the Pi (aarch64; installs the cross gcc and qemu-user)"
+scripts/build_drone.sh >/dev/null
+# the drone's SIL tests fly the aarch64 binary under qemu-aarch64
+export BICOPTER_FLIGHT="$PWD/target/aarch64-unknown-linux-gnu/release/bicopter-flight"
+export BICOPTER_QEMU="qemu-aarch64 -L /usr/aarch64-linux-gnu"
 log "cargo test (release: the closed-loop and property tests are numerically heavy)"
 cargo test --workspace --release
 log "cargo doc (control crate, warnings are errors)"

@@ -1,1 +1,48 @@
-fn main() {}
+//! One flight-loop iteration's compute: the IMU samples of a 20 ms cycle (4 at 200 Hz)
+//! through the estimator, the lidar fusion, control, allocation, ESC/servo mapping and the
+//! encoding of the command and heartbeat frames.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use drone::board::Message;
+use drone::config::Config;
+use drone::flight::FlightCore;
+use drone::tfmini::Frame;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let mut core = FlightCore::new(Config::default());
+    core.request_arm(true);
+    let mut t = 0.0;
+    let cycle = |core: &mut FlightCore, t: f64| {
+        for k in 0..4 {
+            let w = 0.01 * (k as f64 + t).sin();
+            core.on_imu([0.05, -0.02, 9.8], [w, -w, 0.5 * w], [0.40, 0.01, -0.10], t);
+        }
+        core.on_lidar(
+            &Frame {
+                dist_cm: 60,
+                strength: 900,
+                temp_raw: 2248,
+            },
+            t,
+        );
+        core.on_board(&Message::Heartbeat { seq: 1 }, t);
+        let tick = core.tick(t);
+        let mut out = tick.command.encode();
+        out.extend(core.heartbeat().encode());
+        out
+    };
+    for _ in 0..100 {
+        t += 0.02;
+        cycle(&mut core, t);
+    }
+    c.bench_function("flight_loop_iteration_compute", |b| {
+        b.iter(|| {
+            t += 0.02;
+            black_box(cycle(&mut core, t))
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
