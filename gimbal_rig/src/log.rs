@@ -77,6 +77,25 @@ pub struct RunSettings {
     pub started: String,
 }
 
+impl RunSettings {
+    /// The estimator configuration of this run with gains `(k_p, k_b)`: the run's
+    /// low-pass cut-offs, eq. (46) as written.
+    pub fn estimator_config(
+        &self,
+        k_p: f64,
+        k_b: f64,
+    ) -> controller::estimation::filter::EstimatorConfig {
+        controller::estimation::filter::EstimatorConfig {
+            k_p,
+            k_b,
+            acc_cutoff_hz: self.lowpass_hz[0],
+            gyro_cutoff_hz: self.lowpass_hz[1],
+            mag_cutoff_hz: self.lowpass_hz[2],
+            ..Default::default()
+        }
+    }
+}
+
 /// One log row.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Row {

@@ -390,14 +390,7 @@ fn cmd_filter(a: FilterArgs) -> Result<ExitCode> {
     }
     let log = rlog::read(&a.log)?;
     let s = &log.settings;
-    let cfg = EstimatorConfig {
-        k_p: a.kp,
-        k_b: a.kb,
-        acc_cutoff_hz: s.lowpass_hz[0],
-        gyro_cutoff_hz: s.lowpass_hz[1],
-        mag_cutoff_hz: s.lowpass_hz[2],
-        ..Default::default()
-    };
+    let cfg = s.estimator_config(a.kp, a.kb);
     let samples: Vec<_> = log
         .rows
         .iter()

@@ -4,9 +4,9 @@
 
 use crate::log::Log;
 use crate::svg::{heat_map, line_chart};
-use crate::tune::{self, Grid, Prepared, Tuning};
+use crate::tune::{self, Grid, Tuning};
 use anyhow::{Context, Result};
-use controller::estimation::filter::{replay, Estimate, EstimatorConfig};
+use controller::estimation::filter::{replay, Estimate};
 use controller::so3::Euler;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -18,23 +18,15 @@ fn esc(s: &str) -> String {
 }
 
 /// Estimated roll and pitch over a log with `(k_p, k_b)`.
-fn estimates(p: &Prepared, log: &Log, k_p: f64, k_b: f64) -> Vec<(f64, f64, [f64; 3])> {
+fn estimates(log: &Log, k_p: f64, k_b: f64) -> Vec<(f64, f64, [f64; 3])> {
     let s = &log.settings;
-    let cfg = EstimatorConfig {
-        k_p,
-        k_b,
-        acc_cutoff_hz: s.lowpass_hz[0],
-        gyro_cutoff_hz: s.lowpass_hz[1],
-        mag_cutoff_hz: s.lowpass_hz[2],
-        ..Default::default()
-    };
+    let cfg = s.estimator_config(k_p, k_b);
     let samples: Vec<_> = log
         .rows
         .iter()
         .map(|r| r.sample(s.mag_calibration.as_ref()))
         .collect();
     let mut out = vec![Estimate::default(); samples.len()];
-    let _ = p;
     if replay(&cfg, &samples, &mut out).is_err() {
         return vec![];
     }
@@ -61,8 +53,8 @@ pub fn write(
     let (kp, kb) = gains.unwrap_or((tuning.best.k_p, tuning.best.k_b));
     let tuned = tune::evaluate(&prepared, kp, kb, warmup);
     let s = &log.settings;
-    let est_rec = estimates(&prepared[0], log, s.k_p, s.k_b);
-    let est_tuned = estimates(&prepared[0], log, kp, kb);
+    let est_rec = estimates(log, s.k_p, s.k_b);
+    let est_tuned = estimates(log, kp, kb);
 
     let mut h = String::new();
     let _ = write!(h, "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>gimbal_rig report</title><style>body{{font-family:sans-serif;max-width:80em;margin:1.5em auto}}table{{border-collapse:collapse;margin:0.5em 0}}td,th{{border:1px solid #ccc;padding:2px 8px;text-align:left}}h2{{margin-top:1.5em}}</style></head><body>");

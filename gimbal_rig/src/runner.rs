@@ -10,7 +10,7 @@ use crate::bus::{Bus, BusStats, DxlError, Port};
 use crate::gimbal::Gimbal;
 use crate::log::{LogWriter, Row, RunSettings};
 use anyhow::Result;
-use controller::estimation::filter::{Estimator, EstimatorConfig};
+use controller::estimation::filter::Estimator;
 use controller::so3::Euler;
 use imu::{I2cBus, Lsm9ds1};
 use std::f64::consts::PI;
@@ -118,14 +118,7 @@ pub fn run<P: Port, B: I2cBus>(
     let g = settings.gimbal;
     let period = 1.0 / settings.rate_hz;
     let total = settings.duration_s * settings.frequencies_hz.len() as f64;
-    let mut est = Estimator::new(EstimatorConfig {
-        k_p: settings.k_p,
-        k_b: settings.k_b,
-        acc_cutoff_hz: settings.lowpass_hz[0],
-        gyro_cutoff_hz: settings.lowpass_hz[1],
-        mag_cutoff_hz: settings.lowpass_hz[2],
-        ..Default::default()
-    });
+    let mut est = Estimator::new(settings.estimator_config(settings.k_p, settings.k_b));
     let mut periods = Vec::new();
     let mut overruns = 0;
     let mut sq = [0.0f64; 2];

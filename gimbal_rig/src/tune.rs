@@ -55,14 +55,9 @@ pub fn prepare(log: &Log) -> Prepared {
             .map(|r| (r.get("roll_true"), r.get("pitch_true")))
             .collect(),
         freq: log.rows.iter().map(|r| r.get("freq_hz")).collect(),
-        settings: EstimatorConfig {
-            k_p: log.settings.k_p,
-            k_b: log.settings.k_b,
-            acc_cutoff_hz: log.settings.lowpass_hz[0],
-            gyro_cutoff_hz: log.settings.lowpass_hz[1],
-            mag_cutoff_hz: log.settings.lowpass_hz[2],
-            ..Default::default()
-        },
+        settings: log
+            .settings
+            .estimator_config(log.settings.k_p, log.settings.k_b),
     }
 }
 
