@@ -6,6 +6,7 @@
 #   4. the FMPy closed loop of the two FMUs, plots               -> out/fmu/
 #   5. the simulated gimbal rig: magnetometer calibration, a 60 s real-time sinusoid run
 #      (servos on a pty), k_p/k_b tuning and the HTML report      -> out/rig/
+#   6. the drone in software in the loop: take-off to 0.6 m (paper case 1), 12 s -> out/sil/
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-out}
@@ -28,4 +29,6 @@ $RIG calibrate-mag --fast --out "$OUT/rig/mag.toml"
 $RIG run --out "$OUT/rig/run.csv" --mag-cal "$OUT/rig/mag.toml"
 $RIG tune "$OUT/rig/run.csv" --out "$OUT/rig/gains.toml"
 $RIG report "$OUT/rig/run.csv" --gains "$OUT/rig/gains.toml" --out "$OUT/rig/report"
-log "done: native runs in $OUT/sim, FMU closed loop in $OUT/fmu (FMUs in dist/), rig report $OUT/rig/report/index.html"
+log "drone SIL: bicopter-flight on three ptys against the simulated vehicle -> $OUT/sil/case1"
+./target/release/bicopter-sil --config drone/flight.toml --z-d 0.6 --out "$OUT/sil/case1"
+log "done: native runs in $OUT/sim, FMU closed loop in $OUT/fmu (FMUs in dist/), rig report $OUT/rig/report/index.html, drone SIL logs in $OUT/sil"
