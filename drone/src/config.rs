@@ -258,12 +258,33 @@ impl Config {
             .with_context(|| format!("cannot read config {}", path.display()))?;
         let mut c: Config =
             toml::from_str(&text).with_context(|| format!("in config {}", path.display()))?;
-        // gains from `gimbal_rig tune` may sit at the top level of an included file
         c.vehicle.k_p = c.estimator.k_p;
         c.vehicle.k_b = c.estimator.k_b;
         c.validate()
             .with_context(|| format!("in config {}", path.display()))?;
         Ok(c)
+    }
+
+    /// Takes `k_p` and `k_b` from the output of `gimbal_rig tune` (top-level keys).
+    pub fn apply_gains(&mut self, path: &Path) -> Result<()> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read gains {}", path.display()))?;
+        let t: toml::Table =
+            toml::from_str(&text).with_context(|| format!("in gains {}", path.display()))?;
+        let get = |k: &str| {
+            t.get(k).and_then(|v| v.as_float()).with_context(|| {
+                format!(
+                    "{}: no number `{k}` (expected the output of gimbal_rig tune)",
+                    path.display()
+                )
+            })
+        };
+        self.estimator.k_p = get("k_p")?;
+        self.estimator.k_b = get("k_b")?;
+        self.vehicle.k_p = self.estimator.k_p;
+        self.vehicle.k_b = self.estimator.k_b;
+        self.validate()
+            .with_context(|| format!("with gains {}", path.display()))
     }
 }
 
@@ -283,6 +304,19 @@ mod tests {
         assert_eq!(s.units(0, 0.0), 512);
         assert!(s.units(0, 0.2) > 512 && s.units(1, 0.2) < 512);
         assert!((s.beta(1, s.units(1, 0.2)) - 0.2).abs() < 0.005);
+    }
+
+    #[test]
+    fn gains_from_the_rig_tuner_apply() {
+        let dir = std::env::temp_dir().join(format!("gains-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("gains.toml");
+        std::fs::write(&p, "# gimbal_rig tune\nk_p = 0.52\nk_b = 0.0153\nf_p_hz = 0.083\n\n[[per_frequency]]\nfreq_hz = 1\n").unwrap();
+        let mut c = Config::default();
+        c.apply_gains(&p).unwrap();
+        assert_eq!((c.estimator.k_p, c.estimator.k_b), (0.52, 0.0153));
+        std::fs::write(&p, "k_p = 0.5\n").unwrap();
+        assert!(c.apply_gains(&p).unwrap_err().to_string().contains("k_b"));
     }
 
     #[test]

@@ -25,7 +25,6 @@ use std::time::Duration;
 #[derive(Parser, Debug)]
 #[command(
     version,
-    about,
     after_help = "EXAMPLES (simulated rig):\n  gimbal_rig run --out out/rig/run.csv\n  gimbal_rig tune out/rig/run.csv --out out/rig/gains.toml\n  gimbal_rig report out/rig/run.csv --gains out/rig/gains.toml --out out/rig/report/\n  gimbal_rig calibrate-mag --out out/rig/mag.toml\n  gimbal_rig serve-sim\n\nHARDWARE:\n  gimbal_rig run --port /dev/ttyUSB0 --i2c /dev/i2c-1 --out run.csv"
 )]
 struct Cli {

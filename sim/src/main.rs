@@ -39,7 +39,7 @@ EXAMPLES:
 
 /// Native closed-loop simulation of the tilt-rotor bicopter (Vundela & Muralidharan 2024).
 #[derive(Parser, Debug)]
-#[command(version, about, after_help = AFTER_HELP)]
+#[command(version, after_help = AFTER_HELP)]
 struct Cli {
     /// Scenario to run (see below), or `all`.
     scenario: String,

@@ -15,13 +15,15 @@ use std::sync::Arc;
 #[derive(Parser, Debug)]
 #[command(
     version,
-    about,
     after_help = "The vehicle starts disarmed. It arms on the pilot's switch (sent by the flight board), or with\n--auto-arm-after S, and only with fresh IMU, lidar and heartbeat, a finite estimate and a\nnear-level attitude. A failsafe stops the motors and says why on stderr and in the log.\nSIGINT/SIGTERM disarm before exit.\n\nON THE PI:\n  bicopter-flight --config flight.toml --imu i2c:/dev/i2c-1 --lidar /dev/ttyAMA1 --board /dev/ttyAMA0 --log flight.csv"
 )]
 struct Cli {
     /// Configuration (TOML: [vehicle], [estimator] k_p/k_b, [esc] table, [servos], [failsafe], [mission]).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Filter gains from `gimbal_rig tune` (its GAINS.toml), overriding [estimator].
+    #[arg(long)]
+    gains: Option<PathBuf>,
     /// IMU: i2c:/dev/i2c-N (LSM9DS1) or stream:PATH (SIL).
     #[arg(long, default_value = "i2c:/dev/i2c-1")]
     imu: String,
@@ -54,7 +56,7 @@ fn main() -> ExitCode {
 
 fn run() -> Result<ExitCode> {
     let cli = Cli::parse();
-    let cfg = match &cli.config {
+    let mut cfg = match &cli.config {
         Some(p) => Config::load(p)?,
         None => {
             let c = Config::default();
@@ -62,6 +64,9 @@ fn run() -> Result<ExitCode> {
             c
         }
     };
+    if let Some(g) = &cli.gains {
+        cfg.apply_gains(g)?;
+    }
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))?;

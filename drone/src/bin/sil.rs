@@ -11,7 +11,6 @@ use std::path::PathBuf;
 #[derive(Parser, Debug)]
 #[command(
     version,
-    about,
     after_help = "EXAMPLES:\n  bicopter-sil --z-d 0.6 --out out/sil/case1\n  bicopter-sil --imu-stop-at 6 --out out/sil/imu-fault\n  bicopter-sil --out out/sil/arm -- qemu-aarch64 -L /usr/aarch64-linux-gnu target/aarch64-unknown-linux-gnu/release/bicopter-flight"
 )]
 struct Cli {

@@ -10,7 +10,7 @@ use zip::write::SimpleFileOptions;
 
 /// Generate modelDescription.xml files and package the FMUs.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version)]
 struct Cli {
     /// Directory with the built cdylibs (lib*.so).
     #[arg(long, default_value = "target/release")]

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 /// Attitude estimation (TRIAD + passive complementary filter, eqs. 43-46) on CSV files.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
