@@ -281,6 +281,21 @@ pub trait Model: Clone + Send + 'static {
     fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String>;
 }
 
+/// Value references of the shared vehicle parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct VehicleVars {
+    /// `m`.
+    pub m: usize,
+    /// `g`.
+    pub g: usize,
+    /// `J[1]` (then `J[2]`, `J[3]`).
+    pub j: usize,
+    /// `l_m`.
+    pub l_m: usize,
+    /// `l_p`.
+    pub l_p: usize,
+}
+
 /// Builds a variable table and remembers where each group starts.
 #[derive(Default)]
 pub struct Table {
@@ -300,6 +315,49 @@ impl Table {
         vec3(&mut self.vars, base, mk, desc);
         first
     }
+    /// Adds fixed Real parameters `base[1..3]` with start values `start`.
+    pub fn add3_start(
+        &mut self,
+        base: &str,
+        start: [f64; 3],
+        unit: Option<&'static str>,
+        desc: &str,
+    ) -> usize {
+        let first = self.add3(base, |n, d| Var::param(n, 0.0, unit, d), desc);
+        for (i, x) in start.iter().enumerate() {
+            self.vars[first + i].start = Some(*x);
+        }
+        first
+    }
+
+    /// Adds the vehicle parameters both models share: `m`, `g`, `J[1..3]`, `l_m`, `l_p`,
+    /// with the paper's values (section 6) as start values.
+    pub fn add_vehicle(&mut self) -> VehicleVars {
+        let p = controller::params::Params::PAPER;
+        VehicleVars {
+            m: self.add(Var::param("m", p.m, Some("kg"), "Mass (paper: 4.7 kg)")),
+            g: self.add(Var::param("g", p.g, Some("m/s2"), "Gravity (paper: 9.8)")),
+            j: self.add3_start(
+                "J",
+                p.inertia,
+                Some("kg.m2"),
+                "Principal inertia J = diag(0.366, 0.171, 0.391)",
+            ),
+            l_m: self.add(Var::param(
+                "l_m",
+                p.l_m,
+                Some("m"),
+                "Lateral rotor arm l_m (paper: 0.2539 m)",
+            )),
+            l_p: self.add(Var::param(
+                "l_p",
+                p.l_p,
+                Some("m"),
+                "Vertical rotor arm l_p (paper: 0.1483 m)",
+            )),
+        }
+    }
+
     /// Adds `base[i,j]`, row-major; returns the first value reference.
     pub fn add9(&mut self, base: &str, mk: impl Fn(String, String) -> Var, desc: &str) -> usize {
         let first = self.vars.len();

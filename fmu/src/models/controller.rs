@@ -10,7 +10,7 @@
 //! In estimator mode the sensor inputs at each communication point are filtered, and the
 //! filter state advances in `fmi2DoStep`.
 
-use crate::model::{get3, get9, put3, put9, Model, Table, Var};
+use crate::model::{get3, get9, put3, put9, Model, Table, Var, VehicleVars};
 use controller::control::{self, AttitudeLaw, Measured};
 use controller::estimation::filter::{EstimatorConfig, EstimatorError, ImuSample};
 use controller::estimation::vertical::VerticalFilter;
@@ -24,11 +24,7 @@ use std::sync::OnceLock;
 #[derive(Debug)]
 struct Layout {
     // parameters
-    m: usize,
-    g: usize,
-    j: usize,
-    l_m: usize,
-    l_p: usize,
+    vehicle: VehicleVars,
     k_r: usize,
     k_omega: usize,
     k_z: usize,
@@ -91,33 +87,10 @@ fn table() -> &'static (Vec<Var>, Layout) {
     T.get_or_init(|| {
         let p = Params::PAPER;
         let mut t = Table::default();
-        let prm = |v: f64, u: Option<&'static str>| move |n: String, d: String| Var::param(n, v, u, d);
         let l = Layout {
-            m: t.add(Var::param("m", p.m, Some("kg"), "Mass (paper: 4.7 kg)")),
-            g: t.add(Var::param("g", p.g, Some("m/s2"), "Gravity (paper: 9.8)")),
-            j: {
-                let first = t.add3("J", prm(0.0, Some("kg.m2")), "Principal inertia J = diag(0.366, 0.171, 0.391)");
-                for i in 0..3 {
-                    t.vars[first + i].start = Some(p.inertia[i]);
-                }
-                first
-            },
-            l_m: t.add(Var::param("l_m", p.l_m, Some("m"), "Lateral rotor arm l_m (paper: 0.2539 m)")),
-            l_p: t.add(Var::param("l_p", p.l_p, Some("m"), "Vertical rotor arm l_p (paper: 0.1483 m)")),
-            k_r: {
-                let first = t.add3("k_R", prm(0.0, None), "Attitude gain k_R (paper: diag(6, 7, 6))");
-                for i in 0..3 {
-                    t.vars[first + i].start = Some(p.k_r[i]);
-                }
-                first
-            },
-            k_omega: {
-                let first = t.add3("k_Omega", prm(0.0, None), "Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5))");
-                for i in 0..3 {
-                    t.vars[first + i].start = Some(p.k_omega[i]);
-                }
-                first
-            },
+            vehicle: t.add_vehicle(),
+            k_r: t.add3_start("k_R", p.k_r, None, "Attitude gain k_R (paper: diag(6, 7, 6))"),
+            k_omega: t.add3_start("k_Omega", p.k_omega, None, "Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5))"),
             k_z: t.add(Var::param("k_z", p.k_z, Some("1/s2"), "Altitude gain k_z (paper: 2.5)")),
             k_v: t.add(Var::param("k_v", p.k_v, None, "Vertical-velocity gain k_v (paper: 1.9)")),
             k_p: t.add(Var::param("k_p", p.k_p, Some("rad/s"), "Complementary-filter attitude gain k_p (paper: 1.6 pi)")),
@@ -219,11 +192,11 @@ impl BicopterController {
     fn params_from(v: &[f64]) -> Result<Params, String> {
         let l = lay();
         let p = Params {
-            m: v[l.m],
-            g: v[l.g],
-            inertia: [v[l.j], v[l.j + 1], v[l.j + 2]],
-            l_m: v[l.l_m],
-            l_p: v[l.l_p],
+            m: v[l.vehicle.m],
+            g: v[l.vehicle.g],
+            inertia: [v[l.vehicle.j], v[l.vehicle.j + 1], v[l.vehicle.j + 2]],
+            l_m: v[l.vehicle.l_m],
+            l_p: v[l.vehicle.l_p],
             k_r: [v[l.k_r], v[l.k_r + 1], v[l.k_r + 2]],
             k_omega: [v[l.k_omega], v[l.k_omega + 1], v[l.k_omega + 2]],
             k_z: v[l.k_z],

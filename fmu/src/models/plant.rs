@@ -5,7 +5,7 @@
 //! Outputs are functions of the state only (no direct feedthrough). `acc` is the specific
 //! force at the end of the last step under the input held during it.
 
-use crate::model::{put3, put9, Model, Table, Var};
+use crate::model::{put3, put9, Model, Table, Var, VehicleVars};
 use controller::allocation::{forward, Actuators};
 use controller::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
 use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
@@ -15,11 +15,7 @@ use std::sync::OnceLock;
 
 #[derive(Debug)]
 struct Layout {
-    m: usize,
-    g: usize,
-    j: usize,
-    l_m: usize,
-    l_p: usize,
+    vehicle: VehicleVars,
     xi0: usize,
     v0: usize,
     euler0: usize,
@@ -58,38 +54,10 @@ struct Layout {
 fn table() -> &'static (Vec<Var>, Layout) {
     static T: OnceLock<(Vec<Var>, Layout)> = OnceLock::new();
     T.get_or_init(|| {
-        let p = Params::PAPER;
         let mut t = Table::default();
         let zero3 = |u: Option<&'static str>| move |n: String, d: String| Var::param(n, 0.0, u, d);
-        let set3 = |t: &mut Table, first: usize, x: [f64; 3]| {
-            for (i, x) in x.iter().enumerate() {
-                t.vars[first + i].start = Some(*x);
-            }
-            first
-        };
         let l = Layout {
-            m: t.add(Var::param("m", p.m, Some("kg"), "Mass (paper: 4.7 kg)")),
-            g: t.add(Var::param("g", p.g, Some("m/s2"), "Gravity (paper: 9.8)")),
-            j: {
-                let f = t.add3(
-                    "J",
-                    zero3(Some("kg.m2")),
-                    "Principal inertia J = diag(0.366, 0.171, 0.391)",
-                );
-                set3(&mut t, f, p.inertia)
-            },
-            l_m: t.add(Var::param(
-                "l_m",
-                p.l_m,
-                Some("m"),
-                "Lateral rotor arm l_m (paper: 0.2539 m)",
-            )),
-            l_p: t.add(Var::param(
-                "l_p",
-                p.l_p,
-                Some("m"),
-                "Vertical rotor arm l_p (paper: 0.1483 m)",
-            )),
+            vehicle: t.add_vehicle(),
             xi0: t.add3("xi0", zero3(Some("m")), "Initial position, NWU"),
             v0: t.add3("v0", zero3(Some("m/s")), "Initial velocity, NWU"),
             euler0: {
@@ -157,10 +125,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 None,
                 "Gyro bias random walk, rad/s per sqrt(s) (0 = constant)",
             )),
-            field: {
-                let f = t.add3("field", zero3(None), "Local magnetic field, NWU, gauss");
-                set3(&mut t, f, MagneticModel::default().field_nwu)
-            },
+            field: t.add3_start("field", MagneticModel::default().field_nwu, None, "Local magnetic field, NWU, gauss"),
             hard_iron: t.add3(
                 "hard_iron",
                 zero3(None),
@@ -352,11 +317,11 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     fn initialize(&mut self, _t0: f64, v: &mut [f64]) -> Result<(), String> {
         let l = lay();
         let mut p = Params::PAPER;
-        p.m = v[l.m];
-        p.g = v[l.g];
-        p.inertia = p3(v, l.j);
-        p.l_m = v[l.l_m];
-        p.l_p = v[l.l_p];
+        p.m = v[l.vehicle.m];
+        p.g = v[l.vehicle.g];
+        p.inertia = p3(v, l.vehicle.j);
+        p.l_m = v[l.vehicle.l_m];
+        p.l_p = v[l.vehicle.l_p];
         for (name, x) in [
             ("m", p.m),
             ("g", p.g),
