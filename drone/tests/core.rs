@@ -121,3 +121,44 @@ fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
         Mode::Failsafe(Cause::Signal)
     );
 }
+
+#[test]
+fn tilt_beyond_the_limit_is_a_failsafe() {
+    let mut c = FlightCore::new(Config::default());
+    c.request_arm(true);
+    let mut t = 0.0;
+    for _ in 0..20 {
+        t += 0.02;
+        feed(&mut c, t, true, true, true);
+    }
+    assert_eq!(c.mode(), Mode::Armed);
+    // the IMU now reads a 60 deg roll (the vehicle tipped over)
+    let a = 60f64.to_radians();
+    let (acc, mag) = (
+        [0.0, 9.8 * a.sin(), 9.8 * a.cos()],
+        [0.40, -0.10 * a.sin(), -0.10 * a.cos()],
+    );
+    let t_tip = t;
+    while c.mode() == Mode::Armed && t < t_tip + 3.0 {
+        t += 0.02;
+        for _ in 0..4 {
+            c.on_imu(acc, [0.0; 3], mag, t);
+        }
+        c.on_lidar(
+            &Frame {
+                dist_cm: 0,
+                strength: 900,
+                temp_raw: 0,
+            },
+            t,
+        );
+        c.on_board(&Message::Heartbeat { seq: 1 }, t);
+        c.tick(t);
+    }
+    assert_eq!(
+        c.mode(),
+        Mode::Failsafe(Cause::TiltLimit),
+        "after {} s",
+        t - t_tip
+    );
+}
