@@ -86,7 +86,9 @@ fn case_2_takeoff_to_0_4_m_holding_level() {
     takeoff(0.4, "case2");
 }
 
-fn failsafe(faults: SilFaults, cause: &str, code: &str, name: &str) {
+/// `period`: how often the faulted stream sends (s). Staleness counts from the last message
+/// received, which left up to one period before the fault's onset.
+fn failsafe(faults: SilFaults, cause: &str, code: &str, name: &str, period: f64) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join(name);
     let s = sil(0.6, 8.0, faults, &out);
@@ -96,10 +98,11 @@ fn failsafe(faults: SilFaults, cause: &str, code: &str, name: &str) {
         "{}",
         s.flight_stderr
     );
-    // stale for more than 100 ms, detected at the next 20 ms tick, one frame to the board
+    // stale for more than 100 ms after the last message received (sent up to one period
+    // before the fault), detected at the next 20 ms tick, then one frame to the board
     let latency = s.motors_off_at.expect("motors commanded off") - s.fault_at.unwrap();
     assert!(
-        (0.09..0.16).contains(&latency),
+        (0.1 - period - 0.005..0.16).contains(&latency),
         "motors off {latency} s after the fault"
     );
     // the flight log says why
@@ -133,6 +136,7 @@ fn imu_stream_stopped_triggers_the_imu_failsafe() {
         "IMU stale",
         "1",
         "imu",
+        0.005,
     );
 }
 
@@ -146,6 +150,7 @@ fn lidar_stopped_triggers_the_lidar_failsafe() {
         "lidar stale",
         "2",
         "lidar",
+        0.01,
     );
 }
 
@@ -159,6 +164,7 @@ fn board_heartbeat_lost_triggers_its_failsafe() {
         "board heartbeat lost",
         "3",
         "heartbeat",
+        0.02,
     );
 }
 
@@ -172,5 +178,6 @@ fn lidar_returning_only_invalid_readings_triggers_the_lidar_failsafe() {
         "lidar stale",
         "2",
         "invalid",
+        0.01,
     );
 }
