@@ -135,8 +135,8 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
         ctrl.set(sc["inputs"])
         vr_p_out, vr_c_in = plant.vr(to_ctrl), ctrl.vr(to_ctrl)
         vr_c_out, vr_p_in = ctrl.vr(to_plant), plant.vr(to_plant)
-        log_p = [x for x in ["xi[1]", "xi[2]", "z", "v[1]", "v[2]", "v_z"] + [f"R[{i},{j}]" for i in (1, 2, 3) for j in (1, 2, 3)]
-                 + ["Omega[1]", "Omega[2]", "Omega[3]", "phi", "theta", "psi"]]
+        log_p = (["xi[1]", "xi[2]", "z", "v[1]", "v[2]", "v_z"] + [f"R[{i},{j}]" for i in (1, 2, 3) for j in (1, 2, 3)]
+                 + ["Omega[1]", "Omega[2]", "Omega[3]", "phi", "theta", "psi"])
         log_c = ["phi_d", "theta_d", "psi_d", "e_R[1]", "e_R[2]", "e_R[3]", "e_Omega[1]", "e_Omega[2]", "e_Omega[3]",
                  "Psi", "tau[1]", "tau[2]", "tau[3]", "F_z", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"]
         vr_log_p, vr_log_c = plant.vr(log_p), ctrl.vr(log_c)

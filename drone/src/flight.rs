@@ -110,6 +110,7 @@ pub struct FlightCore {
     last_lidar: f64,
     last_hb: f64,
     last_update: Option<f64>,
+    last_tick: Option<f64>,
     lidar_h: Option<f64>,
     lidar_fresh: bool,
     last_acc: Vec3,
@@ -143,6 +144,7 @@ impl FlightCore {
             last_lidar: f64::NEG_INFINITY,
             last_hb: f64::NEG_INFINITY,
             last_update: None,
+            last_tick: None,
             lidar_h: None,
             lidar_fresh: false,
             last_acc: Vec3::new(0.0, 0.0, 9.8),
@@ -212,14 +214,17 @@ impl FlightCore {
         }
     }
 
-    /// One 50 Hz tick at time `t`.
+    /// One tick (at `control_rate_hz`) at time `t`.
     pub fn tick(&mut self, t: f64) -> Tick {
+        // the time since the previous tick (one control period before the first)
+        let dt_tick = t - self
+            .last_tick
+            .unwrap_or(t - self.cfg.vehicle.control_period());
+        self.last_tick = Some(t);
         // estimator over the samples since the last tick, spread evenly in time
         let n = self.pending.len();
         if n > 0 {
-            let t_prev = self
-                .last_update
-                .unwrap_or(t - 0.02 * n as f64 / n.max(1) as f64);
+            let t_prev = self.last_update.unwrap_or(t - dt_tick);
             let dt = (t - t_prev) / n as f64;
             for (k, (acc, gyro, mag)) in self.pending.drain(..).enumerate() {
                 let ts = t_prev + dt * (k + 1) as f64;
@@ -247,9 +252,8 @@ impl FlightCore {
             None
         };
         self.lidar_fresh = false;
-        let dt_v = 0.02;
         self.vert
-            .update(&r_hat, &self.last_acc, self.cfg.vehicle.g, z_m, dt_v);
+            .update(&r_hat, &self.last_acc, self.cfg.vehicle.g, z_m, dt_tick);
         let euler = Euler::from_rotation(&r_hat);
         let ages = [t - self.last_imu, t - self.last_lidar, t - self.last_hb];
         let stale = self.cfg.failsafe.stale_ms / 1000.0;

@@ -175,9 +175,8 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                     apply(&mut s.faults);
                 }
             }
+            // the simulated part's physical magnetometer mapping is the part's default
             let dev = rig.imu(*gimbal, &cfg, imu::G0);
-            let mut dev = dev;
-            dev.mag_axes = imu::Config::default().mag_axes; // the simulated part's physical mapping
             let imu = Lsm9ds1::new(Box::new(dev) as Box<dyn I2cBus>, imu_cfg)?;
             if b.fast {
                 let port = LoopbackPort::new(rig.bus.clone(), false);

@@ -183,7 +183,6 @@ pub fn run<P: Port, B: I2cBus>(
             Clock::Simulated(_) => deadline,
         };
         let (roll_t, pitch_t) = g.roll_pitch(p1, p2);
-        let mut row = Row::default();
         let mut v = [0.0; 25];
         v[0] = t_imu;
         v[1] = f;
@@ -196,11 +195,7 @@ pub fn run<P: Port, B: I2cBus>(
         v[8..11].copy_from_slice(&reading.acc);
         v[11..14].copy_from_slice(&reading.gyro);
         v[14..17].copy_from_slice(&reading.mag);
-        let sample = {
-            let mut r = Row { v };
-            r.v[0] = t_imu;
-            r.sample(cal)
-        };
+        let sample = Row { v }.sample(cal);
         match est.update(&sample) {
             Ok(e) => {
                 let eu = Euler::from_rotation(&e.r_hat);
@@ -222,8 +217,7 @@ pub fn run<P: Port, B: I2cBus>(
         }
         v[23] = measured_period;
         v[24] = overrun as u8 as f64;
-        row.v = v;
-        if let Err(e) = log.push(&row) {
+        if let Err(e) = log.push(&Row { v }) {
             ending = Ending::Fault(format!("{e:#}"));
             break;
         }

@@ -235,13 +235,11 @@ impl SimServo {
                 None => (ErrorBits::INSTRUCTION, vec![]),
             },
             Instruction::FactoryReset => {
-                let id = self.id();
-                let pos = self.pos;
+                // factory defaults, ID 1 included; the shaft stays where it is
                 *self = SimServo {
                     faults: self.faults,
-                    ..SimServo::new(1, pos)
+                    ..SimServo::new(1, self.pos)
                 };
-                let _ = id;
                 (0, vec![])
             }
             Instruction::SyncWrite => {
