@@ -2,12 +2,12 @@
 
 use controller::allocation::Actuators;
 use controller::control::{step, AttitudeLaw, Measured};
-use controller::dynamics::{Input, Plant, RigidBodyState};
 use controller::params::Params;
 use controller::reference::{PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
+use vehicle::dynamics::{Input, Plant, RigidBodyState};
 
 fn bench(c: &mut Criterion) {
     let p = Params::PAPER;

@@ -3,11 +3,11 @@
 use controller::estimation::filter::{
     replay, Estimate, Estimator, EstimatorConfig, FilterGains, ImuSample,
 };
-use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 use controller::estimation::triad;
 use controller::so3::{euler_accel_to_body, euler_rates_to_body, Euler, Vec3};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
+use vehicle::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 
 fn gimbal(seconds: f64, rate: f64) -> Vec<ImuSample> {
     let mut m = SensorModel::new(

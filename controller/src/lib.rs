@@ -9,7 +9,7 @@
 //! |---|---|
 //! | [`so3`] | hat / vee (8-9), exp / log, ZYX Euler kinematics |
 //! | [`params`] | parameters of section 6 |
-//! | [`dynamics`] | rigid-body dynamics (2-7), RKMK4 integrator |
+//! | (`vehicle` crate) | rigid-body dynamics (2-7), RKMK4, sensor models: what simulates, not what flies |
 //! | [`allocation`] | forward map (10-12) and exact inverse (13-17) |
 //! | [`attitude`] | geometric tracking law (18-27) |
 //! | [`altitude`] | altitude law (31-33) |
@@ -17,7 +17,7 @@
 //! | [`lmi`] | LMI baseline (37-42) and its certificate |
 //! | [`power`] | thruster power (section 6) |
 //! | [`control`] | one step of fig. 2: laws, allocation, power |
-//! | [`estimation`] | low-pass, TRIAD (43-44), complementary filter (45-46), magnetometer fit, lidar, sensor models |
+//! | [`estimation`] | low-pass, TRIAD (43-44), complementary filter (45-46), pre-arm calibration, magnetometer fit, lidar, [`estimation::StateEstimator`] |
 //!
 //! Conventions: NWU frames, z up; `R` maps body to inertial; ZYX Euler angles
 //! `R = Rz(psi) Ry(theta) Rx(phi)`; SI units and radians.
@@ -42,7 +42,6 @@ pub mod allocation;
 pub mod altitude;
 pub mod attitude;
 pub mod control;
-pub mod dynamics;
 pub mod estimation;
 pub mod lmi;
 mod math;

@@ -33,10 +33,6 @@ pub fn hypot(x: f64, y: f64) -> f64 {
 pub fn abs(x: f64) -> f64 {
     libm::fabs(x)
 }
-#[inline]
-pub fn ceil(x: f64) -> f64 {
-    libm::ceil(x)
-}
 
 /// `x` clamped to `[lo, hi]` (NaN stays NaN; callers check finiteness first).
 #[inline]

@@ -37,10 +37,6 @@ pub struct Params {
     pub k_z: f64,
     /// Vertical-velocity gain `k_v` (1/s). Paper: 1.9.
     pub k_v: f64,
-    /// Complementary-filter attitude gain `k_p` (rad/s). Paper: 1.6 pi (f_p = 0.8 Hz).
-    pub k_p: f64,
-    /// Complementary-filter bias gain `k_b`. Paper: 0.05.
-    pub k_b: f64,
     /// Minimum thrust per rotor (N).
     pub f_min: f64,
     /// Maximum thrust per rotor (N). Paper: 3.5 kgf = 34.3 N.
@@ -100,8 +96,6 @@ impl Params {
         k_omega: [2.5, 2.0, 2.5],
         k_z: 2.5,
         k_v: 1.9,
-        k_p: 1.6 * PI,
-        k_b: 0.05,
         f_min: 0.0,
         f_max: 3.5 * 9.8,
         beta_max: 80.0 * PI / 180.0,
@@ -159,13 +153,6 @@ impl Params {
         }
         pos("k_z", self.k_z)?;
         pos("k_v", self.k_v)?;
-        pos("k_p", self.k_p)?;
-        check(
-            self.k_b.is_finite() && self.k_b >= 0.0,
-            "k_b",
-            self.k_b,
-            "must be finite and non-negative",
-        )?;
         check(
             self.f_min.is_finite() && self.f_min >= 0.0,
             "f_min",
@@ -196,9 +183,25 @@ impl Params {
             self.beta_max,
             "must lie in (0, pi/2) rad",
         )?;
-        pos("c_t", self.c_t)?;
-        pos("c_d", self.c_d)?;
-        pos("control_rate_hz", self.control_rate_hz)?;
+        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
+        check(
+            within(self.c_t, 1e-9, 1e-3),
+            "c_t",
+            self.c_t,
+            "must lie in [1e-9, 1e-3] N/rpm^2 (paper: 1.39e-6)",
+        )?;
+        check(
+            within(self.c_d, 1e-12, 1e-3),
+            "c_d",
+            self.c_d,
+            "must lie in [1e-12, 1e-3] N m/rpm^2 (paper: 6.567e-8)",
+        )?;
+        check(
+            within(self.control_rate_hz, 1.0, 10_000.0),
+            "control_rate_hz",
+            self.control_rate_hz,
+            "must lie in [1, 10000] Hz (paper: 50)",
+        )?;
         check(
             self.min_cos_tilt.is_finite() && self.min_cos_tilt > 0.0 && self.min_cos_tilt < 1.0,
             "min_cos_tilt",
@@ -275,7 +278,6 @@ mod tests {
     fn paper_defaults_validate() {
         Params::PAPER.validate().unwrap();
         assert!((Params::PAPER.f_max - 34.3).abs() < 1e-12);
-        assert!((Params::PAPER.k_p / (2.0 * PI) - 0.8).abs() < 1e-12);
     }
 
     #[test]

@@ -5,13 +5,13 @@ use controller::estimation::filter::{
     replay, Discretisation, Estimate, Estimator, EstimatorConfig, FilterGains, ImuSample,
 };
 use controller::estimation::magcal::{fit, MagCalError};
-use controller::estimation::rng::Rng;
-use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 use controller::estimation::triad;
 use controller::so3::{
     euler_accel_to_body, euler_rates_to_body, exp, log, orthogonality_error, Euler, Mat3, Vec3,
 };
 use std::f64::consts::PI;
+use vehicle::rng::Rng;
+use vehicle::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 
 const FIELD: [f64; 3] = [0.40, 0.0, -0.10];
 

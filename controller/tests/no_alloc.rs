@@ -4,7 +4,6 @@
 
 use controller::allocation::Actuators;
 use controller::control::{step, AttitudeLaw, Measured};
-use controller::dynamics::{Input, Plant, RigidBodyState};
 use controller::estimation::filter::{replay, Estimate, Estimator, EstimatorConfig, ImuSample};
 use controller::estimation::magcal::EllipsoidFit;
 use controller::params::Params;
@@ -12,6 +11,7 @@ use controller::reference::{PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+use vehicle::dynamics::{Input, Plant, RigidBodyState};
 
 struct Counting;
 

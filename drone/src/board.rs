@@ -63,6 +63,26 @@ pub enum Message {
         /// ESC pulses being output (us).
         esc_us: [u16; 2],
     },
+    /// 0x04, host to board: the pre-arm state, 0 ready to arm, otherwise why arming is
+    /// refused (1 calibrating, 2 moved during calibration, 3 gyro bias out of range,
+    /// 4 accelerometer norm, 5 magnetic field anomalous, 6 degenerate, 7 non-finite);
+    /// the board shows it to the pilot (LED, telemetry).
+    PreArm {
+        /// The code.
+        status: u8,
+    },
+    /// 0x11, SIL only, lockstep: the simulated clock. Everything the simulator sent for
+    /// times up to `t_us` precedes it on the IMU stream, and it had written `lidar_bytes` to
+    /// the lidar port and `board_bytes` to the board port by then (totals since the start),
+    /// so the flight program can wait for exactly those bytes before it ticks.
+    Sync {
+        /// Simulated time (us).
+        t_us: u64,
+        /// Bytes written to the lidar port so far.
+        lidar_bytes: u64,
+        /// Bytes written to the board port so far.
+        board_bytes: u64,
+    },
     /// 0x10, SIL only: one IMU sample (specific force m/s^2, rate rad/s, field gauss, body
     /// axes) streamed on its own pty in place of the I2C bus.
     Imu {
@@ -83,6 +103,8 @@ impl Message {
             Message::ArmSwitch { .. } => 0x03,
             Message::Status { .. } => 0x81,
             Message::Imu { .. } => 0x10,
+            Message::PreArm { .. } => 0x04,
+            Message::Sync { .. } => 0x11,
         }
     }
 
@@ -101,6 +123,16 @@ impl Message {
             }
             Message::Heartbeat { seq } => p.extend_from_slice(&seq.to_le_bytes()),
             Message::ArmSwitch { arm } => p.push(arm as u8),
+            Message::PreArm { status } => p.push(status),
+            Message::Sync {
+                t_us,
+                lidar_bytes,
+                board_bytes,
+            } => {
+                for v in [t_us, lidar_bytes, board_bytes] {
+                    p.extend_from_slice(&v.to_le_bytes());
+                }
+            }
             Message::Status {
                 battery_mv,
                 servo_pos,
@@ -151,6 +183,19 @@ impl Message {
                 seq: u32::from_le_bytes([p[0], p[1], p[2], p[3]]),
             },
             (0x03, 1) => Message::ArmSwitch { arm: p[0] != 0 },
+            (0x04, 1) => Message::PreArm { status: p[0] },
+            (0x11, 24) => {
+                let u64at = |i: usize| {
+                    let mut b = [0u8; 8];
+                    b.copy_from_slice(&p[i..i + 8]);
+                    u64::from_le_bytes(b)
+                };
+                Message::Sync {
+                    t_us: u64at(0),
+                    lidar_bytes: u64at(8),
+                    board_bytes: u64at(16),
+                }
+            }
             (0x81, 12) => Message::Status {
                 battery_mv: u16at(0),
                 servo_pos: [u16at(2), u16at(4)],

@@ -2,6 +2,8 @@
 //! an empty file is a valid configuration; unknown keys are errors.
 
 use anyhow::{bail, Context, Result};
+use controller::estimation::calibration::CalibrationConfig;
+use controller::estimation::filter::EstimatorConfig;
 use controller::params::Params;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -24,6 +26,8 @@ pub struct Config {
     pub mission: Mission,
     /// Lidar mounting.
     pub lidar: Lidar,
+    /// Pre-arm calibration at rest (gyro bias, initial attitude, sanity checks).
+    pub calibration: CalibrationConfig,
 }
 
 /// Estimator settings.
@@ -36,8 +40,25 @@ pub struct Estimator {
     pub k_b: f64,
     /// Low-pass cut-offs (Hz, 0 = off): accelerometer, gyroscope, magnetometer.
     pub lowpass_hz: [f64; 3],
-    /// Vertical filter crossover (rad/s).
+    /// Vertical filter crossover (rad/s), in (0, 50].
     pub vertical_omega: f64,
+}
+
+impl Estimator {
+    /// The control crate's estimator configuration (with the `[calibration]` section).
+    pub fn config(&self, calibration: CalibrationConfig) -> EstimatorConfig {
+        let cut = |x: f64| (x > 0.0).then_some(x);
+        EstimatorConfig {
+            k_p: self.k_p,
+            k_b: self.k_b,
+            acc_cutoff_hz: cut(self.lowpass_hz[0]),
+            gyro_cutoff_hz: cut(self.lowpass_hz[1]),
+            mag_cutoff_hz: cut(self.lowpass_hz[2]),
+            vertical_omega: self.vertical_omega,
+            calibration,
+            ..Default::default()
+        }
+    }
 }
 
 impl Default for Estimator {
@@ -95,10 +116,28 @@ fn interp(table: &[[f64; 2]], x: f64, from: usize) -> f64 {
 }
 
 impl Esc {
-    /// Checks the table is strictly increasing in both columns.
+    /// Checks the table: 2 to 64 rows, thrust in [0, 1000] N and pulse in [500, 2500] us,
+    /// both strictly increasing; `stop_us` in [500, 2500] and below the first pulse.
     pub fn validate(&self) -> Result<()> {
-        if self.table.len() < 2 {
-            bail!("[esc] table needs at least two [thrust_N, pulse_us] pairs");
+        if self.table.len() < 2 || self.table.len() > 64 {
+            bail!("[esc] table needs 2 to 64 [thrust_N, pulse_us] pairs");
+        }
+        for (i, [f, us]) in self.table.iter().enumerate() {
+            if !(f.is_finite() && (0.0..=1000.0).contains(f)) {
+                bail!(
+                    "[esc] table row {}: thrust {f} N must be finite and in [0, 1000]",
+                    i + 1
+                );
+            }
+            if !(us.is_finite() && (500.0..=2500.0).contains(us)) {
+                bail!(
+                    "[esc] table row {}: pulse {us} us must be finite and in [500, 2500]",
+                    i + 1
+                );
+            }
+        }
+        if !(500..=2500).contains(&self.stop_us) {
+            bail!("[esc] stop_us = {} must be in [500, 2500]", self.stop_us);
         }
         for (i, w) in self.table.windows(2).enumerate() {
             if !(w[1][0] > w[0][0] && w[1][1] > w[0][1]) {
@@ -222,8 +261,17 @@ impl Default for Lidar {
     }
 }
 
+/// `Ok` when `v` is finite and in `[lo, hi]`; the error names the field and the range.
+fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        bail!("{field} = {v} must be finite and in [{lo}, {hi}] {unit}")
+    }
+}
+
 impl Config {
-    /// Checks every section.
+    /// Checks every section: every number finite and in its documented range.
     pub fn validate(&self) -> Result<()> {
         self.vehicle
             .validate()
@@ -234,15 +282,62 @@ impl Config {
                 bail!("[servos] sign[{i}] = {s}: must be 1 or -1");
             }
         }
-        if !(self.estimator.k_p > 0.0 && self.estimator.k_b >= 0.0) {
-            bail!("[estimator] k_p must be positive and k_b non-negative");
+        for (i, o) in self.servos.offset.iter().enumerate() {
+            range(
+                &format!("[servos] offset[{}]", i + 1),
+                *o,
+                0.0,
+                1023.0,
+                "units",
+            )?;
         }
-        if !(self.failsafe.stale_ms > 0.0
-            && self.failsafe.max_tilt_deg > 0.0
-            && self.failsafe.arm_max_tilt_deg > 0.0)
-        {
-            bail!("[failsafe] thresholds must be positive");
+        for (i, hz) in self.estimator.lowpass_hz.iter().enumerate() {
+            range(
+                &format!("[estimator] lowpass_hz[{}]", i + 1),
+                *hz,
+                0.0,
+                1000.0,
+                "Hz (0 = off)",
+            )?;
         }
+        self.estimator
+            .config(self.calibration)
+            .validate()
+            .map_err(|e| {
+                let sect = if e.field.starts_with("calibration.") {
+                    ""
+                } else {
+                    "[estimator] "
+                };
+                anyhow::anyhow!(
+                    "{sect}{}",
+                    e.to_string().replace("calibration.", "[calibration] ")
+                )
+            })?;
+        let f = &self.failsafe;
+        range("[failsafe] stale_ms", f.stale_ms, 10.0, 1000.0, "ms")?;
+        range("[failsafe] max_tilt_deg", f.max_tilt_deg, 1.0, 90.0, "deg")?;
+        range(
+            "[failsafe] arm_max_tilt_deg",
+            f.arm_max_tilt_deg,
+            1.0,
+            45.0,
+            "deg",
+        )?;
+        range(
+            "[lidar] ground_offset_m",
+            self.lidar.ground_offset_m,
+            0.0,
+            1.0,
+            "m",
+        )?;
+        range(
+            "[vehicle] control_rate_hz",
+            self.vehicle.control_rate_hz,
+            10.0,
+            1000.0,
+            "Hz",
+        )?;
         if !(self.mission.z_d >= 0.0 && self.mission.z_d < 12.0) {
             bail!(
                 "[mission] z_d = {} m: must be in [0, 12) (the lidar's range)",
@@ -256,10 +351,8 @@ impl Config {
     pub fn load(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read config {}", path.display()))?;
-        let mut c: Config =
+        let c: Config =
             toml::from_str(&text).with_context(|| format!("in config {}", path.display()))?;
-        c.vehicle.k_p = c.estimator.k_p;
-        c.vehicle.k_b = c.estimator.k_b;
         c.validate()
             .with_context(|| format!("in config {}", path.display()))?;
         Ok(c)
@@ -281,8 +374,6 @@ impl Config {
         };
         self.estimator.k_p = get("k_p")?;
         self.estimator.k_b = get("k_b")?;
-        self.vehicle.k_p = self.estimator.k_p;
-        self.vehicle.k_b = self.estimator.k_b;
         self.validate()
             .with_context(|| format!("with gains {}", path.display()))
     }
@@ -335,5 +426,41 @@ mod tests {
             "{e}"
         );
         assert!(toml::from_str::<Config>("[mission]\naltitude = 3").is_err());
+    }
+
+    #[test]
+    fn every_unsafe_value_is_refused_with_its_field_and_range() {
+        for (text, field) in [
+            ("[lidar]\nground_offset_m = 5", "[lidar] ground_offset_m"),
+            (
+                "[estimator]\nvertical_omega = -4",
+                "[estimator] `vertical_omega`",
+            ),
+            ("[failsafe]\nstale_ms = inf", "[failsafe] stale_ms"),
+            ("[servos]\noffset = [1100.0, 512.0]", "[servos] offset[1]"),
+            ("[estimator]\nk_p = nan", "[estimator] `k_p`"),
+            (
+                "[estimator]\nlowpass_hz = [-5.0, 0.0, 1e308]",
+                "[estimator] lowpass_hz[1]",
+            ),
+            (
+                "[calibration]\nduration_s = 0.0",
+                "[calibration] duration_s",
+            ),
+            (
+                "[calibration]\nmax_bias_dps = 1e9",
+                "[calibration] max_bias_dps",
+            ),
+            ("[vehicle]\ncontrol_rate_hz = 1e-300", "control_rate_hz"),
+            ("[esc]\nstop_us = 0", "[esc] stop_us"),
+        ] {
+            let c: Config = toml::from_str(text).unwrap();
+            let e = c.validate().unwrap_err().to_string();
+            assert!(e.contains(field), "{text}: {e}");
+            assert!(
+                e.contains('[') && e.contains(']'),
+                "{text}: no range in {e}"
+            );
+        }
     }
 }

@@ -1,26 +1,30 @@
 //! The flight loop's logic (fig. 2), free of I/O so it can be tested and benchmarked:
 //! sensor events in, a tick at 50 Hz out.
 //!
-//! Each tick: the IMU samples received since the last tick go through the estimator
-//! (low-pass, TRIAD + complementary filter, eqs. 43-46). The lidar gives
-//! `z_est = e3^T R_hat h e3`, fused with the accelerometer for `v_z`. Then the geometric
-//! attitude and altitude control runs (eqs. 27, 33), then the allocation (eqs. 13-17), and
-//! finally thrust becomes ESC pulse through the calibration table and tilt becomes servo
-//! position through offset and sign.
+//! Sensor events go straight into the control crate's `StateEstimator` (the block of fig. 2
+//! that the FMU's estimator mode runs too): the pre-arm calibration at rest, then low-pass,
+//! TRIAD + complementary filter (eqs. 43-46), the lidar altitude `z_est = e3^T R_hat h e3`
+//! and the vertical filter. Each tick the geometric attitude and altitude control runs
+//! (eqs. 27, 33), then the allocation (eqs. 13-17), and finally thrust becomes ESC pulse
+//! through the calibration table and tilt becomes servo position through offset and sign.
 //!
 //! Safety: disarmed at start. Arming happens only on command (the pilot's switch, or an
-//! explicit auto-arm time), and only with fresh sensors, a heartbeat, a finite estimate and
-//! a near-level attitude. Failsafes latch and stop the motors: IMU, lidar or heartbeat
-//! older than `stale_ms`, tilt beyond `max_tilt_deg`, or a non-finite estimate.
+//! explicit auto-arm time), and only after an accepted calibration at rest (refused, with
+//! the reason logged and sent to the board, when the vehicle moved, the gyro bias is outside
+//! the datasheet range, the accelerometer norm is not g or the field is anomalous), with
+//! fresh sensors, a heartbeat, a finite estimate and a near-level attitude. Hover holds the
+//! heading of the arming instant. Failsafes latch and stop the motors: IMU, lidar or
+//! heartbeat older than `stale_ms`, tilt beyond `max_tilt_deg`, or a non-finite estimate.
 
 use crate::board::Message;
 use crate::config::Config;
 use crate::tfmini;
-use controller::control::{self, AttitudeLaw, Measured};
-use controller::estimation::filter::{Estimator, EstimatorConfig, ImuSample};
-use controller::estimation::vertical::VerticalFilter;
+use controller::control::{self, AttitudeLaw};
+use controller::estimation::calibration::{Calibration, Refusal};
+use controller::estimation::filter::ImuSample;
+use controller::estimation::state::StateEstimator;
 use controller::reference::Trajectory;
-use controller::so3::{Euler, Mat3, Vec3};
+use controller::so3::Euler;
 
 /// Why the vehicle is in failsafe (or was disarmed).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,6 +79,31 @@ impl Mode {
     }
 }
 
+/// Something worth a line in the log and on stderr.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Note {
+    /// A calibration window was accepted.
+    Calibrated(Calibration),
+    /// A calibration window was refused (a new one starts).
+    CalibrationRefused(Refusal),
+    /// The pilot asked to arm while the estimate was not ready.
+    ArmRefused(Refusal),
+}
+
+impl std::fmt::Display for Note {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Note::Calibrated(c) => write!(
+                f,
+                "calibrated: gyro bias ({:.5}, {:.5}, {:.5}) rad/s, |acc| {:.3} m/s^2, |mag| {:.3} gauss, gyro std {:.4} rad/s, {} samples",
+                c.gyro_bias.x, c.gyro_bias.y, c.gyro_bias.z, c.acc_mean.norm(), c.mag_norm, c.gyro_std, c.samples
+            ),
+            Note::CalibrationRefused(r) => write!(f, "calibration refused: {r}; recalibrating"),
+            Note::ArmRefused(r) => write!(f, "ARMING REFUSED: {r}"),
+        }
+    }
+}
+
 /// One tick's outcome.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tick {
@@ -98,62 +127,59 @@ pub struct Tick {
     pub ages: [f64; 3],
     /// Last lidar range (m).
     pub lidar_h: f64,
+    /// Gyro-bias estimate (rad/s).
+    pub b_hat: [f64; 3],
+    /// Pre-arm state: 0 ready, otherwise the refusal code (`Refusal::code`).
+    pub prearm: u8,
+    /// A calibration or arming event of this tick.
+    pub note: Option<Note>,
 }
 
 /// The flight logic's state.
 pub struct FlightCore {
     cfg: Config,
-    est: Estimator,
-    vert: VerticalFilter,
-    pending: Vec<([f64; 3], [f64; 3], [f64; 3])>,
+    est: StateEstimator,
     last_imu: f64,
     last_lidar: f64,
     last_hb: f64,
-    last_update: Option<f64>,
     last_tick: Option<f64>,
     lidar_h: Option<f64>,
-    lidar_fresh: bool,
-    last_acc: Vec3,
-    last_gyro: Vec3,
     mode: Mode,
     arm_request: bool,
+    refused_request: bool,
+    psi_hold: f64,
+    notes: [Option<Note>; 2],
     heartbeat_seq: u32,
     /// Invalid lidar readings seen.
     pub lidar_invalid: u64,
 }
 
 impl FlightCore {
-    /// A disarmed vehicle.
+    /// A disarmed vehicle. The configuration must have passed `Config::validate`.
     pub fn new(cfg: Config) -> Self {
-        let e = &cfg.estimator;
-        let cut = |x: f64| (x > 0.0).then_some(x);
-        let est = Estimator::new(EstimatorConfig {
-            k_p: e.k_p,
-            k_b: e.k_b,
-            acc_cutoff_hz: cut(e.lowpass_hz[0]),
-            gyro_cutoff_hz: cut(e.lowpass_hz[1]),
-            mag_cutoff_hz: cut(e.lowpass_hz[2]),
-            ..Default::default()
-        });
+        let est = StateEstimator::new(cfg.estimator.config(cfg.calibration), cfg.vehicle.g)
+            .expect("Config::validate checks the estimator configuration");
         Self {
-            vert: VerticalFilter::new(e.vertical_omega, 1.0),
             est,
             cfg,
-            pending: Vec::with_capacity(64),
             last_imu: f64::NEG_INFINITY,
             last_lidar: f64::NEG_INFINITY,
             last_hb: f64::NEG_INFINITY,
-            last_update: None,
             last_tick: None,
             lidar_h: None,
-            lidar_fresh: false,
-            last_acc: Vec3::new(0.0, 0.0, 9.8),
-            last_gyro: Vec3::zeros(),
             mode: Mode::Disarmed,
             arm_request: false,
+            refused_request: false,
+            psi_hold: 0.0,
+            notes: [None; 2],
             heartbeat_seq: 0,
             lidar_invalid: 0,
         }
+    }
+
+    /// The estimator (for tests and logs).
+    pub fn estimator(&self) -> &StateEstimator {
+        &self.est
     }
 
     /// The mode.
@@ -161,20 +187,44 @@ impl FlightCore {
         self.mode
     }
 
-    /// An IMU sample (specific force, rate, field; body axes) arrived at `t`.
-    pub fn on_imu(&mut self, acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3], t: f64) {
-        if self.pending.len() < 256 {
-            self.pending.push((acc, gyro, mag));
+    fn note(&mut self, n: Note) {
+        // at most two per tick are kept (a calibration verdict and an arming refusal)
+        if let Some(slot) = self.notes.iter_mut().find(|s| s.is_none()) {
+            *slot = Some(n);
         }
-        self.last_imu = t;
+    }
+
+    /// An IMU sample (specific force, rate, field; body axes) taken at `s.t`. A sample the
+    /// estimator rejects (time not advancing, non-finite gyro) is dropped and does not count
+    /// as fresh.
+    pub fn on_imu(&mut self, s: &ImuSample) {
+        if let Ok(verdict) = self.est.imu(s) {
+            self.last_imu = s.t;
+            match verdict {
+                Some(Ok(c)) => self.note(Note::Calibrated(c)),
+                Some(Err(r)) => self.note(Note::CalibrationRefused(r)),
+                None => {}
+            }
+        }
+    }
+
+    /// [`FlightCore::on_imu`] from arrays (body axes), taken at `t`.
+    pub fn on_imu_arrays(&mut self, acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3], t: f64) {
+        self.on_imu(&ImuSample {
+            t,
+            acc: acc.into(),
+            gyro: gyro.into(),
+            mag: mag.into(),
+        });
     }
 
     /// A lidar frame arrived at `t`; invalid readings are counted, not used.
     pub fn on_lidar(&mut self, f: &tfmini::Frame, t: f64) {
         match f.distance() {
             Ok(h) => {
-                self.lidar_h = Some((h - self.cfg.lidar.ground_offset_m).max(0.0));
-                self.lidar_fresh = true;
+                let h = (h - self.cfg.lidar.ground_offset_m).max(0.0);
+                self.lidar_h = Some(h);
+                self.est.lidar(t, h);
                 self.last_lidar = t;
             }
             Err(_) => self.lidar_invalid += 1,
@@ -214,70 +264,42 @@ impl FlightCore {
         }
     }
 
-    /// One tick (at `control_rate_hz`) at time `t`.
+    /// One tick (at `control_rate_hz`) at time `t`, after the sensor events up to `t`.
     pub fn tick(&mut self, t: f64) -> Tick {
-        // the time since the previous tick (one control period before the first)
-        let dt_tick = t - self
-            .last_tick
-            .unwrap_or(t - self.cfg.vehicle.control_period());
         self.last_tick = Some(t);
-        // estimator over the samples since the last tick, spread evenly in time
-        let n = self.pending.len();
-        if n > 0 {
-            let t_prev = self.last_update.unwrap_or(t - dt_tick);
-            let dt = (t - t_prev) / n as f64;
-            for (k, (acc, gyro, mag)) in self.pending.drain(..).enumerate() {
-                let ts = t_prev + dt * (k + 1) as f64;
-                let s = ImuSample {
-                    t: ts,
-                    acc: Vec3::from(acc),
-                    gyro: Vec3::from(gyro),
-                    mag: Vec3::from(mag),
-                };
-                let _ = self.est.update(&s); // a rejected sample (no attitude yet) keeps the state
-                self.last_acc = s.acc;
-                self.last_gyro = s.gyro;
-            }
-            self.last_update = Some(t);
-        }
-        let (r_hat, b_hat) = self
-            .est
-            .filter()
-            .map_or((Mat3::identity(), Vec3::zeros()), |f| (f.r_hat, f.b_hat));
-        let initialised = self.est.filter().is_some();
-        let z_m = if self.lidar_fresh {
-            self.lidar_h
-                .map(|h| controller::estimation::lidar::altitude(&r_hat, h))
-        } else {
-            None
-        };
-        self.lidar_fresh = false;
-        self.vert
-            .update(&r_hat, &self.last_acc, self.cfg.vehicle.g, z_m, dt_tick);
+        let r_hat = self.est.r_hat();
+        let measured = self.est.measured();
+        let not_ready = self.est.not_ready();
         let euler = Euler::from_rotation(&r_hat);
         let ages = [t - self.last_imu, t - self.last_lidar, t - self.last_hb];
         let stale = self.cfg.failsafe.stale_ms / 1000.0;
-        let finite = r_hat.iter().all(|x| x.is_finite())
-            && self.vert.z.is_finite()
-            && self.vert.v_z.is_finite();
+        let (vz, vvz) = (self.est.vertical().z, self.est.vertical().v_z);
+        let finite = r_hat.iter().all(|x| x.is_finite()) && vz.is_finite() && vvz.is_finite();
         let tilt = euler.phi.abs().max(euler.theta.abs()).to_degrees();
         let before = self.mode;
+        if !self.arm_request {
+            self.refused_request = false;
+        }
         self.mode = match self.mode {
             Mode::Disarmed => {
-                let healthy = initialised
-                    && finite
-                    && ages.iter().all(|a| *a <= stale)
-                    && self.vert.is_initialised();
+                let healthy = measured.is_some() && finite && ages.iter().all(|a| *a <= stale);
                 if self.arm_request && healthy && tilt <= self.cfg.failsafe.arm_max_tilt_deg {
+                    self.psi_hold = euler.psi;
                     Mode::Armed
                 } else {
+                    if self.arm_request && !self.refused_request {
+                        if let Some(r) = not_ready {
+                            self.refused_request = true;
+                            self.note(Note::ArmRefused(r));
+                        }
+                    }
                     Mode::Disarmed
                 }
             }
             Mode::Armed => {
                 if !self.arm_request {
                     Mode::Disarmed
-                } else if !finite {
+                } else if !finite || measured.is_none() {
                     Mode::Failsafe(Cause::NonFiniteEstimate)
                 } else if ages[0] > stale {
                     Mode::Failsafe(Cause::ImuStale)
@@ -300,55 +322,57 @@ impl FlightCore {
             }
         };
         let mut actuators = [0.0; 4];
-        let command = if self.mode == Mode::Armed {
-            let gyro = self.last_gyro_corrected(b_hat);
-            let m = Measured {
-                r: r_hat,
-                omega: gyro,
-                z: self.vert.z,
-                v_z: self.vert.v_z,
-            };
-            let desired = Trajectory::Hover {
-                z_d: self.cfg.mission.z_d,
-                psi_d: euler.psi,
-            }
-            .at(t);
-            match control::step(&self.cfg.vehicle, AttitudeLaw::Geometric, &m, &desired) {
-                Ok(out) => {
-                    let a = out.allocation.actuators;
-                    actuators = [a.f_l, a.f_r, a.beta_l, a.beta_r];
-                    let s = &self.cfg.servos;
-                    Message::Actuators {
-                        esc_us: [self.cfg.esc.pulse(a.f_l), self.cfg.esc.pulse(a.f_r)],
-                        servo: [s.units(0, a.beta_l), s.units(1, a.beta_r)],
-                        armed: true,
+        let command = match (self.mode, measured) {
+            (Mode::Armed, Some(m)) => {
+                let desired = Trajectory::Hover {
+                    z_d: self.cfg.mission.z_d,
+                    psi_d: self.psi_hold,
+                }
+                .at(t);
+                match control::step(&self.cfg.vehicle, AttitudeLaw::Geometric, &m, &desired) {
+                    Ok(out) => {
+                        let a = out.allocation.actuators;
+                        actuators = [a.f_l, a.f_r, a.beta_l, a.beta_r];
+                        let s = &self.cfg.servos;
+                        Message::Actuators {
+                            esc_us: [self.cfg.esc.pulse(a.f_l), self.cfg.esc.pulse(a.f_r)],
+                            servo: [s.units(0, a.beta_l), s.units(1, a.beta_r)],
+                            armed: true,
+                        }
+                    }
+                    Err(_) => {
+                        self.mode = Mode::Failsafe(Cause::NonFiniteEstimate);
+                        self.stop_command()
                     }
                 }
-                Err(_) => {
-                    self.mode = Mode::Failsafe(Cause::NonFiniteEstimate);
-                    self.stop_command()
-                }
             }
-        } else {
-            self.stop_command()
+            _ => self.stop_command(),
         };
+        let note = self.notes[0].take();
+        self.notes = [self.notes[1].take(), None];
+        let b = self.est.b_hat();
         Tick {
             t,
             mode: self.mode,
             event: (before != self.mode).then_some((before, self.mode)),
             command,
             euler: [euler.phi, euler.theta, euler.psi],
-            z: self.vert.z,
-            v_z: self.vert.v_z,
+            z: vz,
+            v_z: vvz,
             actuators,
             ages,
             lidar_h: self.lidar_h.unwrap_or(-1.0),
+            b_hat: [b.x, b.y, b.z],
+            prearm: not_ready.map_or(0, |r| r.code()),
+            note,
         }
     }
 
-    fn last_gyro_corrected(&self, b_hat: Vec3) -> Vec3 {
-        // the body rate the law needs: the latest gyro reading less the bias estimate
-        self.last_gyro - b_hat
+    /// The pre-arm message for the board (the state of the last tick).
+    pub fn prearm_message(&self) -> Message {
+        Message::PreArm {
+            status: self.est.not_ready().map_or(0, |r| r.code()),
+        }
     }
 
     /// The next heartbeat to send.

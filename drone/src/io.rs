@@ -8,6 +8,8 @@ use crate::flight::{Cause, FlightCore, Mode};
 use crate::tfmini;
 use crate::uart::Uart;
 use anyhow::{bail, Context, Result};
+use controller::estimation::filter::ImuSample;
+use controller::so3::Vec3;
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,45 +49,78 @@ impl ImuSource {
         bail!("--imu {spec:?}: use i2c:/dev/i2c-N (flight) or stream:/dev/pts/N (SIL)")
     }
 
+    /// Reads the samples waiting and hands them to the core, stamped evenly over
+    /// `(t_prev, t]` (a burst read at one instant holds samples taken over the interval).
+    /// In lockstep the stream's clock messages are collected into `clock`.
     fn poll(
         &mut self,
         core: &mut FlightCore,
+        t_prev: f64,
         t: f64,
         buf: &mut [u8],
         msgs: &mut Vec<Message>,
     ) -> Result<()> {
+        let mut samples: [[f64; 9]; 64] = [[0.0; 9]; 64];
+        let mut n = 0;
         match self {
             ImuSource::I2c(dev) => {
                 let r = dev.read()?;
-                core.on_imu(r.acc, r.gyro, r.mag, t);
+                samples[0] = flat(r.acc, r.gyro, r.mag);
+                n = 1;
             }
             ImuSource::Stream(port, parser) => {
                 drain(port, buf, |b| parser.feed(b, msgs))?;
                 for m in msgs.drain(..) {
                     if let Message::Imu { acc, gyro, mag } = m {
-                        core.on_imu(
-                            acc.map(f64::from),
-                            gyro.map(f64::from),
-                            mag.map(f64::from),
-                            t,
-                        );
+                        if n < samples.len() {
+                            samples[n] =
+                                flat(acc.map(f64::from), gyro.map(f64::from), mag.map(f64::from));
+                            n += 1;
+                        }
                     }
                 }
             }
         }
+        feed_samples(core, &samples[..n], t_prev, t);
         Ok(())
     }
 }
 
-/// Reads what is waiting on a (non-blocking) port.
-fn drain(port: &mut Uart, buf: &mut [u8], mut f: impl FnMut(&[u8])) -> Result<()> {
+fn flat(acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3]) -> [f64; 9] {
+    [
+        acc[0], acc[1], acc[2], gyro[0], gyro[1], gyro[2], mag[0], mag[1], mag[2],
+    ]
+}
+
+/// Hands `samples` to the core stamped evenly over `(t_prev, t]`, the last one at `t`.
+fn feed_samples(core: &mut FlightCore, samples: &[[f64; 9]], t_prev: f64, t: f64) {
+    let n = samples.len();
+    for (k, s) in samples.iter().enumerate() {
+        let ts = if k + 1 == n {
+            t
+        } else {
+            t_prev + (t - t_prev) * (k + 1) as f64 / n as f64
+        };
+        core.on_imu(&ImuSample {
+            t: ts,
+            acc: Vec3::new(s[0], s[1], s[2]),
+            gyro: Vec3::new(s[3], s[4], s[5]),
+            mag: Vec3::new(s[6], s[7], s[8]),
+        });
+    }
+}
+
+/// Reads what is waiting on a (non-blocking) port; returns the byte count.
+fn drain(port: &mut Uart, buf: &mut [u8], mut f: impl FnMut(&[u8])) -> Result<u64> {
+    let mut total = 0u64;
     loop {
         match port.read(buf) {
-            Ok(0) => return Ok(()),
+            Ok(0) => return Ok(total),
             Ok(n) => {
                 f(&buf[..n]);
+                total += n as u64;
                 if n < buf.len() {
-                    return Ok(());
+                    return Ok(total);
                 }
             }
             Err(e)
@@ -93,7 +128,7 @@ fn drain(port: &mut Uart, buf: &mut [u8], mut f: impl FnMut(&[u8])) -> Result<()
                     || e.kind() == std::io::ErrorKind::WouldBlock
                     || e.kind() == std::io::ErrorKind::Interrupted =>
             {
-                return Ok(())
+                return Ok(total)
             }
             Err(e) => return Err(e).context("port read"),
         }
@@ -108,6 +143,8 @@ pub struct Ports {
     lidar_parser: tfmini::Parser,
     board: Uart,
     board_parser: board::Parser,
+    lidar_read: u64,
+    board_read: u64,
 }
 
 impl Ports {
@@ -119,6 +156,8 @@ impl Ports {
             lidar_parser: tfmini::Parser::default(),
             board: open_uart(board, 115_200, "flight board")?,
             board_parser: board::Parser::default(),
+            lidar_read: 0,
+            board_read: 0,
         })
     }
 }
@@ -143,11 +182,129 @@ pub struct Summary {
 }
 
 /// The log's columns.
-pub const LOG_COLUMNS: &str = "t,mode,cause,roll,pitch,yaw,z_est,v_z_est,lidar_h,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,servo_l,servo_r,imu_age,lidar_age,hb_age,overrun,compute_us,event";
+pub const LOG_COLUMNS: &str = "t,mode,cause,roll,pitch,yaw,z_est,v_z_est,lidar_h,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,servo_l,servo_r,imu_age,lidar_age,hb_age,overrun,compute_us,b_hat_x,b_hat_y,b_hat_z,prearm,event";
+
+/// How the loop keeps time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Clock {
+    /// The Pi: absolute deadlines on the monotonic clock.
+    RealTime,
+    /// The SIL: simulated time carried by `Sync` messages on the IMU stream; each tick
+    /// waits for the simulator's clock and data, and the simulator waits for the command.
+    Lockstep,
+}
+
+/// Lockstep: no clock from the simulator for this long (wall time) is an error.
+const LOCKSTEP_TIMEOUT_MS: i32 = 20_000;
+
+/// Lockstep: reads the IMU stream until the clock reaches `deadline` (s); returns the
+/// clock's time and the byte totals the simulator had written to the lidar and board ports.
+fn wait_clock(
+    ports: &mut Ports,
+    core: &mut FlightCore,
+    t_prev: f64,
+    deadline: f64,
+    buf: &mut [u8],
+    msgs: &mut Vec<Message>,
+    stop: &AtomicBool,
+) -> Result<Option<(f64, u64, u64)>> {
+    let ImuSource::Stream(port, parser) = &mut ports.imu else {
+        bail!("lockstep needs the SIL's IMU stream (--imu stream:PATH)");
+    };
+    let mut samples: [[f64; 9]; 64] = [[0.0; 9]; 64];
+    let mut n = 0;
+    let mut clock = None;
+    let mut pending: Vec<Message> = Vec::new();
+    loop {
+        pending.append(msgs);
+        let mut rest = Vec::new();
+        for m in pending.drain(..) {
+            if clock.is_some() {
+                rest.push(m);
+                continue;
+            }
+            match m {
+                Message::Imu { acc, gyro, mag } if n < samples.len() => {
+                    samples[n] = flat(acc.map(f64::from), gyro.map(f64::from), mag.map(f64::from));
+                    n += 1;
+                }
+                Message::Sync {
+                    t_us,
+                    lidar_bytes,
+                    board_bytes,
+                } => {
+                    let t = t_us as f64 * 1e-6;
+                    if t + 1e-9 >= deadline {
+                        clock = Some((t, lidar_bytes, board_bytes));
+                    }
+                }
+                _ => {}
+            }
+        }
+        if let Some(c) = clock {
+            // keep what followed the clock for the next tick
+            parser_push_back(msgs, rest);
+            feed_samples(core, &samples[..n], t_prev, c.0);
+            return Ok(Some(c));
+        }
+        let mut waited = 0;
+        while !port.wait_readable(100)? {
+            if stop.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
+            waited += 100;
+            if waited >= LOCKSTEP_TIMEOUT_MS {
+                bail!(
+                    "lockstep: no clock from the simulator for {} s",
+                    LOCKSTEP_TIMEOUT_MS / 1000
+                );
+            }
+        }
+        drain(port, buf, |b| parser.feed(b, msgs))?;
+    }
+}
+
+fn parser_push_back(msgs: &mut Vec<Message>, rest: Vec<Message>) {
+    msgs.splice(0..0, rest);
+}
+
+/// Lockstep: reads `port` until `target` bytes in total have arrived.
+fn read_exactly_to(
+    port: &mut Uart,
+    read: &mut u64,
+    target: u64,
+    buf: &mut [u8],
+    mut f: impl FnMut(&[u8]),
+) -> Result<()> {
+    while *read < target {
+        let want = ((target - *read) as usize).min(buf.len());
+        if !port.wait_readable(LOCKSTEP_TIMEOUT_MS)? {
+            bail!(
+                "lockstep: {} sent {} bytes, {} arrived",
+                port.path(),
+                target,
+                *read
+            );
+        }
+        match port.read(&mut buf[..want]) {
+            Ok(n) => {
+                f(&buf[..n]);
+                *read += n as u64;
+            }
+            Err(e)
+                if e.kind() == std::io::ErrorKind::WouldBlock
+                    || e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e).context("port read"),
+        }
+    }
+    Ok(())
+}
 
 /// Flies: the 50 Hz loop until `duration` (if given) or `stop`. Auto-arms after
 /// `auto_arm_after` seconds if given (the SIL and bench tests; in flight the pilot's
-/// switch arms through the board).
+/// switch arms through the board). `clock` chooses real time (the Pi) or the SIL's
+/// lockstep; everything else is the same code path.
+#[allow(clippy::too_many_arguments)]
 pub fn fly(
     cfg: Config,
     ports: &mut Ports,
@@ -155,14 +312,17 @@ pub fn fly(
     duration: Option<f64>,
     auto_arm_after: Option<f64>,
     stop: &AtomicBool,
+    clock: Clock,
 ) -> Result<Summary> {
-    let period = 1.0 / cfg.vehicle.control_rate_hz;
+    let period = cfg.vehicle.control_period();
     let mut core = FlightCore::new(cfg);
     let f = std::fs::File::create(log_path)
         .with_context(|| format!("cannot create log {}", log_path.display()))?;
     let mut log = BufWriter::new(f);
     writeln!(log, "{LOG_COLUMNS}")?;
     let start = Instant::now();
+    let mut t_last = 0.0;
+    let mut imu_msgs = Vec::new();
     let mut buf = [0u8; 512];
     let mut msgs = Vec::new();
     let mut frames = Vec::new();
@@ -173,12 +333,57 @@ pub fn fly(
     let result: Result<()> = (|| {
         loop {
             let deadline = k as f64 * period;
-            let el = start.elapsed().as_secs_f64();
-            if el < deadline {
-                std::thread::sleep(Duration::from_secs_f64(deadline - el));
-            }
-            let t = start.elapsed().as_secs_f64();
-            let overrun = t - deadline > period;
+            let (t, overrun) = match clock {
+                Clock::RealTime => {
+                    let el = start.elapsed().as_secs_f64();
+                    if el < deadline {
+                        std::thread::sleep(Duration::from_secs_f64(deadline - el));
+                    }
+                    let t = start.elapsed().as_secs_f64();
+                    // sensors
+                    ports
+                        .imu
+                        .poll(&mut core, t_last, t, &mut buf, &mut imu_msgs)?;
+                    ports.lidar_read += drain(&mut ports.lidar, &mut buf, |b| {
+                        ports.lidar_parser.feed(b, &mut frames)
+                    })?;
+                    ports.board_read += drain(&mut ports.board, &mut buf, |b| {
+                        ports.board_parser.feed(b, &mut msgs)
+                    })?;
+                    (t, t - deadline > period)
+                }
+                Clock::Lockstep => {
+                    let Some((t, lidar_bytes, board_bytes)) = wait_clock(
+                        ports,
+                        &mut core,
+                        t_last,
+                        deadline,
+                        &mut buf,
+                        &mut imu_msgs,
+                        stop,
+                    )?
+                    else {
+                        break;
+                    };
+                    let Ports {
+                        lidar,
+                        lidar_parser,
+                        lidar_read,
+                        board,
+                        board_parser,
+                        board_read,
+                        ..
+                    } = ports;
+                    read_exactly_to(lidar, lidar_read, lidar_bytes, &mut buf, |b| {
+                        lidar_parser.feed(b, &mut frames)
+                    })?;
+                    read_exactly_to(board, board_read, board_bytes, &mut buf, |b| {
+                        board_parser.feed(b, &mut msgs)
+                    })?;
+                    (t, false)
+                }
+            };
+            t_last = t;
             overruns += overrun as u64;
             if stop.load(Ordering::Relaxed) || duration.is_some_and(|d| t >= d) {
                 break;
@@ -186,17 +391,9 @@ pub fn fly(
             if auto_arm_after.is_some_and(|a| t >= a) {
                 core.request_arm(true);
             }
-            // sensors
-            ports.imu.poll(&mut core, t, &mut buf, &mut msgs)?;
-            drain(&mut ports.lidar, &mut buf, |b| {
-                ports.lidar_parser.feed(b, &mut frames)
-            })?;
             for fr in frames.drain(..) {
                 core.on_lidar(&fr, t);
             }
-            drain(&mut ports.board, &mut buf, |b| {
-                ports.board_parser.feed(b, &mut msgs)
-            })?;
             for m in msgs.drain(..) {
                 core.on_board(&m, t);
             }
@@ -205,19 +402,30 @@ pub fn fly(
             let tick = core.tick(t);
             let mut out = tick.command.encode();
             out.extend(core.heartbeat().encode());
+            out.extend(core.prearm_message().encode());
             let compute_us = c0.elapsed().as_secs_f64() * 1e6;
             compute.push(compute_us);
             ports.board.write_all(&out).context("flight board write")?;
             final_mode = tick.mode;
             let mut event = String::new();
-            if let Some((from, to)) = tick.event {
-                event = format!("{from:?} -> {to:?}");
-                if let Mode::Failsafe(c) = to {
-                    failsafes.push((t, c));
-                    event = format!("FAILSAFE: {} (motors stopped)", c.name());
-                }
+            if let Some(n) = &tick.note {
+                event = n.to_string();
                 eprintln!("t = {t:7.3} s: {event}");
             }
+            if let Some((from, to)) = tick.event {
+                let mut e = format!("{from:?} -> {to:?}");
+                if let Mode::Failsafe(c) = to {
+                    failsafes.push((t, c));
+                    e = format!("FAILSAFE: {} (motors stopped)", c.name());
+                }
+                eprintln!("t = {t:7.3} s: {e}");
+                event = if event.is_empty() {
+                    e
+                } else {
+                    format!("{event}; {e}")
+                };
+            }
+            let event = event.replace(',', ";");
             let cause = if let Mode::Failsafe(c) = tick.mode {
                 c as u8
             } else {
@@ -230,9 +438,10 @@ pub fn fly(
             let a = tick.actuators;
             writeln!(
                 log,
-                "{t},{},{cause},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{compute_us:.1},{event}",
+                "{t},{},{cause},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{compute_us:.1},{},{},{},{},{event}",
                 tick.mode.code(), tick.euler[0], tick.euler[1], tick.euler[2], tick.z, tick.v_z, tick.lidar_h, a[0], a[1], a[2], a[3],
-                esc[0], esc[1], servo[0], servo[1], tick.ages[0], tick.ages[1], tick.ages[2], overrun as u8
+                esc[0], esc[1], servo[0], servo[1], tick.ages[0], tick.ages[1], tick.ages[2], overrun as u8,
+                tick.b_hat[0], tick.b_hat[1], tick.b_hat[2], tick.prearm
             )?;
             if t - last_flush > 1.0 {
                 log.flush()?;
@@ -244,15 +453,19 @@ pub fn fly(
     })();
     // whatever happened: motors stopped, log flushed
     core.shutdown();
-    let stop_cmd = core.tick(start.elapsed().as_secs_f64()).command.encode();
+    let t_end = match clock {
+        Clock::RealTime => start.elapsed().as_secs_f64(),
+        Clock::Lockstep => t_last,
+    };
+    let stop_cmd = core.tick(t_end).command.encode();
     for _ in 0..3 {
         let _ = ports.board.write_all(&stop_cmd);
         std::thread::sleep(Duration::from_millis(5));
     }
     let _ = writeln!(
         log,
-        "{},2,{},,,,,,,,,,,{},{},,,,,,,,signal or end: motors stopped",
-        start.elapsed().as_secs_f64(),
+        "{},2,{},,,,,,,,,,,{},{},,,,,,,,,,,,signal or end: motors stopped",
+        t_end,
         Cause::Signal as u8,
         0,
         0

@@ -1,6 +1,14 @@
 //! Software in the loop: the plant (eqs. 6-7, RKMK4, ground contact, motor lag and servo
-//! rate limit) and the sensor models of the control crate run on the host, in real time,
-//! behind the real byte protocols on pseudo-terminals. The TFmini-S frames come at 100 Hz
+//! rate limit) and the sensor models of the `vehicle` crate run on the host, in real time
+//! or in lockstep, behind the real byte protocols on pseudo-terminals. With the realistic
+//! profile the vehicle is one unit drawn from the seed: LSM9DS1 datasheet errors (gyro
+//! turn-on bias up to 30 dps), sensor latency and jitter, rotor drag, motor lag and AX-12A
+//! servos (resolution, deadband, speed, bus delay).
+//!
+//! Lockstep: at each control tick the simulator writes the sensor data up to that time,
+//! then a `Sync` clock message on the IMU stream, and waits for the flight program's
+//! command before it advances; the flight program (`--lockstep`) ticks on that clock. A
+//! 60 s flight takes seconds and is deterministic per seed. The TFmini-S frames come at 100 Hz
 //! and the flight-board link runs at 50 Hz (status + heartbeat + the pilot's arm switch;
 //! actuator commands in). IMU samples come at 200 Hz as `Message::Imu` on a third pty, the
 //! only transport that differs from flight (I2C). The flight binary is a child process,
@@ -11,13 +19,14 @@ use crate::config::Config;
 use crate::tfmini;
 use anyhow::{bail, Context, Result};
 use controller::allocation::{forward, Actuators};
-use controller::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
-use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
-use controller::so3::{Euler, Vec3};
+use controller::so3::{rot_x, Euler, Vec3};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
+use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
+use vehicle::profile::{DelayLine, Realistic, ServoModel, Unit};
+use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise, Truth};
 
 /// Faults to inject (times in seconds since the start).
 #[derive(Clone, Copy, Debug, Default)]
@@ -30,6 +39,8 @@ pub struct SilFaults {
     pub heartbeat_stop_at: Option<f64>,
     /// The lidar sends only invalid readings (weak signal, dist = -1).
     pub lidar_invalid_at: Option<f64>,
+    /// Someone rocks the vehicle on the ground (+/-6 deg at 1 Hz about x) over this window (s).
+    pub rock: Option<(f64, f64)>,
 }
 
 /// A SIL run.
@@ -43,8 +54,15 @@ pub struct SilRun {
     pub arm_at: f64,
     /// Faults.
     pub faults: SilFaults,
-    /// Sensor noise (LSM9DS1-like by default, gyro bias zero: see the README on estimator mode).
+    /// Sensor noise (LSM9DS1-like by default, gyro bias zero: see the README on estimator
+    /// mode). Ignored with a realistic `profile`, which draws the unit's errors.
     pub noise: SensorNoise,
+    /// The realistic vehicle profile (None: the ideal vehicle with `noise`, the former SIL).
+    pub profile: Option<Realistic>,
+    /// Replace the unit's gyro turn-on bias (rad/s), e.g. to exceed the datasheet range.
+    pub gyro_bias: Option<[f64; 3]>,
+    /// Lockstep (simulated time) instead of real time.
+    pub lockstep: bool,
     /// Seed.
     pub seed: u64,
     /// Output directory: truth.csv (the plant), flight.csv (the flight binary's log).
@@ -72,6 +90,10 @@ pub struct SilSummary {
     pub flight_exit: Option<i32>,
     /// The flight binary's stderr.
     pub flight_stderr: String,
+    /// The unit's true gyro bias at the end (rad/s).
+    pub gyro_bias: [f64; 3],
+    /// Wall time of the run (s).
+    pub wall_s: f64,
 }
 
 static PTY_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(()); // TTYPort::pair is not thread-safe
@@ -91,12 +113,52 @@ fn sigint(child: &Child) {
     }
 }
 
-/// Runs the SIL: spawns the flight binary on the three ptys, simulates in real time,
-/// stops the flight binary with SIGINT at the end, and writes `truth.csv`.
+/// Runs the SIL: spawns the flight binary on the three ptys, simulates (real time or
+/// lockstep), stops the flight binary at the end, and writes `truth.csv`.
 pub fn run(r: &SilRun) -> Result<SilSummary> {
+    if !(r.duration.is_finite() && r.duration > 0.0 && r.duration <= 3600.0) {
+        bail!("duration {} s: must be finite and in (0, 3600]", r.duration);
+    }
+    if !(r.arm_at.is_finite() && r.arm_at >= 0.0) {
+        bail!("arm_at {} s: must be finite and >= 0", r.arm_at);
+    }
+    if let Some(p) = &r.profile {
+        p.validate()
+            .map_err(|e| anyhow::anyhow!("realistic profile: {e}"))?;
+    }
     std::fs::create_dir_all(&r.out)
         .with_context(|| format!("cannot create {}", r.out.display()))?;
     let cfg = &r.config;
+    let unit = match &r.profile {
+        Some(p) => {
+            let mut u = p.unit(cfg.vehicle.g, r.seed);
+            if let Some(b) = r.gyro_bias {
+                u.noise.gyro_bias = b;
+            }
+            u
+        }
+        None => Unit {
+            noise: SensorNoise {
+                gyro_bias: r.gyro_bias.unwrap_or(r.noise.gyro_bias),
+                ..r.noise
+            },
+            actuators: ActuatorModel {
+                servo_tau: 0.02,
+                servo_rate_max: 5.0,
+                motor_tau: 0.03,
+            },
+            ..Unit::ideal()
+        },
+    };
+    let truth_path = r.out.join("truth.csv");
+    let mut truth = std::io::BufWriter::new(
+        std::fs::File::create(&truth_path)
+            .with_context(|| format!("cannot create {}", truth_path.display()))?,
+    );
+    writeln!(
+        truth,
+        "t,x,y,z,v_z,phi,theta,psi,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,armed,bias_x,bias_y,bias_z"
+    )?;
     let (mut imu_m, _imu_s, imu_path) = pty()?;
     let (mut lidar_m, _lidar_s, lidar_path) = pty()?;
     let (mut board_m, _board_s, board_path) = pty()?;
@@ -117,6 +179,11 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     if let Some(c) = &r.config_path {
         cmd.arg("--config").arg(c);
     }
+    if r.lockstep {
+        cmd.arg("--lockstep")
+            .arg("--duration")
+            .arg(format!("{}", r.duration));
+    }
     let mut child = cmd
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -124,27 +191,26 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
 
     let mut plant = Plant::new(cfg.vehicle, RigidBodyState::default());
     plant.ground = Some(0.0);
-    plant.actuator_model = ActuatorModel {
-        servo_tau: 0.02,
-        servo_rate_max: 5.0,
-        motor_tau: 0.03,
-    };
+    plant.actuator_model = unit.actuators;
+    plant.disturbance.drag = unit.drag;
+    plant.settle();
+    let servo: ServoModel = unit.servo;
     let mut sensors = SensorModel::new(
         cfg.vehicle.g,
         Vec3::zeros(),
-        r.noise,
+        unit.noise,
         MagneticModel::default(),
         r.seed,
     );
-    let mut rng = controller::estimation::rng::Rng::new(r.seed ^ 0xA5A5);
-    let mut truth = std::io::BufWriter::new(std::fs::File::create(r.out.join("truth.csv"))?);
-    writeln!(
-        truth,
-        "t,x,y,z,v_z,phi,theta,psi,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,armed"
-    )?;
+    let mut rng = vehicle::rng::Rng::new(r.seed ^ 0xA5A5);
     let mut parser = board::Parser::default();
     let mut msgs = Vec::new();
     let mut cmd_act = Actuators::default();
+    // sensor latency and the servo bus: values released on the 1 ms grid after their delay
+    let mut imu_line: DelayLine<Readings, 256> = DelayLine::default();
+    let mut lidar_line: DelayLine<tfmini::Frame, 256> = DelayLine::default();
+    let mut servo_line: DelayLine<[u16; 2], 256> = DelayLine::default();
+    let mut servo_goal = [cfg.servos.units(0, 0.0), cfg.servos.units(1, 0.0)];
     let (mut esc, mut armed) = ([cfg.esc.stop_us; 2], false);
     let (mut was_armed, mut motors_off_at) = (false, None::<f64>);
     let fault_at = [
@@ -157,88 +223,87 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     .flatten()
     .reduce(f64::min);
     let (mut max_tilt, mut seq) = (0.0f64, 0u32);
+    let (mut lidar_bytes, mut board_bytes) = (0u64, 0u64);
     let h = 1e-3;
     let start = Instant::now();
     let mut buf = [0u8; 1024];
     let n_steps = (r.duration / h).round() as u64;
-    for k in 0..n_steps {
-        let t = k as f64 * h;
-        let el = start.elapsed().as_secs_f64();
-        if el < t {
-            std::thread::sleep(Duration::from_secs_f64(t - el));
-        }
-        // actuator commands from the flight computer
-        if let Ok(n) = board_m.read(&mut buf) {
-            parser.feed(&buf[..n], &mut msgs);
-        }
-        for m in msgs.drain(..) {
-            if let Message::Actuators {
-                esc_us,
-                servo,
-                armed: a,
-            } = m
-            {
-                esc = esc_us;
-                armed = a;
-                let f = |i: usize| if a { cfg.esc.thrust(esc_us[i]) } else { 0.0 };
-                cmd_act = Actuators {
-                    f_l: f(0),
-                    f_r: f(1),
-                    beta_l: cfg.servos.beta(0, servo[0]),
-                    beta_r: cfg.servos.beta(1, servo[1]),
-                };
-                if a {
-                    was_armed = true;
-                } else if was_armed && motors_off_at.is_none() && fault_at.is_some_and(|ft| t >= ft)
-                {
-                    motors_off_at = Some(t);
+    let exited_early =
+        |child: &mut Child, truth: &mut std::io::BufWriter<std::fs::File>| -> Result<()> {
+            if let Ok(Some(status)) = child.try_wait() {
+                truth.flush()?;
+                let mut err = String::new();
+                if let Some(mut e) = child.stderr.take() {
+                    let _ = e.read_to_string(&mut err);
                 }
+                bail!("the flight program exited early ({status}): {err}");
+            }
+            Ok(())
+        };
+    for k in 0..=n_steps {
+        let t = k as f64 * h;
+        if !r.lockstep {
+            let el = start.elapsed().as_secs_f64();
+            if el < t {
+                std::thread::sleep(Duration::from_secs_f64(t - el));
             }
         }
-        plant.step(&Input::Actuators(cmd_act), h);
         let s = plant.state;
         let e = Euler::from_rotation(&s.r);
         if s.xi.z > 0.05 {
             max_tilt = max_tilt.max(e.phi.abs().max(e.theta.abs()).to_degrees());
         }
         let past = |x: Option<f64>| x.is_some_and(|ft| t >= ft);
-        // IMU at 200 Hz
-        if k % 5 == 0 && !past(r.faults.imu_stop_at) {
+        // IMU at 200 Hz, delivered after its latency (+ jitter)
+        if k % 5 == 0 {
             let w = forward(&plant.params, &plant.actuators);
             let j = Vec3::from(plant.params.inertia);
-            let (omega_dot, accel) = if plant.is_resting() {
-                (Vec3::zeros(), Vec3::zeros())
+            let (mut omega, mut omega_dot, accel) = if plant.is_resting() {
+                (Vec3::zeros(), Vec3::zeros(), Vec3::zeros())
             } else {
                 (
+                    s.omega,
                     (w.torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j),
                     plant.acceleration(&s, &w.force),
                 )
             };
+            let mut rr = s.r;
+            if let Some((a, b)) = r.faults.rock {
+                if t >= a && t < b {
+                    let wn = 2.0 * std::f64::consts::PI;
+                    let amp = 6f64.to_radians();
+                    rr = s.r * rot_x(amp * (wn * t).sin());
+                    omega += Vec3::new(amp * wn * (wn * t).cos(), 0.0, 0.0);
+                    omega_dot += Vec3::new(-amp * wn * wn * (wn * t).sin(), 0.0, 0.0);
+                }
+            }
             let rd = sensors.sample(
                 &Truth {
-                    r: s.r,
-                    omega: if plant.is_resting() {
-                        Vec3::zeros()
-                    } else {
-                        s.omega
-                    },
+                    r: rr,
+                    omega,
                     omega_dot,
                     accel,
                 },
                 5e-3,
             );
-            let f = |v: Vec3| [v.x as f32, v.y as f32, v.z as f32];
-            let _ = imu_m.write_all(
-                &Message::Imu {
-                    acc: f(rd.acc),
-                    gyro: f(rd.gyro),
-                    mag: f(rd.mag),
-                }
-                .encode(),
-            );
+            let jitter = unit.imu_jitter_s * rng.uniform();
+            imu_line.push(t + unit.imu_latency_s + jitter, rd);
         }
-        // lidar at 100 Hz
-        if k % 10 == 0 && !past(r.faults.lidar_stop_at) {
+        while let Some(rd) = imu_line.pop_due(t) {
+            if !past(r.faults.imu_stop_at) {
+                let f = |v: Vec3| [v.x as f32, v.y as f32, v.z as f32];
+                let _ = imu_m.write_all(
+                    &Message::Imu {
+                        acc: f(rd.acc),
+                        gyro: f(rd.gyro),
+                        mag: f(rd.mag),
+                    }
+                    .encode(),
+                );
+            }
+        }
+        // lidar at 100 Hz, after its latency
+        if k % 10 == 0 {
             let c = s.r[(2, 2)];
             let frame = if past(r.faults.lidar_invalid_at) || c < 0.5 {
                 tfmini::Frame {
@@ -256,7 +321,12 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                     temp_raw: 2248,
                 }
             };
-            let _ = lidar_m.write_all(&frame.encode());
+            lidar_line.push(t + unit.lidar_latency_s, frame);
+        }
+        while let Some(frame) = lidar_line.pop_due(t) {
+            if !past(r.faults.lidar_stop_at) {
+                lidar_bytes += write_counted(&mut lidar_m, &frame.encode());
+            }
         }
         // board: status + heartbeat + arm switch at 50 Hz
         if k % 20 == 0 && !past(r.faults.heartbeat_stop_at) {
@@ -278,12 +348,84 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             if t >= r.arm_at {
                 out.extend(Message::ArmSwitch { arm: true }.encode());
             }
-            let _ = board_m.write_all(&out);
+            board_bytes += write_counted(&mut board_m, &out);
         }
+        if k == n_steps {
+            if r.lockstep {
+                // the last clock: the flight program reaches its duration and stops
+                let sync = Message::Sync {
+                    t_us: (t * 1e6).round() as u64,
+                    lidar_bytes,
+                    board_bytes,
+                };
+                let _ = imu_m.write_all(&sync.encode());
+            }
+            break;
+        }
+        // actuator commands from the flight computer
+        let mut got_command = false;
+        if r.lockstep && k % 20 == 0 {
+            let sync = Message::Sync {
+                t_us: (t * 1e6).round() as u64,
+                lidar_bytes,
+                board_bytes,
+            };
+            imu_m
+                .write_all(&sync.encode())
+                .context("IMU stream write")?;
+            let t_wait = Instant::now();
+            while !got_command {
+                if let Ok(n) = board_m.read(&mut buf) {
+                    parser.feed(&buf[..n], &mut msgs);
+                }
+                got_command = msgs.iter().any(|m| matches!(m, Message::Actuators { .. }));
+                if !got_command {
+                    std::thread::sleep(Duration::from_micros(20));
+                    exited_early(&mut child, &mut truth)?;
+                    if t_wait.elapsed() > Duration::from_secs(20) {
+                        let _ = child.kill();
+                        bail!("lockstep: no command from the flight program for 20 s at t = {t} s");
+                    }
+                }
+            }
+        } else if let Ok(n) = board_m.read(&mut buf) {
+            parser.feed(&buf[..n], &mut msgs);
+        }
+        for m in msgs.drain(..) {
+            if let Message::Actuators {
+                esc_us,
+                servo,
+                armed: a,
+            } = m
+            {
+                esc = esc_us;
+                armed = a;
+                servo_line.push(t + unit.servo_bus_delay_s, servo);
+                if a {
+                    was_armed = true;
+                } else if was_armed && motors_off_at.is_none() && fault_at.is_some_and(|ft| t >= ft)
+                {
+                    motors_off_at = Some(t);
+                }
+            }
+        }
+        while let Some(g) = servo_line.pop_due(t) {
+            servo_goal = g;
+        }
+        let f = |i: usize| if armed { cfg.esc.thrust(esc[i]) } else { 0.0 };
+        cmd_act = Actuators {
+            f_l: f(0),
+            f_r: f(1),
+            beta_l: servo.target(cfg.servos.beta(0, servo_goal[0]), plant.actuators.beta_l),
+            beta_r: servo.target(cfg.servos.beta(1, servo_goal[1]), plant.actuators.beta_r),
+        };
+        plant.step(&Input::Actuators(cmd_act), h);
         if k % 10 == 0 {
+            let b = sensors.gyro_bias();
+            let a = plant.actuators;
             writeln!(
                 truth,
-                "{t},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{t},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 s.xi.x,
                 s.xi.y,
                 s.xi.z,
@@ -291,26 +433,27 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                 e.phi,
                 e.theta,
                 e.psi,
-                plant.actuators.f_l,
-                plant.actuators.f_r,
-                plant.actuators.beta_l,
-                plant.actuators.beta_r,
+                a.f_l,
+                a.f_r,
+                a.beta_l,
+                a.beta_r,
                 esc[0],
                 esc[1],
-                armed as u8
+                armed as u8,
+                b.x,
+                b.y,
+                b.z
             )?;
         }
-        if let Ok(Some(status)) = child.try_wait() {
-            truth.flush()?;
-            let mut err = String::new();
-            if let Some(mut e) = child.stderr.take() {
-                let _ = e.read_to_string(&mut err);
-            }
-            bail!("the flight program exited early ({status}): {err}");
+        if !r.lockstep {
+            exited_early(&mut child, &mut truth)?;
         }
     }
+    let _ = cmd_act;
     truth.flush()?;
-    sigint(&child);
+    if !r.lockstep {
+        sigint(&child);
+    }
     let t_wait = Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait()? {
@@ -319,6 +462,9 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         // keep draining the board so the child's final stop commands are not blocked
         let _ = board_m.read(&mut buf);
         if t_wait.elapsed() > Duration::from_secs(10) {
+            sigint(&child);
+        }
+        if t_wait.elapsed() > Duration::from_secs(20) {
             let _ = child.kill();
             break child.wait().ok();
         }
@@ -329,6 +475,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         let _ = e.read_to_string(&mut err);
     }
     let s = plant.state;
+    let b = sensors.gyro_bias();
     Ok(SilSummary {
         final_z: s.xi.z,
         max_tilt_deg: max_tilt,
@@ -337,7 +484,22 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         fault_at,
         flight_exit: status.and_then(|s| s.code()),
         flight_stderr: err,
+        gyro_bias: [b.x, b.y, b.z],
+        wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Writes what the port takes (a full pty drops the rest, as a UART would); returns the
+/// count, so that the lockstep totals are what was really sent.
+fn write_counted(port: &mut serialport::TTYPort, bytes: &[u8]) -> u64 {
+    let mut done = 0;
+    while done < bytes.len() {
+        match port.write(&bytes[done..]) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => done += n,
+        }
+    }
+    done as u64
 }
 
 /// The flight program to run: `BICOPTER_FLIGHT` (with `BICOPTER_QEMU` before it, e.g.

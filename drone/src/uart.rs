@@ -77,6 +77,35 @@ impl Uart {
     pub fn path(&self) -> &str {
         &self.path
     }
+
+    /// Waits up to `timeout_ms` for bytes to read; `Ok(false)` on time-out.
+    pub fn wait_readable(&self, timeout_ms: i32) -> io::Result<bool> {
+        let mut p = libc::pollfd {
+            fd: self.fd,
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        // SAFETY: `p` is one valid pollfd for our open fd, and nfds = 1 matches it.
+        let n = unsafe { libc::poll(&mut p, 1, timeout_ms) };
+        if n < 0 {
+            let e = io::Error::last_os_error();
+            return if e.kind() == io::ErrorKind::Interrupted {
+                Ok(false)
+            } else {
+                Err(e)
+            };
+        }
+        if n > 0
+            && p.revents & (libc::POLLHUP | libc::POLLERR) != 0
+            && p.revents & libc::POLLIN == 0
+        {
+            return Err(io::Error::new(
+                io::ErrorKind::BrokenPipe,
+                format!("{}: the other end hung up", self.path),
+            ));
+        }
+        Ok(n > 0)
+    }
 }
 
 impl io::Read for Uart {

@@ -10,7 +10,7 @@ const LEVEL: ([f64; 3], [f64; 3], [f64; 3]) = ([0.0, 0.0, 9.8], [0.0; 3], [0.40,
 fn feed(core: &mut FlightCore, t: f64, imu: bool, lidar: bool, hb: bool) -> drone::flight::Tick {
     if imu {
         for _ in 0..4 {
-            core.on_imu(LEVEL.0, LEVEL.1, LEVEL.2, t);
+            core.on_imu_arrays(LEVEL.0, LEVEL.1, LEVEL.2, t);
         }
     }
     if lidar {
@@ -67,7 +67,7 @@ fn a_tilted_vehicle_cannot_arm() {
     for k in 0..100 {
         let t = k as f64 * 0.02;
         for _ in 0..4 {
-            c.on_imu(tilted, [0.0; 3], [0.4, 0.0, -0.1], t);
+            c.on_imu_arrays(tilted, [0.0; 3], [0.4, 0.0, -0.1], t);
         }
         c.on_lidar(
             &Frame {
@@ -142,7 +142,7 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
     while c.mode() == Mode::Armed && t < t_tip + 3.0 {
         t += 0.02;
         for _ in 0..4 {
-            c.on_imu(acc, [0.0; 3], mag, t);
+            c.on_imu_arrays(acc, [0.0; 3], mag, t);
         }
         c.on_lidar(
             &Frame {

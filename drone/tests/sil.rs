@@ -24,10 +24,13 @@ fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
         duration,
         arm_at: 1.2,
         faults,
-        noise: controller::estimation::sensors::SensorNoise {
+        noise: vehicle::sensors::SensorNoise {
             gyro_bias: [0.0; 3],
             ..Default::default()
         },
+        profile: None,
+        gyro_bias: None,
+        lockstep: false,
         seed: 3,
         out: out.to_path_buf(),
         flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
@@ -48,18 +51,19 @@ fn column(path: &Path, name: &str) -> Vec<(f64, String)> {
         .collect()
 }
 
-/// Measured (native and under qemu-aarch64): the altitude settles to within 1 cm of z_d
-/// from 6 s after arming, roll and pitch stay below 0.5 deg, XY drifts 0.5-2 m in 12 s.
-/// The asserted bounds: 3 cm, 2 deg, more than 0.2 m of drift.
+/// Real time (the Pi's clock). The pilot's switch is on from 1.2 s; the vehicle arms when
+/// the 2 s pre-arm calibration is accepted (2.0 s). Measured (native and under
+/// qemu-aarch64): the altitude settles to within 1 cm of z_d from 6 s after arming, roll and
+/// pitch stay below 0.5 deg, XY drifts 0.5-2 m. Asserted: 3 cm, 2 deg, more than 0.2 m of drift.
 fn takeoff(z_d: f64, name: &str) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join(name);
-    let s = sil(z_d, 12.0, SilFaults::default(), &out);
+    let s = sil(z_d, 13.0, SilFaults::default(), &out);
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
     let z = column(&out.join("truth.csv"), "z");
     let settled: Vec<f64> = z
         .iter()
-        .filter(|(t, _)| *t >= 7.2)
+        .filter(|(t, _)| *t >= 8.0)
         .map(|(_, v)| v.parse::<f64>().unwrap())
         .collect();
     let worst = settled.iter().map(|v| (v - z_d).abs()).fold(0.0, f64::max);

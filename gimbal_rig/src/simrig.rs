@@ -4,12 +4,12 @@
 
 use crate::gimbal::Gimbal;
 use crate::simservo::SimBus;
-use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 use controller::so3::Vec3;
 use imu::sim::SimLsm9ds1;
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
+use vehicle::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 
 /// Settings of the simulated rig.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -23,7 +23,7 @@ pub struct SimConfig {
     pub seed: u64,
 }
 
-/// Sensor noise of the simulated IMU (see `controller::estimation::sensors::SensorNoise`).
+/// Sensor noise of the simulated IMU (see `vehicle::sensors::SensorNoise`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimNoise {
@@ -112,6 +112,7 @@ impl SimRig {
             mag_sigma: cfg.noise.mag_sigma,
             gyro_bias: cfg.noise.gyro_bias,
             gyro_bias_walk: cfg.noise.gyro_bias_walk,
+            ..SensorNoise::ideal()
         };
         let magnetic = MagneticModel {
             field_nwu: cfg.magnetic.field_nwu,

@@ -134,10 +134,10 @@ fn estimated_bias_converges_to_the_simulated_gyro_bias() {
         lever_arm: [0.0; 3],
         ..Gimbal::default()
     };
-    let m = controller::estimation::sensors::MagneticModel::typical_distorted();
+    let m = vehicle::sensors::MagneticModel::typical_distorted();
     let cal = {
         // fit from a rotation sweep of the simulated sensor, as calibrate-mag does
-        let mut rng = controller::estimation::rng::Rng::new(4);
+        let mut rng = vehicle::rng::Rng::new(4);
         let pts: Vec<_> = (0..500)
             .map(|_| {
                 let r = controller::so3::exp(

@@ -9,13 +9,13 @@
 use anyhow::{bail, Context, Result};
 use controller::allocation::Wrench;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
-use controller::dynamics::{ActuatorModel, Disturbance, Input, Plant, RigidBodyState};
 use controller::params::Params;
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{log, Euler, Vec3};
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::Path;
+use vehicle::dynamics::{ActuatorModel, Disturbance, Input, Plant, RigidBodyState};
 
 /// One simulated experiment.
 #[derive(Clone, Debug)]

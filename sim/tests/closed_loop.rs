@@ -1,10 +1,10 @@
 //! Closed-loop behaviour of the paper's scenarios on the native simulator.
 
 use controller::control::AttitudeLaw;
-use controller::dynamics::RigidBodyState;
 use controller::params::Params;
 use controller::so3::{exp, Vec3};
 use sim::{run, Sample, Scenario};
+use vehicle::dynamics::RigidBodyState;
 
 fn collect(s: &Scenario) -> (sim::Summary, Vec<Sample>) {
     let mut v = Vec::new();

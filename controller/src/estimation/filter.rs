@@ -138,7 +138,9 @@ pub struct ImuSample {
     pub mag: Vec3,
 }
 
-/// Estimator settings: filter gains and low-pass cut-offs (`None` = no low-pass).
+/// The estimator's settings, validated once by [`EstimatorConfig::validate`]: the filter
+/// gains (the only home of `k_p` and `k_b`), the low-pass cut-offs (`None` = no low-pass),
+/// the discretisation of eq. (45), the vertical filter and the pre-arm calibration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -146,18 +148,27 @@ pub struct ImuSample {
     serde(default)
 )]
 pub struct EstimatorConfig {
-    /// `k_p` (rad/s).
+    /// `k_p` (rad/s), in (0, 100]. Paper: 1.6 pi.
     pub k_p: f64,
-    /// `k_b`.
+    /// `k_b`, in [0, 10]. Paper: 0.05.
     pub k_b: f64,
-    /// Accelerometer low-pass cut-off (Hz).
+    /// Accelerometer low-pass cut-off (Hz), in (0, 1000].
     pub acc_cutoff_hz: Option<f64>,
-    /// Gyroscope low-pass cut-off (Hz).
+    /// Gyroscope low-pass cut-off (Hz), in (0, 1000].
     pub gyro_cutoff_hz: Option<f64>,
-    /// Magnetometer low-pass cut-off (Hz).
+    /// Magnetometer low-pass cut-off (Hz), in (0, 1000].
     pub mag_cutoff_hz: Option<f64>,
     /// Discretisation of eq. (45) (default: eq. 46 as written).
     pub discretisation: Discretisation,
+    /// Vertical filter crossover `w` (rad/s), in (0, 50].
+    pub vertical_omega: f64,
+    /// Vertical filter damping `zeta`, in [0.1, 5].
+    pub vertical_zeta: f64,
+    /// A lidar altitude corrects the vertical filter for this long after it arrived (s),
+    /// in (0, 1]; after that the filter predicts from the accelerometer alone.
+    pub lidar_hold_s: f64,
+    /// Pre-arm calibration at rest.
+    pub calibration: super::calibration::CalibrationConfig,
 }
 
 impl Default for EstimatorConfig {
@@ -170,7 +181,55 @@ impl Default for EstimatorConfig {
             gyro_cutoff_hz: Some(40.0),
             mag_cutoff_hz: Some(10.0),
             discretisation: Discretisation::Paper,
+            vertical_omega: 4.0,
+            vertical_zeta: 1.0,
+            lidar_hold_s: 0.1,
+            calibration: super::calibration::CalibrationConfig::default(),
         }
+    }
+}
+
+/// A configuration value outside its documented range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigError {
+    /// The field, as named in configuration files.
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The range it must lie in, in words.
+    pub range: &'static str,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "`{}` = {} must be finite and in {}",
+            self.field, self.value, self.range
+        )
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// `Ok` when `v` is finite and `lo < v <= hi` (`open_lo`) or `lo <= v <= hi`.
+pub(crate) fn in_range(
+    field: &'static str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    open_lo: bool,
+    range: &'static str,
+) -> Result<(), ConfigError> {
+    let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError {
+            field,
+            value: v,
+            range,
+        })
     }
 }
 
@@ -183,8 +242,49 @@ impl EstimatorConfig {
             acc_cutoff_hz: None,
             gyro_cutoff_hz: None,
             mag_cutoff_hz: None,
-            discretisation: Discretisation::Paper,
+            ..Default::default()
         }
+    }
+
+    /// Checks every field against its documented range; the error names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        in_range("k_p", self.k_p, 0.0, 100.0, true, "(0, 100] rad/s")?;
+        in_range("k_b", self.k_b, 0.0, 10.0, false, "[0, 10]")?;
+        for (name, c) in [
+            ("acc_cutoff_hz", self.acc_cutoff_hz),
+            ("gyro_cutoff_hz", self.gyro_cutoff_hz),
+            ("mag_cutoff_hz", self.mag_cutoff_hz),
+        ] {
+            if let Some(hz) = c {
+                in_range(name, hz, 0.0, 1000.0, true, "(0, 1000] Hz (or off)")?;
+            }
+        }
+        in_range(
+            "vertical_omega",
+            self.vertical_omega,
+            0.0,
+            50.0,
+            true,
+            "(0, 50] rad/s",
+        )?;
+        // the bias state (k3 = 0.1 w^3) needs k1 k2 > k3, i.e. zeta > 0.05
+        in_range(
+            "vertical_zeta",
+            self.vertical_zeta,
+            0.1,
+            5.0,
+            false,
+            "[0.1, 5]",
+        )?;
+        in_range(
+            "lidar_hold_s",
+            self.lidar_hold_s,
+            0.0,
+            1.0,
+            true,
+            "(0, 1] s",
+        )?;
+        self.calibration.validate()
     }
 
     fn filter(&self, r_hat: Mat3) -> ComplementaryFilter {

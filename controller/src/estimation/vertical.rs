@@ -2,9 +2,14 @@
 //! (`z = e3^T R_hat h e3`) fused with the accelerometer's vertical acceleration
 //! (`a_z = e3^T R_hat acc - g`, specific force rotated to inertial, minus gravity).
 //!
-//! Second-order complementary filter: `z_dot = v + k1 (z_m - z)`, `v_dot = a_z + k2 (z_m - z)`
-//! with `k1 = 2 zeta w`, `k2 = w^2`: below `w` the lidar dominates, above it the
-//! accelerometer. Without a valid lidar sample the filter predicts with `a_z` alone.
+//! Complementary filter with accelerometer-bias estimation:
+//! `z_dot = v + k1 e`, `v_dot = a_z - b + k2 e`, `b_dot = -k3 e`, `e = z_m - z`,
+//! with `k1 = 2 zeta w`, `k2 = w^2` and `k3 = 0.1 w^3` (stable for `k3 < k1 k2`): below `w`
+//! the lidar dominates, above it the accelerometer. The slow third state `b` removes the
+//! accelerometer's vertical offset and scale error (a 1 % scale error is 0.1 m/s^2 in hover),
+//! which a two-state filter turns into a steady velocity error, and through the altitude law
+//! into a steady altitude error. The pre-arm calibration initialises `b` from `|acc| - g` at
+//! rest. Without a valid lidar sample the filter predicts with `a_z - b` alone.
 
 use crate::so3::{Mat3, Vec3};
 
@@ -19,6 +24,8 @@ pub struct VerticalFilter {
     pub z: f64,
     /// Vertical velocity estimate (m/s).
     pub v_z: f64,
+    /// Vertical accelerometer bias estimate (m/s^2).
+    pub acc_bias: f64,
     initialised: bool,
 }
 
@@ -36,6 +43,7 @@ impl VerticalFilter {
             zeta,
             z: 0.0,
             v_z: 0.0,
+            acc_bias: 0.0,
             initialised: false,
         }
     }
@@ -45,22 +53,28 @@ impl VerticalFilter {
         self.initialised
     }
 
-    /// The state as `[z, v_z, initialised]`.
-    pub fn state(&self) -> [f64; 3] {
-        [self.z, self.v_z, self.initialised as u8 as f64]
+    /// The state as `[z, v_z, initialised, acc_bias]`.
+    pub fn state(&self) -> [f64; 4] {
+        [
+            self.z,
+            self.v_z,
+            self.initialised as u8 as f64,
+            self.acc_bias,
+        ]
     }
 
     /// Restores what [`VerticalFilter::state`] returned.
-    pub fn set_state(&mut self, s: &[f64; 3]) {
+    pub fn set_state(&mut self, s: &[f64; 4]) {
         self.z = s[0];
         self.v_z = s[1];
         self.initialised = s[2] != 0.0;
+        self.acc_bias = s[3];
     }
 
     /// One step of `dt` with the attitude estimate, specific force, gravity and an
     /// optional lidar altitude (already `e3^T R_hat h e3`).
     pub fn update(&mut self, r_hat: &Mat3, acc: &Vec3, g: f64, z_lidar: Option<f64>, dt: f64) {
-        let a_z = (r_hat * acc).z - g;
+        let a_z = (r_hat * acc).z - g - self.acc_bias;
         match (self.initialised, z_lidar) {
             (false, Some(z)) => {
                 self.z = z;
@@ -70,9 +84,11 @@ impl VerticalFilter {
             (false, None) => {}
             (true, m) => {
                 let e = m.map_or(0.0, |z| z - self.z);
-                let (k1, k2) = (2.0 * self.zeta * self.omega, self.omega * self.omega);
+                let w = self.omega;
+                let (k1, k2, k3) = (2.0 * self.zeta * w, w * w, 0.1 * w * w * w);
                 self.z += (self.v_z + k1 * e) * dt + 0.5 * a_z * dt * dt;
                 self.v_z += (a_z + k2 * e) * dt;
+                self.acc_bias -= k3 * e * dt;
             }
         }
     }
@@ -95,5 +111,23 @@ mod tests {
         let t = 499.0 * dt + dt;
         assert!((f.v_z - 0.6 * t).abs() < 0.01, "{} vs {}", f.v_z, 0.6 * t);
         assert!((f.z - 0.3 * t * t).abs() < 0.01);
+    }
+
+    #[test]
+    fn a_constant_accelerometer_offset_leaves_no_steady_error() {
+        // hover at 0.6 m; the accelerometer reads 0.15 m/s^2 too much
+        let mut f = VerticalFilter::default();
+        let dt = 0.005;
+        for _ in 0..20_000 {
+            f.update(
+                &Mat3::identity(),
+                &Vec3::new(0.0, 0.0, 9.8 + 0.15),
+                9.8,
+                Some(0.6),
+                dt,
+            );
+        }
+        assert!((f.acc_bias - 0.15).abs() < 1e-6, "{}", f.acc_bias);
+        assert!(f.v_z.abs() < 1e-6 && (f.z - 0.6).abs() < 1e-6);
     }
 }

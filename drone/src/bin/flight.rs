@@ -4,7 +4,7 @@
 use anyhow::Result;
 use clap::Parser;
 use drone::config::Config;
-use drone::io::{fly, Ports};
+use drone::io::{fly, Clock, Ports};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -42,6 +42,10 @@ struct Cli {
     /// Arm automatically after this many seconds (tests; in flight use the pilot's switch).
     #[arg(long)]
     auto_arm_after: Option<f64>,
+    /// SIL only: keep time by the simulator's clock on the IMU stream (lockstep) instead of
+    /// real time. Same loop, same code path; a 60 s flight takes seconds.
+    #[arg(long)]
+    lockstep: bool,
 }
 
 fn main() -> ExitCode {
@@ -67,6 +71,19 @@ fn run() -> Result<ExitCode> {
     if let Some(g) = &cli.gains {
         cfg.apply_gains(g)?;
     }
+    for (name, v) in [
+        ("--duration", cli.duration),
+        ("--auto-arm-after", cli.auto_arm_after),
+    ] {
+        if let Some(x) = v {
+            if !(x.is_finite() && (0.0..=86_400.0).contains(&x)) {
+                anyhow::bail!("{name} {x}: must be finite and in [0, 86400] s");
+            }
+        }
+    }
+    if cli.lockstep && !cli.imu.starts_with("stream:") {
+        anyhow::bail!("--lockstep needs the SIL's IMU stream (--imu stream:PATH)");
+    }
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))?;
@@ -82,6 +99,11 @@ fn run() -> Result<ExitCode> {
         cli.duration,
         cli.auto_arm_after,
         &stop,
+        if cli.lockstep {
+            Clock::Lockstep
+        } else {
+            Clock::RealTime
+        },
     )?;
     eprintln!(
         "{} cycles, {} overruns, compute p50 {:.1} us, board link: {} messages, {} CRC errors, {} malformed; lidar: {} bad frames, {} invalid readings; motors stopped",

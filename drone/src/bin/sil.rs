@@ -1,10 +1,11 @@
 //! `bicopter-sil`: the software-in-the-loop rig for `bicopter-flight`.
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Parser;
 use drone::config::Config;
 use drone::sil::{flight_command, run, SilFaults, SilRun};
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 /// Runs the plant and sensors on the host behind the real byte protocols on pseudo-terminals
 /// (TFmini-S, flight board, IMU stream), starts the flight program on them, and logs the truth.
@@ -38,9 +39,27 @@ struct Cli {
     /// The lidar returns only invalid readings from T s.
     #[arg(long)]
     lidar_invalid_at: Option<f64>,
-    /// Noise seed.
+    /// Noise seed (with the realistic profile it also draws the unit: its gyro turn-on bias
+    /// and accelerometer errors).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Vehicle profile: `ideal` (no gyro bias, the former SIL) or `realistic` (LSM9DS1
+    /// datasheet errors, latency, jitter, rotor drag, motor lag, AX-12A servos).
+    #[arg(long, default_value = "ideal", value_parser = ["ideal", "realistic"])]
+    profile: String,
+    /// Advance on simulated time with the flight program (--lockstep there): deterministic
+    /// per seed, a 60 s flight in seconds.
+    #[arg(long)]
+    lockstep: bool,
+    /// Switch the flight program's pre-arm calibration off (to see what it prevents).
+    #[arg(long)]
+    no_calibration: bool,
+    /// Rock the vehicle on the ground (+/-6 deg at 1 Hz) from A to B s: "A,B".
+    #[arg(long, value_name = "A,B")]
+    rock: Option<String>,
+    /// Replace the unit's gyro turn-on bias (dps, per axis): "X,Y,Z".
+    #[arg(long, value_name = "X,Y,Z")]
+    gyro_bias_dps: Option<String>,
     /// Output directory (truth.csv, flight.csv, config.toml).
     #[arg(long, default_value = "out/sil")]
     out: PathBuf,
@@ -49,14 +68,71 @@ struct Cli {
     flight: Vec<String>,
 }
 
-fn main() -> Result<()> {
+fn floats<const N: usize>(s: &str, flag: &str, lo: f64, hi: f64) -> Result<[f64; N]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("{flag} {s:?}: expected {N} comma-separated numbers"))?;
+    let Ok(a) = <[f64; N]>::try_from(v) else {
+        bail!("{flag} {s:?}: expected {N} comma-separated numbers");
+    };
+    for x in a {
+        if !(x.is_finite() && x >= lo && x <= hi) {
+            bail!("{flag} {s:?}: each value must be finite and in [{lo}, {hi}]");
+        }
+    }
+    Ok(a)
+}
+
+fn main() -> ExitCode {
+    match run_cli() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_cli() -> Result<ExitCode> {
     let cli = Cli::parse();
+    for (name, v) in [
+        ("--duration", Some(cli.duration)),
+        ("--arm-at", Some(cli.arm_at)),
+        ("--imu-stop-at", cli.imu_stop_at),
+        ("--lidar-stop-at", cli.lidar_stop_at),
+        ("--heartbeat-stop-at", cli.heartbeat_stop_at),
+        ("--lidar-invalid-at", cli.lidar_invalid_at),
+    ] {
+        if let Some(x) = v {
+            if !(x.is_finite() && (0.0..=3600.0).contains(&x)) {
+                bail!("{name} {x}: must be finite and in [0, 3600] s");
+            }
+        }
+    }
+    if cli.duration <= 0.0 {
+        bail!("--duration must be positive");
+    }
+    let rock = cli
+        .rock
+        .as_deref()
+        .map(|s| floats::<2>(s, "--rock", 0.0, 3600.0).map(|[a, b]| (a, b)))
+        .transpose()?;
+    let gyro_bias = cli
+        .gyro_bias_dps
+        .as_deref()
+        .map(|s| floats::<3>(s, "--gyro-bias-dps", -2000.0, 2000.0).map(|v| v.map(f64::to_radians)))
+        .transpose()?;
     let mut config = match &cli.config {
         Some(p) => Config::load(p)?,
         None => Config::default(),
     };
     if let Some(z) = cli.z_d {
         config.mission.z_d = z;
+    }
+    if cli.no_calibration {
+        config.calibration.enabled = false;
     }
     config.validate()?;
     std::fs::create_dir_all(&cli.out)?;
@@ -77,8 +153,12 @@ fn main() -> Result<()> {
             lidar_stop_at: cli.lidar_stop_at,
             heartbeat_stop_at: cli.heartbeat_stop_at,
             lidar_invalid_at: cli.lidar_invalid_at,
+            rock,
         },
-        noise: controller::estimation::sensors::SensorNoise {
+        profile: (cli.profile == "realistic").then(vehicle::profile::Realistic::default),
+        gyro_bias,
+        lockstep: cli.lockstep,
+        noise: vehicle::sensors::SensorNoise {
             gyro_bias: [0.0; 3],
             ..Default::default()
         },
@@ -93,5 +173,18 @@ fn main() -> Result<()> {
         "final z {:.3} m, max tilt {:.2} deg, XY drift {:.3} m, fault at {:?} s, motors off at {:?} s, flight exit {:?}; logs in {}",
         s.final_z, s.max_tilt_deg, s.xy_drift, s.fault_at, s.motors_off_at, s.flight_exit, cli.out.display()
     );
-    Ok(())
+    println!(
+        "true gyro bias ({:.4}, {:.4}, {:.4}) rad/s; {:.1} s simulated in {:.2} s wall",
+        s.gyro_bias[0], s.gyro_bias[1], s.gyro_bias[2], cli.duration, s.wall_s
+    );
+    // 0: clean exit, 3: the flight program reported a failsafe; anything else (a crash, a
+    // kill, an error) is this run's failure too
+    Ok(match s.flight_exit {
+        Some(0) => ExitCode::SUCCESS,
+        Some(3) => ExitCode::from(3),
+        other => {
+            eprintln!("error: the flight program did not exit cleanly ({other:?})");
+            ExitCode::FAILURE
+        }
+    })
 }

@@ -12,9 +12,9 @@
 
 use crate::model::{get3, get9, put3, put9, Model, Table, Var, VehicleVars};
 use controller::control::{self, AttitudeLaw, Measured};
-use controller::estimation::filter::{EstimatorConfig, EstimatorError, ImuSample};
-use controller::estimation::vertical::VerticalFilter;
-use controller::estimation::Estimator;
+use controller::estimation::calibration::Refusal;
+use controller::estimation::filter::{EstimatorConfig, FilterGains, ImuSample};
+use controller::estimation::state::{StateEstimator, STATE_LEN};
 use controller::params::Params;
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
@@ -39,6 +39,8 @@ struct Layout {
     control_rate: usize,
     min_cos_tilt: usize,
     lowpass: usize,
+    vertical_omega: usize,
+    ground_time: usize,
     law: usize,
     reference: usize,
     use_estimator: usize,
@@ -80,6 +82,7 @@ struct Layout {
     b_hat: usize,
     z_hat: usize,
     v_z_hat: usize,
+    prearm: usize,
 }
 
 fn table() -> &'static (Vec<Var>, Layout) {
@@ -93,8 +96,8 @@ fn table() -> &'static (Vec<Var>, Layout) {
             k_omega: t.add3_start("k_Omega", p.k_omega, None, "Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5))"),
             k_z: t.add(Var::param("k_z", p.k_z, Some("1/s2"), "Altitude gain k_z (paper: 2.5)")),
             k_v: t.add(Var::param("k_v", p.k_v, None, "Vertical-velocity gain k_v (paper: 1.9)")),
-            k_p: t.add(Var::param("k_p", p.k_p, Some("rad/s"), "Complementary-filter attitude gain k_p (paper: 1.6 pi)")),
-            k_b: t.add(Var::param("k_b", p.k_b, None, "Complementary-filter bias gain k_b (paper: 0.05)")),
+            k_p: t.add(Var::param("k_p", FilterGains::default().k_p, Some("rad/s"), "Complementary-filter attitude gain k_p in (0, 100] (paper: 1.6 pi)")),
+            k_b: t.add(Var::param("k_b", FilterGains::default().k_b, None, "Complementary-filter bias gain k_b in [0, 10] (paper: 0.05)")),
             f_min: t.add(Var::param("f_min", p.f_min, Some("N"), "Minimum thrust per rotor")),
             f_max: t.add(Var::param("f_max", p.f_max, Some("N"), "Maximum thrust per rotor (paper: 3.5 kgf = 34.3 N)")),
             beta_max: t.add(Var::param("beta_max", p.beta_max, Some("rad"), "Tilt limit |beta| <= beta_max (default 80 deg)")),
@@ -108,6 +111,8 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 t.add(Var::param("lowpass_mag", 10.0, None, "Estimator: magnetometer low-pass cut-off in Hz (0 = off)"));
                 first
             },
+            vertical_omega: t.add(Var::param("vertical_omega", 4.0, Some("rad/s"), "Estimator: vertical filter crossover in (0, 50] rad/s")),
+            ground_time: t.add(Var::param("ground_time", 2.0, Some("s"), "Estimator: pre-arm calibration at rest, in [0.2, 60] s (gyro bias averaged, R_hat by TRIAD; motors off until accepted); 0 = off (filter from the first TRIAD, zero bias)")),
             law: t.add(Var::int_param("controller", 0, "Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)")),
             reference: t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d")),
             use_estimator: t.add(Var::bool_param("use_estimator", false, "Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z")),
@@ -153,6 +158,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
             b_hat: t.add3("b_hat", |n, d| Var::output(n, Some("rad/s"), true, d), "Gyro-bias estimate (estimator mode)"),
             z_hat: t.add(Var::output("z_hat", Some("m"), true, "Altitude used by the law (estimate in estimator mode)")),
             v_z_hat: t.add(Var::output("v_z_hat", Some("m/s"), true, "Vertical velocity used by the law (estimate in estimator mode)")),
+            prearm: t.add(Var::int_output("prearm", true, "Estimator mode: 0 calibrated (flying), 1 calibrating, 2 refused: moved, 3 refused: gyro bias out of range, 4 refused: accelerometer norm, 5 refused: magnetic field, 6 degenerate vectors, 7 non-finite sample")),
         };
         (t.vars, l)
     })
@@ -176,7 +182,8 @@ pub struct BicopterController {
     law: AttitudeLaw,
     reference: i32,
     phase_continuous: bool,
-    estimator: Option<(Estimator, VerticalFilter)>,
+    estimator: Option<StateEstimator>,
+    psi_hold: Option<f64>,
     t0: f64,
     period: f64,
     last_tick: i64,
@@ -185,6 +192,7 @@ pub struct BicopterController {
 }
 
 fn cutoff(hz: f64) -> Option<f64> {
+    // 0 = off; a negative value is refused by `initialize`
     (hz > 0.0).then_some(hz)
 }
 
@@ -201,8 +209,6 @@ impl BicopterController {
             k_omega: [v[l.k_omega], v[l.k_omega + 1], v[l.k_omega + 2]],
             k_z: v[l.k_z],
             k_v: v[l.k_v],
-            k_p: v[l.k_p],
-            k_b: v[l.k_b],
             f_min: v[l.f_min],
             f_max: v[l.f_max],
             beta_max: v[l.beta_max],
@@ -226,7 +232,11 @@ impl BicopterController {
                 ..Default::default()
             }
             .at(t - self.t0),
-            2 => Trajectory::Hover { z_d, psi_d: 0.0 }.at(t - self.t0),
+            2 => Trajectory::Hover {
+                z_d,
+                psi_d: self.psi_hold.unwrap_or(0.0),
+            }
+            .at(t - self.t0),
             _ => {
                 let r_d = get9(v, l.r_d);
                 let mut d = Desired {
@@ -256,36 +266,29 @@ impl BicopterController {
         }
     }
 
-    /// The estimator advanced by the sensor sample at `t` (without committing it).
+    /// The estimator advanced by the sensor sample at `t` (without committing it): the
+    /// lidar range (if `lidar_h >= 0`), then the IMU sample, as the flight core does.
     fn estimate(&self, t: f64, v: &[f64]) -> Result<Est, String> {
-        let Some((est, vert)) = &self.estimator else {
+        let Some(est) = &self.estimator else {
             return Ok(Est::Off);
         };
-        let (mut est, mut vert) = (*est, *vert);
-        let s = self.sample(t, v);
-        if t > self.last_sensor_t || est.filter().is_none() {
-            match est.update(&s) {
-                Ok(_) => {}
-                Err(EstimatorError::NotInitialised(_)) => return Ok(Est::NotReady),
-                Err(e) => return Err(format!("estimator: {e}")),
-            }
-            let dt = if self.last_sensor_t.is_finite() {
-                t - self.last_sensor_t
-            } else {
-                0.0
-            };
-            let f = est.filter().expect("updated");
+        let mut est = *est;
+        if t > self.last_sensor_t {
             let h = v[lay().lidar_h];
-            let z_m = (h >= 0.0).then(|| controller::estimation::lidar::altitude(&f.r_hat, h));
-            vert.update(&f.r_hat, &s.acc, self.params.g, z_m, dt);
+            if h >= 0.0 {
+                est.lidar(t, h);
+            }
+            est.imu(&self.sample(t, v))
+                .map_err(|e| format!("estimator: {e}"))?;
         }
-        let f = est.filter().expect("updated");
-        let omega = s.gyro - f.b_hat;
-        Ok(Est::Ready(est, vert, omega))
+        Ok(match est.measured() {
+            Some(m) => Est::Ready(est, m),
+            None => Est::NotReady(est, est.not_ready().unwrap_or(Refusal::Calibrating)),
+        })
     }
 
     /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
-    fn safe_outputs(&mut self, t: f64, tick: i64, v: &mut [f64]) {
+    fn safe_outputs(&mut self, t: f64, tick: i64, v: &mut [f64], why: Refusal) {
         let l = lay();
         for at in [
             l.f_l,
@@ -307,12 +310,14 @@ impl BicopterController {
             put3(v, at, &Vec3::zeros());
         }
         v[l.faults] = FAULT_ESTIMATOR_NOT_READY as f64;
+        v[l.prearm] = why.code() as f64;
         self.last_tick = tick.max(self.last_tick);
         self.last_eval_t = t;
     }
 }
 
-/// Fault bit: estimator mode and no usable sensor sample yet; the command is motors off.
+/// Fault bit: estimator mode and no usable estimate yet (calibrating at rest, calibration
+/// refused, or no lidar altitude); the command is motors off.
 pub const FAULT_ESTIMATOR_NOT_READY: u8 = 4;
 
 /// The estimator's answer for one communication point.
@@ -320,10 +325,10 @@ pub const FAULT_ESTIMATOR_NOT_READY: u8 = 4;
 enum Est {
     /// Estimator mode is off: the law uses the R, Omega, z, v_z inputs.
     Off,
-    /// No attitude yet.
-    NotReady,
-    /// Updated estimator, vertical filter and bias-corrected rate.
-    Ready(Estimator, VerticalFilter, Vec3),
+    /// No usable estimate yet, and why.
+    NotReady(StateEstimator, Refusal),
+    /// Updated estimator and the state for the law.
+    Ready(StateEstimator, Measured),
 }
 
 impl Model for BicopterController {
@@ -334,7 +339,7 @@ impl Model for BicopterController {
 
 The control law runs at control_rate Hz on ticks t0 + k/control_rate. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate reproduces the native simulator exactly.
 
-reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. use_estimator = true estimates the attitude from acc, gyro and mag (TRIAD + the complementary filter of eq. 46) and the altitude from lidar_h fused with acc. The filter state advances in fmi2DoStep.";
+reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. use_estimator = true runs the flight binary's estimation block (the control crate's StateEstimator): a pre-arm calibration at rest for ground_time seconds (gyro bias averaged, R_hat by TRIAD, motors off until accepted; output prearm says why not), then TRIAD + the complementary filter of eq. 46 on acc, gyro and mag, and the altitude from lidar_h fused with acc. In that mode reference 2 holds the heading estimated when the estimate became usable. The filter state advances in fmi2DoStep.";
 
     fn variables() -> &'static [Var] {
         &table().0
@@ -347,6 +352,7 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
             reference: 0,
             phase_continuous: false,
             estimator: None,
+            psi_hold: None,
             t0: 0.0,
             period: 0.02,
             last_tick: -1,
@@ -386,17 +392,27 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
                 ));
             }
         }
-        self.estimator = (v[l.use_estimator] != 0.0).then(|| {
-            let cfg = EstimatorConfig {
-                k_p: self.params.k_p,
-                k_b: self.params.k_b,
-                acc_cutoff_hz: cutoff(v[l.lowpass]),
-                gyro_cutoff_hz: cutoff(v[l.lowpass + 1]),
-                mag_cutoff_hz: cutoff(v[l.lowpass + 2]),
-                ..Default::default()
-            };
-            (Estimator::new(cfg), VerticalFilter::default())
-        });
+        let mut cfg = EstimatorConfig {
+            k_p: v[l.k_p],
+            k_b: v[l.k_b],
+            acc_cutoff_hz: cutoff(v[l.lowpass]),
+            gyro_cutoff_hz: cutoff(v[l.lowpass + 1]),
+            mag_cutoff_hz: cutoff(v[l.lowpass + 2]),
+            vertical_omega: v[l.vertical_omega],
+            ..Default::default()
+        };
+        let ground = v[l.ground_time];
+        cfg.calibration.enabled = ground != 0.0;
+        if cfg.calibration.enabled {
+            cfg.calibration.duration_s = ground;
+        }
+        let est = StateEstimator::new(cfg, self.params.g).map_err(|e| {
+            let e = e.to_string();
+            let e = e.replace("calibration.duration_s", "ground_time");
+            format!("parameter {e}")
+        })?;
+        self.estimator = (v[l.use_estimator] != 0.0).then_some(est);
+        self.psi_hold = None;
         self.t0 = t0;
         self.period = self.params.control_period();
         self.last_tick = -1;
@@ -413,8 +429,8 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
             return Ok(()); // between ticks: hold
         }
         let (m, b_hat) = match self.estimate(t, v)? {
-            Est::NotReady => {
-                self.safe_outputs(t, tick, v);
+            Est::NotReady(_, why) => {
+                self.safe_outputs(t, tick, v, why);
                 return Ok(());
             }
             Est::Off => (
@@ -426,17 +442,12 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
                 },
                 Vec3::zeros(),
             ),
-            Est::Ready(est, vert, omega) => {
-                let f = est.filter().expect("initialised");
-                (
-                    Measured {
-                        r: f.r_hat,
-                        omega,
-                        z: vert.z,
-                        v_z: vert.v_z,
-                    },
-                    f.b_hat,
-                )
+            Est::Ready(est, m) => {
+                // hover (reference 2) holds the heading of the first usable estimate
+                if self.psi_hold.is_none() {
+                    self.psi_hold = Some(Euler::from_rotation(&m.r).psi);
+                }
+                (m, est.b_hat())
             }
         };
         // on a tick, evaluate the reference at t0 + k T exactly (not at an accumulated sum
@@ -471,6 +482,7 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
         put3(v, l.b_hat, &b_hat);
         v[l.z_hat] = m.z;
         v[l.v_z_hat] = m.v_z;
+        v[l.prearm] = 0.0;
         self.last_tick = tick.max(self.last_tick);
         self.last_eval_t = t;
         Ok(())
@@ -478,9 +490,12 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
 
     fn do_step(&mut self, t: f64, _h: f64, v: &mut [f64]) -> Result<(), String> {
         // commit the estimator update with the sensor sample at t
-        if let Est::Ready(est, vert, _) = self.estimate(t, v)? {
-            self.estimator = Some((est, vert));
-            self.last_sensor_t = t;
+        match self.estimate(t, v)? {
+            Est::Ready(est, _) | Est::NotReady(est, _) => {
+                self.estimator = Some(est);
+                self.last_sensor_t = t;
+            }
+            Est::Off => {}
         }
         Ok(())
     }
@@ -495,10 +510,11 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
         ]);
         match &self.estimator {
             None => out.push(0.0),
-            Some((est, vert)) => {
+            Some(est) => {
                 out.push(1.0);
                 out.extend_from_slice(&est.state());
-                out.extend_from_slice(&vert.state());
+                out.push(self.psi_hold.is_some() as u8 as f64);
+                out.push(self.psi_hold.unwrap_or(0.0));
             }
         }
     }
@@ -512,17 +528,9 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
         self.initialize(head[0], &mut v)?;
         match (flag != 0.0, &mut self.estimator) {
             (false, _) if rest.is_empty() => {}
-            (true, Some((est, vert))) if rest.len() == Estimator::STATE_LEN + 3 => {
-                est.set_state(
-                    rest[..Estimator::STATE_LEN]
-                        .try_into()
-                        .expect("length checked"),
-                );
-                vert.set_state(
-                    rest[Estimator::STATE_LEN..]
-                        .try_into()
-                        .expect("length checked"),
-                );
+            (true, Some(est)) if rest.len() == STATE_LEN + 2 => {
+                est.set_state(rest[..STATE_LEN].try_into().expect("length checked"));
+                self.psi_hold = (rest[STATE_LEN] != 0.0).then_some(rest[STATE_LEN + 1]);
             }
             _ => {
                 return Err("controller state: estimator mode differs from this instance's".into())

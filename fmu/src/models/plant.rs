@@ -7,11 +7,12 @@
 
 use crate::model::{put3, put9, Model, Table, Var, VehicleVars};
 use controller::allocation::{forward, Actuators};
-use controller::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
-use controller::estimation::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 use controller::params::Params;
 use controller::so3::{Euler, Mat3, Vec3};
 use std::sync::OnceLock;
+use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
+use vehicle::profile::{Realistic, ServoModel};
+use vehicle::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 
 #[derive(Debug)]
 struct Layout {
@@ -35,6 +36,8 @@ struct Layout {
     lidar_sigma: usize,
     seed: usize,
     ground: usize,
+    drag: usize,
+    profile: usize,
     // inputs
     f_l: usize,
     // outputs
@@ -144,6 +147,8 @@ fn table() -> &'static (Vec<Var>, Layout) {
             )),
             seed: t.add(Var::int_param("seed", 1, "Seed of the sensor noise")),
             ground: t.add(Var::bool_param("ground", false, "Model the ground z = 0: the vehicle rests on it until the thrust lifts it (off: free fall)")),
+            drag: t.add3("drag", zero3(Some("1/s")), "Rotor drag, mass-normalised, body axes: body force -m diag(drag) R^T v (0 = none)"),
+            profile: t.add(Var::int_param("profile", 0, "0: ideal vehicle, with the sensor, actuator and drag parameters as set; 1: the realistic profile (docs/realistic-profile.md): a unit drawn from seed with LSM9DS1 datasheet errors (gyro turn-on bias up to 30 dps), rotor drag, motor lag, AX-12A servo speed, resolution and deadband, and ground contact, overriding those parameters")),
             f_l: {
                 let f = t.add(Var::input("f_l", 0.0, Some("N"), "Left rotor thrust"));
                 t.add(Var::input("f_r", 0.0, Some("N"), "Right rotor thrust"));
@@ -234,6 +239,7 @@ pub struct BicopterPlant {
     lidar_sigma: f64,
     lidar_h: f64,
     readings: [Vec3; 3],
+    servo: ServoModel,
 }
 
 fn p3(v: &[f64], at: usize) -> [f64; 3] {
@@ -271,8 +277,7 @@ impl BicopterPlant {
         let c = s.r[(2, 2)];
         self.lidar_h = if c > 0.05 && s.xi.z >= 0.0 {
             (s.xi.z / c
-                + self.lidar_sigma
-                    * controller::estimation::rng::Rng::new(self.sensors_seed_mix(s.xi.z)).normal())
+                + self.lidar_sigma * vehicle::rng::Rng::new(self.sensors_seed_mix(s.xi.z)).normal())
             .max(0.0)
         } else {
             -1.0
@@ -290,7 +295,7 @@ impl Model for BicopterPlant {
     const DESCRIPTION: &'static str = "Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs";
     const NOTES: &'static str = "Inputs f_l, f_r, beta_l and beta_r are held over each communication step. The step is integrated in ceil(h / h_max) equal RKMK4 sub-steps, the same rule as the native simulator, so that controller + plant reproduce it.
 
-Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12).";
+Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12). profile = 1 switches on the realistic vehicle (docs/realistic-profile.md); sensor latency and the servo bus delay are not modelled inside this FMU (a master's communication step adds its own delay).";
 
     fn variables() -> &'static [Var] {
         &table().0
@@ -311,6 +316,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             lidar_sigma: 0.0,
             lidar_h: -1.0,
             readings: [Vec3::zeros(); 3],
+            servo: ServoModel::ideal(),
         }
     }
 
@@ -375,13 +381,42 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         self.plant.settle();
         self.h_max = v[l.h_max];
         self.lidar_sigma = v[l.lidar_sigma];
-        let noise = SensorNoise {
+        let mut noise = SensorNoise {
             acc_sigma: v[l.acc_sigma],
             gyro_sigma: v[l.gyro_sigma],
             mag_sigma: v[l.mag_sigma],
             gyro_bias: p3(v, l.gyro_bias),
             gyro_bias_walk: v[l.gyro_bias_walk],
+            acc_offset: [0.0; 3],
+            acc_scale_error: [0.0; 3],
         };
+        for (k, d) in p3(v, l.drag).into_iter().enumerate() {
+            if !(d.is_finite() && (0.0..=5.0).contains(&d)) {
+                return Err(format!(
+                    "parameter `drag[{}]` = {d} must be finite and in [0, 5] 1/s",
+                    k + 1
+                ));
+            }
+        }
+        self.plant.disturbance.drag = p3(v, l.drag);
+        self.servo = ServoModel::ideal();
+        match v[l.profile] as i32 {
+            0 => {}
+            1 => {
+                let u = Realistic::default().unit(p.g, v[l.seed] as i64 as u64);
+                noise = u.noise;
+                self.plant.actuator_model = u.actuators;
+                self.plant.disturbance.drag = u.drag;
+                self.plant.ground = Some(0.0);
+                self.plant.settle();
+                self.servo = u.servo;
+            }
+            k => {
+                return Err(format!(
+                    "parameter `profile` = {k}: use 0 (ideal) or 1 (realistic)"
+                ))
+            }
+        }
         let magnetic = MagneticModel {
             field_nwu: p3(v, l.field),
             hard_iron: p3(v, l.hard_iron),
@@ -420,11 +455,12 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
 
     fn do_step(&mut self, _t: f64, h: f64, v: &mut [f64]) -> Result<(), String> {
         let l = lay();
+        let a = self.plant.actuators;
         self.held = Actuators {
             f_l: v[l.f_l],
             f_r: v[l.f_l + 1],
-            beta_l: v[l.f_l + 2],
-            beta_r: v[l.f_l + 3],
+            beta_l: self.servo.target(v[l.f_l + 2], a.beta_l),
+            beta_r: self.servo.target(v[l.f_l + 3], a.beta_r),
         };
         self.plant
             .advance(&Input::Actuators(self.held), h, self.h_max);
@@ -495,7 +531,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         ];
         let spare = (d[43] != 0.0).then(|| d[44].to_bits());
         self.sensors
-            .set_rng(controller::estimation::rng::Rng::from_state(words, spare));
+            .set_rng(vehicle::rng::Rng::from_state(words, spare));
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! xoshiro256** generator, and Box-Muller normal deviates. Deterministic on every target
 //! (no_std, no dependencies), so a seed reproduces a data set bit for bit.
 
-use crate::math::{cos, sqrt};
+use libm::{cos, sqrt};
 
 /// xoshiro256** pseudo-random generator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

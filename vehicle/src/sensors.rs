@@ -1,4 +1,4 @@
-//! LSM9DS1-like sensor models for the simulators (std feature): accelerometer,
+//! LSM9DS1-like sensor models for the simulators: accelerometer,
 //! gyroscope and magnetometer readings from a true motion, with white noise, a constant or
 //! random-walk gyro bias, hard- and soft-iron distortion of a local field, seeded and
 //! reproducible.
@@ -8,8 +8,8 @@
 //! `acc = R^T (a_c + g e3) + Omega_dot x r + Omega x (Omega x r)`. The lever-arm terms are
 //! what makes the roll ripple in the paper's fig. 10 ("due to nonzero link lengths").
 
-use super::rng::Rng;
-use crate::so3::{Mat3, Vec3};
+use crate::rng::Rng;
+use controller::so3::{Mat3, Vec3};
 
 /// The true motion at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,6 +42,10 @@ pub struct SensorNoise {
     pub gyro_bias: [f64; 3],
     /// Gyro bias random walk (rad/s per sqrt(s)); 0 = constant bias.
     pub gyro_bias_walk: f64,
+    /// Accelerometer offset (m/s^2), added to every reading.
+    pub acc_offset: [f64; 3],
+    /// Accelerometer scale error (fraction): the reading is `(1 + s) f` per axis.
+    pub acc_scale_error: [f64; 3],
 }
 
 impl Default for SensorNoise {
@@ -55,6 +59,8 @@ impl Default for SensorNoise {
             mag_sigma: 0.003,
             gyro_bias: [0.01, -0.02, 0.015],
             gyro_bias_walk: 0.0,
+            acc_offset: [0.0; 3],
+            acc_scale_error: [0.0; 3],
         }
     }
 }
@@ -68,6 +74,8 @@ impl SensorNoise {
             mag_sigma: 0.0,
             gyro_bias: [0.0; 3],
             gyro_bias_walk: 0.0,
+            acc_offset: [0.0; 3],
+            acc_scale_error: [0.0; 3],
         }
     }
 }
@@ -213,7 +221,10 @@ impl SensorModel {
             let w = self.noise3(self.noise.gyro_bias_walk * libm::sqrt(dt));
             self.bias += w;
         }
-        let acc = self.specific_force(t) + self.noise3(self.noise.acc_sigma);
+        let scale = Vec3::from(self.noise.acc_scale_error).add_scalar(1.0);
+        let acc = self.specific_force(t).component_mul(&scale)
+            + Vec3::from(self.noise.acc_offset)
+            + self.noise3(self.noise.acc_sigma);
         let gyro = t.omega + self.bias + self.noise3(self.noise.gyro_sigma);
         let mag = self.magnetic_field(t) + self.noise3(self.noise.mag_sigma);
         Readings { acc, gyro, mag }

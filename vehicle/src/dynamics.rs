@@ -2,7 +2,7 @@
 //!
 //! `xi_dot = v`, `m v_dot = -m g e3 + R F_b` (eqs. 4, 6); `R_dot = R hat(Omega)`,
 //! `J Omega_dot = -Omega x J Omega + tau` (eqs. 5, 7), with the wrench of the actuators
-//! from [`crate::allocation::forward`] (eqs. 2-3, 11).
+//! from [`controller::allocation::forward`] (eqs. 2-3, 11).
 //!
 //! Integration is RKMK4 (Runge-Kutta-Munthe-Kaas of order 4): `R` is never integrated as
 //! nine free numbers but written `R = R0 exp(hat(u))` over a step, with
@@ -11,10 +11,10 @@
 //! stages. Optional actuator models (servo rate limit and first-order lag, motor lag) are
 //! off by default.
 
-use crate::allocation::{forward, Actuators, Wrench};
-use crate::math::clamp;
-use crate::params::Params;
-use crate::so3::{exp, project, Mat3, Vec3};
+use controller::allocation::{forward, Actuators, Wrench};
+
+use controller::params::Params;
+use controller::so3::{exp, project, Mat3, Vec3};
 
 /// The rigid-body state: position, velocity (inertial), attitude, body angular velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,6 +95,11 @@ pub struct Disturbance {
     pub force_inertial: Vec3,
     /// Torque in the body frame (N m).
     pub torque_body: Vec3,
+    /// Rotor drag, linear in the body-frame velocity: the body force
+    /// `-m diag(d_x, d_y, d_z) R^T v` (coefficients mass-normalised, 1/s). Zero by default;
+    /// the realistic profile sets it (Faessler, Franchi, Scaramuzza 2018, the rotor-drag
+    /// model of a multirotor: `D = diag(d_x, d_y, d_z)`, eq. 2 there).
+    pub drag: [f64; 3],
 }
 
 /// What drives the plant during a step.
@@ -184,10 +189,14 @@ impl Plant {
         forward(&self.params, &self.actuators)
     }
 
-    /// Inertial acceleration `v_dot` for a body force (eq. 6).
+    /// Inertial acceleration `v_dot` for a body force (eq. 6), plus the disturbances and the
+    /// rotor drag.
     pub fn acceleration(&self, state: &RigidBodyState, body_force: &Vec3) -> Vec3 {
         let p = &self.params;
-        (state.r * body_force + self.disturbance.force_inertial) / p.m - Vec3::new(0.0, 0.0, p.g)
+        let d = Vec3::from(self.disturbance.drag);
+        let drag_body = -d.component_mul(&(state.r.transpose() * state.v)) * p.m;
+        (state.r * (body_force + drag_body) + self.disturbance.force_inertial) / p.m
+            - Vec3::new(0.0, 0.0, p.g)
     }
 
     fn deriv(&self, s: &RigidBodyState, act: &[f64; 4], input: &Input) -> Deriv {
@@ -233,7 +242,7 @@ impl Plant {
                 0.0
             };
             if m.servo_rate_max > 0.0 {
-                clamp(r, -m.servo_rate_max, m.servo_rate_max)
+                r.max(-m.servo_rate_max).min(m.servo_rate_max)
             } else {
                 r
             }
@@ -351,7 +360,7 @@ impl Plant {
 /// Number of equal sub-steps no longer than `h_max` that cover `dt` (at least 1).
 /// A relative slack of 1e-9 keeps `dt = k h_max` from rounding up to `k + 1`.
 pub fn substeps(dt: f64, h_max: f64) -> usize {
-    let n = crate::math::ceil(dt / h_max * (1.0 - 1e-9));
+    let n = libm::ceil(dt / h_max * (1.0 - 1e-9));
     if n < 1.0 {
         1
     } else {

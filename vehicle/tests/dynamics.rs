@@ -1,9 +1,9 @@
 //! The plant integrator: conservation laws, convergence order, free fall, actuator models.
 
 use controller::allocation::{Actuators, Wrench};
-use controller::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
 use controller::params::Params;
 use controller::so3::{orthogonality_error, Mat3, Vec3};
+use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
 
 fn tumbling(omega0: Vec3) -> Plant {
     Plant::new(

@@ -1,0 +1,375 @@
+//! The estimation block of the paper's fig. 2, in one place: what the FMU's estimator mode,
+//! the flight binary, the rig's replay and tuner and `bicopter-estimate` all run.
+//!
+//! IMU samples go through the low-pass filters, TRIAD (eqs. 43-44) and the complementary
+//! filter with bias (eq. 46), after the pre-arm calibration at rest
+//! ([`super::calibration`]). A lidar range `h` along body z becomes the altitude
+//! `z = e3^T R_hat h e3` (section 6.2.3), which corrects the vertical filter
+//! ([`super::vertical`]); the filter predicts with the accelerometer at every IMU sample.
+//! The result is the [`Measured`] state the control law takes, with `Omega = gyro - b_hat`.
+//!
+//! Event order does not matter within one instant: a lidar range is stored and used from the
+//! next IMU sample on, for at most `lidar_hold_s`. No heap allocation.
+
+use super::calibration::{Calibration, Calibrator, Refusal, CALIBRATOR_STATE_LEN};
+use super::filter::{ConfigError, Estimator, EstimatorConfig, EstimatorError, ImuSample};
+use super::lidar::altitude;
+use super::vertical::VerticalFilter;
+use crate::control::Measured;
+use crate::so3::{Mat3, Vec3};
+
+/// Where the estimator is in its life.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Phase {
+    /// Accumulating the calibration window; the last refusal, if a window was refused.
+    Calibrating(Option<Refusal>),
+    /// Estimating (after an accepted calibration, or from the first TRIAD when disabled).
+    Running,
+}
+
+/// Fig. 2's estimation block: low-pass, TRIAD, eq. (46) with bias, lidar tilt correction and
+/// the vertical filter, behind the pre-arm calibration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StateEstimator {
+    config: EstimatorConfig,
+    g: f64,
+    attitude: Estimator,
+    vertical: VerticalFilter,
+    calibrator: Calibrator,
+    phase: Phase,
+    calibration: Option<Calibration>,
+    last_gyro: Vec3,
+    last_t: Option<f64>,
+    lidar: Option<(f64, f64)>, // (time, range along body z)
+}
+
+/// Length of [`StateEstimator::state`].
+pub const STATE_LEN: usize = Estimator::STATE_LEN + 4 + CALIBRATOR_STATE_LEN + 17;
+
+impl StateEstimator {
+    /// A validated estimator for gravity `g`.
+    pub fn new(config: EstimatorConfig, g: f64) -> Result<Self, ConfigError> {
+        config.validate()?;
+        if !(g.is_finite() && g > 0.0) {
+            return Err(ConfigError {
+                field: "g",
+                value: g,
+                range: "(0, inf) m/s^2",
+            });
+        }
+        Ok(Self {
+            config,
+            g,
+            attitude: Estimator::new(config),
+            vertical: VerticalFilter::new(config.vertical_omega, config.vertical_zeta),
+            calibrator: Calibrator::default(),
+            phase: if config.calibration.enabled {
+                Phase::Calibrating(None)
+            } else {
+                Phase::Running
+            },
+            calibration: None,
+            last_gyro: Vec3::zeros(),
+            last_t: None,
+            lidar: None,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &EstimatorConfig {
+        &self.config
+    }
+
+    /// The phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The accepted calibration, once there is one.
+    pub fn calibration(&self) -> Option<&Calibration> {
+        self.calibration.as_ref()
+    }
+
+    /// Why the vehicle may not arm yet (`None`: the estimate is usable).
+    pub fn not_ready(&self) -> Option<Refusal> {
+        match self.phase {
+            Phase::Calibrating(r) => Some(r.unwrap_or(Refusal::Calibrating)),
+            Phase::Running if self.attitude.filter().is_none() => Some(Refusal::Calibrating),
+            Phase::Running => None,
+        }
+    }
+
+    /// Starts a new calibration window (e.g. the pilot asks for one on the ground).
+    pub fn recalibrate(&mut self) {
+        if self.config.calibration.enabled {
+            self.phase = Phase::Calibrating(None);
+            self.calibrator = Calibrator::default();
+        }
+    }
+
+    /// A lidar range (m, along body z, already validated and offset-corrected) at `t`.
+    pub fn lidar(&mut self, t: f64, h: f64) {
+        if t.is_finite() && h.is_finite() && h >= 0.0 {
+            self.lidar = Some((t, h));
+        }
+    }
+
+    /// One IMU sample. During calibration it feeds the window (and returns the verdict when
+    /// a window closes); afterwards it advances eq. (46) and the vertical filter.
+    pub fn imu(
+        &mut self,
+        s: &ImuSample,
+    ) -> Result<Option<Result<Calibration, Refusal>>, EstimatorError> {
+        if let Some(t0) = self.last_t {
+            let dt = s.t - t0;
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(EstimatorError::BadTimeStep { t: s.t, dt });
+            }
+        } else if !s.t.is_finite() {
+            return Err(EstimatorError::BadTimeStep {
+                t: s.t,
+                dt: f64::NAN,
+            });
+        }
+        if !s.gyro.iter().all(|x| x.is_finite()) {
+            return Err(EstimatorError::NonFiniteGyro);
+        }
+        let dt = self.last_t.map_or(0.0, |t0| s.t - t0);
+        let mut verdict = None;
+        match self.phase {
+            Phase::Calibrating(_) => {
+                if let Some(v) = self.calibrator.add(&self.config.calibration, self.g, s) {
+                    match v {
+                        Ok(c) => {
+                            self.attitude = Estimator::new(self.config);
+                            self.attitude.initialise(c.r, c.gyro_bias, s.t);
+                            // at rest the specific force is g: the excess is the
+                            // accelerometer's vertical error, the same in hover
+                            self.vertical.acc_bias = c.acc_mean.norm() - self.g;
+                            self.calibration = Some(c);
+                            self.phase = Phase::Running;
+                        }
+                        Err(r) => self.phase = Phase::Calibrating(Some(r)),
+                    }
+                    verdict = Some(v);
+                }
+            }
+            Phase::Running => match self.attitude.update(s) {
+                Ok(_) | Err(EstimatorError::NotInitialised(_)) => {}
+                Err(e) => return Err(e),
+            },
+        }
+        self.last_t = Some(s.t);
+        self.last_gyro = s.gyro;
+        // the vertical channel: lidar altitude through the current attitude, accelerometer
+        let r_hat = self.r_hat();
+        let z_m = self.lidar.and_then(|(tl, h)| {
+            (s.t - tl <= self.config.lidar_hold_s).then(|| altitude(&r_hat, h))
+        });
+        if s.acc.iter().all(|x| x.is_finite()) {
+            self.vertical.update(&r_hat, &s.acc, self.g, z_m, dt);
+        }
+        Ok(verdict)
+    }
+
+    /// The attitude estimate (identity before the filter has one).
+    pub fn r_hat(&self) -> Mat3 {
+        self.attitude.filter().map_or(Mat3::identity(), |f| f.r_hat)
+    }
+
+    /// The gyro-bias estimate (zero before the filter has one).
+    pub fn b_hat(&self) -> Vec3 {
+        self.attitude.filter().map_or(Vec3::zeros(), |f| f.b_hat)
+    }
+
+    /// The vertical filter.
+    pub fn vertical(&self) -> &VerticalFilter {
+        &self.vertical
+    }
+
+    /// The state the control law takes, once the attitude and the altitude are known.
+    pub fn measured(&self) -> Option<Measured> {
+        let f = self.attitude.filter()?;
+        if self.not_ready().is_some() || !self.vertical.is_initialised() {
+            return None;
+        }
+        Some(Measured {
+            r: f.r_hat,
+            omega: self.last_gyro - f.b_hat,
+            z: self.vertical.z,
+            v_z: self.vertical.v_z,
+        })
+    }
+
+    /// The complete state as numbers (FMU state save); [`StateEstimator::set_state`]
+    /// continues bit-identically.
+    pub fn state(&self) -> [f64; STATE_LEN] {
+        let mut s = [0.0; STATE_LEN];
+        let a = Estimator::STATE_LEN;
+        s[..a].copy_from_slice(&self.attitude.state());
+        s[a..a + 4].copy_from_slice(&self.vertical.state());
+        let c = a + 4;
+        s[c..c + CALIBRATOR_STATE_LEN].copy_from_slice(&self.calibrator.state());
+        let mut k = c + CALIBRATOR_STATE_LEN;
+        let (phase, refusal) = match self.phase {
+            Phase::Running => (0.0, 0.0),
+            Phase::Calibrating(r) => (1.0, r.map_or(0.0, |r| r.code() as f64)),
+        };
+        s[k] = phase;
+        s[k + 1] = refusal;
+        k += 2;
+        s[k..k + 3].copy_from_slice(self.last_gyro.as_slice());
+        k += 3;
+        if let Some(t) = self.last_t {
+            s[k] = 1.0;
+            s[k + 1] = t;
+        }
+        k += 2;
+        if let Some((t, h)) = self.lidar {
+            s[k] = 1.0;
+            s[k + 1] = t;
+            s[k + 2] = h;
+        }
+        k += 3;
+        if let Some(cal) = &self.calibration {
+            s[k] = 1.0;
+            s[k + 1..k + 4].copy_from_slice(cal.gyro_bias.as_slice());
+            s[k + 4] = cal.mag_norm;
+            s[k + 5] = cal.gyro_std;
+            s[k + 6] = cal.samples as f64;
+        }
+        s
+    }
+
+    /// Restores what [`StateEstimator::state`] returned (the configuration stays this one's).
+    /// The refusal detail of a refused window is restored as its reason only.
+    pub fn set_state(&mut self, s: &[f64; STATE_LEN]) {
+        let a = Estimator::STATE_LEN;
+        self.attitude
+            .set_state(s[..a].try_into().expect("fixed length"));
+        self.vertical
+            .set_state(s[a..a + 4].try_into().expect("fixed length"));
+        let c = a + 4;
+        self.calibrator.set_state(
+            s[c..c + CALIBRATOR_STATE_LEN]
+                .try_into()
+                .expect("fixed length"),
+        );
+        let mut k = c + CALIBRATOR_STATE_LEN;
+        self.phase = if s[k] == 0.0 {
+            Phase::Running
+        } else {
+            Phase::Calibrating(match s[k + 1] as u8 {
+                2 => Some(Refusal::Moving {
+                    gyro_std: f64::NAN,
+                    acc_std: f64::NAN,
+                }),
+                3 => Some(Refusal::BiasOutOfRange { bias_dps: f64::NAN }),
+                4 => Some(Refusal::AccNorm { norm: f64::NAN }),
+                5 => Some(Refusal::MagAnomalous { norm: f64::NAN }),
+                6 => Some(Refusal::Degenerate),
+                7 => Some(Refusal::NonFinite),
+                _ => None,
+            })
+        };
+        k += 2;
+        self.last_gyro = Vec3::new(s[k], s[k + 1], s[k + 2]);
+        k += 3;
+        self.last_t = (s[k] != 0.0).then_some(s[k + 1]);
+        k += 2;
+        self.lidar = (s[k] != 0.0).then_some((s[k + 1], s[k + 2]));
+        k += 3;
+        self.calibration = (s[k] != 0.0).then(|| Calibration {
+            gyro_bias: Vec3::new(s[k + 1], s[k + 2], s[k + 3]),
+            r: self.r_hat(),
+            acc_mean: Vec3::zeros(),
+            mag_norm: s[k + 4],
+            gyro_std: s[k + 5],
+            samples: s[k + 6] as u32,
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: f64, gyro: Vec3) -> ImuSample {
+        ImuSample {
+            t,
+            acc: Vec3::new(0.0, 0.0, 9.8),
+            gyro,
+            mag: Vec3::new(0.4, 0.0, -0.1),
+        }
+    }
+
+    #[test]
+    fn calibrates_then_runs_and_removes_the_bias() {
+        let b = Vec3::new(0.2, -0.4, 0.3); // about 11-23 dps
+        let mut e = StateEstimator::new(EstimatorConfig::default(), 9.8).unwrap();
+        assert!(e.measured().is_none());
+        let mut verdict = None;
+        for k in 0..1000 {
+            let t = k as f64 * 0.005;
+            e.lidar(t, 0.0);
+            if let Some(v) = e.imu(&sample(t, b)).unwrap() {
+                verdict = Some(v);
+            }
+        }
+        let cal = verdict.unwrap().unwrap();
+        assert!((cal.gyro_bias - b).norm() < 1e-12);
+        let m = e.measured().unwrap();
+        assert!(m.omega.norm() < 1e-9, "{}", m.omega);
+        assert!((m.r - Mat3::identity()).norm() < 1e-9);
+        assert!(m.z.abs() < 1e-9);
+    }
+
+    #[test]
+    fn without_calibration_the_bias_stays_in_the_rate() {
+        let b = Vec3::new(0.2, -0.4, 0.3);
+        let mut cfg = EstimatorConfig::default();
+        cfg.calibration.enabled = false;
+        let mut e = StateEstimator::new(cfg, 9.8).unwrap();
+        for k in 0..100 {
+            let t = k as f64 * 0.005;
+            e.lidar(t, 0.0);
+            e.imu(&sample(t, b)).unwrap();
+        }
+        assert!((e.measured().unwrap().omega - b).norm() < 0.05);
+    }
+
+    #[test]
+    fn state_round_trips_bit_identically() {
+        let mut a = StateEstimator::new(EstimatorConfig::default(), 9.8).unwrap();
+        for k in 0..300 {
+            let t = k as f64 * 0.005;
+            a.lidar(t, 0.1);
+            a.imu(&sample(t, Vec3::new(0.01, 0.02, -0.01))).unwrap();
+        }
+        let mut b = StateEstimator::new(EstimatorConfig::default(), 9.8).unwrap();
+        b.set_state(&a.state());
+        for k in 300..900 {
+            let t = k as f64 * 0.005;
+            let s = sample(t, Vec3::new(0.01, 0.02, -0.01 + 0.001 * t));
+            a.lidar(t, 0.1 + t * 0.01);
+            b.lidar(t, 0.1 + t * 0.01);
+            a.imu(&s).unwrap();
+            b.imu(&s).unwrap();
+        }
+        assert_eq!(a.state(), b.state());
+        assert_eq!(a.measured(), b.measured());
+    }
+
+    #[test]
+    fn bad_configuration_is_refused_with_the_field() {
+        let e = StateEstimator::new(
+            EstimatorConfig {
+                vertical_omega: -4.0,
+                ..Default::default()
+            },
+            9.8,
+        )
+        .unwrap_err();
+        assert_eq!(e.field, "vertical_omega");
+    }
+}

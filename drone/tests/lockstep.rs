@@ -1,0 +1,219 @@
+//! Lockstep SIL with the realistic vehicle profile: the flight binary (the aarch64 build
+//! under qemu-aarch64 when `BICOPTER_FLIGHT` / `BICOPTER_QEMU` are set, as scripts/test.sh
+//! does) advances on the simulator's clock. Each seed is one unit: LSM9DS1 gyro turn-on bias
+//! up to 30 dps, accelerometer offset and scale error, latency and jitter, rotor drag, motor
+//! lag, AX-12A servos.
+
+use drone::config::Config;
+use drone::sil::{flight_command, run, SilFaults, SilRun, SilSummary};
+use std::path::Path;
+use vehicle::profile::Realistic;
+
+fn sil(
+    seed: u64,
+    duration: f64,
+    calibrate: bool,
+    faults: SilFaults,
+    bias: Option<[f64; 3]>,
+    out: &Path,
+) -> SilSummary {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("flight.toml");
+    let mut cfg = Config::load(&path).unwrap();
+    cfg.calibration.enabled = calibrate;
+    std::fs::create_dir_all(out).unwrap();
+    let cfg_path = out.join("config.toml");
+    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
+    let r = SilRun {
+        config: cfg,
+        duration,
+        arm_at: 1.2,
+        faults,
+        noise: Default::default(),
+        profile: Some(Realistic::default()),
+        gyro_bias: bias,
+        lockstep: true,
+        seed,
+        out: out.to_path_buf(),
+        flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
+        config_path: Some(cfg_path),
+    };
+    run(&r).unwrap()
+}
+
+/// `(t, value)` of a column.
+fn column(path: &Path, name: &str) -> Vec<(f64, String)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f.len() > k)
+        .map(|f| (f[0].parse().unwrap_or(f64::NAN), f[k].to_string()))
+        .collect()
+}
+
+fn numbers(path: &Path, name: &str) -> Vec<(f64, f64)> {
+    column(path, name)
+        .into_iter()
+        .map(|(t, v)| (t, v.parse().unwrap_or(f64::NAN)))
+        .collect()
+}
+
+/// Take-off to 0.6 m and a 30 s hover, 20 units. Measured here: altitude within 1 cm of
+/// 0.6 m from 10 s on, tilt below 1.3 deg, XY drift 1.7-9.7 m over 40 s, median 7.0 m
+/// (position is not controlled).
+/// Asserted: no failsafe, tilt below 3 deg, altitude within 5 cm after settling.
+#[test]
+fn realistic_hover_20_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut drifts = Vec::new();
+    for seed in 1..=20 {
+        let out = dir.path().join(format!("seed{seed}"));
+        let s = sil(seed, 40.0, true, SilFaults::default(), None, &out);
+        assert_eq!(s.flight_exit, Some(0), "seed {seed}: {}", s.flight_stderr);
+        assert!(
+            !s.flight_stderr.contains("FAILSAFE"),
+            "seed {seed}: {}",
+            s.flight_stderr
+        );
+        assert!(
+            s.flight_stderr.contains("calibrated: gyro bias"),
+            "seed {seed}"
+        );
+        assert!(
+            s.max_tilt_deg < 3.0,
+            "seed {seed}: tilt {} deg",
+            s.max_tilt_deg
+        );
+        let z = numbers(&out.join("truth.csv"), "z");
+        let worst = z
+            .iter()
+            .filter(|(t, _)| *t >= 10.0)
+            .map(|(_, v)| (v - 0.6).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 0.05,
+            "seed {seed}: altitude off by {worst} m after settling"
+        );
+        // the calibrated bias is the unit's true bias
+        let b = numbers(&out.join("flight.csv"), "b_hat_x");
+        let b_end = b.iter().rev().find(|(_, v)| v.is_finite()).unwrap().1;
+        assert!(
+            (b_end - s.gyro_bias[0]).abs() < 0.01,
+            "seed {seed}: bias {b_end} vs {}",
+            s.gyro_bias[0]
+        );
+        eprintln!(
+            "seed {seed}: tilt {:.2} deg, worst altitude error {:.3} m, XY drift {:.2} m, wall {:.2} s",
+            s.max_tilt_deg, worst, s.xy_drift, s.wall_s
+        );
+        drifts.push(s.xy_drift);
+    }
+    drifts.sort_by(f64::total_cmp);
+    eprintln!(
+        "XY drift over 20 seeds: min {:.2} m, median {:.2} m, max {:.2} m",
+        drifts[0], drifts[10], drifts[19]
+    );
+}
+
+/// The same unit without the pre-arm calibration: the turn-on gyro bias goes into the
+/// attitude, the vehicle tilts until the accelerometer's correction balances it. Measured
+/// (seed 3, bias (3.9, -8.5, 7.8) dps): 17.8 deg of tilt, 83 m of drift in 35 s.
+#[test]
+fn without_calibration_the_gyro_bias_tilts_the_vehicle() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("nocal");
+    let s = sil(3, 35.0, false, SilFaults::default(), None, &out);
+    assert!(s.max_tilt_deg > 5.0, "tilt only {} deg", s.max_tilt_deg);
+    let phi = numbers(&out.join("truth.csv"), "phi");
+    let theta = numbers(&out.join("truth.csv"), "theta");
+    let first = phi
+        .iter()
+        .zip(&theta)
+        .find(|((_, p), (_, q))| p.abs().max(q.abs()).to_degrees() > 5.0)
+        .map(|((t, _), _)| *t)
+        .unwrap();
+    eprintln!(
+        "no calibration: tilt {:.1} deg, beyond 5 deg at t = {first:.2} s, XY drift {:.1} m",
+        s.max_tilt_deg, s.xy_drift
+    );
+    // and with it, the same unit stays level
+    let out = dir.path().join("cal");
+    let c = sil(3, 35.0, true, SilFaults::default(), None, &out);
+    assert!(c.max_tilt_deg < 3.0 && c.xy_drift < s.xy_drift);
+}
+
+/// Rocked on the ground during the first windows: calibration refused (moved), arming
+/// refused while the switch is on, then accepted once the vehicle is still.
+#[test]
+fn moved_during_calibration_refuses_to_arm_until_still() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rock");
+    let faults = SilFaults {
+        rock: Some((0.0, 5.0)),
+        ..Default::default()
+    };
+    let s = sil(5, 12.0, true, faults, None, &out);
+    assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
+    let log = out.join("flight.csv");
+    let events = column(&log, "event");
+    let refused = events
+        .iter()
+        .find(|(_, e)| e.contains("calibration refused: moved during calibration"))
+        .expect("no refusal logged");
+    assert!(refused.0 <= 5.1);
+    assert!(events.iter().any(|(_, e)| e.contains("ARMING REFUSED")));
+    let prearm = column(&log, "prearm");
+    assert!(
+        prearm.iter().any(|(_, c)| c == "2"),
+        "prearm code 2 never reported"
+    );
+    let mode = numbers(&log, "mode");
+    let armed_at = mode.iter().find(|(_, m)| *m == 1.0).expect("never armed").0;
+    assert!(armed_at > 5.0, "armed at {armed_at} s while being moved");
+}
+
+/// A gyro bias of 45 dps, beyond the LSM9DS1's 30 dps: arming is refused for the whole run.
+#[test]
+fn gyro_bias_outside_the_datasheet_range_refuses_to_arm() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bias");
+    let b = 45f64.to_radians();
+    let s = sil(
+        6,
+        8.0,
+        true,
+        SilFaults::default(),
+        Some([b, 0.0, 0.0]),
+        &out,
+    );
+    assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
+    let log = out.join("flight.csv");
+    let events = column(&log, "event");
+    assert!(events
+        .iter()
+        .any(|(_, e)| e.contains("gyro bias 45.0 dps outside the datasheet range")));
+    assert!(column(&log, "prearm").iter().any(|(_, c)| c == "3"));
+    assert!(
+        numbers(&log, "mode").iter().all(|(_, m)| *m != 1.0),
+        "armed with a 45 dps bias"
+    );
+    assert!(s.final_z.abs() < 1e-9);
+}
+
+/// Lockstep is deterministic per seed: the same run twice gives the same truth, byte for byte.
+#[test]
+fn lockstep_is_deterministic_per_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a");
+    let b = dir.path().join("b");
+    sil(9, 10.0, true, SilFaults::default(), None, &a);
+    sil(9, 10.0, true, SilFaults::default(), None, &b);
+    let ta = std::fs::read(a.join("truth.csv")).unwrap();
+    let tb = std::fs::read(b.join("truth.csv")).unwrap();
+    assert!(
+        ta.len() > 1000 && ta == tb,
+        "truth differs between two runs of seed 9"
+    );
+}

@@ -1,0 +1,18 @@
+//! What simulates the bicopter, kept apart from what flies (`controller`):
+//!
+//! | module | what |
+//! |---|---|
+//! | [`dynamics`] | rigid-body dynamics (eqs. 4-7), RKMK4 on SO(3), actuator models, ground contact |
+//! | [`sensors`] | seeded LSM9DS1-like IMU model (noise, bias, lever arm, hard and soft iron) |
+//! | [`profile`] | the realistic vehicle profile: datasheet IMU errors, latency, jitter, rotor drag, motor lag, AX-12A servos |
+//! | [`rng`] | the seeded random source (xoshiro256**), bit-identical on every target |
+//!
+//! The simulator (`bicopter-sim`), the plant FMU and the drone's SIL use this crate; the
+//! flight binary does not.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod dynamics;
+pub mod profile;
+pub mod rng;
+pub mod sensors;
