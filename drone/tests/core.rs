@@ -7,10 +7,17 @@ use drone::tfmini::Frame;
 
 const LEVEL: ([f64; 3], [f64; 3], [f64; 3]) = ([0.0, 0.0, 9.8], [0.0; 3], [0.40, 0.0, -0.10]);
 
+/// The default configuration with a short (0.5 s) pre-arm calibration.
+fn quick() -> Config {
+    let mut c = Config::default();
+    c.calibration.duration_s = 0.5;
+    c
+}
+
 fn feed(core: &mut FlightCore, t: f64, imu: bool, lidar: bool, hb: bool) -> drone::flight::Tick {
     if imu {
-        for _ in 0..4 {
-            core.on_imu_arrays(LEVEL.0, LEVEL.1, LEVEL.2, t);
+        for k in 0..4 {
+            core.on_imu_arrays(LEVEL.0, LEVEL.1, LEVEL.2, t - 0.015 + 0.005 * k as f64);
         }
     }
     if lidar {
@@ -31,7 +38,7 @@ fn feed(core: &mut FlightCore, t: f64, imu: bool, lidar: bool, hb: bool) -> dron
 
 #[test]
 fn stays_disarmed_without_command_or_with_stale_sensors() {
-    let mut c = FlightCore::new(Config::default());
+    let mut c = FlightCore::new(quick());
     for k in 0..50 {
         let tk = feed(&mut c, k as f64 * 0.02, true, true, true);
         assert_eq!(tk.mode, Mode::Disarmed);
@@ -61,7 +68,7 @@ fn stays_disarmed_without_command_or_with_stale_sensors() {
 
 #[test]
 fn a_tilted_vehicle_cannot_arm() {
-    let mut c = FlightCore::new(Config::default());
+    let mut c = FlightCore::new(quick());
     c.request_arm(true);
     let tilted = [9.8 * 0.5f64.sin(), 0.0, 9.8 * 0.5f64.cos()]; // 29 deg
     for k in 0..100 {
@@ -84,23 +91,24 @@ fn a_tilted_vehicle_cannot_arm() {
 
 #[test]
 fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
-    let mut c = FlightCore::new(Config::default());
+    let mut c = FlightCore::new(quick());
     c.request_arm(true);
-    for k in 0..20 {
+    // 0.5 s of calibration at rest, then armed
+    for k in 0..40 {
         feed(&mut c, k as f64 * 0.02, true, true, true);
     }
     assert_eq!(c.mode(), Mode::Armed);
     // heartbeat silent for 120 ms: failsafe
-    let mut t = 0.4;
+    let mut t = 0.8;
     while c.mode() == Mode::Armed {
         t += 0.02;
         feed(&mut c, t, true, true, false);
     }
     assert_eq!(c.mode(), Mode::Failsafe(Cause::HeartbeatLost));
     assert!(
-        t - 0.38 > 0.1 && t - 0.38 <= 0.12 + 1e-9,
+        t - 0.78 > 0.1 && t - 0.78 <= 0.12 + 1e-9,
         "after {} s",
-        t - 0.38
+        t - 0.78
     );
     // the heartbeat returning does not re-arm: latched
     let tk = feed(&mut c, t + 0.02, true, true, true);
@@ -124,10 +132,10 @@ fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
 
 #[test]
 fn tilt_beyond_the_limit_is_a_failsafe() {
-    let mut c = FlightCore::new(Config::default());
+    let mut c = FlightCore::new(quick());
     c.request_arm(true);
     let mut t = 0.0;
-    for _ in 0..20 {
+    for _ in 0..40 {
         t += 0.02;
         feed(&mut c, t, true, true, true);
     }
