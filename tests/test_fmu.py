@@ -185,3 +185,33 @@ def test_user_plant_without_the_interface_is_rejected_by_name(fmus, tmp_path):
     with pytest.raises(SystemExit) as e:
         closed_loop.run("track", fmus["controller"], str(tmp_path / "missing.fmu"), 0.02, progress=False)
     assert "no such FMU" in str(e.value)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_realistic_profile_hover_in_estimator_mode_with_the_ground_phase(fmus, seed):
+    # The plant's realistic profile (profile = 1): a unit drawn from the seed with the
+    # LSM9DS1's gyro turn-on bias (up to 30 dps), accelerometer offset and scale error,
+    # rotor drag, motor lag, AX-12A servos, ground contact. The controller runs the flight
+    # binary's estimator (k_p, k_b as drone/flight.toml) with the 2 s pre-arm calibration
+    # on the ground, then takes off and hovers 30 s. (Before the calibration existed, a
+    # constant bias tilted the vehicle about 20 deg and it landed.)
+    real = {"profile": 1, "seed": seed, "phi0": 0.0, "theta0": 0.0}
+    ctrl = {"use_estimator": True, "k_p": 0.5, "k_b": 0.015, "ground_time": 2.0}
+    rows = closed_loop.run("hover-drift", fmus["controller"], fmus["plant"], 0.005, duration=40.0, progress=False,
+                           extra_plant=real, extra_ctrl=ctrl)
+    a = np.array(rows, dtype=float)
+    h = closed_loop.HEADER
+    t = a[:, 0]
+    assert a[t < 1.9, h.index("f_l")].max() == 0.0  # motors off while calibrating
+    late = t > 10
+    z_err = a[late, h.index("z")] - 0.6
+    assert np.abs(z_err).max() < 0.05, np.abs(z_err).max()
+    tilt = np.degrees(np.abs(a[t > 3][:, [h.index("phi"), h.index("theta")]]))
+    assert tilt.max() < 3.0, tilt.max()
+    # without the ground phase the same unit tilts by the bias over 2 k_p
+    rows = closed_loop.run("hover-drift", fmus["controller"], fmus["plant"], 0.005, duration=20.0, progress=False,
+                           extra_plant=real, extra_ctrl={**ctrl, "ground_time": 0.0})
+    b = np.array(rows, dtype=float)
+    tilt_nc = np.degrees(np.abs(b[b[:, 0] > 3][:, [h.index("phi"), h.index("theta")]])).max()
+    print(f"seed {seed}: tilt {tilt.max():.2f} deg with the ground phase, {tilt_nc:.1f} deg without")
+    assert tilt_nc > 2 * tilt.max()

@@ -61,7 +61,7 @@ pub struct Var {
 }
 
 /// The units used by the models: `(name, kg, m, s, rad)` exponents.
-pub const UNITS: [(&str, [i32; 4]); 13] = [
+pub const UNITS: [(&str, [i32; 4]); 14] = [
     ("kg", [1, 0, 0, 0]),
     ("m", [0, 1, 0, 0]),
     ("s", [0, 0, 1, 0]),
@@ -75,6 +75,7 @@ pub const UNITS: [(&str, [i32; 4]); 13] = [
     ("kg.m2", [1, 2, 0, 0]),
     ("W", [1, 2, -3, 0]),
     ("1/s2", [0, 0, -2, 0]),
+    ("1/s", [0, 0, -1, 0]),
 ];
 
 /// Shorthand builders for the model files.
