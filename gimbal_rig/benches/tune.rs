@@ -58,11 +58,11 @@ fn bench(c: &mut Criterion) {
     let path = dir.path().join("bench.csv");
     make_log(&path);
     let lg = log::read(&path).unwrap();
-    let prepared = vec![tune::prepare(&lg)];
+    let prepared = vec![tune::prepare(&lg).unwrap()];
     let mut g = c.benchmark_group("tune_60s_200Hz");
     g.sample_size(10);
     g.bench_function("one_grid_point", |b| {
-        b.iter(|| tune::evaluate(&prepared, 2.0, 0.02, 5.0))
+        b.iter(|| tune::evaluate(&prepared, 2.0, 0.02, 5.0).unwrap())
     });
     g.bench_function("grid_10x10_all_cores", |b| {
         b.iter(|| {
@@ -75,6 +75,7 @@ fn bench(c: &mut Criterion) {
                 5.0,
                 &|_, _| {},
             )
+            .unwrap()
         })
     });
     g.finish();

@@ -37,37 +37,56 @@ pub struct BackendOptions {
     pub imu_axes: String,
 }
 
-/// Parses "silent:2@5", "garbage:1@3.5", "overload:2@10", "noise:1/7".
 /// Applies one parsed fault to a servo's fault settings.
 pub type FaultSetter = Box<dyn Fn(&mut Faults)>;
 
+/// Parses "silent:2@5", "garbage:1@3.5", "overload:2@10", "noise:1/7". `ID` is a servo ID
+/// in [0, 253], `T` a simulated time in [0, 1e6] s (finite), `N` (every N-th reply is
+/// preceded by noise) an integer in [1, 1000000]. Anything else is an error naming the
+/// spec and the range; a fault never silently does nothing.
 pub fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
     let bad = || {
         anyhow::anyhow!(
             "--fault {s:?}: expected silent:ID@T, garbage:ID@T, overload:ID@T or noise:ID/N"
         )
     };
+    let id_of = |id: &str| -> Result<u8> {
+        let id: u8 = id.trim().parse().map_err(|_| {
+            anyhow::anyhow!("--fault {s:?}: servo ID {id:?} must be an integer in [0, 253]")
+        })?;
+        if id > 253 {
+            bail!("--fault {s:?}: servo ID {id} must be an integer in [0, 253]");
+        }
+        Ok(id)
+    };
     let (kind, rest) = s.split_once(':').ok_or_else(bad)?;
     if kind == "noise" {
         let (id, n) = rest.split_once('/').ok_or_else(bad)?;
-        let (id, n): (u8, u32) = (
-            id.parse().map_err(|_| bad())?,
-            n.parse().map_err(|_| bad())?,
-        );
+        let id = id_of(id)?;
+        let n: u32 = n.trim().parse().map_err(|_| {
+            anyhow::anyhow!("--fault {s:?}: N = {n:?} must be an integer in [1, 1000000]")
+        })?;
+        if !(1..=1_000_000).contains(&n) {
+            bail!("--fault {s:?}: N = {n} must be an integer in [1, 1000000]");
+        }
         return Ok((id, Box::new(move |f| f.noise_every = Some(n))));
     }
+    if !matches!(kind, "silent" | "garbage" | "overload") {
+        return Err(bad());
+    }
     let (id, t) = rest.split_once('@').ok_or_else(bad)?;
-    let (id, t): (u8, f64) = (
-        id.parse().map_err(|_| bad())?,
-        t.parse().map_err(|_| bad())?,
-    );
+    let id = id_of(id)?;
+    let t: f64 = t
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--fault {s:?}: T = {t:?} is not a number"))?;
+    let t = crate::limits::closed(&format!("--fault {s:?}: T"), t, crate::limits::FAULT_T)?;
     Ok((
         id,
         match kind {
             "silent" => Box::new(move |f| f.silent_after = Some(t)),
             "garbage" => Box::new(move |f| f.garbage_after = Some(t)),
-            "overload" => Box::new(move |f| f.overload_after = Some(t)),
-            _ => return Err(bad()),
+            _ => Box::new(move |f| f.overload_after = Some(t)),
         },
     ))
 }
@@ -164,6 +183,7 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
             if let Some(bias) = b.sim_gyro_bias {
                 cfg.noise.gyro_bias = bias;
             }
+            cfg.validate()?;
             let rig = SimRig::new(2.max(gimbal.outer.id.max(gimbal.inner.id)), !b.fast);
             {
                 let mut bus = rig.bus.lock().unwrap_or_else(|e| e.into_inner());
@@ -214,5 +234,37 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
             }
         }
         _ => bail!("give both --port and --i2c for hardware, or neither for the simulated rig"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fault_specs_that_would_do_nothing_are_rejected() {
+        for bad in [
+            "noise:1/0",
+            "silent:1@nan",
+            "silent:1@inf",
+            "garbage:1@-1",
+            "overload:254@1",
+            "noise:1/x",
+            "stall:1@1",
+            "silent:1",
+        ] {
+            assert!(parse_fault(bad).is_err(), "{bad} accepted");
+        }
+        let e = parse_fault("noise:1/0").err().unwrap().to_string();
+        assert!(e.contains("[1, 1000000]"), "{e}");
+        let e = parse_fault("silent:1@nan").err().unwrap().to_string();
+        assert!(e.contains("[0, 1000000]"), "{e}");
+        let (id, f) = parse_fault("noise:2/7").unwrap();
+        let mut faults = Faults::default();
+        f(&mut faults);
+        assert_eq!((id, faults.noise_every), (2, Some(7)));
+        let (_, f) = parse_fault("silent:1@2.5").unwrap();
+        f(&mut faults);
+        assert_eq!(faults.silent_after, Some(2.5));
     }
 }

@@ -103,6 +103,27 @@ impl Gimbal {
                 ));
             }
         }
+        for (name, j) in [("outer", self.outer), ("inner", self.inner)] {
+            if !(j.zero_units.is_finite() && (0.0..=1023.0).contains(&j.zero_units)) {
+                return Err(format!(
+                    "gimbal {name} joint: zero_units = {} is out of range: must be finite in [0, 1023]",
+                    j.zero_units
+                ));
+            }
+            if j.id > 253 {
+                return Err(format!(
+                    "gimbal {name} joint: id = {} is out of range: must be in [0, 253]",
+                    j.id
+                ));
+            }
+        }
+        for (k, x) in self.lever_arm.iter().enumerate() {
+            if !(x.is_finite() && x.abs() <= 1.0) {
+                return Err(format!(
+                    "gimbal: lever_arm[{k}] = {x} is out of range: must be finite in [-1, 1] m"
+                ));
+            }
+        }
         if self.outer.axis == self.inner.axis {
             return Err("gimbal: the two joints must turn different axes".into());
         }

@@ -9,17 +9,21 @@
 //! | [`backend`] | opening the hardware or the simulated rig |
 //! | [`simservo`] | simulated AX-12A servos on a pty (or in process), with fault injection |
 //! | [`gimbal`] | geometry: servo angles to ground-truth attitude and rates |
+//! | [`limits`] | the documented range of every numeric input, and the checks |
 //! | [`simrig`] | simulated rig: servos + simulated LSM9DS1 fed by the sensor models |
 //! | [`log`] | CSV logs with settings; reader that names file and line |
 //! | [`runner`] | the sinusoid run on absolute deadlines, safe on every exit path |
 //! | [`tune`] | grid + refinement of `(k_p, k_b)` on all cores |
 //! | [`report`], [`svg`] | HTML report with SVG charts |
 
+#![forbid(unsafe_code)]
+
 pub mod ax12;
 pub mod backend;
 pub mod bus;
 pub mod dynamixel;
 pub mod gimbal;
+pub mod limits;
 pub mod log;
 pub mod report;
 pub mod runner;

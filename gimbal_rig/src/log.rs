@@ -1,15 +1,25 @@
 //! Gimbal logs: CSV with a header row (DESIGN.md section 4), the run's settings as a JSON
 //! header comment (so a report can be made from the log alone) and as a readable TOML
 //! sidecar `LOG.csv.settings.toml`. The reader names the file and line of any problem.
+//!
+//! The reader (csv crate, serde [`Record`]) finds columns by name, in any order, and
+//! ignores extra ones, so a log from another logger can be replayed and tuned. The
+//! minimum column set is [`REQUIRED_COLUMNS`]: `t`, `freq_hz`, `roll_true`, `pitch_true`,
+//! `acc_x..z`, `gyro_x..z`, `mag_x..z`; the other [`COLUMNS`] are optional and read as NaN
+//! when absent. Every required value must be finite and `t` strictly increasing; see
+//! [`crate::limits`] for the ranges. Without a settings comment or sidecar the reader falls
+//! back to [`RunSettings::fallback`] (the paper's gains, the estimator's default low-pass
+//! cut-offs, the default gimbal, the log's frequencies) and says so in [`Log::warnings`].
 
 use crate::gimbal::Gimbal;
+use crate::limits::{self, closed, open_closed};
 use crate::simrig::SimConfig;
 use anyhow::{bail, Context, Result};
 use controller::estimation::filter::ImuSample;
 use controller::estimation::magcal::MagCalibration;
 use controller::so3::Vec3;
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// The log's columns, in order. Angles in radians unless the name says `_deg`.
@@ -77,7 +87,131 @@ pub struct RunSettings {
     pub started: String,
 }
 
+/// The columns a log must have to be replayed, tuned and reported on.
+pub const REQUIRED_COLUMNS: [&str; 13] = [
+    "t",
+    "freq_hz",
+    "roll_true",
+    "pitch_true",
+    "acc_x",
+    "acc_y",
+    "acc_z",
+    "gyro_x",
+    "gyro_y",
+    "gyro_z",
+    "mag_x",
+    "mag_y",
+    "mag_z",
+];
+
+/// Walks a TOML value and fails on the first non-finite float, naming its path.
+fn all_finite(path: &str, v: &toml::Value) -> Result<()> {
+    match v {
+        toml::Value::Float(x) if !x.is_finite() => {
+            bail!("{path} = {x} is out of range: must be finite")
+        }
+        toml::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                all_finite(&format!("{path}[{i}]"), x)?;
+            }
+            Ok(())
+        }
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                all_finite(&p, x)?;
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
 impl RunSettings {
+    /// Settings for a log that carries none: amplitude 20 deg, the log's frequencies,
+    /// `k_p = 1.6 pi`, `k_b = 0.05` (the paper's), the estimator's default low-pass
+    /// cut-offs, the default gimbal, no magnetometer calibration, backend "unknown".
+    pub fn fallback(frequencies_hz: Vec<f64>, duration_s: f64, rate_hz: f64) -> Self {
+        let d = controller::estimation::filter::EstimatorConfig::default();
+        Self {
+            amplitude_deg: 20.0,
+            frequencies_hz,
+            duration_s,
+            axes: "both".into(),
+            rate_hz,
+            k_p: 1.6 * std::f64::consts::PI,
+            k_b: 0.05,
+            lowpass_hz: [d.acc_cutoff_hz, d.gyro_cutoff_hz, d.mag_cutoff_hz],
+            gimbal: Gimbal::default(),
+            backend: "unknown".into(),
+            port: "unknown".into(),
+            i2c: "unknown".into(),
+            sim: None,
+            mag_calibration: None,
+            started: "unknown".into(),
+        }
+    }
+
+    /// Checks every numeric field: finite and in the range of [`crate::limits`]. The error
+    /// names the field and the range.
+    pub fn validate(&self) -> Result<()> {
+        if let Ok(v) = toml::Value::try_from(self) {
+            all_finite("", &v)?;
+        }
+        open_closed("amplitude_deg", self.amplitude_deg, limits::AMPLITUDE_DEG)?;
+        limits::frequencies("frequencies_hz", &self.frequencies_hz)?;
+        open_closed("duration_s", self.duration_s, limits::DURATION_S)?;
+        closed("rate_hz", self.rate_hz, limits::RATE_HZ)?;
+        open_closed("k_p", self.k_p, limits::K_P)?;
+        closed("k_b", self.k_b, limits::K_B)?;
+        for (i, c) in self.lowpass_hz.iter().enumerate() {
+            if let Some(c) = c {
+                closed(&format!("lowpass_hz[{i}]"), *c, limits::LOWPASS_HZ)?;
+            }
+        }
+        let cycles = self.duration_s * self.frequencies_hz.len() as f64 * self.rate_hz;
+        if cycles > limits::MAX_ROWS as f64 {
+            bail!(
+                "duration_s x {} frequencies x rate_hz = {cycles} cycles: at most {} (the most a log may hold)",
+                self.frequencies_hz.len(),
+                limits::MAX_ROWS
+            );
+        }
+        if !matches!(self.axes.as_str(), "both" | "outer" | "inner") {
+            bail!("axes = {:?}: must be both, outer or inner", self.axes);
+        }
+        self.gimbal.validate().map_err(anyhow::Error::msg)?;
+        if let Some(s) = &self.sim {
+            s.validate()?;
+        }
+        if let Some(c) = &self.mag_calibration {
+            closed(
+                "mag_calibration.field_strength",
+                c.field_strength,
+                (1e-6, 1e6),
+            )?;
+            for k in 0..3 {
+                closed(
+                    &format!("mag_calibration.offset[{k}]"),
+                    c.offset[k],
+                    (-1e6, 1e6),
+                )?;
+                for j in 0..3 {
+                    closed(
+                        &format!("mag_calibration.soft_iron[{k}][{j}]"),
+                        c.soft_iron[k][j],
+                        (-1e6, 1e6),
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The estimator configuration of this run with gains `(k_p, k_b)`: the run's
     /// low-pass cut-offs, eq. (46) as written.
     pub fn estimator_config(
@@ -136,6 +270,7 @@ pub struct LogWriter {
 impl LogWriter {
     /// Creates the log and its sidecar, writing the header.
     pub fn create(path: &Path, settings: &RunSettings) -> Result<Self> {
+        settings.validate().context("run settings")?;
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
@@ -148,11 +283,12 @@ impl LogWriter {
         writeln!(w, "{}", COLUMNS.join(","))?;
         w.flush()?;
         let sidecar = sidecar_path(path);
-        std::fs::write(
+        write_atomic(
             &sidecar,
-            toml::to_string(settings).context("settings as TOML")?,
-        )
-        .with_context(|| format!("cannot write {}", sidecar.display()))?;
+            toml::to_string(settings)
+                .context("settings as TOML")?
+                .as_bytes(),
+        )?;
         Ok(Self {
             w,
             path: path.to_path_buf(),
@@ -196,6 +332,35 @@ impl Drop for LogWriter {
     }
 }
 
+/// Writes `bytes` to a temporary file in `path`'s folder and renames it to `path`, so a
+/// reader never sees a partial file and a failure leaves any previous file intact.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .with_context(|| format!("{}: not a file name", path.display()))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".tmp{}", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    let res = (|| -> Result<()> {
+        let mut f = std::fs::File::create(&tmp)
+            .with_context(|| format!("cannot create {}", tmp.display()))?;
+        f.write_all(bytes)
+            .and_then(|_| f.sync_all())
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        std::fs::rename(&tmp, path)
+            .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res
+}
+
 /// `LOG.csv.settings.toml` beside `LOG.csv`.
 pub fn sidecar_path(log: &Path) -> PathBuf {
     let mut s = log.as_os_str().to_owned();
@@ -212,66 +377,212 @@ pub struct Log {
     pub settings: RunSettings,
     /// The rows.
     pub rows: Vec<Row>,
+    /// What the reader had to assume (e.g. missing settings); callers print these.
+    pub warnings: Vec<String>,
 }
 
-/// Reads a log; any problem is reported as `FILE:LINE: what`.
+/// One CSV record, by column name (serde): the required columns of [`REQUIRED_COLUMNS`]
+/// and the optional rest of [`COLUMNS`]. Extra columns are ignored.
+#[derive(Debug, Deserialize)]
+pub struct Record {
+    t: f64,
+    freq_hz: f64,
+    servo1_goal_deg: Option<f64>,
+    servo2_goal_deg: Option<f64>,
+    servo1_present_deg: Option<f64>,
+    servo2_present_deg: Option<f64>,
+    roll_true: f64,
+    pitch_true: f64,
+    acc_x: f64,
+    acc_y: f64,
+    acc_z: f64,
+    gyro_x: f64,
+    gyro_y: f64,
+    gyro_z: f64,
+    mag_x: f64,
+    mag_y: f64,
+    mag_z: f64,
+    roll_est: Option<f64>,
+    pitch_est: Option<f64>,
+    yaw_est: Option<f64>,
+    bias_x: Option<f64>,
+    bias_y: Option<f64>,
+    bias_z: Option<f64>,
+    loop_period: Option<f64>,
+    overrun: Option<f64>,
+}
+
+impl Record {
+    /// The row in [`COLUMNS`] order (absent optional columns are NaN).
+    pub fn row(&self) -> Row {
+        let o = |x: Option<f64>| x.unwrap_or(f64::NAN);
+        Row {
+            v: [
+                self.t,
+                self.freq_hz,
+                o(self.servo1_goal_deg),
+                o(self.servo2_goal_deg),
+                o(self.servo1_present_deg),
+                o(self.servo2_present_deg),
+                self.roll_true,
+                self.pitch_true,
+                self.acc_x,
+                self.acc_y,
+                self.acc_z,
+                self.gyro_x,
+                self.gyro_y,
+                self.gyro_z,
+                self.mag_x,
+                self.mag_y,
+                self.mag_z,
+                o(self.roll_est),
+                o(self.pitch_est),
+                o(self.yaw_est),
+                o(self.bias_x),
+                o(self.bias_y),
+                o(self.bias_z),
+                o(self.loop_period),
+                o(self.overrun),
+            ],
+        }
+    }
+}
+
+/// Reads a log from a file; any problem is reported as `FILE:LINE: what`.
 pub fn read(path: &Path) -> Result<Log> {
     let f =
         std::fs::File::open(path).with_context(|| format!("cannot open log {}", path.display()))?;
     let name = path.display().to_string();
-    let mut settings: Option<RunSettings> = None;
-    let mut rows = Vec::new();
-    let mut header_seen = false;
-    for (i, line) in BufReader::new(f).lines().enumerate() {
-        let n = i + 1;
-        let line = line.with_context(|| format!("{name}:{n}: cannot read (not UTF-8?)"))?;
-        if let Some(rest) = line.strip_prefix("# settings: ") {
-            settings = Some(
+    let mut log = read_from(BufReader::new(f), &name, || {
+        let side = sidecar_path(path);
+        match std::fs::read_to_string(&side) {
+            Ok(text) => Ok(Some((
+                toml::from_str(&text)
+                    .with_context(|| format!("{}: invalid settings", side.display()))?,
+                side.display().to_string(),
+            ))),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(e).with_context(|| format!("cannot read {}", side.display())),
+        }
+    })?;
+    log.path = path.to_path_buf();
+    Ok(log)
+}
+
+/// Reads a log from bytes (no sidecar: without a settings comment the defaults apply).
+/// The fuzz target and tests use this.
+pub fn read_bytes(bytes: &[u8], name: &str) -> Result<Log> {
+    read_from(bytes, name, || Ok(None))
+}
+
+fn read_from<R: BufRead>(
+    mut input: R,
+    name: &str,
+    sidecar: impl Fn() -> Result<Option<(RunSettings, String)>>,
+) -> Result<Log> {
+    // leading comment lines (the settings comment among them), up to the header row
+    let mut settings: Option<(RunSettings, String)> = None;
+    let mut line_no = 0usize;
+    let header = loop {
+        let mut line = String::new();
+        // 1 MiB bounds what a line of a garbage file makes us buffer
+        let got = (&mut input)
+            .take(1 << 20)
+            .read_line(&mut line)
+            .with_context(|| format!("{name}:{}: cannot read (not UTF-8?)", line_no + 1))?;
+        if got == 0 {
+            bail!("{name}: no header row: not a gimbal_rig log");
+        }
+        line_no += 1;
+        if !line.ends_with('\n') && got >= 1 << 20 {
+            bail!("{name}:{line_no}: line longer than 1 MiB: not a gimbal_rig log");
+        }
+        let l = line.trim_end_matches(['\n', '\r']);
+        if let Some(rest) = l.strip_prefix("# settings: ") {
+            settings = Some((
                 serde_json::from_str(rest)
-                    .with_context(|| format!("{name}:{n}: settings comment is not valid"))?,
-            );
+                    .with_context(|| format!("{name}:{line_no}: settings comment is not valid"))?,
+                format!("{name}:{line_no}"),
+            ));
             continue;
         }
-        if line.starts_with('#') || line.trim().is_empty() {
+        if l.starts_with('#') || l.trim().is_empty() {
             continue;
         }
-        if !header_seen {
-            let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-            if cols != COLUMNS {
-                let missing: Vec<&str> = COLUMNS
-                    .iter()
-                    .filter(|c| !cols.contains(c))
-                    .copied()
-                    .collect();
-                bail!(
-                    "{name}:{n}: not a gimbal_rig log header (missing or misplaced columns: {})",
-                    if missing.is_empty() {
-                        "order differs".to_string()
-                    } else {
-                        missing.join(", ")
-                    }
-                );
-            }
-            header_seen = true;
-            continue;
+        break line;
+    };
+    let header_line = line_no;
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(std::io::Cursor::new(header.into_bytes()).chain(input));
+    let headers = rdr
+        .headers()
+        .with_context(|| format!("{name}:{header_line}: cannot read the header row"))?
+        .clone();
+    let missing: Vec<&str> = REQUIRED_COLUMNS
+        .iter()
+        .filter(|c| !headers.iter().any(|h| h == **c))
+        .copied()
+        .collect();
+    if !missing.is_empty() {
+        bail!(
+            "{name}:{header_line}: not a gimbal_rig log header (missing columns: {}; a log needs at least {})",
+            missing.join(", "),
+            REQUIRED_COLUMNS.join(", ")
+        );
+    }
+    let mut rows: Vec<Row> = Vec::new();
+    let mut rec = csv::StringRecord::new();
+    loop {
+        let more = rdr.read_record(&mut rec).map_err(|e| {
+            let n = e.position().map_or(0, |p| p.line() as usize) + header_line - 1;
+            anyhow::anyhow!("{name}:{n}: {e}")
+        })?;
+        if !more {
+            break;
         }
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != COLUMNS.len() {
+        let n = rec.position().map_or(0, |p| p.line() as usize) + header_line - 1;
+        if rec.len() != headers.len() {
             bail!(
                 "{name}:{n}: {} fields, expected {} (truncated or malformed line)",
-                fields.len(),
-                COLUMNS.len()
+                rec.len(),
+                headers.len()
             );
         }
-        let mut row = Row::default();
-        for (k, f) in fields.iter().enumerate() {
-            row.v[k] = f.trim().parse::<f64>().with_context(|| {
-                format!("{name}:{n}: column `{}`: not a number: {f:?}", COLUMNS[k])
-            })?;
+        if rows.len() >= limits::MAX_ROWS {
+            bail!(
+                "{name}:{n}: more than {} rows (the most a log may hold)",
+                limits::MAX_ROWS
+            );
         }
+        let r: Record = rec.deserialize(Some(&headers)).map_err(|e| {
+            let col = match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => err
+                    .field()
+                    .and_then(|i| headers.get(i as usize))
+                    .map(|c| format!("column `{c}`: "))
+                    .unwrap_or_default(),
+                _ => String::new(),
+            };
+            anyhow::anyhow!("{name}:{n}: {col}not a number ({e})")
+        })?;
+        let row = r.row();
+        for c in REQUIRED_COLUMNS {
+            let x = row.get(c);
+            if !x.is_finite() {
+                bail!("{name}:{n}: column `{c}` = {x} is out of range: must be finite");
+            }
+        }
+        closed(
+            &format!("{name}:{n}: column `freq_hz`"),
+            row.v[1],
+            limits::LOG_FREQ_HZ,
+        )?;
         if let Some(prev) = rows.last() {
-            let prev: &Row = prev;
-            if row.v[0].is_nan() || row.v[0] <= prev.v[0] {
+            if row.v[0] <= prev.v[0] {
                 bail!(
                     "{name}:{n}: time {} does not increase (previous {})",
                     row.v[0],
@@ -281,29 +592,53 @@ pub fn read(path: &Path) -> Result<Log> {
         }
         rows.push(row);
     }
-    if !header_seen {
-        bail!("{name}: no header row: not a gimbal_rig log");
-    }
-    let settings = match settings {
-        Some(s) => s,
-        None => {
-            let side = sidecar_path(path);
-            let text = std::fs::read_to_string(&side).with_context(|| {
-                format!(
-                    "{name}: no settings comment and no sidecar {}",
-                    side.display()
-                )
-            })?;
-            toml::from_str(&text)
-                .with_context(|| format!("{}: invalid settings", side.display()))?
-        }
-    };
     if rows.is_empty() {
         bail!("{name}: the log has no samples");
     }
+    let mut freqs: Vec<f64> = Vec::new();
+    for r in &rows {
+        if !freqs.contains(&r.v[1]) {
+            if freqs.len() == limits::MAX_FREQUENCIES {
+                bail!(
+                    "{name}: more than {} distinct freq_hz values",
+                    limits::MAX_FREQUENCIES
+                );
+            }
+            freqs.push(r.v[1]);
+        }
+    }
+    let mut warnings = Vec::new();
+    let (settings, from) = match settings {
+        Some(s) => s,
+        None => match sidecar()? {
+            Some(s) => s,
+            None => {
+                let span = rows[rows.len() - 1].v[0] - rows[0].v[0];
+                let rate = if span > 0.0 {
+                    ((rows.len() - 1) as f64 / span).clamp(limits::RATE_HZ.0, limits::RATE_HZ.1)
+                } else {
+                    100.0
+                };
+                let seg: Vec<f64> = freqs.iter().copied().filter(|f| *f > 0.0).collect();
+                let seg = if seg.is_empty() { vec![1.0] } else { seg };
+                let dur = (span / seg.len() as f64).clamp(1e-3, limits::DURATION_S.1);
+                warnings.push(format!(
+                    "{name}: no settings comment and no sidecar: using the defaults (k_p = 1.6 pi, k_b = 0.05, default low-pass and gimbal, no magnetometer calibration)"
+                ));
+                (
+                    RunSettings::fallback(seg, dur, rate),
+                    "defaults".to_string(),
+                )
+            }
+        },
+    };
+    settings
+        .validate()
+        .with_context(|| format!("{from}: invalid settings"))?;
     Ok(Log {
-        path: path.to_path_buf(),
+        path: PathBuf::from(name),
         settings,
         rows,
+        warnings,
     })
 }

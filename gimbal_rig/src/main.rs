@@ -2,6 +2,11 @@
 //! truth against the complementary filter, tune k_p and k_b, and report. Without
 //! `--port`/`--i2c` everything runs on the simulated rig (servos on a pseudo-terminal
 //! speaking Dynamixel Protocol 1.0, a register-level simulated LSM9DS1).
+//!
+//! Every numeric flag is checked finite and in the range documented in
+//! `gimbal_rig::limits` before anything runs or any file is touched.
+
+#![forbid(unsafe_code)]
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -10,7 +15,8 @@ use controller::estimation::magcal::{fit, MagCalibration};
 use controller::so3::{Euler, Vec3};
 use gimbal_rig::backend::{open_rig, BackendOptions};
 use gimbal_rig::gimbal::Gimbal;
-use gimbal_rig::log::{self as rlog, LogWriter, RunSettings};
+use gimbal_rig::limits::{self, closed, open_closed};
+use gimbal_rig::log::{self as rlog, write_atomic, RunSettings};
 use gimbal_rig::runner::{self, Clock, Ending};
 use gimbal_rig::simservo;
 use gimbal_rig::tune::{self, Grid};
@@ -220,9 +226,21 @@ impl Backend {
                 if v.len() != 3 {
                     bail!("--sim-gyro-bias {s:?}: expected three numbers");
                 }
+                for (k, x) in v.iter().enumerate() {
+                    closed(&format!("--sim-gyro-bias[{k}]"), *x, limits::GYRO_BIAS)?;
+                }
                 Some([v[0], v[1], v[2]])
             }
         };
+        if self.baud == 0 || self.baud > 4_500_000 {
+            bail!("--baud = {}: must be in [1, 4500000]", self.baud);
+        }
+        if self.fault.len() > 64 {
+            bail!("--fault: at most 64 faults");
+        }
+        for f in &self.fault {
+            let _validated = gimbal_rig::backend::parse_fault(f)?;
+        }
         Ok(BackendOptions {
             port: self.port.clone(),
             baud: self.baud,
@@ -280,13 +298,20 @@ fn stop_flag() -> Arc<AtomicBool> {
     stop
 }
 
+fn log_warnings(log: &rlog::Log) {
+    for w in &log.warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
 fn cmd_run(a: RunArgs) -> Result<ExitCode> {
-    if a.freq.is_empty() || a.freq.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
-        bail!("--freq: give positive frequencies, e.g. 0.5,1,2");
-    }
-    if !(a.duration > 0.0 && a.rate > 0.0 && a.amplitude_deg > 0.0 && a.amplitude_deg <= 120.0) {
-        bail!("--duration and --rate must be positive, --amplitude-deg in (0, 120]");
-    }
+    // every flag first: nothing is opened, no servo moves, no file is touched before this
+    limits::frequencies("--freq", &a.freq)?;
+    open_closed("--duration", a.duration, limits::DURATION_S)?;
+    closed("--rate", a.rate, limits::RATE_HZ)?;
+    open_closed("--amplitude-deg", a.amplitude_deg, limits::AMPLITUDE_DEG)?;
+    open_closed("--kp", a.kp, limits::K_P)?;
+    closed("--kb", a.kb, limits::K_B)?;
     if !matches!(a.axes.as_str(), "both" | "outer" | "inner") {
         bail!("--axes {:?}: use both, outer or inner", a.axes);
     }
@@ -301,9 +326,9 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         ),
         None => None,
     };
+    let options = a.backend.options()?;
     let defaults = EstimatorConfig::default();
-    let mut rig = open_rig(&a.backend.options()?, &gimbal)?;
-    let settings = RunSettings {
+    let mut settings = RunSettings {
         amplitude_deg: a.amplitude_deg,
         frequencies_hz: a.freq.clone(),
         duration_s: a.duration,
@@ -317,23 +342,27 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
             defaults.mag_cutoff_hz,
         ],
         gimbal,
-        backend: rig.backend.clone(),
-        port: rig.port.clone(),
-        i2c: rig.i2c.clone(),
-        sim: rig.sim_cfg.clone(),
+        backend: String::new(),
+        port: String::new(),
+        i2c: String::new(),
+        sim: None,
         mag_calibration: cal,
         started: now_string(),
     };
+    settings.validate().context("--mag-cal and the run flags")?;
+    // opening the rig sends no servo command
+    let mut rig = open_rig(&options, &gimbal)?;
+    settings.backend = rig.backend.clone();
+    settings.port = rig.port.clone();
+    settings.i2c = rig.i2c.clone();
+    settings.sim = rig.sim_cfg.clone();
+    // the log before the first actuator command; torque off on any start-up failure
+    let mut log = runner::start(&mut rig.bus, &settings, &a.out)?;
     let stop = stop_flag();
     eprintln!(
         "gimbal_rig run: {} backend, servos on {}, IMU on {}; Ctrl-C stops safely",
         rig.backend, rig.port, rig.i2c
     );
-    if let Err(e) = runner::prepare(&mut rig.bus, &gimbal, a.amplitude_deg) {
-        runner::torque_off(&mut rig.bus);
-        bail!("preparing the servos: {e}");
-    }
-    let mut log = LogWriter::create(&a.out, &settings)?;
     let total = a.duration * a.freq.len() as f64;
     let pb = bar((total * 10.0) as u64, "run");
     let sim_bus = rig.sim.as_ref().map(|s| s.bus.clone());
@@ -365,10 +394,27 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         summary.samples, a.out.display(), ms(summary.period[0]), ms(summary.period[1]), ms(summary.period[2]), summary.overruns,
         summary.bus.sent, summary.bus.received, summary.bus.timeouts, summary.bus.checksum_errors, summary.bus.retries, summary.bus.skipped_bytes
     );
+    let rms = match summary.rms_error {
+        Some([r, p]) => format!(
+            "RMS roll error {:.3} deg, pitch {:.3} deg",
+            r.to_degrees(),
+            p.to_degrees()
+        ),
+        None => format!(
+            "RMS error not computed: no sample after the {} s warm-up",
+            runner::WARMUP_S
+        ),
+    };
     eprintln!(
-        "live estimate: RMS roll error {:.3} deg, pitch {:.3} deg; bias estimate ({:.4}, {:.4}, {:.4}) rad/s; servo torque {}",
-        summary.rms_error[0].to_degrees(), summary.rms_error[1].to_degrees(), summary.bias[0], summary.bias[1], summary.bias[2],
-        if summary.torque_off { "disabled" } else { "NOT confirmed off: check the servos" }
+        "live estimate: {rms}; bias estimate ({:.4}, {:.4}, {:.4}) rad/s; servo torque {}",
+        summary.bias[0],
+        summary.bias[1],
+        summary.bias[2],
+        if summary.torque_off {
+            "disabled"
+        } else {
+            "NOT confirmed off: check the servos"
+        }
     );
     Ok(match summary.ending {
         Ending::Completed => ExitCode::SUCCESS,
@@ -384,10 +430,10 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
 }
 
 fn cmd_filter(a: FilterArgs) -> Result<ExitCode> {
-    if !(a.kp > 0.0 && a.kb >= 0.0) {
-        bail!("--kp must be positive and --kb non-negative");
-    }
+    open_closed("--kp", a.kp, limits::K_P)?;
+    closed("--kb", a.kb, limits::K_B)?;
     let log = rlog::read(&a.log)?;
+    log_warnings(&log);
     let s = &log.settings;
     let cfg = s.estimator_config(a.kp, a.kb);
     let samples: Vec<_> = log
@@ -398,8 +444,7 @@ fn cmd_filter(a: FilterArgs) -> Result<ExitCode> {
     let mut est = vec![Estimate::default(); samples.len()];
     replay(&cfg, &samples, &mut est)
         .map_err(|(i, e)| anyhow::anyhow!("{}: sample {}: {e}", a.log.display(), i + 1))?;
-    let mut w = csv::Writer::from_path(&a.out)
-        .with_context(|| format!("cannot write {}", a.out.display()))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "t",
         "roll_est",
@@ -436,7 +481,8 @@ fn cmd_filter(a: FilterArgs) -> Result<ExitCode> {
             .map(|x| x.to_string()),
         )?;
     }
-    w.flush()?;
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+    write_atomic(&a.out, &bytes)?;
     let n = est.len().max(1) as f64;
     eprintln!(
         "{} samples -> {} | RMS roll error {:.3} deg, pitch {:.3} deg",
@@ -448,40 +494,33 @@ fn cmd_filter(a: FilterArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn range(v: &[f64], name: &str) -> Result<(f64, f64)> {
-    match v {
-        [lo, hi] if *lo > 0.0 && hi > lo => Ok((*lo, *hi)),
-        _ => bail!("{name}: give two positive numbers LO,HI with LO < HI"),
-    }
-}
-
 fn cmd_tune(a: TuneArgs) -> Result<ExitCode> {
-    if a.grid < 2 {
-        bail!("--grid must be at least 2");
-    }
     let grid = Grid {
-        k_p: range(&a.kp_range, "--kp-range")?,
-        k_b: range(&a.kb_range, "--kb-range")?,
-        n: a.grid,
+        k_p: limits::search_range("--kp-range", &a.kp_range, limits::K_P.1)?,
+        k_b: limits::search_range("--kb-range", &a.kb_range, limits::K_B.1)?,
+        n: limits::grid("--grid", a.grid)?,
     };
+    closed("--warmup", a.warmup, limits::WARMUP_S)?;
     let logs: Vec<rlog::Log> = a
         .logs
         .iter()
         .map(|p| rlog::read(p))
         .collect::<Result<_>>()?;
-    let prepared: Vec<_> = logs.iter().map(tune::prepare).collect();
+    logs.iter().for_each(log_warnings);
+    let prepared: Vec<_> = logs.iter().map(tune::prepare).collect::<Result<_>>()?;
     let pb = bar((a.grid * a.grid) as u64, "tune");
     let t0 = std::time::Instant::now();
     let t = tune::tune(&prepared, grid, a.warmup, &|done, _| {
         pb.set_position(done as u64)
     });
     pb.finish_and_clear();
+    let t = t?;
     let names: Vec<String> = a.logs.iter().map(|p| p.display().to_string()).collect();
+    let text = tune::gains_toml(&t, &names)?;
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)?;
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    std::fs::write(&a.out, tune::gains_toml(&t, &names))
-        .with_context(|| format!("cannot write {}", a.out.display()))?;
+    write_atomic(&a.out, text.as_bytes())?;
     eprintln!(
         "{} evaluations in {:.2} s on {} threads -> {}\n  tuned    k_p = {:.4} (f_p = {:.3} Hz), k_b = {:.5}: RMS roll {:.3} deg, pitch {:.3} deg\n  recorded k_p = {:.4}, k_b = {:.5}: RMS roll {:.3} deg, pitch {:.3} deg",
         t.evaluations, t0.elapsed().as_secs_f64(), rayon::current_num_threads(), a.out.display(),
@@ -492,7 +531,10 @@ fn cmd_tune(a: TuneArgs) -> Result<ExitCode> {
 }
 
 fn cmd_report(a: ReportArgs) -> Result<ExitCode> {
+    let n = limits::grid("--grid", a.grid)?;
+    closed("--warmup", a.warmup, limits::WARMUP_S)?;
     let log = rlog::read(&a.log)?;
+    log_warnings(&log);
     let gains = match &a.gains {
         None => None,
         Some(p) => {
@@ -508,11 +550,13 @@ fn cmd_report(a: ReportArgs) -> Result<ExitCode> {
             let g: G = g
                 .try_into()
                 .with_context(|| format!("{}: needs k_p and k_b", p.display()))?;
+            open_closed(&format!("{}: k_p", p.display()), g.k_p, limits::K_P)?;
+            closed(&format!("{}: k_b", p.display()), g.k_b, limits::K_B)?;
             Some((g.k_p, g.k_b))
         }
     };
     let grid = Grid {
-        n: a.grid.max(2),
+        n,
         ..Grid::default()
     };
     let t = gimbal_rig::report::write(&log, gains, &a.out, grid, a.warmup)?;
@@ -525,6 +569,12 @@ fn cmd_report(a: ReportArgs) -> Result<ExitCode> {
 }
 
 fn cmd_calibrate(a: CalArgs) -> Result<ExitCode> {
+    if let Some(f) = a.field_strength {
+        open_closed("--field-strength", f, (0.0, 1e6))?;
+    }
+    // the sweep visits (2 sweep / step + 1)^2 <= 261^2 poses
+    open_closed("--sweep-deg", a.sweep_deg, (0.0, 130.0))?;
+    closed("--step-deg", a.step_deg, (1.0, 2.0 * a.sweep_deg))?;
     let points: Vec<Vec3> = match &a.log {
         Some(p) => rlog::read(p)?
             .rows
@@ -535,48 +585,59 @@ fn cmd_calibrate(a: CalArgs) -> Result<ExitCode> {
             let gimbal = gimbal_of(&a.backend)?;
             let mut rig = open_rig(&a.backend.options()?, &gimbal)?;
             let margin = a.sweep_deg + 10.0;
-            runner::prepare(&mut rig.bus, &gimbal, margin.min(140.0) - 10.0)
-                .map_err(|e| anyhow::anyhow!("preparing the servos: {e}"))?;
+            // the output's folder exists before the first servo command
+            if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+            }
             let n = (2.0 * a.sweep_deg / a.step_deg).floor() as i32 + 1;
             let pb = bar((n * n) as u64, "sweep");
             let mut pts = Vec::new();
             let sim_bus = rig.sim.as_ref().map(|s| s.bus.clone());
             let mut t_sim = 0.0;
             let stop = stop_flag();
-            'outer: for i in 0..n {
-                for j in 0..n {
-                    if stop.load(Ordering::Relaxed) {
-                        break 'outer;
-                    }
-                    let (a1, a2) = (
-                        (-a.sweep_deg + i as f64 * a.step_deg).to_radians(),
-                        (-a.sweep_deg + j as f64 * a.step_deg).to_radians(),
-                    );
-                    let goals = [
-                        (gimbal.outer.id, gimbal.outer.units(a1).round() as u16),
-                        (gimbal.inner.id, gimbal.inner.units(a2).round() as u16),
-                    ];
-                    gimbal_rig::ax12::Ax12::sync_goals(&mut rig.bus, &goals)?;
-                    // settle, then average a few readings
-                    if a.backend.fast {
-                        t_sim += 0.6;
-                        if let Some(b) = &sim_bus {
-                            b.lock()
-                                .unwrap_or_else(|e| e.into_inner())
-                                .advance_to(t_sim);
+            // every exit of the sweep, error or not, ends with torque off
+            let mut sweep = || -> Result<()> {
+                runner::prepare(&mut rig.bus, &gimbal, margin.min(140.0) - 10.0)
+                    .map_err(|e| anyhow::anyhow!("preparing the servos: {e}"))?;
+                'outer: for i in 0..n {
+                    for j in 0..n {
+                        if stop.load(Ordering::Relaxed) {
+                            break 'outer;
                         }
-                    } else {
-                        std::thread::sleep(Duration::from_millis(600));
+                        let (a1, a2) = (
+                            (-a.sweep_deg + i as f64 * a.step_deg).to_radians(),
+                            (-a.sweep_deg + j as f64 * a.step_deg).to_radians(),
+                        );
+                        let goals = [
+                            (gimbal.outer.id, gimbal.outer.units(a1).round() as u16),
+                            (gimbal.inner.id, gimbal.inner.units(a2).round() as u16),
+                        ];
+                        gimbal_rig::ax12::Ax12::sync_goals(&mut rig.bus, &goals)?;
+                        // settle, then average a few readings
+                        if a.backend.fast {
+                            t_sim += 0.6;
+                            if let Some(b) = &sim_bus {
+                                b.lock()
+                                    .unwrap_or_else(|e| e.into_inner())
+                                    .advance_to(t_sim);
+                            }
+                        } else {
+                            std::thread::sleep(Duration::from_millis(600));
+                        }
+                        for _ in 0..5 {
+                            let r = rig.imu.read()?;
+                            pts.push(Vec3::from(r.mag));
+                        }
+                        pb.inc(1);
                     }
-                    for _ in 0..5 {
-                        let r = rig.imu.read()?;
-                        pts.push(Vec3::from(r.mag));
-                    }
-                    pb.inc(1);
                 }
-            }
+                Ok(())
+            };
+            let res = sweep();
             pb.finish_and_clear();
             runner::torque_off(&mut rig.bus);
+            res?;
             pts
         }
     };
@@ -584,8 +645,7 @@ fn cmd_calibrate(a: CalArgs) -> Result<ExitCode> {
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
-    std::fs::write(&a.out, cal.to_toml_string())
-        .with_context(|| format!("cannot write {}", a.out.display()))?;
+    write_atomic(&a.out, cal.to_toml_string().as_bytes())?;
     eprintln!(
         "{} points -> {} | hard iron ({:.4}, {:.4}, {:.4}) gauss, field {:.4} gauss, RMS relative residual {:.2} %",
         cal.points, a.out.display(), cal.offset[0], cal.offset[1], cal.offset[2], cal.field_strength, 100.0 * cal.rms_relative_residual

@@ -1,11 +1,16 @@
 //! The HTML tuning report: estimate against ground truth per axis and frequency (the
 //! layout of the paper's fig. 10), error over time, the RMS heat map over the
 //! `(k_p, k_b)` grid, the best gains per frequency, and the run's settings.
+//!
+//! Everything is validated and computed before the output folder is touched; the files
+//! are written into a temporary folder beside it, which is renamed to the output folder
+//! on success (or, if the folder exists, each file is renamed into it). A failure leaves
+//! no folder and no partial file behind. Replay errors are errors, never blank charts.
 
 use crate::log::Log;
 use crate::svg::{heat_map, line_chart};
 use crate::tune::{self, Grid, Tuning};
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use controller::estimation::filter::{replay, Estimate};
 use controller::so3::Euler;
 use std::fmt::Write as _;
@@ -17,8 +22,9 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// Estimated roll and pitch over a log with `(k_p, k_b)`.
-fn estimates(log: &Log, k_p: f64, k_b: f64) -> Vec<(f64, f64, [f64; 3])> {
+/// Estimated roll and pitch over a log with `(k_p, k_b)`; a replay error names the log
+/// and the sample.
+fn estimates(log: &Log, k_p: f64, k_b: f64) -> Result<Vec<(f64, f64, [f64; 3])>> {
     let s = &log.settings;
     let cfg = s.estimator_config(k_p, k_b);
     let samples: Vec<_> = log
@@ -27,15 +33,60 @@ fn estimates(log: &Log, k_p: f64, k_b: f64) -> Vec<(f64, f64, [f64; 3])> {
         .map(|r| r.sample(s.mag_calibration.as_ref()))
         .collect();
     let mut out = vec![Estimate::default(); samples.len()];
-    if replay(&cfg, &samples, &mut out).is_err() {
-        return vec![];
-    }
-    out.iter()
+    replay(&cfg, &samples, &mut out).map_err(|(i, e)| {
+        anyhow::anyhow!(
+            "{}: sample {}: replay with k_p = {k_p}, k_b = {k_b} failed: {e}",
+            log.path.display(),
+            i + 1
+        )
+    })?;
+    Ok(out
+        .iter()
         .map(|e| {
             let eu = Euler::from_rotation(&e.r_hat);
             (eu.phi, eu.theta, [e.b_hat.x, e.b_hat.y, e.b_hat.z])
         })
-        .collect()
+        .collect())
+}
+
+/// Writes `files` (name, content) into `dir` atomically: a temporary folder beside `dir`
+/// renamed to `dir`, or, when `dir` already exists, each file via a temporary file in it.
+fn publish(dir: &Path, files: &[(&str, String)]) -> Result<()> {
+    if dir.is_dir() {
+        for (name, text) in files {
+            crate::log::write_atomic(&dir.join(name), text.as_bytes())?;
+        }
+        return Ok(());
+    }
+    if dir.exists() {
+        bail!("{} exists and is not a folder", dir.display());
+    }
+    let parent = dir
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent)
+        .with_context(|| format!("cannot create {}", parent.display()))?;
+    let base = dir
+        .file_name()
+        .with_context(|| format!("{}: not a folder name", dir.display()))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(base);
+    tmp_name.push(format!(".tmp{}", std::process::id()));
+    let tmp = parent.join(tmp_name);
+    let res = (|| -> Result<()> {
+        std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        for (name, text) in files {
+            let p = tmp.join(name);
+            std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+        }
+        std::fs::rename(&tmp, dir)
+            .with_context(|| format!("cannot rename {} to {}", tmp.display(), dir.display()))
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    res
 }
 
 /// Writes `DIR/index.html` and `DIR/summary.json` for `log` with the tuned gains
@@ -47,14 +98,17 @@ pub fn write(
     grid: Grid,
     warmup: f64,
 ) -> Result<Tuning> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let prepared = vec![tune::prepare(log)];
-    let tuning = tune::tune(&prepared, grid, warmup, &|_, _| {});
+    if let Some((kp, kb)) = gains {
+        crate::limits::open_closed("gains k_p", kp, crate::limits::K_P)?;
+        crate::limits::closed("gains k_b", kb, crate::limits::K_B)?;
+    }
+    let prepared = vec![tune::prepare(log)?];
+    let tuning = tune::tune(&prepared, grid, warmup, &|_, _| {})?;
     let (kp, kb) = gains.unwrap_or((tuning.best.k_p, tuning.best.k_b));
-    let tuned = tune::evaluate(&prepared, kp, kb, warmup);
+    let tuned = tune::evaluate(&prepared, kp, kb, warmup)?;
     let s = &log.settings;
-    let est_rec = estimates(log, s.k_p, s.k_b);
-    let est_tuned = estimates(log, kp, kb);
+    let est_rec = estimates(log, s.k_p, s.k_b)?;
+    let est_tuned = estimates(log, kp, kb)?;
 
     let mut h = String::new();
     let _ = write!(h, "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>gimbal_rig report</title><style>body{{font-family:sans-serif;max-width:80em;margin:1.5em auto}}table{{border-collapse:collapse;margin:0.5em 0}}td,th{{border:1px solid #ccc;padding:2px 8px;text-align:left}}h2{{margin-top:1.5em}}</style></head><body>");
@@ -80,15 +134,22 @@ pub fn write(
     );
 
     let _ = write!(h, "<h2>Estimate against ground truth (fig. 10 layout)</h2>");
-    let mut freqs: Vec<f64> = log.rows.iter().map(|r| r.get("freq_hz")).collect();
-    freqs.dedup();
-    for f in &freqs {
-        let idx: Vec<usize> = (0..log.rows.len())
-            .filter(|&i| log.rows[i].get("freq_hz") == *f)
-            .collect();
-        // plot at most the last 5 periods of the segment
+    // rows grouped by frequency in one pass: at most MAX_FREQUENCIES groups (the reader's
+    // and `prepare`'s bound), in order of first appearance
+    let mut groups: Vec<(f64, Vec<usize>)> = Vec::new();
+    for (i, r) in log.rows.iter().enumerate() {
+        let f = r.get("freq_hz");
+        match groups.iter_mut().find(|g| g.0.total_cmp(&f).is_eq()) {
+            Some(g) => g.1.push(i),
+            None => groups.push((f, vec![i])),
+        }
+    }
+    for (f, idx) in groups {
+        let f = &f;
+        // plot at most the last 5 periods of the segment (a static segment, f = 0: all)
         let t_end = idx.last().map(|&i| log.rows[i].v[0]).unwrap_or(0.0);
-        let span = (5.0 / f).min(t_end);
+        let t_start = idx.first().map(|&i| log.rows[i].v[0]).unwrap_or(0.0);
+        let span = if *f > 0.0 { 5.0 / f } else { f64::INFINITY }.min(t_end - t_start);
         let sel: Vec<usize> = idx
             .into_iter()
             .filter(|&i| log.rows[i].v[0] >= t_end - span)
@@ -201,17 +262,18 @@ pub fn write(
         let _ = write!(h, "<tr><td><code>{}</code></td></tr>", esc(line));
     }
     let _ = write!(h, "</table></body></html>");
-    let index = dir.join("index.html");
-    std::fs::write(&index, h).with_context(|| format!("cannot write {}", index.display()))?;
     let summary = serde_json::json!({
         "log": log.path.display().to_string(),
         "recorded": tuning.baseline,
         "tuned": tuned,
         "best_per_frequency": tuning.best_per_frequency,
     });
-    std::fs::write(
-        dir.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
+    publish(
+        dir,
+        &[
+            ("index.html", h),
+            ("summary.json", serde_json::to_string_pretty(&summary)?),
+        ],
     )?;
     Ok(tuning)
 }

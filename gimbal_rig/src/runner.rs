@@ -51,10 +51,39 @@ pub struct Summary {
     pub bus: BusStats,
     /// Final bias estimate (rad/s).
     pub bias: [f64; 3],
-    /// RMS roll and pitch error of the live estimate after the first 5 s (rad).
-    pub rms_error: [f64; 2],
+    /// RMS roll and pitch error of the live estimate after the first [`WARMUP_S`] s (rad);
+    /// `None` when no sample passed the warm-up (a run of 5 s or less).
+    pub rms_error: Option<[f64; 2]>,
     /// Whether torque was switched off at the end.
     pub torque_off: bool,
+}
+
+/// The live RMS error leaves out the first `WARMUP_S` seconds (bias settling).
+pub const WARMUP_S: f64 = 5.0;
+
+/// Starts a run safely: creates the log (and its sidecar) first, so no actuator moves if
+/// an output cannot be opened; then prepares the servos (torque on, move to level). On any
+/// failure after the first servo command, torque is switched off before the error is
+/// returned.
+pub fn start<P: Port>(
+    bus: &mut Bus<P>,
+    settings: &RunSettings,
+    out: &std::path::Path,
+) -> Result<LogWriter> {
+    settings.validate()?;
+    let log = LogWriter::create(out, settings)?;
+    if let Err(e) = prepare(bus, &settings.gimbal, settings.amplitude_deg) {
+        let off = torque_off(bus);
+        anyhow::bail!(
+            "preparing the servos: {e}; torque {}",
+            if off {
+                "switched off"
+            } else {
+                "NOT confirmed off: check the servos"
+            }
+        );
+    }
+    Ok(log)
 }
 
 fn goal_units(g: &Gimbal, settings: &RunSettings, t_seg: f64, f: f64) -> (u16, u16, f64, f64) {
@@ -204,7 +233,7 @@ pub fn run<P: Port, B: I2cBus>(
                 v[19] = eu.psi;
                 v[20..23].copy_from_slice(e.b_hat.as_slice());
                 bias = [e.b_hat.x, e.b_hat.y, e.b_hat.z];
-                if t_imu > 5.0 {
+                if t_imu > WARMUP_S {
                     sq[0] += (eu.phi - roll_t).powi(2);
                     sq[1] += (eu.theta - pitch_t).powi(2);
                     n_sq += 1;
@@ -248,10 +277,7 @@ pub fn run<P: Port, B: I2cBus>(
         period: [pct(0.5), pct(0.99), sorted.last().copied().unwrap_or(0.0)],
         bus: bus.stats,
         bias,
-        rms_error: [
-            (sq[0] / n_sq.max(1) as f64).sqrt(),
-            (sq[1] / n_sq.max(1) as f64).sqrt(),
-        ],
+        rms_error: (n_sq > 0).then(|| [(sq[0] / n_sq as f64).sqrt(), (sq[1] / n_sq as f64).sqrt()]),
         torque_off,
     }
 }

@@ -87,6 +87,48 @@ impl Default for SimConfig {
     }
 }
 
+impl SimConfig {
+    /// Every number finite and in range: noise sigmas and the bias walk in [0, 10] (SI),
+    /// gyro bias components in [-1, 1] rad/s, field, hard iron and soft iron entries in
+    /// [-10, 10] (gauss, dimensionless). The error names the field and the range.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        use crate::limits::closed;
+        let n = &self.noise;
+        closed("sim noise.acc_sigma", n.acc_sigma, (0.0, 10.0))?;
+        closed("sim noise.gyro_sigma", n.gyro_sigma, (0.0, 10.0))?;
+        closed("sim noise.mag_sigma", n.mag_sigma, (0.0, 10.0))?;
+        closed("sim noise.gyro_bias_walk", n.gyro_bias_walk, (0.0, 10.0))?;
+        for (k, b) in n.gyro_bias.iter().enumerate() {
+            closed(
+                &format!("sim noise.gyro_bias[{k}]"),
+                *b,
+                crate::limits::GYRO_BIAS,
+            )?;
+        }
+        let m = &self.magnetic;
+        for k in 0..3 {
+            closed(
+                &format!("sim magnetic.field_nwu[{k}]"),
+                m.field_nwu[k],
+                (-10.0, 10.0),
+            )?;
+            closed(
+                &format!("sim magnetic.hard_iron[{k}]"),
+                m.hard_iron[k],
+                (-10.0, 10.0),
+            )?;
+            for j in 0..3 {
+                closed(
+                    &format!("sim magnetic.soft_iron[{k}][{j}]"),
+                    m.soft_iron[k][j],
+                    (-10.0, 10.0),
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The shared physical state of the simulated rig: the servo bus and its clock.
 pub struct SimRig {
     /// The servos.

@@ -6,8 +6,20 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).abs().max(1e-12);
+/// Most ticks on an axis.
+pub const MAX_TICKS: usize = 12;
+
+/// "Nice" tick positions in `[lo, hi]`: at most [`MAX_TICKS`], each computed from its index
+/// (never by accumulating a step, which at large `|lo|` may not change the value). The span
+/// is floored at a few ulps of the magnitude so the step is always representable; a
+/// non-finite range has no ticks.
+pub fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Vec::new();
+    }
+    let (lo, hi) = (lo.min(hi), lo.max(hi));
+    let mag_floor = lo.abs().max(hi.abs()) * 1e-12;
+    let span = (hi - lo).max(mag_floor).max(1e-12);
     let raw = span / 5.0;
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
@@ -15,11 +27,20 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
         .map(|m| m * mag)
         .find(|s| *s >= raw)
         .unwrap_or(raw);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * step {
+    if !(step.is_finite() && step > 0.0) {
+        return Vec::new();
+    }
+    let first = (lo / step).ceil();
+    let mut out = Vec::with_capacity(MAX_TICKS);
+    for i in 0..MAX_TICKS {
+        let t = (first + i as f64) * step;
+        if t > hi + 1e-9 * step {
+            break;
+        }
+        if out.last().is_some_and(|p| *p >= t) {
+            break; // no longer distinct at this magnitude
+        }
         out.push(t);
-        t += step;
     }
     out
 }
@@ -48,13 +69,20 @@ pub fn line_chart(title: &str, xlabel: &str, ylabel: &str, series: &[Series<'_>]
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
-    if y1 - y0 < 1e-12 {
-        y0 -= 1.0;
-        y1 += 1.0;
-    }
+    // a degenerate range (one point, or all equal) is widened by a representable amount
+    let widen = |a: &mut f64, b: &mut f64| {
+        let min_span = (a.abs().max(b.abs()) * 1e-9).max(1e-12);
+        if *b - *a < min_span {
+            let d = (a.abs().max(b.abs()) * 1e-3).max(1.0);
+            *a -= d;
+            *b += d;
+        }
+    };
+    widen(&mut x0, &mut x1);
+    widen(&mut y0, &mut y1);
     let pad = (y1 - y0) * 0.05;
     let (y0, y1) = (y0 - pad, y1 + pad);
-    let sx = |x: f64| l + (x - x0) / (x1 - x0).max(1e-12) * (w - l - r);
+    let sx = |x: f64| l + (x - x0) / (x1 - x0) * (w - l - r);
     let sy = |y: f64| h - b - (y - y0) / (y1 - y0) * (h - t - b);
     let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">");
     s.push_str(&format!(
@@ -239,4 +267,45 @@ pub fn heat_map(
     ));
     s.push_str("</svg>");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_bounded_and_distinct_at_any_magnitude() {
+        // before: a degenerate range at t >= ~3000 s looped forever adding a step too
+        // small to change t
+        for &(lo, hi) in &[
+            (3000.0, 3000.0),
+            (3000.0, 3000.0 + 1e-13),
+            (1e15, 1e15),
+            (-1e300, 1e300),
+            (0.0, 0.0),
+            (5e-324, 1e-323),
+            (f64::MAX / 2.0, f64::MAX),
+            (1.0, 0.0),
+            (f64::NAN, 1.0),
+            (0.0, f64::INFINITY),
+        ] {
+            let t = ticks(lo, hi);
+            assert!(t.len() <= MAX_TICKS, "{lo}..{hi}: {} ticks", t.len());
+            assert!(t.windows(2).all(|w| w[0] < w[1]), "{lo}..{hi}: {t:?}");
+        }
+        assert_eq!(ticks(0.0, 10.0), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
+    }
+
+    #[test]
+    fn a_chart_of_one_late_point_is_made() {
+        let s = line_chart("x", "t", "y", &[("a", "#000", vec![(3000.0, 1.0)])]);
+        assert!(s.ends_with("</svg>"));
+        let s = line_chart(
+            "x",
+            "t",
+            "y",
+            &[("a", "#000", vec![(1e16, 1e16), (1e16, 1e16)])],
+        );
+        assert!(s.ends_with("</svg>"));
+    }
 }

@@ -242,7 +242,7 @@ fn tuned_gains_beat_the_papers_on_simulated_data() {
         None,
     );
     let lg = log::read(&p).unwrap();
-    let prepared = vec![tune::prepare(&lg)];
+    let prepared = vec![tune::prepare(&lg).unwrap()];
     let t = tune::tune(
         &prepared,
         Grid {
@@ -251,7 +251,8 @@ fn tuned_gains_beat_the_papers_on_simulated_data() {
         },
         5.0,
         &|_, _| {},
-    );
+    )
+    .unwrap();
     assert!(
         t.best.objective() < 0.5 * t.baseline.objective(),
         "tuned {} vs paper {}",
@@ -266,7 +267,7 @@ fn tuned_gains_beat_the_papers_on_simulated_data() {
         .fold(f64::INFINITY, f64::min);
     assert!(t.best.objective() <= grid_best);
     assert_eq!(t.best_per_frequency.len(), 3);
-    let toml_text = tune::gains_toml(&t, &["tune.csv".into()]);
+    let toml_text = tune::gains_toml(&t, &["tune.csv".into()]).unwrap();
     let v: toml::Table = toml::from_str(&toml_text).unwrap();
     assert!((v["k_p"].as_float().unwrap() - t.best.k_p).abs() < 1e-12);
     assert!(
