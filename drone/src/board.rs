@@ -183,57 +183,69 @@ pub struct LinkStats {
     pub skipped: u64,
 }
 
-/// Incremental parser.
+/// Incremental link parser. Linear in the bytes fed: a cursor walks the buffer and the
+/// consumed prefix is dropped once per [`Parser::feed`] (what is left then is shorter than
+/// a frame, so at most `MAX_PAYLOAD + 6` bytes are moved per call).
 #[derive(Default, Debug)]
 pub struct Parser {
     buf: Vec<u8>,
     /// Counters.
     pub stats: LinkStats,
+    moved: u64,
 }
 
 impl Parser {
     /// Feeds bytes; appends the valid messages found.
     pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Message>) {
         self.buf.extend_from_slice(bytes);
+        let mut head = 0usize;
         loop {
-            let Some(start) = (0..self.buf.len().saturating_sub(1))
-                .find(|&i| self.buf[i] == SYNC[0] && self.buf[i + 1] == SYNC[1])
-            else {
-                let keep = usize::from(self.buf.last() == Some(&SYNC[0]));
-                self.stats.skipped += (self.buf.len() - keep) as u64;
-                self.buf.drain(..self.buf.len() - keep);
-                return;
+            let b = &self.buf[head..];
+            let Some(start) = b.windows(2).position(|w| w == SYNC) else {
+                let keep = usize::from(b.last() == Some(&SYNC[0]));
+                self.stats.skipped += (b.len() - keep) as u64;
+                head += b.len() - keep;
+                break;
             };
             self.stats.skipped += start as u64;
-            self.buf.drain(..start);
-            if self.buf.len() < 4 {
-                return;
+            head += start;
+            let b = &self.buf[head..];
+            if b.len() < 4 {
+                break;
             }
-            let len = self.buf[2] as usize;
+            let len = b[2] as usize;
             if len > MAX_PAYLOAD {
                 self.stats.malformed += 1;
-                self.buf.drain(..2);
+                head += 2;
                 continue;
             }
             let total = 4 + len + 2;
-            if self.buf.len() < total {
-                return;
+            if b.len() < total {
+                break;
             }
-            let crc = u16::from_le_bytes([self.buf[total - 2], self.buf[total - 1]]);
-            if crc16(&self.buf[2..total - 2]) != crc {
+            let crc = u16::from_le_bytes([b[total - 2], b[total - 1]]);
+            if crc16(&b[2..total - 2]) != crc {
                 self.stats.crc_errors += 1;
-                self.buf.drain(..2);
+                head += 2;
                 continue;
             }
-            match Message::decode(self.buf[3], &self.buf[4..4 + len]) {
+            match Message::decode(b[3], &b[4..4 + len]) {
                 Some(m) => {
                     self.stats.messages += 1;
                     out.push(m);
                 }
                 None => self.stats.malformed += 1,
             }
-            self.buf.drain(..total);
+            head += total;
         }
+        self.moved += (self.buf.len() - head) as u64;
+        self.buf.drain(..head);
+    }
+
+    /// Bytes moved inside the buffer so far (a work counter: at most `MAX_PAYLOAD + 6` per
+    /// `feed`).
+    pub fn moved(&self) -> u64 {
+        self.moved
     }
 }
 
@@ -305,5 +317,40 @@ mod tests {
         assert_eq!(p.stats.crc_errors, 2); // the corrupted one, and the truncated one swallowing the next bytes
         assert_eq!(p.stats.malformed, 1);
         assert!(p.stats.skipped > 0);
+    }
+
+    /// A 1 MB feed: before, each resync drained the buffer's front (`drain(..2)` per bad
+    /// header), quadratic. Now the work counter shows a bounded move per feed.
+    #[test]
+    fn a_megabyte_feed_is_linear_and_loses_no_frame() {
+        let good = Message::Heartbeat { seq: 7 }.encode();
+        let mut feed = Vec::new();
+        let mut frames = 0;
+        while feed.len() < 1 << 20 {
+            // AA 55 headers with bad CRCs and impossible lengths
+            for _ in 0..20 {
+                feed.extend_from_slice(&[0xAA, 0x55, 0x01, 0x02, 0x00, 0x00, 0x00]);
+                feed.extend_from_slice(&[0xAA, 0x55, 0xFF]);
+            }
+            feed.extend_from_slice(&[0x00; 8]);
+            feed.extend_from_slice(&good);
+            frames += 1;
+        }
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        p.feed(&feed, &mut out);
+        assert_eq!(out.len(), frames);
+        assert!(out.iter().all(|m| *m == Message::Heartbeat { seq: 7 }));
+        assert!(p.moved() <= (MAX_PAYLOAD + 6) as u64, "moved {}", p.moved());
+        assert!(p.stats.crc_errors > 0 && p.stats.malformed > 0);
+        let mut q = Parser::default();
+        let mut out = Vec::new();
+        let mut calls = 0u64;
+        for c in feed.chunks(33) {
+            q.feed(c, &mut out);
+            calls += 1;
+        }
+        assert_eq!(out.len(), frames);
+        assert!(q.moved() <= (MAX_PAYLOAD + 6) as u64 * calls);
     }
 }

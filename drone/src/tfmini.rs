@@ -38,7 +38,9 @@ impl Frame {
     }
 }
 
-/// Incremental frame parser.
+/// Incremental frame parser. Linear in the bytes fed: it walks a cursor over its buffer
+/// and drops the consumed prefix once per [`Parser::feed`] (what is left then is shorter
+/// than a frame, so at most 9 bytes are moved per call).
 #[derive(Default, Debug)]
 pub struct Parser {
     buf: Vec<u8>,
@@ -46,32 +48,34 @@ pub struct Parser {
     pub bad_checksum: u64,
     /// Bytes skipped while resynchronising.
     pub skipped: u64,
+    moved: u64,
 }
 
 impl Parser {
     /// Feeds bytes; returns the complete valid frames found.
     pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Frame>) {
         self.buf.extend_from_slice(bytes);
+        let mut head = 0usize;
         loop {
-            let Some(start) = (0..self.buf.len().saturating_sub(1))
-                .find(|&i| self.buf[i] == 0x59 && self.buf[i + 1] == 0x59)
-            else {
-                let keep = usize::from(self.buf.last() == Some(&0x59));
-                self.skipped += (self.buf.len() - keep) as u64;
-                self.buf.drain(..self.buf.len() - keep);
-                return;
+            let b = &self.buf[head..];
+            let Some(start) = b.windows(2).position(|w| w == [0x59, 0x59]) else {
+                let keep = usize::from(b.last() == Some(&0x59));
+                self.skipped += (b.len() - keep) as u64;
+                head += b.len() - keep;
+                break;
             };
             self.skipped += start as u64;
-            self.buf.drain(..start);
-            if self.buf.len() < 9 {
-                return;
+            head += start;
+            let b = &self.buf[head..];
+            if b.len() < 9 {
+                break;
             }
-            let f = &self.buf[..9];
+            let f = &b[..9];
             let sum = f[..8].iter().fold(0u8, |a, x| a.wrapping_add(*x));
             if sum != f[8] {
                 self.bad_checksum += 1;
                 self.skipped += 1;
-                self.buf.remove(0);
+                head += 1;
                 continue;
             }
             out.push(Frame {
@@ -79,8 +83,15 @@ impl Parser {
                 strength: u16::from_le_bytes([f[4], f[5]]),
                 temp_raw: u16::from_le_bytes([f[6], f[7]]),
             });
-            self.buf.drain(..9);
+            head += 9;
         }
+        self.moved += (self.buf.len() - head) as u64;
+        self.buf.drain(..head);
+    }
+
+    /// Bytes moved inside the buffer so far (a work counter: at most 9 per `feed`).
+    pub fn moved(&self) -> u64 {
+        self.moved
     }
 }
 
@@ -153,5 +164,40 @@ mod tests {
             p.feed(&[b], &mut out);
         }
         assert_eq!(out.len(), 1);
+    }
+
+    /// A 1 MB feed: before, every skipped byte shifted the buffer (`remove(0)`), quadratic
+    /// (seconds for 1 MB). Now the work counter shows at most 9 bytes moved per feed.
+    #[test]
+    fn a_megabyte_feed_is_linear_and_loses_no_frame() {
+        let good = Frame {
+            dist_cm: 60,
+            strength: 700,
+            temp_raw: 2248,
+        }
+        .encode();
+        let mut feed = Vec::new();
+        let mut frames = 0;
+        while feed.len() < 1 << 20 {
+            // a run of 59 bytes: each 59 59 is a header with a bad checksum
+            feed.extend_from_slice(&[0x59; 200]);
+            feed.extend_from_slice(&[0x00; 8]);
+            feed.extend_from_slice(&good);
+            frames += 1;
+        }
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        p.feed(&feed, &mut out);
+        assert_eq!(out.len(), frames);
+        assert!(p.moved() <= 9, "moved {}", p.moved());
+        let mut q = Parser::default();
+        let mut out = Vec::new();
+        let mut calls = 0u64;
+        for c in feed.chunks(61) {
+            q.feed(c, &mut out);
+            calls += 1;
+        }
+        assert_eq!(out.len(), frames);
+        assert!(q.moved() <= 9 * calls);
     }
 }

@@ -156,74 +156,109 @@ pub enum Parsed {
 /// counted as a resync; a bad checksum drops the frame's first byte and searches again.
 #[derive(Default, Debug)]
 pub struct Parser {
+    /// Received bytes; those before `head` are consumed.
     buf: Vec<u8>,
-    /// Bytes skipped while looking for a header.
+    /// Start of the unconsumed bytes. Consuming advances it (O(1)); the consumed prefix is
+    /// dropped only once it is at least half the buffer, so each byte is moved at most
+    /// once on average and a feed of `n` bytes costs O(n) in total.
+    head: usize,
+    /// Bytes skipped while resynchronising.
     pub skipped: u64,
+    moved: u64,
 }
 
 impl Parser {
+    /// Bytes moved by compaction so far (a work counter: at most the bytes fed, which the
+    /// regression test asserts).
+    pub fn moved(&self) -> u64 {
+        self.moved
+    }
+
     /// Appends received bytes.
     pub fn feed(&mut self, bytes: &[u8]) {
+        self.compact();
         self.buf.extend_from_slice(bytes);
     }
 
-    /// Forgets buffered bytes.
+    /// Drops everything pending.
     pub fn clear(&mut self) {
         self.buf.clear();
+        self.head = 0;
     }
 
-    /// Bytes waiting.
+    /// Bytes pending.
     pub fn pending(&self) -> usize {
-        self.buf.len()
+        self.buf.len() - self.head
     }
 
-    /// The next packet, if a complete frame is buffered.
+    fn compact(&mut self) {
+        if self.head > 0 && self.head * 2 >= self.buf.len() {
+            self.moved += (self.buf.len() - self.head) as u64;
+            self.buf.drain(..self.head);
+            self.head = 0;
+        }
+    }
+
+    fn consume(&mut self, n: usize) {
+        self.head += n;
+    }
+
+    /// The next frame, `BadChecksum` for a corrupted one (one byte is skipped and the
+    /// search goes on), or `None` when more bytes are needed. Each call does work
+    /// proportional to the bytes it consumes plus at most one frame (259 bytes).
     pub fn next_packet(&mut self) -> Option<Parsed> {
         loop {
+            let b = &self.buf[self.head..];
             // find FF FF followed by an ID that is not FF (a third FF shifts the header)
-            let start = (0..self.buf.len().saturating_sub(1))
-                .find(|&i| self.buf[i] == 0xFF && self.buf[i + 1] == 0xFF);
+            let start = b.windows(2).position(|w| w[0] == 0xFF && w[1] == 0xFF);
             let Some(start) = start else {
                 // keep a trailing FF: it may start a header
-                let keep = usize::from(self.buf.last() == Some(&0xFF));
-                self.skipped += (self.buf.len() - keep) as u64;
-                self.buf.drain(..self.buf.len() - keep);
+                let keep = usize::from(b.last() == Some(&0xFF));
+                let n = b.len() - keep;
+                self.skipped += n as u64;
+                self.consume(n);
+                self.compact();
                 return None;
             };
             if start > 0 {
                 self.skipped += start as u64;
-                self.buf.drain(..start);
+                self.consume(start);
             }
-            if self.buf.len() < 4 {
+            let b = &self.buf[self.head..];
+            if b.len() < 4 {
+                self.compact();
                 return None;
             }
-            if self.buf[2] == 0xFF {
+            if b[2] == 0xFF {
                 self.skipped += 1;
-                self.buf.remove(0);
+                self.consume(1);
                 continue;
             }
-            let len = self.buf[3] as usize;
+            let len = b[3] as usize;
             if len < 2 {
                 self.skipped += 2;
-                self.buf.drain(..2);
+                self.consume(2);
                 continue;
             }
             let total = 4 + len;
-            if self.buf.len() < total {
+            if b.len() < total {
+                self.compact();
                 return None;
             }
-            let frame: Vec<u8> = self.buf[..total].to_vec();
+            let frame = &b[..total];
             if checksum(&frame[2..total - 1]) != frame[total - 1] {
+                let id = frame[2];
                 self.skipped += 1;
-                self.buf.remove(0);
-                return Some(Parsed::BadChecksum(frame[2]));
+                self.consume(1);
+                return Some(Parsed::BadChecksum(id));
             }
-            self.buf.drain(..total);
-            return Some(Parsed::Packet(Packet {
+            let pkt = Packet {
                 id: frame[2],
                 code: frame[4],
                 params: frame[5..total - 1].to_vec(),
-            }));
+            };
+            self.consume(total);
+            return Some(Parsed::Packet(pkt));
         }
     }
 }
@@ -294,5 +329,60 @@ mod tests {
             p.feed(&[*b]);
         }
         assert!(matches!(p.next_packet(), Some(Parsed::Packet(_))));
+    }
+
+    /// A 1 MB feed: before, every skipped byte shifted the whole buffer (`remove(0)`), a
+    /// quadratic cost (6-10 s). Now the work counter shows each byte moved at most once.
+    #[test]
+    fn a_megabyte_feed_is_linear_and_loses_no_frame() {
+        let good = frame(1, 0, &[0x20, 0x02]);
+        let mut feed = Vec::new();
+        let mut state = 12345u32;
+        let mut frames = 0;
+        while feed.len() < 1 << 20 {
+            // random garbage without FF, then a run of FF (the worst case of the old
+            // resync: one `remove(0)` per byte); `FF FF 00 00` is a header of length 0,
+            // skipped, so the valid frame after it is found intact
+            for _ in 0..100 {
+                state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+                feed.push(((state >> 16) as u8).min(0xFE));
+            }
+            feed.extend_from_slice(&[0xFF; 100]);
+            feed.extend_from_slice(&[0x00, 0x00]);
+            feed.extend_from_slice(&good);
+            frames += 1;
+        }
+        let mut p = Parser::default();
+        let mut got = 0;
+        // one big feed, then drain; and the same in small pieces
+        p.feed(&feed);
+        while let Some(x) = p.next_packet() {
+            if x == Parsed::Packet(Packet {
+                id: 1,
+                code: 0,
+                params: vec![0x20, 0x02],
+            }) {
+                got += 1;
+            }
+        }
+        assert_eq!(got, frames);
+        assert!(p.moved() <= feed.len() as u64, "moved {} bytes", p.moved());
+        let mut q = Parser::default();
+        let mut got = 0;
+        for chunk in feed.chunks(97) {
+            q.feed(chunk);
+            while let Some(x) = q.next_packet() {
+                if matches!(x, Parsed::Packet(ref k) if k.id == 1 && k.params == [0x20, 0x02]) {
+                    got += 1;
+                }
+            }
+        }
+        assert_eq!(got, frames);
+        assert!(
+            q.moved() <= 2 * feed.len() as u64,
+            "moved {} bytes",
+            q.moved()
+        );
+        assert!(q.pending() < 300);
     }
 }
