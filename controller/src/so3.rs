@@ -5,7 +5,7 @@
 //! to inertial; Euler angles are ZYX, `R = Rz(psi) Ry(theta) Rx(phi)`.
 
 use crate::math::{abs, atan2, clamp, cos, sin, sqrt};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 /// A 3-vector of `f64`.
 pub type Vec3 = Vector3<f64>;
@@ -87,10 +87,75 @@ pub fn log(r: &Mat3) -> Vec3 {
     s * t
 }
 
-/// The closest rotation to `m` (in the Frobenius norm), by Mueller's iterative method.
-/// Used to re-project a numerically drifted rotation; `m` must be finite.
+/// Most iterations of the eigen-solver in [`project`] (and of its power-iteration
+/// fallback): the work of a projection is bounded whatever the input.
+pub const PROJECT_MAX_ITER: usize = 100;
+
+/// The closest rotation to `m` in the Frobenius norm: the rotation `R` that maximises
+/// `tr(R^T m)`, found as the unit quaternion of the largest eigenvalue of the symmetric
+/// 4 x 4 matrix `N(m)` with `q^T N q = tr(R(q)^T m)` (Horn 1987; Bar-Itzhack 2000). Used to
+/// re-project a numerically drifted rotation.
+///
+/// Bounded for every input: `m` is first scaled by its largest entry (the closest rotation
+/// of `c m` is that of `m` for `c > 0`), so entries of 1e300 or 1e-300 do not overflow or
+/// underflow; the eigen-solver stops after [`PROJECT_MAX_ITER`] sweeps, then a bounded
+/// power iteration takes over. A matrix with a non-finite entry, or zero, gives the
+/// identity. (Mueller's method, used before, never returned on a finite matrix with one
+/// entry of 1e18: its perturbation loop waits for a change below the rounding of `|m|^2`.)
 pub fn project(m: &Mat3) -> Mat3 {
-    Rotation3::from_matrix_eps(m, 1e-15, 200, Rotation3::identity()).into_inner()
+    let s = m.iter().fold(0.0f64, |a, x| a.max(abs(*x)));
+    if !s.is_finite() || s == 0.0 || m.iter().any(|x| !x.is_finite()) {
+        return Mat3::identity();
+    }
+    let a = m / s;
+    let (m00, m01, m02) = (a[(0, 0)], a[(0, 1)], a[(0, 2)]);
+    let (m10, m11, m12) = (a[(1, 0)], a[(1, 1)], a[(1, 2)]);
+    let (m20, m21, m22) = (a[(2, 0)], a[(2, 1)], a[(2, 2)]);
+    // quaternion order (w, x, y, z)
+    #[rustfmt::skip]
+    let n = nalgebra::Matrix4::new(
+        m00 + m11 + m22, m21 - m12, m02 - m20, m10 - m01,
+        m21 - m12, m00 - m11 - m22, m01 + m10, m02 + m20,
+        m02 - m20, m01 + m10, -m00 + m11 - m22, m12 + m21,
+        m10 - m01, m02 + m20, m12 + m21, -m00 - m11 + m22,
+    );
+    let q = match nalgebra::SymmetricEigen::try_new(n, f64::EPSILON, PROJECT_MAX_ITER) {
+        Some(e) => {
+            let mut k = 0;
+            for i in 1..4 {
+                if e.eigenvalues[i] > e.eigenvalues[k] {
+                    k = i;
+                }
+            }
+            e.eigenvectors.column(k).into_owned()
+        }
+        None => {
+            // power iteration on N + c I (c >= |N|, so positive semi-definite)
+            let c = n.norm() + 1.0;
+            let shifted = n + nalgebra::Matrix4::identity() * c;
+            let mut q = nalgebra::Vector4::new(1.0, 0.0, 0.0, 0.0);
+            for _ in 0..PROJECT_MAX_ITER {
+                let next = shifted * q;
+                let len = next.norm();
+                if !(len.is_finite() && len > 0.0) {
+                    break;
+                }
+                q = next / len;
+            }
+            q
+        }
+    };
+    let len = q.norm();
+    if !(len.is_finite() && len > 0.0) {
+        return Mat3::identity();
+    }
+    let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        q[0] / len,
+        q[1] / len,
+        q[2] / len,
+        q[3] / len,
+    ));
+    q.to_rotation_matrix().into_inner()
 }
 
 /// `|R^T R - I|_F + |det R - 1|`: how far `r` is from SO(3).
@@ -249,7 +314,7 @@ mod tests {
         assert!(close(&exp(&Vec3::new(0.0, 0.0, 3.0)), &rot_z(3.0), 1e-15));
         // small-angle branch against nalgebra's own exponential
         let w = Vec3::new(3e-5, -2e-5, 1e-5);
-        let reference = Rotation3::new(w).into_inner();
+        let reference = nalgebra::Rotation3::new(w).into_inner();
         assert!(close(&exp(&w), &reference, 1e-15));
     }
 
@@ -307,5 +372,58 @@ mod tests {
         assert!(orthogonality_error(&p) < 1e-13);
         assert!((p - r).norm() < 1e-3);
         assert!(close(&project(&r), &r, 1e-14));
+    }
+
+    #[test]
+    fn projection_is_bounded_and_exact_for_huge_and_tiny_entries() {
+        // before: never returned on a finite matrix with one entry of 1e18
+        let mut m = Mat3::identity();
+        m[(0, 1)] = 1e18;
+        let p = project(&m);
+        assert!(orthogonality_error(&p) < 1e-12, "{p}");
+        let r = Euler::new(0.3, -0.7, 2.0).to_rotation();
+        for scale in [1e-300, 1e-150, 1e-20, 1.0, 1e20, 1e150, 1e300] {
+            let p = project(&(r * scale));
+            assert!(close(&p, &r, 1e-13), "scale {scale}: {p}");
+        }
+        // a reflection and a singular matrix still give a rotation
+        for m in [
+            Mat3::new(-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+            Mat3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 3.0, 6.0, 9.0),
+            Mat3::zeros(),
+        ] {
+            assert!(orthogonality_error(&project(&m)) < 1e-12);
+        }
+        assert_eq!(project(&Mat3::from_element(f64::NAN)), Mat3::identity());
+    }
+
+    /// The projection maximises `tr(R^T m)` (hence minimises `|m - R|_F`) over rotations:
+    /// checked against the rotations near it, for random finite matrices of any scale.
+    #[test]
+    fn projection_property_random_scales() {
+        let mut state = 0x2545F4914F6CDD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for case in 0..2000 {
+            let mut m = Mat3::from_fn(|_, _| next());
+            // one entry huge or tiny, the rest ordinary
+            let e = 10f64.powi((next() * 300.0) as i32);
+            m[(case % 3, (case / 3) % 3)] *= e;
+            let p = project(&m);
+            assert!(orthogonality_error(&p) < 1e-12, "{m} -> {p}");
+            let s = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let score = |r: &Mat3| (r.transpose() * (m / s)).trace();
+            let best = score(&p);
+            for axis in [Vec3::x(), Vec3::y(), Vec3::z()] {
+                for d in [1e-4, -1e-4] {
+                    let q = p * exp(&(axis * d));
+                    assert!(score(&q) <= best + 1e-12, "{m}: not a maximum");
+                }
+            }
+        }
     }
 }
