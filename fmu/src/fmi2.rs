@@ -6,7 +6,7 @@
 //! [`export_fmu!`](crate::export_fmu) turns a [`Model`] into the exported `fmi2*` symbols.
 
 use crate::model::{Causality, Model, VarType, Variability};
-use std::collections::HashSet;
+use std::collections::HashMap;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
@@ -155,26 +155,53 @@ pub struct Instance<M: Model> {
 // logger; FMI forbids concurrent calls on one instance, so moving an instance is sound.
 unsafe impl<M: Model> Send for Instance<M> {}
 
-static LIVE: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
-static STATES: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
+/// A handle registry: handle -> the leaked `Box` it stands for.
+///
+/// A handle given to the master (an `fmi2Component` or an `fmi2FMUstate`) is not the
+/// address of the object but of a small cell (a `u64` serial number) that is allocated for
+/// it and **never freed**, so its address is never handed out again. A freed handle is
+/// removed from the map and stays rejected for the life of the process, even after the
+/// allocator reuses the object's memory for a new instance (before, the handle was the
+/// object's address: after free + instantiate it usually equalled the new one and a
+/// `fmi2DoStep` through the stale handle returned OK). The cost is bounded: 8 bytes per
+/// instantiate or saved state (1 million instantiations leak 8 MB).
+type Registry = Mutex<Option<HashMap<usize, usize>>>;
 
-fn registry_add(set: &Mutex<Option<HashSet<usize>>>, p: usize) {
+static LIVE: Registry = Mutex::new(None);
+static STATES: Registry = Mutex::new(None);
+static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+/// Registers `target` and returns a fresh, never reused handle for it.
+fn registry_add(set: &Registry, target: usize) -> *mut c_void {
+    let cell: &'static mut u64 = Box::leak(Box::new(
+        SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+    ));
+    let handle = cell as *mut u64 as usize;
     set.lock()
         .unwrap_or_else(|e| e.into_inner())
-        .get_or_insert_with(HashSet::new)
-        .insert(p);
+        .get_or_insert_with(HashMap::new)
+        .insert(handle, target);
+    handle as *mut c_void
 }
-fn registry_has(set: &Mutex<Option<HashSet<usize>>>, p: usize) -> bool {
+/// The object behind a live handle.
+fn registry_get(set: &Registry, handle: *mut c_void) -> Option<usize> {
+    if handle.is_null() {
+        return None;
+    }
     set.lock()
         .unwrap_or_else(|e| e.into_inner())
         .as_ref()
-        .is_some_and(|s| s.contains(&p))
+        .and_then(|s| s.get(&(handle as usize)).copied())
 }
-fn registry_remove(set: &Mutex<Option<HashSet<usize>>>, p: usize) -> bool {
+/// Unregisters a handle; returns the object it stood for.
+fn registry_remove(set: &Registry, handle: *mut c_void) -> Option<usize> {
+    if handle.is_null() {
+        return None;
+    }
     set.lock()
         .unwrap_or_else(|e| e.into_inner())
         .as_mut()
-        .is_some_and(|s| s.remove(&p))
+        .and_then(|s| s.remove(&(handle as usize)))
 }
 
 /// Parses an FMI 2.0 resource location: `file:///abs/path`, `file:/abs/path`,
@@ -297,16 +324,16 @@ fn with<M: Model>(
     call: &str,
     f: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> Status {
-    if c.is_null() || !registry_has(&LIVE, c as usize) {
+    let Some(p) = registry_get(&LIVE, c) else {
         eprintln!(
             "{}: {call}: instance handle is NULL or not a live instance",
             M::IDENTIFIER
         );
         return ERROR;
-    }
-    // SAFETY: `c` is in the live set, so it is a `Box<Instance<M>>` leaked by
+    };
+    // SAFETY: `c` is a live handle, so `p` is the `Box<Instance<M>>` leaked by
     // `instantiate` and not yet freed; FMI gives one caller at a time per instance.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
+    let inst = unsafe { &mut *(p as *mut Instance<M>) };
     if inst.state == ST_FATAL {
         return FATAL;
     }
@@ -440,21 +467,20 @@ pub unsafe fn instantiate<M: Model>(
             "logEvents",
             &format!("fmi2Instantiate: {} {want}", M::IDENTIFIER),
         );
-        let p = Box::into_raw(Box::new(inst)) as *mut c_void;
-        registry_add(&LIVE, p as usize);
-        p
+        let p = Box::into_raw(Box::new(inst)) as usize;
+        registry_add(&LIVE, p)
     })
 }
 
 /// `fmi2FreeInstance`: NULL, unknown and already freed handles are ignored.
 pub fn free_instance<M: Model>(c: *mut c_void) {
     guarded((), || {
-        if c.is_null() || !registry_remove(&LIVE, c as usize) {
+        let Some(p) = registry_remove(&LIVE, c) else {
             return;
-        }
-        // SAFETY: the handle was live (just removed from the set), so it is the leaked
-        // `Box<Instance<M>>` from `instantiate`, freed exactly once here.
-        let inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
+        };
+        // SAFETY: the handle was live (just removed from the registry), so `p` is the
+        // leaked `Box<Instance<M>>` from `instantiate`, freed exactly once here.
+        let inst = unsafe { Box::from_raw(p as *mut Instance<M>) };
         inst.log(OK, "logEvents", "fmi2FreeInstance");
         drop(inst);
     })
@@ -970,16 +996,15 @@ pub unsafe fn get_fmu_state<M: Model>(c: *mut c_void, out: *mut *mut c_void) -> 
         // SAFETY: non-NULL, valid per the caller's contract.
         let existing = unsafe { *out };
         let snapshot = Box::new(inst.clone());
-        if !existing.is_null() && registry_has(&STATES, existing as usize) {
+        if let Some(p) = registry_get(&STATES, existing) {
             // overwrite a state the importer passes back in
-            // SAFETY: a live state pointer is a leaked `Box<Instance<M>>`.
-            unsafe { *(existing as *mut Instance<M>) = *snapshot };
+            // SAFETY: the object of a live state handle is a leaked `Box<Instance<M>>`.
+            unsafe { *(p as *mut Instance<M>) = *snapshot };
             return OK;
         }
-        let p = Box::into_raw(snapshot) as *mut c_void;
-        registry_add(&STATES, p as usize);
+        let h = registry_add(&STATES, Box::into_raw(snapshot) as usize);
         // SAFETY: non-NULL, valid per the caller's contract.
-        unsafe { *out = p };
+        unsafe { *out = h };
         OK
     })
 }
@@ -990,11 +1015,11 @@ pub fn set_fmu_state<M: Model>(c: *mut c_void, s: *mut c_void) -> Status {
         if let Err(st) = inst.check("fmi2SetFMUstate", mask::FMU_STATE) {
             return st;
         }
-        if s.is_null() || !registry_has(&STATES, s as usize) {
+        let Some(p) = registry_get(&STATES, s) else {
             return inst.error("fmi2SetFMUstate: not a live FMU state of this FMU");
-        }
-        // SAFETY: a live state pointer is a leaked `Box<Instance<M>>`.
-        let saved = unsafe { &*(s as *const Instance<M>) };
+        };
+        // SAFETY: the object of a live state handle is a leaked `Box<Instance<M>>`.
+        let saved = unsafe { &*(p as *const Instance<M>) };
         restore(inst, saved);
         OK
     })
@@ -1026,11 +1051,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: *mut c_void, s: *mut *mut c_void) -> S
         if p.is_null() {
             return OK;
         }
-        if !registry_remove(&STATES, p as usize) {
+        let Some(obj) = registry_remove(&STATES, p) else {
             return inst.error("fmi2FreeFMUstate: not a live FMU state (already freed?)");
-        }
-        // SAFETY: it was live, so it is a leaked `Box<Instance<M>>`, freed once here.
-        drop(unsafe { Box::from_raw(p as *mut Instance<M>) });
+        };
+        // SAFETY: it was live, so `obj` is a leaked `Box<Instance<M>>`, freed once here.
+        drop(unsafe { Box::from_raw(obj as *mut Instance<M>) });
         // SAFETY: non-NULL, valid per the caller's contract.
         unsafe { *s = std::ptr::null_mut() };
         OK
@@ -1096,25 +1121,68 @@ fn deserialize_state<M: Model>(bytes: &[u8], into: &mut Instance<M>) -> Result<(
         .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
         .collect();
     let at = |i: usize| nums.get(i).copied().ok_or_else(|| "truncated".to_string());
-    let nvals = at(5)? as usize;
-    if nvals != M::variables().len() {
-        return Err("variable count differs".into());
+    let vars = M::variables();
+    if at(5)? != vars.len() as f64 {
+        return Err(format!(
+            "variable count {} differs from this model's {}",
+            at(5)?,
+            vars.len()
+        ));
     }
+    let nvals = vars.len();
     let values = nums.get(6..6 + nvals).ok_or("truncated")?.to_vec();
-    let mlen = at(6 + nvals)? as usize;
-    let model_data = nums.get(7 + nvals..7 + nvals + mlen).ok_or("truncated")?;
+    let mlen_f = at(6 + nvals)?;
+    if mlen_f != nums.len() as f64 - (7 + nvals) as f64 {
+        return Err(format!(
+            "model data length {mlen_f} does not match the {} numbers present",
+            nums.len() - (7 + nvals)
+        ));
+    }
+    let model_data = &nums[7 + nvals..];
+    for (name, x) in [
+        ("t0", at(1)?),
+        ("t", at(2)?),
+        ("last successful time", at(4)?),
+    ] {
+        if !x.is_finite() {
+            return Err(format!("state: {name} = {x} is not finite"));
+        }
+    }
+    let stop = at(3)?;
+    if stop.is_infinite() {
+        return Err(format!("state: stop time = {stop} is not finite"));
+    }
+    for (v, x) in vars.iter().zip(&values) {
+        let ok = match v.ty {
+            VarType::Real => true,
+            VarType::Integer => {
+                x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(x)
+            }
+            VarType::Boolean => *x == 0.0 || *x == 1.0,
+        };
+        if !ok {
+            return Err(format!(
+                "state: `{}` = {x} is not a valid {}",
+                v.name,
+                expected(v.ty)
+            ));
+        }
+    }
+    M::validate_state(&values, model_data)?;
     let mut model = into.model.clone();
     model.load(&values, model_data)?;
-    let state = at(0)? as u32;
-    if ![
-        INSTANTIATED,
-        INIT,
-        STEP_COMPLETE,
-        STEP_FAILED,
-        ST_TERMINATED,
-        ST_ERROR,
-    ]
-    .contains(&state)
+    let state_f = at(0)?;
+    let state = state_f as u32;
+    if state_f != f64::from(state)
+        || ![
+            INSTANTIATED,
+            INIT,
+            STEP_COMPLETE,
+            STEP_FAILED,
+            ST_TERMINATED,
+            ST_ERROR,
+        ]
+        .contains(&state)
     {
         return Err(format!("bad instance state {state}"));
     }
@@ -1138,11 +1206,11 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> Status {
     with::<M>(c, "fmi2SerializedFMUstateSize", |inst| {
-        if s.is_null() || !registry_has(&STATES, s as usize) || size.is_null() {
+        let Some(p) = registry_get(&STATES, s).filter(|_| !size.is_null()) else {
             return inst.error("fmi2SerializedFMUstateSize: not a live FMU state, or size is NULL");
-        }
-        // SAFETY: a live state pointer is a leaked `Box<Instance<M>>`.
-        let st = unsafe { &*(s as *const Instance<M>) };
+        };
+        // SAFETY: the object of a live state handle is a leaked `Box<Instance<M>>`.
+        let st = unsafe { &*(p as *const Instance<M>) };
         // SAFETY: non-NULL, valid per the caller's contract.
         unsafe { *size = serialize_state(st).len() };
         OK
@@ -1158,11 +1226,11 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> Status {
     with::<M>(c, "fmi2SerializeFMUstate", |inst| {
-        if s.is_null() || !registry_has(&STATES, s as usize) || bytes.is_null() {
+        let Some(p) = registry_get(&STATES, s).filter(|_| !bytes.is_null()) else {
             return inst.error("fmi2SerializeFMUstate: not a live FMU state, or buffer is NULL");
-        }
-        // SAFETY: a live state pointer is a leaked `Box<Instance<M>>`.
-        let data = serialize_state(unsafe { &*(s as *const Instance<M>) });
+        };
+        // SAFETY: the object of a live state handle is a leaked `Box<Instance<M>>`.
+        let data = serialize_state(unsafe { &*(p as *const Instance<M>) });
         if data.len() > size {
             return inst.error(&format!(
                 "fmi2SerializeFMUstate: buffer of {size} bytes is smaller than {}",
@@ -1195,14 +1263,13 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         }
         // SAFETY: non-NULL, valid per the caller's contract.
         let existing = unsafe { *out };
-        if !existing.is_null() && registry_has(&STATES, existing as usize) {
-            // SAFETY: a live state pointer is a leaked `Box<Instance<M>>`.
-            unsafe { *(existing as *mut Instance<M>) = snapshot };
+        if let Some(p) = registry_get(&STATES, existing) {
+            // SAFETY: the object of a live state handle is a leaked `Box<Instance<M>>`.
+            unsafe { *(p as *mut Instance<M>) = snapshot };
         } else {
-            let p = Box::into_raw(Box::new(snapshot)) as *mut c_void;
-            registry_add(&STATES, p as usize);
+            let h = registry_add(&STATES, Box::into_raw(Box::new(snapshot)) as usize);
             // SAFETY: non-NULL, valid per the caller's contract.
-            unsafe { *out = p };
+            unsafe { *out = h };
         }
         OK
     })

@@ -279,6 +279,28 @@ pub trait Model: Clone + Send + 'static {
     /// Restores what [`Model::save`] wrote; `values` are the restored variable values
     /// (parameters included), from which the model may rebuild its configuration.
     fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String>;
+
+    /// Checks a deserialised state before it is accepted (`fmi2DeSerializeFMUstate`):
+    /// `values` are the variable values, `data` what [`Model::save`] wrote. The layer has
+    /// already checked the header, the lengths, and that Integer and Boolean values are
+    /// integers (Booleans 0 or 1).
+    ///
+    /// The default accepts only finite variable values, and model data that is finite or
+    /// NaN (the models' "not yet" marker, e.g. no evaluation so far); an infinity is
+    /// refused. A model whose data holds more structure (a rotation, raw bit patterns, a
+    /// flag) overrides this with the exact checks.
+    fn validate_state(values: &[f64], data: &[f64]) -> Result<(), String> {
+        let vars = Self::variables();
+        for (v, x) in vars.iter().zip(values) {
+            if !x.is_finite() {
+                return Err(format!("state: variable `{}` = {x} is not finite", v.name));
+            }
+        }
+        if let Some((i, x)) = data.iter().enumerate().find(|(_, x)| x.is_infinite()) {
+            return Err(format!("state: model data [{i}] = {x} is not finite"));
+        }
+        Ok(())
+    }
 }
 
 /// Value references of the shared vehicle parameters.

@@ -224,9 +224,22 @@ fn lay() -> &'static Layout {
     &table().1
 }
 
+/// Range of the parameter `h_max` (s): the largest internal RKMK4 step.
+pub const H_MAX_RANGE: (f64, f64) = (1e-6, 0.1);
+/// Most RKMK4 sub-steps of one communication step (`ceil(h / h_max)`): a step that needs
+/// more is refused with an error naming this limit, so `fmi2DoStep` always returns (one
+/// million sub-steps take about 0.3 s).
+pub const MAX_SUBSTEPS: f64 = 1e6;
+
+/// Numbers in the plant's saved state (see `save`).
+const STATE_LEN: usize = 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6;
+
 /// The plant FMU's internal state.
 #[derive(Clone, Debug)]
 pub struct BicopterPlant {
+    /// Whether `initialize` ran (Initialization Mode has been left): before, outputs are
+    /// computed from a trial initialisation with the parameters set so far.
+    initialized: bool,
     plant: Plant,
     sensors: SensorModel,
     held: Actuators,
@@ -298,6 +311,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
 
     fn new() -> Self {
         Self {
+            initialized: false,
             plant: Plant::new(Params::PAPER, RigidBodyState::default()),
             sensors: SensorModel::new(
                 9.8,
@@ -330,11 +344,17 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             ("J[3]", p.inertia[2]),
             ("l_m", p.l_m),
             ("l_p", p.l_p),
-            ("h_max", v[l.h_max]),
         ] {
-            if x <= 0.0 {
+            if !(x.is_finite() && x > 0.0) {
                 return Err(format!("parameter `{name}` = {x} must be positive"));
             }
+        }
+        let h_max = v[l.h_max];
+        if !(h_max.is_finite() && (H_MAX_RANGE.0..=H_MAX_RANGE.1).contains(&h_max)) {
+            return Err(format!(
+                "parameter `h_max` = {h_max} s is out of range: must be finite in [{}, {}] s",
+                H_MAX_RANGE.0, H_MAX_RANGE.1
+            ));
         }
         for (name, at) in [
             ("servo_tau", l.servo_tau),
@@ -395,11 +415,20 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             v[l.seed] as i64 as u64,
         );
         self.sense(0.0);
+        self.initialized = true;
         Ok(())
     }
 
-    fn calculate(&mut self, _t: f64, v: &mut [f64]) -> Result<(), String> {
+    fn calculate(&mut self, t: f64, v: &mut [f64]) -> Result<(), String> {
         let l = lay();
+        if !self.initialized {
+            // Initialization Mode (a master such as libcosim reads outputs there): the
+            // outputs of the initial state the parameters set so far define
+            let mut trial = self.clone();
+            trial.initialize(t, &mut v.to_vec())?;
+            trial.initialized = true;
+            return trial.calculate(t, v);
+        }
         let s = self.plant.state;
         put3(v, l.xi, &s.xi);
         put3(v, l.v, &s.v);
@@ -426,6 +455,14 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             beta_l: v[l.f_l + 2],
             beta_r: v[l.f_l + 3],
         };
+        let substeps = (h / self.h_max).ceil();
+        if !(substeps.is_finite() && substeps <= MAX_SUBSTEPS) {
+            return Err(format!(
+                "communication step {h} s needs {substeps} RKMK4 sub-steps of h_max = {} s: at most {MAX_SUBSTEPS} (step at most {} s, or raise h_max)",
+                self.h_max,
+                MAX_SUBSTEPS * self.h_max
+            ));
+        }
         self.plant
             .advance(&Input::Actuators(self.held), h, self.h_max);
         if !self.plant.state.is_finite() {
@@ -458,8 +495,49 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         out.push(f64::from_bits(rng.spare().unwrap_or(0)));
     }
 
+    /// The default checks of the variable values, then the plant's data: length 45;
+    /// xi, v, R, Omega, actuators, held inputs, lidar_h, gyro bias and readings finite
+    /// (entries 0..39); `R` a rotation to 1e-9 (`|R^T R - I| + |det R - 1|`); `lidar_h`
+    /// -1 (invalid) or >= 0; the spare flag 0 or 1. The noise-stream words (39..43, 44) are
+    /// raw bit patterns and may be anything.
+    fn validate_state(values: &[f64], d: &[f64]) -> Result<(), String> {
+        let vars = Self::variables();
+        if let Some((v, x)) = vars.iter().zip(values).find(|(_, x)| !x.is_finite()) {
+            return Err(format!("state: variable `{}` = {x} is not finite", v.name));
+        }
+        if d.len() != STATE_LEN {
+            return Err(format!(
+                "plant state: {} numbers, expected {STATE_LEN}",
+                d.len()
+            ));
+        }
+        if let Some((i, x)) = d[..39].iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(format!("plant state: entry {i} = {x} is not finite"));
+        }
+        let r = Mat3::from_row_slice(&d[6..15]);
+        let err = controller::so3::orthogonality_error(&r);
+        if err.is_nan() || err > 1e-9 {
+            return Err(format!(
+                "plant state: R is not a rotation (|R^T R - I| + |det R - 1| = {err:e}, tolerance 1e-9)"
+            ));
+        }
+        if !(d[26] == -1.0 || d[26] >= 0.0) {
+            return Err(format!(
+                "plant state: lidar_h = {} must be -1 (invalid) or >= 0",
+                d[26]
+            ));
+        }
+        if !(d[43] == 0.0 || d[43] == 1.0) {
+            return Err(format!(
+                "plant state: noise flag = {} must be 0 or 1",
+                d[43]
+            ));
+        }
+        Ok(())
+    }
+
     fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
-        if d.len() != 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6 {
+        if d.len() != STATE_LEN {
             return Err("plant state: wrong length".into());
         }
         let mut v = values.to_vec();
