@@ -3,5 +3,5 @@
 # variable tables, and packages dist/BicopterController.fmu and dist/BicopterPlant.fmu.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --quiet -p fmu -p bicopter-controller-fmu -p bicopter-plant-fmu
+cargo build --release --quiet -p fmu-pack -p bicopter-controller-fmu -p bicopter-plant-fmu
 ./target/release/fmu-pack --lib-dir target/release --xml-dir modelDescription --out "${DIST:-dist}"

@@ -50,7 +50,7 @@ def test_fmutool_check_passes(fmus, which):
 
 
 def test_checked_in_model_descriptions_are_current():
-    r = subprocess.run(["cargo", "run", "--release", "-q", "-p", "fmu", "--bin", "fmu-pack", "--", "--check"],
+    r = subprocess.run(["cargo", "run", "--release", "-q", "-p", "fmu-pack", "--bin", "fmu-pack", "--", "--check"],
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
 

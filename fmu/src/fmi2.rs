@@ -151,10 +151,6 @@ pub struct Instance<M: Model> {
     pub resources: Option<PathBuf>,
 }
 
-// SAFETY: `env` is an opaque pointer owned by the importer and only handed back to its
-// logger; FMI forbids concurrent calls on one instance, so moving an instance is sound.
-unsafe impl<M: Model> Send for Instance<M> {}
-
 /// A handle registry: handle -> the leaked `Box` it stands for.
 ///
 /// A handle given to the master (an `fmi2Component` or an `fmi2FMUstate`) is not the

@@ -24,14 +24,28 @@ struct Cli {
     /// Only check that the checked-in XML files match the code; write nothing.
     #[arg(long)]
     check: bool,
-    /// Package the benchmark baseline (NullController) into OUT instead; no XML is written.
+    /// Package the benchmark baseline (NullController) into OUT instead. No XML is written:
+    /// the tracked `modelDescription/NullController.xml` is only compared by `--check`.
     #[arg(long)]
     bench: bool,
 }
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
-    let mut drift = Vec::new();
+    let mut drift: Vec<String> = Vec::new();
+    if cli.check {
+        for f in fmu::FMUS.iter().chain(&fmu::BENCH_FMUS) {
+            let xml_path = cli.xml_dir.join(format!("{}.xml", f.identifier));
+            let on_disk = std::fs::read_to_string(&xml_path).unwrap_or_default();
+            if on_disk != (f.model_description)() {
+                drift.push(xml_path.display().to_string());
+            }
+        }
+        if !drift.is_empty() {
+            bail!("modelDescription files differ from the code: {} (run scripts/build_fmus.sh and commit them)", drift.join(", "));
+        }
+        return Ok(());
+    }
     let list: &[fmu::FmuInfo] = if cli.bench {
         &fmu::BENCH_FMUS
     } else {
@@ -39,18 +53,16 @@ fn main() -> Result<()> {
     };
     for f in list {
         let xml = (f.model_description)();
-        let xml_path = cli.xml_dir.join(format!("{}.xml", f.identifier));
-        if cli.check && !cli.bench {
-            let on_disk = std::fs::read_to_string(&xml_path).unwrap_or_default();
-            if on_disk != xml {
-                drift.push(xml_path.display().to_string());
+        if !cli.bench {
+            let xml_path = cli.xml_dir.join(format!("{}.xml", f.identifier));
+            std::fs::create_dir_all(&cli.xml_dir)
+                .with_context(|| format!("cannot create {}", cli.xml_dir.display()))?;
+            // rewritten only when it differs, so an up-to-date checkout is left untouched
+            if std::fs::read_to_string(&xml_path).ok().as_deref() != Some(xml.as_str()) {
+                std::fs::write(&xml_path, &xml)
+                    .with_context(|| format!("cannot write {}", xml_path.display()))?;
             }
-            continue;
         }
-        std::fs::create_dir_all(&cli.xml_dir)
-            .with_context(|| format!("cannot create {}", cli.xml_dir.display()))?;
-        std::fs::write(&xml_path, &xml)
-            .with_context(|| format!("cannot write {}", xml_path.display()))?;
         let lib = cli.lib_dir.join(f.library);
         let binary = std::fs::read(&lib).with_context(|| {
             format!(
@@ -78,9 +90,6 @@ fn main() -> Result<()> {
         z.write_all((f.documentation)().as_bytes())?;
         z.finish()?;
         println!("{}", fmu_path.display());
-    }
-    if !drift.is_empty() {
-        bail!("modelDescription files differ from the code: {} (run scripts/build_fmus.sh and commit them)", drift.join(", "));
     }
     Ok(())
 }
