@@ -10,7 +10,13 @@
 //!   its axes; reference/hardware.md 2) and for the whole IMU-to-body mounting.
 //!
 //! Register facts: ST datasheet DocID025715, SparkFun_LSM9DS1_Arduino_Library.
+//!
+//! `unsafe` is denied in the whole crate except in [`linux`], the `open`/`ioctl`/`close`
+//! boundary with the kernel, where each block carries its `SAFETY:` argument.
 
+#![deny(unsafe_code)]
+
+#[allow(unsafe_code)]
 pub mod linux;
 pub mod sim;
 
