@@ -2,6 +2,7 @@
 //! table and model trait ([`model`]), the two models ([`models`]), and the generated
 //! `modelDescription.xml` and documentation ([`xml`]).
 
+pub mod categories;
 pub mod fmi2;
 pub mod model;
 pub mod models {

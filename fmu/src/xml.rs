@@ -3,7 +3,7 @@
 //! content, so any change to the interface changes it, and the binary checks it at
 //! `fmi2Instantiate`.
 
-use crate::fmi2::LOG_CATEGORIES;
+use crate::categories::LOG_CATEGORIES;
 use crate::model::{Causality, Model, Var, VarType, Variability, UNITS};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
