@@ -24,3 +24,5 @@ log "cargo doc (control crate, warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc -p controller --no-deps --quiet
 log "pytest"
 .venv/bin/python -m pytest -q tests
+log "fuzz smoke run: every target of fuzz/ for 12 s (scripts/fuzz.sh --smoke; installs cargo-fuzz if missing)"
+scripts/fuzz.sh --smoke

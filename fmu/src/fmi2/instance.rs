@@ -141,7 +141,15 @@ pub fn state_name(s: u32) -> &'static str {
     }
 }
 
-/// The GUID of model `M`: derived from the content of its variable table.
+/// The GUID of model `M`: derived from the content of its variable table. Rendering the
+/// description costs more than a call, so it is computed once per model and kept.
 pub fn guid<M: Model>() -> String {
-    crate::xml::guid_of::<M>()
+    static CACHE: Mutex<Vec<(&'static str, String)>> = Mutex::new(Vec::new());
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, g)) = cache.iter().find(|(id, _)| *id == M::IDENTIFIER) {
+        return g.clone();
+    }
+    let g = crate::xml::guid_of::<M>();
+    cache.push((M::IDENTIFIER, g.clone()));
+    g
 }

@@ -10,13 +10,17 @@ use super::*;
 /// removed from the map and stays rejected for the life of the process, even after the
 /// allocator reuses the object's memory for a new instance (before, the handle was the
 /// object's address: after free + instantiate it usually equalled the new one and a
-/// `fmi2DoStep` through the stale handle returned OK). The cost is bounded: 8 bytes per
-/// instantiate or saved state (1 million instantiations leak 8 MB).
+/// `fmi2DoStep` through the stale handle returned OK). The cost is bounded: 16 bytes per
+/// instantiate or saved state, the cell and its entry in [`RETIRED`] (1 million
+/// instantiations keep 16 MB).
 pub(crate) type Registry = Mutex<Option<HashMap<usize, usize>>>;
 
 pub(crate) static LIVE: Registry = Mutex::new(None);
 pub(crate) static STATES: Registry = Mutex::new(None);
 pub(crate) static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+/// The cells of freed handles: kept (never freed, never reused) and reachable, so a leak
+/// checker sees retained memory, not a leak.
+pub(crate) static RETIRED: Mutex<Vec<usize>> = Mutex::new(Vec::new());
 
 /// Registers `target` and returns a fresh, never reused handle for it.
 pub(crate) fn registry_add(set: &Registry, target: usize) -> *mut c_void {
@@ -45,10 +49,18 @@ pub(crate) fn registry_remove(set: &Registry, handle: *mut c_void) -> Option<usi
     if handle.is_null() {
         return None;
     }
-    set.lock()
+    let removed = set
+        .lock()
         .unwrap_or_else(|e| e.into_inner())
         .as_mut()
-        .and_then(|s| s.remove(&(handle as usize)))
+        .and_then(|s| s.remove(&(handle as usize)));
+    if removed.is_some() {
+        RETIRED
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(handle as usize);
+    }
+    removed
 }
 
 /// Runs `f` on the live instance behind `c`; NULL, unknown or freed handles, panics and
