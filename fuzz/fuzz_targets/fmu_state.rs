@@ -18,7 +18,15 @@ fn ready() -> *mut c_void {
     let guid = CString::new(guid::<P>()).unwrap();
     // SAFETY: valid strings and callbacks, as an importer passes them.
     let c = unsafe {
-        instantiate::<P>(c"fuzz".as_ptr(), CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
+        instantiate::<P>(
+            c"fuzz".as_ptr(),
+            CO_SIMULATION,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        )
     };
     assert!(!c.is_null());
     assert_eq!(setup_experiment::<P>(c, 0, 0.0, 0.0, 0, 0.0), OK);
