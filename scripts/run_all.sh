@@ -6,7 +6,8 @@
 #   4. the FMPy closed loop of the two FMUs, plots               -> out/fmu/
 #   5. the simulated gimbal rig: magnetometer calibration, a 60 s real-time sinusoid run
 #      (servos on a pty), k_p/k_b tuning and the HTML report      -> out/rig/
-#   6. the drone in software in the loop: take-off to 0.6 m (paper case 1), 12 s -> out/sil/
+#   6. the drone in software in the loop: take-off to 0.6 m (paper case 1), 12 s -> out/sil/;
+#      the realistic vehicle in lockstep with and without the pre-arm calibration, plotted
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-out}
@@ -31,4 +32,8 @@ $RIG tune "$OUT/rig/run.csv" --out "$OUT/rig/gains.toml"
 $RIG report "$OUT/rig/run.csv" --gains "$OUT/rig/gains.toml" --out "$OUT/rig/report"
 log "drone SIL: bicopter-flight on three ptys against the simulated vehicle -> $OUT/sil/case1"
 ./target/release/bicopter-sil --config drone/flight.toml --z-d 0.6 --out "$OUT/sil/case1"
+log "drone SIL, realistic vehicle (LSM9DS1 errors, drag, lags, AX-12A), lockstep: with and without the pre-arm calibration"
+./target/release/bicopter-sil --config drone/flight.toml --profile realistic --lockstep --duration 35 --seed 3 --out "$OUT/sil/realistic"
+./target/release/bicopter-sil --config drone/flight.toml --profile realistic --lockstep --duration 35 --seed 3 --no-calibration --out "$OUT/sil/realistic-nocal" || true
+.venv/bin/python scripts/plot_sil.py --run "calibrated at rest=$OUT/sil/realistic" --run "no calibration=$OUT/sil/realistic-nocal" --out "$OUT/sil/realistic-hover.png"
 log "done: native runs in $OUT/sim, FMU closed loop in $OUT/fmu (FMUs in dist/), rig report $OUT/rig/report/index.html, drone SIL logs in $OUT/sil"
