@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{7f164b6a-93c5-dbea-383b-8608a86b5527}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{8674ffd5-51f5-d516-059e-fc9ae159575f}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -7,6 +7,9 @@
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
@@ -92,10 +95,10 @@
     <ScalarVariable name="k_v" valueReference="14" description="Vertical-velocity gain k_v (paper: 1.9)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.9"/>
     </ScalarVariable>
-    <ScalarVariable name="k_p" valueReference="15" description="Complementary-filter attitude gain k_p (paper: 1.6 pi)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_p" valueReference="15" description="Complementary-filter attitude gain k_p in (0, 100] (paper: 1.6 pi)" causality="parameter" variability="fixed" initial="exact">
       <Real start="5.026548245743669" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="k_b" valueReference="16" description="Complementary-filter bias gain k_b (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_b" valueReference="16" description="Complementary-filter bias gain k_b in [0, 10] (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.05"/>
     </ScalarVariable>
     <ScalarVariable name="f_min" valueReference="17" description="Minimum thrust per rotor" causality="parameter" variability="fixed" initial="exact">
@@ -128,299 +131,307 @@
     <ScalarVariable name="lowpass_mag" valueReference="26" description="Estimator: magnetometer low-pass cut-off in Hz (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real start="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="controller" valueReference="27" description="Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="vertical_omega" valueReference="27" description="Estimator: vertical filter crossover in (0, 50] rad/s" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="ground_time" valueReference="28" description="Estimator: pre-arm calibration at rest, in [0.2, 60] s (gyro bias averaged, R_hat by TRIAD; motors off until accepted); 0 = off (filter from the first TRIAD, zero bias)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.0" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="controller" valueReference="29" description="Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="reference" valueReference="28" description="Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reference" valueReference="30" description="Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="use_estimator" valueReference="29" description="Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="use_estimator" valueReference="31" description="Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="phase_continuous" valueReference="30" description="Reference 1: sin(omega (t - t_segment)) instead of the paper&apos;s absolute-time form" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="phase_continuous" valueReference="32" description="Reference 1: sin(omega (t - t_segment)) instead of the paper&apos;s absolute-time form" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,1]" valueReference="31" description="Attitude R (body to inertial), input, row 1 column 1" causality="input" variability="continuous">
+    <ScalarVariable name="R[1,1]" valueReference="33" description="Attitude R (body to inertial), input, row 1 column 1" causality="input" variability="continuous">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,2]" valueReference="32" description="Attitude R (body to inertial), input, row 1 column 2" causality="input" variability="continuous">
+    <ScalarVariable name="R[1,2]" valueReference="34" description="Attitude R (body to inertial), input, row 1 column 2" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,3]" valueReference="33" description="Attitude R (body to inertial), input, row 1 column 3" causality="input" variability="continuous">
+    <ScalarVariable name="R[1,3]" valueReference="35" description="Attitude R (body to inertial), input, row 1 column 3" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,1]" valueReference="34" description="Attitude R (body to inertial), input, row 2 column 1" causality="input" variability="continuous">
+    <ScalarVariable name="R[2,1]" valueReference="36" description="Attitude R (body to inertial), input, row 2 column 1" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,2]" valueReference="35" description="Attitude R (body to inertial), input, row 2 column 2" causality="input" variability="continuous">
+    <ScalarVariable name="R[2,2]" valueReference="37" description="Attitude R (body to inertial), input, row 2 column 2" causality="input" variability="continuous">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,3]" valueReference="36" description="Attitude R (body to inertial), input, row 2 column 3" causality="input" variability="continuous">
+    <ScalarVariable name="R[2,3]" valueReference="38" description="Attitude R (body to inertial), input, row 2 column 3" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,1]" valueReference="37" description="Attitude R (body to inertial), input, row 3 column 1" causality="input" variability="continuous">
+    <ScalarVariable name="R[3,1]" valueReference="39" description="Attitude R (body to inertial), input, row 3 column 1" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,2]" valueReference="38" description="Attitude R (body to inertial), input, row 3 column 2" causality="input" variability="continuous">
+    <ScalarVariable name="R[3,2]" valueReference="40" description="Attitude R (body to inertial), input, row 3 column 2" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,3]" valueReference="39" description="Attitude R (body to inertial), input, row 3 column 3" causality="input" variability="continuous">
+    <ScalarVariable name="R[3,3]" valueReference="41" description="Attitude R (body to inertial), input, row 3 column 3" causality="input" variability="continuous">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[1]" valueReference="40" description="Body angular velocity, component 1" causality="input" variability="continuous">
+    <ScalarVariable name="Omega[1]" valueReference="42" description="Body angular velocity, component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[2]" valueReference="41" description="Body angular velocity, component 2" causality="input" variability="continuous">
+    <ScalarVariable name="Omega[2]" valueReference="43" description="Body angular velocity, component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[3]" valueReference="42" description="Body angular velocity, component 3" causality="input" variability="continuous">
+    <ScalarVariable name="Omega[3]" valueReference="44" description="Body angular velocity, component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="z" valueReference="43" description="Altitude (NWU, up)" causality="input" variability="continuous">
+    <ScalarVariable name="z" valueReference="45" description="Altitude (NWU, up)" causality="input" variability="continuous">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="v_z" valueReference="44" description="Vertical velocity" causality="input" variability="continuous">
+    <ScalarVariable name="v_z" valueReference="46" description="Vertical velocity" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[1,1]" valueReference="45" description="Desired attitude R_d (reference 0), row 1 column 1" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[1,1]" valueReference="47" description="Desired attitude R_d (reference 0), row 1 column 1" causality="input" variability="continuous">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[1,2]" valueReference="46" description="Desired attitude R_d (reference 0), row 1 column 2" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[1,2]" valueReference="48" description="Desired attitude R_d (reference 0), row 1 column 2" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[1,3]" valueReference="47" description="Desired attitude R_d (reference 0), row 1 column 3" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[1,3]" valueReference="49" description="Desired attitude R_d (reference 0), row 1 column 3" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[2,1]" valueReference="48" description="Desired attitude R_d (reference 0), row 2 column 1" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[2,1]" valueReference="50" description="Desired attitude R_d (reference 0), row 2 column 1" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[2,2]" valueReference="49" description="Desired attitude R_d (reference 0), row 2 column 2" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[2,2]" valueReference="51" description="Desired attitude R_d (reference 0), row 2 column 2" causality="input" variability="continuous">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[2,3]" valueReference="50" description="Desired attitude R_d (reference 0), row 2 column 3" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[2,3]" valueReference="52" description="Desired attitude R_d (reference 0), row 2 column 3" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[3,1]" valueReference="51" description="Desired attitude R_d (reference 0), row 3 column 1" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[3,1]" valueReference="53" description="Desired attitude R_d (reference 0), row 3 column 1" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[3,2]" valueReference="52" description="Desired attitude R_d (reference 0), row 3 column 2" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[3,2]" valueReference="54" description="Desired attitude R_d (reference 0), row 3 column 2" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="R_d[3,3]" valueReference="53" description="Desired attitude R_d (reference 0), row 3 column 3" causality="input" variability="continuous">
+    <ScalarVariable name="R_d[3,3]" valueReference="55" description="Desired attitude R_d (reference 0), row 3 column 3" causality="input" variability="continuous">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega_d[1]" valueReference="54" description="Desired body angular velocity (reference 0), component 1" causality="input" variability="continuous">
+    <ScalarVariable name="Omega_d[1]" valueReference="56" description="Desired body angular velocity (reference 0), component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega_d[2]" valueReference="55" description="Desired body angular velocity (reference 0), component 2" causality="input" variability="continuous">
+    <ScalarVariable name="Omega_d[2]" valueReference="57" description="Desired body angular velocity (reference 0), component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega_d[3]" valueReference="56" description="Desired body angular velocity (reference 0), component 3" causality="input" variability="continuous">
+    <ScalarVariable name="Omega_d[3]" valueReference="58" description="Desired body angular velocity (reference 0), component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega_d_dot[1]" valueReference="57" description="Desired angular acceleration (reference 0), component 1" causality="input" variability="continuous">
+    <ScalarVariable name="Omega_d_dot[1]" valueReference="59" description="Desired angular acceleration (reference 0), component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega_d_dot[2]" valueReference="58" description="Desired angular acceleration (reference 0), component 2" causality="input" variability="continuous">
+    <ScalarVariable name="Omega_d_dot[2]" valueReference="60" description="Desired angular acceleration (reference 0), component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega_d_dot[3]" valueReference="59" description="Desired angular acceleration (reference 0), component 3" causality="input" variability="continuous">
+    <ScalarVariable name="Omega_d_dot[3]" valueReference="61" description="Desired angular acceleration (reference 0), component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="z_d" valueReference="60" description="Desired altitude (all references)" causality="input" variability="continuous">
+    <ScalarVariable name="z_d" valueReference="62" description="Desired altitude (all references)" causality="input" variability="continuous">
       <Real start="0.6" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="v_zd" valueReference="61" description="Desired vertical velocity (reference 0)" causality="input" variability="continuous">
+    <ScalarVariable name="v_zd" valueReference="63" description="Desired vertical velocity (reference 0)" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="a_zd" valueReference="62" description="Desired vertical acceleration (reference 0)" causality="input" variability="continuous">
+    <ScalarVariable name="a_zd" valueReference="64" description="Desired vertical acceleration (reference 0)" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[1]" valueReference="63" description="Accelerometer specific force, body axes (estimator mode), component 1" causality="input" variability="continuous">
+    <ScalarVariable name="acc[1]" valueReference="65" description="Accelerometer specific force, body axes (estimator mode), component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[2]" valueReference="64" description="Accelerometer specific force, body axes (estimator mode), component 2" causality="input" variability="continuous">
+    <ScalarVariable name="acc[2]" valueReference="66" description="Accelerometer specific force, body axes (estimator mode), component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[3]" valueReference="65" description="Accelerometer specific force, body axes (estimator mode), component 3" causality="input" variability="continuous">
+    <ScalarVariable name="acc[3]" valueReference="67" description="Accelerometer specific force, body axes (estimator mode), component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[1]" valueReference="66" description="Gyroscope rate, body axes (estimator mode), component 1" causality="input" variability="continuous">
+    <ScalarVariable name="gyro[1]" valueReference="68" description="Gyroscope rate, body axes (estimator mode), component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[2]" valueReference="67" description="Gyroscope rate, body axes (estimator mode), component 2" causality="input" variability="continuous">
+    <ScalarVariable name="gyro[2]" valueReference="69" description="Gyroscope rate, body axes (estimator mode), component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[3]" valueReference="68" description="Gyroscope rate, body axes (estimator mode), component 3" causality="input" variability="continuous">
+    <ScalarVariable name="gyro[3]" valueReference="70" description="Gyroscope rate, body axes (estimator mode), component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="mag[1]" valueReference="69" description="Magnetometer field in gauss, body axes (estimator mode), component 1" causality="input" variability="continuous">
+    <ScalarVariable name="mag[1]" valueReference="71" description="Magnetometer field in gauss, body axes (estimator mode), component 1" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="mag[2]" valueReference="70" description="Magnetometer field in gauss, body axes (estimator mode), component 2" causality="input" variability="continuous">
+    <ScalarVariable name="mag[2]" valueReference="72" description="Magnetometer field in gauss, body axes (estimator mode), component 2" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="mag[3]" valueReference="71" description="Magnetometer field in gauss, body axes (estimator mode), component 3" causality="input" variability="continuous">
+    <ScalarVariable name="mag[3]" valueReference="73" description="Magnetometer field in gauss, body axes (estimator mode), component 3" causality="input" variability="continuous">
       <Real start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="lidar_h" valueReference="72" description="Lidar range along body -z; negative means invalid (estimator mode)" causality="input" variability="continuous">
+    <ScalarVariable name="lidar_h" valueReference="74" description="Lidar range along body -z; negative means invalid (estimator mode)" causality="input" variability="continuous">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="f_l" valueReference="73" description="Left rotor thrust command" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="f_l" valueReference="75" description="Left rotor thrust command" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="f_r" valueReference="74" description="Right rotor thrust command" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="f_r" valueReference="76" description="Right rotor thrust command" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_l" valueReference="75" description="Left tilt command" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="beta_l" valueReference="77" description="Left tilt command" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_r" valueReference="76" description="Right tilt command" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="beta_r" valueReference="78" description="Right tilt command" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="tau[1]" valueReference="77" description="Requested torque tau_ext, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tau[1]" valueReference="79" description="Requested torque tau_ext, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="tau[2]" valueReference="78" description="Requested torque tau_ext, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tau[2]" valueReference="80" description="Requested torque tau_ext, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="tau[3]" valueReference="79" description="Requested torque tau_ext, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tau[3]" valueReference="81" description="Requested torque tau_ext, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="F_z" valueReference="80" description="Requested vertical body force F_z (eq. 33)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="F_z" valueReference="82" description="Requested vertical body force F_z (eq. 33)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="e_R[1]" valueReference="81" description="Attitude error e_R = (R_e - R_e^T)^vee (eq. 22), component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_R[1]" valueReference="83" description="Attitude error e_R = (R_e - R_e^T)^vee (eq. 22), component 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="e_R[2]" valueReference="82" description="Attitude error e_R = (R_e - R_e^T)^vee (eq. 22), component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_R[2]" valueReference="84" description="Attitude error e_R = (R_e - R_e^T)^vee (eq. 22), component 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="e_R[3]" valueReference="83" description="Attitude error e_R = (R_e - R_e^T)^vee (eq. 22), component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_R[3]" valueReference="85" description="Attitude error e_R = (R_e - R_e^T)^vee (eq. 22), component 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="e_Omega[1]" valueReference="84" description="Angular-velocity error e_Omega (eq. 18), component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_Omega[1]" valueReference="86" description="Angular-velocity error e_Omega (eq. 18), component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="e_Omega[2]" valueReference="85" description="Angular-velocity error e_Omega (eq. 18), component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_Omega[2]" valueReference="87" description="Angular-velocity error e_Omega (eq. 18), component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="e_Omega[3]" valueReference="86" description="Angular-velocity error e_Omega (eq. 18), component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_Omega[3]" valueReference="88" description="Angular-velocity error e_Omega (eq. 18), component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Psi" valueReference="87" description="Attitude error function Psi = tr(I - R_e) (eq. 21)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="Psi" valueReference="89" description="Attitude error function Psi = tr(I - R_e) (eq. 21)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="phi_d" valueReference="88" description="Desired roll (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi_d" valueReference="90" description="Desired roll (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="theta_d" valueReference="89" description="Desired pitch (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="theta_d" valueReference="91" description="Desired pitch (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="psi_d" valueReference="90" description="Desired yaw (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="psi_d" valueReference="92" description="Desired yaw (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="P_l" valueReference="91" description="Left rotor power" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="P_l" valueReference="93" description="Left rotor power" causality="output" variability="continuous" initial="calculated">
       <Real unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="P_r" valueReference="92" description="Right rotor power" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="P_r" valueReference="94" description="Right rotor power" causality="output" variability="continuous" initial="calculated">
       <Real unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="saturated" valueReference="93" description="The allocator hit a thrust or tilt limit" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="saturated" valueReference="95" description="The allocator hit a thrust or tilt limit" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="saturation_bits" valueReference="94" description="Which limits: 1 f_l&lt;min, 2 f_l&gt;max, 4 beta_l, 8 f_r&lt;min, 16 f_r&gt;max, 32 beta_r, 64 F_z&lt;=|tau_1|/l_m" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="saturation_bits" valueReference="96" description="Which limits: 1 f_l&lt;min, 2 f_l&gt;max, 4 beta_l, 8 f_r&lt;min, 16 f_r&gt;max, 32 beta_r, 64 F_z&lt;=|tau_1|/l_m" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="faults" valueReference="95" description="1: altitude law undefined (body z not up), 2: LMI at the Euler singularity, 4: estimator has no attitude yet (motors off)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="faults" valueReference="97" description="1: altitude law undefined (body z not up), 2: LMI at the Euler singularity, 4: estimator has no attitude yet (motors off)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[1,1]" valueReference="96" description="Attitude used by the law (estimate in estimator mode), row 1 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[1,1]" valueReference="98" description="Attitude used by the law (estimate in estimator mode), row 1 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[1,2]" valueReference="97" description="Attitude used by the law (estimate in estimator mode), row 1 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[1,2]" valueReference="99" description="Attitude used by the law (estimate in estimator mode), row 1 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[1,3]" valueReference="98" description="Attitude used by the law (estimate in estimator mode), row 1 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[1,3]" valueReference="100" description="Attitude used by the law (estimate in estimator mode), row 1 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[2,1]" valueReference="99" description="Attitude used by the law (estimate in estimator mode), row 2 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[2,1]" valueReference="101" description="Attitude used by the law (estimate in estimator mode), row 2 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[2,2]" valueReference="100" description="Attitude used by the law (estimate in estimator mode), row 2 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[2,2]" valueReference="102" description="Attitude used by the law (estimate in estimator mode), row 2 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[2,3]" valueReference="101" description="Attitude used by the law (estimate in estimator mode), row 2 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[2,3]" valueReference="103" description="Attitude used by the law (estimate in estimator mode), row 2 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[3,1]" valueReference="102" description="Attitude used by the law (estimate in estimator mode), row 3 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[3,1]" valueReference="104" description="Attitude used by the law (estimate in estimator mode), row 3 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[3,2]" valueReference="103" description="Attitude used by the law (estimate in estimator mode), row 3 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[3,2]" valueReference="105" description="Attitude used by the law (estimate in estimator mode), row 3 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R_hat[3,3]" valueReference="104" description="Attitude used by the law (estimate in estimator mode), row 3 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R_hat[3,3]" valueReference="106" description="Attitude used by the law (estimate in estimator mode), row 3 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="b_hat[1]" valueReference="105" description="Gyro-bias estimate (estimator mode), component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="b_hat[1]" valueReference="107" description="Gyro-bias estimate (estimator mode), component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="b_hat[2]" valueReference="106" description="Gyro-bias estimate (estimator mode), component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="b_hat[2]" valueReference="108" description="Gyro-bias estimate (estimator mode), component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="b_hat[3]" valueReference="107" description="Gyro-bias estimate (estimator mode), component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="b_hat[3]" valueReference="109" description="Gyro-bias estimate (estimator mode), component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="z_hat" valueReference="108" description="Altitude used by the law (estimate in estimator mode)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z_hat" valueReference="110" description="Altitude used by the law (estimate in estimator mode)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="v_z_hat" valueReference="109" description="Vertical velocity used by the law (estimate in estimator mode)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v_z_hat" valueReference="111" description="Vertical velocity used by the law (estimate in estimator mode)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="prearm" valueReference="112" description="Estimator mode: 0 calibrated (flying), 1 calibrating, 2 refused: moved, 3 refused: gyro bias out of range, 4 refused: accelerometer norm, 5 refused: magnetic field, 6 degenerate vectors, 7 non-finite sample" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="74" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="75" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="76" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="77" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="78" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="79" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="80" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="81" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="82" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="83" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="84" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="85" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="86" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="87" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="88" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="89" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="90" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="91" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="92" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="93" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="94" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="95" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="96" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="97" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="98" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="99" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="100" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="101" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="102" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="103" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="104" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="105" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="106" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="107" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="108" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="109" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="110" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="76" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="77" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="78" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="79" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="80" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="81" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="82" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="83" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="84" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="85" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="86" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="87" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="88" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="89" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="90" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="91" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="92" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="93" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="94" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="95" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="96" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="97" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="98" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="99" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="100" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="101" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="102" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="103" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="104" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="105" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="106" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="107" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="108" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="109" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="110" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="111" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="112" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="113" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
       <Unknown index="76"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
@@ -456,6 +467,9 @@
       <Unknown index="108"/>
       <Unknown index="109"/>
       <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,8 +1,11 @@
-//! One estimator update (low-pass + TRIAD + eq. 46) and a replay of 60 s of 200 Hz data.
+//! One estimator update (low-pass + TRIAD + eq. 46), the same through the whole
+//! `StateEstimator` (plus the lidar altitude and the vertical filter, after calibration),
+//! and a replay of 60 s of 200 Hz data.
 
 use controller::estimation::filter::{
     replay, Estimate, Estimator, EstimatorConfig, FilterGains, ImuSample,
 };
+use controller::estimation::state::StateEstimator;
 use controller::estimation::triad;
 use controller::so3::{euler_accel_to_body, euler_rates_to_body, Euler, Vec3};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -54,6 +57,27 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             t += 0.005;
             est.update(black_box(&ImuSample { t, ..s })).unwrap()
+        })
+    });
+    // the flight pipeline: calibrated on the first 2 s at rest, then one IMU sample and a
+    // lidar range per update
+    let mut se = StateEstimator::new(EstimatorConfig::default(), 9.8).unwrap();
+    let still = ImuSample {
+        gyro: Vec3::new(0.01, -0.02, 0.015),
+        ..s
+    };
+    let mut t2 = 0.0;
+    while se.measured().is_none() {
+        se.lidar(t2, 0.5);
+        se.imu(&ImuSample { t: t2, ..still }).unwrap();
+        t2 += 0.005;
+    }
+    c.bench_function("state_estimator_imu_lidar_vertical", |b| {
+        b.iter(|| {
+            t2 += 0.005;
+            se.lidar(t2, 0.5);
+            se.imu(black_box(&ImuSample { t: t2, ..s })).unwrap();
+            black_box(se.measured())
         })
     });
     let mut out = vec![Estimate::default(); data.len()];

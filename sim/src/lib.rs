@@ -7,8 +7,11 @@
 //! `ceil(T / h_max)` equal RKMK4 sub-steps under the held command.
 
 use anyhow::{bail, Context, Result};
+use controller::allocation::Actuators;
 use controller::allocation::Wrench;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
+use controller::estimation::filter::{EstimatorConfig, ImuSample};
+use controller::estimation::state::StateEstimator;
 use controller::params::Params;
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{log, Euler, Vec3};
@@ -16,6 +19,8 @@ use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::Path;
 use vehicle::dynamics::{ActuatorModel, Disturbance, Input, Plant, RigidBodyState};
+use vehicle::profile::{DelayLine, Realistic, Unit};
+use vehicle::sensors::{MagneticModel, Readings, SensorModel, Truth};
 
 /// One simulated experiment.
 #[derive(Clone, Debug)]
@@ -39,7 +44,41 @@ pub struct Scenario {
     pub actuator_model: ActuatorModel,
     /// Constant disturbances on the plant.
     pub disturbance: Disturbance,
+    /// The realistic vehicle (None: the paper's ideal one, with the true state fed back).
+    pub realistic: Option<RealisticSetup>,
 }
+
+/// The realistic profile in the loop: a unit drawn from `seed`, its IMU and lidar read by
+/// the flight binary's estimator (`StateEstimator`, with its pre-arm calibration on the
+/// ground), whose estimate the law takes instead of the true state.
+#[derive(Clone, Copy, Debug)]
+pub struct RealisticSetup {
+    /// The profile.
+    pub profile: Realistic,
+    /// Seed of the unit and its noise.
+    pub seed: u64,
+    /// The estimator (gains, low-pass, calibration).
+    pub estimator: EstimatorConfig,
+}
+
+impl RealisticSetup {
+    /// The profile's defaults with the drone's tuned filter gains (drone/flight.toml).
+    pub fn new(seed: u64) -> Self {
+        Self {
+            profile: Realistic::default(),
+            seed,
+            estimator: EstimatorConfig {
+                k_p: 0.5,
+                k_b: 0.015,
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// Largest number of control samples (log rows) of one run: `duration x rate` is checked
+/// against it before anything is written (1e6 rows is about 600 MB of CSV).
+pub const MAX_SAMPLES: f64 = 1e6;
 
 /// The named scenarios of the paper.
 pub const SCENARIOS: [(&str, &str); 5] = [
@@ -81,6 +120,7 @@ impl Scenario {
             direct_wrench: false,
             actuator_model: ActuatorModel::default(),
             disturbance: Disturbance::default(),
+            realistic: None,
         };
         let stab = RigidBodyState {
             r: Euler::new(PI / 6.0, -PI / 6.0, PI / 6.0).to_rotation(),
@@ -143,6 +183,19 @@ pub struct Sample {
     pub desired: Desired,
     /// The control computed at `t` and held until the next instant.
     pub control: ControlOutput,
+    /// With the realistic profile: what the estimator told the law, and the true gyro bias.
+    pub estimate: Option<Estimated>,
+}
+
+/// The estimator's view at a control instant (realistic profile).
+#[derive(Clone, Copy, Debug)]
+pub struct Estimated {
+    /// The state the law took (`None` while calibrating: motors off).
+    pub measured: Option<Measured>,
+    /// Gyro-bias estimate (rad/s).
+    pub b_hat: Vec3,
+    /// The unit's true gyro bias (rad/s).
+    pub gyro_bias: Vec3,
 }
 
 impl Sample {
@@ -186,18 +239,70 @@ pub struct Summary {
 /// How the summary's tail window is chosen: the last 2 s of the run.
 pub const TAIL: f64 = 2.0;
 
+/// Checks a scenario against `params` before anything runs: duration, step, and the
+/// number of samples bounded by [`MAX_SAMPLES`].
+pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
+    params.validate().context("invalid parameters")?;
+    if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
+        bail!(
+            "duration must be finite and positive, got {}",
+            scenario.duration
+        );
+    }
+    if !(scenario.h_max.is_finite() && (1e-6..=0.1).contains(&scenario.h_max)) {
+        bail!(
+            "h_max must be finite and in [1e-6, 0.1] s, got {}",
+            scenario.h_max
+        );
+    }
+    let ground = scenario
+        .realistic
+        .map_or(0.0, |r| r.estimator.calibration.duration_s + 1.0);
+    let samples = (scenario.duration + ground) * params.control_rate_hz;
+    if samples > MAX_SAMPLES {
+        bail!(
+            "duration {} s at {} Hz is {samples:.0} samples, more than the {MAX_SAMPLES:.0} a run may log",
+            scenario.duration,
+            params.control_rate_hz
+        );
+    }
+    let m = &scenario.actuator_model;
+    for (name, v, hi) in [
+        ("servo_tau", m.servo_tau, 1.0),
+        ("servo rate limit", m.servo_rate_max, 100.0),
+        ("motor_tau", m.motor_tau, 1.0),
+    ] {
+        if !(v.is_finite() && (0.0..=hi).contains(&v)) {
+            bail!("{name} = {v} must be finite and in [0, {hi}]");
+        }
+    }
+    if let Some(r) = &scenario.realistic {
+        r.profile
+            .validate()
+            .map_err(|e| anyhow::anyhow!("realistic profile: {e}"))?;
+        r.estimator
+            .validate()
+            .map_err(|e| anyhow::anyhow!("estimator: {e}"))?;
+        let tilt = scenario.initial.r[(2, 2)].clamp(-1.0, 1.0).acos();
+        if scenario.initial.xi.z > 0.0 || scenario.direct_wrench || tilt > 10f64.to_radians() {
+            bail!(
+                "scenario `{}` starts in the air or bypasses the actuators: the realistic profile needs a vehicle that calibrates at rest on the ground, tilted 10 deg at most (track, hover-drift)",
+                scenario.name
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Runs `scenario` with `params`, calling `on_sample` at every control instant.
 pub fn run(
     params: &Params,
     scenario: &Scenario,
     mut on_sample: impl FnMut(&Sample),
 ) -> Result<Summary> {
-    params.validate().context("invalid parameters")?;
-    if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
-        bail!("duration must be positive, got {}", scenario.duration);
-    }
-    if !(scenario.h_max.is_finite() && scenario.h_max > 0.0) {
-        bail!("h_max must be positive, got {}", scenario.h_max);
+    validate(params, scenario)?;
+    if let Some(r) = scenario.realistic {
+        return run_realistic(params, scenario, &r, on_sample);
     }
     let period = params.control_period();
     let steps = (scenario.duration / period).round() as usize;
@@ -226,6 +331,7 @@ pub fn run(
             state: s,
             desired,
             control: out,
+            estimate: None,
         };
         acc.add(&sample);
         on_sample(&sample);
@@ -243,6 +349,175 @@ pub fn run(
         plant.advance(&input, period, scenario.h_max);
     }
     Ok(acc.finish(scenario, steps as f64 * period))
+}
+
+/// The realistic loop: the vehicle rests on the ground while the estimator calibrates (the
+/// motors off), then the scenario's reference starts (its time counted from there). The IMU
+/// is read at 200 Hz and the lidar at 100 Hz, each released after its latency on that grid;
+/// tilt commands reach the servos after the bus delay, quantised with their deadband.
+fn run_realistic(
+    params: &Params,
+    scenario: &Scenario,
+    r: &RealisticSetup,
+    mut on_sample: impl FnMut(&Sample),
+) -> Result<Summary> {
+    let period = params.control_period();
+    let n_imu = ((period / 0.005).round() as usize).max(1);
+    let dt_imu = period / n_imu as f64;
+    let unit: Unit = r.profile.unit(params.g, r.seed);
+    let mut plant = Plant::new(*params, scenario.initial);
+    plant.actuator_model = unit.actuators;
+    plant.disturbance = Disturbance {
+        drag: unit.drag,
+        ..scenario.disturbance
+    };
+    plant.ground = Some(0.0);
+    plant.settle();
+    let mut sensors = SensorModel::new(
+        params.g,
+        Vec3::zeros(),
+        unit.noise,
+        MagneticModel::default(),
+        r.seed,
+    );
+    let mut rng = vehicle::rng::Rng::new(r.seed ^ 0xA5A5);
+    let mut est = StateEstimator::new(r.estimator, params.g)
+        .map_err(|e| anyhow::anyhow!("estimator: {e}"))?;
+    let mut imu_line: DelayLine<(f64, Readings), 64> = DelayLine::default();
+    let mut lidar_line: DelayLine<f64, 64> = DelayLine::default();
+    let mut servo_line: DelayLine<(f64, f64), 64> = DelayLine::default();
+    let mut servo_goal = (0.0, 0.0);
+    let mut held = Actuators::default();
+    let ground_limit = r.estimator.calibration.duration_s * 3.0 + 1.0;
+    let mut t_start: Option<f64> = None;
+    let mut acc = Accumulator::new(scenario);
+    let mut k: usize = 0;
+    loop {
+        let t = k as f64 * period;
+        let s = plant.state;
+        if !s.is_finite() {
+            bail!("plant state became non-finite at t = {t} s");
+        }
+        let measured = est.measured();
+        if measured.is_some() && t_start.is_none() {
+            t_start = Some(t);
+        }
+        if t_start.is_none() && t > ground_limit {
+            bail!(
+                "the estimator did not become ready on the ground within {ground_limit} s: {}",
+                est.not_ready()
+                    .map_or("no lidar altitude".to_string(), |x| x.to_string())
+            );
+        }
+        let t_ref = t_start.map_or(0.0, |t0| t - t0);
+        let desired = scenario.trajectory.at(t_ref);
+        let out = match measured {
+            Some(m) => control::step(params, scenario.law, &m, &desired)
+                .with_context(|| format!("control step at t = {t} s"))?,
+            None => {
+                // calibrating: motors off, servos centred (the flight binary's stop command)
+                let mut o = control::step(
+                    params,
+                    scenario.law,
+                    &Measured {
+                        r: s.r,
+                        omega: Vec3::zeros(),
+                        z: desired.altitude.z_d,
+                        v_z: 0.0,
+                    },
+                    &desired,
+                )?;
+                o.allocation.actuators = Actuators::default();
+                o
+            }
+        };
+        let sample = Sample {
+            t,
+            state: s,
+            desired,
+            control: out,
+            estimate: Some(Estimated {
+                measured,
+                b_hat: est.b_hat(),
+                gyro_bias: sensors.gyro_bias(),
+            }),
+        };
+        if t_start.is_some() {
+            acc.add(&sample);
+        }
+        on_sample(&sample);
+        if t_start.is_some_and(|t0| t - t0 >= scenario.duration - 1e-9) {
+            break;
+        }
+        servo_line.push(
+            t + unit.servo_bus_delay_s,
+            (
+                out.allocation.actuators.beta_l,
+                out.allocation.actuators.beta_r,
+            ),
+        );
+        held.f_l = out.allocation.actuators.f_l;
+        held.f_r = out.allocation.actuators.f_r;
+        for i in 0..n_imu {
+            let ti = t + i as f64 * dt_imu;
+            while let Some(g) = servo_line.pop_due(ti) {
+                servo_goal = g;
+            }
+            held.beta_l = unit.servo.target(servo_goal.0, plant.actuators.beta_l);
+            held.beta_r = unit.servo.target(servo_goal.1, plant.actuators.beta_r);
+            plant.advance(&Input::Actuators(held), dt_imu, scenario.h_max);
+            let te = ti + dt_imu;
+            let st = plant.state;
+            let w = controller::allocation::forward(&plant.params, &plant.actuators);
+            let j = Vec3::from(plant.params.inertia);
+            let truth = if plant.is_resting() {
+                Truth {
+                    r: st.r,
+                    omega: Vec3::zeros(),
+                    omega_dot: Vec3::zeros(),
+                    accel: Vec3::zeros(),
+                }
+            } else {
+                Truth {
+                    r: st.r,
+                    omega: st.omega,
+                    omega_dot: (w.torque - st.omega.cross(&j.component_mul(&st.omega)))
+                        .component_div(&j),
+                    accel: plant.acceleration(&st, &w.force),
+                }
+            };
+            let rd = sensors.sample(&truth, dt_imu);
+            imu_line.push(
+                te + unit.imu_latency_s + unit.imu_jitter_s * rng.uniform(),
+                (te, rd),
+            );
+            if (k * n_imu + i) % 2 == 1 {
+                let c = st.r[(2, 2)];
+                if c > 0.5 {
+                    // TFmini-S: cm resolution, about 5 mm noise
+                    let h = ((st.xi.z.max(0.0) / c + 0.005 * rng.normal()) * 100.0)
+                        .round()
+                        .clamp(0.0, 1200.0)
+                        / 100.0;
+                    lidar_line.push(te + unit.lidar_latency_s, h);
+                }
+            }
+            while let Some(h) = lidar_line.pop_due(te) {
+                est.lidar(te, h);
+            }
+            while let Some((_, rd)) = imu_line.pop_due(te) {
+                let _ = est.imu(&ImuSample {
+                    t: te,
+                    acc: rd.acc,
+                    gyro: rd.gyro,
+                    mag: rd.mag,
+                });
+            }
+        }
+        k += 1;
+    }
+    let t0 = t_start.unwrap_or(0.0);
+    Ok(acc.finish(scenario, t0 + scenario.duration))
 }
 
 struct Accumulator {
@@ -353,6 +628,31 @@ pub fn law_name(law: AttitudeLaw) -> &'static str {
     }
 }
 
+/// The estimate columns of a realistic run, after the others.
+pub const ESTIMATE_COLUMNS: [&str; 11] = [
+    "phi_hat",
+    "theta_hat",
+    "psi_hat",
+    "z_hat",
+    "v_z_hat",
+    "b_hat[1]",
+    "b_hat[2]",
+    "b_hat[3]",
+    "gyro_bias[1]",
+    "gyro_bias[2]",
+    "gyro_bias[3]",
+];
+
+/// The CSV columns of a run log, in order (SI units, radians); with `estimate`, the
+/// realistic profile's estimate columns follow ([`ESTIMATE_COLUMNS`]).
+pub fn csv_header_with(estimate: bool) -> Vec<String> {
+    let mut h = csv_header();
+    if estimate {
+        h.extend(ESTIMATE_COLUMNS.map(String::from));
+    }
+    h
+}
+
 /// The CSV columns of a run log, in order (SI units, radians).
 pub fn csv_header() -> Vec<String> {
     let mut h: Vec<String> = ["t", "x", "y", "z", "v_x", "v_y", "v_z"]
@@ -435,25 +735,42 @@ pub fn csv_row(s: &Sample) -> Vec<String> {
     let mut row: Vec<String> = v.iter().map(|x| x.to_string()).collect();
     row.push(c.allocation.saturation.0.to_string());
     row.push(c.faults.0.to_string());
+    if let Some(e) = &s.estimate {
+        let mut x = vec![f64::NAN; 5];
+        if let Some(m) = &e.measured {
+            let eu = Euler::from_rotation(&m.r);
+            x = vec![eu.phi, eu.theta, eu.psi, m.z, m.v_z];
+        }
+        x.extend(e.b_hat.iter());
+        x.extend(e.gyro_bias.iter());
+        row.extend(x.iter().map(|v| v.to_string()));
+    }
     row
 }
 
 /// Runs `scenario` and writes its CSV log to `path`; `progress` gets the simulated time.
+/// Everything is validated before any file is touched. The log goes to `PATH.partial` and is
+/// renamed to `path` on success; a run that fails part-way keeps `PATH.partial` with every
+/// sample logged so far, and an existing `path` is left as it was.
 pub fn run_to_csv(
     params: &Params,
     scenario: &Scenario,
     path: &Path,
     mut progress: impl FnMut(f64),
 ) -> Result<Summary> {
+    validate(params, scenario).with_context(|| format!("nothing written to {}", path.display()))?;
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
         }
     }
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    w.write_record(csv_header())?;
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = std::path::PathBuf::from(partial);
+    let mut w = csv::Writer::from_path(&partial)
+        .with_context(|| format!("cannot write {}", partial.display()))?;
+    w.write_record(csv_header_with(scenario.realistic.is_some()))?;
     let mut err = None;
     let summary = run(params, scenario, |s| {
         if err.is_none() {
@@ -465,11 +782,16 @@ pub fn run_to_csv(
     });
     // flush what was logged even if the run failed part-way
     w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
+        .with_context(|| format!("cannot write {}", partial.display()))?;
+    drop(w);
     if let Some(e) = err {
-        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        return Err(e).with_context(|| format!("cannot write {}", partial.display()));
     }
-    summary
+    let summary =
+        summary.with_context(|| format!("the samples so far are in {}", partial.display()))?;
+    std::fs::rename(&partial, path)
+        .with_context(|| format!("cannot rename {} to {}", partial.display(), path.display()))?;
+    Ok(summary)
 }
 
 /// Reads parameters from a `.toml` or `.json` file (by extension; TOML otherwise).

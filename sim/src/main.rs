@@ -7,7 +7,7 @@ use controller::params::Params;
 use controller::reference::{PaperTrajectory, Trajectory};
 use controller::so3::Euler;
 use indicatif::{ProgressBar, ProgressStyle};
-use sim::{law_name, run_to_csv, Scenario, Summary, SCENARIOS};
+use sim::{law_name, run_to_csv, RealisticSetup, Scenario, Summary, SCENARIOS};
 use std::path::PathBuf;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -35,7 +35,8 @@ steps <= --h-max; the controller runs at --rate Hz with sample-and-hold in betwe
 EXAMPLES:
   bicopter-sim all --out-dir out/sim
   bicopter-sim track --phase-continuous --duration 30
-  bicopter-sim stabilise-geometric --initial-euler-deg 45,-20,90 --controller lmi";
+  bicopter-sim stabilise-geometric --initial-euler-deg 45,-20,90 --controller lmi
+  bicopter-sim hover-drift --profile realistic --seed 3 --duration 30";
 
 /// Native closed-loop simulation of the tilt-rotor bicopter (Vundela & Muralidharan 2024).
 #[derive(Parser, Debug)]
@@ -79,9 +80,27 @@ struct Cli {
     /// Motor thrust lag time constant in seconds (0: none).
     #[arg(long, default_value_t = 0.0)]
     motor_tau: f64,
+    /// Vehicle profile: `paper` (the ideal model, the true state fed back) or `realistic`
+    /// (docs/realistic-profile.md: a unit drawn from --seed with LSM9DS1 errors, latency,
+    /// rotor drag, motor lag, AX-12A servos; the flight binary's estimator with its pre-arm
+    /// calibration on the ground feeds the law). Realistic runs need a scenario that starts
+    /// on the ground (track, hover-drift); the reference starts once the estimator is ready.
+    #[arg(long, value_enum, default_value = "paper")]
+    profile: Profile,
+    /// Seed of the realistic unit and its noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum Profile {
+    /// The paper's ideal vehicle.
+    Paper,
+    /// The realistic vehicle with the estimator in the loop.
+    Realistic,
 }
 
 fn parse_euler_deg(s: &str) -> Result<Euler> {
@@ -118,8 +137,19 @@ fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
         s.initial.r = parse_euler_deg(e)?.to_rotation();
     }
     s.direct_wrench |= cli.direct_wrench;
+    for (name, v, hi) in [
+        ("--servo-rate-deg", cli.servo_rate_deg, 5000.0),
+        ("--motor-tau", cli.motor_tau, 1.0),
+    ] {
+        if !(v.is_finite() && (0.0..=hi).contains(&v)) {
+            bail!("{name} {v}: must be finite and in [0, {hi}]");
+        }
+    }
     s.actuator_model.servo_rate_max = cli.servo_rate_deg.to_radians();
     s.actuator_model.motor_tau = cli.motor_tau;
+    if cli.profile == Profile::Realistic {
+        s.realistic = Some(RealisticSetup::new(cli.seed));
+    }
     if cli.phase_continuous || cli.z_d.is_some() {
         s.trajectory = match s.trajectory {
             Trajectory::Paper(p) => Trajectory::Paper(PaperTrajectory {
@@ -176,7 +206,9 @@ fn main() -> Result<()> {
     params
         .validate()
         .context("invalid parameters (check --rate and --params)")?;
-    let names: Vec<&str> = if cli.scenario == "all" {
+    let names: Vec<&str> = if cli.scenario == "all" && cli.profile == Profile::Realistic {
+        vec!["track", "hover-drift"]
+    } else if cli.scenario == "all" {
         SCENARIOS.iter().map(|s| s.0).collect()
     } else {
         vec![cli.scenario.as_str()]
@@ -185,6 +217,9 @@ fn main() -> Result<()> {
         .iter()
         .map(|n| configure(&cli, n))
         .collect::<Result<_>>()?;
+    for s in &scenarios {
+        sim::validate(&params, s).with_context(|| format!("scenario `{}`", s.name))?;
+    }
     std::fs::create_dir_all(&cli.out_dir)
         .with_context(|| format!("cannot create {}", cli.out_dir.display()))?;
 

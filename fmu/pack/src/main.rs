@@ -46,6 +46,19 @@ fn main() -> Result<()> {
         }
         return Ok(());
     }
+    if !cli.bench {
+        // the tracked descriptions of the benchmark FMUs too (only their packages are --bench's)
+        for f in &fmu::BENCH_FMUS {
+            let xml = (f.model_description)();
+            let xml_path = cli.xml_dir.join(format!("{}.xml", f.identifier));
+            if std::fs::read_to_string(&xml_path).ok().as_deref() != Some(xml.as_str()) {
+                std::fs::create_dir_all(&cli.xml_dir)
+                    .with_context(|| format!("cannot create {}", cli.xml_dir.display()))?;
+                std::fs::write(&xml_path, &xml)
+                    .with_context(|| format!("cannot write {}", xml_path.display()))?;
+            }
+        }
+    }
     let list: &[fmu::FmuInfo] = if cli.bench {
         &fmu::BENCH_FMUS
     } else {
