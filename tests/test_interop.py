@@ -227,3 +227,33 @@ def test_plant_outputs_in_initialization_mode_follow_phi0(fmus):
         f.freeInstance()
     finally:
         shutil.rmtree(d, ignore_errors=True)
+
+
+def test_controller_outputs_in_initialization_mode_follow_the_inputs_set(fmus):
+    """A master reading the controller in Initialization Mode gets the eq. (33) command of
+    the inputs set so far, not zeros (libcosim and fmucontainer read outputs there)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    ctrl_path, _ = fmus
+    md = read_model_description(ctrl_path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    d = extract(ctrl_path)
+    try:
+        f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="c")
+        f.instantiate()
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        f.setReal([vr["z"], vr["z_d"]], [0.5, 0.6])
+        m, g, k_z = 4.7, 9.8, 2.5
+        want = m * (g + k_z * 0.1)  # F_z = m (g - k_z e_z), e_z = -0.1, level, at rest
+        got = f.getReal([vr["F_z"], vr["f_l"], vr["f_r"]])
+        assert got[0] == pytest.approx(want, rel=1e-12)
+        assert got[1] == pytest.approx(want / 2, rel=1e-12) and got[2] == pytest.approx(want / 2, rel=1e-12)
+        f.exitInitializationMode()
+        assert f.getReal([vr["F_z"]])[0] == pytest.approx(want, rel=1e-12)
+        f.terminate()
+        f.freeInstance()
+    finally:
+        shutil.rmtree(d, ignore_errors=True)

@@ -36,6 +36,7 @@
 //! assert_eq!(out.tau, Vec3::zeros());
 //! ```
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod allocation;

@@ -181,8 +181,68 @@ pub struct Summary {
     pub compute_us_p50: f64,
 }
 
-/// The log's columns.
+/// The log's columns, in order: [`LogRow`]'s fields.
 pub const LOG_COLUMNS: &str = "t,mode,cause,roll,pitch,yaw,z_est,v_z_est,lidar_h,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,servo_l,servo_r,imu_age,lidar_age,hb_age,overrun,compute_us,b_hat_x,b_hat_y,b_hat_z,prearm,event";
+
+/// One row of the flight log (CSV with a header, written with the csv crate). The final row
+/// (motors stopped at the end) leaves the fields it has no value for empty.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct LogRow {
+    /// Time (s).
+    pub t: f64,
+    /// 0 disarmed, 1 armed, 2 failsafe.
+    pub mode: u8,
+    /// Failsafe cause (`Cause` as a number), 0 for none.
+    pub cause: u8,
+    /// Estimated roll (rad).
+    pub roll: Option<f64>,
+    /// Estimated pitch (rad).
+    pub pitch: Option<f64>,
+    /// Estimated yaw (rad).
+    pub yaw: Option<f64>,
+    /// Estimated altitude (m).
+    pub z_est: Option<f64>,
+    /// Estimated vertical velocity (m/s).
+    pub v_z_est: Option<f64>,
+    /// Last lidar range (m), -1 before the first.
+    pub lidar_h: Option<f64>,
+    /// Commanded left thrust (N).
+    pub f_l: Option<f64>,
+    /// Commanded right thrust (N).
+    pub f_r: Option<f64>,
+    /// Commanded left tilt (rad).
+    pub beta_l: Option<f64>,
+    /// Commanded right tilt (rad).
+    pub beta_r: Option<f64>,
+    /// Left ESC pulse (us).
+    pub esc_l_us: u16,
+    /// Right ESC pulse (us).
+    pub esc_r_us: u16,
+    /// Left servo goal (units).
+    pub servo_l: Option<u16>,
+    /// Right servo goal (units).
+    pub servo_r: Option<u16>,
+    /// Age of the last IMU sample (s).
+    pub imu_age: Option<f64>,
+    /// Age of the last valid lidar reading (s).
+    pub lidar_age: Option<f64>,
+    /// Age of the last heartbeat (s).
+    pub hb_age: Option<f64>,
+    /// 1 when the cycle missed its deadline.
+    pub overrun: Option<u8>,
+    /// Compute time of the cycle (us).
+    pub compute_us: Option<f64>,
+    /// Gyro-bias estimate x (rad/s).
+    pub b_hat_x: Option<f64>,
+    /// Gyro-bias estimate y (rad/s).
+    pub b_hat_y: Option<f64>,
+    /// Gyro-bias estimate z (rad/s).
+    pub b_hat_z: Option<f64>,
+    /// Pre-arm state (0 ready, else the refusal code).
+    pub prearm: Option<u8>,
+    /// Mode changes, calibration and arming notes.
+    pub event: String,
+}
 
 /// How the loop keeps time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -318,8 +378,7 @@ pub fn fly(
     let mut core = FlightCore::new(cfg);
     let f = std::fs::File::create(log_path)
         .with_context(|| format!("cannot create log {}", log_path.display()))?;
-    let mut log = BufWriter::new(f);
-    writeln!(log, "{LOG_COLUMNS}")?;
+    let mut log = csv::Writer::from_writer(BufWriter::new(f));
     let start = Instant::now();
     let mut t_last = 0.0;
     let mut imu_msgs = Vec::new();
@@ -425,7 +484,6 @@ pub fn fly(
                     format!("{event}; {e}")
                 };
             }
-            let event = event.replace(',', ";");
             let cause = if let Mode::Failsafe(c) = tick.mode {
                 c as u8
             } else {
@@ -436,13 +494,35 @@ pub fn fly(
                 _ => ([0; 2], [0; 2]),
             };
             let a = tick.actuators;
-            writeln!(
-                log,
-                "{t},{},{cause},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{compute_us:.1},{},{},{},{},{event}",
-                tick.mode.code(), tick.euler[0], tick.euler[1], tick.euler[2], tick.z, tick.v_z, tick.lidar_h, a[0], a[1], a[2], a[3],
-                esc[0], esc[1], servo[0], servo[1], tick.ages[0], tick.ages[1], tick.ages[2], overrun as u8,
-                tick.b_hat[0], tick.b_hat[1], tick.b_hat[2], tick.prearm
-            )?;
+            log.serialize(LogRow {
+                t,
+                mode: tick.mode.code(),
+                cause,
+                roll: Some(tick.euler[0]),
+                pitch: Some(tick.euler[1]),
+                yaw: Some(tick.euler[2]),
+                z_est: Some(tick.z),
+                v_z_est: Some(tick.v_z),
+                lidar_h: Some(tick.lidar_h),
+                f_l: Some(a[0]),
+                f_r: Some(a[1]),
+                beta_l: Some(a[2]),
+                beta_r: Some(a[3]),
+                esc_l_us: esc[0],
+                esc_r_us: esc[1],
+                servo_l: Some(servo[0]),
+                servo_r: Some(servo[1]),
+                imu_age: Some(tick.ages[0]),
+                lidar_age: Some(tick.ages[1]),
+                hb_age: Some(tick.ages[2]),
+                overrun: Some(overrun as u8),
+                compute_us: Some((compute_us * 10.0).round() / 10.0),
+                b_hat_x: Some(tick.b_hat[0]),
+                b_hat_y: Some(tick.b_hat[1]),
+                b_hat_z: Some(tick.b_hat[2]),
+                prearm: Some(tick.prearm),
+                event,
+            })?;
             if t - last_flush > 1.0 {
                 log.flush()?;
                 last_flush = t;
@@ -462,14 +542,13 @@ pub fn fly(
         let _ = ports.board.write_all(&stop_cmd);
         std::thread::sleep(Duration::from_millis(5));
     }
-    let _ = writeln!(
-        log,
-        "{},2,{},,,,,,,,,,,{},{},,,,,,,,,,,,signal or end: motors stopped",
-        t_end,
-        Cause::Signal as u8,
-        0,
-        0
-    );
+    let _ = log.serialize(LogRow {
+        t: t_end,
+        mode: 2,
+        cause: Cause::Signal as u8,
+        event: "signal or end: motors stopped".into(),
+        ..Default::default()
+    });
     log.flush()?;
     result?;
     compute.sort_by(f64::total_cmp);

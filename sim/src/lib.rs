@@ -5,6 +5,7 @@
 //! `t_k = k T` (`T = 1 / control_rate_hz`, never accumulated) read the state, compute the
 //! reference and the control, log a [`Sample`], then advance the plant by `T` in
 //! `ceil(T / h_max)` equal RKMK4 sub-steps under the held command.
+#![forbid(unsafe_code)]
 
 use anyhow::{bail, Context, Result};
 use controller::allocation::Actuators;

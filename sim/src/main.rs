@@ -1,4 +1,5 @@
 //! `bicopter-sim`: runs the paper's closed-loop scenarios natively and writes a CSV per run.
+#![forbid(unsafe_code)]
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};

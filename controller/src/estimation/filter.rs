@@ -148,15 +148,15 @@ pub struct ImuSample {
     serde(default)
 )]
 pub struct EstimatorConfig {
-    /// `k_p` (rad/s), in (0, 100]. Paper: 1.6 pi.
+    /// `k_p` (rad/s), in (0, 1000]. Paper: 1.6 pi.
     pub k_p: f64,
-    /// `k_b`, in [0, 10]. Paper: 0.05.
+    /// `k_b`, in [0, 100]. Paper: 0.05.
     pub k_b: f64,
-    /// Accelerometer low-pass cut-off (Hz), in (0, 1000].
+    /// Accelerometer low-pass cut-off (Hz), in (0, 10000].
     pub acc_cutoff_hz: Option<f64>,
-    /// Gyroscope low-pass cut-off (Hz), in (0, 1000].
+    /// Gyroscope low-pass cut-off (Hz), in (0, 10000].
     pub gyro_cutoff_hz: Option<f64>,
-    /// Magnetometer low-pass cut-off (Hz), in (0, 1000].
+    /// Magnetometer low-pass cut-off (Hz), in (0, 10000].
     pub mag_cutoff_hz: Option<f64>,
     /// Discretisation of eq. (45) (default: eq. 46 as written).
     pub discretisation: Discretisation,
@@ -248,15 +248,15 @@ impl EstimatorConfig {
 
     /// Checks every field against its documented range; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        in_range("k_p", self.k_p, 0.0, 100.0, true, "(0, 100] rad/s")?;
-        in_range("k_b", self.k_b, 0.0, 10.0, false, "[0, 10]")?;
+        in_range("k_p", self.k_p, 0.0, 1000.0, true, "(0, 1000] rad/s")?;
+        in_range("k_b", self.k_b, 0.0, 100.0, false, "[0, 100]")?;
         for (name, c) in [
             ("acc_cutoff_hz", self.acc_cutoff_hz),
             ("gyro_cutoff_hz", self.gyro_cutoff_hz),
             ("mag_cutoff_hz", self.mag_cutoff_hz),
         ] {
             if let Some(hz) = c {
-                in_range(name, hz, 0.0, 1000.0, true, "(0, 1000] Hz (or off)")?;
+                in_range(name, hz, 0.0, 10_000.0, true, "(0, 10000] Hz (or off)")?;
             }
         }
         in_range(
@@ -340,6 +340,8 @@ pub enum EstimatorError {
     NonFiniteGyro,
     /// No attitude yet and TRIAD failed on this sample.
     NotInitialised(TriadError),
+    /// The configuration is out of its documented range.
+    Config(ConfigError),
 }
 
 impl fmt::Display for EstimatorError {
@@ -353,6 +355,7 @@ impl fmt::Display for EstimatorError {
             }
             EstimatorError::NonFiniteGyro => f.write_str("gyro reading is not finite"),
             EstimatorError::NotInitialised(e) => write!(f, "cannot initialise the attitude: {e}"),
+            EstimatorError::Config(e) => write!(f, "estimator configuration: {e}"),
         }
     }
 }
@@ -508,20 +511,24 @@ impl Estimator {
     }
 }
 
-/// Offline replay: runs a fresh estimator over `samples` and writes one estimate per
-/// sample into `out` (which must be at least as long). Allocation-free; the gimbal rig's
+/// Offline replay of a log (the rig's `filter`, `tune` and `report`, `bicopter-estimate`):
+/// a fresh [`super::state::StateEstimator`], the same block the flight binary runs, with its
+/// pre-arm calibration off (a gimbal log moves from its first sample), writes one estimate
+/// per sample into `out` (which must be at least as long). Allocation-free; the gimbal rig's
 /// tuner calls this thousands of times. Returns the number of samples processed, or the
-/// index and error of the first unusable sample.
+/// index and error of the first unusable sample (index 0 for a configuration error).
 pub fn replay(
     config: &EstimatorConfig,
     samples: &[ImuSample],
     out: &mut [Estimate],
 ) -> Result<usize, (usize, EstimatorError)> {
-    let mut est = Estimator::new(*config);
-    for (i, (s, o)) in samples.iter().zip(out.iter_mut()).enumerate() {
-        *o = est.update(s).map_err(|e| (i, e))?;
-    }
-    Ok(samples.len().min(out.len()))
+    let n = samples.len().min(out.len());
+    let mut i = 0;
+    replay_with(config, &samples[..n], |k, e| {
+        out[k] = *e;
+        i = k + 1;
+    })?;
+    Ok(i)
 }
 
 /// Offline replay that hands each estimate to `f` instead of storing it (no buffer).
@@ -530,9 +537,17 @@ pub fn replay_with(
     samples: &[ImuSample],
     mut f: impl FnMut(usize, &Estimate),
 ) -> Result<(), (usize, EstimatorError)> {
-    let mut est = Estimator::new(*config);
+    let mut cfg = *config;
+    cfg.calibration.enabled = false;
+    // g only scales the vertical channel, which a replay without lidar does not use
+    let mut est =
+        super::state::StateEstimator::new(cfg, 9.8).map_err(|e| (0, EstimatorError::Config(e)))?;
     for (i, s) in samples.iter().enumerate() {
-        let e = est.update(s).map_err(|e| (i, e))?;
+        est.imu(s).map_err(|e| (i, e))?;
+        let e = est.last_estimate().ok_or_else(|| {
+            let why = est.last_triad_error().unwrap_or(TriadError::NonFinite);
+            (i, EstimatorError::NotInitialised(why))
+        })?;
         f(i, &e);
     }
     Ok(())

@@ -12,8 +12,9 @@
 //! next IMU sample on, for at most `lidar_hold_s`. No heap allocation.
 
 use super::calibration::{Calibration, Calibrator, Refusal, CALIBRATOR_STATE_LEN};
-use super::filter::{ConfigError, Estimator, EstimatorConfig, EstimatorError, ImuSample};
+use super::filter::{ConfigError, Estimate, Estimator, EstimatorConfig, EstimatorError, ImuSample};
 use super::lidar::altitude;
+use super::triad::TriadError;
 use super::vertical::VerticalFilter;
 use crate::control::Measured;
 use crate::so3::{Mat3, Vec3};
@@ -41,6 +42,8 @@ pub struct StateEstimator {
     last_gyro: Vec3,
     last_t: Option<f64>,
     lidar: Option<(f64, f64)>, // (time, range along body z)
+    last: Option<Estimate>,
+    last_triad_error: Option<TriadError>,
 }
 
 /// Length of [`StateEstimator::state`].
@@ -72,6 +75,8 @@ impl StateEstimator {
             last_gyro: Vec3::zeros(),
             last_t: None,
             lidar: None,
+            last: None,
+            last_triad_error: None,
         })
     }
 
@@ -155,7 +160,12 @@ impl StateEstimator {
                 }
             }
             Phase::Running => match self.attitude.update(s) {
-                Ok(_) | Err(EstimatorError::NotInitialised(_)) => {}
+                Ok(e) => self.last = Some(e),
+                Err(EstimatorError::NotInitialised(e)) => {
+                    // no attitude yet: an error for a replay, a wait for the flight
+                    self.last = None;
+                    self.last_triad_error = Some(e);
+                }
                 Err(e) => return Err(e),
             },
         }
@@ -170,6 +180,17 @@ impl StateEstimator {
             self.vertical.update(&r_hat, &s.acc, self.g, z_m, dt);
         }
         Ok(verdict)
+    }
+
+    /// The attitude part of the last sample's estimate (`None` before the filter runs, or
+    /// when that sample could not initialise it).
+    pub fn last_estimate(&self) -> Option<Estimate> {
+        self.last
+    }
+
+    /// Why the last sample could not initialise the attitude (see [`Self::last_estimate`]).
+    pub fn last_triad_error(&self) -> Option<TriadError> {
+        self.last_triad_error
     }
 
     /// The attitude estimate (identity before the filter has one).
@@ -239,6 +260,48 @@ impl StateEstimator {
             s[k + 6] = cal.samples as f64;
         }
         s
+    }
+
+    /// Checks numbers before [`StateEstimator::set_state`] accepts them (an FMU state
+    /// deserialised from a file): every entry finite, every flag 0 or 1, counts whole and
+    /// non-negative, `R_hat` a rotation (to 1e-6), `|b_hat|` at most 10 rad/s, the refusal
+    /// code a known one.
+    pub fn validate_state(s: &[f64; STATE_LEN]) -> Result<(), &'static str> {
+        if s.iter().any(|x| !x.is_finite()) {
+            return Err("estimator state: a value is not finite");
+        }
+        let flag = |x: f64| x == 0.0 || x == 1.0;
+        let count = |x: f64| x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64;
+        // the attitude estimator: 3 low-pass states of 4 (flag + vector), filter, time
+        if !(0..3).all(|k| flag(s[4 * k])) || !flag(s[12]) || !flag(s[26]) || !count(s[25]) {
+            return Err("estimator state: a flag of the attitude filter is not 0 or 1");
+        }
+        if s[12] == 1.0 {
+            let r = Mat3::from_row_slice(&s[13..22]);
+            let e = crate::so3::orthogonality_error(&r);
+            if e.is_nan() || e > 1e-6 {
+                return Err("estimator state: R_hat is not a rotation");
+            }
+            if Vec3::new(s[22], s[23], s[24]).norm() > 10.0 {
+                return Err("estimator state: |b_hat| is above 10 rad/s");
+            }
+        }
+        let a = Estimator::STATE_LEN;
+        if !flag(s[a + 2]) {
+            return Err("estimator state: the vertical filter's flag is not 0 or 1");
+        }
+        let c = a + 4;
+        if !flag(s[c]) || !count(s[c + 2]) || !flag(s[c + 3]) {
+            return Err("estimator state: a calibration window flag or count is malformed");
+        }
+        let k = c + CALIBRATOR_STATE_LEN;
+        if !(flag(s[k]) && count(s[k + 1]) && s[k + 1] <= 7.0) {
+            return Err("estimator state: the phase or refusal code is malformed");
+        }
+        if !flag(s[k + 5]) || !flag(s[k + 7]) || !flag(s[k + 10]) || !count(s[k + 16]) {
+            return Err("estimator state: a flag is not 0 or 1");
+        }
+        Ok(())
     }
 
     /// Restores what [`StateEstimator::state`] returned (the configuration stays this one's).
@@ -358,6 +421,28 @@ mod tests {
         }
         assert_eq!(a.state(), b.state());
         assert_eq!(a.measured(), b.measured());
+    }
+
+    #[test]
+    fn saved_states_validate_and_corrupted_ones_do_not() {
+        let mut a = StateEstimator::new(EstimatorConfig::default(), 9.8).unwrap();
+        StateEstimator::validate_state(&a.state()).unwrap();
+        for k in 0..600 {
+            let t = k as f64 * 0.005;
+            a.lidar(t, 0.2);
+            a.imu(&sample(t, Vec3::new(0.01, 0.0, 0.0))).unwrap();
+        }
+        let good = a.state();
+        StateEstimator::validate_state(&good).unwrap();
+        let mut bad = good;
+        bad[13] = 1e18; // R_hat[1,1]
+        assert!(StateEstimator::validate_state(&bad).is_err());
+        let mut bad = good;
+        bad[40] = f64::NAN;
+        assert!(StateEstimator::validate_state(&bad).is_err());
+        let mut bad = good;
+        bad[12] = 0.5;
+        assert!(StateEstimator::validate_state(&bad).is_err());
     }
 
     #[test]

@@ -189,6 +189,9 @@ pub struct BicopterController {
     last_tick: i64,
     last_eval_t: f64,
     last_sensor_t: f64,
+    /// Whether `initialize` ran (Initialization Mode has been left): before, outputs are
+    /// those of a trial initialisation with the parameters and inputs set so far.
+    initialized: bool,
 }
 
 fn cutoff(hz: f64) -> Option<f64> {
@@ -358,6 +361,7 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
             last_tick: -1,
             last_eval_t: f64::NAN,
             last_sensor_t: f64::NEG_INFINITY,
+            initialized: false,
         }
     }
 
@@ -418,10 +422,18 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
         self.last_tick = -1;
         self.last_eval_t = f64::NAN;
         self.last_sensor_t = f64::NEG_INFINITY;
+        self.initialized = true;
         Ok(())
     }
 
     fn calculate(&mut self, t: f64, v: &mut [f64]) -> Result<(), String> {
+        if !self.initialized {
+            // Initialization Mode (libcosim and fmucontainer read outputs there): the command
+            // the parameters and inputs set so far give at the first tick
+            let mut trial = self.clone();
+            trial.initialize(t, &mut v.to_vec())?;
+            return trial.calculate(t, v);
+        }
         let l = lay();
         let tick = ((t - self.t0) / self.period + 1e-9).floor() as i64;
         let same_instant = (t - self.last_eval_t).abs() <= 1e-12 * t.abs().max(1.0);
@@ -516,6 +528,50 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
                 out.push(self.psi_hold.is_some() as u8 as f64);
                 out.push(self.psi_hold.unwrap_or(0.0));
             }
+        }
+    }
+
+    fn validate_state(values: &[f64], d: &[f64]) -> Result<(), String> {
+        let vars = Self::variables();
+        if let Some((v, x)) = vars.iter().zip(values).find(|(_, x)| !x.is_finite()) {
+            return Err(format!("state: variable `{}` = {x} is not finite", v.name));
+        }
+        let head = d
+            .get(..6)
+            .ok_or("controller state: shorter than its header")?;
+        let [t0, period, last_tick, last_eval_t, last_sensor_t, flag] =
+            <[f64; 6]>::try_from(head).expect("length checked");
+        if !(t0.is_finite() && period.is_finite() && period > 0.0) {
+            return Err(format!(
+                "controller state: t0 = {t0}, period = {period} (finite, period > 0)"
+            ));
+        }
+        if !(last_tick >= -1.0 && last_tick.fract() == 0.0 && last_tick < 1e15) {
+            return Err(format!(
+                "controller state: last tick {last_tick} is not a whole number >= -1"
+            ));
+        }
+        if last_eval_t.is_infinite()
+            || !(last_sensor_t.is_finite() || last_sensor_t == f64::NEG_INFINITY)
+        {
+            return Err("controller state: evaluation or sensor time not finite".into());
+        }
+        match (flag, d.len() - 6) {
+            (0.0, 0) => Ok(()),
+            (1.0, n) if n == STATE_LEN + 2 => {
+                let est: &[f64; STATE_LEN] =
+                    d[6..6 + STATE_LEN].try_into().expect("length checked");
+                StateEstimator::validate_state(est).map_err(|e| format!("controller {e}"))?;
+                let (pf, psi) = (d[6 + STATE_LEN], d[7 + STATE_LEN]);
+                if !((pf == 0.0 || pf == 1.0) && psi.is_finite()) {
+                    return Err("controller state: heading hold malformed".into());
+                }
+                Ok(())
+            }
+            _ => Err(format!(
+                "controller state: estimator flag {flag} with {} numbers",
+                d.len() - 6
+            )),
         }
     }
 

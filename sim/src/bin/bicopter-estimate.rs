@@ -1,6 +1,7 @@
 //! `bicopter-estimate`: the attitude estimator of the control crate on CSV files. It runs
 //! TRIAD, a filter replay and a replay benchmark, so that other tools (the Python
 //! cross-checks, the numpy baseline) can drive the Rust code.
+#![forbid(unsafe_code)]
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
