@@ -297,3 +297,43 @@ fn deserialised_states_are_validated() {
     }
     free_instance::<P>(c);
 }
+
+#[test]
+fn a_state_saved_in_initialization_mode_restores_outputs_of_its_parameters() {
+    let cb = callbacks();
+    let c = ready(&cb);
+    assert_eq!(set(c, "phi0", 0.3), OK);
+    let r32 = get(c, "R[3,2]");
+    assert!((r32 - 0.3f64.sin()).abs() < 1e-15);
+    // through the bytes (the in-memory copy always kept the mode)
+    let mut s: *mut c_void = std::ptr::null_mut();
+    // SAFETY: valid out-pointers and a buffer of the size the FMU reports.
+    let bytes = unsafe {
+        assert_eq!(get_fmu_state::<P>(c, &mut s), OK);
+        let mut n = 0usize;
+        assert_eq!(serialized_fmu_state_size::<P>(c, s, &mut n), OK);
+        let mut buf = vec![0u8; n];
+        assert_eq!(
+            serialize_fmu_state::<P>(c, s, buf.as_mut_ptr().cast(), n),
+            OK
+        );
+        assert_eq!(free_fmu_state::<P>(c, &mut s), OK);
+        buf
+    };
+    assert_eq!(set(c, "phi0", 0.0), OK);
+    assert_eq!(get(c, "R[3,2]"), 0.0);
+    // SAFETY: `bytes` holds its length; `s` is a valid out-pointer.
+    let st = unsafe { deserialize_fmu_state::<P>(c, bytes.as_ptr().cast(), bytes.len(), &mut s) };
+    assert_eq!(st, OK);
+    // before: the restored plant reported the state of `new()` (R = I), not of phi0 = 0.3
+    assert_eq!(set_fmu_state::<P>(c, s), OK);
+    assert!((get(c, "R[3,2]") - r32).abs() < 1e-15);
+    // and it still follows the parameters set after the restore
+    assert_eq!(set(c, "phi0", -0.2), OK);
+    assert!((get(c, "R[3,2]") - (-0.2f64).sin()).abs() < 1e-15);
+    assert_eq!(exit_initialization_mode::<P>(c), OK);
+    assert!((get(c, "R[3,2]") - (-0.2f64).sin()).abs() < 1e-15);
+    // SAFETY: the live state handle.
+    assert_eq!(unsafe { free_fmu_state::<P>(c, &mut s) }, OK);
+    free_instance::<P>(c);
+}

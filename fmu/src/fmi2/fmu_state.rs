@@ -85,7 +85,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: *mut c_void, s: *mut *mut c_void) -> S
 
 const MAGIC: &[u8; 8] = b"BICOFMU\0";
 /// Version of the serialized state format.
-pub const STATE_FORMAT_VERSION: u32 = 1;
+pub const STATE_FORMAT_VERSION: u32 = 2;
 
 pub(crate) fn serialize_state<M: Model>(s: &Instance<M>) -> Vec<u8> {
     let mut nums = vec![

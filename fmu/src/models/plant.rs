@@ -232,7 +232,7 @@ pub const H_MAX_RANGE: (f64, f64) = (1e-6, 0.1);
 pub const MAX_SUBSTEPS: f64 = 1e6;
 
 /// Numbers in the plant's saved state (see `save`).
-const STATE_LEN: usize = 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6;
+const STATE_LEN: usize = 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6 + 1;
 
 /// The plant FMU's internal state.
 #[derive(Clone, Debug)]
@@ -493,9 +493,11 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         out.extend(rng.state().iter().map(|w| f64::from_bits(*w)));
         out.push(rng.spare().is_some() as u8 as f64);
         out.push(f64::from_bits(rng.spare().unwrap_or(0)));
+        // saved in Initialization Mode: restored outputs follow the restored parameters
+        out.push(self.initialized as u8 as f64);
     }
 
-    /// The default checks of the variable values, then the plant's data: length 45;
+    /// The default checks of the variable values, then the plant's data: length 46;
     /// xi, v, R, Omega, actuators, held inputs, lidar_h, gyro bias and readings finite
     /// (entries 0..39); `R` a rotation to 1e-9 (`|R^T R - I| + |det R - 1|`); `lidar_h`
     /// -1 (invalid) or >= 0; the spare flag 0 or 1. The noise-stream words (39..43, 44) are
@@ -531,6 +533,12 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             return Err(format!(
                 "plant state: noise flag = {} must be 0 or 1",
                 d[43]
+            ));
+        }
+        if !(d[45] == 0.0 || d[45] == 1.0) {
+            return Err(format!(
+                "plant state: initialised flag = {} must be 0 or 1",
+                d[45]
             ));
         }
         Ok(())
@@ -574,6 +582,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         let spare = (d[43] != 0.0).then(|| d[44].to_bits());
         self.sensors
             .set_rng(controller::estimation::rng::Rng::from_state(words, spare));
+        self.initialized = d[45] != 0.0;
         Ok(())
     }
 }
