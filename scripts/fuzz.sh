@@ -38,8 +38,11 @@ for t in "${targets[@]}"; do
   if cargo fuzz run -O "$t" "fuzz/work/$t" "fuzz/corpus/$t" -- \
       -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 >"$log" 2>&1; then
     result=ok
-  else
+  elif grep -q 'stat::number_of_executed_units' "$log"; then
     result="CRASH (see $log and fuzz/artifacts/$t)"
+    status=1
+  else
+    result="FAILED before fuzzing (build or start-up; see $log)"
     status=1
   fi
   execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo '?')
