@@ -38,7 +38,7 @@ for t in "${targets[@]}"; do
   if cargo fuzz run -O "$t" "fuzz/work/$t" "fuzz/corpus/$t" -- \
       -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 >"$log" 2>&1; then
     result=ok
-  elif grep -q 'stat::number_of_executed_units' "$log"; then
+  elif grep -qE 'Test unit written to|==ERROR|deadly signal|panicked at|stat::number_of_executed_units' "$log"; then
     result="CRASH (see $log and fuzz/artifacts/$t)"
     status=1
   else
