@@ -6,6 +6,8 @@
 
 use drone::config::Config;
 use drone::sil::{flight_command, run, SilFaults, SilRun, SilSummary};
+mod common;
+use common::*;
 use std::path::Path;
 use vehicle::profile::Realistic;
 
@@ -38,26 +40,6 @@ fn sil(
         config_path: Some(cfg_path),
     };
     run(&r).unwrap()
-}
-
-/// `(t, value)` of a column.
-fn column(path: &Path, name: &str) -> Vec<(f64, String)> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header.iter().position(|h| *h == name).unwrap();
-    lines
-        .map(|l| l.split(',').collect::<Vec<_>>())
-        .filter(|f| f.len() > k)
-        .map(|f| (f[0].parse().unwrap_or(f64::NAN), f[k].to_string()))
-        .collect()
-}
-
-fn numbers(path: &Path, name: &str) -> Vec<(f64, f64)> {
-    column(path, name)
-        .into_iter()
-        .map(|(t, v)| (t, v.parse().unwrap_or(f64::NAN)))
-        .collect()
 }
 
 /// Take-off to 0.6 m and a 30 s hover, 20 units. Measured here: altitude within 1 cm of

@@ -5,6 +5,8 @@
 
 use drone::config::Config;
 use drone::sil::{flight_command, run, SilFaults, SilRun, SilSummary};
+mod common;
+use common::*;
 use std::path::{Path, PathBuf};
 
 fn config(z_d: f64) -> (Config, PathBuf) {
@@ -37,18 +39,6 @@ fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
         config_path: Some(cfg_path),
     };
     run(&r).unwrap()
-}
-
-fn column(path: &Path, name: &str) -> Vec<(f64, String)> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header.iter().position(|h| *h == name).unwrap();
-    lines
-        .map(|l| l.split(',').collect::<Vec<_>>())
-        .filter(|f| f.len() > k)
-        .map(|f| (f[0].parse().unwrap_or(f64::NAN), f[k].to_string()))
-        .collect()
 }
 
 /// Real time (the Pi's clock). The pilot's switch is on from 1.2 s; the vehicle arms when

@@ -271,7 +271,7 @@ impl StateEstimator {
             return Err("estimator state: a value is not finite");
         }
         let flag = |x: f64| x == 0.0 || x == 1.0;
-        let count = |x: f64| x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64;
+        let count = |x: f64| x >= 0.0 && libm::trunc(x) == x && x <= u32::MAX as f64;
         // the attitude estimator: 3 low-pass states of 4 (flag + vector), filter, time
         if !(0..3).all(|k| flag(s[4 * k])) || !flag(s[12]) || !flag(s[26]) || !count(s[25]) {
             return Err("estimator state: a flag of the attitude filter is not 0 or 1");
