@@ -10,7 +10,8 @@ use crate::bus::{Bus, BusStats, DxlError, Port};
 use crate::gimbal::Gimbal;
 use crate::log::{LogWriter, Row, RunSettings};
 use anyhow::Result;
-use controller::estimation::filter::Estimator;
+use controller::estimation::filter::EstimatorError;
+use controller::estimation::state::StateEstimator;
 use controller::so3::Euler;
 use imu::{I2cBus, Lsm9ds1};
 use std::f64::consts::PI;
@@ -147,7 +148,11 @@ pub fn run<P: Port, B: I2cBus>(
     let g = settings.gimbal;
     let period = 1.0 / settings.rate_hz;
     let total = settings.duration_s * settings.frequencies_hz.len() as f64;
-    let mut est = Estimator::new(settings.estimator_config(settings.k_p, settings.k_b));
+    // the flight binary's estimation block, without the pre-arm calibration (the gimbal
+    // moves from the first sample) and without a lidar
+    let mut cfg = settings.estimator_config(settings.k_p, settings.k_b);
+    cfg.calibration.enabled = false;
+    let mut est = StateEstimator::new(cfg, 9.8);
     let mut periods = Vec::new();
     let mut overruns = 0;
     let mut sq = [0.0f64; 2];
@@ -225,7 +230,18 @@ pub fn run<P: Port, B: I2cBus>(
         v[11..14].copy_from_slice(&reading.gyro);
         v[14..17].copy_from_slice(&reading.mag);
         let sample = Row { v }.sample(cal);
-        match est.update(&sample) {
+        let update = match &mut est {
+            Ok(est) => est.imu(&sample).and_then(|_| {
+                est.last_estimate().ok_or_else(|| {
+                    EstimatorError::NotInitialised(
+                        est.last_triad_error()
+                            .unwrap_or(controller::estimation::TriadError::NonFinite),
+                    )
+                })
+            }),
+            Err(e) => Err(EstimatorError::Config(*e)),
+        };
+        match update {
             Ok(e) => {
                 let eu = Euler::from_rotation(&e.r_hat);
                 v[17] = eu.phi;
