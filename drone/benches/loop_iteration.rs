@@ -11,7 +11,6 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let mut core = FlightCore::new(Config::default());
-    core.request_arm(true);
     let mut t = 0.0;
     let cycle = |core: &mut FlightCore, t: f64| {
         for k in 0..4 {
@@ -37,10 +36,19 @@ fn bench(c: &mut Criterion) {
         out.extend(core.heartbeat().encode());
         out
     };
-    for _ in 0..100 {
+    // 2 s of pre-arm calibration at rest, then the switch on: the benchmark flies armed
+    for _ in 0..150 {
         t += 0.02;
         cycle(&mut core, t);
     }
+    core.request_arm(true);
+    t += 0.02;
+    cycle(&mut core, t);
+    assert_eq!(
+        core.mode(),
+        drone::flight::Mode::Armed,
+        "the benchmark must fly armed"
+    );
     c.bench_function("flight_loop_iteration_compute", |b| {
         b.iter(|| {
             t += 0.02;

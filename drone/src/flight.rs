@@ -86,8 +86,11 @@ pub enum Note {
     Calibrated(Calibration),
     /// A calibration window was refused (a new one starts).
     CalibrationRefused(Refusal),
-    /// The pilot asked to arm while the estimate was not ready.
+    /// The pilot asked to arm while the estimate was not ready; the switch must be cycled.
     ArmRefused(Refusal),
+    /// The pilot asked to arm with a stale sensor, a non-finite estimate or a tilt beyond
+    /// `arm_max_tilt_deg`; the switch must be cycled.
+    ArmRefusedUnhealthy(&'static str),
 }
 
 impl std::fmt::Display for Note {
@@ -99,7 +102,8 @@ impl std::fmt::Display for Note {
                 c.gyro_bias.x, c.gyro_bias.y, c.gyro_bias.z, c.acc_mean.norm(), c.mag_norm, c.gyro_std, c.samples
             ),
             Note::CalibrationRefused(r) => write!(f, "calibration refused: {r}; recalibrating"),
-            Note::ArmRefused(r) => write!(f, "ARMING REFUSED: {r}"),
+            Note::ArmRefused(r) => write!(f, "ARMING REFUSED: {r}; switch off and on again once ready"),
+            Note::ArmRefusedUnhealthy(r) => write!(f, "ARMING REFUSED: {r}; switch off and on again"),
         }
     }
 }
@@ -249,6 +253,12 @@ impl FlightCore {
         self.arm_request = arm;
     }
 
+    /// Whether an arm request now would be accepted by the estimator (calibrated, with an
+    /// altitude): what `--auto-arm-after` waits for.
+    pub fn ready_to_arm(&self) -> bool {
+        self.est.measured().is_some()
+    }
+
     /// SIGINT/SIGTERM: disarm now.
     pub fn shutdown(&mut self) {
         self.mode = Mode::Failsafe(Cause::Signal);
@@ -282,18 +292,34 @@ impl FlightCore {
         }
         self.mode = match self.mode {
             Mode::Disarmed => {
-                let healthy = measured.is_some() && finite && ages.iter().all(|a| *a <= stale);
-                if self.arm_request && healthy && tilt <= self.cfg.failsafe.arm_max_tilt_deg {
-                    self.psi_hold = euler.psi;
-                    Mode::Armed
+                // a refused request stays refused until the switch is cycled: the motors never
+                // start by themselves when a check passes later
+                let unhealthy = if let Some(r) = not_ready {
+                    Some(Note::ArmRefused(r))
+                } else if measured.is_none() {
+                    Some(Note::ArmRefusedUnhealthy("no lidar altitude yet"))
+                } else if !finite {
+                    Some(Note::ArmRefusedUnhealthy("estimate not finite"))
+                } else if ages.iter().any(|a| *a > stale) {
+                    Some(Note::ArmRefusedUnhealthy(
+                        "a sensor or the heartbeat is stale",
+                    ))
+                } else if tilt > self.cfg.failsafe.arm_max_tilt_deg {
+                    Some(Note::ArmRefusedUnhealthy("tilted beyond arm_max_tilt_deg"))
                 } else {
-                    if self.arm_request && !self.refused_request {
-                        if let Some(r) = not_ready {
-                            self.refused_request = true;
-                            self.note(Note::ArmRefused(r));
-                        }
+                    None
+                };
+                match (self.arm_request && !self.refused_request, unhealthy) {
+                    (true, None) => {
+                        self.psi_hold = euler.psi;
+                        Mode::Armed
                     }
-                    Mode::Disarmed
+                    (true, Some(n)) => {
+                        self.refused_request = true;
+                        self.note(n);
+                        Mode::Disarmed
+                    }
+                    (false, _) => Mode::Disarmed,
                 }
             }
             Mode::Armed => {

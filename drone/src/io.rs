@@ -448,7 +448,8 @@ pub fn fly(
                 break;
             }
             if auto_arm_after.is_some_and(|a| t >= a) {
-                core.request_arm(true);
+                // a test harness's pilot: switch on once the vehicle is ready
+                core.request_arm(core.ready_to_arm() || core.mode() != Mode::Disarmed);
             }
             for fr in frames.drain(..) {
                 core.on_lidar(&fr, t);

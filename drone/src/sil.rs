@@ -50,7 +50,8 @@ pub struct SilRun {
     pub config: Config,
     /// Duration (s).
     pub duration: f64,
-    /// The pilot's arm switch goes on at this time (s). The paper's take-off starts at 1.2 s.
+    /// The pilot reaches for the arm switch at this time (s) and puts it on once the board
+    /// shows "ready" (cycling it after a refusal). The paper's take-off starts at 1.2 s.
     pub arm_at: f64,
     /// Faults.
     pub faults: SilFaults,
@@ -224,6 +225,8 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     .reduce(f64::min);
     let (mut max_tilt, mut seq) = (0.0f64, 0u32);
     let (mut lidar_bytes, mut board_bytes) = (0u64, 0u64);
+    // the pilot's switch (on?, when it last moved) and the board's pre-arm display
+    let (mut pilot, mut prearm) = ((false, f64::NEG_INFINITY), 1u8);
     let h = 1e-3;
     let start = Instant::now();
     let mut buf = [0u8; 1024];
@@ -346,7 +349,17 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                 .encode(),
             );
             if t >= r.arm_at {
-                out.extend(Message::ArmSwitch { arm: true }.encode());
+                // the pilot: switch on when the board shows "ready"; after a refusal (still
+                // calibrating, or no arming within 0.5 s) off, and on again once ready.
+                // Once the vehicle has flown the switch stays on (no re-arm after a failsafe).
+                if !was_armed {
+                    if pilot.0 && !armed && (prearm != 0 || t - pilot.1 > 0.5) {
+                        pilot = (false, t);
+                    } else if !pilot.0 && prearm == 0 && t - pilot.1 >= 0.1 {
+                        pilot = (true, t);
+                    }
+                }
+                out.extend(Message::ArmSwitch { arm: pilot.0 }.encode());
             }
             board_bytes += write_counted(&mut board_m, &out);
         }
@@ -392,6 +405,9 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             parser.feed(&buf[..n], &mut msgs);
         }
         for m in msgs.drain(..) {
+            if let Message::PreArm { status } = m {
+                prearm = status;
+            }
             if let Message::Actuators {
                 esc_us,
                 servo,

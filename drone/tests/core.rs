@@ -60,10 +60,43 @@ fn stays_disarmed_without_command_or_with_stale_sensors() {
         feed(&mut c, 1.0 + k as f64 * 0.02, true, false, true);
     }
     assert_eq!(c.mode(), Mode::Disarmed);
-    // everything fresh: it arms
+    // everything fresh again: still refused until the switch is cycled (the motors never
+    // start by themselves when a check passes later)
     let tk = feed(&mut c, 1.32, true, true, true);
+    assert_eq!(tk.mode, Mode::Disarmed);
+    c.request_arm(false);
+    feed(&mut c, 1.34, true, true, true);
+    c.request_arm(true);
+    let tk = feed(&mut c, 1.36, true, true, true);
     assert_eq!(tk.mode, Mode::Armed);
     assert!(matches!(tk.command, Message::Actuators { armed: true, .. }));
+}
+
+#[test]
+fn arming_while_calibrating_is_refused_and_needs_the_switch_cycled() {
+    let mut c = FlightCore::new(quick());
+    c.request_arm(true);
+    let first = feed(&mut c, 0.0, true, true, true);
+    assert!(
+        matches!(first.note, Some(drone::flight::Note::ArmRefused(_))),
+        "{:?}",
+        first.note
+    );
+    assert_ne!(first.prearm, 0);
+    for k in 1..60 {
+        let tk = feed(&mut c, k as f64 * 0.02, true, true, true);
+        assert_eq!(
+            tk.mode,
+            Mode::Disarmed,
+            "armed at {} s without a new switch",
+            tk.t
+        );
+    }
+    assert!(c.ready_to_arm());
+    c.request_arm(false);
+    feed(&mut c, 1.2, true, true, true);
+    c.request_arm(true);
+    assert_eq!(feed(&mut c, 1.22, true, true, true).mode, Mode::Armed);
 }
 
 #[test]
@@ -92,11 +125,12 @@ fn a_tilted_vehicle_cannot_arm() {
 #[test]
 fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
     let mut c = FlightCore::new(quick());
-    c.request_arm(true);
-    // 0.5 s of calibration at rest, then armed
+    // 0.5 s of calibration at rest, then the switch on: armed
     for k in 0..40 {
         feed(&mut c, k as f64 * 0.02, true, true, true);
     }
+    c.request_arm(true);
+    feed(&mut c, 0.8, true, true, true);
     assert_eq!(c.mode(), Mode::Armed);
     // heartbeat silent for 120 ms: failsafe
     let mut t = 0.8;
@@ -133,12 +167,14 @@ fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
 #[test]
 fn tilt_beyond_the_limit_is_a_failsafe() {
     let mut c = FlightCore::new(quick());
-    c.request_arm(true);
     let mut t = 0.0;
     for _ in 0..40 {
         t += 0.02;
         feed(&mut c, t, true, true, true);
     }
+    c.request_arm(true);
+    t += 0.02;
+    feed(&mut c, t, true, true, true);
     assert_eq!(c.mode(), Mode::Armed);
     // the IMU now reads a 60 deg roll (the vehicle tipped over)
     let a = 60f64.to_radians();

@@ -43,7 +43,7 @@ fn sil(
 }
 
 /// Take-off to 0.6 m and a 30 s hover, 20 units. Measured here: altitude within 1 cm of
-/// 0.6 m from 10 s on, tilt below 1.3 deg, XY drift 1.7-9.7 m over 40 s, median 7.0 m
+/// 0.6 m from 10 s on, tilt below 1.3 deg, XY drift 1.7-9.6 m over 40 s, median 7.0 m
 /// (position is not controlled).
 /// Asserted: no failsafe, tilt below 3 deg, altitude within 5 cm after settling.
 #[test]
@@ -126,8 +126,9 @@ fn without_calibration_the_gyro_bias_tilts_the_vehicle() {
     assert!(c.max_tilt_deg < 3.0 && c.xy_drift < s.xy_drift);
 }
 
-/// Rocked on the ground during the first windows: calibration refused (moved), arming
-/// refused while the switch is on, then accepted once the vehicle is still.
+/// Rocked on the ground during the first windows: calibration refused (moved), the board
+/// shows the refusal (code 2), and the pilot, who switches on once the board shows ready,
+/// arms only after the vehicle has been still for a window.
 #[test]
 fn moved_during_calibration_refuses_to_arm_until_still() {
     let dir = tempfile::tempdir().unwrap();
@@ -145,7 +146,6 @@ fn moved_during_calibration_refuses_to_arm_until_still() {
         .find(|(_, e)| e.contains("calibration refused: moved during calibration"))
         .expect("no refusal logged");
     assert!(refused.0 <= 5.1);
-    assert!(events.iter().any(|(_, e)| e.contains("ARMING REFUSED")));
     let prearm = column(&log, "prearm");
     assert!(
         prearm.iter().any(|(_, c)| c == "2"),

@@ -26,7 +26,6 @@ fn fmu_estimator_mode_equals_the_flight_core_bit_for_bit() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../drone/flight.toml");
     let cfg = Config::load(&path).unwrap();
     let mut core = FlightCore::new(cfg.clone());
-    core.request_arm(true);
 
     let ix = index();
     let mut v: Vec<f64> = BicopterController::variables()
@@ -108,6 +107,10 @@ fn fmu_estimator_mode_equals_the_flight_core_bit_for_bit() {
         core.on_imu_arrays(rd.acc.into(), rd.gyro.into(), rd.mag.into(), t);
         if k % 4 == 0 {
             core.on_board(&Message::Heartbeat { seq: k as u32 }, t);
+            // the pilot switches on when the vehicle is ready (and leaves it on)
+            if core.ready_to_arm() {
+                core.request_arm(true);
+            }
             let tick = core.tick(t);
             let est = core.estimator();
             let out = |n: &str| v[ix[n]];
