@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{ded9e2f1-0af4-03ca-f370-1cfd73d7ec0f}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{03b719f7-649c-91ed-23c5-ccc8724764d8}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -176,125 +176,129 @@
     <ScalarVariable name="drag[3]" valueReference="44" description="Rotor drag, mass-normalised, body axes: body force -m diag(drag) R^T v (0 = none), component 3" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="profile" valueReference="45" description="0: ideal vehicle, with the sensor, actuator and drag parameters as set; 1: the realistic profile (docs/realistic-profile.md): a unit drawn from seed with LSM9DS1 datasheet errors (gyro turn-on bias up to 30 dps), rotor drag, motor lag, AX-12A servo speed, resolution and deadband, and ground contact, overriding those parameters" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="imu_latency" valueReference="45" description="IMU latency in [0, 0.1] s: acc, gyro and mag show the newest sample at least this old, on the communication grid (0 = none)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="lidar_latency" valueReference="46" description="Lidar latency in [0, 0.2] s, as imu_latency" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="profile" valueReference="47" description="0: ideal vehicle, with the sensor, actuator and drag parameters as set; 1: the realistic profile (docs/realistic-profile.md): a unit drawn from seed with LSM9DS1 datasheet errors (gyro turn-on bias up to 30 dps), rotor drag, motor lag, AX-12A servo speed, resolution and deadband, and ground contact, overriding those parameters" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="f_l" valueReference="46" description="Left rotor thrust" causality="input" variability="continuous">
+    <ScalarVariable name="f_l" valueReference="48" description="Left rotor thrust" causality="input" variability="continuous">
       <Real start="0.0" unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="f_r" valueReference="47" description="Right rotor thrust" causality="input" variability="continuous">
+    <ScalarVariable name="f_r" valueReference="49" description="Right rotor thrust" causality="input" variability="continuous">
       <Real start="0.0" unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_l" valueReference="48" description="Left rotor tilt about body y" causality="input" variability="continuous">
+    <ScalarVariable name="beta_l" valueReference="50" description="Left rotor tilt about body y" causality="input" variability="continuous">
       <Real start="0.0" unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_r" valueReference="49" description="Right rotor tilt about body y" causality="input" variability="continuous">
+    <ScalarVariable name="beta_r" valueReference="51" description="Right rotor tilt about body y" causality="input" variability="continuous">
       <Real start="0.0" unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="xi[1]" valueReference="50" description="Position of the centre of mass, NWU, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi[1]" valueReference="52" description="Position of the centre of mass, NWU, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="xi[2]" valueReference="51" description="Position of the centre of mass, NWU, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi[2]" valueReference="53" description="Position of the centre of mass, NWU, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="xi[3]" valueReference="52" description="Position of the centre of mass, NWU, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi[3]" valueReference="54" description="Position of the centre of mass, NWU, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="v[1]" valueReference="53" description="Velocity, NWU, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[1]" valueReference="55" description="Velocity, NWU, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="v[2]" valueReference="54" description="Velocity, NWU, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[2]" valueReference="56" description="Velocity, NWU, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="v[3]" valueReference="55" description="Velocity, NWU, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[3]" valueReference="57" description="Velocity, NWU, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="z" valueReference="56" description="Altitude xi[3]" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z" valueReference="58" description="Altitude xi[3]" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="v_z" valueReference="57" description="Vertical velocity v[3]" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v_z" valueReference="59" description="Vertical velocity v[3]" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,1]" valueReference="58" description="Attitude R (body to inertial), row 1 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[1,1]" valueReference="60" description="Attitude R (body to inertial), row 1 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,2]" valueReference="59" description="Attitude R (body to inertial), row 1 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[1,2]" valueReference="61" description="Attitude R (body to inertial), row 1 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[1,3]" valueReference="60" description="Attitude R (body to inertial), row 1 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[1,3]" valueReference="62" description="Attitude R (body to inertial), row 1 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,1]" valueReference="61" description="Attitude R (body to inertial), row 2 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[2,1]" valueReference="63" description="Attitude R (body to inertial), row 2 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,2]" valueReference="62" description="Attitude R (body to inertial), row 2 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[2,2]" valueReference="64" description="Attitude R (body to inertial), row 2 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[2,3]" valueReference="63" description="Attitude R (body to inertial), row 2 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[2,3]" valueReference="65" description="Attitude R (body to inertial), row 2 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,1]" valueReference="64" description="Attitude R (body to inertial), row 3 column 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[3,1]" valueReference="66" description="Attitude R (body to inertial), row 3 column 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,2]" valueReference="65" description="Attitude R (body to inertial), row 3 column 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[3,2]" valueReference="67" description="Attitude R (body to inertial), row 3 column 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="R[3,3]" valueReference="66" description="Attitude R (body to inertial), row 3 column 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="R[3,3]" valueReference="68" description="Attitude R (body to inertial), row 3 column 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[1]" valueReference="67" description="Body angular velocity, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="Omega[1]" valueReference="69" description="Body angular velocity, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[2]" valueReference="68" description="Body angular velocity, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="Omega[2]" valueReference="70" description="Body angular velocity, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Omega[3]" valueReference="69" description="Body angular velocity, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="Omega[3]" valueReference="71" description="Body angular velocity, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="phi" valueReference="70" description="Roll (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi" valueReference="72" description="Roll (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="theta" valueReference="71" description="Pitch (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="theta" valueReference="73" description="Pitch (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="psi" valueReference="72" description="Yaw (ZYX)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="psi" valueReference="74" description="Yaw (ZYX)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[1]" valueReference="73" description="Accelerometer: specific force at the IMU, body axes, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="acc[1]" valueReference="75" description="Accelerometer: specific force at the IMU, body axes, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[2]" valueReference="74" description="Accelerometer: specific force at the IMU, body axes, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="acc[2]" valueReference="76" description="Accelerometer: specific force at the IMU, body axes, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="acc[3]" valueReference="75" description="Accelerometer: specific force at the IMU, body axes, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="acc[3]" valueReference="77" description="Accelerometer: specific force at the IMU, body axes, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[1]" valueReference="76" description="Gyroscope: body rate plus bias and noise, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gyro[1]" valueReference="78" description="Gyroscope: body rate plus bias and noise, component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[2]" valueReference="77" description="Gyroscope: body rate plus bias and noise, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gyro[2]" valueReference="79" description="Gyroscope: body rate plus bias and noise, component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gyro[3]" valueReference="78" description="Gyroscope: body rate plus bias and noise, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gyro[3]" valueReference="80" description="Gyroscope: body rate plus bias and noise, component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="mag[1]" valueReference="79" description="Magnetometer, body axes, gauss, component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mag[1]" valueReference="81" description="Magnetometer, body axes, gauss, component 1" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="mag[2]" valueReference="80" description="Magnetometer, body axes, gauss, component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mag[2]" valueReference="82" description="Magnetometer, body axes, gauss, component 2" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="mag[3]" valueReference="81" description="Magnetometer, body axes, gauss, component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mag[3]" valueReference="83" description="Magnetometer, body axes, gauss, component 3" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="lidar_h" valueReference="82" description="Lidar range along body -z to the ground z = 0; -1 when invalid" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="lidar_h" valueReference="84" description="Lidar range along body -z to the ground z = 0; -1 when invalid" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="51" dependencies=""/>
-      <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
       <Unknown index="55" dependencies=""/>
@@ -326,10 +330,10 @@
       <Unknown index="81" dependencies=""/>
       <Unknown index="82" dependencies=""/>
       <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
       <Unknown index="53"/>
       <Unknown index="54"/>
       <Unknown index="55"/>
@@ -361,6 +365,8 @@
       <Unknown index="81"/>
       <Unknown index="82"/>
       <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

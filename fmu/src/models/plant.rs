@@ -37,6 +37,8 @@ struct Layout {
     seed: usize,
     ground: usize,
     drag: usize,
+    imu_latency: usize,
+    lidar_latency: usize,
     profile: usize,
     // inputs
     f_l: usize,
@@ -148,6 +150,8 @@ fn table() -> &'static (Vec<Var>, Layout) {
             seed: t.add(Var::int_param("seed", 1, "Seed of the sensor noise")),
             ground: t.add(Var::bool_param("ground", false, "Model the ground z = 0: the vehicle rests on it until the thrust lifts it (off: free fall)")),
             drag: t.add3("drag", zero3(Some("1/s")), "Rotor drag, mass-normalised, body axes: body force -m diag(drag) R^T v (0 = none)"),
+            imu_latency: t.add(Var::param("imu_latency", 0.0, Some("s"), "IMU latency in [0, 0.1] s: acc, gyro and mag show the newest sample at least this old, on the communication grid (0 = none)")),
+            lidar_latency: t.add(Var::param("lidar_latency", 0.0, Some("s"), "Lidar latency in [0, 0.2] s, as imu_latency")),
             profile: t.add(Var::int_param("profile", 0, "0: ideal vehicle, with the sensor, actuator and drag parameters as set; 1: the realistic profile (docs/realistic-profile.md): a unit drawn from seed with LSM9DS1 datasheet errors (gyro turn-on bias up to 30 dps), rotor drag, motor lag, AX-12A servo speed, resolution and deadband, and ground contact, overriding those parameters")),
             f_l: {
                 let f = t.add(Var::input("f_l", 0.0, Some("N"), "Left rotor thrust"));
@@ -253,7 +257,16 @@ pub struct BicopterPlant {
     lidar_h: f64,
     readings: [Vec3; 3],
     servo: ServoModel,
+    /// Past sensor samples for the latencies: `[t, acc, gyro, mag, lidar_h]`, oldest first,
+    /// at most [`HISTORY`] (older ones are dropped; a latency longer than the history uses
+    /// the oldest sample).
+    history: std::collections::VecDeque<[f64; 11]>,
+    t_now: f64,
+    latency: (f64, f64),
 }
+
+/// Sensor samples kept for the latencies (one per communication step).
+pub const HISTORY: usize = 128;
 
 fn p3(v: &[f64], at: usize) -> [f64; 3] {
     [v[at], v[at + 1], v[at + 2]]
@@ -282,6 +295,28 @@ impl BicopterPlant {
         }
     }
 
+    /// The sample a latency `lat` shows at `t_now`: the newest at least `lat` old.
+    fn delayed(&self, lat: f64) -> Option<&[f64; 11]> {
+        if lat <= 0.0 {
+            return None;
+        }
+        self.history
+            .iter()
+            .rev()
+            .find(|e| e[0] <= self.t_now - lat + 1e-12)
+            .or(self.history.front())
+    }
+
+    fn record(&mut self, t: f64) {
+        self.t_now = t;
+        let [a, g, m] = self.readings;
+        let e = [t, a.x, a.y, a.z, g.x, g.y, g.z, m.x, m.y, m.z, self.lidar_h];
+        if self.history.len() == HISTORY {
+            self.history.pop_front();
+        }
+        self.history.push_back(e);
+    }
+
     fn sense(&mut self, dt: f64) {
         let truth = self.truth();
         let r = self.sensors.sample(&truth, dt);
@@ -308,7 +343,7 @@ impl Model for BicopterPlant {
     const DESCRIPTION: &'static str = "Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs";
     const NOTES: &'static str = "Inputs f_l, f_r, beta_l and beta_r are held over each communication step. The step is integrated in ceil(h / h_max) equal RKMK4 sub-steps, the same rule as the native simulator, so that controller + plant reproduce it.
 
-Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12). profile = 1 switches on the realistic vehicle (docs/realistic-profile.md); sensor latency and the servo bus delay are not modelled inside this FMU (a master's communication step adds its own delay).";
+Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12). profile = 1 switches on the realistic vehicle (docs/realistic-profile.md); imu_latency and lidar_latency delay the sensor outputs on the communication grid (the newest sample at least that old); jitter and the servo bus delay are not modelled inside this FMU.";
 
     fn variables() -> &'static [Var] {
         &table().0
@@ -331,10 +366,13 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             lidar_h: -1.0,
             readings: [Vec3::zeros(); 3],
             servo: ServoModel::ideal(),
+            history: std::collections::VecDeque::with_capacity(HISTORY),
+            t_now: 0.0,
+            latency: (0.0, 0.0),
         }
     }
 
-    fn initialize(&mut self, _t0: f64, v: &mut [f64]) -> Result<(), String> {
+    fn initialize(&mut self, t0: f64, v: &mut [f64]) -> Result<(), String> {
         let l = lay();
         let mut p = Params::PAPER;
         p.m = v[l.vehicle.m];
@@ -420,6 +458,17 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         }
         self.plant.disturbance.drag = p3(v, l.drag);
         self.servo = ServoModel::ideal();
+        self.latency = (v[l.imu_latency], v[l.lidar_latency]);
+        for (name, x, hi) in [
+            ("imu_latency", self.latency.0, 0.1),
+            ("lidar_latency", self.latency.1, 0.2),
+        ] {
+            if !(x.is_finite() && (0.0..=hi).contains(&x)) {
+                return Err(format!(
+                    "parameter `{name}` = {x} must be finite and in [0, {hi}] s"
+                ));
+            }
+        }
         match v[l.profile] as i32 {
             0 => {}
             1 => {
@@ -430,6 +479,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 self.plant.ground = Some(0.0);
                 self.plant.settle();
                 self.servo = u.servo;
+                self.latency = (u.imu_latency_s, u.lidar_latency_s);
             }
             k => {
                 return Err(format!(
@@ -450,6 +500,8 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             v[l.seed] as i64 as u64,
         );
         self.sense(0.0);
+        self.history.clear();
+        self.record(t0);
         self.initialized = true;
         Ok(())
     }
@@ -475,14 +527,20 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         v[l.euler] = e.phi;
         v[l.euler + 1] = e.theta;
         v[l.euler + 2] = e.psi;
-        put3(v, l.acc, &self.readings[0]);
-        put3(v, l.gyro, &self.readings[1]);
-        put3(v, l.mag, &self.readings[2]);
-        v[l.lidar_h] = self.lidar_h;
+        let (mut acc, mut gyro, mut mag) = (self.readings[0], self.readings[1], self.readings[2]);
+        if let Some(e) = self.delayed(self.latency.0) {
+            acc = Vec3::new(e[1], e[2], e[3]);
+            gyro = Vec3::new(e[4], e[5], e[6]);
+            mag = Vec3::new(e[7], e[8], e[9]);
+        }
+        put3(v, l.acc, &acc);
+        put3(v, l.gyro, &gyro);
+        put3(v, l.mag, &mag);
+        v[l.lidar_h] = self.delayed(self.latency.1).map_or(self.lidar_h, |e| e[10]);
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64, v: &mut [f64]) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64, v: &mut [f64]) -> Result<(), String> {
         let l = lay();
         let a = self.plant.actuators;
         self.held = Actuators {
@@ -505,6 +563,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             return Err("the state became non-finite (inputs too large?)".into());
         }
         self.sense(h);
+        self.record(t + h);
         Ok(())
     }
 
@@ -531,9 +590,16 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         out.push(f64::from_bits(rng.spare().unwrap_or(0)));
         // saved in Initialization Mode: restored outputs follow the restored parameters
         out.push(self.initialized as u8 as f64);
+        // the sensor history for the latencies: time now, count, then the samples
+        out.push(self.t_now);
+        out.push(self.history.len() as f64);
+        for e in &self.history {
+            out.extend_from_slice(e);
+        }
     }
 
-    /// The default checks of the variable values, then the plant's data: length 46;
+    /// The default checks of the variable values, then the plant's data: 46 numbers, then
+    /// the time, a count n <= HISTORY and n sensor samples of 11 (all finite);
     /// xi, v, R, Omega, actuators, held inputs, lidar_h, gyro bias and readings finite
     /// (entries 0..39); `R` a rotation to 1e-9 (`|R^T R - I| + |det R - 1|`); `lidar_h`
     /// -1 (invalid) or >= 0; the spare flag 0 or 1. The noise-stream words (39..43, 44) are
@@ -543,10 +609,19 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         if let Some((v, x)) = vars.iter().zip(values).find(|(_, x)| !x.is_finite()) {
             return Err(format!("state: variable `{}` = {x} is not finite", v.name));
         }
-        if d.len() != STATE_LEN {
+        let n = d.get(STATE_LEN + 1).copied().unwrap_or(-1.0);
+        if !(n >= 0.0 && n <= HISTORY as f64 && n.fract() == 0.0)
+            || d.len() != STATE_LEN + 2 + 11 * n as usize
+        {
             return Err(format!(
-                "plant state: {} numbers, expected {STATE_LEN}",
+                "plant state: {} numbers, expected {STATE_LEN} + 2 + 11 per sensor sample (at most {HISTORY})",
                 d.len()
+            ));
+        }
+        let hist = &d[STATE_LEN..];
+        if let Some((i, x)) = hist.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(format!(
+                "plant state: sensor history entry {i} = {x} is not finite"
             ));
         }
         if let Some((i, x)) = d[..39].iter().enumerate().find(|(_, x)| !x.is_finite()) {
@@ -581,7 +656,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     }
 
     fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
-        if d.len() != STATE_LEN {
+        if d.len() < STATE_LEN + 2 {
             return Err("plant state: wrong length".into());
         }
         let mut v = values.to_vec();
@@ -619,6 +694,11 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         self.sensors
             .set_rng(vehicle::rng::Rng::from_state(words, spare));
         self.initialized = d[45] != 0.0;
+        self.t_now = d[STATE_LEN];
+        self.history.clear();
+        for e in d[STATE_LEN + 2..].chunks_exact(11).take(HISTORY) {
+            self.history.push_back(e.try_into().expect("chunks of 11"));
+        }
         Ok(())
     }
 }
