@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{ee4f25a3-abf4-d218-1399-dd2b8c69b82b}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{73a572c1-2236-74e4-c6df-1cb86d2a88bf}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -95,10 +95,10 @@
     <ScalarVariable name="k_v" valueReference="14" description="Vertical-velocity gain k_v (paper: 1.9)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.9"/>
     </ScalarVariable>
-    <ScalarVariable name="k_p" valueReference="15" description="Complementary-filter attitude gain k_p in (0, 100] (paper: 1.6 pi)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_p" valueReference="15" description="Complementary-filter attitude gain k_p in (0, 1000] (paper: 1.6 pi)" causality="parameter" variability="fixed" initial="exact">
       <Real start="5.026548245743669" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="k_b" valueReference="16" description="Complementary-filter bias gain k_b in [0, 10] (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_b" valueReference="16" description="Complementary-filter bias gain k_b in [0, 100] (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.05"/>
     </ScalarVariable>
     <ScalarVariable name="f_min" valueReference="17" description="Minimum thrust per rotor" causality="parameter" variability="fixed" initial="exact">

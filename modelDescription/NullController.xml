@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{8674ffd5-51f5-d516-059e-fc9ae159575f}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{ee4e9bce-4819-5e02-77ea-9e71e8f00663}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -95,10 +95,10 @@
     <ScalarVariable name="k_v" valueReference="14" description="Vertical-velocity gain k_v (paper: 1.9)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.9"/>
     </ScalarVariable>
-    <ScalarVariable name="k_p" valueReference="15" description="Complementary-filter attitude gain k_p in (0, 100] (paper: 1.6 pi)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_p" valueReference="15" description="Complementary-filter attitude gain k_p in (0, 1000] (paper: 1.6 pi)" causality="parameter" variability="fixed" initial="exact">
       <Real start="5.026548245743669" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="k_b" valueReference="16" description="Complementary-filter bias gain k_b in [0, 10] (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_b" valueReference="16" description="Complementary-filter bias gain k_b in [0, 100] (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.05"/>
     </ScalarVariable>
     <ScalarVariable name="f_min" valueReference="17" description="Minimum thrust per rotor" causality="parameter" variability="fixed" initial="exact">

@@ -253,6 +253,11 @@ impl FlightCore {
         self.arm_request = arm;
     }
 
+    /// Whether the current arm request was refused (it stays refused until cycled).
+    pub fn arm_refused(&self) -> bool {
+        self.refused_request
+    }
+
     /// Whether an arm request now would be accepted by the estimator (calibrated, with an
     /// altitude): what `--auto-arm-after` waits for.
     pub fn ready_to_arm(&self) -> bool {

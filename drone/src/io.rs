@@ -49,17 +49,8 @@ impl ImuSource {
         bail!("--imu {spec:?}: use i2c:/dev/i2c-N (flight) or stream:/dev/pts/N (SIL)")
     }
 
-    /// Reads the samples waiting and hands them to the core, stamped evenly over
-    /// `(t_prev, t]` (a burst read at one instant holds samples taken over the interval).
-    /// In lockstep the stream's clock messages are collected into `clock`.
-    fn poll(
-        &mut self,
-        core: &mut FlightCore,
-        t_prev: f64,
-        t: f64,
-        buf: &mut [u8],
-        msgs: &mut Vec<Message>,
-    ) -> Result<()> {
+    /// Reads the samples waiting (real time), to be stamped by [`feed_samples`].
+    fn poll(&mut self, buf: &mut [u8], msgs: &mut Vec<Message>) -> Result<Samples> {
         let mut samples: [[f64; 9]; 64] = [[0.0; 9]; 64];
         let mut n = 0;
         match self {
@@ -81,10 +72,12 @@ impl ImuSource {
                 }
             }
         }
-        feed_samples(core, &samples[..n], t_prev, t);
-        Ok(())
+        Ok((samples, n))
     }
 }
+
+/// The IMU samples of one tick, waiting to be stamped and fed (at most 64).
+type Samples = ([[f64; 9]; 64], usize);
 
 fn flat(acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3]) -> [f64; 9] {
     [
@@ -261,13 +254,11 @@ const LOCKSTEP_TIMEOUT_MS: i32 = 20_000;
 /// clock's time and the byte totals the simulator had written to the lidar and board ports.
 fn wait_clock(
     ports: &mut Ports,
-    core: &mut FlightCore,
-    t_prev: f64,
     deadline: f64,
     buf: &mut [u8],
     msgs: &mut Vec<Message>,
     stop: &AtomicBool,
-) -> Result<Option<(f64, u64, u64)>> {
+) -> Result<Option<(f64, u64, u64, Samples)>> {
     let ImuSource::Stream(port, parser) = &mut ports.imu else {
         bail!("lockstep needs the SIL's IMU stream (--imu stream:PATH)");
     };
@@ -304,8 +295,7 @@ fn wait_clock(
         if let Some(c) = clock {
             // keep what followed the clock for the next tick
             parser_push_back(msgs, rest);
-            feed_samples(core, &samples[..n], t_prev, c.0);
-            return Ok(Some(c));
+            return Ok(Some((c.0, c.1, c.2, (samples, n))));
         }
         let mut waited = 0;
         while !port.wait_readable(100)? {
@@ -334,17 +324,25 @@ fn read_exactly_to(
     read: &mut u64,
     target: u64,
     buf: &mut [u8],
+    stop: &AtomicBool,
     mut f: impl FnMut(&[u8]),
 ) -> Result<()> {
     while *read < target {
         let want = ((target - *read) as usize).min(buf.len());
-        if !port.wait_readable(LOCKSTEP_TIMEOUT_MS)? {
-            bail!(
-                "lockstep: {} sent {} bytes, {} arrived",
-                port.path(),
-                target,
-                *read
-            );
+        let mut waited = 0;
+        while !port.wait_readable(100)? {
+            if stop.load(Ordering::Relaxed) {
+                return Ok(());
+            }
+            waited += 100;
+            if waited >= LOCKSTEP_TIMEOUT_MS {
+                bail!(
+                    "lockstep: {} sent {} bytes, {} arrived",
+                    port.path(),
+                    target,
+                    *read
+                );
+            }
         }
         match port.read(&mut buf[..want]) {
             Ok(n) => {
@@ -380,7 +378,7 @@ pub fn fly(
         .with_context(|| format!("cannot create log {}", log_path.display()))?;
     let mut log = csv::Writer::from_writer(BufWriter::new(f));
     let start = Instant::now();
-    let mut t_last = 0.0;
+    let (mut t_last, mut t_clock) = (0.0, 0.0);
     let mut imu_msgs = Vec::new();
     let mut buf = [0u8; 512];
     let mut msgs = Vec::new();
@@ -392,7 +390,7 @@ pub fn fly(
     let result: Result<()> = (|| {
         loop {
             let deadline = k as f64 * period;
-            let (t, overrun) = match clock {
+            let (t, overrun, samples) = match clock {
                 Clock::RealTime => {
                     let el = start.elapsed().as_secs_f64();
                     if el < deadline {
@@ -400,27 +398,18 @@ pub fn fly(
                     }
                     let t = start.elapsed().as_secs_f64();
                     // sensors
-                    ports
-                        .imu
-                        .poll(&mut core, t_last, t, &mut buf, &mut imu_msgs)?;
+                    let samples = ports.imu.poll(&mut buf, &mut imu_msgs)?;
                     ports.lidar_read += drain(&mut ports.lidar, &mut buf, |b| {
                         ports.lidar_parser.feed(b, &mut frames)
                     })?;
                     ports.board_read += drain(&mut ports.board, &mut buf, |b| {
                         ports.board_parser.feed(b, &mut msgs)
                     })?;
-                    (t, t - deadline > period)
+                    (t, t - deadline > period, samples)
                 }
                 Clock::Lockstep => {
-                    let Some((t, lidar_bytes, board_bytes)) = wait_clock(
-                        ports,
-                        &mut core,
-                        t_last,
-                        deadline,
-                        &mut buf,
-                        &mut imu_msgs,
-                        stop,
-                    )?
+                    let Some((t, lidar_bytes, board_bytes, samples)) =
+                        wait_clock(ports, deadline, &mut buf, &mut imu_msgs, stop)?
                     else {
                         break;
                     };
@@ -433,26 +422,33 @@ pub fn fly(
                         board_read,
                         ..
                     } = ports;
-                    read_exactly_to(lidar, lidar_read, lidar_bytes, &mut buf, |b| {
+                    read_exactly_to(lidar, lidar_read, lidar_bytes, &mut buf, stop, |b| {
                         lidar_parser.feed(b, &mut frames)
                     })?;
-                    read_exactly_to(board, board_read, board_bytes, &mut buf, |b| {
+                    read_exactly_to(board, board_read, board_bytes, &mut buf, stop, |b| {
                         board_parser.feed(b, &mut msgs)
                     })?;
-                    (t, false)
+                    (t, false, samples)
                 }
             };
-            t_last = t;
+            let (samples, n_samples) = samples;
+            t_clock = t;
             overruns += overrun as u64;
             if stop.load(Ordering::Relaxed) || duration.is_some_and(|d| t >= d) {
                 break;
             }
-            if auto_arm_after.is_some_and(|a| t >= a) {
-                // a test harness's pilot: switch on once the vehicle is ready
-                core.request_arm(core.ready_to_arm() || core.mode() != Mode::Disarmed);
-            }
+            // the lidar first, then the IMU samples: the order the FMU's estimator mode uses
             for fr in frames.drain(..) {
                 core.on_lidar(&fr, t);
+            }
+            feed_samples(&mut core, &samples[..n_samples], t_last, t);
+            t_last = t;
+            if auto_arm_after.is_some_and(|a| t >= a) {
+                // a test harness's pilot: switch on once the vehicle is ready, and off for a
+                // tick after a refusal (the switch must be cycled)
+                let on =
+                    (core.ready_to_arm() && !core.arm_refused()) || core.mode() != Mode::Disarmed;
+                core.request_arm(on);
             }
             for m in msgs.drain(..) {
                 core.on_board(&m, t);
@@ -536,7 +532,7 @@ pub fn fly(
     core.shutdown();
     let t_end = match clock {
         Clock::RealTime => start.elapsed().as_secs_f64(),
-        Clock::Lockstep => t_last,
+        Clock::Lockstep => t_clock,
     };
     let stop_cmd = core.tick(t_end).command.encode();
     for _ in 0..3 {

@@ -230,7 +230,20 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     let h = 1e-3;
     let start = Instant::now();
     let mut buf = [0u8; 1024];
-    let n_steps = (r.duration / h).round() as u64;
+    // lockstep: one clock message and one command per control tick, on the 1 ms grid
+    let tick_steps = (cfg.vehicle.control_period() / h).round().max(1.0) as u64;
+    if r.lockstep && ((tick_steps as f64) * h - cfg.vehicle.control_period()).abs() > 1e-9 {
+        bail!(
+            "lockstep needs a control period that is a whole number of ms; control_rate_hz = {} gives {} s",
+            cfg.vehicle.control_rate_hz,
+            cfg.vehicle.control_period()
+        );
+    }
+    let mut n_steps = (r.duration / h).round() as u64;
+    if r.lockstep {
+        // end on a tick, where the flight program sees its duration reached
+        n_steps = n_steps.div_ceil(tick_steps) * tick_steps;
+    }
     let exited_early =
         |child: &mut Child, truth: &mut std::io::BufWriter<std::fs::File>| -> Result<()> {
             if let Ok(Some(status)) = child.try_wait() {
@@ -377,7 +390,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         }
         // actuator commands from the flight computer
         let mut got_command = false;
-        if r.lockstep && k % 20 == 0 {
+        if r.lockstep && k % tick_steps == 0 {
             let sync = Message::Sync {
                 t_us: (t * 1e6).round() as u64,
                 lidar_bytes,

@@ -42,7 +42,7 @@ fn sil(
     run(&r).unwrap()
 }
 
-/// Take-off to 0.6 m and a 30 s hover, 20 units. Measured here: altitude within 1 cm of
+/// Take-off to 0.6 m and a 30 s hover, 20 units. Measured here: altitude within 5 mm of
 /// 0.6 m from 10 s on, tilt below 1.3 deg, XY drift 1.7-9.6 m over 40 s, median 7.0 m
 /// (position is not controlled).
 /// Asserted: no failsafe, tilt below 3 deg, altitude within 5 cm after settling.
@@ -198,4 +198,42 @@ fn lockstep_is_deterministic_per_seed() {
         ta.len() > 1000 && ta == tb,
         "truth differs between two runs of seed 9"
     );
+}
+
+/// Lockstep follows the configured control rate and ends on a tick whatever the duration.
+#[test]
+fn lockstep_at_100_hz_with_a_duration_off_the_tick_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r100");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("flight.toml");
+    let mut cfg = Config::load(&path).unwrap();
+    cfg.vehicle.control_rate_hz = 100.0;
+    std::fs::create_dir_all(&out).unwrap();
+    let cfg_path = out.join("config.toml");
+    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
+    let r = SilRun {
+        config: cfg,
+        duration: 6.013,
+        arm_at: 1.2,
+        faults: SilFaults::default(),
+        noise: Default::default(),
+        profile: Some(Realistic::default()),
+        gyro_bias: None,
+        lockstep: true,
+        seed: 2,
+        out: out.clone(),
+        flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
+        config_path: Some(cfg_path),
+    };
+    let s = run(&r).unwrap();
+    assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
+    assert!(
+        s.wall_s < 8.0,
+        "the flight program did not stop on its own: {} s",
+        s.wall_s
+    );
+    let t = numbers(&out.join("flight.csv"), "t");
+    let dt = t[2].0 - t[1].0;
+    assert!((dt - 0.01).abs() < 1e-9, "tick {dt} s");
+    assert!(s.final_z > 0.3, "did not fly: z {}", s.final_z);
 }

@@ -258,7 +258,7 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
     }
     let ground = scenario
         .realistic
-        .map_or(0.0, |r| r.estimator.calibration.duration_s + 1.0);
+        .map_or(0.0, |r| r.estimator.calibration.duration_s * 3.0 + 1.0);
     let samples = (scenario.duration + ground) * params.control_rate_hz;
     if samples > MAX_SAMPLES {
         bail!(

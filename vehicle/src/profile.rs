@@ -264,7 +264,7 @@ impl ServoModel {
 
 /// A fixed-capacity delay line: values pushed with a release time come out once the clock
 /// has passed it, in order. Memory is bounded by `N`; when full, the oldest entry is
-/// released early (a delay longer than `N` pushes is a configuration error the caller
+/// dropped (and returned by `push`) (a delay longer than `N` pushes is a configuration error the caller
 /// bounds: delays are validated to at most 0.2 s and pushes come at most every 1 ms).
 #[derive(Clone, Debug)]
 pub struct DelayLine<T: Copy, const N: usize> {

@@ -4,7 +4,7 @@
 //! Why on the ground: in flight the specific force of a thrust-driven vehicle points along
 //! body z whatever its tilt, so eq. (46)'s bias estimate cannot see a gyro bias there. A
 //! real LSM9DS1's zero-rate level is up to +/-30 dps at turn-on (datasheet, table 3), which
-//! left uncorrected tilts the vehicle by about `|b| / (2 k_p)`.
+//! left uncorrected tilts the vehicle by `|b| / (2 k_p)` to first order, and more in flight.
 //!
 //! A window of `duration_s` of samples is accumulated. At its end the window is accepted
 //! only if the vehicle was still (gyro and accelerometer standard deviations below their

@@ -8,8 +8,9 @@
 //! ([`super::vertical`]); the filter predicts with the accelerometer at every IMU sample.
 //! The result is the [`Measured`] state the control law takes, with `Omega = gyro - b_hat`.
 //!
-//! Event order does not matter within one instant: a lidar range is stored and used from the
-//! next IMU sample on, for at most `lidar_hold_s`. No heap allocation.
+//! A lidar range is stored and used by the IMU samples that follow it, for at most
+//! `lidar_hold_s`; within one instant the order matters, and the flight binary and the FMU
+//! both feed the lidar first, then the IMU. No heap allocation.
 
 use super::calibration::{Calibration, Calibrator, Refusal, CALIBRATOR_STATE_LEN};
 use super::filter::{ConfigError, Estimate, Estimator, EstimatorConfig, EstimatorError, ImuSample};
@@ -223,7 +224,9 @@ impl StateEstimator {
     }
 
     /// The complete state as numbers (FMU state save); [`StateEstimator::set_state`]
-    /// continues bit-identically.
+    /// continues bit-identically: the same estimates and `measured()` from the next sample
+    /// on (the last sample's `last_estimate()` and the calibration's `acc_mean` are not
+    /// kept).
     pub fn state(&self) -> [f64; STATE_LEN] {
         let mut s = [0.0; STATE_LEN];
         let a = Estimator::STATE_LEN;
@@ -271,10 +274,15 @@ impl StateEstimator {
             return Err("estimator state: a value is not finite");
         }
         let flag = |x: f64| x == 0.0 || x == 1.0;
-        let count = |x: f64| x >= 0.0 && libm::trunc(x) == x && x <= u32::MAX as f64;
+        let count = |x: f64| x >= 0.0 && libm::trunc(x) == x && x <= 1e9;
+        // times: within about 30 years of simulated time
+        let time = |x: f64| x.abs() <= 1e9;
         // the attitude estimator: 3 low-pass states of 4 (flag + vector), filter, time
         if !(0..3).all(|k| flag(s[4 * k])) || !flag(s[12]) || !flag(s[26]) || !count(s[25]) {
             return Err("estimator state: a flag of the attitude filter is not 0 or 1");
+        }
+        if s[25] > 1000.0 || !time(s[27]) {
+            return Err("estimator state: projection count above 1000 or time out of range");
         }
         if s[12] == 1.0 {
             let r = Mat3::from_row_slice(&s[13..22]);
@@ -291,8 +299,8 @@ impl StateEstimator {
             return Err("estimator state: the vertical filter's flag is not 0 or 1");
         }
         let c = a + 4;
-        if !flag(s[c]) || !count(s[c + 2]) || !flag(s[c + 3]) {
-            return Err("estimator state: a calibration window flag or count is malformed");
+        if !flag(s[c]) || !count(s[c + 2]) || !flag(s[c + 3]) || !time(s[c + 1]) {
+            return Err("estimator state: a calibration window flag, count or time is malformed");
         }
         let k = c + CALIBRATOR_STATE_LEN;
         if !(flag(s[k]) && count(s[k + 1]) && s[k + 1] <= 7.0) {
@@ -300,6 +308,9 @@ impl StateEstimator {
         }
         if !flag(s[k + 5]) || !flag(s[k + 7]) || !flag(s[k + 10]) || !count(s[k + 16]) {
             return Err("estimator state: a flag is not 0 or 1");
+        }
+        if !time(s[k + 6]) || !time(s[k + 8]) {
+            return Err("estimator state: a sample time is out of range");
         }
         Ok(())
     }

@@ -74,7 +74,6 @@ impl VerticalFilter {
     /// One step of `dt` with the attitude estimate, specific force, gravity and an
     /// optional lidar altitude (already `e3^T R_hat h e3`).
     pub fn update(&mut self, r_hat: &Mat3, acc: &Vec3, g: f64, z_lidar: Option<f64>, dt: f64) {
-        let a_z = (r_hat * acc).z - g - self.acc_bias;
         match (self.initialised, z_lidar) {
             (false, Some(z)) => {
                 self.z = z;
@@ -83,12 +82,19 @@ impl VerticalFilter {
             }
             (false, None) => {}
             (true, m) => {
-                let e = m.map_or(0.0, |z| z - self.z);
+                // explicit steps stay stable while k1 h is small: a long dt (a slow master's
+                // communication step) is split into up to 1000 sub-steps with k1 h <= 0.25
                 let w = self.omega;
                 let (k1, k2, k3) = (2.0 * self.zeta * w, w * w, 0.1 * w * w * w);
-                self.z += (self.v_z + k1 * e) * dt + 0.5 * a_z * dt * dt;
-                self.v_z += (a_z + k2 * e) * dt;
-                self.acc_bias -= k3 * e * dt;
+                let n = libm::ceil(k1 * dt / 0.25).clamp(1.0, 1000.0);
+                let h = dt / n;
+                for _ in 0..n as u32 {
+                    let a_z = (r_hat * acc).z - g - self.acc_bias;
+                    let e = m.map_or(0.0, |z| z - self.z);
+                    self.z += (self.v_z + k1 * e) * h + 0.5 * a_z * h * h;
+                    self.v_z += (a_z + k2 * e) * h;
+                    self.acc_bias -= k3 * e * h;
+                }
             }
         }
     }
@@ -111,6 +117,27 @@ mod tests {
         let t = 499.0 * dt + dt;
         assert!((f.v_z - 0.6 * t).abs() < 0.01, "{} vs {}", f.v_z, 0.6 * t);
         assert!((f.z - 0.3 * t * t).abs() < 0.01);
+    }
+
+    #[test]
+    fn long_steps_stay_stable_at_the_largest_gains() {
+        // omega 50 rad/s, zeta 5, 50 ms steps: k1 dt = 25 without the sub-steps
+        let mut f = VerticalFilter::new(50.0, 5.0);
+        for _ in 0..500 {
+            f.update(
+                &Mat3::identity(),
+                &Vec3::new(0.0, 0.0, 9.8),
+                9.8,
+                Some(0.6),
+                0.05,
+            );
+        }
+        assert!(
+            (f.z - 0.6).abs() < 1e-6 && f.v_z.abs() < 1e-6,
+            "{} {}",
+            f.z,
+            f.v_z
+        );
     }
 
     #[test]

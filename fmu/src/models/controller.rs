@@ -96,8 +96,8 @@ fn table() -> &'static (Vec<Var>, Layout) {
             k_omega: t.add3_start("k_Omega", p.k_omega, None, "Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5))"),
             k_z: t.add(Var::param("k_z", p.k_z, Some("1/s2"), "Altitude gain k_z (paper: 2.5)")),
             k_v: t.add(Var::param("k_v", p.k_v, None, "Vertical-velocity gain k_v (paper: 1.9)")),
-            k_p: t.add(Var::param("k_p", FilterGains::default().k_p, Some("rad/s"), "Complementary-filter attitude gain k_p in (0, 100] (paper: 1.6 pi)")),
-            k_b: t.add(Var::param("k_b", FilterGains::default().k_b, None, "Complementary-filter bias gain k_b in [0, 10] (paper: 0.05)")),
+            k_p: t.add(Var::param("k_p", FilterGains::default().k_p, Some("rad/s"), "Complementary-filter attitude gain k_p in (0, 1000] (paper: 1.6 pi)")),
+            k_b: t.add(Var::param("k_b", FilterGains::default().k_b, None, "Complementary-filter bias gain k_b in [0, 100] (paper: 0.05)")),
             f_min: t.add(Var::param("f_min", p.f_min, Some("N"), "Minimum thrust per rotor")),
             f_max: t.add(Var::param("f_max", p.f_max, Some("N"), "Maximum thrust per rotor (paper: 3.5 kgf = 34.3 N)")),
             beta_max: t.add(Var::param("beta_max", p.beta_max, Some("rad"), "Tilt limit |beta| <= beta_max (default 80 deg)")),
@@ -286,12 +286,12 @@ impl BicopterController {
         }
         Ok(match est.measured() {
             Some(m) => Est::Ready(est, m),
-            None => Est::NotReady(est, est.not_ready().unwrap_or(Refusal::Calibrating)),
+            None => Est::NotReady(est, est.not_ready()),
         })
     }
 
     /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
-    fn safe_outputs(&mut self, t: f64, tick: i64, v: &mut [f64], why: Refusal) {
+    fn safe_outputs(&mut self, t: f64, tick: i64, v: &mut [f64], why: Option<Refusal>) {
         let l = lay();
         for at in [
             l.f_l,
@@ -313,7 +313,8 @@ impl BicopterController {
             put3(v, at, &Vec3::zeros());
         }
         v[l.faults] = FAULT_ESTIMATOR_NOT_READY as f64;
-        v[l.prearm] = why.code() as f64;
+        // the calibration's state, as the flight binary reports it to its board
+        v[l.prearm] = why.map_or(0.0, |r| r.code() as f64);
         self.last_tick = tick.max(self.last_tick);
         self.last_eval_t = t;
     }
@@ -328,8 +329,8 @@ pub const FAULT_ESTIMATOR_NOT_READY: u8 = 4;
 enum Est {
     /// Estimator mode is off: the law uses the R, Omega, z, v_z inputs.
     Off,
-    /// No usable estimate yet, and why.
-    NotReady(StateEstimator, Refusal),
+    /// No usable estimate yet, and why (`None`: calibrated, but no lidar altitude yet).
+    NotReady(StateEstimator, Option<Refusal>),
     /// Updated estimator and the state for the law.
     Ready(StateEstimator, Measured),
 }
