@@ -7,6 +7,8 @@
 //! `ceil(T / h_max)` equal RKMK4 sub-steps under the held command.
 #![forbid(unsafe_code)]
 
+pub mod campaign;
+
 use anyhow::{bail, Context, Result};
 use controller::allocation::Actuators;
 use controller::allocation::Wrench;

@@ -27,6 +27,8 @@ SCENARIOS:
   hover-drift          figs. 11-12: take-off to 0.6 m holding R_d = I from a 2 deg tilt; XY drifts
   almost-global        Proposition 2: 170 deg initial attitude error, torque applied directly
   all                  every scenario above
+  campaign SPEC        a Monte Carlo campaign / gain sweep from a TOML spec (docs/campaigns.md);
+                       `bicopter-sim campaign --help` for its options
 
 Each run writes OUT_DIR/<scenario>.csv (SI units, radians; columns t, x..z, v_*, R[i,j], Omega[i],
 phi/theta/psi and their desired values, e_R, e_Omega, Psi, att_err, tau, F_z, f_l, f_r, beta_l,
@@ -195,7 +197,99 @@ fn print_summary(s: &Summary) {
     );
 }
 
+/// `bicopter-sim campaign`: a Monte Carlo campaign or gain sweep (docs/campaigns.md).
+#[derive(Parser, Debug)]
+#[command(
+    name = "bicopter-sim campaign",
+    after_help = "Writes OUT/results.csv (one row per run: run_id, grid_point, draw, the resolved \
+parameters, the metrics, error; appended and flushed row by row, so a rerun resumes), \
+OUT/spec.toml and OUT/summary.json. Ctrl-C lets the runs in flight finish and keeps every row.\n\n\
+EXAMPLES:\n  bicopter-sim campaign campaigns/robustness.toml --out out/campaign/robustness\n  \
+bicopter-sim campaign campaigns/gains.toml --out out/campaign/gains --threads 2\n  \
+bicopter-sim campaign campaigns/robustness.toml --plan-only --out out/plan"
+)]
+struct CampaignCli {
+    /// The campaign spec (TOML).
+    spec: PathBuf,
+    /// Output directory.
+    #[arg(long, default_value = "out/campaign")]
+    out: PathBuf,
+    /// Worker threads (0: every core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Stop after this many new runs (rerun to resume).
+    #[arg(long)]
+    max_runs: Option<u64>,
+    /// Only validate the spec and write OUT/plan.csv + OUT/plan.json (the resolved parameters
+    /// of every run, as the distributed engine scripts/campaign.py reads them).
+    #[arg(long)]
+    plan_only: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn campaign_main(args: Vec<std::ffi::OsString>) -> Result<()> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let cli = CampaignCli::parse_from(args);
+    if cli.threads > 1024 {
+        bail!("--threads {}: must be at most 1024", cli.threads);
+    }
+    let text = std::fs::read_to_string(&cli.spec)
+        .with_context(|| format!("cannot read campaign spec {}", cli.spec.display()))?;
+    let spec = sim::campaign::Spec::from_toml_str(&text)
+        .with_context(|| format!("in {} (nothing was run)", cli.spec.display()))?;
+    if cli.plan_only {
+        sim::campaign::write_plan(&spec, &cli.out)?;
+        eprintln!(
+            "plan of {} runs in {}",
+            spec.total_runs(),
+            cli.out.join("plan.csv").display()
+        );
+        return Ok(());
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            eprintln!("second interrupt: exiting now (completed rows are in results.csv)");
+            std::process::exit(130);
+        }
+        eprintln!("interrupt: finishing the runs in flight (Ctrl-C again to exit now)");
+    })
+    .context("cannot install the Ctrl-C handler")?;
+    let opts = sim::campaign::EngineOptions {
+        threads: cli.threads,
+        max_runs: cli.max_runs,
+        progress: !cli.quiet,
+    };
+    let t0 = std::time::Instant::now();
+    let r = sim::campaign::run_campaign(&spec, &text, &cli.out, &opts, &stop)?;
+    let dt = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "{} of {} runs done ({} resumed, {} now in {dt:.2} s, {:.0} runs/s) -> {}",
+        r.resumed + r.completed,
+        r.total,
+        r.resumed,
+        r.completed,
+        r.completed as f64 / dt.max(1e-9),
+        cli.out.join("results.csv").display()
+    );
+    if r.interrupted {
+        eprintln!("interrupted: rerun the same command to resume");
+        std::process::exit(130);
+    }
+    Ok(())
+}
+
 fn main() -> Result<()> {
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if args.get(1).is_some_and(|a| a == "campaign") {
+        let mut rest = vec![std::ffi::OsString::from("bicopter-sim campaign")];
+        rest.extend(args.into_iter().skip(2));
+        return campaign_main(rest);
+    }
     let cli = Cli::parse();
     let mut params = match &cli.params {
         Some(path) => sim::load_params(path)?,
