@@ -224,6 +224,9 @@ struct CampaignCli {
     /// of every run, as the distributed engine scripts/campaign.py reads them).
     #[arg(long)]
     plan_only: bool,
+    /// Only (re)write OUT/summary.json from OUT/results.csv (as the distributed engine does).
+    #[arg(long, conflicts_with = "plan_only")]
+    summary_only: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -247,6 +250,22 @@ fn campaign_main(args: Vec<std::ffi::OsString>) -> Result<()> {
             spec.total_runs(),
             cli.out.join("plan.csv").display()
         );
+        return Ok(());
+    }
+    if cli.summary_only {
+        let path = cli.out.join("results.csv");
+        let (header, rows) = sim::campaign::read_results(&path)?;
+        if header != sim::campaign::results_header(&spec) {
+            bail!(
+                "{}: its columns differ from this spec's results",
+                path.display()
+            );
+        }
+        let summary = sim::campaign::summarise(&spec, &header, &rows);
+        sim::campaign::write_atomic(
+            &cli.out.join("summary.json"),
+            serde_json::to_string_pretty(&summary)?.as_bytes(),
+        )?;
         return Ok(());
     }
     let stop = Arc::new(AtomicBool::new(false));

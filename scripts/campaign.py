@@ -1,0 +1,471 @@
+#!/usr/bin/env python3
+"""Distributed campaign engine: a campaign spec (docs/campaigns.md) run through the two FMUs
+(BicopterController + BicopterPlant, closed by name as in scripts/closed_loop.py) on Dask
+distributed.
+
+The spec is validated and resolved by the native tool (`bicopter-sim campaign SPEC
+--plan-only`): every run's parameters come from the same plan the native engine runs, so
+both engines write the same rows (same schema, same run ids, same parameters; metrics equal
+to rounding). A bad spec fails there, before any worker starts.
+
+  * A LocalCluster (--workers N processes, one thread each) is started by default; pass
+    --scheduler ADDRESS to use an existing cluster.
+  * The FMU archives are sent once to every worker (scattered, broadcast); each worker
+    process extracts each FMU once (cached by content hash) and instantiates it per run.
+  * A task is a batch of --batch runs. An FMU error fails its run only (success = false, the
+    message in `error`). A task whose worker is lost is retried by the scheduler (Dask's
+    allowed-failures) and, if it keeps failing, every run of the batch is recorded as failed
+    with the reason: no run id is ever silently missing.
+  * OUT/results.csv is appended and flushed row by row: a rerun resumes (run ids already
+    there are skipped); Ctrl-C cancels the pending tasks and keeps every completed row.
+  * OUT/summary.json is written by `bicopter-sim campaign SPEC --summary-only --out OUT`.
+
+Examples:
+  .venv/bin/python scripts/campaign.py campaigns/small.toml --out out/campaign/small-dask
+  .venv/bin/python scripts/campaign.py campaigns/small.toml --out out/c --workers 2 --batch 10
+  .venv/bin/python scripts/campaign.py campaigns/small.toml --out out/c --scheduler tcp://10.0.0.5:8786
+"""
+import argparse
+import csv
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+
+# scenario settings of the FMU loop (as scripts/closed_loop.py): controller parameters and inputs
+SCENARIOS = {
+    "track": dict(controller=dict(reference=1), inputs=dict(z_d=0.6)),
+    "stabilise-geometric": dict(controller=dict(reference=2, controller=0), inputs=dict(z_d=0.0)),
+    "stabilise-lmi": dict(controller=dict(reference=2, controller=1), inputs=dict(z_d=0.0)),
+    "hover-drift": dict(controller=dict(reference=2), inputs=dict(z_d=0.6)),
+}
+MAX_BATCH = 100_000
+
+if __name__ != "__main__":
+    # imported (tests, benchmarks): ship the task functions by value, workers need not find us
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+NAN, INF = float("nan"), float("inf")
+
+# ---------------------------------------------------------------- worker side
+
+def _fmu_cache():
+    """The per-process cache: content hash -> (unzipdir, model description, variables by name).
+    Kept on the fmpy module, which every worker imports once, because the task functions are
+    shipped by value (their own globals are fresh per task)."""
+    import fmpy
+
+    return fmpy.__dict__.setdefault("_bicopter_campaign_fmus", {})
+
+
+def _extracted(data):
+    """The FMU archive `data` (bytes), extracted once per worker process."""
+    from fmpy import extract, read_model_description
+
+    _FMU_CACHE = _fmu_cache()
+    key = hashlib.sha256(data).hexdigest()
+    if key not in _FMU_CACHE:
+        d = tempfile.mkdtemp(prefix=f"campaign-fmu-{key[:12]}-")
+        path = os.path.join(d, "model.fmu")
+        with open(path, "wb") as f:
+            f.write(data)
+        md = read_model_description(path)
+        unzipdir = extract(path, unzipdir=os.path.join(d, "x"))
+        _FMU_CACHE[key] = (unzipdir, md, {v.name: v for v in md.modelVariables})
+    return _FMU_CACHE[key]
+
+
+class _Instance:
+    def __init__(self, data, name):
+        from fmpy.fmi2 import FMU2Slave
+
+        self.unzipdir, self.md, self.vars = _extracted(data)
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate()
+        self.live = True
+
+    def names(self, causality):
+        return [v.name for v in self.md.modelVariables if v.causality == causality]
+
+    def vr(self, names):
+        return [self.vars[n].valueReference for n in names]
+
+    def set(self, values):
+        for n, x in values.items():
+            if n not in self.vars:
+                raise RuntimeError(f"FMU has no variable `{n}`")
+            v = self.vars[n]
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(x)])
+            elif v.type == "Integer":
+                self.fmu.setInteger([v.valueReference], [int(x)])
+            else:
+                self.fmu.setBoolean([v.valueReference], [bool(x)])
+
+    def start(self, t1, params):
+        self.fmu.setupExperiment(startTime=0.0, stopTime=t1)
+        self.set(params)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def close(self):
+        if self.live:
+            self.live = False
+            try:
+                self.fmu.terminate()
+            except Exception:  # noqa: BLE001 - already failed; the run's error is what matters
+                pass
+            self.fmu.freeInstance()
+
+
+def fmu_settings(meta, p):
+    """Plant and controller start values of one plan row (a dict column -> float)."""
+    plant = {"m": p["m"], "J[1]": p["J[1]"], "J[2]": p["J[2]"], "J[3]": p["J[3]"], "l_m": p["l_m"], "l_p": p["l_p"],
+             "phi0": math.radians(p["initial_euler_deg[1]"]), "theta0": math.radians(p["initial_euler_deg[2]"]),
+             "psi0": math.radians(p["initial_euler_deg[3]"]),
+             "Omega0[1]": p["Omega0[1]"], "Omega0[2]": p["Omega0[2]"], "Omega0[3]": p["Omega0[3]"],
+             "servo_rate_max": math.radians(p["servo_rate_deg"]), "servo_tau": p["servo_tau"],
+             "motor_tau": p["motor_tau"], "h_max": meta["h_max"]}
+    ctrl = dict(SCENARIOS[meta["scenario"]]["controller"])
+    if meta["controller_model"] == "matched":
+        model = {k: p[k] for k in ["m", "J[1]", "J[2]", "J[3]", "l_m", "l_p"]}
+    else:
+        n = meta["nominal"]
+        model = {"m": n["m"], "J[1]": n["J"][0], "J[2]": n["J"][1], "J[3]": n["J"][2], "l_m": n["l_m"],
+                 "l_p": n["l_p"]}
+    ctrl.update(model)
+    for k in ["c_t", "c_d", "k_R[1]", "k_R[2]", "k_R[3]", "k_Omega[1]", "k_Omega[2]", "k_Omega[3]", "k_z", "k_v"]:
+        ctrl[k] = p[k]
+    return plant, ctrl
+
+
+def simulate(meta, p, ctrl_data, plant_data):
+    """One closed-loop run of the two FMUs; returns the metrics dict (docs/campaigns.md)."""
+    period, duration = meta["control_period"], meta["duration"]
+    steps = int(round(duration / period))
+    sc = SCENARIOS[meta["scenario"]]
+    z_d = sc["inputs"]["z_d"]
+    plant_set, ctrl_set = fmu_settings(meta, p)
+    ctrl, plant = _Instance(ctrl_data, "controller"), None
+    try:
+        plant = _Instance(plant_data, "plant")
+        p_out, c_in = plant.names("output"), ctrl.names("input")
+        c_out, p_in = ctrl.names("output"), plant.names("input")
+        to_ctrl = [x for x in c_in if x in p_out]
+        to_plant = [x for x in p_in if x in c_out]
+        plant.start(duration, plant_set)
+        ctrl.start(duration, ctrl_set)
+        ctrl.set(sc["inputs"])
+        vr_p_out, vr_c_in = plant.vr(to_ctrl), ctrl.vr(to_ctrl)
+        vr_c_out, vr_p_in = ctrl.vr(to_plant), plant.vr(to_plant)
+        iz = to_ctrl.index("z")
+        vr_log = ctrl.vr(["e_R[1]", "e_R[2]", "e_R[3]", "Psi", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"])
+        vr_int = ctrl.vr(["saturation_bits", "faults"])
+        n = 0
+        sum_sq = 0.0
+        last_above = None
+        m = dict(max_att_err=0.0, final_att_err=0.0, final_alt_err=0.0, max_alt_err=0.0, max_thrust=0.0,
+                 max_tilt=0.0, energy=0.0)
+        saturated = faults = 0
+        for k in range(steps + 1):
+            t = k * period
+            y = plant.fmu.getReal(vr_p_out)
+            if not all(math.isfinite(v) for v in y):
+                raise RuntimeError(f"plant state became non-finite at t = {t} s")
+            ctrl.fmu.setReal(vr_c_in, y)
+            u = ctrl.fmu.getReal(vr_c_out)
+            c = ctrl.fmu.getReal(vr_log)
+            sat, flt = ctrl.fmu.getInteger(vr_int)
+            # |log(R_d^T R)| from |e_R| = 2 sin(angle) and Psi = 1 - cos(angle)... as closed_loop.py
+            e = math.atan2(math.sqrt(c[0] ** 2 + c[1] ** 2 + c[2] ** 2) / 2.0, 1.0 - c[3] / 2.0)
+            alt = abs(y[iz] - z_d)
+            sum_sq += e * e
+            if e >= 1e-3:
+                last_above = n
+            n += 1
+            m["max_att_err"] = max(m["max_att_err"], e)
+            m["final_att_err"] = e
+            m["final_alt_err"] = alt
+            m["max_alt_err"] = max(m["max_alt_err"], alt)
+            m["max_thrust"] = max(m["max_thrust"], c[4], c[5])
+            m["max_tilt"] = max(m["max_tilt"], abs(c[6]), abs(c[7]))
+            saturated += sat != 0
+            faults += flt != 0
+            if k == steps:
+                break
+            m["energy"] += (c[8] + c[9]) * period
+            plant.fmu.setReal(vr_p_in, u)
+            ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=period)
+            plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=period)
+        m["rms_att_err"] = math.sqrt(sum_sq / max(n, 1))
+        m["saturated_fraction"] = saturated / max(n, 1)
+        m["fault_fraction"] = faults / max(n, 1)
+        if last_above is None:
+            m["settle_time"] = 0.0
+        elif last_above + 1 < n:
+            m["settle_time"] = (last_above + 1) * period
+        else:
+            m["settle_time"] = INF
+        return m
+    finally:
+        ctrl.close()
+        if plant is not None:
+            plant.close()
+
+
+def fmt(x):
+    """A float as the native engine prints it (numerically: Rust's shortest round trip)."""
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if math.isnan(x):
+        return "NaN"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return repr(float(x))
+
+
+FINITE = ["rms_att_err", "max_att_err", "final_att_err", "max_alt_err", "max_thrust", "max_tilt", "energy"]
+
+
+def result_row(meta, plan_row, metrics, error):
+    """The results row of a plan row (strings, the native schema)."""
+    if metrics is not None and not all(math.isfinite(metrics[k]) for k in FINITE):
+        error = "non-finite metric"
+    success = (error == "" and metrics["final_att_err"] < meta["success_threshold"]
+               and metrics["fault_fraction"] == 0.0)
+    out = list(plan_row)
+    for name in meta["metrics"]:
+        if name == "success":
+            out.append(fmt(success))
+        else:
+            out.append(fmt(NAN if metrics is None else metrics[name]))
+    out.append(error.replace("\n", " ").replace("\r", " "))
+    return out
+
+
+def run_batch(rows, meta, fmus):
+    """A task: the runs of `rows` (plan rows as strings); every run gives one results row."""
+    header = meta["plan_header"]
+    out = []
+    for r in rows:
+        p = {h: float(v) for h, v in zip(header[3:], r[3:])}
+        try:
+            m, err = simulate(meta, p, fmus["controller"], fmus["plant"]), ""
+        except Exception as e:  # noqa: BLE001 - an FMU error fails its run, not the campaign
+            m, err = None, f"{type(e).__name__}: {e}"
+        out.append(result_row(meta, r, m, err))
+    return out
+
+
+# ---------------------------------------------------------------- client side
+
+def read_results(path, header):
+    """Run ids already in `path` (a last row cut short is dropped from the file)."""
+    done = set()
+    if not os.path.exists(path):
+        return done
+    with open(path, newline="") as f:
+        text = f.read()
+    lines = text.splitlines(keepends=True)
+    if not lines:
+        return done
+    if next(csv.reader([lines[0]])) != header:
+        raise SystemExit(f"{path}: its columns differ from this spec's results: choose another --out")
+    good = len(lines[0])
+    for i, line in enumerate(lines[1:], 1):
+        rec = next(csv.reader([line]), [])
+        if len(rec) == len(header) and line.endswith("\n") and rec[0].isdigit():
+            done.add(int(rec[0]))
+            good += len(line)
+        elif i == len(lines) - 1:
+            with open(path, "r+b") as f:
+                f.truncate(len(text[:good].encode()))
+            print(f"{path}: dropped a last record cut short", file=sys.stderr)
+        else:
+            raise SystemExit(f"{path}: malformed record on line {i + 1}: not a file this engine wrote")
+    return done
+
+
+def native_tool(args):
+    exe = args.bicopter_sim
+    if not os.path.exists(exe):
+        raise SystemExit(f"{exe}: not built (cargo build --release -p sim)")
+    return exe
+
+
+def plan(args):
+    """Validates the spec and writes OUT/plan/plan.{csv,json} through the native tool."""
+    d = os.path.join(args.out, "plan")
+    r = subprocess.run([native_tool(args), "campaign", args.spec, "--plan-only", "--out", d],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(r.stderr.strip() or f"bicopter-sim campaign --plan-only failed ({r.returncode})")
+    with open(os.path.join(d, "plan.json")) as f:
+        meta = json.load(f)
+    with open(os.path.join(d, "plan.csv"), newline="") as f:
+        rd = csv.reader(f)
+        meta["plan_header"] = next(rd)
+        rows = list(rd)
+    if meta["direct_wrench"] or meta["scenario"] not in SCENARIOS:
+        raise SystemExit(f"scenario `{meta['scenario']}`: the FMU loop runs {', '.join(SCENARIOS)} "
+                         "(no direct-wrench input on the plant FMU); use the native engine")
+    if len(rows) != meta["total_runs"]:
+        raise SystemExit(f"plan has {len(rows)} rows, expected {meta['total_runs']}")
+    return meta, rows
+
+
+def check_spec_copy(args):
+    os.makedirs(args.out, exist_ok=True)
+    with open(args.spec) as f:
+        text = f.read()
+    path = os.path.join(args.out, "spec.toml")
+    if os.path.exists(path):
+        with open(path) as f:
+            if f.read() != text:
+                raise SystemExit(f"{args.out} holds a campaign of another spec ({path} differs): "
+                                 "choose another --out or remove it")
+    else:
+        tmp = path + f".tmp{os.getpid()}"
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+
+
+def run_campaign(client, args, meta, rows, on_result=None):
+    """Submits the pending runs as batches, appends every result row as it arrives.
+    Returns (completed now, runs recorded as failed because their task failed)."""
+    from dask.distributed import as_completed
+
+    results = os.path.join(args.out, "results.csv")
+    header = meta["results_header"]
+    done = read_results(results, header)
+    pending = [r for r in rows if int(r[0]) not in done]
+    if args.max_runs is not None:
+        pending = pending[: args.max_runs]
+    batches = [pending[i:i + args.batch] for i in range(0, len(pending), args.batch)]
+    fresh = not os.path.exists(results) or os.path.getsize(results) == 0
+    f = open(results, "a", newline="")
+    w = csv.writer(f, lineterminator="\n")
+    if fresh:
+        w.writerow(header)
+        f.flush()
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+        bar = tqdm(total=len(rows), initial=len(done), unit="run", desc=meta["scenario"], file=sys.stderr)
+    completed = lost = 0
+    futures = []
+    try:
+        with open(args.controller, "rb") as fc, open(args.plant, "rb") as fp:
+            fmus = client.scatter({"controller": fc.read(), "plant": fp.read()}, broadcast=True)
+        futures = client.map(run_batch, batches, meta=meta, fmus=fmus, retries=args.retries, pure=False)
+        index = {fut.key: b for fut, b in zip(futures, batches)}
+        for fut in as_completed(futures):
+            try:
+                out = fut.result()
+            except Exception as e:  # noqa: BLE001 - a lost worker or a crash: the batch's runs fail
+                out = [result_row(meta, r, None, f"task failed: {type(e).__name__}: {e}") for r in index[fut.key]]
+                lost += len(out)
+            for row in out:
+                w.writerow(row)
+            f.flush()
+            completed += len(out)
+            if bar is not None:
+                bar.update(len(out))
+            if on_result is not None:
+                on_result(completed)
+    except KeyboardInterrupt:
+        print(f"interrupt: cancelling; {completed} runs of this session are in {results}; rerun to resume",
+              file=sys.stderr)
+        client.cancel(futures)
+        raise
+    finally:
+        f.close()
+        if bar is not None:
+            bar.close()
+    return completed, lost
+
+
+def summarise(args):
+    r = subprocess.run([native_tool(args), "campaign", args.spec, "--summary-only", "--out", args.out],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(r.stderr.strip())
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("spec", help="campaign spec (TOML, docs/campaigns.md)")
+    ap.add_argument("--out", required=True, help="output directory (results.csv, summary.json, plan/)")
+    ap.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a LocalCluster)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster worker processes")
+    ap.add_argument("--batch", type=int, default=0, help="runs per task (default: about 4 tasks per worker)")
+    ap.add_argument("--retries", type=int, default=2, help="retries of a task that raised (Dask retries=)")
+    ap.add_argument("--max-runs", type=int, help="stop after this many new runs (rerun to resume)")
+    ap.add_argument("--controller", default=os.path.join(ROOT, "dist", "BicopterController.fmu"))
+    ap.add_argument("--plant", default=os.path.join(ROOT, "dist", "BicopterPlant.fmu"))
+    ap.add_argument("--bicopter-sim", default=os.path.join(ROOT, "target", "release", "bicopter-sim"))
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    if not 1 <= args.workers <= 256:
+        ap.error(f"--workers {args.workers}: must be in [1, 256]")
+    if not 0 <= args.batch <= MAX_BATCH:
+        ap.error(f"--batch {args.batch}: must be in [0, {MAX_BATCH}]")
+    if not 0 <= args.retries <= 10:
+        ap.error(f"--retries {args.retries}: must be in [0, 10]")
+    if args.max_runs is not None and args.max_runs < 0:
+        ap.error("--max-runs must be >= 0")
+    for p in (args.controller, args.plant):
+        if not os.path.isfile(p):
+            ap.error(f"{p}: no such FMU (build ours with scripts/build_fmus.sh)")
+    return args
+
+
+def main(argv=None, client=None, on_result=None):
+    args = parse_args(argv)
+    meta, rows = plan(args)  # the spec is validated here, before any worker starts
+    check_spec_copy(args)
+    if args.batch == 0:
+        workers = args.workers if client is None and args.scheduler is None else 2
+        args.batch = max(1, min(MAX_BATCH, math.ceil(len(rows) / (4 * workers))))
+    own = None
+    if client is None:
+        from dask.distributed import Client, LocalCluster
+
+        if args.scheduler:
+            client = own = Client(args.scheduler)
+        else:
+            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = own = Client(cluster)
+    t0 = time.perf_counter()
+    try:
+        completed, lost = run_campaign(client, args, meta, rows, on_result)
+    finally:
+        if own is not None:
+            cluster = own.cluster
+            own.close()
+            if cluster is not None and not args.scheduler:
+                cluster.close()
+    dt = time.perf_counter() - t0
+    summarise(args)
+    print(f"{completed} runs in {dt:.2f} s ({completed / max(dt, 1e-9):.1f} runs/s), {lost} recorded as failed "
+          f"with their task -> {os.path.join(args.out, 'results.csv')}", file=sys.stderr)
+    return completed, lost
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except KeyboardInterrupt:
+        sys.exit(130)
