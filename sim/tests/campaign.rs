@@ -1,0 +1,296 @@
+//! Campaigns: spec validation (errors name the key, before anything runs), sampling, the
+//! native loop against `sim::run`, and resume (an interrupted campaign completed by a rerun
+//! gives the rows of one uninterrupted run).
+
+use controller::params::Params;
+use sim::campaign::{Spec, COLUMNS};
+use std::path::Path;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_bicopter-sim");
+
+fn err(text: &str) -> String {
+    format!(
+        "{:#}",
+        Spec::from_toml_str(text).expect_err("the spec must be refused")
+    )
+}
+
+const HEAD: &str = "scenario = \"stabilise-geometric\"\nruns = 4\nseed = 1\nduration = 1.0\n";
+
+#[test]
+fn bad_specs_are_refused_naming_the_key() {
+    let cases: &[(&str, &str)] = &[
+        ("[params.m]\ndist = \"gamma\"\nk = 2.0\n", "[params.m]"),
+        ("[params.m]\ndist = \"gamma\"\nk = 2.0\n", "gamma"),
+        (
+            "[params.m]\ndist = \"normal\"\nmean = 4.7\nstd = -1.0\n",
+            "[params.m] std = -1: must be finite and >= 0",
+        ),
+        ("[grid]\nk_R = []\n", "[grid] k_R: 0 values"),
+        (
+            "[params.mass]\ndist = \"fixed\"\nvalue = 1.0\n",
+            "[params.mass]",
+        ),
+        (
+            "[params.m]\ndist = \"uniform\"\nlo = 5.0\nhi = 4.0\n",
+            "lo <= hi",
+        ),
+        (
+            "[params.m]\ndist = \"uniform\"\nlo = 4.0\nhi = inf\n",
+            "[params.m] hi = inf",
+        ),
+        (
+            "[params.l_p]\ndist = \"list\"\nvalues = []\n",
+            "[params.l_p] values",
+        ),
+        (
+            "[params.c_t]\ndist = \"log-uniform\"\nlo = 0.0\nhi = 1e-6\n",
+            "[params.c_t] lo = 0",
+        ),
+        (
+            "[params.m]\ndist = \"fixed\"\nvalue = 4.7\nextra = 1\n",
+            "extra",
+        ),
+        ("[grid]\nk_x = [1.0]\n", "[grid] k_x"),
+        ("[grid]\nk_R = [1.0, [1.0, 2.0]]\n", "[grid] k_R"),
+        ("[grid]\nk_z = [-1.0]\n", "[grid] k_z = -1"),
+        (
+            "[grid]\nk_R = [1.0]\n[params.\"k_R[2]\"]\ndist = \"fixed\"\nvalue = 1.0\n",
+            "both set k_R[2]",
+        ),
+        ("bogus = 3\n", "bogus"),
+        (
+            "metrics = [\"settle_time\", \"speed\"]\n",
+            "unknown metric `speed`",
+        ),
+        (
+            "[params.\"initial_euler_deg[2]\"]\ndist = \"fixed\"\nvalue = 95.0\n",
+            "initial_euler_deg[2]",
+        ),
+    ];
+    for (tail, want) in cases {
+        let e = err(&format!("{HEAD}{tail}"));
+        assert!(
+            e.contains(want),
+            "spec tail {tail:?}: error `{e}` lacks `{want}`"
+        );
+    }
+    for (head, want) in [
+        ("scenario = \"nope\"\nruns = 1\nseed = 1\n", "unknown scenario"),
+        ("scenario = \"track\"\nruns = 0\nseed = 1\n", "runs = 0"),
+        ("scenario = \"track\"\nruns = 2000000\nseed = 1\n", "runs = 2000000"),
+        ("scenario = \"track\"\nruns = 1\nseed = -3\n", "seed = -3"),
+        ("scenario = \"track\"\nruns = 1\nseed = 1\nduration = -2.0\n", "duration = -2"),
+        (
+            "scenario = \"track\"\nruns = 1001\nseed = 1\n[grid]\nk_R = [1,2,3,4,5,6,7,8,9,10]\nk_Omega = [1,2,3,4,5,6,7,8,9,10]\nk_z = [1,2,3,4,5,6,7,8,9,10]\n",
+            "more than the 1000000",
+        ),
+    ] {
+        let e = err(head);
+        assert!(e.contains(want), "{head:?}: `{e}` lacks `{want}`");
+    }
+}
+
+#[test]
+fn the_binary_refuses_a_bad_spec_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("bad.toml");
+    std::fs::write(
+        &spec,
+        format!("{HEAD}[params.m]\ndist = \"normal\"\nmean = 4.7\nstd = -1\n"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let r = Command::new(BIN)
+        .args(["campaign", spec.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .arg("-q")
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    let msg = String::from_utf8_lossy(&r.stderr);
+    assert!(msg.contains("[params.m] std = -1"), "{msg}");
+    assert!(!out.exists(), "nothing may be written for a bad spec");
+}
+
+#[test]
+fn sampling_is_deterministic_in_range_and_common_across_grid_points() {
+    let spec = Spec::from_toml_str(
+        &(HEAD.replace("runs = 4", "runs = 2000")
+            + "[grid]\nk_R = [3.0, [6.0, 7.0, 6.0]]\n\
+               [params.m]\ndist = \"normal\"\nmean = 4.7\nstd = 0.5\n\
+               [params.l_p]\ndist = \"uniform\"\nlo = 0.1\nhi = 0.2\n\
+               [params.motor_tau]\ndist = \"list\"\nvalues = [0.0, 0.02, 0.05]\n\
+               [params.J_scale]\ndist = \"log-uniform\"\nlo = 0.5\nhi = 2.0\n"),
+    )
+    .unwrap();
+    assert_eq!(spec.total_runs(), 4000);
+    let base = spec.base(&Params::PAPER).unwrap();
+    let col = |n: &str| COLUMNS.iter().position(|c| *c == n).unwrap();
+    let (mut s, mut s2) = (0.0, 0.0);
+    let mut taus = [0usize; 3];
+    for d in 0..2000 {
+        let a = spec.resolve(&base, d);
+        let b = spec.resolve(&base, 2000 + d);
+        assert_eq!(a, spec.resolve(&base, d), "same id, same draw");
+        assert_eq!(a.grid_point, 0);
+        assert_eq!(b.grid_point, 1);
+        // the same vehicle at both grid points, only the gains differ
+        assert_eq!(a.values[col("m")], b.values[col("m")]);
+        assert_eq!(a.values[col("k_R[1]")], 3.0);
+        assert_eq!(b.values[col("k_R[2]")], 7.0);
+        let m = a.values[col("m")];
+        s += m;
+        s2 += m * m;
+        let lp = a.values[col("l_p")];
+        assert!((0.1..0.2).contains(&lp), "{lp}");
+        let tau = a.values[col("motor_tau")];
+        taus[[0.0, 0.02, 0.05].iter().position(|x| *x == tau).unwrap()] += 1;
+        let k = a.values[col("J[1]")] / Params::PAPER.inertia[0];
+        assert!((0.5..2.0).contains(&k), "{k}");
+        assert!((a.values[col("J[2]")] / Params::PAPER.inertia[1] - k).abs() < 1e-12);
+    }
+    let mean = s / 2000.0;
+    let std = (s2 / 2000.0 - mean * mean).sqrt();
+    assert!(
+        (mean - 4.7).abs() < 0.05 && (std - 0.5).abs() < 0.05,
+        "{mean} {std}"
+    );
+    assert!(taus.iter().all(|n| *n > 550), "{taus:?}");
+}
+
+#[test]
+fn a_nominal_run_equals_the_simulator_and_model_error_changes_it() {
+    let spec =
+        Spec::from_toml_str("scenario = \"stabilise-geometric\"\nruns = 1\nseed = 1\n").unwrap();
+    let base = spec.base(&Params::PAPER).unwrap();
+    let o = base.run(&spec.resolve(&base, 0));
+    assert!(o.success && o.error.is_empty(), "{o:?}");
+    let scenario = sim::Scenario::preset("stabilise-geometric").unwrap();
+    let mut power = Vec::new();
+    let s = sim::run(&Params::PAPER, &scenario, |x| {
+        power.push(x.control.power_l.power + x.control.power_r.power)
+    })
+    .unwrap();
+    let m = o.metrics;
+    assert!((m.final_att_err - s.final_attitude_error).abs() < 1e-15);
+    assert_eq!(Some(m.settle_time), s.settle_time_1mrad);
+    assert_eq!(m.max_thrust, s.max_thrust);
+    assert_eq!(m.max_tilt, s.max_abs_tilt);
+    assert_eq!(
+        m.saturated_fraction,
+        s.saturated_samples as f64 / s.samples as f64
+    );
+    let e: f64 = power[..power.len() - 1].iter().map(|p| p * 0.02).sum();
+    assert!((m.energy - e).abs() < 1e-9 * e, "{} {e}", m.energy);
+    // a heavier plant than the controller's model: a different run; matched: the nominal one
+    let heavy = |model: &str| {
+        let spec = Spec::from_toml_str(&format!(
+            "scenario = \"hover-drift\"\nruns = 1\nseed = 1\ncontroller_model = \"{model}\"\n\
+             [params.m]\ndist = \"fixed\"\nvalue = 5.5\n"
+        ))
+        .unwrap();
+        let base = spec.base(&Params::PAPER).unwrap();
+        base.run(&spec.resolve(&base, 0)).metrics
+    };
+    let (nominal, matched) = (heavy("nominal"), heavy("matched"));
+    // eq. (33) with m = 4.7 holds a 5.5 kg vehicle below z_d
+    assert!(nominal.final_alt_err > 0.1, "{nominal:?}");
+    assert!(matched.final_alt_err < 0.01, "{matched:?}");
+}
+
+#[test]
+fn an_out_of_range_draw_fails_its_run_only() {
+    let spec = Spec::from_toml_str(&format!(
+        "{HEAD}[params.m]\ndist = \"normal\"\nmean = 0.3\nstd = 1.0\n"
+    ))
+    .unwrap();
+    let base = spec.base(&Params::PAPER).unwrap();
+    let outcomes: Vec<_> = (0..4).map(|i| base.run(&spec.resolve(&base, i))).collect();
+    let bad: Vec<_> = outcomes.iter().filter(|o| !o.error.is_empty()).collect();
+    assert!(
+        !bad.is_empty(),
+        "a draw below 0.1 kg expected among {outcomes:?}"
+    );
+    for o in bad {
+        assert!(!o.success && o.error.contains("sampled m = "), "{o:?}");
+        assert!(o.metrics.energy.is_nan());
+    }
+}
+
+fn run_bin(spec: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let r = Command::new(BIN)
+        .args(["campaign", spec.to_str().unwrap(), "-q", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    r
+}
+
+fn sorted_rows(path: &Path) -> (String, Vec<String>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().map(String::from);
+    let header = lines.next().unwrap();
+    let mut rows: Vec<String> = lines.collect();
+    rows.sort_by_key(|l| l.split(',').next().unwrap().parse::<u64>().unwrap());
+    (header, rows)
+}
+
+#[test]
+fn an_interrupted_campaign_resumed_equals_an_uninterrupted_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("s.toml");
+    std::fs::write(
+        &spec,
+        "scenario = \"stabilise-geometric\"\nruns = 30\nseed = 5\nduration = 2.0\n\
+         [grid]\nk_Omega = [1.5, 2.5]\n\
+         [params.m]\ndist = \"normal\"\nmean = 4.7\nstd = 0.4\n\
+         [params.\"initial_euler_deg[1]\"]\ndist = \"uniform\"\nlo = -60.0\nhi = 60.0\n",
+    )
+    .unwrap();
+    let whole = dir.path().join("whole");
+    run_bin(&spec, &whole, &["--threads", "1"]);
+    let parts = dir.path().join("parts");
+    run_bin(&spec, &parts, &["--threads", "2", "--max-runs", "23"]);
+    let (_, first) = sorted_rows(&parts.join("results.csv"));
+    assert_eq!(first.len(), 23);
+    // a process killed while writing a row leaves it cut short: the rerun drops it
+    let results = parts.join("results.csv");
+    let mut text = std::fs::read_to_string(&results).unwrap();
+    text.push_str("59,1,29,4.7,0.3");
+    std::fs::write(&results, text).unwrap();
+    let r = run_bin(&spec, &parts, &["--threads", "2"]);
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("23 resumed, 37 now"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let a = sorted_rows(&whole.join("results.csv"));
+    let b = sorted_rows(&parts.join("results.csv"));
+    assert_eq!(a.1.len(), 60);
+    assert_eq!(a, b, "resumed rows differ from the uninterrupted run");
+    // a third run has nothing left to do and changes nothing
+    run_bin(&spec, &parts, &[]);
+    assert_eq!(sorted_rows(&parts.join("results.csv")), a);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(parts.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["completed_runs"], 60);
+    assert_eq!(summary["grid"].as_array().unwrap().len(), 2);
+    // another spec in the same directory is refused
+    std::fs::write(
+        &spec,
+        "scenario = \"stabilise-geometric\"\nruns = 31\nseed = 5\n",
+    )
+    .unwrap();
+    let r = Command::new(BIN)
+        .args(["campaign", spec.to_str().unwrap(), "-q", "--out"])
+        .arg(&parts)
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("another spec"));
+}
