@@ -1,0 +1,183 @@
+"""Campaigns: the distributed engine (Dask + the two FMUs) against the native one on the same
+spec, per run id; FMU errors and a lost worker recorded, never missing; Ctrl-C on the native
+engine keeps every completed row and a rerun completes the campaign."""
+import csv
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import campaign  # noqa: E402
+
+BIN = os.path.join(ROOT, "target", "release", "bicopter-sim")
+SMALL = os.path.join(ROOT, "campaigns", "small.toml")
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory):
+    dist = tmp_path_factory.mktemp("dist")
+    subprocess.run(["nice", "-n", "10", os.path.join(ROOT, "scripts", "build_fmus.sh")], cwd=ROOT, check=True,
+                   env={**os.environ, "DIST": str(dist)}, stdout=subprocess.DEVNULL)
+    subprocess.run(["nice", "-n", "10", "cargo", "build", "--release", "-q", "-p", "sim"], cwd=ROOT, check=True)
+    return {"controller": str(dist / "BicopterController.fmu"), "plant": str(dist / "BicopterPlant.fmu")}
+
+
+@pytest.fixture(scope="module")
+def client():
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def load(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], {int(r[0]): r for r in rows[1:]}
+
+
+def native(spec, out):
+    subprocess.run([BIN, "campaign", str(spec), "--out", str(out), "-q"], check=True, capture_output=True)
+    return load(os.path.join(out, "results.csv"))
+
+
+def dask_args(fmus, spec, out, *extra):
+    return [str(spec), "--out", str(out), "--quiet", "--controller", fmus["controller"], "--plant", fmus["plant"],
+            *extra]
+
+
+def assert_rows_equal(header, a, b, tol=1e-9):
+    for c, name in enumerate(header):
+        if name == "error":
+            assert a[c] == b[c], (a[0], a[c], b[c])
+        elif name == "success":
+            assert a[c] == b[c], (a[0], name)
+        else:
+            x, y = float(a[c]), float(b[c])
+            if math.isnan(x) or math.isinf(x):
+                assert (math.isnan(x) and math.isnan(y)) or x == y, (a[0], name, x, y)
+            else:
+                assert abs(x - y) <= tol * max(1.0, abs(x)), (a[0], name, x, y)
+
+
+def test_dask_fmu_engine_equals_the_native_engine_per_run_id(fmus, client, tmp_path):
+    h_n, nat = native(SMALL, tmp_path / "native")
+    completed, lost = campaign.main(dask_args(fmus, SMALL, tmp_path / "dask", "--batch", "10"), client=client)
+    assert (completed, lost) == (200, 0)
+    h_d, dsk = load(tmp_path / "dask" / "results.csv")
+    assert h_n == h_d
+    assert sorted(nat) == sorted(dsk) == list(range(200))
+    for i in nat:
+        assert_rows_equal(h_n, nat[i], dsk[i])
+    # the spec varies things that matter: not every run is the same, and some saturate
+    settle = {nat[i][h_n.index("settle_time")] for i in nat}
+    assert len(settle) > 10
+    assert any(float(nat[i][h_n.index("saturated_fraction")]) > 0 for i in nat)
+    # both summaries come from the same code
+    assert os.path.exists(tmp_path / "dask" / "summary.json")
+
+
+def test_an_fmu_error_fails_its_run_and_not_the_batch(fmus, tmp_path):
+    meta, rows = campaign.plan(campaign.parse_args(dask_args(fmus, SMALL, tmp_path)))
+    with open(fmus["controller"], "rb") as f:
+        ctrl = f.read()
+    with open(fmus["plant"], "rb") as f:
+        plant = f.read()
+    # a plant FMU without the plant's variables: every run fails with the FMU's complaint
+    out = campaign.run_batch(rows[:2], meta, {"controller": ctrl, "plant": ctrl})
+    h = meta["results_header"]
+    assert len(out) == 2
+    for r in out:
+        assert r[h.index("success")] == "false"
+        assert "has no variable" in r[h.index("error")]
+        assert r[h.index("energy")] == "NaN"
+    # the good FMUs in the same process (extracted once, cached) still run
+    good = campaign.run_batch(rows[:2], meta, {"controller": ctrl, "plant": plant})
+    assert [r[h.index("error")] for r in good] == ["", ""]
+    assert len(campaign._fmu_cache()) == 2
+
+
+def test_a_lost_worker_leaves_no_run_missing(fmus, client, tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 40\nseed = 3\nduration = 3.0\n'
+                    '[params.m]\ndist = "uniform"\nlo = 4.0\nhi = 5.5\n')
+    h, nat = native(spec, tmp_path / "native")
+    pids = client.run(os.getpid)
+    killed = []
+
+    def kill_one(done):
+        if not killed and done >= 4:
+            pid = list(pids.values())[0]
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+
+    completed, lost = campaign.main(dask_args(fmus, spec, tmp_path / "dask", "--batch", "4"), client=client,
+                                    on_result=kill_one)
+    assert killed, "the worker was not killed"
+    _, dsk = load(tmp_path / "dask" / "results.csv")
+    assert sorted(dsk) == list(range(40)), "a run id is missing or duplicated"
+    for i in dsk:
+        err = dsk[i][h.index("error")]
+        if err:  # recorded as failed with its reason
+            assert err.startswith("task failed") and dsk[i][h.index("success")] == "false"
+        else:  # retried on the surviving or restarted worker: the native result
+            assert_rows_equal(h, nat[i], dsk[i])
+    print(f"worker {killed[0]} killed: {completed} runs recorded, {lost} as failed")
+
+
+def test_a_bad_spec_fails_before_any_worker_starts(fmus, tmp_path):
+    spec = tmp_path / "bad.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 5\nseed = 1\n[params.m]\ndist = "normal"\n'
+                    'mean = 4.7\nstd = -1.0\n')
+    with pytest.raises(SystemExit) as e:
+        campaign.main(dask_args(fmus, spec, tmp_path / "out"))
+    assert "[params.m] std = -1" in str(e.value)
+    assert not (tmp_path / "out" / "results.csv").exists()
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 5\nseed = 1\n[grid]\nk_R = []\n')
+    with pytest.raises(SystemExit) as e:
+        campaign.main(dask_args(fmus, spec, tmp_path / "out"))
+    assert "[grid] k_R" in str(e.value)
+    spec.write_text('scenario = "almost-global"\nruns = 5\nseed = 1\n')
+    with pytest.raises(SystemExit) as e:
+        campaign.main(dask_args(fmus, spec, tmp_path / "out2"))
+    assert "use the native engine" in str(e.value)
+
+
+def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 3000\nseed = 9\nduration = 3.0\n'
+                    '[params.l_p]\ndist = "uniform"\nlo = 0.1\nhi = 0.2\n')
+    out = tmp_path / "out"
+    p = subprocess.Popen([BIN, "campaign", str(spec), "--out", str(out), "-q", "--threads", "2"],
+                         stderr=subprocess.PIPE, text=True)
+    results = out / "results.csv"
+    deadline = time.time() + 60
+    while time.time() < deadline and (not results.exists() or results.stat().st_size < 20_000):
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=60)[1]
+    assert p.returncode == 130, err
+    assert "interrupted" in err
+    text = results.read_text()
+    assert text.endswith("\n")
+    h, part = load(results)
+    assert 0 < len(part) < 3000, len(part)
+    assert all(len(r) == len(h) for r in part.values())
+    r = subprocess.run([BIN, "campaign", str(spec), "--out", str(out), "-q"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert f"{len(part)} resumed" in r.stderr
+    _, full = load(results)
+    assert sorted(full) == list(range(3000))
+    with open(results) as f:
+        assert sum(1 for _ in f) == 3001  # no duplicates
+    for i in part:
+        assert part[i] == full[i]
