@@ -57,8 +57,8 @@ def dask_args(fmus, spec, out, *extra):
 
 def assert_rows_equal(header, a, b, tol=1e-9):
     for c, name in enumerate(header):
-        if name == "error":
-            assert a[c] == b[c], (a[0], a[c], b[c])
+        if name == "error":  # the engines word their errors differently; both fail or neither
+            assert bool(a[c]) == bool(b[c]), (a[0], a[c], b[c])
         elif name == "success":
             assert a[c] == b[c], (a[0], name)
         else:
@@ -181,3 +181,21 @@ def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp
         assert sum(1 for _ in f) == 3001  # no duplicates
     for i in part:
         assert part[i] == full[i]
+
+
+def test_dask_engine_resumes_to_the_rows_of_an_uninterrupted_run(fmus, client, tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "hover-drift"\nruns = 24\nseed = 4\nduration = 2.0\n'
+                    '[params.motor_tau]\ndist = "uniform"\nlo = 0.0\nhi = 0.05\n')
+    h, nat = native(spec, tmp_path / "native")
+    out = tmp_path / "dask"
+    completed, _ = campaign.main(dask_args(fmus, spec, out, "--batch", "3", "--max-runs", "10"), client=client)
+    assert completed == 10
+    with open(out / "results.csv", "a") as f:
+        f.write("23,0,23,4.7,0.36")  # a row cut short by a kill
+    completed, _ = campaign.main(dask_args(fmus, spec, out, "--batch", "3"), client=client)
+    assert completed == 14
+    _, dsk = load(out / "results.csv")
+    assert sorted(dsk) == list(range(24))
+    for i in nat:
+        assert_rows_equal(h, nat[i], dsk[i])

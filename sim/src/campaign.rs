@@ -687,6 +687,16 @@ impl Base {
                 bail!("sampled {name} = {x}: outside [{lo}, {hi}] {unit}");
             }
         }
+        // a first-order lag faster than the integrator resolves diverges: RK4's real-axis
+        // stability limit is h / tau < 2.785
+        for (name, tau) in [("servo_tau", v[23]), ("motor_tau", v[24])] {
+            let floor = self.scenario.h_max / 2.5;
+            if tau > 0.0 && tau < floor {
+                bail!(
+                    "sampled {name} = {tau}: below h_max / 2.5 = {floor} s, where the plant's RK4 integration diverges (use 0 for no lag)"
+                );
+            }
+        }
         let mut truth = self.nominal;
         truth.m = v[0];
         truth.inertia = [v[1], v[2], v[3]];
