@@ -75,7 +75,10 @@ def main(argv=None):
         spec = tomllib.load(f)
     out = os.path.join(args.dir, "plots")
     os.makedirs(out, exist_ok=True)
-    ok = [r for r in rows if r[col["success"]] == "true"] if "success" in col else rows
+    def good(r):  # without a success column (a metrics subset), a run without error counts
+        return r[col["success"]] == "true" if "success" in col else r[col["error"]] == ""
+
+    ok = [r for r in rows if good(r)]
     metrics = [m for m in summary["metrics"]]
     for m in metrics:
         v = [float(r[col[m]]) for r in ok]
@@ -99,8 +102,8 @@ def main(argv=None):
             if a not in col:
                 raise SystemExit(f"--map: `{a}` is not a column of results.csv")
         fig, ax = plt.subplots(figsize=(5.5, 4.5))
-        for good, colour, label in [(True, "tab:green", "success"), (False, "tab:red", "failed")]:
-            sel = [r for r in rows if (r[col["success"]] == "true") == good]
+        for ok_flag, colour, label in [(True, "tab:green", "success"), (False, "tab:red", "failed")]:
+            sel = [r for r in rows if good(r) == ok_flag]
             ax.scatter([float(r[col[axes[0]]]) for r in sel], [float(r[col[axes[1]]]) for r in sel], s=6,
                        c=colour, label=f"{label} ({len(sel)})")
         ax.set_xlabel(axes[0])
@@ -116,13 +119,13 @@ def main(argv=None):
         pts, labels, rates = [], [], []
         keys = sorted(gp)
         for g in keys:
-            good = [r for r in gp[g] if r[col["success"]] == "true"]
-            pts.append((median([float(r[col["settle_time"]]) for r in good]),
-                        median([float(r[col["energy"]]) for r in good])))
+            sel = [r for r in gp[g] if good(r)]
+            pts.append((median([float(r[col["settle_time"]]) for r in sel]),
+                        median([float(r[col["energy"]]) for r in sel])))
             r0 = gp[g][0]
             labels.append("k_R=" + "/".join(f"{float(r0[col[k]]):g}" for k in GAINS[:3]) + " k_Om="
                           + "/".join(f"{float(r0[col[k]]):g}" for k in GAINS[3:6]))
-            rates.append(len(good) / len(gp[g]))
+            rates.append(len(sel) / len(gp[g]))
         front = set(pareto(pts))
         tmp = os.path.join(args.dir, f"pareto.csv.tmp{os.getpid()}")
         with open(tmp, "w", newline="") as f:

@@ -895,7 +895,12 @@ pub fn summarise(spec: &Spec, header: &[String], rows: &[Vec<String>]) -> serde_
     use serde_json::json;
     let col = |name: &str| header.iter().position(|h| h == name);
     let succ = col("success");
-    let ok = |r: &Vec<String>| succ.is_some_and(|i| r[i] == "true");
+    let err_col = col("error");
+    // without a `success` column (a spec's metrics subset), a run without error counts
+    let ok = |r: &Vec<String>| match succ {
+        Some(i) => r[i] == "true",
+        None => err_col.is_some_and(|i| r[i].is_empty()),
+    };
     let failed_err = col("error").map_or(0, |i| rows.iter().filter(|r| !r[i].is_empty()).count());
     let stats = |vals: &mut Vec<f64>| {
         vals.retain(|x| x.is_finite());
