@@ -199,3 +199,38 @@ def test_dask_engine_resumes_to_the_rows_of_an_uninterrupted_run(fmus, client, t
     assert sorted(dsk) == list(range(24))
     for i in nat:
         assert_rows_equal(h, nat[i], dsk[i])
+
+
+def test_a_task_whose_worker_dies_past_the_allowed_failures_is_recorded_as_failed(fmus, tmp_path):
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 24\nseed = 8\nduration = 3.0\n'
+                    '[params.m]\ndist = "uniform"\nlo = 4.0\nhi = 5.5\n')
+    h, nat = native(spec, tmp_path / "native")
+    # no second chance: the scheduler gives up on a task the first time its worker dies
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+                Client(cluster) as c:
+            pids = list(c.run(os.getpid).values())
+            killed = []
+
+            def kill_one(done):
+                if not killed:
+                    os.kill(pids[0], signal.SIGKILL)
+                    killed.append(pids[0])
+
+            completed, lost = campaign.main(dask_args(fmus, spec, tmp_path / "dask", "--batch", "3"), client=c,
+                                            on_result=kill_one)
+    _, dsk = load(tmp_path / "dask" / "results.csv")
+    assert sorted(dsk) == list(range(24)), "a run id is missing or duplicated"
+    failed = [i for i in dsk if dsk[i][h.index("error")]]
+    assert lost == len(failed) > 0, (lost, failed)
+    for i in dsk:
+        if i in failed:
+            assert "task failed" in dsk[i][h.index("error")] and "KilledWorker" in dsk[i][h.index("error")]
+            assert dsk[i][h.index("success")] == "false"
+        else:
+            assert_rows_equal(h, nat[i], dsk[i])
+    print(f"{lost} runs recorded as failed with their killed task")
