@@ -889,91 +889,170 @@ pub fn ranges() -> Vec<(&'static str, f64, f64, &'static str)> {
     RANGES.to_vec()
 }
 
-/// A summary of a results table: counts, success rate, per-metric statistics of the
-/// successful runs, and per grid point success rates and medians.
-pub fn summarise(spec: &Spec, header: &[String], rows: &[Vec<String>]) -> serde_json::Value {
-    use serde_json::json;
-    let col = |name: &str| header.iter().position(|h| h == name);
-    let succ = col("success");
-    let err_col = col("error");
-    // without a `success` column (a spec's metrics subset), a run without error counts
-    let ok = |r: &Vec<String>| match succ {
-        Some(i) => r[i] == "true",
-        None => err_col.is_some_and(|i| r[i].is_empty()),
-    };
-    let failed_err = col("error").map_or(0, |i| rows.iter().filter(|r| !r[i].is_empty()).count());
-    let stats = |vals: &mut Vec<f64>| {
-        vals.retain(|x| x.is_finite());
-        vals.sort_by(f64::total_cmp);
-        if vals.is_empty() {
-            return json!(null);
-        }
-        let q = |p: f64| vals[((vals.len() - 1) as f64 * p).round() as usize];
-        let mean = vals.iter().sum::<f64>() / vals.len() as f64;
-        json!({"n": vals.len(), "min": vals[0], "p05": q(0.05), "median": q(0.5), "mean": mean,
-               "p95": q(0.95), "max": vals[vals.len() - 1]})
-    };
-    let mut metrics = serde_json::Map::new();
-    for m in spec.metrics.iter().filter(|m| *m != "success") {
-        let i = col(m).expect("metric column");
-        let mut v: Vec<f64> = rows
+/// Streaming summary of a results table (one record at a time, so a million-run table is
+/// never held in memory: only the metric values, 8 bytes each, are kept for the quantiles):
+/// counts, success rate, per-metric statistics of the successful runs, and per grid point
+/// success counts with settle-time and energy statistics.
+pub struct Summariser<'a> {
+    spec: &'a Spec,
+    metric_cols: Vec<(String, usize)>,
+    metric_vals: Vec<Vec<f64>>,
+    succ: Option<usize>,
+    err: Option<usize>,
+    gp: usize,
+    gain_cols: Vec<(String, usize)>,
+    settle: Option<usize>,
+    energy: Option<usize>,
+    points: BTreeMap<u64, GridAcc>,
+    rows: u64,
+    ok: u64,
+    errors: u64,
+}
+
+#[derive(Default)]
+struct GridAcc {
+    runs: u64,
+    successes: u64,
+    settle: Vec<f64>,
+    energy: Vec<f64>,
+    gains: Vec<(String, f64)>,
+}
+
+impl<'a> Summariser<'a> {
+    /// A summariser of rows with columns `header` (a [`results_header`] of `spec`).
+    pub fn new(spec: &'a Spec, header: &[String]) -> Self {
+        let col = |name: &str| header.iter().position(|h| h == name);
+        let metric_cols: Vec<(String, usize)> = spec
+            .metrics
             .iter()
-            .filter(|r| ok(r))
-            .filter_map(|r| r[i].parse().ok())
+            .filter(|m| *m != "success")
+            .filter_map(|m| Some((m.clone(), col(m)?)))
             .collect();
-        metrics.insert(m.clone(), stats(&mut v));
+        let gain_cols = spec
+            .grid
+            .iter()
+            .flat_map(|a| a.columns.iter())
+            .filter_map(|c| Some((COLUMNS[*c].to_string(), col(COLUMNS[*c])?)))
+            .collect();
+        Self {
+            spec,
+            metric_vals: vec![Vec::new(); metric_cols.len()],
+            metric_cols,
+            succ: col("success"),
+            err: col("error"),
+            gp: col("grid_point").unwrap_or(1),
+            gain_cols,
+            settle: col("settle_time"),
+            energy: col("energy"),
+            points: BTreeMap::new(),
+            rows: 0,
+            ok: 0,
+            errors: 0,
+        }
     }
-    let gp = col("grid_point").expect("grid_point column");
-    let mut points: BTreeMap<u64, (u64, u64, Vec<f64>, Vec<f64>)> = BTreeMap::new();
-    for r in rows {
-        let g: u64 = r[gp].parse().unwrap_or(u64::MAX);
-        let e = points.entry(g).or_default();
-        e.0 += 1;
-        if ok(r) {
-            e.1 += 1;
-            if let Some(i) = col("settle_time") {
-                e.2.extend(r[i].parse::<f64>().ok());
-            }
-            if let Some(i) = col("energy") {
-                e.3.extend(r[i].parse::<f64>().ok());
+
+    /// Adds one row.
+    pub fn add<S: AsRef<str>>(&mut self, r: &[S]) {
+        let get = |i: usize| r.get(i).map_or("", |x| x.as_ref());
+        let has_err = self.err.is_some_and(|i| !get(i).is_empty());
+        // without a `success` column (a spec's metrics subset), a run without error counts
+        let ok = match self.succ {
+            Some(i) => get(i) == "true",
+            None => !has_err,
+        };
+        let num = |i: Option<usize>| i.and_then(|i| get(i).parse::<f64>().ok());
+        self.rows += 1;
+        self.errors += has_err as u64;
+        let g: u64 = get(self.gp).parse().unwrap_or(u64::MAX);
+        let e = self.points.entry(g).or_default();
+        if e.runs == 0 {
+            e.gains = self
+                .gain_cols
+                .iter()
+                .filter_map(|(n, i)| Some((n.clone(), get(*i).parse().ok()?)))
+                .collect();
+        }
+        e.runs += 1;
+        if ok {
+            self.ok += 1;
+            e.successes += 1;
+            e.settle.extend(num(self.settle));
+            e.energy.extend(num(self.energy));
+            for (k, (_, i)) in self.metric_cols.iter().enumerate() {
+                self.metric_vals[k].extend(num(Some(*i)));
             }
         }
     }
-    let grid: Vec<serde_json::Value> = points
-        .into_iter()
-        .map(|(g, (n, s, mut st, mut en))| {
-            let first = rows.iter().find(|r| r[gp] == g.to_string());
-            let gains: serde_json::Map<String, serde_json::Value> = spec
-                .grid
-                .iter()
-                .flat_map(|a| a.columns.iter())
-                .filter_map(|c| {
-                    let i = col(COLUMNS[*c])?;
-                    let v: f64 = first?.get(i)?.parse().ok()?;
-                    Some((COLUMNS[*c].to_string(), json!(v)))
-                })
-                .collect();
-            json!({"grid_point": g, "gains": gains, "runs": n, "successes": s,
-                   "settle_time": stats(&mut st), "energy": stats(&mut en)})
+
+    /// The summary (JSON).
+    pub fn finish(self) -> serde_json::Value {
+        use serde_json::json;
+        fn stats(mut vals: Vec<f64>) -> serde_json::Value {
+            vals.retain(|x| x.is_finite());
+            vals.sort_by(f64::total_cmp);
+            if vals.is_empty() {
+                return json!(null);
+            }
+            let q = |p: f64| vals[((vals.len() - 1) as f64 * p).round() as usize];
+            let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+            json!({"n": vals.len(), "min": vals[0], "p05": q(0.05), "median": q(0.5), "mean": mean,
+                   "p95": q(0.95), "max": vals[vals.len() - 1]})
+        }
+        let spec = self.spec;
+        let mut metrics = serde_json::Map::new();
+        for ((name, _), vals) in self.metric_cols.into_iter().zip(self.metric_vals) {
+            metrics.insert(name, stats(vals));
+        }
+        let grid: Vec<serde_json::Value> = self
+            .points
+            .into_iter()
+            .map(|(g, p)| {
+                let gains: serde_json::Map<String, serde_json::Value> =
+                    p.gains.into_iter().map(|(k, v)| (k, json!(v))).collect();
+                json!({"grid_point": g, "gains": gains, "runs": p.runs, "successes": p.successes,
+                       "settle_time": stats(p.settle), "energy": stats(p.energy)})
+            })
+            .collect();
+        json!({
+            "scenario": spec.scenario,
+            "seed": spec.seed,
+            "runs_per_grid_point": spec.runs,
+            "grid_points": spec.grid_points(),
+            "planned_runs": spec.total_runs(),
+            "completed_runs": self.rows,
+            "successes": self.ok,
+            "success_rate": if self.rows == 0 { 0.0 } else { self.ok as f64 / self.rows as f64 },
+            "runs_with_error": self.errors,
+            "controller_model": spec.controller_model,
+            "success_threshold": spec.success_threshold,
+            "varied": varied_columns(spec),
+            "metrics": metrics,
+            "grid": grid,
         })
-        .collect();
-    let n_ok = rows.iter().filter(|r| ok(r)).count();
-    json!({
-        "scenario": spec.scenario,
-        "seed": spec.seed,
-        "runs_per_grid_point": spec.runs,
-        "grid_points": spec.grid_points(),
-        "planned_runs": spec.total_runs(),
-        "completed_runs": rows.len(),
-        "successes": n_ok,
-        "success_rate": if rows.is_empty() { 0.0 } else { n_ok as f64 / rows.len() as f64 },
-        "runs_with_error": failed_err,
-        "controller_model": spec.controller_model,
-        "success_threshold": spec.success_threshold,
-        "varied": varied_columns(spec),
-        "metrics": metrics,
-        "grid": grid,
-    })
+    }
+}
+
+/// The summary of `rows` (see [`Summariser`]).
+pub fn summarise(spec: &Spec, header: &[String], rows: &[Vec<String>]) -> serde_json::Value {
+    let mut s = Summariser::new(spec, header);
+    for r in rows {
+        s.add(r);
+    }
+    s.finish()
+}
+
+/// Summarises `results.csv` at `path` record by record, checking its header against `spec`.
+pub fn summarise_file(spec: &Spec, path: &Path) -> Result<serde_json::Value> {
+    let header = results_header(spec);
+    let mut s = Summariser::new(spec, &header);
+    let h = scan_results(path, |r| s.add(&r.iter().collect::<Vec<_>>()))?;
+    if h != header {
+        bail!(
+            "{}: its columns differ from this spec's results",
+            path.display()
+        );
+    }
+    Ok(s.finish())
 }
 
 /// Writes `bytes` to `path` atomically (a temporary file in the same directory, renamed).
@@ -1010,9 +1089,13 @@ pub struct EngineReport {
     pub interrupted: bool,
 }
 
-/// Reads `results.csv` as (header, rows). A last record cut short (the process killed while
-/// writing it) is removed from the file; any other malformed record is an error.
-pub fn read_results(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
+/// Reads `results.csv` record by record, calling `on_row` on each well-formed one, and
+/// returns the header. A last record cut short (the process killed while writing it) is
+/// removed from the file; any other malformed record is an error.
+pub fn scan_results(
+    path: &Path,
+    mut on_row: impl FnMut(&csv::StringRecord),
+) -> Result<Vec<String>> {
     let mut rd = csv::ReaderBuilder::new()
         .flexible(true)
         .has_headers(true)
@@ -1024,7 +1107,6 @@ pub fn read_results(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
         .iter()
         .map(String::from)
         .collect();
-    let mut rows = Vec::new();
     let mut good_end = rd.position().byte();
     let mut rec = csv::StringRecord::new();
     let mut cut = None;
@@ -1039,7 +1121,7 @@ pub fn read_results(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
                         rd.position().byte()
                     );
                 }
-                rows.push(rec.iter().map(String::from).collect());
+                on_row(&rec);
                 good_end = rd.position().byte();
             }
             _ => {
@@ -1062,6 +1144,13 @@ pub fn read_results(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
             path.display()
         );
     }
+    Ok(header)
+}
+
+/// Reads `results.csv` as (header, rows) (see [`scan_results`]).
+pub fn read_results(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
+    let mut rows = Vec::new();
+    let header = scan_results(path, |r| rows.push(r.iter().map(String::from).collect()))?;
     Ok((header, rows))
 }
 
@@ -1126,22 +1215,25 @@ pub fn run_campaign(
     let mut done = vec![false; total as usize];
     let mut resumed = 0;
     if results.exists() {
-        let (h, rows) = read_results(&results)?;
+        let mut outside = None;
+        let h = scan_results(&results, |r| {
+            let id: u64 = r[0].parse().expect("checked by scan_results");
+            match done.get_mut(id as usize) {
+                Some(d) => {
+                    resumed += u64::from(!*d);
+                    *d = true;
+                }
+                None => outside = Some(id),
+            }
+        })?;
         if h != header {
             bail!(
                 "{}: its columns differ from this spec's results: choose another --out",
                 results.display()
             );
         }
-        for r in &rows {
-            let id: u64 = r[0].parse().expect("checked by read_results");
-            if id >= total {
-                bail!("{}: run id {id} is not in this campaign", results.display());
-            }
-            if !done[id as usize] {
-                resumed += 1;
-            }
-            done[id as usize] = true;
+        if let Some(id) = outside {
+            bail!("{}: run id {id} is not in this campaign", results.display());
         }
     }
     let file = std::fs::OpenOptions::new()
@@ -1211,8 +1303,7 @@ pub fn run_campaign(
     if let Some(e) = write_err.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
-    let (_, rows) = read_results(&results)?;
-    let summary = summarise(spec, &header, &rows);
+    let summary = summarise_file(spec, &results)?;
     write_atomic(
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),

@@ -254,14 +254,7 @@ fn campaign_main(args: Vec<std::ffi::OsString>) -> Result<()> {
     }
     if cli.summary_only {
         let path = cli.out.join("results.csv");
-        let (header, rows) = sim::campaign::read_results(&path)?;
-        if header != sim::campaign::results_header(&spec) {
-            bail!(
-                "{}: its columns differ from this spec's results",
-                path.display()
-            );
-        }
-        let summary = sim::campaign::summarise(&spec, &header, &rows);
+        let summary = sim::campaign::summarise_file(&spec, &path)?;
         sim::campaign::write_atomic(
             &cli.out.join("summary.json"),
             serde_json::to_string_pretty(&summary)?.as_bytes(),
