@@ -3,7 +3,8 @@
 
 1. Native engine: runs/s of the 15 s stabilisation (mass ~ N(4.7, 0.2)) on 1 and 2 threads,
    the 2-thread speed-up, and the time 10,000 runs take (measured with --native-runs 10000,
-   else extrapolated from the measured rate: the output says which).
+   else extrapolated from the measured rate: the output says which); then 2 threads with
+   the spec's `h_max = 0.005`.
 2. Distributed engine on a short spec (5 s stabilisations): the FMU loop run serially in this
    process (the compute floor), on a multiprocessing Pool of 1 and 2 processes, and on Dask
    LocalClusters of 1 and 2 workers with the same batches; parallel efficiency
@@ -32,6 +33,7 @@ BIN = os.path.join(ROOT, "target", "release", "bicopter-sim")
 NATIVE_SPEC = """scenario = "stabilise-geometric"
 runs = {runs}
 seed = 1
+h_max = {h_max}
 [params.m]
 dist = "normal"
 mean = 4.7
@@ -49,11 +51,11 @@ std = 0.2
 """
 
 
-def native(tmp, runs, threads):
-    spec = os.path.join(tmp, f"native{runs}.toml")
+def native(tmp, runs, threads, h_max=1e-3):
+    spec = os.path.join(tmp, f"native{runs}-{h_max}.toml")
     with open(spec, "w") as f:
-        f.write(NATIVE_SPEC.format(runs=runs))
-    out = os.path.join(tmp, f"native-{runs}-{threads}")
+        f.write(NATIVE_SPEC.format(runs=runs, h_max=h_max))
+    out = os.path.join(tmp, f"native-{runs}-{threads}-{h_max}")
     shutil.rmtree(out, ignore_errors=True)
     t0 = time.perf_counter()
     subprocess.run([BIN, "campaign", spec, "--out", out, "-q", "--threads", str(threads)], check=True,
@@ -89,6 +91,10 @@ def main(argv=None):
         print(f"  2 threads: {t2:7.2f} s  {r2:7.1f} runs/s  speed-up x{t1 / t2:.2f} (efficiency {t1 / (2 * t2):.0%})")
         how = "measured" if args.native_runs == 10_000 else "extrapolated"
         print(f"  10,000 runs on 2 threads: {10_000 / r2:6.1f} s ({how}; goal <= 30 s)")
+        t5 = native(tmp, args.native_runs, 2, 5e-3)
+        print(f"  2 threads, h_max = 5 ms (metrics within 5e-7 of 1 ms, docs/campaigns.md): {t5:7.2f} s "
+              f"{args.native_runs / t5:7.1f} runs/s, x{t2 / t5:.1f} faster; 10,000 runs: "
+              f"{10_000 * t5 / args.native_runs:6.1f} s")
 
         print(f"\n== FMU loop: {args.fmu_runs} runs of a 5 s stabilisation")
         spec = os.path.join(tmp, "fmu.toml")

@@ -217,6 +217,7 @@ struct RawSpec {
     runs: i64,
     seed: i64,
     duration: Option<f64>,
+    h_max: Option<f64>,
     controller_model: Option<String>,
     success_threshold: Option<f64>,
     metrics: Option<Vec<String>>,
@@ -255,6 +256,8 @@ pub struct Spec {
     pub seed: u64,
     /// Simulated time override (s).
     pub duration: Option<f64>,
+    /// Largest plant integration step override (s; default the scenario's 1 ms).
+    pub h_max: Option<f64>,
     /// The controller's model.
     pub controller_model: ControllerModel,
     /// Final attitude error below which a run converged (rad).
@@ -287,6 +290,11 @@ impl Spec {
         if let Some(d) = raw.duration {
             if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION) {
                 bail!("duration = {d}: must be finite and in (0, {MAX_DURATION}] s");
+            }
+        }
+        if let Some(h) = raw.h_max {
+            if !(h.is_finite() && (1e-6..=0.02).contains(&h)) {
+                bail!("h_max = {h}: must be finite and in [1e-6, 0.02] s");
             }
         }
         let controller_model = match raw.controller_model.as_deref() {
@@ -412,6 +420,7 @@ impl Spec {
             runs: raw.runs as u64,
             seed: raw.seed as u64,
             duration: raw.duration,
+            h_max: raw.h_max,
             controller_model,
             success_threshold,
             metrics,
@@ -447,6 +456,9 @@ impl Spec {
         let mut scenario = Scenario::preset(&self.scenario)?;
         if let Some(d) = self.duration {
             scenario.duration = d;
+        }
+        if let Some(h) = self.h_max {
+            scenario.h_max = h;
         }
         let e = Euler::from_rotation(&scenario.initial.r);
         let a = scenario.actuator_model;

@@ -294,3 +294,17 @@ fn an_interrupted_campaign_resumed_equals_an_uninterrupted_one() {
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("another spec"));
 }
+
+#[test]
+fn h_max_is_checked_and_reaches_the_plant() {
+    assert!(err(&format!("{HEAD}h_max = 0.5\n")).contains("h_max = 0.5"));
+    let spec = Spec::from_toml_str(&format!("{HEAD}h_max = 0.005\n")).unwrap();
+    let base = spec.base(&Params::PAPER).unwrap();
+    assert_eq!(base.scenario.h_max, 0.005);
+    let coarse = base.run(&spec.resolve(&base, 0)).metrics;
+    let spec = Spec::from_toml_str(HEAD).unwrap();
+    let base = spec.base(&Params::PAPER).unwrap();
+    let fine = base.run(&spec.resolve(&base, 0)).metrics;
+    assert_ne!(coarse.energy, fine.energy);
+    assert!((coarse.energy - fine.energy).abs() < 1e-6 * fine.energy);
+}
