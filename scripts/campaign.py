@@ -435,9 +435,6 @@ def main(argv=None, client=None, on_result=None):
     args = parse_args(argv)
     meta, rows = plan(args)  # the spec is validated here, before any worker starts
     check_spec_copy(args)
-    if args.batch == 0:
-        workers = args.workers if client is None and args.scheduler is None else 2
-        args.batch = max(1, min(MAX_BATCH, math.ceil(len(rows) / (4 * workers))))
     own = None
     if client is None:
         from dask.distributed import Client, LocalCluster
@@ -450,6 +447,9 @@ def main(argv=None, client=None, on_result=None):
             client = own = Client(cluster)
     t0 = time.perf_counter()
     try:
+        if args.batch == 0:  # about 4 tasks per worker of the cluster we got
+            workers = max(1, len(client.scheduler_info().get("workers", {})) or args.workers)
+            args.batch = max(1, min(MAX_BATCH, math.ceil(len(rows) / (4 * workers))))
         completed, lost = run_campaign(client, args, meta, rows, on_result)
     finally:
         if own is not None:
