@@ -234,3 +234,32 @@ def test_a_task_whose_worker_dies_past_the_allowed_failures_is_recorded_as_faile
         else:
             assert_rows_equal(h, nat[i], dsk[i])
     print(f"{lost} runs recorded as failed with their killed task")
+
+
+def test_dask_engine_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 60\nseed = 12\nduration = 3.0\n'
+                    '[params.l_p]\ndist = "uniform"\nlo = 0.1\nhi = 0.2\n')
+    h, nat = native(spec, tmp_path / "native")
+    out = tmp_path / "dask"
+    cmd = [sys.executable, os.path.join(ROOT, "scripts", "campaign.py"),
+           *dask_args(fmus, spec, out, "--workers", "1", "--batch", "2")]
+    p = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    results = out / "results.csv"
+    deadline = time.time() + 90
+    while time.time() < deadline and (not results.exists() or results.read_text().count("\n") < 8):
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=90)[1]
+    assert p.returncode == 130, err
+    _, part = load(results)
+    assert 0 < len(part) < 60, len(part)
+    assert results.read_text().endswith("\n")
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    _, full = load(results)
+    assert sorted(full) == list(range(60))
+    with open(results) as f:
+        assert sum(1 for _ in f) == 61  # no duplicates
+    for i in full:
+        assert_rows_equal(h, nat[i], full[i])
