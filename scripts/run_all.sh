@@ -38,7 +38,7 @@ log "drone SIL, realistic vehicle (LSM9DS1 errors, drag, lags, AX-12A), lockstep
 .venv/bin/python scripts/plot_sil.py --run "calibrated at rest=$OUT/sil/realistic" --run "no calibration=$OUT/sil/realistic-nocal" --out "$OUT/sil/realistic-hover.png"
 log "done: native runs in $OUT/sim, FMU closed loop in $OUT/fmu (FMUs in dist/), rig report $OUT/rig/report/index.html, drone SIL logs in $OUT/sil"
 # 7. a small campaign (docs/campaigns.md): 200 runs of a 5 s stabilisation over mass, inertia,
-#    l_p, initial roll, yaw rate, motor lag and two k_R values, on every core; plots -> out/campaign/small
+#    l_p, initial roll, yaw rate, motor lag, servo slew limit and two k_R values, on every core; plots -> out/campaign/small
 log "campaign: campaigns/small.toml (200 runs, native engine) -> $OUT/campaign/small"
 rm -rf "$OUT/campaign/small"
 ./target/release/bicopter-sim campaign campaigns/small.toml --out "$OUT/campaign/small" --quiet
