@@ -316,6 +316,9 @@ def plan(args):
         rd = csv.reader(f)
         meta["plan_header"] = next(rd)
         rows = list(rd)
+    if meta.get("profile", "paper") != "paper":
+        raise SystemExit(f"profile = \"{meta['profile']}\": the FMU loop runs the paper profile only; "
+                         "use the native engine")
     if meta["direct_wrench"] or meta["scenario"] not in SCENARIOS:
         raise SystemExit(f"scenario `{meta['scenario']}`: the FMU loop runs {', '.join(SCENARIOS)} "
                          "(no direct-wrench input on the plant FMU); use the native engine")

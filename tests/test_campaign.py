@@ -150,6 +150,10 @@ def test_a_bad_spec_fails_before_any_worker_starts(fmus, tmp_path):
     with pytest.raises(SystemExit) as e:
         campaign.main(dask_args(fmus, spec, tmp_path / "out2"))
     assert "use the native engine" in str(e.value)
+    spec.write_text('scenario = "hover-drift"\nruns = 5\nseed = 1\nprofile = "realistic"\ncontroller_model = "matched"\n')
+    with pytest.raises(SystemExit) as e:
+        campaign.main(dask_args(fmus, spec, tmp_path / "out3"))
+    assert "paper profile only" in str(e.value)
 
 
 def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):

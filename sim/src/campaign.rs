@@ -219,6 +219,7 @@ struct RawSpec {
     duration: Option<f64>,
     h_max: Option<f64>,
     controller_model: Option<String>,
+    profile: Option<String>,
     success_threshold: Option<f64>,
     metrics: Option<Vec<String>>,
     params: Option<BTreeMap<String, toml::Value>>,
@@ -260,6 +261,10 @@ pub struct Spec {
     pub h_max: Option<f64>,
     /// The controller's model.
     pub controller_model: ControllerModel,
+    /// The realistic profile (`profile = "realistic"`): each draw is a unit of
+    /// `vehicle::profile::Realistic` (sensor noise and biases, latency, drag, lags, AX-12A
+    /// servos) with the flight estimator in the loop; native engine only.
+    pub realistic: bool,
     /// Final attitude error below which a run converged (rad).
     pub success_threshold: f64,
     /// Metric columns written.
@@ -302,6 +307,14 @@ impl Spec {
             Some("matched") => ControllerModel::Matched,
             Some(o) => bail!("controller_model = \"{o}\": must be \"nominal\" or \"matched\""),
         };
+        let realistic = match raw.profile.as_deref() {
+            None | Some("paper") => false,
+            Some("realistic") => true,
+            Some(o) => bail!("profile = \"{o}\": must be \"paper\" or \"realistic\""),
+        };
+        if realistic && controller_model != ControllerModel::Matched {
+            bail!("profile = \"realistic\" needs controller_model = \"matched\": the realistic loop gives the controller the plant's parameters (its errors are the unit's sensors and actuators)");
+        }
         let success_threshold = raw.success_threshold.unwrap_or(1e-2);
         if !(success_threshold.is_finite() && success_threshold > 0.0 && success_threshold <= 3.2) {
             bail!("success_threshold = {success_threshold}: must be finite and in (0, 3.2] rad");
@@ -342,6 +355,13 @@ impl Spec {
             let (_, lo, hi, unit) = RANGES[i];
             dist.check(&key, lo, hi, unit)?;
             params.push((key, i, dist));
+        }
+        if realistic {
+            for (k, i, _) in &params {
+                if (22..25).contains(i) {
+                    bail!("[params.{k}]: with profile = \"realistic\" the unit's AX-12A servo and motor models apply (docs/realistic-profile.md); drop this key or use the paper profile");
+                }
+            }
         }
         let mut grid = Vec::new();
         let mut points: u64 = 1;
@@ -422,6 +442,7 @@ impl Spec {
             duration: raw.duration,
             h_max: raw.h_max,
             controller_model,
+            realistic,
             success_threshold,
             metrics,
             params,
@@ -460,6 +481,10 @@ impl Spec {
         if let Some(h) = self.h_max {
             scenario.h_max = h;
         }
+        if self.realistic {
+            // the unit's seed is set per run; this one lets `validate` check the scenario
+            scenario.realistic = Some(crate::RealisticSetup::new(0));
+        }
         let e = Euler::from_rotation(&scenario.initial.r);
         let a = scenario.actuator_model;
         let w = scenario.initial.omega;
@@ -497,6 +522,7 @@ impl Spec {
             values,
             model: self.controller_model,
             success_threshold: self.success_threshold,
+            seed: self.seed,
         })
     }
 
@@ -563,6 +589,8 @@ pub struct Base {
     pub model: ControllerModel,
     /// Success threshold (rad).
     pub success_threshold: f64,
+    /// The campaign's seed (the realistic units' seeds derive from it).
+    pub seed: u64,
 }
 
 /// One run of the plan.
@@ -744,7 +772,12 @@ impl Base {
 
     /// Runs one plan row natively. Never panics on bad values: they fail the run.
     pub fn run(&self, plan: &RunPlan) -> Outcome {
-        match self.simulate(&plan.values) {
+        let result = if self.scenario.realistic.is_some() {
+            self.simulate_realistic(plan)
+        } else {
+            self.simulate(&plan.values)
+        };
+        match result {
             Ok(m) => {
                 let finite = [
                     m.rms_att_err,
@@ -787,6 +820,35 @@ impl Base {
                 error: format!("{e:#}"),
             },
         }
+    }
+
+    /// The realistic loop of [`crate::run`]: the unit drawn from `(seed, draw)`, the
+    /// estimator in the loop; metrics over the flight (after the pre-arm calibration on the
+    /// ground), its time counted from the take-off command.
+    fn simulate_realistic(&self, plan: &RunPlan) -> Result<Metrics> {
+        let (_, ctrl, mut scenario) = self.configure(&plan.values)?;
+        scenario.realistic = Some(crate::RealisticSetup::new(run_seed(
+            self.seed ^ 0x0005_EED0_FA11_u64,
+            plan.draw,
+        )));
+        let period = ctrl.control_period();
+        let mut acc = MetricAcc::default();
+        let mut t0: Option<f64> = None;
+        let mut last_power = 0.0;
+        crate::run(&ctrl, &scenario, |s| {
+            let ready = s.estimate.is_some_and(|e| e.measured.is_some());
+            if t0.is_none() && ready {
+                t0 = Some(s.t);
+            }
+            if let Some(t0) = t0 {
+                let shifted = Sample { t: s.t - t0, ..*s };
+                acc.add(&shifted, period, false);
+                last_power = (s.control.power_l.power + s.control.power_r.power) * period;
+            }
+        })?;
+        // the last instant's power is not held over an interval
+        acc.m.energy -= last_power;
+        Ok(acc.finish())
     }
 
     /// The closed loop of [`crate::run`] (ideal vehicle), with the plant's truth apart from
@@ -1185,6 +1247,7 @@ pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
         "control_period": base.nominal.control_period(),
         "h_max": base.scenario.h_max,
         "direct_wrench": base.scenario.direct_wrench,
+        "profile": if spec.realistic { "realistic" } else { "paper" },
         "controller_model": spec.controller_model,
         "success_threshold": spec.success_threshold,
         "nominal": {"m": base.nominal.m, "J": base.nominal.inertia, "l_m": base.nominal.l_m,

@@ -308,3 +308,34 @@ fn h_max_is_checked_and_reaches_the_plant() {
     assert_ne!(coarse.energy, fine.energy);
     assert!((coarse.energy - fine.energy).abs() < 1e-6 * fine.energy);
 }
+
+#[test]
+fn realistic_campaigns_draw_a_unit_per_run_and_check_their_spec() {
+    let head = "scenario = \"hover-drift\"\nruns = 4\nseed = 3\nduration = 6.0\n\
+                profile = \"realistic\"\ncontroller_model = \"matched\"\nsuccess_threshold = 0.05\n";
+    assert!(err(&head.replace("controller_model = \"matched\"\n", "")).contains("matched"));
+    assert!(err(&head.replace("hover-drift", "stabilise-geometric")).contains("on the ground"));
+    assert!(err(&format!(
+        "{head}[params.motor_tau]\ndist = \"fixed\"\nvalue = 0.02\n"
+    ))
+    .contains("[params.motor_tau]"));
+    assert!(err(&head.replace("\"realistic\"", "\"noisy\"")).contains("profile = \"noisy\""));
+    let spec = Spec::from_toml_str(head).unwrap();
+    let base = spec.base(&Params::PAPER).unwrap();
+    let runs: Vec<_> = (0..4).map(|i| base.run(&spec.resolve(&base, i))).collect();
+    for o in &runs {
+        assert!(o.success, "{o:?}");
+        // the estimator's noise keeps some attitude error; the altitude is held
+        assert!(
+            o.metrics.rms_att_err > 1e-4 && o.metrics.final_alt_err < 0.05,
+            "{o:?}"
+        );
+    }
+    // same vehicle parameters (nothing drawn), different units: different runs
+    assert_ne!(runs[0].metrics.energy, runs[1].metrics.energy);
+    assert_eq!(
+        runs[2],
+        base.run(&spec.resolve(&base, 2)),
+        "a run reproduces"
+    );
+}
