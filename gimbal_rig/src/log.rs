@@ -19,7 +19,7 @@ use controller::estimation::filter::ImuSample;
 use controller::estimation::magcal::MagCalibration;
 use controller::so3::Vec3;
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, BufReader, BufWriter, Read, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// The log's columns, in order. Angles in radians unless the name says `_deg`.
@@ -259,10 +259,11 @@ impl Row {
     }
 }
 
-/// A log being written; flushed every second and on drop, so an interrupted run keeps
-/// every sample written so far.
+/// A log being written (csv crate), flushed every second and on drop, so an interrupted
+/// run keeps every sample written so far. The two comment lines (format, settings as JSON)
+/// come first, then the header row of [`COLUMNS`] and one record per cycle.
 pub struct LogWriter {
-    w: BufWriter<std::fs::File>,
+    w: csv::Writer<std::fs::File>,
     path: PathBuf,
     rows: usize,
 }
@@ -275,13 +276,18 @@ impl LogWriter {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
         }
-        let f = std::fs::File::create(path)
+        let mut f = std::fs::File::create(path)
             .with_context(|| format!("cannot create log {}", path.display()))?;
-        let mut w = BufWriter::new(f);
-        writeln!(w, "# gimbal_rig log v1")?;
-        writeln!(w, "# settings: {}", serde_json::to_string(settings)?)?;
-        writeln!(w, "{}", COLUMNS.join(","))?;
-        w.flush()?;
+        let comments = format!(
+            "# gimbal_rig log v1\n# settings: {}\n",
+            serde_json::to_string(settings)?
+        );
+        f.write_all(comments.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(f);
+        w.write_record(COLUMNS)
+            .and_then(|_| w.flush().map_err(csv::Error::from))
+            .with_context(|| format!("cannot write {}", path.display()))?;
         let sidecar = sidecar_path(path);
         write_atomic(
             &sidecar,
@@ -296,18 +302,10 @@ impl LogWriter {
         })
     }
 
-    /// Appends a row.
+    /// Appends a row (shortest round-trip decimal of each value).
     pub fn push(&mut self, row: &Row) -> Result<()> {
-        let mut line = String::with_capacity(400);
-        for (i, x) in row.v.iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
-            line.push_str(&x.to_string());
-        }
-        line.push('\n');
         self.w
-            .write_all(line.as_bytes())
+            .write_record(row.v.iter().map(|x| x.to_string()))
             .with_context(|| format!("cannot write {}", self.path.display()))?;
         self.rows += 1;
         Ok(())
