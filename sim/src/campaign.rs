@@ -15,8 +15,6 @@
 
 use crate::{Sample, Scenario};
 use anyhow::{bail, Context, Result};
-use controller::allocation::Wrench;
-use controller::control::{self, Measured};
 use controller::params::Params;
 use controller::so3::{Euler, Vec3};
 use serde::{Deserialize, Serialize};
@@ -24,7 +22,6 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
-use vehicle::dynamics::{Input, Plant};
 use vehicle::rng::Rng;
 
 /// Largest number of runs of a campaign (grid points x draws).
@@ -856,47 +853,10 @@ impl Base {
     fn simulate(&self, v: &[f64; N_COLUMNS]) -> Result<Metrics> {
         let (truth, ctrl, scenario) = self.configure(v)?;
         let period = ctrl.control_period();
-        let steps = (scenario.duration / period).round() as usize;
-        let mut plant = Plant::new(truth, scenario.initial);
-        plant.actuator_model = scenario.actuator_model;
-        plant.disturbance = scenario.disturbance;
         let mut acc = MetricAcc::default();
-        for k in 0..=steps {
-            let t = k as f64 * period;
-            let s = plant.state;
-            if !s.is_finite() {
-                bail!("plant state became non-finite at t = {t} s");
-            }
-            let desired = scenario.trajectory.at(t);
-            let measured = Measured {
-                r: s.r,
-                omega: s.omega,
-                z: s.xi.z,
-                v_z: s.v.z,
-            };
-            let out = control::step(&ctrl, scenario.law, &measured, &desired)
-                .with_context(|| format!("control step at t = {t} s"))?;
-            let sample = Sample {
-                t,
-                state: s,
-                desired,
-                control: out,
-                estimate: None,
-            };
-            acc.add(&sample, period, k == steps);
-            if k == steps {
-                break;
-            }
-            let input = if scenario.direct_wrench {
-                Input::Wrench(Wrench {
-                    force: Vec3::new(out.tau.y / ctrl.l_p, 0.0, out.f_z),
-                    torque: out.tau,
-                })
-            } else {
-                Input::Actuators(out.allocation.actuators)
-            };
-            plant.advance(&input, period, scenario.h_max);
-        }
+        crate::run_ideal(&truth, &ctrl, &scenario, |sample, last| {
+            acc.add(sample, period, last)
+        })?;
         Ok(acc.finish())
     }
 }
