@@ -15,7 +15,9 @@ use anyhow::{bail, Context, Result};
 use controller::allocation::Wrench;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
+use controller::flat::{PositionReference, WaypointPath};
 use controller::params::Params;
+use controller::position::{FullState, PositionGains, PositionLaw};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{log, Euler, Vec3};
 use serde::Serialize;
@@ -48,6 +50,28 @@ pub struct Scenario {
     pub disturbance: Disturbance,
     /// The realistic vehicle (None: the paper's ideal one, with the true state fed back).
     pub realistic: Option<RealisticSetup>,
+    /// Position control (issue 10): the position law follows this reference instead of the
+    /// attitude and altitude laws following `trajectory`.
+    pub position: Option<PositionMode>,
+}
+
+/// Position control in the loop: a reference of flat outputs and the law's gains.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PositionMode {
+    /// The position reference.
+    pub reference: PositionReference,
+    /// Gains and limits of the position law.
+    pub gains: PositionGains,
+}
+
+impl PositionMode {
+    /// `reference` with the default gains.
+    pub fn new(reference: PositionReference) -> Self {
+        Self {
+            reference,
+            gains: PositionGains::DEFAULT,
+        }
+    }
 }
 
 /// The realistic profile in the loop: a unit drawn from `seed`, its IMU and lidar read by
@@ -83,7 +107,7 @@ impl RealisticSetup {
 pub const MAX_SAMPLES: f64 = 1e6;
 
 /// The named scenarios of the paper.
-pub const SCENARIOS: [(&str, &str); 5] = [
+pub const SCENARIOS: [(&str, &str); 8] = [
     (
         "track",
         "fig. 4: attitude tracking of eq. (36) and altitude 0 -> 0.6 m, 60 s",
@@ -104,7 +128,22 @@ pub const SCENARIOS: [(&str, &str); 5] = [
         "almost-global",
         "Proposition 2: 170 deg initial attitude error, torque applied directly, 20 s",
     ),
+    (
+        "position-hold",
+        "position control: take-off from a 2 deg tilt and hold (0, 0, 0.6) m, 120 s",
+    ),
+    (
+        "position-step",
+        "position control: a 1 m step in x at t = 2 s from a hover at 0.6 m, 10 s",
+    ),
+    (
+        "figure-eight",
+        "position control: the 2 m x 1 m figure-eight, period 10 s, at 0.6 m, 40 s",
+    ),
 ];
+
+/// Where the position scenarios hover (m).
+pub const HOVER_Z: f64 = 0.6;
 
 impl Scenario {
     /// A named scenario of [`SCENARIOS`] with default settings.
@@ -123,6 +162,15 @@ impl Scenario {
             actuator_model: ActuatorModel::default(),
             disturbance: Disturbance::default(),
             realistic: None,
+            position: None,
+        };
+        let tilted = RigidBodyState {
+            r: Euler::new(2f64.to_radians(), -1.5f64.to_radians(), 0.0).to_rotation(),
+            ..Default::default()
+        };
+        let hovering = RigidBodyState {
+            xi: Vec3::new(0.0, 0.0, HOVER_Z),
+            ..Default::default()
         };
         let stab = RigidBodyState {
             r: Euler::new(PI / 6.0, -PI / 6.0, PI / 6.0).to_rotation(),
@@ -148,11 +196,36 @@ impl Scenario {
                     z_d: 0.6,
                     psi_d: 0.0,
                 },
-                initial: RigidBodyState {
-                    r: Euler::new(2f64.to_radians(), -1.5f64.to_radians(), 0.0).to_rotation(),
-                    ..Default::default()
-                },
+                initial: tilted,
                 duration: 12.0,
+                ..base
+            },
+            "position-hold" => Scenario {
+                initial: tilted,
+                duration: 120.0,
+                position: Some(PositionMode::new(PositionReference::Hold {
+                    x: Vec3::new(0.0, 0.0, HOVER_Z),
+                    psi: 0.0,
+                })),
+                ..base
+            },
+            "position-step" => Scenario {
+                initial: hovering,
+                duration: 10.0,
+                position: Some(PositionMode::new(PositionReference::Step {
+                    from: hovering.xi,
+                    to: hovering.xi + Vec3::new(1.0, 0.0, 0.0),
+                    t_step: 2.0,
+                    psi: 0.0,
+                })),
+                ..base
+            },
+            "figure-eight" => Scenario {
+                initial: hovering,
+                duration: 40.0,
+                position: Some(PositionMode::new(PositionReference::figure_eight(
+                    hovering.xi,
+                ))),
                 ..base
             },
             "almost-global" => Scenario {
@@ -166,11 +239,42 @@ impl Scenario {
                 duration: 20.0,
                 ..base
             },
+            "waypoints" => bail!(
+                "scenario `waypoints` needs a waypoint file: `bicopter-sim waypoints FILE` (Scenario::waypoints)"
+            ),
             other => bail!(
-                "unknown scenario `{other}`; choose one of: {}",
+                "unknown scenario `{other}`; choose one of: {}, waypoints FILE",
                 SCENARIOS.map(|s| s.0).join(", ")
             ),
         })
+    }
+}
+
+impl Scenario {
+    /// Position control along the waypoints of `path` (a `[[waypoint]]` TOML file, see
+    /// `controller::flat::WaypointPath::from_toml_str`), starting at rest at the first one
+    /// and running until 3 s after the last hold ends.
+    pub fn waypoints(path: &Path) -> Result<Scenario> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read waypoint file {}", path.display()))?;
+        let gains = PositionGains::DEFAULT;
+        let wp = WaypointPath::from_toml_str(&text, Params::PAPER.g, gains.tilt_max)
+            .map_err(|e| anyhow::anyhow!(e))
+            .with_context(|| format!("in waypoint file {}", path.display()))?;
+        let first = wp.points()[0];
+        let mut s = Scenario::preset("hover-drift")?;
+        s.name = "waypoints".into();
+        s.initial = RigidBodyState {
+            xi: Vec3::from(first.x),
+            r: controller::so3::rot_z(first.psi_deg.to_radians()),
+            ..Default::default()
+        };
+        s.duration = wp.duration() + 3.0;
+        s.position = Some(PositionMode {
+            reference: PositionReference::Waypoints(wp),
+            gains,
+        });
+        Ok(s)
     }
 }
 
@@ -187,6 +291,21 @@ pub struct Sample {
     pub control: ControlOutput,
     /// With the realistic profile: what the estimator told the law, and the true gyro bias.
     pub estimate: Option<Estimated>,
+    /// In position mode: the reference and the law's view.
+    pub position: Option<PositionSample>,
+}
+
+/// The position law's view at a control instant.
+#[derive(Clone, Copy, Debug)]
+pub struct PositionSample {
+    /// The reference's position `x_d` (m).
+    pub x_d: Vec3,
+    /// Position error `e_x = xi - x_d` as the law saw it (m).
+    pub e_x: Vec3,
+    /// The integral `int e_x dt` after the step (m s).
+    pub integral: Vec3,
+    /// Limits of (P12) that acted (`ForceLimit` bits).
+    pub limit: u8,
 }
 
 /// The estimator's view at a control instant (realistic profile).
@@ -278,6 +397,17 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
             bail!("{name} = {v} must be finite and in [0, {hi}]");
         }
     }
+    if let Some(m) = &scenario.position {
+        m.gains
+            .validate(params)
+            .map_err(|e| anyhow::anyhow!("position gains: {e}"))?;
+        m.reference
+            .validate(params.g, m.gains.tilt_max)
+            .map_err(|e| anyhow::anyhow!("position reference: {e}"))?;
+        if scenario.direct_wrench {
+            bail!("position control drives the actuators; it cannot run with --direct-wrench");
+        }
+    }
     if let Some(r) = &scenario.realistic {
         r.profile
             .validate()
@@ -331,27 +461,56 @@ pub fn run_ideal(
     let mut plant = Plant::new(*truth, scenario.initial);
     plant.actuator_model = scenario.actuator_model;
     plant.disturbance = scenario.disturbance;
+    let mut pos_law = scenario
+        .position
+        .as_ref()
+        .map(|m| PositionLaw::new(m.gains));
     for k in 0..=steps {
         let t = k as f64 * period;
         let s = plant.state;
         if !s.is_finite() {
             bail!("plant state became non-finite at t = {t} s");
         }
-        let desired = scenario.trajectory.at(t);
-        let measured = Measured {
-            r: s.r,
-            omega: s.omega,
-            z: s.xi.z,
-            v_z: s.v.z,
+        let (desired, out, position) = match (&scenario.position, pos_law.as_mut()) {
+            (Some(mode), Some(law)) => {
+                let flat = mode.reference.at(t);
+                let full = FullState {
+                    r: s.r,
+                    omega: s.omega,
+                    xi: s.xi,
+                    v: s.v,
+                };
+                let o = law
+                    .step(ctrl, scenario.law, &full, &flat, period)
+                    .with_context(|| format!("position control step at t = {t} s"))?;
+                let ps = PositionSample {
+                    x_d: flat.x,
+                    e_x: o.e_x,
+                    integral: law.integral(),
+                    limit: o.limit.0,
+                };
+                (o.desired, o.control, Some(ps))
+            }
+            _ => {
+                let desired = scenario.trajectory.at(t);
+                let measured = Measured {
+                    r: s.r,
+                    omega: s.omega,
+                    z: s.xi.z,
+                    v_z: s.v.z,
+                };
+                let out = control::step(ctrl, scenario.law, &measured, &desired)
+                    .with_context(|| format!("control step at t = {t} s"))?;
+                (desired, out, None)
+            }
         };
-        let out = control::step(ctrl, scenario.law, &measured, &desired)
-            .with_context(|| format!("control step at t = {t} s"))?;
         let sample = Sample {
             t,
             state: s,
             desired,
             control: out,
             estimate: None,
+            position,
         };
         on_sample(&sample, k == steps);
         if k == steps {
@@ -493,12 +652,30 @@ pub const ESTIMATE_COLUMNS: [&str; 11] = [
     "gyro_bias[3]",
 ];
 
+/// The position columns of a position-control run, after the estimate columns if any:
+/// the reference, the law's position error, its integral and the (P12) limit bits.
+pub const POSITION_COLUMNS: [&str; 9] = [
+    "x_d",
+    "y_d",
+    "e_x[1]",
+    "e_x[2]",
+    "e_x[3]",
+    "int_e_x[1]",
+    "int_e_x[2]",
+    "int_e_x[3]",
+    "force_limit",
+];
+
 /// The CSV columns of a run log, in order (SI units, radians); with `estimate`, the
-/// realistic profile's estimate columns follow ([`ESTIMATE_COLUMNS`]).
-pub fn csv_header_with(estimate: bool) -> Vec<String> {
+/// realistic profile's estimate columns follow ([`ESTIMATE_COLUMNS`]), then with `position`
+/// the position columns ([`POSITION_COLUMNS`]).
+pub fn csv_header_with(estimate: bool, position: bool) -> Vec<String> {
     let mut h = csv_header();
     if estimate {
         h.extend(ESTIMATE_COLUMNS.map(String::from));
+    }
+    if position {
+        h.extend(POSITION_COLUMNS.map(String::from));
     }
     h
 }
@@ -595,6 +772,13 @@ pub fn csv_row(s: &Sample) -> Vec<String> {
         x.extend(e.gyro_bias.iter());
         row.extend(x.iter().map(|v| v.to_string()));
     }
+    if let Some(p) = &s.position {
+        let mut x = vec![p.x_d.x, p.x_d.y];
+        x.extend(p.e_x.iter());
+        x.extend(p.integral.iter());
+        row.extend(x.iter().map(|v| v.to_string()));
+        row.push(p.limit.to_string());
+    }
     row
 }
 
@@ -620,7 +804,10 @@ pub fn run_to_csv(
     let partial = std::path::PathBuf::from(partial);
     let mut w = csv::Writer::from_path(&partial)
         .with_context(|| format!("cannot write {}", partial.display()))?;
-    w.write_record(csv_header_with(scenario.realistic.is_some()))?;
+    w.write_record(csv_header_with(
+        scenario.realistic.is_some(),
+        scenario.position.is_some(),
+    ))?;
     let mut err = None;
     let summary = run(params, scenario, |s| {
         if err.is_none() {

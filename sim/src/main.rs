@@ -26,7 +26,14 @@ SCENARIOS:
   stabilise-lmi        figs. 5-7: LMI law from (pi/6, -pi/6, pi/6) to level, 15 s
   hover-drift          figs. 11-12: take-off to 0.6 m holding R_d = I from a 2 deg tilt; XY drifts
   almost-global        Proposition 2: 170 deg initial attitude error, torque applied directly
-  all                  every scenario above
+  position-hold        position control (docs/position-control.md): take off from a 2 deg tilt
+                       and hold (0, 0, 0.6) m for 120 s
+  position-step        position control: a 1 m step in x at t = 2 s from a hover at 0.6 m, 10 s
+  figure-eight         position control: the 2 m x 1 m figure-eight, period 10 s, at 0.6 m, 40 s
+  waypoints FILE       position control along a [[waypoint]] TOML file (x = [x, y, z] m,
+                       psi_deg, time = s of the segment from the previous one, hold = s);
+                       segments are rest-to-rest polynomials continuous up to snap
+  all                  every scenario above but waypoints
   campaign SPEC        a Monte Carlo campaign / gain sweep from a TOML spec (docs/campaigns.md);
                        `bicopter-sim campaign --help` for its options
 
@@ -39,7 +46,9 @@ EXAMPLES:
   bicopter-sim all --out-dir out/sim
   bicopter-sim track --phase-continuous --duration 30
   bicopter-sim stabilise-geometric --initial-euler-deg 45,-20,90 --controller lmi
-  bicopter-sim hover-drift --profile realistic --seed 3 --duration 30";
+  bicopter-sim hover-drift --profile realistic --seed 3 --duration 30
+  bicopter-sim figure-eight --out-dir out/position
+  bicopter-sim waypoints missions/square.toml";
 
 /// Native closed-loop simulation of the tilt-rotor bicopter (Vundela & Muralidharan 2024).
 #[derive(Parser, Debug)]
@@ -47,6 +56,8 @@ EXAMPLES:
 struct Cli {
     /// Scenario to run (see below), or `all`.
     scenario: String,
+    /// The waypoint file of the `waypoints` scenario.
+    file: Option<PathBuf>,
     /// Directory for the CSV logs and summary.json.
     #[arg(long, default_value = "out/sim")]
     out_dir: PathBuf,
@@ -125,7 +136,17 @@ fn parse_euler_deg(s: &str) -> Result<Euler> {
 }
 
 fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
-    let mut s = Scenario::preset(name)?;
+    let mut s = match (name, &cli.file) {
+        ("waypoints", Some(f)) => Scenario::waypoints(f)?,
+        (_, Some(f)) => bail!(
+            "unexpected argument {}: only the `waypoints` scenario takes a file",
+            f.display()
+        ),
+        _ => Scenario::preset(name)?,
+    };
+    if s.position.is_some() && (cli.z_d.is_some() || cli.phase_continuous) {
+        bail!("--z-d and --phase-continuous apply to the attitude scenarios, not to `{name}` (position control)");
+    }
     if let Some(law) = cli.controller {
         s.law = match law {
             Law::Geometric => AttitudeLaw::Geometric,

@@ -103,6 +103,7 @@ pub(crate) fn run(
                 b_hat: est.b_hat(),
                 gyro_bias: sensors.gyro_bias(),
             }),
+            position: None,
         };
         if t_start.is_some() {
             acc.add(&sample);

@@ -1,0 +1,584 @@
+//! Position control on SE(3): the paper's future work (section 6.2.5), after Lee, Leok &
+//! McClamroch (2010) with the flat feed-forward of Mellinger & Kumar (2011). Equation
+//! numbers (P10)-(P16) are those of `docs/position-control.md`, where the derivation and
+//! the stability argument are.
+//!
+//! The law replaces the altitude law (eq. 33) and feeds the attitude law (eq. 27):
+//! 1. a desired force `A = m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3)` (P10), less the
+//!    body-x force the reference's own pitch torque makes, `F_x = tau_2 / l_p` (eq. 12,
+//!    P11);
+//! 2. tilt and thrust limits on `A` (P12);
+//! 3. `b3_d = A / |A|` and the heading give `R_d` (P2); `Omega_d`, `Omega_d_dot` come from
+//!    the reference's flat outputs in closed form (P4)-(P6);
+//! 4. the thrust along the body axis `F_z = A . R e3` (P13) replaces eq. (33);
+//! 5. the integral grows only while nothing saturates and the velocity error is within a
+//!    band, and is clamped (P14).
+
+use crate::allocation::inverse;
+use crate::altitude::AltitudeReference;
+use crate::attitude::AttitudeReference;
+use crate::control::{attitude_torque, AttitudeLaw, ControlOutput, Faults, Measured};
+use crate::flat::{attitude_of, rotation_from_axis, FlatError, FlatOutput};
+use crate::math::{abs, clamp, sqrt, tan};
+use crate::params::{ParamError, Params};
+use crate::power::rotor_power;
+use crate::reference::Desired;
+use crate::so3::{body_to_euler_rates, Euler, Mat3, Vec3};
+use core::f64::consts::PI;
+use core::fmt;
+
+/// Gains and limits of the position law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+pub struct PositionGains {
+    /// Position gain `k_x` per world axis (1/s^2).
+    pub k_x: [f64; 3],
+    /// Velocity gain `k_v` per world axis (1/s).
+    pub k_v: [f64; 3],
+    /// Integral gain `k_i` per world axis (1/s^3); 0 disables the integral.
+    pub k_i: [f64; 3],
+    /// Largest integral acceleration `|k_i int e_x|` per axis (m/s^2), the anti-windup clamp.
+    pub i_max: f64,
+    /// The integral only grows on an axis whose velocity error is within this band (m/s):
+    /// near a steady state, whatever the position error, but not during a transient (a step),
+    /// which would wind it up.
+    pub i_zone: f64,
+    /// Largest tilt of the desired thrust axis from vertical (rad).
+    pub tilt_max: f64,
+    /// Smallest vertical force, as a fraction of the weight `m g` (no commanded free fall).
+    pub min_thrust_to_weight: f64,
+    /// Largest total thrust `|A|`, as a multiple of the weight; at most `2 f_max / (m g)`
+    /// less a margin for the roll torque.
+    pub max_thrust_to_weight: f64,
+    /// Subtract the reference's body-x force `F_x = tau_2 / l_p` (eq. 12) from the desired
+    /// force, (P11).
+    pub fx_feedforward: bool,
+}
+
+impl Default for PositionGains {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+impl PositionGains {
+    /// This project's defaults: horizontal `omega_n = 2 rad/s`, `zeta = 0.75`; vertical the
+    /// paper's altitude gains (`k_z = 2.5`, `k_v = 1.9`); a slow integral; 25 deg of tilt.
+    pub const DEFAULT: PositionGains = PositionGains {
+        k_x: [4.0, 4.0, 2.5],
+        k_v: [3.0, 3.0, 1.9],
+        k_i: [0.4, 0.4, 0.4],
+        i_max: 2.0,
+        i_zone: 0.1,
+        tilt_max: 25.0 * PI / 180.0,
+        min_thrust_to_weight: 0.3,
+        max_thrust_to_weight: 1.3,
+        fx_feedforward: true,
+    };
+
+    /// Checks every field against its documented range and against `p` (the thrust limit
+    /// must let the vehicle hover at full tilt and leave room below `2 f_max`).
+    pub fn validate(&self, p: &Params) -> Result<(), ParamError> {
+        fn check(
+            ok: bool,
+            field: &'static str,
+            value: f64,
+            req: &'static str,
+        ) -> Result<(), ParamError> {
+            if ok {
+                Ok(())
+            } else {
+                Err(ParamError {
+                    field,
+                    value,
+                    requirement: req,
+                })
+            }
+        }
+        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
+        for (names, vals, lo, hi, req) in [
+            (
+                ["k_x[1]", "k_x[2]", "k_x[3]"],
+                self.k_x,
+                1e-3,
+                100.0,
+                "must lie in [1e-3, 100] 1/s^2",
+            ),
+            (
+                ["k_v[1]", "k_v[2]", "k_v[3]"],
+                self.k_v,
+                1e-3,
+                100.0,
+                "must lie in [1e-3, 100] 1/s",
+            ),
+            (
+                ["k_i[1]", "k_i[2]", "k_i[3]"],
+                self.k_i,
+                0.0,
+                100.0,
+                "must lie in [0, 100] 1/s^3",
+            ),
+        ] {
+            for (n, v) in names.into_iter().zip(vals) {
+                check(within(v, lo, hi), n, v, req)?;
+            }
+        }
+        check(
+            within(self.i_max, 0.0, 5.0),
+            "i_max",
+            self.i_max,
+            "must lie in [0, 5] m/s^2",
+        )?;
+        check(
+            within(self.i_zone, 0.0, 100.0),
+            "i_zone",
+            self.i_zone,
+            "must lie in [0, 100] m/s",
+        )?;
+        check(
+            within(self.tilt_max, 1.0 * PI / 180.0, 60.0 * PI / 180.0),
+            "tilt_max",
+            self.tilt_max,
+            "must lie in [1, 60] deg (given in rad)",
+        )?;
+        check(
+            within(self.min_thrust_to_weight, 0.0, 0.95)
+                && self.min_thrust_to_weight * p.m * p.g >= 2.0 * p.f_min,
+            "min_thrust_to_weight",
+            self.min_thrust_to_weight,
+            "must lie in [0, 0.95] and ask at least the rotors' 2 f_min",
+        )?;
+        let hover_at_tilt = 1.0 / crate::math::cos(self.tilt_max);
+        check(
+            self.max_thrust_to_weight.is_finite()
+                && self.max_thrust_to_weight >= hover_at_tilt.max(1.05)
+                && self.max_thrust_to_weight * p.m * p.g <= 0.95 * 2.0 * p.f_max,
+            "max_thrust_to_weight",
+            self.max_thrust_to_weight,
+            "must be at least 1/cos(tilt_max) (and 1.05) and at most 0.95 * 2 f_max / (m g)",
+        )?;
+        Ok(())
+    }
+}
+
+/// The full state the position law reads (measured or estimated).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FullState {
+    /// Attitude `R` (body to world).
+    pub r: Mat3,
+    /// Body angular velocity (rad/s).
+    pub omega: Vec3,
+    /// Position `xi` (m, NWU).
+    pub xi: Vec3,
+    /// Velocity (m/s, world).
+    pub v: Vec3,
+}
+
+/// Which limits of (P12) shaped the desired force (bits can combine).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ForceLimit(pub u8);
+
+impl ForceLimit {
+    /// The vertical force was raised to `min_thrust_to_weight m g`.
+    pub const MIN_THRUST: u8 = 1;
+    /// The horizontal force was cut to the tilt limit.
+    pub const TILT: u8 = 2;
+    /// The total force was cut to `max_thrust_to_weight m g`.
+    pub const MAX_THRUST: u8 = 4;
+
+    /// No limit acted.
+    pub fn is_none(self) -> bool {
+        self.0 == 0
+    }
+}
+
+/// Everything a position step produces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionOutput {
+    /// Torque, thrust, allocation, attitude errors, power, faults (as the attitude mode).
+    pub control: ControlOutput,
+    /// The attitude and altitude references the step derived (`R_d` from the force).
+    pub desired: Desired,
+    /// The desired force `A` after the limits (N, world).
+    pub force: Vec3,
+    /// Position error `e_x = xi - x_d` (m).
+    pub e_x: Vec3,
+    /// Velocity error `e_v = v - v_d` (m/s).
+    pub e_v: Vec3,
+    /// The reference's body-x force feed-forward `F_x` (N), (P11).
+    pub f_x_ff: f64,
+    /// Limits that acted on `A`.
+    pub limit: ForceLimit,
+}
+
+/// Why a position step could not run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PositionError {
+    /// A state value is not finite (which one).
+    NonFinite(&'static str),
+    /// The reference has no attitude.
+    Reference(FlatError),
+    /// The numbers overflowed in the allocation.
+    Overflow,
+}
+
+impl fmt::Display for PositionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PositionError::NonFinite(w) => write!(f, "position control input `{w}` is not finite"),
+            PositionError::Reference(e) => write!(f, "position reference: {e}"),
+            PositionError::Overflow => f.write_str("position control: allocation overflowed"),
+        }
+    }
+}
+
+impl core::error::Error for PositionError {}
+
+/// The position law with its one state, the integral of the position error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionLaw {
+    /// Gains and limits (validate them with [`PositionGains::validate`]).
+    pub gains: PositionGains,
+    integral: Vec3,
+}
+
+impl PositionLaw {
+    /// A law with a zero integral.
+    pub fn new(gains: PositionGains) -> Self {
+        Self {
+            gains,
+            integral: Vec3::zeros(),
+        }
+    }
+
+    /// The integral `int e_x dt` (m s).
+    pub fn integral(&self) -> Vec3 {
+        self.integral
+    }
+
+    /// Restores the integral (a saved FMU state); it must be finite and within the clamp.
+    pub fn set_integral(&mut self, i: Vec3) -> Result<(), PositionError> {
+        if !i.iter().all(|c| c.is_finite()) {
+            return Err(PositionError::NonFinite("integral"));
+        }
+        for k in 0..3 {
+            if abs(self.gains.k_i[k] * i[k]) > self.gains.i_max * (1.0 + 1e-9) + 1e-12 {
+                return Err(PositionError::NonFinite(
+                    "integral (beyond the i_max clamp)",
+                ));
+            }
+        }
+        self.integral = i;
+        Ok(())
+    }
+
+    /// Zeroes the integral (on the ground, before take-off).
+    pub fn reset(&mut self) {
+        self.integral = Vec3::zeros();
+    }
+
+    /// One step of the law at the control period `dt` (s): desired force, `R_d`, torque of
+    /// the chosen attitude law, `F_z`, allocation; then the integral update.
+    pub fn step(
+        &mut self,
+        p: &Params,
+        law: AttitudeLaw,
+        s: &FullState,
+        flat: &FlatOutput,
+        dt: f64,
+    ) -> Result<PositionOutput, PositionError> {
+        for (name, ok) in [
+            ("R", s.r.iter().all(|c| c.is_finite())),
+            ("Omega", s.omega.iter().all(|c| c.is_finite())),
+            ("xi", s.xi.iter().all(|c| c.is_finite())),
+            ("v", s.v.iter().all(|c| c.is_finite())),
+            ("dt", dt.is_finite() && dt > 0.0),
+        ] {
+            if !ok {
+                return Err(PositionError::NonFinite(name));
+            }
+        }
+        let g = &self.gains;
+        let ff = attitude_of(flat, p.g).map_err(PositionError::Reference)?;
+        let e_x = s.xi - flat.x;
+        let e_v = s.v - flat.v;
+        // (P10) A = m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3)
+        let kx = Vec3::from(g.k_x);
+        let kv = Vec3::from(g.k_v);
+        let ki = Vec3::from(g.k_i);
+        let a_cmd = flat.a
+            - kx.component_mul(&e_x)
+            - kv.component_mul(&e_v)
+            - ki.component_mul(&self.integral);
+        let mut force = (a_cmd + Vec3::new(0.0, 0.0, p.g)) * p.m;
+        // (P11) the reference's pitch torque makes F_x = tau_2 / l_p along body x (eq. 12)
+        let j = Vec3::from(p.inertia);
+        let tau_ff = j.component_mul(&ff.omega_dot) + ff.omega.cross(&j.component_mul(&ff.omega));
+        let f_x_ff = if g.fx_feedforward {
+            tau_ff.y / p.l_p
+        } else {
+            0.0
+        };
+        force -= ff.r.column(0) * f_x_ff;
+        // (P12) limits: vertical floor, tilt cone, thrust ball (altitude first)
+        let w = p.m * p.g;
+        let mut limit = ForceLimit::default();
+        let fz_min = g.min_thrust_to_weight * w;
+        let f_max = g.max_thrust_to_weight * w;
+        if force.z < fz_min {
+            force.z = fz_min;
+            limit.0 |= ForceLimit::MIN_THRUST;
+        }
+        if force.z > f_max {
+            force.z = f_max;
+            limit.0 |= ForceLimit::MAX_THRUST;
+        }
+        let h = sqrt(force.x * force.x + force.y * force.y);
+        let h_tilt = force.z * tan(g.tilt_max);
+        let h_thrust = sqrt((f_max * f_max - force.z * force.z).max(0.0));
+        let h_lim = h_tilt.min(h_thrust);
+        if h > h_lim {
+            let k = h_lim / h;
+            force.x *= k;
+            force.y *= k;
+            limit.0 |= if h_tilt <= h_thrust {
+                ForceLimit::TILT
+            } else {
+                ForceLimit::MAX_THRUST
+            };
+        }
+        // (P2) R_d from b3_d = A / |A| and the heading
+        let b3 = force / force.norm();
+        let r_d = rotation_from_axis(&b3, flat.psi).unwrap_or(ff.r);
+        let euler = Euler::from_rotation(&r_d);
+        let desired = Desired {
+            attitude: AttitudeReference {
+                r_d,
+                omega_d: ff.omega,
+                omega_d_dot: ff.omega_dot,
+            },
+            euler,
+            euler_rate: body_to_euler_rates(euler, &ff.omega).unwrap_or_default(),
+            altitude: AltitudeReference {
+                z_d: flat.x.z,
+                v_zd: flat.v.z,
+                a_zd: flat.a.z,
+            },
+        };
+        let m = Measured {
+            r: s.r,
+            omega: s.omega,
+            z: s.xi.z,
+            v_z: s.v.z,
+        };
+        let (tau, errors, mut faults) = attitude_torque(p, law, &m, &desired);
+        // (P13) thrust along the body axis
+        let re3 = s.r.column(2).into_owned();
+        let f_z = if re3.dot(&b3) <= p.min_cos_tilt {
+            faults.0 |= Faults::ALTITUDE_UNDEFINED;
+            0.0
+        } else {
+            force.dot(&re3)
+        };
+        let allocation = inverse(p, &tau, f_z).map_err(|_| PositionError::Overflow)?;
+        // (P14) conditional integration with a clamp
+        if limit.is_none() && allocation.saturation.is_none() && faults.is_none() {
+            for k in 0..3 {
+                if g.k_i[k] > 0.0 && abs(e_v[k]) <= g.i_zone {
+                    let cap = g.i_max / g.k_i[k];
+                    self.integral[k] = clamp(self.integral[k] + e_x[k] * dt, -cap, cap);
+                }
+            }
+        }
+        let cmd = allocation.actuators;
+        Ok(PositionOutput {
+            control: ControlOutput {
+                tau,
+                f_z,
+                allocation,
+                errors,
+                power_l: rotor_power(cmd.f_l, p.c_t, p.c_d),
+                power_r: rotor_power(cmd.f_r, p.c_t, p.c_d),
+                faults,
+            },
+            desired,
+            force,
+            e_x,
+            e_v,
+            f_x_ff,
+            limit,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flat::PositionReference;
+    use crate::so3::rot_x;
+
+    fn at(xi: Vec3) -> FullState {
+        FullState {
+            r: Mat3::identity(),
+            omega: Vec3::zeros(),
+            xi,
+            v: Vec3::zeros(),
+        }
+    }
+
+    #[test]
+    fn zero_error_gives_hover_thrust_and_zero_torque() {
+        let p = Params::PAPER;
+        let mut law = PositionLaw::new(PositionGains::DEFAULT);
+        let x = Vec3::new(1.0, -2.0, 0.6);
+        let out = law
+            .step(
+                &p,
+                AttitudeLaw::Geometric,
+                &at(x),
+                &FlatOutput::at_rest(x, 0.0),
+                0.02,
+            )
+            .unwrap();
+        assert_eq!(out.control.f_z, p.m * p.g);
+        assert_eq!(out.control.tau, Vec3::zeros());
+        assert_eq!(out.desired.attitude.r_d, Mat3::identity());
+        assert!(out.limit.is_none() && out.control.allocation.saturation.is_none());
+        assert_eq!(law.integral(), Vec3::zeros());
+    }
+
+    #[test]
+    fn a_position_error_tilts_the_thrust_toward_the_target() {
+        let p = Params::PAPER;
+        let mut law = PositionLaw::new(PositionGains::DEFAULT);
+        // target 0.2 m ahead (+x) and 0.1 m to the left (+y)
+        let out = law
+            .step(
+                &p,
+                AttitudeLaw::Geometric,
+                &at(Vec3::zeros()),
+                &FlatOutput::at_rest(Vec3::new(0.2, 0.1, 0.0), 0.0),
+                0.02,
+            )
+            .unwrap();
+        let b3 = out.desired.attitude.r_d.column(2);
+        assert!(b3.x > 0.0 && b3.y > 0.0);
+        // A = m (k_x e + g e3) exactly (no limit active)
+        let expect = Vec3::new(4.0 * 0.2, 4.0 * 0.1, p.g) * p.m;
+        assert!((out.force - expect).norm() < 1e-12);
+        // pitch torque forward, roll torque to the left (negative roll about x)
+        assert!(out.control.tau.y > 0.0 && out.control.tau.x < 0.0);
+        // the integral grew by e_x dt
+        assert!((law.integral() - Vec3::new(-0.2, -0.1, 0.0) * 0.02).norm() < 1e-15);
+    }
+
+    #[test]
+    fn limits_cap_tilt_and_thrust_and_freeze_the_integral() {
+        let p = Params::PAPER;
+        let gains = PositionGains::DEFAULT;
+        let mut law = PositionLaw::new(gains);
+        let far = FlatOutput::at_rest(Vec3::new(50.0, 0.0, 30.0), 0.0);
+        let out = law
+            .step(&p, AttitudeLaw::Geometric, &at(Vec3::zeros()), &far, 0.02)
+            .unwrap();
+        assert!(!out.limit.is_none());
+        let f = out.force;
+        let tilt = (f.x.hypot(f.y)).atan2(f.z);
+        assert!(tilt <= gains.tilt_max + 1e-12, "{tilt}");
+        assert!(f.norm() <= gains.max_thrust_to_weight * p.m * p.g * (1.0 + 1e-12));
+        assert_eq!(law.integral(), Vec3::zeros(), "no wind-up while limited");
+        // a large descent demand keeps the floor
+        let down = FlatOutput::at_rest(Vec3::new(0.0, 0.0, -50.0), 0.0);
+        let out = law
+            .step(&p, AttitudeLaw::Geometric, &at(Vec3::zeros()), &down, 0.02)
+            .unwrap();
+        assert_eq!(out.force.z, gains.min_thrust_to_weight * p.m * p.g);
+        assert!(out.limit.0 & ForceLimit::MIN_THRUST != 0);
+    }
+
+    #[test]
+    fn integral_is_clamped_and_its_state_validated() {
+        let p = Params::PAPER;
+        let gains = PositionGains::DEFAULT;
+        let mut law = PositionLaw::new(gains);
+        let target = FlatOutput::at_rest(Vec3::new(0.05, 0.0, 0.0), 0.0);
+        for _ in 0..10_000 {
+            law.step(
+                &p,
+                AttitudeLaw::Geometric,
+                &at(Vec3::zeros()),
+                &target,
+                0.02,
+            )
+            .unwrap();
+        }
+        assert!((gains.k_i[0] * law.integral().x + gains.i_max).abs() < 1e-12);
+        assert!(law.set_integral(Vec3::new(f64::NAN, 0.0, 0.0)).is_err());
+        assert!(law.set_integral(Vec3::new(100.0, 0.0, 0.0)).is_err());
+        assert!(law.set_integral(Vec3::new(1.0, 0.0, 0.0)).is_ok());
+    }
+
+    #[test]
+    fn tilted_body_gets_the_projected_thrust_and_bad_inputs_are_refused() {
+        let p = Params::PAPER;
+        let mut law = PositionLaw::new(PositionGains::DEFAULT);
+        let mut s = at(Vec3::zeros());
+        s.r = rot_x(0.3);
+        let out = law
+            .step(&p, AttitudeLaw::Geometric, &s, &FlatOutput::default(), 0.02)
+            .unwrap();
+        assert!((out.control.f_z - p.m * p.g * 0.3f64.cos()).abs() < 1e-12);
+        s.v.y = f64::INFINITY;
+        assert_eq!(
+            law.step(&p, AttitudeLaw::Geometric, &s, &FlatOutput::default(), 0.02),
+            Err(PositionError::NonFinite("v"))
+        );
+    }
+
+    #[test]
+    fn on_a_reference_the_feedforward_torque_is_the_flat_one() {
+        // zero tracking error on the figure-eight: tau = J Omega_dot + Omega x J Omega
+        let p = Params::PAPER;
+        let mut gains = PositionGains::DEFAULT;
+        gains.fx_feedforward = false;
+        let mut law = PositionLaw::new(gains);
+        let r = PositionReference::figure_eight(Vec3::new(0.0, 0.0, 1.0));
+        let f = r.at(13.0);
+        let ff = attitude_of(&f, p.g).unwrap();
+        let s = FullState {
+            r: ff.r,
+            omega: ff.omega,
+            xi: f.x,
+            v: f.v,
+        };
+        let out = law.step(&p, AttitudeLaw::Geometric, &s, &f, 0.02).unwrap();
+        let j = Vec3::from(p.inertia);
+        let expect = j.component_mul(&ff.omega_dot) + ff.omega.cross(&j.component_mul(&ff.omega));
+        assert!(
+            (out.control.tau - expect).norm() < 1e-12,
+            "{}",
+            out.control.tau
+        );
+        assert!((out.control.f_z - p.m * ff.thrust_acc).abs() < 1e-9);
+        assert!(out.control.errors.psi.abs() < 1e-15);
+    }
+
+    #[test]
+    fn gains_are_validated_by_name() {
+        let p = Params::PAPER;
+        PositionGains::DEFAULT.validate(&p).unwrap();
+        let mut g = PositionGains::DEFAULT;
+        g.k_v[1] = -1.0;
+        assert_eq!(g.validate(&p).unwrap_err().field, "k_v[2]");
+        let mut g = PositionGains::DEFAULT;
+        g.max_thrust_to_weight = 1.6; // 1.6 m g > 0.95 * 2 f_max
+        assert_eq!(g.validate(&p).unwrap_err().field, "max_thrust_to_weight");
+        let mut g = PositionGains::DEFAULT;
+        g.tilt_max = f64::NAN;
+        assert_eq!(g.validate(&p).unwrap_err().field, "tilt_max");
+    }
+}

@@ -1,0 +1,220 @@
+//! Position control on the truth state in the native simulator (issue 10): the figures the
+//! issue asks for, disturbance rejection by the integral, the F_x feed-forward, waypoints.
+
+use controller::flat::PositionReference;
+use controller::params::Params;
+use controller::so3::Vec3;
+use sim::{run, run_ideal, PositionMode, Sample, Scenario};
+
+fn samples(s: &Scenario) -> Vec<Sample> {
+    let mut v = Vec::new();
+    run(&Params::PAPER, s, |x| v.push(*x)).unwrap();
+    v
+}
+
+fn err(x: &Sample) -> f64 {
+    x.position.unwrap().e_x.norm()
+}
+
+fn rms(v: &[Sample], from: f64) -> f64 {
+    let e: Vec<f64> = v.iter().filter(|x| x.t >= from).map(err).collect();
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+/// Measured: 3.2 mm after 10 s, 0.6 mm after 20 s; the attitude-only law drifts 10.3 m
+/// in the same 120 s from the same 2 deg tilt.
+#[test]
+fn hold_at_0_6_m_for_120_s_within_2_cm() {
+    let s = Scenario::preset("position-hold").unwrap();
+    assert_eq!(s.duration, 120.0);
+    let v = samples(&s);
+    assert_eq!(v.last().unwrap().t, 120.0);
+    let worst = v
+        .iter()
+        .filter(|x| x.t >= 10.0)
+        .map(err)
+        .fold(0.0, f64::max);
+    assert!(worst < 0.02, "hold error {worst} m after take-off");
+    assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
+    // without position control (hover-drift: the paper's attitude and altitude laws)
+    let mut drift = Scenario::preset("hover-drift").unwrap();
+    drift.duration = 120.0;
+    let d = run(&Params::PAPER, &drift, |_| {}).unwrap();
+    assert!(d.final_xy_drift > 1.0, "drift {}", d.final_xy_drift);
+}
+
+/// Measured: 5.6 cm of overshoot at 1.8 s after the step, within 5 cm from 2.0 s on.
+#[test]
+fn one_metre_step_settles_to_5_cm_within_4_s_without_saturation() {
+    let s = Scenario::preset("position-step").unwrap();
+    let v = samples(&s);
+    let t_step = 2.0;
+    let after: Vec<&Sample> = v.iter().filter(|x| x.t >= t_step).collect();
+    assert!(err(after[0]) > 0.99, "the step is 1 m");
+    let last_out = after
+        .iter()
+        .filter(|x| err(x) > 0.05)
+        .map(|x| x.t)
+        .fold(t_step, f64::max);
+    assert!(
+        last_out - t_step < 4.0,
+        "last outside 5 cm at {} s after the step",
+        last_out - t_step
+    );
+    let sat = v
+        .iter()
+        .filter(|x| !x.control.allocation.saturation.is_none())
+        .count();
+    assert_eq!(sat, 0, "allocator saturated in {sat} samples");
+    // the tilt limit bounds the commanded attitude
+    let tilt = v
+        .iter()
+        .map(|x| x.desired.attitude.r_d[(2, 2)].acos())
+        .fold(0.0, f64::max);
+    assert!(tilt <= s.position.unwrap().gains.tilt_max + 1e-9, "{tilt}");
+}
+
+/// Measured: RMS 0.12 mm over the three loops after the ramp (the law's flat feed-forward on
+/// the ideal plant).
+#[test]
+fn figure_eight_is_tracked_within_5_cm_rms() {
+    let s = Scenario::preset("figure-eight").unwrap();
+    let v = samples(&s);
+    let r = rms(&v, 10.0);
+    assert!(r < 0.05, "RMS {r} m");
+    // it really flies the 2 m x 1 m figure
+    let xs: Vec<f64> = v
+        .iter()
+        .filter(|x| x.t >= 10.0)
+        .map(|x| x.state.xi.x)
+        .collect();
+    let ys: Vec<f64> = v
+        .iter()
+        .filter(|x| x.t >= 10.0)
+        .map(|x| x.state.xi.y)
+        .collect();
+    let span = |a: &[f64]| {
+        a.iter().cloned().fold(f64::MIN, f64::max) - a.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    assert!((span(&xs) - 2.0).abs() < 0.02 && (span(&ys) - 1.0).abs() < 0.02);
+    assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
+}
+
+/// A 10 % heavier vehicle than the law believes, in a 2 N side wind: the integral takes the
+/// steady error out; without it the error stays at (F / m) / k_x.
+#[test]
+fn integral_rejects_mass_error_and_wind() {
+    let mut s = Scenario::preset("position-hold").unwrap();
+    s.duration = 60.0;
+    s.disturbance.force_inertial = Vec3::new(0.0, 2.0, 0.0);
+    let mut truth = Params::PAPER;
+    truth.m *= 1.1;
+    let final_err = |s: &Scenario| {
+        let mut last = None;
+        run_ideal(&truth, &Params::PAPER, s, |x, _| last = Some(*x)).unwrap();
+        last.unwrap().position.unwrap().e_x
+    };
+    let with = final_err(&s);
+    assert!(with.norm() < 0.005, "with the integral: {with}");
+    let mut no_i = s.clone();
+    no_i.position.as_mut().unwrap().gains.k_i = [0.0; 3];
+    let without = final_err(&no_i);
+    // steady state without the integral: m k_x e_y = F and m (g - k_z e_z) = m_true g
+    let m = Params::PAPER.m;
+    let ey = 2.0 / m / 4.0;
+    let ez = -(truth.m - m) * Params::PAPER.g / m / 2.5;
+    assert!(
+        (without.y - ey).abs() < 0.01 * ey.abs(),
+        "{without} vs {ey}"
+    );
+    assert!(
+        (without.z - ez).abs() < 0.02 * ez.abs(),
+        "{without} vs {ez}"
+    );
+}
+
+/// The reference's own pitch torque makes a body-x force F_x = tau_2 / l_p (eq. 12); the law
+/// feeds it forward (P11). On a figure-eight flown fast enough to need it, leaving it out
+/// makes the tracking error larger.
+#[test]
+fn fx_feedforward_reduces_the_tracking_error() {
+    let mut s = Scenario::preset("figure-eight").unwrap();
+    s.position = Some(PositionMode::new(PositionReference::FigureEight {
+        center: Vec3::new(0.0, 0.0, 1.0),
+        a_x: 1.0,
+        a_y: 0.5,
+        period: 5.0,
+        ramp: 5.0,
+        psi: 0.0,
+    }));
+    s.duration = 20.0;
+    let with = rms(&samples(&s), 5.0);
+    s.position.as_mut().unwrap().gains.fx_feedforward = false;
+    let without = rms(&samples(&s), 5.0);
+    eprintln!(
+        "figure-eight 2 m x 1 m, 5 s: RMS {with} m with F_x feed-forward, {without} m without"
+    );
+    assert!(with < without, "{with} vs {without}");
+}
+
+#[test]
+fn waypoints_are_reached_in_order_and_bad_files_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("square.toml");
+    std::fs::write(
+        &path,
+        "[[waypoint]]\nx = [0, 0, 0]\nhold = 1\n\
+         [[waypoint]]\nx = [0, 0, 1]\ntime = 3\nhold = 1\n\
+         [[waypoint]]\nx = [2, 0, 1]\ntime = 4\nhold = 1\npsi_deg = 90\n\
+         [[waypoint]]\nx = [2, 2, 1]\ntime = 4\nhold = 1\n\
+         [[waypoint]]\nx = [0, 0, 0.5]\ntime = 5\n",
+    )
+    .unwrap();
+    let s = Scenario::waypoints(&path).unwrap();
+    let v = samples(&s);
+    let at = |t: f64| v.iter().find(|x| (x.t - t).abs() < 1e-9).unwrap();
+    // at the end of each hold the vehicle is on the waypoint
+    for (t, p) in [
+        (5.0, [0.0, 0.0, 1.0]),
+        (10.0, [2.0, 0.0, 1.0]),
+        (15.0, [2.0, 2.0, 1.0]),
+    ] {
+        let e = (at(t).state.xi - Vec3::from(p)).norm();
+        assert!(e < 0.05, "{e} m off waypoint {p:?} at {t} s");
+    }
+    assert!((v.last().unwrap().state.xi - Vec3::new(0.0, 0.0, 0.5)).norm() < 0.02);
+    assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
+    let rms_all = rms(&v, 0.0);
+    eprintln!("waypoint square: RMS tracking error {rms_all} m");
+    assert!(rms_all < 0.05);
+    // an infeasible file: 20 m in 1 s
+    std::fs::write(
+        &path,
+        "[[waypoint]]\nx = [0, 0, 0]\n[[waypoint]]\nx = [20, 0, 1]\ntime = 1\n",
+    )
+    .unwrap();
+    let e = format!("{:#}", Scenario::waypoints(&path).unwrap_err());
+    assert!(e.contains("infeasible") && e.contains("square.toml"), "{e}");
+    std::fs::write(&path, "[[waypoint]]\nx = [0, 0, nan]\n").unwrap();
+    let e = format!("{:#}", Scenario::waypoints(&path).unwrap_err());
+    assert!(e.contains("waypoint 0"), "{e}");
+}
+
+#[test]
+fn references_beyond_the_tilt_limit_are_refused_before_running() {
+    let mut s = Scenario::preset("figure-eight").unwrap();
+    s.position = Some(PositionMode::new(PositionReference::FigureEight {
+        center: Vec3::new(0.0, 0.0, 1.0),
+        a_x: 5.0,
+        a_y: 5.0,
+        period: 4.0,
+        ramp: 4.0,
+        psi: 0.0,
+    }));
+    let e = format!("{:#}", run(&Params::PAPER, &s, |_| {}).unwrap_err());
+    assert!(e.contains("tilt limit"), "{e}");
+    let mut s = Scenario::preset("position-hold").unwrap();
+    s.position.as_mut().unwrap().gains.k_x[0] = f64::NAN;
+    let e = format!("{:#}", run(&Params::PAPER, &s, |_| {}).unwrap_err());
+    assert!(e.contains("k_x[1]"), "{e}");
+}
