@@ -13,6 +13,7 @@ pub mod filter;
 pub mod lidar;
 pub mod lowpass;
 pub mod magcal;
+pub mod position;
 pub mod state;
 pub mod triad;
 pub mod vertical;

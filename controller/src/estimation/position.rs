@@ -1,0 +1,671 @@
+//! Horizontal position estimation for position control (issue 10; docs/position-control.md
+//! section "Estimation", eqs. (E1)-(E6)): a small Kalman filter per horizontal world axis
+//! with the state `[p, v, b]` (position, velocity, accelerometer bias along that axis),
+//! predicted with the accelerometer's specific force rotated by the attitude estimate and
+//! corrected by a position source behind one trait, [`PositionFix`]:
+//! - [`FlowFix`]: an optical-flow + range sensor, its flow compensated for body rates and
+//!   scaled by the range into a body-frame velocity (see [`flow_body_velocity`]);
+//! - [`MocapFix`]: a motion-capture position measured `latency` seconds ago, compared with
+//!   the filter's own position at that time (a ring of past positions) and applied now;
+//! - [`ZeroVelocity`]: at rest on the ground, before take-off.
+//!
+//! The altitude stays with the lidar's vertical filter ([`super::vertical`]). No heap.
+
+use crate::so3::{Mat3, Vec3};
+use core::fmt;
+
+/// Noise figures and limits of the filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+pub struct PositionFilterConfig {
+    /// Accelerometer white noise, as the process noise of the velocity (m/s^2).
+    pub acc_sigma: f64,
+    /// Random walk of the accelerometer bias (m/s^2 per sqrt(s)).
+    pub bias_walk: f64,
+    /// Initial uncertainty of the accelerometer bias (m/s^2).
+    pub bias_sigma0: f64,
+    /// Flow velocity noise at 1 m of range (m/s); it grows with the range.
+    pub flow_sigma: f64,
+    /// Motion-capture position noise (m).
+    pub mocap_sigma: f64,
+    /// Innovations beyond this many standard deviations are rejected as outliers.
+    pub gate_sigmas: f64,
+}
+
+impl Default for PositionFilterConfig {
+    fn default() -> Self {
+        Self {
+            acc_sigma: 0.3,
+            bias_walk: 0.002,
+            bias_sigma0: 0.1,
+            flow_sigma: 0.05,
+            mocap_sigma: 0.005,
+            gate_sigmas: 6.0,
+        }
+    }
+}
+
+/// A configuration value out of its documented range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionConfigError {
+    /// The field.
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// Its range.
+    pub range: (f64, f64),
+}
+
+impl fmt::Display for PositionConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "position filter `{}` = {} must be finite and in [{}, {}]",
+            self.field, self.value, self.range.0, self.range.1
+        )
+    }
+}
+
+impl core::error::Error for PositionConfigError {}
+
+impl PositionFilterConfig {
+    /// Checks every field against its range.
+    pub fn validate(&self) -> Result<(), PositionConfigError> {
+        for (field, value, lo, hi) in [
+            ("acc_sigma", self.acc_sigma, 1e-4, 10.0),
+            ("bias_walk", self.bias_walk, 0.0, 1.0),
+            ("bias_sigma0", self.bias_sigma0, 0.0, 5.0),
+            ("flow_sigma", self.flow_sigma, 1e-4, 10.0),
+            ("mocap_sigma", self.mocap_sigma, 1e-5, 10.0),
+            ("gate_sigmas", self.gate_sigmas, 1.0, 1e3),
+        ] {
+            if !(value.is_finite() && value >= lo && value <= hi) {
+                return Err(PositionConfigError {
+                    field,
+                    value,
+                    range: (lo, hi),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a fix was not applied.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FixRejected {
+    /// A value is not finite or out of range (which).
+    Invalid(&'static str),
+    /// The innovation is beyond the gate (`sigmas` standard deviations).
+    Outlier {
+        /// How many standard deviations.
+        sigmas: f64,
+    },
+    /// A delayed measurement older than the filter's history.
+    TooOld {
+        /// Its age (s).
+        age: f64,
+    },
+    /// The filter has not been started.
+    NotStarted,
+}
+
+impl fmt::Display for FixRejected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FixRejected::Invalid(w) => write!(f, "position fix rejected: `{w}` invalid"),
+            FixRejected::Outlier { sigmas } => {
+                write!(f, "position fix rejected: innovation of {sigmas:.1} sigma")
+            }
+            FixRejected::TooOld { age } => write!(
+                f,
+                "position fix rejected: measured {age:.3} s ago, older than the filter's history"
+            ),
+            FixRejected::NotStarted => f.write_str("position fix rejected: filter not started"),
+        }
+    }
+}
+
+impl core::error::Error for FixRejected {}
+
+/// One axis `[p, v, b]` with its covariance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Axis {
+    x: [f64; 3],
+    p: [[f64; 3]; 3],
+}
+
+impl Axis {
+    fn new(p0: f64, sp: f64, sv: f64, sb: f64) -> Self {
+        Self {
+            x: [p0, 0.0, 0.0],
+            p: [
+                [sp * sp, 0.0, 0.0],
+                [0.0, sv * sv, 0.0],
+                [0.0, 0.0, sb * sb],
+            ],
+        }
+    }
+
+    /// (E2) `x+ = F x + G a`, `P+ = F P F^T + Q` with
+    /// `F = [[1, dt, -dt^2/2], [0, 1, -dt], [0, 0, 1]]`.
+    fn predict(&mut self, a: f64, dt: f64, q_a: f64, q_b: f64) {
+        let [p, v, b] = self.x;
+        let h = 0.5 * dt * dt;
+        self.x = [p + v * dt + (a - b) * h, v + (a - b) * dt, b];
+        let f = [[1.0, dt, -h], [0.0, 1.0, -dt], [0.0, 0.0, 1.0]];
+        let mut fp = [[0.0; 3]; 3];
+        for (i, row) in fp.iter_mut().enumerate() {
+            for (j, c) in row.iter_mut().enumerate() {
+                *c = (0..3).map(|k| f[i][k] * self.p[k][j]).sum();
+            }
+        }
+        let g = [h, dt, 0.0];
+        for i in 0..3 {
+            for j in 0..3 {
+                self.p[i][j] = (0..3).map(|k| fp[i][k] * f[j][k]).sum::<f64>() + g[i] * g[j] * q_a;
+            }
+        }
+        self.p[2][2] += q_b * dt;
+    }
+
+    /// (E4) scalar update of state `k` with innovation `y` and variance `r`; gated.
+    fn update(&mut self, k: usize, y: f64, r: f64, gate: f64) -> Result<(), FixRejected> {
+        let s = self.p[k][k] + r;
+        let sigmas = crate::math::abs(y) / crate::math::sqrt(s);
+        if sigmas > gate {
+            return Err(FixRejected::Outlier { sigmas });
+        }
+        let gain = [self.p[0][k] / s, self.p[1][k] / s, self.p[2][k] / s];
+        for (i, gi) in gain.iter().enumerate() {
+            self.x[i] += gi * y;
+        }
+        let row = self.p[k];
+        for (i, gi) in gain.iter().enumerate() {
+            for (j, rj) in row.iter().enumerate() {
+                self.p[i][j] -= gi * rj;
+            }
+        }
+        // keep P symmetric against rounding
+        for i in 0..3 {
+            for j in 0..i {
+                let m = 0.5 * (self.p[i][j] + self.p[j][i]);
+                self.p[i][j] = m;
+                self.p[j][i] = m;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Past positions kept for delayed fixes: 128 IMU samples (1.28 s at 100 Hz).
+pub const HISTORY: usize = 128;
+
+/// The filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionFilter {
+    config: PositionFilterConfig,
+    axes: [Axis; 2],
+    last_t: Option<f64>,
+    last_fix: Option<f64>,
+    history: [(f64, f64, f64); HISTORY],
+    head: usize,
+    filled: usize,
+    started: bool,
+}
+
+impl PositionFilter {
+    /// A validated filter, not yet started.
+    pub fn new(config: PositionFilterConfig) -> Result<Self, PositionConfigError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            axes: [Axis::new(0.0, 0.0, 0.0, 0.0); 2],
+            last_t: None,
+            last_fix: None,
+            history: [(0.0, 0.0, 0.0); HISTORY],
+            head: 0,
+            filled: 0,
+            started: false,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PositionFilterConfig {
+        &self.config
+    }
+
+    /// (E1) Starts (or restarts) the filter at rest at `xy` (m) with position uncertainty
+    /// `sigma` (m): at take-off, the take-off point; with motion capture, its first fix.
+    pub fn start(&mut self, t: f64, xy: [f64; 2], sigma: f64) {
+        let sb = self.config.bias_sigma0;
+        self.axes = [
+            Axis::new(xy[0], sigma, 0.05, sb),
+            Axis::new(xy[1], sigma, 0.05, sb),
+        ];
+        self.last_t = Some(t);
+        self.last_fix = Some(t);
+        self.filled = 0;
+        self.started = true;
+        self.remember(t);
+    }
+
+    /// Whether [`Self::start`] was called.
+    pub fn is_started(&self) -> bool {
+        self.started
+    }
+
+    fn remember(&mut self, t: f64) {
+        self.history[self.head] = (t, self.axes[0].x[0], self.axes[1].x[0]);
+        self.head = (self.head + 1) % HISTORY;
+        self.filled = (self.filled + 1).min(HISTORY);
+    }
+
+    /// (E2) Prediction to IMU time `t` with the specific force `acc` (body, m/s^2) through the
+    /// attitude estimate `r_hat`: the world acceleration is `r_hat acc - g e3` (E3). Returns
+    /// `false` (and does nothing) for a non-finite input or a time that does not advance.
+    pub fn predict(&mut self, t: f64, r_hat: &Mat3, acc: &Vec3, g: f64) -> bool {
+        if !self.started || !t.is_finite() || !acc.iter().all(|c| c.is_finite()) {
+            return false;
+        }
+        let dt = t - self.last_t.unwrap_or(t);
+        if !(dt > 0.0 && dt < 1.0) {
+            if dt >= 1.0 {
+                // a gap in the IMU stream: restart the clock, keep the state
+                self.last_t = Some(t);
+            }
+            return false;
+        }
+        let a = r_hat * acc - Vec3::new(0.0, 0.0, g); // (E3)
+        let qa = self.config.acc_sigma * self.config.acc_sigma;
+        let qb = self.config.bias_walk * self.config.bias_walk;
+        self.axes[0].predict(a.x, dt, qa, qb);
+        self.axes[1].predict(a.y, dt, qa, qb);
+        self.last_t = Some(t);
+        self.remember(t);
+        true
+    }
+
+    /// Applies a fix (any [`PositionFix`]); an accepted one resets the source's age.
+    pub fn correct(&mut self, fix: &impl PositionFix) -> Result<(), FixRejected> {
+        if !self.started {
+            return Err(FixRejected::NotStarted);
+        }
+        fix.apply(self)?;
+        self.last_fix = Some(fix.time());
+        Ok(())
+    }
+
+    /// Seconds since the last accepted fix at time `t` (`None` before the start): the
+    /// position source is lost when this grows beyond the failsafe's limit.
+    pub fn fix_age(&self, t: f64) -> Option<f64> {
+        self.last_fix.map(|f| t - f)
+    }
+
+    /// Horizontal position estimate (m).
+    pub fn xy(&self) -> [f64; 2] {
+        [self.axes[0].x[0], self.axes[1].x[0]]
+    }
+
+    /// Horizontal velocity estimate (m/s).
+    pub fn v_xy(&self) -> [f64; 2] {
+        [self.axes[0].x[1], self.axes[1].x[1]]
+    }
+
+    /// Accelerometer bias estimate along the world x and y axes (m/s^2).
+    pub fn acc_bias_xy(&self) -> [f64; 2] {
+        [self.axes[0].x[2], self.axes[1].x[2]]
+    }
+
+    /// Standard deviations of the position and velocity estimates, per axis.
+    pub fn sigma(&self) -> [[f64; 2]; 2] {
+        let s = |a: &Axis, k: usize| crate::math::sqrt(a.p[k][k].max(0.0));
+        [
+            [s(&self.axes[0], 0), s(&self.axes[1], 0)],
+            [s(&self.axes[0], 1), s(&self.axes[1], 1)],
+        ]
+    }
+
+    /// The filter's own position at a past time `t` (linear between remembered samples),
+    /// `None` if `t` is older than the history.
+    fn position_at(&self, t: f64) -> Option<[f64; 2]> {
+        let mut newer: Option<(f64, f64, f64)> = None;
+        for k in 0..self.filled {
+            let i = (self.head + HISTORY - 1 - k) % HISTORY;
+            let h = self.history[i];
+            if h.0 <= t {
+                return Some(match newer {
+                    Some(n) if n.0 > h.0 => {
+                        let w = (t - h.0) / (n.0 - h.0);
+                        [h.1 + w * (n.1 - h.1), h.2 + w * (n.2 - h.2)]
+                    }
+                    _ => [h.1, h.2],
+                });
+            }
+            newer = Some(h);
+        }
+        None
+    }
+
+    /// A scalar update of axis `i`; the position change is carried into the history too,
+    /// so that the next delayed fix is not compared with positions this one corrected.
+    fn update_axis(&mut self, i: usize, k: usize, y: f64, r: f64) -> Result<(), FixRejected> {
+        let gate = self.config.gate_sigmas;
+        let before = self.axes[i].x[0];
+        self.axes[i].update(k, y, r, gate)?;
+        let d = self.axes[i].x[0] - before;
+        for h in self.history.iter_mut().take(self.filled) {
+            if i == 0 {
+                h.1 += d;
+            } else {
+                h.2 += d;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A position source's measurement: the one trait the flight loop, the simulators and the
+/// FMU feed the filter through.
+pub trait PositionFix {
+    /// When it was taken (s, the estimator's clock).
+    fn time(&self) -> f64;
+    /// Corrects the filter, or says why not.
+    fn apply(&self, f: &mut PositionFilter) -> Result<(), FixRejected>;
+}
+
+/// (E5) Body velocity from a downward optical-flow sensor: the measured flow `flow` (rad/s,
+/// about body x and y, the sensor's convention: the image's angular rate, positive as the
+/// ground appears to rotate positively about that axis) less the body rates `gyro` (rad/s,
+/// bias-corrected), scaled by the range along the optical axis `range` (m):
+/// `v_bx = range (flow_y - omega_y)`, `v_by = -range (flow_x - omega_x)`.
+/// A vehicle moving forward at `v` over ground at distance `d` sees the ground turn about its
+/// y axis at `v / d`, and a vehicle pitching at `omega_y` sees the same flow without moving:
+/// that is the rotation the compensation removes.
+pub fn flow_body_velocity(flow: [f64; 2], gyro: &Vec3, range: f64) -> [f64; 2] {
+    [range * (flow[1] - gyro.y), -range * (flow[0] - gyro.x)]
+}
+
+/// An optical-flow fix: the body-frame horizontal velocity of [`flow_body_velocity`] at
+/// range `range`, rotated to the world through the attitude estimate with the vertical
+/// velocity `v_z` from the vertical filter (E6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlowFix {
+    /// Time (s).
+    pub t: f64,
+    /// Body-frame velocity along body x and y (m/s).
+    pub v_body: [f64; 2],
+    /// Range along the optical axis (m), which scales the noise.
+    pub range: f64,
+    /// Attitude estimate.
+    pub r_hat: Mat3,
+    /// Vertical velocity estimate (m/s).
+    pub v_z: f64,
+}
+
+impl PositionFix for FlowFix {
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn apply(&self, f: &mut PositionFilter) -> Result<(), FixRejected> {
+        if !(self.v_body.iter().all(|c| c.is_finite() && c.abs() < 50.0)) {
+            return Err(FixRejected::Invalid("flow velocity"));
+        }
+        if !(self.range.is_finite() && self.range > 0.0 && self.range < 100.0) {
+            return Err(FixRejected::Invalid("flow range"));
+        }
+        if !(self.r_hat.iter().all(|c| c.is_finite()) && self.v_z.is_finite()) {
+            return Err(FixRejected::Invalid("attitude / v_z"));
+        }
+        // (E6) the body z velocity from the current estimate, then the world velocity
+        let [vx, vy] = f.v_xy();
+        let v_bz = (self.r_hat.transpose() * Vec3::new(vx, vy, self.v_z)).z;
+        let v_w = self.r_hat * Vec3::new(self.v_body[0], self.v_body[1], v_bz);
+        let sigma = f.config.flow_sigma * self.range.max(0.3);
+        let r = sigma * sigma;
+        let yx = v_w.x - vx;
+        let yy = v_w.y - vy;
+        // gate both before applying either
+        let gate = f.config.gate_sigmas;
+        for (a, y) in [(0, yx), (1, yy)] {
+            let s = crate::math::sqrt(f.axes[a].p[1][1] + r);
+            let sigmas = crate::math::abs(y) / s;
+            if sigmas > gate {
+                return Err(FixRejected::Outlier { sigmas });
+            }
+        }
+        f.update_axis(0, 1, yx, r)?;
+        f.update_axis(1, 1, yy, r)
+    }
+}
+
+/// A motion-capture fix: the world position (m) measured at `t_meas`, applied now by
+/// comparing it with the filter's position at `t_meas` (E4, latency compensation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MocapFix {
+    /// When the pose was measured (s, the estimator's clock: the receive time less the
+    /// source's known latency).
+    pub t_meas: f64,
+    /// World position (m); the filter takes x and y.
+    pub position: Vec3,
+}
+
+impl PositionFix for MocapFix {
+    fn time(&self) -> f64 {
+        self.t_meas
+    }
+
+    fn apply(&self, f: &mut PositionFilter) -> Result<(), FixRejected> {
+        if !(self.t_meas.is_finite() && self.position.iter().all(|c| c.is_finite())) {
+            return Err(FixRejected::Invalid("mocap pose"));
+        }
+        let now = f.last_t.unwrap_or(self.t_meas);
+        let then = f.position_at(self.t_meas).ok_or(FixRejected::TooOld {
+            age: now - self.t_meas,
+        })?;
+        let r = f.config.mocap_sigma * f.config.mocap_sigma;
+        let y = [self.position.x - then[0], self.position.y - then[1]];
+        let gate = f.config.gate_sigmas;
+        for (a, yy) in y.iter().enumerate() {
+            let s = crate::math::sqrt(f.axes[a].p[0][0] + r);
+            let sigmas = crate::math::abs(*yy) / s;
+            if sigmas > gate {
+                return Err(FixRejected::Outlier { sigmas });
+            }
+        }
+        f.update_axis(0, 0, y[0], r)?;
+        f.update_axis(1, 0, y[1], r)
+    }
+}
+
+/// At rest on the ground (disarmed, before take-off): the velocity is zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ZeroVelocity {
+    /// Time (s).
+    pub t: f64,
+}
+
+impl PositionFix for ZeroVelocity {
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn apply(&self, f: &mut PositionFilter) -> Result<(), FixRejected> {
+        let r = 1e-4;
+        let [vx, vy] = f.v_xy();
+        f.update_axis(0, 1, -vx, r)?;
+        f.update_axis(1, 1, -vy, r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::so3::{rot_x, rot_z};
+
+    const G: f64 = 9.8;
+
+    /// A vehicle accelerating along a known world path, IMU at 100 Hz with a constant
+    /// world-x accelerometer error, flow at 50 Hz: the filter tracks the velocity and learns
+    /// the bias.
+    #[test]
+    fn flow_filter_tracks_velocity_and_learns_the_bias() {
+        let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+        f.start(0.0, [0.0, 0.0], 0.01);
+        let r = rot_z(0.7) * rot_x(0.05);
+        let bias = Vec3::new(0.08, -0.05, 0.0); // world, m/s^2
+        let mut v = Vec3::zeros();
+        let mut p = Vec3::zeros();
+        let dt = 0.01;
+        for k in 1..=6000 {
+            let t = k as f64 * dt;
+            let a = Vec3::new(0.3 * (0.5 * t).sin(), 0.2 * (0.3 * t).cos(), 0.0);
+            v += a * dt;
+            p += v * dt;
+            // specific force in the body: R^T (a + g e3) plus the error (in world, rotated)
+            let acc = r.transpose() * (a + bias + Vec3::new(0.0, 0.0, G));
+            assert!(f.predict(t, &r, &acc, G));
+            if k % 2 == 0 {
+                let vb = r.transpose() * v;
+                f.correct(&FlowFix {
+                    t,
+                    v_body: [vb.x, vb.y],
+                    range: 1.0,
+                    r_hat: r,
+                    v_z: v.z,
+                })
+                .unwrap();
+            }
+        }
+        let [vx, vy] = f.v_xy();
+        assert!(
+            (vx - v.x).abs() < 0.01 && (vy - v.y).abs() < 0.01,
+            "{vx} {vy} vs {v}"
+        );
+        let [bx, by] = f.acc_bias_xy();
+        assert!(
+            (bx - bias.x).abs() < 0.01 && (by - bias.y).abs() < 0.01,
+            "{bx} {by}"
+        );
+        // flow only: the position drifts, slowly
+        let [px, py] = f.xy();
+        assert!((px - p.x).hypot(py - p.y) < 0.3, "{px} {py} vs {p}");
+    }
+
+    #[test]
+    fn delayed_mocap_is_compared_with_the_past_position() {
+        let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+        f.start(0.0, [0.0, 0.0], 0.5);
+        let r = Mat3::identity();
+        // constant 1 m/s along x, truth known; mocap arrives 80 ms late
+        let dt = 0.01;
+        let latency = 0.08;
+        let mut errs = [0.0f64; 2];
+        for k in 1..=1000 {
+            let t = k as f64 * dt;
+            let acc = Vec3::new(0.0, 0.0, G);
+            if k == 1 {
+                // give it the velocity once, through a flow-free path: a perfect velocity
+                f.axes[0].x[1] = 1.0;
+            }
+            f.predict(t, &r, &acc, G);
+            if k % 5 == 0 && t > latency {
+                let fix = MocapFix {
+                    t_meas: t - latency,
+                    position: Vec3::new(1.0 * (t - latency), 0.3, 1.0),
+                };
+                f.correct(&fix).unwrap();
+            }
+            if k == 1000 {
+                errs = [f.xy()[0] - t, f.xy()[1] - 0.3];
+            }
+        }
+        assert!(errs[0].abs() < 0.01 && errs[1].abs() < 0.01, "{errs:?}");
+        // without the compensation (the delayed pose taken as current) x lags by v * latency
+        let wide = PositionFilterConfig {
+            gate_sigmas: 1e3,
+            ..Default::default()
+        };
+        let mut g = PositionFilter::new(wide).unwrap();
+        g.start(0.0, [0.0, 0.0], 0.5);
+        g.axes[0].x[1] = 1.0;
+        let mut lag = 0.0;
+        for k in 1..=1000 {
+            let t = k as f64 * dt;
+            g.predict(t, &r, &Vec3::new(0.0, 0.0, G), G);
+            if k % 5 == 0 && t > latency {
+                g.correct(&MocapFix {
+                    t_meas: t,
+                    position: Vec3::new(t - latency, 0.3, 1.0),
+                })
+                .unwrap();
+            }
+            lag = g.xy()[0] - t;
+        }
+        assert!(lag < -0.03, "uncompensated lag {lag}");
+        // too old, non-finite, outlier
+        let now = 10.0;
+        assert!(matches!(
+            f.correct(&MocapFix {
+                t_meas: now - 5.0,
+                position: Vec3::zeros()
+            }),
+            Err(FixRejected::TooOld { .. })
+        ));
+        assert_eq!(
+            f.correct(&MocapFix {
+                t_meas: now,
+                position: Vec3::new(f64::NAN, 0.0, 0.0)
+            }),
+            Err(FixRejected::Invalid("mocap pose"))
+        );
+        assert!(matches!(
+            f.correct(&MocapFix {
+                t_meas: now,
+                position: Vec3::new(now + 50.0, 0.3, 1.0)
+            }),
+            Err(FixRejected::Outlier { .. })
+        ));
+        assert!(f.fix_age(now).unwrap() < 0.1);
+    }
+
+    #[test]
+    fn flow_compensation_removes_rotation() {
+        // pitching at 0.5 rad/s over still ground: the flow is the rotation alone
+        let gyro = Vec3::new(0.0, 0.5, 0.0);
+        assert_eq!(flow_body_velocity([0.0, 0.5], &gyro, 2.0), [0.0, 0.0]);
+        // moving forward at 1 m/s at 2 m: flow about y of 0.5 rad/s
+        assert_eq!(
+            flow_body_velocity([0.0, 0.5], &Vec3::zeros(), 2.0),
+            [1.0, 0.0]
+        );
+        // moving left at 1 m/s: flow about x of -0.5 rad/s
+        assert_eq!(
+            flow_body_velocity([-0.5, 0.0], &Vec3::zeros(), 2.0),
+            [0.0, 1.0]
+        );
+    }
+
+    #[test]
+    fn config_and_starting_are_checked() {
+        let mut c = PositionFilterConfig::default();
+        c.flow_sigma = f64::NAN;
+        assert_eq!(PositionFilter::new(c).unwrap_err().field, "flow_sigma");
+        let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+        assert_eq!(
+            f.correct(&ZeroVelocity { t: 0.0 }),
+            Err(FixRejected::NotStarted)
+        );
+        assert!(!f.predict(0.1, &Mat3::identity(), &Vec3::zeros(), G));
+        f.start(0.0, [1.0, 2.0], 0.01);
+        assert!(!f.predict(0.01, &Mat3::identity(), &Vec3::new(f64::NAN, 0.0, 0.0), G));
+        assert!(f.predict(0.01, &Mat3::identity(), &Vec3::new(0.0, 0.0, G), G));
+        assert_eq!(f.xy(), [1.0, 2.0]);
+        f.correct(&ZeroVelocity { t: 0.01 }).unwrap();
+    }
+}
