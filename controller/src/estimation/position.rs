@@ -653,8 +653,10 @@ mod tests {
 
     #[test]
     fn config_and_starting_are_checked() {
-        let mut c = PositionFilterConfig::default();
-        c.flow_sigma = f64::NAN;
+        let c = PositionFilterConfig {
+            flow_sigma: f64::NAN,
+            ..Default::default()
+        };
         assert_eq!(PositionFilter::new(c).unwrap_err().field, "flow_sigma");
         let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
         assert_eq!(
