@@ -379,15 +379,15 @@ pub trait PositionFix {
 }
 
 /// (E5) Body velocity from a downward optical-flow sensor: the measured flow `flow` (rad/s,
-/// about body x and y, the sensor's convention: the image's angular rate, positive as the
-/// ground appears to rotate positively about that axis) less the body rates `gyro` (rad/s,
-/// bias-corrected), scaled by the range along the optical axis `range` (m):
-/// `v_bx = range (flow_y - omega_y)`, `v_by = -range (flow_x - omega_x)`.
-/// A vehicle moving forward at `v` over ground at distance `d` sees the ground turn about its
-/// y axis at `v / d`, and a vehicle pitching at `omega_y` sees the same flow without moving:
-/// that is the rotation the compensation removes.
+/// body FLU x and y: the rate of the rotation that would move the image the same way, so a
+/// pure rotation reads the gyro's `(omega_x, omega_y)` and a translation `v_b / range` with
+/// `flow = (omega_x + v_by / range, omega_y - v_bx / range)`; docs/position-sensors.md) less
+/// the body rates `gyro` (rad/s, bias-corrected, over the same interval), scaled by the
+/// range along the sensor axis `range` (m; the slant distance, the depth of the image
+/// centre, so the relation holds at any tilt over flat ground):
+/// `v_bx = -range (flow_y - omega_y)`, `v_by = range (flow_x - omega_x)`.
 pub fn flow_body_velocity(flow: [f64; 2], gyro: &Vec3, range: f64) -> [f64; 2] {
-    [range * (flow[1] - gyro.y), -range * (flow[0] - gyro.x)]
+    [-range * (flow[1] - gyro.y), range * (flow[0] - gyro.x)]
 }
 
 /// An optical-flow fix: the body-frame horizontal velocity of [`flow_body_velocity`] at
@@ -639,14 +639,14 @@ mod tests {
         // pitching at 0.5 rad/s over still ground: the flow is the rotation alone
         let gyro = Vec3::new(0.0, 0.5, 0.0);
         assert_eq!(flow_body_velocity([0.0, 0.5], &gyro, 2.0), [0.0, 0.0]);
-        // moving forward at 1 m/s at 2 m: flow about y of 0.5 rad/s
+        // moving forward at 1 m/s at 2 m: the ground turns backward, -0.5 rad/s about y
         assert_eq!(
-            flow_body_velocity([0.0, 0.5], &Vec3::zeros(), 2.0),
+            flow_body_velocity([0.0, -0.5], &Vec3::zeros(), 2.0),
             [1.0, 0.0]
         );
-        // moving left at 1 m/s: flow about x of -0.5 rad/s
+        // moving left at 1 m/s: +0.5 rad/s about x
         assert_eq!(
-            flow_body_velocity([-0.5, 0.0], &Vec3::zeros(), 2.0),
+            flow_body_velocity([0.5, 0.0], &Vec3::zeros(), 2.0),
             [0.0, 1.0]
         );
     }
