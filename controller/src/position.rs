@@ -778,8 +778,10 @@ mod tests {
             h.update(0.0, Some(f64::NAN), 0.0, 0.0),
             FailsafeState::Descending { .. }
         ));
-        let mut c = FailsafeConfig::default();
-        c.descent_rate = 0.0;
+        let c = FailsafeConfig {
+            descent_rate: 0.0,
+            ..Default::default()
+        };
         assert_eq!(c.validate().unwrap_err().field, "descent_rate");
     }
 }
