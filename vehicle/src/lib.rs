@@ -5,6 +5,8 @@
 //! | [`dynamics`] | rigid-body dynamics (eqs. 4-7), RKMK4 on SO(3), actuator models, ground contact |
 //! | [`sensors`] | seeded LSM9DS1-like IMU model (noise, bias, lever arm, hard and soft iron) |
 //! | [`profile`] | the realistic vehicle profile: datasheet IMU errors, latency, jitter, rotor drag, motor lag, AX-12A servos |
+//! | [`flow`] | seeded optical-flow + range module (MSP v2 sensor class): flow with rotation, quantised counts, quality, range |
+//! | [`mocap`] | seeded motion capture: latency and jitter, pose noise, dropout bursts |
 //! | [`rng`] | the seeded random source (xoshiro256**), bit-identical on every target |
 //!
 //! The simulator (`bicopter-sim`), the plant FMU and the drone's SIL use this crate; the
@@ -13,6 +15,8 @@
 #![warn(missing_docs)]
 
 pub mod dynamics;
+pub mod flow;
+pub mod mocap;
 pub mod profile;
 pub mod rng;
 pub mod sensors;
