@@ -1,0 +1,851 @@
+#![forbid(unsafe_code)]
+
+//! MSP v2 over UART, as optical-flow + range modules (MicoAir MTF-01, Matek 3901-L0X) speak it
+//! to INAV/Betaflight (docs/position-sensors.md has the facts and their sources).
+//!
+//! Frame: `'$' 'X' dir flags function_lo function_hi size_lo size_hi payload[size] crc`, with
+//! `dir` one of `'<'` (to the flight controller; what the sensors send), `'>'` (reply) or `'!'`
+//! (error reply), and `crc` the CRC-8/DVB-S2 (poly 0xD5, init 0, no reflection, no final XOR)
+//! of `flags .. payload`. All multi-byte fields are little endian.
+//!
+//! The sensors send two functions:
+//! - `MSP2_SENSOR_RANGEFINDER` (0x1F01): `quality u8, distance_mm i32` (negative: out of range);
+//! - `MSP2_SENSOR_OPTIC_FLOW` (0x1F02): `quality u8, motion_x i32, motion_y i32`.
+//!
+//! [`Parser`] resynchronises on `$X`, rejects payloads above [`MAX_PAYLOAD`] and bad CRCs,
+//! counts both, and is linear in the bytes fed. [`flow_rates_body`] turns the raw motion into
+//! body angular flow rates as INAV does, [`body_velocity_from_flow`] inverts the flow model
+//! to a body velocity.
+
+use controller::so3::Vec3;
+
+/// MSP2_SENSOR_RANGEFINDER (INAV `msp_protocol_v2_sensor.h`).
+pub const MSP2_SENSOR_RANGEFINDER: u16 = 0x1F01;
+/// MSP2_SENSOR_OPTIC_FLOW (INAV `msp_protocol_v2_sensor.h`).
+pub const MSP2_SENSOR_OPTIC_FLOW: u16 = 0x1F02;
+/// Largest payload accepted. The sensor payloads are 5 and 9 bytes; 255 is the size above
+/// which INAV switches MSP v1 to jumbo frames (`JUMBO_FRAME_SIZE_LIMIT` in `msp_serial.c`).
+/// A frame announcing more is rejected as a false header and the parser resynchronises.
+pub const MAX_PAYLOAD: usize = 255;
+/// Bytes around the payload: `$ X dir flags fn fn size size` and the CRC.
+pub const OVERHEAD: usize = 9;
+/// INAV's default `opflow_scale` (raw motion counts per degree of flow), `sensors/opflow.c`.
+pub const INAV_DEFAULT_OPFLOW_SCALE: f64 = 10.5;
+
+const CRC_TABLE: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut c = i as u8;
+        let mut k = 0;
+        while k < 8 {
+            c = if c & 0x80 != 0 {
+                (c << 1) ^ 0xD5
+            } else {
+                c << 1
+            };
+            k += 1;
+        }
+        t[i] = c;
+        i += 1;
+    }
+    t
+};
+
+/// One step of CRC-8/DVB-S2 (poly 0xD5), bit by bit as INAV's `crc8_dvb_s2` (`common/crc.c`).
+pub fn crc8_dvb_s2(crc: u8, byte: u8) -> u8 {
+    let mut c = crc ^ byte;
+    for _ in 0..8 {
+        c = if c & 0x80 != 0 {
+            (c << 1) ^ 0xD5
+        } else {
+            c << 1
+        };
+    }
+    c
+}
+
+/// CRC-8/DVB-S2 of a slice from 0 (table driven; equal to folding [`crc8_dvb_s2`]).
+pub fn crc8_dvb_s2_slice(data: &[u8]) -> u8 {
+    data.iter().fold(0u8, |c, &b| CRC_TABLE[(c ^ b) as usize])
+}
+
+/// The third header byte.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// `'<'`: to the flight controller (requests and sensor pushes).
+    ToFc,
+    /// `'>'`: from the flight controller (replies).
+    FromFc,
+    /// `'!'`: an error reply.
+    Error,
+}
+
+impl Direction {
+    /// The byte on the wire.
+    pub fn byte(self) -> u8 {
+        match self {
+            Direction::ToFc => b'<',
+            Direction::FromFc => b'>',
+            Direction::Error => b'!',
+        }
+    }
+
+    fn from_byte(b: u8) -> Option<Self> {
+        match b {
+            b'<' => Some(Direction::ToFc),
+            b'>' => Some(Direction::FromFc),
+            b'!' => Some(Direction::Error),
+            _ => None,
+        }
+    }
+}
+
+/// One MSP v2 frame.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Frame {
+    /// Direction byte.
+    pub direction: Direction,
+    /// Flags (INAV: bit 0 `MSP_FLAG_DONT_REPLY`).
+    pub flags: u8,
+    /// Function code.
+    pub function: u16,
+    /// Payload (at most [`MAX_PAYLOAD`] bytes).
+    pub payload: Vec<u8>,
+}
+
+/// Why a frame or a message cannot be encoded or decoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MspError {
+    /// The payload is longer than [`MAX_PAYLOAD`].
+    PayloadTooLong {
+        /// Its length.
+        len: usize,
+    },
+    /// The payload length does not match the function's layout.
+    WrongLength {
+        /// The function.
+        function: u16,
+        /// Bytes the layout has.
+        expected: usize,
+        /// Bytes received.
+        got: usize,
+    },
+    /// A function this module does not decode.
+    UnknownFunction(u16),
+}
+
+impl core::fmt::Display for MspError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            MspError::PayloadTooLong { len } => {
+                write!(f, "MSP payload of {len} bytes exceeds {MAX_PAYLOAD}")
+            }
+            MspError::WrongLength {
+                function,
+                expected,
+                got,
+            } => write!(
+                f,
+                "MSP function {function:#06x}: payload of {got} bytes, its layout has {expected}"
+            ),
+            MspError::UnknownFunction(fun) => write!(f, "unknown MSP function {fun:#06x}"),
+        }
+    }
+}
+
+impl std::error::Error for MspError {}
+
+impl Frame {
+    /// A sensor push (`'<'`, flags 0).
+    pub fn to_fc(function: u16, payload: Vec<u8>) -> Self {
+        Self {
+            direction: Direction::ToFc,
+            flags: 0,
+            function,
+            payload,
+        }
+    }
+
+    /// The bytes on the wire.
+    pub fn encode(&self) -> Result<Vec<u8>, MspError> {
+        let n = self.payload.len();
+        if n > MAX_PAYLOAD {
+            return Err(MspError::PayloadTooLong { len: n });
+        }
+        let mut b = Vec::with_capacity(n + OVERHEAD);
+        b.extend_from_slice(&[b'$', b'X', self.direction.byte(), self.flags]);
+        b.extend_from_slice(&self.function.to_le_bytes());
+        b.extend_from_slice(&(n as u16).to_le_bytes());
+        b.extend_from_slice(&self.payload);
+        b.push(crc8_dvb_s2_slice(&b[3..]));
+        Ok(b)
+    }
+
+    /// The typed message, or why not.
+    pub fn decode(&self) -> Result<Message, MspError> {
+        let p = &self.payload;
+        let need = |expected: usize| {
+            if p.len() == expected {
+                Ok(())
+            } else {
+                Err(MspError::WrongLength {
+                    function: self.function,
+                    expected,
+                    got: p.len(),
+                })
+            }
+        };
+        let i32_at = |i: usize| i32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
+        match self.function {
+            MSP2_SENSOR_RANGEFINDER => {
+                need(5)?;
+                Ok(Message::Rangefinder(Rangefinder {
+                    quality: p[0],
+                    distance_mm: i32_at(1),
+                }))
+            }
+            MSP2_SENSOR_OPTIC_FLOW => {
+                need(9)?;
+                Ok(Message::OpticalFlow(OpticalFlow {
+                    quality: p[0],
+                    motion_x: i32_at(1),
+                    motion_y: i32_at(5),
+                }))
+            }
+            f => Err(MspError::UnknownFunction(f)),
+        }
+    }
+}
+
+/// The messages decoded here.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Message {
+    /// MSP2_SENSOR_RANGEFINDER.
+    Rangefinder(Rangefinder),
+    /// MSP2_SENSOR_OPTIC_FLOW.
+    OpticalFlow(OpticalFlow),
+}
+
+/// MSP2_SENSOR_RANGEFINDER payload (INAV `mspSensorRangefinderDataMessage_t`, packed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rangefinder {
+    /// Quality, 0..=255.
+    pub quality: u8,
+    /// Distance along the sensor axis (mm); negative when out of range.
+    pub distance_mm: i32,
+}
+
+/// Why a range reading is not a distance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RangeInvalid {
+    /// Quality 0.
+    ZeroQuality,
+    /// Distance `<= 0` (INAV maps it to `RANGEFINDER_OUT_OF_RANGE`).
+    OutOfRange,
+}
+
+impl Rangefinder {
+    /// The 5-byte payload.
+    pub fn payload(&self) -> [u8; 5] {
+        let mut b = [0u8; 5];
+        b[0] = self.quality;
+        b[1..5].copy_from_slice(&self.distance_mm.to_le_bytes());
+        b
+    }
+
+    /// The frame a sensor sends.
+    pub fn frame(&self) -> Frame {
+        Frame::to_fc(MSP2_SENSOR_RANGEFINDER, self.payload().to_vec())
+    }
+
+    /// Distance in metres, or why the reading is invalid: quality 0, or distance `<= 0`.
+    pub fn distance_m(&self) -> Result<f64, RangeInvalid> {
+        if self.quality == 0 {
+            Err(RangeInvalid::ZeroQuality)
+        } else if self.distance_mm <= 0 {
+            Err(RangeInvalid::OutOfRange)
+        } else {
+            Ok(self.distance_mm as f64 * 1e-3)
+        }
+    }
+}
+
+/// MSP2_SENSOR_OPTIC_FLOW payload (INAV `mspSensorOpflowDataMessage_t`, packed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OpticalFlow {
+    /// Quality, 0..=255 (INAV uses `quality * 100 / 255` percent).
+    pub quality: u8,
+    /// Raw motion accumulated since the previous frame, sensor x (counts).
+    pub motion_x: i32,
+    /// Raw motion accumulated since the previous frame, sensor y (counts).
+    pub motion_y: i32,
+}
+
+impl OpticalFlow {
+    /// The 9-byte payload.
+    pub fn payload(&self) -> [u8; 9] {
+        let mut b = [0u8; 9];
+        b[0] = self.quality;
+        b[1..5].copy_from_slice(&self.motion_x.to_le_bytes());
+        b[5..9].copy_from_slice(&self.motion_y.to_le_bytes());
+        b
+    }
+
+    /// The frame a sensor sends.
+    pub fn frame(&self) -> Frame {
+        Frame::to_fc(MSP2_SENSOR_OPTIC_FLOW, self.payload().to_vec())
+    }
+
+    /// Quality in percent as INAV computes it (`quality * 100 / 255`, integer).
+    pub fn quality_percent(&self) -> u8 {
+        (self.quality as u32 * 100 / 255) as u8
+    }
+}
+
+/// Why flow cannot be converted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FlowInvalid {
+    /// The interval is not finite and positive.
+    BadInterval(f64),
+    /// The scale is not finite and positive.
+    BadScale(f64),
+}
+
+/// Body-frame angular flow rates (rad/s, about body x and y of this project's FLU frame) from
+/// one frame's raw motion, as INAV computes them (`sensors/opflow.c`) with its default
+/// alignment `CW0_DEG_FLIP` (`x -> -x`, `y -> y`):
+/// `rate = deg_to_rad(aligned_motion / dt / counts_per_deg)`.
+///
+/// `dt_s` is the interval the motion was accumulated over (INAV: the time between two
+/// received frames), `counts_per_deg` INAV's `opflow_scale` ([`INAV_DEFAULT_OPFLOW_SCALE`]).
+///
+/// Convention (docs/position-sensors.md): the rates are those of a rotation that would
+/// move the image as the ground moves, so a pure body rotation gives `rate = (p, q)` and a
+/// translation at body velocity `v` over ground at range `r` along the sensor axis gives
+/// `(v_y / r, -v_x / r)`; INAV's position estimator inverts exactly this.
+pub fn flow_rates_body(
+    flow: &OpticalFlow,
+    dt_s: f64,
+    counts_per_deg: f64,
+) -> Result<[f64; 2], FlowInvalid> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(FlowInvalid::BadInterval(dt_s));
+    }
+    if !(counts_per_deg.is_finite() && counts_per_deg > 0.0) {
+        return Err(FlowInvalid::BadScale(counts_per_deg));
+    }
+    let k = (1.0 / dt_s / counts_per_deg).to_radians();
+    Ok([-(flow.motion_x as f64) * k, flow.motion_y as f64 * k])
+}
+
+/// The raw motion counts (`motion_x`, `motion_y`) a sensor reports for body flow rates
+/// `rate` (rad/s) over `dt_s`: the inverse of [`flow_rates_body`], rounded to the nearest
+/// count (saturating; a non-finite rate gives 0).
+pub fn flow_counts(rate: [f64; 2], dt_s: f64, counts_per_deg: f64) -> [i32; 2] {
+    let c = |r: f64| (r.to_degrees() * dt_s * counts_per_deg).round() as i32;
+    [-c(rate[0]), c(rate[1])]
+}
+
+/// Body velocity (m/s, FLU x and y) from flow rates (rad/s, [`flow_rates_body`]), the
+/// gyro's body rates averaged over the same interval (rad/s, FLU) and the range along the
+/// sensor axis (m): `v_x = -(rate_y - omega_y) r`, `v_y = (rate_x - omega_x) r`, INAV's
+/// `estimationCalculateCorrection_XY_FLOW` with this project's frame. The range is the slant
+/// distance the down-looking rangefinder measures, which is the depth of the point at the
+/// image centre, so the relation holds at any tilt for flat ground.
+pub fn body_velocity_from_flow(rate: [f64; 2], gyro: Vec3, range_m: f64) -> [f64; 2] {
+    [
+        -(rate[1] - gyro[1]) * range_m,
+        (rate[0] - gyro[0]) * range_m,
+    ]
+}
+
+/// INAV's hysteresis on the flow quality (`sensors/opflow.c`): flow becomes valid when the
+/// quality reaches 35 %, invalid again when it drops to 10 %.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FlowQualityGate {
+    valid: bool,
+}
+
+impl FlowQualityGate {
+    /// Valid from this percentage up.
+    pub const HIGH_PERCENT: u8 = 35;
+    /// Invalid from this percentage down.
+    pub const LOW_PERCENT: u8 = 10;
+
+    /// Feeds one frame's quality; returns whether the flow is valid now.
+    pub fn update(&mut self, flow: &OpticalFlow) -> bool {
+        let q = flow.quality_percent();
+        if self.valid {
+            self.valid = q > Self::LOW_PERCENT;
+        } else {
+            self.valid = q >= Self::HIGH_PERCENT;
+        }
+        self.valid
+    }
+}
+
+/// The bytes a flow + range module sends for one simulated reading: the optical-flow frame
+/// then the rangefinder frame (both `'<'`, flags 0).
+pub fn msp_frames(reading: &vehicle::flow::FlowReading) -> Vec<u8> {
+    let mut b = OpticalFlow {
+        quality: reading.flow_quality,
+        motion_x: reading.motion_x,
+        motion_y: reading.motion_y,
+    }
+    .frame()
+    .encode()
+    .unwrap_or_default();
+    b.extend(
+        Rangefinder {
+            quality: reading.range_quality,
+            distance_mm: reading.distance_mm,
+        }
+        .frame()
+        .encode()
+        .unwrap_or_default(),
+    );
+    b
+}
+
+/// Incremental MSP v2 parser. It walks a cursor over its buffer and drops the consumed prefix
+/// once per [`Parser::feed`]; what is left then is shorter than the largest frame, so at most
+/// `MAX_PAYLOAD + OVERHEAD` bytes are moved per call. A candidate header that turns out false
+/// (bad direction, oversize, bad CRC) costs one byte of progress plus its CRC, so the work is
+/// at most `(MAX_PAYLOAD + OVERHEAD)` per byte fed, whatever the input ([`Parser::work`]).
+#[derive(Default, Debug)]
+pub struct Parser {
+    buf: Vec<u8>,
+    /// Frames with a bad CRC.
+    pub bad_crc: u64,
+    /// Headers announcing a payload above [`MAX_PAYLOAD`].
+    pub oversize: u64,
+    /// Bytes skipped while resynchronising.
+    pub skipped: u64,
+    moved: u64,
+    work: u64,
+}
+
+impl Parser {
+    /// Feeds bytes; appends the complete frames with a good CRC to `out`.
+    pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Frame>) {
+        self.buf.extend_from_slice(bytes);
+        let mut head = 0usize;
+        loop {
+            let b = &self.buf[head..];
+            // find "$X"; keep a trailing '$'
+            let Some(start) = b.windows(2).position(|w| w == b"$X") else {
+                let keep = usize::from(b.last() == Some(&b'$'));
+                self.work += b.len() as u64;
+                self.skipped += (b.len() - keep) as u64;
+                head += b.len() - keep;
+                break;
+            };
+            self.work += start as u64 + 1;
+            self.skipped += start as u64;
+            head += start;
+            let b = &self.buf[head..];
+            if b.len() < 8 {
+                break;
+            }
+            let Some(direction) = Direction::from_byte(b[2]) else {
+                self.skipped += 1;
+                head += 1;
+                continue;
+            };
+            let size = u16::from_le_bytes([b[6], b[7]]) as usize;
+            if size > MAX_PAYLOAD {
+                self.oversize += 1;
+                self.skipped += 1;
+                head += 1;
+                continue;
+            }
+            if b.len() < size + OVERHEAD {
+                break;
+            }
+            self.work += (size + 5) as u64;
+            let crc = crc8_dvb_s2_slice(&b[3..8 + size]);
+            if crc != b[8 + size] {
+                self.bad_crc += 1;
+                self.skipped += 1;
+                head += 1;
+                continue;
+            }
+            out.push(Frame {
+                direction,
+                flags: b[3],
+                function: u16::from_le_bytes([b[4], b[5]]),
+                payload: b[8..8 + size].to_vec(),
+            });
+            head += size + OVERHEAD;
+        }
+        self.moved += (self.buf.len() - head) as u64;
+        self.buf.drain(..head);
+    }
+
+    /// Bytes moved inside the buffer so far (at most `MAX_PAYLOAD + OVERHEAD` per `feed`).
+    pub fn moved(&self) -> u64 {
+        self.moved
+    }
+
+    /// Bytes examined so far (scanned or checksummed): a work counter, at most
+    /// `MAX_PAYLOAD + OVERHEAD` per byte fed.
+    pub fn work(&self) -> u64 {
+        self.work
+    }
+
+    /// Bytes held waiting for the rest of a frame (less than `MAX_PAYLOAD + OVERHEAD`).
+    pub fn pending(&self) -> usize {
+        self.buf.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crc8_dvb_s2_known_vectors() {
+        // By hand from the polynomial: 0x01 shifts left 8 times; the top bit is set after 7
+        // shifts (0x80), so the 8th step gives (0x80 << 1) ^ 0xD5 = 0xD5.
+        assert_eq!(crc8_dvb_s2(0, 0x01), 0xD5);
+        assert_eq!(crc8_dvb_s2(0, 0x00), 0x00);
+        // 0x80: first step (0x80 << 1) ^ 0xD5 = 0xD5 = 1101_0101, then 7 more steps:
+        // 0xD5 -> 0x7F (0xAA ^ 0xD5), 0x7F -> 0xFE, 0xFE -> 0x29 (0xFC ^ 0xD5), 0x29 -> 0x52,
+        // 0x52 -> 0xA4, 0xA4 -> 0x9D (0x48 ^ 0xD5), 0x9D -> 0xEF (0x3A ^ 0xD5).
+        assert_eq!(crc8_dvb_s2(0, 0x80), 0xEF);
+        // CRC-8/DVB-S2 catalogue check value (reveng): CRC of "123456789" = 0xBC.
+        assert_eq!(crc8_dvb_s2_slice(b"123456789"), 0xBC);
+        let bitwise = b"123456789".iter().fold(0, |c, &x| crc8_dvb_s2(c, x));
+        assert_eq!(bitwise, 0xBC);
+        for i in 0..=255u8 {
+            assert_eq!(
+                crc8_dvb_s2_slice(&[0x5A, i]),
+                crc8_dvb_s2(crc8_dvb_s2(0, 0x5A), i)
+            );
+        }
+    }
+
+    /// The two sample frames of INAV's wiki page "MSP V2" (section "Sample Message"):
+    /// MSP_IDENT as a v2 request, and the "Hello flying world" reply (function 0x4242, flags
+    /// 0xA5, 18-byte payload).
+    #[test]
+    fn frames_match_the_inav_wiki_samples() {
+        let ident = [0x24, 0x58, 0x3c, 0x00, 0x64, 0x00, 0x00, 0x00, 0x8f];
+        assert_eq!(Frame::to_fc(0x0064, vec![]).encode().unwrap(), ident);
+        let hello = Frame {
+            direction: Direction::FromFc,
+            flags: 0xA5,
+            function: 0x4242,
+            payload: b"Hello flying world".to_vec(),
+        };
+        let mut want = vec![0x24, 0x58, 0x3e, 0xa5, 0x42, 0x42, 0x12, 0x00];
+        want.extend_from_slice(b"Hello flying world");
+        want.push(0x82);
+        assert_eq!(hello.encode().unwrap(), want);
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        p.feed(&[&ident[..], &want[..]].concat(), &mut out);
+        assert_eq!(out, vec![Frame::to_fc(0x0064, vec![]), hello]);
+    }
+
+    /// Exact bytes of the two sensor frames.
+    #[test]
+    fn sensor_frames_encode_to_exact_bytes_and_decode_back() {
+        let r = Rangefinder {
+            quality: 255,
+            distance_mm: 1234,
+        };
+        let b = r.frame().encode().unwrap();
+        let body = [0x00, 0x01, 0x1F, 0x05, 0x00, 0xFF, 0xD2, 0x04, 0x00, 0x00];
+        let crc = body.iter().fold(0, |c, &x| crc8_dvb_s2(c, x));
+        let mut want = vec![0x24, 0x58, 0x3C];
+        want.extend_from_slice(&body);
+        want.push(crc);
+        assert_eq!(b, want);
+        let f = OpticalFlow {
+            quality: 200,
+            motion_x: -3,
+            motion_y: 70000,
+        };
+        let b2 = f.frame().encode().unwrap();
+        let body2 = [
+            0x00, 0x02, 0x1F, 0x09, 0x00, 0xC8, 0xFD, 0xFF, 0xFF, 0xFF, 0x70, 0x11, 0x01, 0x00,
+        ];
+        let crc2 = body2.iter().fold(0, |c, &x| crc8_dvb_s2(c, x));
+        let mut want2 = vec![0x24, 0x58, 0x3C];
+        want2.extend_from_slice(&body2);
+        want2.push(crc2);
+        assert_eq!(b2, want2);
+
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        p.feed(&[b.clone(), b2.clone()].concat(), &mut out);
+        assert_eq!(out.len(), 2);
+        assert_eq!(out[0].decode(), Ok(Message::Rangefinder(r)));
+        assert_eq!(out[1].decode(), Ok(Message::OpticalFlow(f)));
+        assert_eq!(r.distance_m(), Ok(1.234));
+        assert_eq!(
+            Rangefinder {
+                quality: 0,
+                distance_mm: 500
+            }
+            .distance_m(),
+            Err(RangeInvalid::ZeroQuality)
+        );
+        assert_eq!(
+            Rangefinder {
+                quality: 255,
+                distance_mm: -1
+            }
+            .distance_m(),
+            Err(RangeInvalid::OutOfRange)
+        );
+        assert_eq!(f.quality_percent(), 78);
+    }
+
+    #[test]
+    fn decode_errors_name_the_problem() {
+        let short = Frame::to_fc(MSP2_SENSOR_OPTIC_FLOW, vec![1, 2, 3]);
+        assert_eq!(
+            short.decode(),
+            Err(MspError::WrongLength {
+                function: MSP2_SENSOR_OPTIC_FLOW,
+                expected: 9,
+                got: 3
+            })
+        );
+        let msg = short.decode().unwrap_err().to_string();
+        assert!(
+            msg.contains("0x1f02") && msg.contains('9') && msg.contains('3'),
+            "{msg}"
+        );
+        assert_eq!(
+            Frame::to_fc(MSP2_SENSOR_RANGEFINDER, vec![0; 9]).decode(),
+            Err(MspError::WrongLength {
+                function: MSP2_SENSOR_RANGEFINDER,
+                expected: 5,
+                got: 9
+            })
+        );
+        assert_eq!(
+            Frame::to_fc(0x1F03, vec![]).decode(),
+            Err(MspError::UnknownFunction(0x1F03))
+        );
+        assert_eq!(
+            Frame::to_fc(1, vec![0; 256]).encode(),
+            Err(MspError::PayloadTooLong { len: 256 })
+        );
+        assert!(Frame::to_fc(1, vec![0; 255]).encode().is_ok());
+    }
+
+    #[test]
+    fn garbage_truncation_bad_crc_and_oversize_then_resync() {
+        let good = OpticalFlow {
+            quality: 255,
+            motion_x: 5,
+            motion_y: -7,
+        }
+        .frame()
+        .encode()
+        .unwrap();
+        let range = Rangefinder {
+            quality: 100,
+            distance_mm: 800,
+        }
+        .frame()
+        .encode()
+        .unwrap();
+        let mut bad = good.clone();
+        bad[10] ^= 0x01; // payload bit flip
+                         // oversize header: $X< flags, function, size 0x0100 = 256
+        let oversize = [b'$', b'X', b'<', 0, 0x02, 0x1F, 0x00, 0x01, 0xAA];
+        let mut stream = vec![0x00, b'$', 0x13, b'$', b'X', b'?'];
+        stream.extend_from_slice(&bad);
+        stream.extend_from_slice(&oversize);
+        stream.extend_from_slice(&good[..7]); // truncated, then a good frame
+        stream.extend_from_slice(&range);
+        stream.extend_from_slice(&[0xFF, 0x24]);
+        stream.extend_from_slice(&good);
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        p.feed(&stream, &mut out);
+        let msgs: Vec<_> = out.iter().map(|f| f.decode().unwrap()).collect();
+        assert_eq!(msgs.len(), 2, "{msgs:?}");
+        assert!(matches!(msgs[0], Message::Rangefinder(r) if r.distance_mm == 800));
+        assert!(matches!(msgs[1], Message::OpticalFlow(f) if f.motion_y == -7));
+        assert!(p.bad_crc >= 1, "bad crc {}", p.bad_crc);
+        // the oversize header, and the truncated frame whose size field runs into the next
+        // frame's '$' (size 0x2409)
+        assert_eq!(p.oversize, 2);
+        assert!(p.skipped > 0);
+        assert_eq!(p.pending(), 0);
+        // byte by byte delivery of one frame
+        let mut out = Vec::new();
+        for &x in &good {
+            p.feed(&[x], &mut out);
+        }
+        assert_eq!(out.len(), 1);
+        // a frame cut at the end waits for its tail
+        let mut out = Vec::new();
+        p.feed(&good[..12], &mut out);
+        assert!(out.is_empty() && p.pending() == 12);
+        p.feed(&good[12..], &mut out);
+        assert_eq!(out.len(), 1);
+    }
+
+    /// A 1 MB feed of adversarial garbage (runs of `$X<` headers with large sizes and
+    /// near-valid frames) between good frames: no frame lost, bounded moves and work.
+    #[test]
+    fn a_megabyte_feed_is_linear_and_loses_no_frame() {
+        let good = OpticalFlow {
+            quality: 255,
+            motion_x: 1,
+            motion_y: 2,
+        }
+        .frame()
+        .encode()
+        .unwrap();
+        let mut feed = Vec::new();
+        let mut frames = 0;
+        let mut k = 0u32;
+        while feed.len() < 1 << 20 {
+            for _ in 0..20 {
+                feed.extend_from_slice(b"$X<");
+                feed.push(k as u8);
+            }
+            feed.extend_from_slice(&[b'$'; 50]);
+            feed.extend_from_slice(&[b'$', b'X', b'>', 0, 0, 0, 0xFF, 0xFF]); // oversize
+            feed.extend_from_slice(&good);
+            frames += 1;
+            k = k.wrapping_add(1);
+        }
+        let mut p = Parser::default();
+        let mut out = Vec::new();
+        p.feed(&feed, &mut out);
+        assert_eq!(out.len(), frames);
+        assert!(p.moved() <= (MAX_PAYLOAD + OVERHEAD) as u64);
+        let bound = (MAX_PAYLOAD + OVERHEAD) as u64 * feed.len() as u64;
+        assert!(p.work() <= bound, "work {}", p.work());
+        let mut q = Parser::default();
+        let mut out = Vec::new();
+        let mut calls = 0u64;
+        for c in feed.chunks(61) {
+            q.feed(c, &mut out);
+            calls += 1;
+        }
+        assert_eq!(out.len(), frames);
+        assert!(q.moved() <= (MAX_PAYLOAD + OVERHEAD) as u64 * calls);
+        // random bytes: work stays a small multiple of the input
+        let mut r = vehicle::rng::Rng::new(1);
+        let noise: Vec<u8> = (0..1 << 20).map(|_| r.next_u64() as u8).collect();
+        let mut z = Parser::default();
+        z.feed(&noise, &mut Vec::new());
+        assert!(z.work() <= 4 * noise.len() as u64, "work {}", z.work());
+    }
+
+    #[test]
+    fn flow_scaling_follows_inav() {
+        // 21 counts on y over 20 ms at 10.5 counts/deg: 2 deg / 0.02 s = 100 deg/s
+        let f = OpticalFlow {
+            quality: 255,
+            motion_x: 21,
+            motion_y: 21,
+        };
+        let r = flow_rates_body(&f, 0.02, INAV_DEFAULT_OPFLOW_SCALE).unwrap();
+        assert!((r[0] + 100f64.to_radians()).abs() < 1e-12);
+        assert!((r[1] - 100f64.to_radians()).abs() < 1e-12);
+        assert_eq!(flow_counts(r, 0.02, INAV_DEFAULT_OPFLOW_SCALE), [21, 21]);
+        assert_eq!(
+            flow_rates_body(&f, 0.0, 10.5),
+            Err(FlowInvalid::BadInterval(0.0))
+        );
+        assert!(matches!(
+            flow_rates_body(&f, 0.01, f64::NAN),
+            Err(FlowInvalid::BadScale(_))
+        ));
+        // pure rotation: compensated, no velocity; forward flight: -rate_y r = v_x
+        let v = body_velocity_from_flow([0.3, -0.2], Vec3::new(0.3, -0.2, 1.0), 2.0);
+        assert_eq!(v, [0.0, 0.0]);
+        let v = body_velocity_from_flow([0.0, -0.5], Vec3::zeros(), 2.0);
+        assert_eq!(v, [1.0, 0.0]);
+        let v = body_velocity_from_flow([0.25, 0.0], Vec3::zeros(), 2.0);
+        assert_eq!(v, [0.0, 0.5]);
+    }
+
+    #[test]
+    fn quality_gate_has_inav_hysteresis() {
+        let q = |quality| OpticalFlow {
+            quality,
+            motion_x: 0,
+            motion_y: 0,
+        };
+        let mut g = FlowQualityGate::default();
+        assert!(!g.update(&q(80))); // 31 %
+        assert!(g.update(&q(90))); // 35 %
+        assert!(g.update(&q(30))); // 11 %
+        assert!(!g.update(&q(28))); // 10 %
+        assert!(!g.update(&q(85))); // 33 %
+    }
+
+    /// vehicle flow model -> MSP bytes -> parser -> decode -> INAV scaling -> inverse: the
+    /// true body velocity comes back within the quantisation of one count, at several
+    /// attitudes and body rates (no noise).
+    #[test]
+    fn model_encode_decode_inverse_recovers_body_velocity() {
+        use controller::so3::{rot_x, rot_y, rot_z, Mat3};
+        use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
+        let cfg = FlowConfig::ideal();
+        let mut sensor = FlowSensor::new(cfg, 0).unwrap();
+        let dt_us = 10_000u32;
+        let dt = dt_us as f64 * 1e-6;
+        let attitudes: [Mat3; 5] = [
+            Mat3::identity(),
+            rot_x(0.3),
+            rot_y(-0.4),
+            rot_z(2.0) * rot_y(0.25) * rot_x(-0.2),
+            rot_z(-1.0) * rot_x(0.5),
+        ];
+        let mut checked = 0;
+        for (k, r) in attitudes.iter().enumerate() {
+            for omega in [
+                Vec3::zeros(),
+                Vec3::new(0.5, -0.3, 0.2),
+                Vec3::new(-1.2, 0.8, -0.5),
+            ] {
+                for v_world in [Vec3::new(0.8, -0.4, 0.1), Vec3::new(-0.3, 1.1, -0.2)] {
+                    let truth = FlowTruth {
+                        r: *r,
+                        omega,
+                        v_world,
+                        height_m: 1.0 + 0.3 * k as f64,
+                    };
+                    let reading = sensor.reading(0, dt_us, &truth);
+                    assert!(reading.flow_quality > 0, "{truth:?}");
+                    let bytes = msp_frames(&reading);
+                    let mut p = Parser::default();
+                    let mut frames = Vec::new();
+                    p.feed(&bytes, &mut frames);
+                    assert_eq!(frames.len(), 2);
+                    let (Ok(Message::OpticalFlow(f)), Ok(Message::Rangefinder(rf))) =
+                        (frames[0].decode(), frames[1].decode())
+                    else {
+                        panic!("{frames:?}")
+                    };
+                    let range = rf.distance_m().unwrap();
+                    let rate = flow_rates_body(&f, dt, cfg.counts_per_deg).unwrap();
+                    let v = body_velocity_from_flow(rate, omega, range);
+                    let v_true = r.transpose() * v_world;
+                    // half a count of flow times the range, plus the 0.5 mm range rounding
+                    let step = (0.5 / cfg.counts_per_deg / dt).to_radians();
+                    let rate_max = (v_true[0].hypot(v_true[1])) / range + omega.norm();
+                    let tol = step * range + 0.0005 * rate_max + 1e-9;
+                    assert!((v[0] - v_true[0]).abs() <= tol, "{v:?} {v_true:?} {tol}");
+                    assert!((v[1] - v_true[1]).abs() <= tol, "{v:?} {v_true:?} {tol}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 30);
+    }
+}
