@@ -5,6 +5,7 @@
 //! | [`tfmini`] | TFmini-S UART frames, resynchronising parser |
 //! | [`board`] | the flight-board link: framed messages with CRC-16 (docs/board-protocol.md) |
 //! | [`msp`] | MSP v2 frames of the optical-flow + range module, resynchronising parser, flow to body velocity |
+//! | [`mocap`] | motion capture over UDP: MAVLink ATT_POS_MOCAP / VISION_POSITION_ESTIMATE, NED to NWU |
 //! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes |
 //! | [`flight`] | the 50 Hz logic: estimator, control, allocation, arming and failsafes (no I/O) |
 //! | [`io`] | ports, the IMU sources (I2C or the SIL stream), the real-time loop and its log |
@@ -15,6 +16,7 @@ pub mod board;
 pub mod config;
 pub mod flight;
 pub mod io;
+pub mod mocap;
 pub mod msp;
 pub mod sil;
 pub mod tfmini;
