@@ -9,7 +9,10 @@ fuzz_target!(|data: &[u8]| {
     let st = decode_datagram(data, &mut out);
     assert!(st.frames as usize <= data.len() / 12);
     for p in out.into_iter().flatten() {
-        assert!(p.position.iter().all(|v| v.is_finite() && v.abs() <= MAX_POSITION_M));
+        assert!(p
+            .position
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= MAX_POSITION_M));
         if let Some(r) = p.attitude {
             let e = (r.transpose() * r - controller::so3::Mat3::identity()).norm();
             assert!(e < 1e-6, "not a rotation: {e}");
