@@ -727,6 +727,8 @@ mod tests {
         assert!(p.moved() <= (MAX_PAYLOAD + OVERHEAD) as u64);
         let bound = (MAX_PAYLOAD + OVERHEAD) as u64 * feed.len() as u64;
         assert!(p.work() <= bound, "work {}", p.work());
+        // measured: 1.01 bytes examined per byte (oversize headers are refused before any CRC)
+        assert!(p.work() <= 2 * feed.len() as u64, "work {}", p.work());
         let mut q = Parser::default();
         let mut out = Vec::new();
         let mut calls = 0u64;
@@ -741,7 +743,21 @@ mod tests {
         let noise: Vec<u8> = (0..1 << 20).map(|_| r.next_u64() as u8).collect();
         let mut z = Parser::default();
         z.feed(&noise, &mut Vec::new());
-        assert!(z.work() <= 4 * noise.len() as u64, "work {}", z.work());
+        assert!(z.work() <= 2 * noise.len() as u64, "work {}", z.work());
+        // the worst case: back-to-back 8-byte headers announcing 255 bytes, each one a CRC of
+        // 260 bytes that fails; still within the documented bound, and no frame invented
+        let mut worst = Vec::new();
+        while worst.len() < 1 << 17 {
+            worst.extend_from_slice(&[b'$', b'X', b'<', 0, 0, 0, 0xFF, 0x00]);
+        }
+        let mut w = Parser::default();
+        let mut out = Vec::new();
+        w.feed(&worst, &mut out);
+        assert!(out.is_empty());
+        let n = worst.len() as u64;
+        assert!(w.work() <= (MAX_PAYLOAD + OVERHEAD) as u64 * n);
+        assert!(w.work() >= 30 * n, "work {}", w.work()); // about 260 / 8 per byte
+        assert_eq!(w.bad_crc, n / 8 - 32); // the last 32 headers wait for their payload
     }
 
     #[test]
