@@ -413,6 +413,32 @@ mod tests {
         assert!((p.attitude.unwrap() - Mat3::identity()).norm() < 1e-12);
     }
 
+    /// Senders that fill the MAVLink 2 extension (ATT_POS_MOCAP `covariance[21]`, NaN when
+    /// unknown) send 120 payload bytes; the crate's dialect lacks the field, and the pose
+    /// still decodes (CRC_EXTRA does not cover extensions).
+    #[test]
+    fn att_pos_mocap_with_covariance_extension_decodes() {
+        let mut payload = Vec::new();
+        payload.extend_from_slice(&5u64.to_le_bytes());
+        for v in [1.0f32, 0.0, 0.0, 0.0, 0.25, 0.5, -2.0] {
+            payload.extend_from_slice(&v.to_le_bytes());
+        }
+        for _ in 0..21 {
+            payload.extend_from_slice(&f32::NAN.to_le_bytes());
+        }
+        assert_eq!(payload.len(), 120);
+        let mut f = vec![0xFD, 120, 0, 0, 1, 1, 197, 138, 0, 0];
+        f.extend_from_slice(&payload);
+        let mut crc_in = f[1..].to_vec();
+        crc_in.push(109);
+        f.extend_from_slice(&x25(&crc_in).to_le_bytes());
+        let mut out = Vec::new();
+        let st = decode_datagram(&f, &mut out);
+        assert_eq!(st.frames, 1);
+        let p = out[0].unwrap();
+        assert_eq!((p.t_usec, p.position), (5, Vec3::new(0.25, -0.5, 2.0)));
+    }
+
     #[test]
     fn vision_exact_bytes_with_trailing_zero_truncation() {
         // MAVLink 2 drops trailing zero bytes of the payload: yaw 0 is cut
