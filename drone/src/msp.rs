@@ -353,11 +353,10 @@ pub fn flow_counts(rate: [f64; 2], dt_s: f64, counts_per_deg: f64) -> [i32; 2] {
 /// `estimationCalculateCorrection_XY_FLOW` with this project's frame. The range is the slant
 /// distance the down-looking rangefinder measures, which is the depth of the point at the
 /// image centre, so the relation holds at any tilt for flat ground.
+/// The mathematics is the controller's (`controller::estimation::position::flow_body_velocity`,
+/// eq. E5 of docs/position-control.md); this is its name on the sensor side.
 pub fn body_velocity_from_flow(rate: [f64; 2], gyro: Vec3, range_m: f64) -> [f64; 2] {
-    [
-        -(rate[1] - gyro[1]) * range_m,
-        (rate[0] - gyro[0]) * range_m,
-    ]
+    controller::estimation::position::flow_body_velocity(rate, &gyro, range_m)
 }
 
 /// INAV's hysteresis on the flow quality (`sensors/opflow.c`): flow becomes valid when the
