@@ -17,7 +17,8 @@ use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
 use controller::flat::{PositionReference, WaypointPath};
 use controller::params::Params;
-use controller::position::{FullState, PositionGains, PositionLaw};
+use controller::estimation::position::PositionFilterConfig;
+use controller::position::{FailsafeConfig, FullState, PositionGains, PositionLaw};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{log, Euler, Vec3};
 use serde::Serialize;
@@ -85,6 +86,47 @@ pub struct RealisticSetup {
     pub seed: u64,
     /// The estimator (gains, low-pass, calibration).
     pub estimator: EstimatorConfig,
+    /// Position estimation, for a scenario with position control.
+    pub position: PositionEstimation,
+}
+
+/// Which position source the realistic vehicle carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PositionSource {
+    /// A down-looking optical-flow + range module (MSP v2 class, `vehicle::flow`).
+    Flow,
+    /// Motion capture (`vehicle::mocap`).
+    Mocap,
+}
+
+/// The position source, its model, the filter and the failsafe of a realistic position run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionEstimation {
+    /// Which source.
+    pub source: PositionSource,
+    /// The flow module's model.
+    pub flow: vehicle::flow::FlowConfig,
+    /// The motion-capture model.
+    pub mocap: vehicle::mocap::MocapConfig,
+    /// The position filter.
+    pub filter: PositionFilterConfig,
+    /// The source-loss failsafe.
+    pub failsafe: FailsafeConfig,
+    /// Cut the source at this time of the reference (s): the failsafe test.
+    pub source_lost_at: Option<f64>,
+}
+
+impl Default for PositionEstimation {
+    fn default() -> Self {
+        Self {
+            source: PositionSource::Flow,
+            flow: Default::default(),
+            mocap: Default::default(),
+            filter: Default::default(),
+            failsafe: Default::default(),
+            source_lost_at: None,
+        }
+    }
 }
 
 impl RealisticSetup {
@@ -98,6 +140,7 @@ impl RealisticSetup {
                 k_b: 0.015,
                 ..Default::default()
             },
+            position: PositionEstimation::default(),
         }
     }
 }
@@ -306,6 +349,10 @@ pub struct PositionSample {
     pub integral: Vec3,
     /// Limits of (P12) that acted (`ForceLimit` bits).
     pub limit: u8,
+    /// With the realistic profile: the position filter's `[x, y, v_x, v_y]`.
+    pub estimate: Option<[f64; 4]>,
+    /// The failsafe: 0 tracking, 1 descending (source lost), 2 landed.
+    pub failsafe: u8,
 }
 
 /// The estimator's view at a control instant (realistic profile).
@@ -415,6 +462,26 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
         r.estimator
             .validate()
             .map_err(|e| anyhow::anyhow!("estimator: {e}"))?;
+        if scenario.position.is_some() {
+            let p = &r.position;
+            p.flow
+                .validate()
+                .map_err(|e| anyhow::anyhow!("flow sensor: {e}"))?;
+            p.mocap
+                .validate()
+                .map_err(|e| anyhow::anyhow!("motion capture: {e}"))?;
+            p.filter
+                .validate()
+                .map_err(|e| anyhow::anyhow!("position filter: {e}"))?;
+            p.failsafe
+                .validate()
+                .map_err(|e| anyhow::anyhow!("failsafe: {e}"))?;
+            if let Some(t) = p.source_lost_at {
+                if !(t.is_finite() && t >= 0.0) {
+                    bail!("source_lost_at = {t} must be finite and non-negative");
+                }
+            }
+        }
         let tilt = scenario.initial.r[(2, 2)].clamp(-1.0, 1.0).acos();
         if scenario.initial.xi.z > 0.0 || scenario.direct_wrench || tilt > 10f64.to_radians() {
             bail!(
@@ -488,6 +555,8 @@ pub fn run_ideal(
                     e_x: o.e_x,
                     integral: law.integral(),
                     limit: o.limit.0,
+                    estimate: None,
+                    failsafe: 0,
                 };
                 (o.desired, o.control, Some(ps))
             }
@@ -654,7 +723,7 @@ pub const ESTIMATE_COLUMNS: [&str; 11] = [
 
 /// The position columns of a position-control run, after the estimate columns if any:
 /// the reference, the law's position error, its integral and the (P12) limit bits.
-pub const POSITION_COLUMNS: [&str; 9] = [
+pub const POSITION_COLUMNS: [&str; 14] = [
     "x_d",
     "y_d",
     "e_x[1]",
@@ -664,6 +733,11 @@ pub const POSITION_COLUMNS: [&str; 9] = [
     "int_e_x[2]",
     "int_e_x[3]",
     "force_limit",
+    "x_hat",
+    "y_hat",
+    "v_x_hat",
+    "v_y_hat",
+    "failsafe",
 ];
 
 /// The CSV columns of a run log, in order (SI units, radians); with `estimate`, the
@@ -778,6 +852,9 @@ pub fn csv_row(s: &Sample) -> Vec<String> {
         x.extend(p.integral.iter());
         row.extend(x.iter().map(|v| v.to_string()));
         row.push(p.limit.to_string());
+        let e = p.estimate.unwrap_or([f64::NAN; 4]);
+        row.extend(e.iter().map(|v| v.to_string()));
+        row.push(p.failsafe.to_string());
     }
     row
 }

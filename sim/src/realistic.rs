@@ -1,14 +1,24 @@
 //! The realistic loop of [`crate::run`]: the flight binary's estimator (with its pre-arm
 //! calibration on the ground) feeds the law, on a unit of the realistic vehicle profile.
 
-use crate::{Accumulator, Estimated, RealisticSetup, Sample, Scenario, Summary};
+use crate::{
+    Accumulator, Estimated, PositionSample, PositionSource, RealisticSetup, Sample, Scenario,
+    Summary,
+};
 use anyhow::{bail, Context, Result};
 use controller::allocation::Actuators;
-use controller::control::{self, Measured};
+use controller::control::{self, ControlOutput, Measured};
 use controller::estimation::filter::ImuSample;
+use controller::estimation::position::{
+    flow_body_velocity, FlowFix, MocapFix, PositionFilter,
+};
 use controller::estimation::state::StateEstimator;
 use controller::params::Params;
-use controller::so3::Vec3;
+use controller::position::{Failsafe, FailsafeState, FullState, PositionLaw};
+use controller::reference::Desired;
+use controller::so3::{Euler, Vec3};
+use vehicle::flow::{FlowSensor, FlowTruth};
+use vehicle::mocap::{MocapModel, MocapSample};
 use vehicle::dynamics::{Disturbance, Input, Plant};
 use vehicle::profile::{DelayLine, Unit};
 use vehicle::sensors::{MagneticModel, Readings, SensorModel, Truth};
@@ -17,6 +27,12 @@ use vehicle::sensors::{MagneticModel, Readings, SensorModel, Truth};
 /// motors off), then the scenario's reference starts (its time counted from there). The IMU
 /// is read at 200 Hz and the lidar at 100 Hz, each released after its latency on that grid;
 /// tilt commands reach the servos after the bus delay, quantised with their deadband.
+///
+/// With position control the position filter starts at the take-off point when the
+/// estimator is ready, runs on every IMU sample and takes the source's fixes (the flow
+/// module at its rate, compensated with the estimator's bias-corrected gyro and scaled by
+/// its range; or motion capture after its latency); the failsafe lands the vehicle when the
+/// source falls silent.
 pub(crate) fn run(
     params: &Params,
     scenario: &Scenario,
@@ -53,6 +69,14 @@ pub(crate) fn run(
     let ground_limit = r.estimator.calibration.duration_s * 3.0 + 1.0;
     let mut t_start: Option<f64> = None;
     let mut acc = Accumulator::new(scenario);
+    let pe = r.position;
+    let mut law = scenario.position.as_ref().map(|m| PositionLaw::new(m.gains));
+    let mut pf = PositionFilter::new(pe.filter).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut flow = FlowSensor::new(pe.flow, r.seed ^ 0xF10F).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut mocap =
+        MocapModel::new(pe.mocap, r.seed ^ 0x30CA).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut arrived: Vec<MocapSample> = Vec::new();
+    let mut failsafe = Failsafe::new(pe.failsafe);
     let mut k: usize = 0;
     loop {
         let t = k as f64 * period;
@@ -72,25 +96,96 @@ pub(crate) fn run(
             );
         }
         let t_ref = t_start.map_or(0.0, |t0| t - t0);
-        let desired = scenario.trajectory.at(t_ref);
-        let out = match measured {
-            Some(m) => control::step(params, scenario.law, &m, &desired)
-                .with_context(|| format!("control step at t = {t} s"))?,
-            None => {
-                // calibrating: motors off, servos centred (the flight binary's stop command)
-                let mut o = control::step(
-                    params,
-                    scenario.law,
-                    &Measured {
-                        r: s.r,
-                        omega: Vec3::zeros(),
-                        z: desired.altitude.z_d,
-                        v_z: 0.0,
-                    },
-                    &desired,
-                )?;
-                o.allocation.actuators = Actuators::default();
-                o
+        let motors_off = |desired: &Desired| -> Result<ControlOutput> {
+            // calibrating or landed: motors off, servos centred (the flight binary's stop)
+            let mut o = control::step(
+                params,
+                scenario.law,
+                &Measured {
+                    r: s.r,
+                    omega: Vec3::zeros(),
+                    z: desired.altitude.z_d,
+                    v_z: 0.0,
+                },
+                desired,
+            )?;
+            o.allocation.actuators = Actuators::default();
+            Ok(o)
+        };
+        let (desired, out, position) = match (measured, &scenario.position, law.as_mut()) {
+            (Some(m), Some(mode), Some(law)) => {
+                if !pf.is_started() {
+                    pf.start(t, [s.xi.x, s.xi.y], 0.01);
+                }
+                let [x, y] = pf.xy();
+                let [vx, vy] = pf.v_xy();
+                let psi = Euler::from_rotation(&m.r).psi;
+                let flat = mode.reference.at(t_ref);
+                let mut ps = PositionSample {
+                    x_d: flat.x,
+                    e_x: Vec3::new(x, y, m.z) - flat.x,
+                    integral: law.integral(),
+                    limit: 0,
+                    estimate: Some([x, y, vx, vy]),
+                    failsafe: 0,
+                };
+                match failsafe.update(t, pf.fix_age(t), m.z, psi) {
+                    FailsafeState::Tracking => {
+                        let full = FullState {
+                            r: m.r,
+                            omega: m.omega,
+                            xi: Vec3::new(x, y, m.z),
+                            v: Vec3::new(vx, vy, m.v_z),
+                        };
+                        let o = law
+                            .step(params, scenario.law, &full, &flat, period)
+                            .with_context(|| format!("position control step at t = {t} s"))?;
+                        ps.integral = law.integral();
+                        ps.limit = o.limit.0;
+                        (o.desired, o.control, Some(ps))
+                    }
+                    FailsafeState::Descending { .. } => {
+                        let d = failsafe.descent_reference(t).expect("descending");
+                        ps.failsafe = 1;
+                        let o = control::step(params, scenario.law, &m, &d)
+                            .with_context(|| format!("failsafe descent at t = {t} s"))?;
+                        (d, o, Some(ps))
+                    }
+                    FailsafeState::Landed { .. } => {
+                        let d = Desired::from_euler(
+                            Euler::new(0.0, 0.0, psi),
+                            Vec3::zeros(),
+                            Vec3::zeros(),
+                            Default::default(),
+                        );
+                        ps.failsafe = 2;
+                        (d, motors_off(&d)?, Some(ps))
+                    }
+                }
+            }
+            (Some(m), _, _) => {
+                let desired = scenario.trajectory.at(t_ref);
+                let o = control::step(params, scenario.law, &m, &desired)
+                    .with_context(|| format!("control step at t = {t} s"))?;
+                (desired, o, None)
+            }
+            (None, _, _) => {
+                let desired = match &scenario.position {
+                    Some(mode) => {
+                        let f = mode.reference.at(0.0);
+                        Desired::from_euler(
+                            Euler::new(0.0, 0.0, f.psi),
+                            Vec3::zeros(),
+                            Vec3::zeros(),
+                            controller::altitude::AltitudeReference {
+                                z_d: f.x.z,
+                                ..Default::default()
+                            },
+                        )
+                    }
+                    None => scenario.trajectory.at(t_ref),
+                };
+                (desired, motors_off(&desired)?, None)
             }
         };
         let sample = Sample {
@@ -103,7 +198,7 @@ pub(crate) fn run(
                 b_hat: est.b_hat(),
                 gyro_bias: sensors.gyro_bias(),
             }),
-            position: None,
+            position,
         };
         if t_start.is_some() {
             acc.add(&sample);
@@ -175,6 +270,50 @@ pub(crate) fn run(
                     gyro: rd.gyro,
                     mag: rd.mag,
                 });
+                pf.predict(te, &est.r_hat(), &rd.acc, params.g);
+            }
+            let lost = pe
+                .source_lost_at
+                .is_some_and(|tl| t_start.is_some_and(|t0| te - t0 >= tl));
+            if pf.is_started() && !lost {
+                match pe.source {
+                    PositionSource::Flow => {
+                        let truth = FlowTruth {
+                            r: st.r,
+                            omega: st.omega,
+                            v_world: st.v,
+                            height_m: st.xi.z.max(0.0),
+                        };
+                        let t_us = (te * 1e6).round() as u64;
+                        if let Some(rd) = flow.sample(t_us, &truth) {
+                            let rates = rd.rates_rad_s(pe.flow.counts_per_deg);
+                            // INAV's quality gate: 35 % (90 of 255)
+                            if let (Some(rates), Some(range), true) =
+                                (rates, rd.range_m(), rd.flow_quality >= 90)
+                            {
+                                let gyro = est.measured().map_or(Vec3::zeros(), |m| m.omega);
+                                let _ = pf.correct(&FlowFix {
+                                    t: te,
+                                    v_body: flow_body_velocity(rates, &gyro, range),
+                                    range,
+                                    r_hat: est.r_hat(),
+                                    v_z: est.vertical().v_z,
+                                });
+                            }
+                        }
+                    }
+                    PositionSource::Mocap => {
+                        arrived.clear();
+                        mocap.step(te, st.xi, st.r, &mut arrived);
+                        for m in &arrived {
+                            // the drone knows the system's nominal latency, not the jitter
+                            let _ = pf.correct(&MocapFix {
+                                t_meas: te - pe.mocap.latency_s,
+                                position: m.position,
+                            });
+                        }
+                    }
+                }
             }
         }
         k += 1;

@@ -106,6 +106,25 @@ impl FlowConfig {
     }
 }
 
+impl FlowReading {
+    /// The flow rates (rad/s, body FLU x and y) the counts stand for, at `counts_per_deg`:
+    /// the inverse of the quantisation in [`FlowSensor::reading`] (the flight side does the
+    /// same from the MSP frame with `drone::msp::flow_rates_body`). `None` when the flow is
+    /// invalid (quality 0) or the interval is zero.
+    pub fn rates_rad_s(&self, counts_per_deg: f64) -> Option<[f64; 2]> {
+        if self.flow_quality == 0 || self.dt_us == 0 {
+            return None;
+        }
+        let k = (1.0 / (self.dt_us as f64 * 1e-6) / counts_per_deg).to_radians();
+        Some([-(self.motion_x as f64) * k, self.motion_y as f64 * k])
+    }
+
+    /// The range along the sensor axis (m), `None` when invalid.
+    pub fn range_m(&self) -> Option<f64> {
+        (self.range_quality > 0 && self.distance_mm > 0).then(|| self.distance_mm as f64 * 1e-3)
+    }
+}
+
 /// The true state the sensor sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowTruth {

@@ -28,8 +28,9 @@ pub struct PositionFilterConfig {
     pub bias_walk: f64,
     /// Initial uncertainty of the accelerometer bias (m/s^2).
     pub bias_sigma0: f64,
-    /// Flow velocity noise at 1 m of range (m/s); it grows with the range.
-    pub flow_sigma: f64,
+    /// Noise of the compensated flow (rad/s per sample); the velocity noise is this times
+    /// the range. Default 0.15, PX4's `EKF2_OF_N_MIN` and the flow model's default.
+    pub flow_sigma_rad_s: f64,
     /// Motion-capture position noise (m).
     pub mocap_sigma: f64,
     /// Innovations beyond this many standard deviations are rejected as outliers.
@@ -42,7 +43,7 @@ impl Default for PositionFilterConfig {
             acc_sigma: 0.3,
             bias_walk: 0.002,
             bias_sigma0: 0.1,
-            flow_sigma: 0.05,
+            flow_sigma_rad_s: 0.15,
             mocap_sigma: 0.005,
             gate_sigmas: 6.0,
         }
@@ -79,7 +80,7 @@ impl PositionFilterConfig {
             ("acc_sigma", self.acc_sigma, 1e-4, 10.0),
             ("bias_walk", self.bias_walk, 0.0, 1.0),
             ("bias_sigma0", self.bias_sigma0, 0.0, 5.0),
-            ("flow_sigma", self.flow_sigma, 1e-4, 10.0),
+            ("flow_sigma_rad_s", self.flow_sigma_rad_s, 1e-4, 10.0),
             ("mocap_sigma", self.mocap_sigma, 1e-5, 10.0),
             ("gate_sigmas", self.gate_sigmas, 1.0, 1e3),
         ] {
@@ -426,7 +427,7 @@ impl PositionFix for FlowFix {
         let [vx, vy] = f.v_xy();
         let v_bz = (self.r_hat.transpose() * Vec3::new(vx, vy, self.v_z)).z;
         let v_w = self.r_hat * Vec3::new(self.v_body[0], self.v_body[1], v_bz);
-        let sigma = f.config.flow_sigma * self.range.max(0.3);
+        let sigma = f.config.flow_sigma_rad_s * self.range.max(0.3);
         let r = sigma * sigma;
         let yx = v_w.x - vx;
         let yy = v_w.y - vy;
@@ -654,10 +655,10 @@ mod tests {
     #[test]
     fn config_and_starting_are_checked() {
         let c = PositionFilterConfig {
-            flow_sigma: f64::NAN,
+            flow_sigma_rad_s: f64::NAN,
             ..Default::default()
         };
-        assert_eq!(PositionFilter::new(c).unwrap_err().field, "flow_sigma");
+        assert_eq!(PositionFilter::new(c).unwrap_err().field, "flow_sigma_rad_s");
         let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
         assert_eq!(
             f.correct(&ZeroVelocity { t: 0.0 }),
