@@ -11,9 +11,13 @@ Scenarios (the paper's, as in `bicopter-sim`):
   track        fig. 4: attitude tracking of eq. (36), altitude 0 -> 0.6 m, 60 s
   stabilise    figs. 5-7: geometric and LMI laws from (pi/6, -pi/6, pi/6), 15 s each
   hover-drift  figs. 11-12: take-off to 0.6 m holding R_d = I from a 2 deg tilt, 12 s
+  figure-eight position control (issue 10): the controller's built-in figure-eight
+               (reference 4: 2 m x 1 m, period 10 s, about (0, 0, 0.6)) from a hover at
+               (0, 0, 0.6), the plant's true xi and v fed back, 40 s
   all          every scenario above
 
-Writes OUT_DIR/<run>.csv (the columns of `bicopter-sim`) and PNG figures in OUT_DIR/plots.
+Writes OUT_DIR/<run>.csv (the columns of `bicopter-sim`, with its position columns for the
+position scenarios) and PNG figures in OUT_DIR/plots.
 A user's own plant FMU works in place of ours (--plant PATH.fmu) if its outputs carry the
 controller's input names (R[i,j], Omega[i], z, v_z) and its inputs f_l, f_r, beta_l, beta_r.
 
@@ -101,20 +105,31 @@ SCENARIOS = {
                           plant=dict(phi0=math.pi / 6, theta0=-math.pi / 6, psi0=math.pi / 6)),
     "hover-drift": dict(duration=12.0, controller=dict(reference=2), inputs=dict(z_d=0.6),
                         plant=dict(phi0=math.radians(2.0), theta0=math.radians(-1.5))),
+    # position control: z_d is not used (the reference's height is the log's z_d)
+    "figure-eight": dict(duration=40.0, controller={"reference": 4, "eight_center[3]": 0.6}, inputs={},
+                         plant={"xi0[3]": 0.6}, position=True),
 }
 GROUPS = {"track": ["track"], "stabilise": ["stabilise-geometric", "stabilise-lmi"],
-          "hover-drift": ["hover-drift"]}
-GROUPS["all"] = GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"]
+          "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight"]}
+GROUPS["all"] = GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"] + GROUPS["figure-eight"]
 
 HEADER = (["t", "x", "y", "z", "v_x", "v_y", "v_z"] + [f"R[{i},{j}]" for i in (1, 2, 3) for j in (1, 2, 3)]
           + ["Omega[1]", "Omega[2]", "Omega[3]", "phi", "theta", "psi", "phi_d", "theta_d", "psi_d", "z_d",
              "e_R[1]", "e_R[2]", "e_R[3]", "e_Omega[1]", "e_Omega[2]", "e_Omega[3]", "Psi", "att_err",
              "tau[1]", "tau[2]", "tau[3]", "F_z", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r",
              "saturated", "faults"])
+# after HEADER in a position scenario, as bicopter-sim's POSITION_COLUMNS
+POSITION_COLUMNS = ["x_d", "y_d", "e_x[1]", "e_x[2]", "e_x[3]", "int_e_x[1]", "int_e_x[2]", "int_e_x[3]",
+                    "force_limit"]
+
+
+def header_for(name):
+    """The CSV columns of scenario `name`'s log."""
+    return HEADER + (POSITION_COLUMNS if SCENARIOS[name].get("position") else [])
 
 
 def run(name, controller_path, plant_path, step, duration=None, progress=True, extra_plant=None, extra_ctrl=None):
-    """Runs one scenario; returns the log as a list of rows (HEADER order)."""
+    """Runs one scenario; returns the log as a list of rows (header_for(name) order)."""
     sc = SCENARIOS[name]
     t_end = duration if duration is not None else sc["duration"]
     n = int(round(t_end / step))
@@ -141,7 +156,15 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
                  "Psi", "tau[1]", "tau[2]", "tau[3]", "F_z", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"]
         vr_log_p, vr_log_c = plant.vr(log_p), ctrl.vr(log_c)
         vr_sat, vr_faults = ctrl.vr(["saturation_bits"]), ctrl.vr(["faults"])
-        z_d = sc["inputs"]["z_d"]
+        position = bool(sc.get("position"))
+        if position:
+            for needed in ["xi[1]", "xi[2]", "xi[3]", "v[1]", "v[2]", "v[3]"]:
+                if needed not in to_ctrl:
+                    raise SystemExit(f"{plant_path}: plant has no output `{needed}` for position control")
+            vr_pos = ctrl.vr(["xi_d[1]", "xi_d[2]", "xi_d[3]", "e_x[1]", "e_x[2]", "e_x[3]",
+                              "int_e_x[1]", "int_e_x[2]", "int_e_x[3]"])
+            vr_limit = ctrl.vr(["force_limit"])
+        z_d = sc["inputs"].get("z_d")
         rows = []
         bar = None
         if progress:
@@ -154,8 +177,10 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
             ps, cs = plant.fmu.getReal(vr_log_p), ctrl.fmu.getReal(vr_log_c)
             # |log(R_d^T R)| = atan2(sin, cos) with |e_R| = 2 sin(angle), Psi = 2 - 2 cos(angle)
             att = math.atan2(math.sqrt(cs[3] ** 2 + cs[4] ** 2 + cs[5] ** 2) / 2.0, 1.0 - cs[9] / 2.0)
-            rows.append([t] + ps[:21] + cs[:3] + [z_d] + cs[3:10] + [att] + cs[10:]
-                        + [ctrl.fmu.getInteger(vr_sat)[0], ctrl.fmu.getInteger(vr_faults)[0]])
+            pos = ctrl.fmu.getReal(vr_pos) if position else None
+            rows.append([t] + ps[:21] + cs[:3] + [pos[2] if position else z_d] + cs[3:10] + [att] + cs[10:]
+                        + [ctrl.fmu.getInteger(vr_sat)[0], ctrl.fmu.getInteger(vr_faults)[0]]
+                        + (pos[:2] + pos[3:] + [ctrl.fmu.getInteger(vr_limit)[0]] if position else []))
             if k == n:
                 break
             plant.fmu.setReal(vr_p_in, u)
@@ -171,10 +196,10 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
         plant.close()
 
 
-def write_csv(path, rows):
+def write_csv(path, rows, header=None):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(HEADER)
+        w.writerow(header or HEADER)
         for r in rows:
             w.writerow([repr(float(x)) if isinstance(x, float) else x for x in r])
 
@@ -197,10 +222,15 @@ def main(argv=None):
         t0 = time.perf_counter()
         rows = run(name, args.controller, args.plant, args.step, args.duration, progress=not args.quiet)
         path = os.path.join(args.out_dir, f"{name}.csv")
-        write_csv(path, rows)
+        write_csv(path, rows, header_for(name))
         last = rows[-1]
+        extra = ""
+        if SCENARIOS[name].get("position"):
+            e = np.array(rows, dtype=float)[:, len(HEADER) + 2:len(HEADER) + 5]
+            extra = f" | RMS |e_x| {math.sqrt(np.mean(np.sum(e * e, axis=1))):.3e} m"
         print(f"{name:<20} {len(rows)} samples in {time.perf_counter() - t0:6.2f} s | final attitude error "
-              f"{last[HEADER.index('att_err')]:.2e} rad | z - z_d {last[3] - last[HEADER.index('z_d')]:+.2e} m -> {path}")
+              f"{last[HEADER.index('att_err')]:.2e} rad | z - z_d {last[3] - last[HEADER.index('z_d')]:+.2e} m{extra}"
+              f" -> {path}")
     if not args.no_plots:
         import plots
 

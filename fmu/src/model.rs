@@ -61,7 +61,7 @@ pub struct Var {
 }
 
 /// The units used by the models: `(name, kg, m, s, rad)` exponents.
-pub const UNITS: [(&str, [i32; 4]); 14] = [
+pub const UNITS: [(&str, [i32; 4]); 16] = [
     ("kg", [1, 0, 0, 0]),
     ("m", [0, 1, 0, 0]),
     ("s", [0, 0, 1, 0]),
@@ -76,6 +76,8 @@ pub const UNITS: [(&str, [i32; 4]); 14] = [
     ("W", [1, 2, -3, 0]),
     ("1/s2", [0, 0, -2, 0]),
     ("1/s", [0, 0, -1, 0]),
+    ("1/s3", [0, 0, -3, 0]),
+    ("m.s", [0, 1, 1, 0]),
 ];
 
 /// Shorthand builders for the model files.

@@ -1,7 +1,11 @@
 //! `BicopterController`: attitude law (geometric eq. 27 or LMI eq. 42), altitude law
 //! (eq. 33) and allocation (eqs. 13-17), from the control crate; the reference from
 //! inputs, the paper's trajectory (eq. 36) or hover; optionally the estimator
-//! (TRIAD + eq. 46 filter + lidar altitude) on raw sensor inputs.
+//! (TRIAD + eq. 46 filter + lidar altitude) on raw sensor inputs. Position control on
+//! SE(3) (`controller::position`, issue 10): reference 3 takes the flat outputs from the
+//! inputs `x_d`, `v_d`, `a_d`, `psi_ref` (jerk and snap zero), reference 4 flies the
+//! built-in figure-eight (`PositionReference::figure_eight`) about `eight_center`; both
+//! feed back the true position and velocity inputs `xi`, `v`.
 //!
 //! Timing: the control law runs at `control_rate` (50 Hz) on ticks `t0 + k T`. At a
 //! communication point on or after a new tick the outputs are recomputed from the current
@@ -11,11 +15,13 @@
 //! filter state advances in `fmi2DoStep`.
 
 use crate::model::{get3, get9, put3, put9, Model, Table, Var, VehicleVars};
-use controller::control::{self, AttitudeLaw, Measured};
+use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::calibration::Refusal;
 use controller::estimation::filter::{EstimatorConfig, FilterGains, ImuSample};
 use controller::estimation::state::{StateEstimator, STATE_LEN};
+use controller::flat::{FlatOutput, PositionReference};
 use controller::params::Params;
+use controller::position::{FullState, PositionGains, PositionLaw, PositionOutput};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
 use std::sync::OnceLock;
@@ -83,12 +89,35 @@ struct Layout {
     z_hat: usize,
     v_z_hat: usize,
     prearm: usize,
+    // position control (appended, so that the value references above stay as they were)
+    k_x: usize,
+    k_vel: usize,
+    k_i: usize,
+    i_max: usize,
+    i_zone: usize,
+    tilt_max: usize,
+    min_ttw: usize,
+    max_ttw: usize,
+    fx_feedforward: usize,
+    eight_center: usize,
+    xi: usize,
+    vel: usize,
+    x_d: usize,
+    v_d: usize,
+    a_d: usize,
+    psi_ref: usize,
+    e_x: usize,
+    e_v: usize,
+    xi_d: usize,
+    int_e_x: usize,
+    force_limit: usize,
 }
 
 fn table() -> &'static (Vec<Var>, Layout) {
     static T: OnceLock<(Vec<Var>, Layout)> = OnceLock::new();
     T.get_or_init(|| {
         let p = Params::PAPER;
+        let g = PositionGains::DEFAULT;
         let mut t = Table::default();
         let l = Layout {
             vehicle: t.add_vehicle(),
@@ -114,7 +143,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
             vertical_omega: t.add(Var::param("vertical_omega", 4.0, Some("rad/s"), "Estimator: vertical filter crossover in (0, 50] rad/s")),
             ground_time: t.add(Var::param("ground_time", 2.0, Some("s"), "Estimator: pre-arm calibration at rest, in [0.2, 60] s (gyro bias averaged, R_hat by TRIAD; motors off until accepted); 0 = off (filter from the first TRIAD, zero bias)")),
             law: t.add(Var::int_param("controller", 0, "Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)")),
-            reference: t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d")),
+            reference: t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, psi_ref (inputs), 4 position control on the built-in figure-eight about eight_center")),
             use_estimator: t.add(Var::bool_param("use_estimator", false, "Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z")),
             phase_continuous: t.add(Var::bool_param("phase_continuous", false, "Reference 1: sin(omega (t - t_segment)) instead of the paper's absolute-time form")),
             r: {
@@ -130,7 +159,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
             },
             omega_d: t.add3("Omega_d", |n, d| Var::input(n, 0.0, Some("rad/s"), d), "Desired body angular velocity (reference 0)"),
             omega_d_dot: t.add3("Omega_d_dot", |n, d| Var::input(n, 0.0, Some("rad/s2"), d), "Desired angular acceleration (reference 0)"),
-            z_d: t.add(Var::input("z_d", 0.6, Some("m"), "Desired altitude (all references)")),
+            z_d: t.add(Var::input("z_d", 0.6, Some("m"), "Desired altitude (references 0, 1, 2)")),
             v_zd: t.add(Var::input("v_zd", 0.0, Some("m/s"), "Desired vertical velocity (reference 0)")),
             a_zd: t.add(Var::input("a_zd", 0.0, Some("m/s2"), "Desired vertical acceleration (reference 0)")),
             acc: t.add3("acc", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Accelerometer specific force, body axes (estimator mode)"),
@@ -159,6 +188,27 @@ fn table() -> &'static (Vec<Var>, Layout) {
             z_hat: t.add(Var::output("z_hat", Some("m"), true, "Altitude used by the law (estimate in estimator mode)")),
             v_z_hat: t.add(Var::output("v_z_hat", Some("m/s"), true, "Vertical velocity used by the law (estimate in estimator mode)")),
             prearm: t.add(Var::int_output("prearm", true, "Estimator mode: 0 calibrated (flying), 1 calibrating, 2 refused: moved, 3 refused: gyro bias out of range, 4 refused: accelerometer norm, 5 refused: magnetic field, 6 degenerate vectors, 7 non-finite sample")),
+            k_x: t.add3_start("k_x", g.k_x, Some("1/s2"), "Position gain k_x per world axis, in [1e-3, 100] (references 3, 4)"),
+            k_vel: t.add3_start("k_vel", g.k_v, Some("1/s"), "Velocity gain k_v of the position law per world axis, in [1e-3, 100] (references 3, 4)"),
+            k_i: t.add3_start("k_i", g.k_i, Some("1/s3"), "Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4)"),
+            i_max: t.add(Var::param("i_max", g.i_max, Some("m/s2"), "Anti-windup clamp |k_i int e_x| <= i_max per axis, in [0, 5] (references 3, 4)")),
+            i_zone: t.add(Var::param("i_zone", g.i_zone, Some("m/s"), "The integral grows only on an axis whose velocity error is within i_zone, in [0, 100] (references 3, 4)")),
+            tilt_max: t.add(Var::param("tilt_max", g.tilt_max, Some("rad"), "Largest tilt of the desired thrust axis, in [1, 60] deg (references 3, 4)")),
+            min_ttw: t.add(Var::param("min_thrust_to_weight", g.min_thrust_to_weight, None, "Smallest vertical force / (m g), in [0, 0.95] and at least 2 f_min / (m g) (references 3, 4)")),
+            max_ttw: t.add(Var::param("max_thrust_to_weight", g.max_thrust_to_weight, None, "Largest total thrust / (m g): at least 1/cos(tilt_max) and 1.05, at most 0.95 * 2 f_max / (m g) (references 3, 4)")),
+            fx_feedforward: t.add(Var::bool_param("fx_feedforward", g.fx_feedforward, "Subtract the reference's body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)")),
+            eight_center: t.add3_start("eight_center", [0.0, 0.0, 0.6], Some("m"), "Centre of the built-in figure-eight, 2 m x 1 m, period 10 s, 10 s speed ramp, heading 0 (reference 4)"),
+            xi: t.add3("xi", |n, d| Var::input(n, 0.0, Some("m"), d), "Position xi (NWU), true state (references 3, 4)"),
+            vel: t.add3("v", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Velocity (NWU), true state (references 3, 4)"),
+            x_d: t.add3("x_d", |n, d| Var::input(n, 0.0, Some("m"), d), "Reference position of the flat output (reference 3)"),
+            v_d: t.add3("v_d", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Reference velocity (reference 3)"),
+            a_d: t.add3("a_d", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Reference acceleration (reference 3; jerk and snap are taken as zero)"),
+            psi_ref: t.add(Var::input("psi_ref", 0.0, Some("rad"), "Reference heading of the flat output (reference 3; its rates are taken as zero). Not psi_d: that is the desired-yaw output")),
+            e_x: t.add3("e_x", |n, d| Var::output(n, Some("m"), true, d), "Position error e_x = xi - x_d (references 3, 4; 0 otherwise)"),
+            e_v: t.add3("e_v", |n, d| Var::output(n, Some("m/s"), true, d), "Velocity error e_v = v - v_d (references 3, 4; 0 otherwise)"),
+            xi_d: t.add3("xi_d", |n, d| Var::output(n, Some("m"), true, d), "Reference position the law used (references 3, 4; 0 otherwise)"),
+            int_e_x: t.add3("int_e_x", |n, d| Var::output(n, Some("m.s"), true, d), "Position-error integral after this tick's update (references 3, 4)"),
+            force_limit: t.add(Var::int_output("force_limit", true, "Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust")),
         };
         (t.vars, l)
     })
@@ -184,6 +234,8 @@ pub struct BicopterController {
     phase_continuous: bool,
     estimator: Option<StateEstimator>,
     psi_hold: Option<f64>,
+    /// References 3 and 4: the position law.
+    position: Option<PositionMode>,
     t0: f64,
     period: f64,
     last_tick: i64,
@@ -192,6 +244,47 @@ pub struct BicopterController {
     /// Whether `initialize` ran (Initialization Mode has been left): before, outputs are
     /// those of a trial initialisation with the parameters and inputs set so far.
     initialized: bool,
+}
+
+/// Position control (references 3 and 4).
+#[derive(Clone, Debug)]
+struct PositionMode {
+    /// The built-in reference (4), or `None`: the flat output from the inputs (3).
+    reference: Option<PositionReference>,
+    /// The law as it was before the last evaluated tick: a second evaluation at the same
+    /// instant (the master changed inputs) starts again from it.
+    before: PositionLaw,
+    /// The law after the last evaluated tick's integral update: the next tick starts from it.
+    after: PositionLaw,
+}
+
+/// Splits a position-mode state into the rest and its last six numbers (the integrals).
+fn split_position(d: &[f64]) -> Result<(&[f64], &[f64]), String> {
+    if d.len() < 6 + 6 {
+        return Err("controller state: position mode, but no position integral".into());
+    }
+    Ok(d.split_at(d.len() - 6))
+}
+
+/// The reference modes that run the position law.
+fn is_position_mode(reference: i32) -> bool {
+    matches!(
+        reference,
+        REFERENCE_POSITION_INPUTS | REFERENCE_FIGURE_EIGHT
+    )
+}
+
+/// `reference` = 3: position control on the flat reference from the inputs.
+pub const REFERENCE_POSITION_INPUTS: i32 = 3;
+/// `reference` = 4: position control on the built-in figure-eight.
+pub const REFERENCE_FIGURE_EIGHT: i32 = 4;
+
+/// This FMU's name of a `PositionGains` field (`k_v` is taken by the altitude gain).
+fn gain_name(field: &str) -> String {
+    match field.strip_prefix("k_v[") {
+        Some(rest) => format!("k_vel[{rest}"),
+        None => field.to_string(),
+    }
 }
 
 fn cutoff(hz: f64) -> Option<f64> {
@@ -223,6 +316,99 @@ impl BicopterController {
         p.validate()
             .map_err(|e| e.to_string().replace("control_rate_hz", "control_rate"))?;
         Ok(p)
+    }
+
+    /// The position gains from the parameters, validated against `p`; an error names the
+    /// FMU parameter.
+    fn gains_from(v: &[f64], p: &Params) -> Result<PositionGains, String> {
+        let l = lay();
+        let arr = |at: usize| [v[at], v[at + 1], v[at + 2]];
+        let g = PositionGains {
+            k_x: arr(l.k_x),
+            k_v: arr(l.k_vel),
+            k_i: arr(l.k_i),
+            i_max: v[l.i_max],
+            i_zone: v[l.i_zone],
+            tilt_max: v[l.tilt_max],
+            min_thrust_to_weight: v[l.min_ttw],
+            max_thrust_to_weight: v[l.max_ttw],
+            fx_feedforward: v[l.fx_feedforward] != 0.0,
+        };
+        g.validate(p).map_err(|e| {
+            format!(
+                "parameter `{}` = {} is invalid: it {}",
+                gain_name(e.field),
+                e.value,
+                e.requirement
+            )
+        })?;
+        Ok(g)
+    }
+
+    /// Position mode for reference `reference` (3 or 4), validated: gains, and for the
+    /// figure-eight its centre and peak acceleration against the tilt limit.
+    fn position_mode(v: &[f64], p: &Params, reference: i32) -> Result<PositionMode, String> {
+        let l = lay();
+        let gains = Self::gains_from(v, p)?;
+        let reference = (reference == REFERENCE_FIGURE_EIGHT)
+            .then(|| PositionReference::figure_eight(get3(v, l.eight_center)));
+        if let Some(r) = &reference {
+            r.validate(p.g, gains.tilt_max)
+                .map_err(|e| format!("parameter `eight_center` (reference 4): {e}"))?;
+        }
+        let law = PositionLaw::new(gains);
+        Ok(PositionMode {
+            reference,
+            before: law,
+            after: law,
+        })
+    }
+
+    /// The flat output at `t` (absolute time): the built-in reference, or the inputs with
+    /// zero jerk, snap and heading rates.
+    fn flat_at(&self, t: f64, v: &[f64], reference: Option<&PositionReference>) -> FlatOutput {
+        let l = lay();
+        match reference {
+            Some(r) => r.at(t - self.t0),
+            None => FlatOutput {
+                x: get3(v, l.x_d),
+                v: get3(v, l.v_d),
+                a: get3(v, l.a_d),
+                jerk: Vec3::zeros(),
+                snap: Vec3::zeros(),
+                psi: v[l.psi_ref],
+                psi_dot: 0.0,
+                psi_ddot: 0.0,
+            },
+        }
+    }
+
+    /// One tick of the position law at `t_ref`; `new_tick` when it is not a re-evaluation
+    /// of the last tick. The law's integral is committed only on success.
+    fn position_step(
+        &mut self,
+        t_ref: f64,
+        new_tick: bool,
+        v: &[f64],
+    ) -> Result<(FullState, Vec3, PositionOutput), String> {
+        let l = lay();
+        let pm = self.position.as_ref().expect("position mode");
+        let before = if new_tick { pm.after } else { pm.before };
+        let full = FullState {
+            r: get9(v, l.r),
+            omega: get3(v, l.omega),
+            xi: get3(v, l.xi),
+            v: get3(v, l.vel),
+        };
+        let flat = self.flat_at(t_ref, v, pm.reference.as_ref());
+        let mut after = before;
+        let out = after
+            .step(&self.params, self.law, &full, &flat, self.period)
+            .map_err(|e| e.to_string())?;
+        let pm = self.position.as_mut().expect("position mode");
+        pm.before = before;
+        pm.after = after;
+        Ok((full, flat.x, out))
     }
 
     fn desired(&self, t: f64, v: &[f64]) -> Desired {
@@ -324,6 +510,34 @@ impl BicopterController {
 /// refused, or no lidar altitude); the command is motors off.
 pub const FAULT_ESTIMATOR_NOT_READY: u8 = 4;
 
+/// Writes the command, the errors and the state the law used into the outputs.
+fn write_control(v: &mut [f64], m: &Measured, d: &Desired, out: &ControlOutput, b_hat: &Vec3) {
+    let l = lay();
+    let a = out.allocation.actuators;
+    v[l.f_l] = a.f_l;
+    v[l.f_r] = a.f_r;
+    v[l.beta_l] = a.beta_l;
+    v[l.beta_r] = a.beta_r;
+    put3(v, l.tau, &out.tau);
+    v[l.f_z] = out.f_z;
+    put3(v, l.e_r, &out.errors.e_r);
+    put3(v, l.e_omega, &out.errors.e_omega);
+    v[l.psi_err] = out.errors.psi;
+    v[l.phi_d] = d.euler.phi;
+    v[l.theta_d] = d.euler.theta;
+    v[l.psi_d] = d.euler.psi;
+    v[l.p_l] = out.power_l.power;
+    v[l.p_r] = out.power_r.power;
+    v[l.saturated] = (!out.allocation.saturation.is_none()) as u8 as f64;
+    v[l.saturation_bits] = out.allocation.saturation.0 as f64;
+    v[l.faults] = out.faults.0 as f64;
+    put9(v, l.r_hat, &m.r);
+    put3(v, l.b_hat, b_hat);
+    v[l.z_hat] = m.z;
+    v[l.v_z_hat] = m.v_z;
+    v[l.prearm] = 0.0;
+}
+
 /// The estimator's answer for one communication point.
 #[allow(clippy::large_enum_variant)] // a short-lived value on the stack, never stored
 enum Est {
@@ -357,6 +571,7 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
             phase_continuous: false,
             estimator: None,
             psi_hold: None,
+            position: None,
             t0: 0.0,
             period: 0.02,
             last_tick: -1,
@@ -379,12 +594,23 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
             }
         };
         self.reference = v[l.reference] as i32;
-        if !(0..=2).contains(&self.reference) {
+        if !(0..=4).contains(&self.reference) {
             return Err(format!(
-                "parameter `reference` = {}: use 0 (inputs), 1 (paper eq. 36) or 2 (hover)",
+                "parameter `reference` = {}: use 0 (inputs), 1 (paper eq. 36), 2 (hover), 3 (position, flat reference from inputs) or 4 (position, figure-eight)",
                 self.reference
             ));
         }
+        self.position = if is_position_mode(self.reference) {
+            if v[l.use_estimator] != 0.0 {
+                return Err(format!(
+                    "parameter `reference` = {} (position control) needs `use_estimator` = false: the FMU has no position estimate; feed the true xi and v",
+                    self.reference
+                ));
+            }
+            Some(Self::position_mode(v, &self.params, self.reference)?)
+        } else {
+            None
+        };
         self.phase_continuous = v[l.phase_continuous] != 0.0;
         for (k, name) in ["lowpass_acc", "lowpass_gyro", "lowpass_mag"]
             .iter()
@@ -441,6 +667,33 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
         if tick <= self.last_tick && !same_instant {
             return Ok(()); // between ticks: hold
         }
+        // on a tick, evaluate the reference at t0 + k T exactly (not at an accumulated sum
+        // of steps), so that jumps of eq. (36) fall on the same samples as the native loop
+        let t_tick = self.t0 + tick as f64 * self.period;
+        let t_ref = if (t - t_tick).abs() <= 1e-9 * self.period {
+            t_tick
+        } else {
+            t
+        };
+        if self.position.is_some() {
+            let (full, x_d, o) = self.position_step(t_ref, tick > self.last_tick, v)?;
+            let m = Measured {
+                r: full.r,
+                omega: full.omega,
+                z: full.xi.z,
+                v_z: full.v.z,
+            };
+            write_control(v, &m, &o.desired, &o.control, &Vec3::zeros());
+            put3(v, l.e_x, &o.e_x);
+            put3(v, l.e_v, &o.e_v);
+            put3(v, l.xi_d, &x_d);
+            let integral = self.position.as_ref().map(|p| p.after.integral());
+            put3(v, l.int_e_x, &integral.unwrap_or_default());
+            v[l.force_limit] = o.limit.0 as f64;
+            self.last_tick = tick.max(self.last_tick);
+            self.last_eval_t = t;
+            return Ok(());
+        }
         let (m, b_hat) = match self.estimate(t, v)? {
             Est::NotReady(_, why) => {
                 self.safe_outputs(t, tick, v, why);
@@ -463,39 +716,9 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
                 (m, est.b_hat())
             }
         };
-        // on a tick, evaluate the reference at t0 + k T exactly (not at an accumulated sum
-        // of steps), so that jumps of eq. (36) fall on the same samples as the native loop
-        let t_tick = self.t0 + tick as f64 * self.period;
-        let t_ref = if (t - t_tick).abs() <= 1e-9 * self.period {
-            t_tick
-        } else {
-            t
-        };
         let d = self.desired(t_ref, v);
         let out = control::step(&self.params, self.law, &m, &d).map_err(|e| e.to_string())?;
-        let a = out.allocation.actuators;
-        v[l.f_l] = a.f_l;
-        v[l.f_r] = a.f_r;
-        v[l.beta_l] = a.beta_l;
-        v[l.beta_r] = a.beta_r;
-        put3(v, l.tau, &out.tau);
-        v[l.f_z] = out.f_z;
-        put3(v, l.e_r, &out.errors.e_r);
-        put3(v, l.e_omega, &out.errors.e_omega);
-        v[l.psi_err] = out.errors.psi;
-        v[l.phi_d] = d.euler.phi;
-        v[l.theta_d] = d.euler.theta;
-        v[l.psi_d] = d.euler.psi;
-        v[l.p_l] = out.power_l.power;
-        v[l.p_r] = out.power_r.power;
-        v[l.saturated] = (!out.allocation.saturation.is_none()) as u8 as f64;
-        v[l.saturation_bits] = out.allocation.saturation.0 as f64;
-        v[l.faults] = out.faults.0 as f64;
-        put9(v, l.r_hat, &m.r);
-        put3(v, l.b_hat, &b_hat);
-        v[l.z_hat] = m.z;
-        v[l.v_z_hat] = m.v_z;
-        v[l.prearm] = 0.0;
+        write_control(v, &m, &d, &out, &b_hat);
         self.last_tick = tick.max(self.last_tick);
         self.last_eval_t = t;
         Ok(())
@@ -530,6 +753,11 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
                 out.push(self.psi_hold.unwrap_or(0.0));
             }
         }
+        // position mode: the integral before and after the last evaluated tick, last
+        if let Some(p) = &self.position {
+            out.extend(p.before.integral().iter());
+            out.extend(p.after.integral().iter());
+        }
     }
 
     fn validate_state(values: &[f64], d: &[f64]) -> Result<(), String> {
@@ -537,6 +765,23 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
         if let Some((v, x)) = vars.iter().zip(values).find(|(_, x)| !x.is_finite()) {
             return Err(format!("state: variable `{}` = {x} is not finite", v.name));
         }
+        let reference = values.get(lay().reference).map_or(0, |x| *x as i32);
+        let d = if is_position_mode(reference) {
+            let (d, tail) = split_position(d)?;
+            // the integrals must be finite and within the clamp of the restored gains
+            let p = Self::params_from(values).map_err(|e| format!("controller state: {e}"))?;
+            let mut law = PositionLaw::new(
+                Self::gains_from(values, &p).map_err(|e| format!("controller state: {e}"))?,
+            );
+            for (which, i) in [("before", &tail[..3]), ("after", &tail[3..])] {
+                law.set_integral(Vec3::from_column_slice(i)).map_err(|e| {
+                    format!("controller state: position integral ({which} the last tick): {e}")
+                })?;
+            }
+            d
+        } else {
+            d
+        };
         let head = d
             .get(..6)
             .ok_or("controller state: shorter than its header")?;
@@ -578,11 +823,24 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
 
     fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
         let bad = || "controller state: truncated or malformed".to_string();
-        let head = d.get(..6).ok_or_else(bad)?;
-        let (flag, rest) = (head[5], &d[6..]);
         // rebuild parameters and mode from the restored values, then the dynamic state
         let mut v = values.to_vec();
-        self.initialize(head[0], &mut v)?;
+        self.initialize(d.first().copied().ok_or_else(bad)?, &mut v)?;
+        let d = match &mut self.position {
+            Some(p) => {
+                let (d, tail) = split_position(d)?;
+                p.before
+                    .set_integral(Vec3::from_column_slice(&tail[..3]))
+                    .map_err(|e| format!("controller state: position integral: {e}"))?;
+                p.after
+                    .set_integral(Vec3::from_column_slice(&tail[3..]))
+                    .map_err(|e| format!("controller state: position integral: {e}"))?;
+                d
+            }
+            None => d,
+        };
+        let head = d.get(..6).ok_or_else(bad)?;
+        let (flag, rest) = (head[5], &d[6..]);
         match (flag != 0.0, &mut self.estimator) {
             (false, _) if rest.is_empty() => {}
             (true, Some(est)) if rest.len() == STATE_LEN + 2 => {
