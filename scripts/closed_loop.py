@@ -14,6 +14,8 @@ Scenarios (the paper's, as in `bicopter-sim`):
   figure-eight position control (issue 10): the controller's built-in figure-eight
                (reference 4: 2 m x 1 m, period 10 s, about (0, 0, 0.6)) from a hover at
                (0, 0, 0.6), the plant's true xi and v fed back, 40 s
+  position-step position control on a reference the master feeds (reference 3, inputs
+               x_d, v_d, a_d, psi_ref): a 1 m step in x at t = 2 s from a hover at 0.6 m, 10 s
   all          every scenario above
 
 Writes OUT_DIR/<run>.csv (the columns of `bicopter-sim`, with its position columns for the
@@ -108,10 +110,15 @@ SCENARIOS = {
     # position control: z_d is not used (the reference's height is the log's z_d)
     "figure-eight": dict(duration=40.0, controller={"reference": 4, "eight_center[3]": 0.6}, inputs={},
                          plant={"xi0[3]": 0.6}, position=True),
+    # reference 3: the master sets the flat reference at every communication point
+    "position-step": dict(duration=10.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
+                          position=True,
+                          inputs_at=lambda t: {"x_d[1]": 1.0 if t >= 2.0 else 0.0, "x_d[2]": 0.0, "x_d[3]": 0.6}),
 }
 GROUPS = {"track": ["track"], "stabilise": ["stabilise-geometric", "stabilise-lmi"],
-          "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight"]}
-GROUPS["all"] = GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"] + GROUPS["figure-eight"]
+          "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight"], "position-step": ["position-step"]}
+GROUPS["all"] = (GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"] + GROUPS["figure-eight"]
+                 + GROUPS["position-step"])
 
 HEADER = (["t", "x", "y", "z", "v_x", "v_y", "v_z"] + [f"R[{i},{j}]" for i in (1, 2, 3) for j in (1, 2, 3)]
           + ["Omega[1]", "Omega[2]", "Omega[3]", "phi", "theta", "psi", "phi_d", "theta_d", "psi_d", "z_d",
@@ -170,8 +177,11 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
         if progress:
             from tqdm import tqdm
             bar = tqdm(total=n, desc=f"{name:>20}", unit="step", leave=False, file=sys.stderr)
+        inputs_at = sc.get("inputs_at")
         for k in range(n + 1):
             t = k * step
+            if inputs_at is not None:
+                ctrl.set(inputs_at(t))
             ctrl.fmu.setReal(vr_c_in, plant.fmu.getReal(vr_p_out))
             u = ctrl.fmu.getReal(vr_c_out)
             ps, cs = plant.fmu.getReal(vr_log_p), ctrl.fmu.getReal(vr_log_c)

@@ -19,7 +19,7 @@ use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::calibration::Refusal;
 use controller::estimation::filter::{EstimatorConfig, FilterGains, ImuSample};
 use controller::estimation::state::{StateEstimator, STATE_LEN};
-use controller::flat::{FlatOutput, PositionReference};
+use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
 use controller::params::Params;
 use controller::position::{FullState, PositionGains, PositionLaw, PositionOutput};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
@@ -350,6 +350,17 @@ impl BicopterController {
     fn position_mode(v: &[f64], p: &Params, reference: i32) -> Result<PositionMode, String> {
         let l = lay();
         let gains = Self::gains_from(v, p)?;
+        if reference == REFERENCE_FIGURE_EIGHT {
+            for k in 0..3 {
+                let c = v[l.eight_center + k];
+                if !(c.is_finite() && c.abs() <= MAX_COORD) {
+                    return Err(format!(
+                        "parameter `eight_center[{}]` = {c} must be finite and in [-{MAX_COORD}, {MAX_COORD}] m",
+                        k + 1
+                    ));
+                }
+            }
+        }
         let reference = (reference == REFERENCE_FIGURE_EIGHT)
             .then(|| PositionReference::figure_eight(get3(v, l.eight_center)));
         if let Some(r) = &reference {

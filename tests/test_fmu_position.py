@@ -1,0 +1,91 @@
+"""Position control in the FMUs (issue 10), closed from FMPy: the controller's built-in
+figure-eight (reference 4) and a master-fed step (reference 3) against the native
+simulator, every logged column of every sample to 1e-9, and the tracking measured on the
+plant's own position."""
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import closed_loop  # noqa: E402
+import numpy_filter as nf  # noqa: E402
+
+SCENARIOS = ["figure-eight", "position-step"]
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    dist = tmp_path_factory.mktemp("dist")
+    subprocess.run([os.path.join(ROOT, "scripts", "build_fmus.sh")], cwd=ROOT, check=True,
+                   env={**os.environ, "DIST": str(dist)}, stdout=subprocess.DEVNULL)
+    return {"controller": str(dist / "BicopterController.fmu"), "plant": str(dist / "BicopterPlant.fmu")}
+
+
+@pytest.fixture(scope="module")
+def native(tmp_path_factory):
+    out = tmp_path_factory.mktemp("native")
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "sim"], cwd=ROOT, check=True)
+    for name in SCENARIOS:
+        subprocess.run([os.path.join(ROOT, "target", "release", "bicopter-sim"), name, "--out-dir", str(out), "-q"],
+                       check=True, capture_output=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs(fmus, tmp_path_factory):
+    out = tmp_path_factory.mktemp("fmu")
+    paths = {}
+    for name in SCENARIOS:
+        rows = closed_loop.run(name, fmus["controller"], fmus["plant"], 0.02, progress=False)
+        paths[name] = out / f"{name}.csv"
+        closed_loop.write_csv(paths[name], rows, closed_loop.header_for(name))
+    return paths
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_fmpy_position_loop_reproduces_the_native_simulator(runs, native, scenario):
+    a, b = nf.read_csv(runs[scenario]), nf.read_csv(native / f"{scenario}.csv")
+    # the same columns (bicopter-sim's csv_header_with + POSITION_COLUMNS), the same instants
+    assert list(a) == list(b)
+    assert len(a["t"]) == len(b["t"]) == {"figure-eight": 2001, "position-step": 501}[scenario]
+    np.testing.assert_array_equal(a["t"], b["t"])
+    worst = max(np.max(np.abs(a[c] - b[c])) for c in b)
+    print(f"{scenario}: largest FMU - native difference over every column and sample: {worst:.1e}")
+    for c in b:
+        np.testing.assert_allclose(a[c], b[c], rtol=0, atol=1e-9, err_msg=c)
+    for c in ["saturated", "faults", "force_limit"]:
+        np.testing.assert_array_equal(a[c], b[c], err_msg=c)
+
+
+def test_fmu_figure_eight_is_tracked_within_5_cm_rms(runs):
+    a = nf.read_csv(runs["figure-eight"])
+    t = a["t"]
+    # the error from the plant's position and the reference the controller reports
+    e = np.stack([a["x"] - a["x_d"], a["y"] - a["y_d"], a["z"] - a["z_d"]], axis=1)
+    np.testing.assert_allclose(e, np.stack([a[f"e_x[{i}]"] for i in (1, 2, 3)], axis=1), atol=1e-15)
+    after_ramp = t >= 10.0
+    rms = math.sqrt(np.mean(np.sum(e[after_ramp] ** 2, axis=1)))
+    rms_all = math.sqrt(np.mean(np.sum(e ** 2, axis=1)))
+    print(f"figure-eight through the FMUs: RMS |e_x| {rms:.2e} m after the 10 s ramp, {rms_all:.2e} m over 40 s")
+    assert rms < 0.05 and rms_all < 0.05
+    # it flies the 2 m x 1 m figure at 0.6 m: the reference is the lemniscate of Gerono
+    x, y = a["x"][after_ramp], a["y"][after_ramp]
+    assert abs(np.ptp(x) - 2.0) < 0.02 and abs(np.ptp(y) - 1.0) < 0.02
+    th = np.arcsin(np.clip(a["x_d"][after_ramp], -1, 1))
+    np.testing.assert_allclose(np.abs(a["y_d"][after_ramp]), np.abs(0.5 * np.sin(2 * th)), atol=1e-12)
+    np.testing.assert_allclose(a["z_d"], 0.6, atol=1e-15)
+    assert not a["saturated"].any() and not a["force_limit"].any()
+
+
+def test_fmu_step_settles_within_5_cm_in_4_s(runs):
+    a = nf.read_csv(runs["position-step"])
+    t, e = a["t"], np.hypot(a["x"] - 1.0, a["y"])
+    assert np.all(a["x_d"][t >= 2.0] == 1.0) and np.all(a["x_d"][t < 2.0] == 0.0)
+    late = t >= 6.0
+    assert e[late].max() < 0.05, e[late].max()
+    assert not a["saturated"].any()
