@@ -89,3 +89,61 @@ def test_fmu_step_settles_within_5_cm_in_4_s(runs):
     late = t >= 6.0
     assert e[late].max() < 0.05, e[late].max()
     assert not a["saturated"].any()
+
+
+def test_binary_logs_bad_gains_by_name_and_keeps_the_integral_in_its_state(fmus):
+    # over ctypes on the built cdylib (no FMPy in between), as tests/test_fmu_misuse.py
+    import ctypes as C
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import test_fmu_misuse as mis
+
+    ident = "BicopterController"
+    lib = mis.Lib(os.path.join(ROOT, "target", "release", "libbicopter_controller_fmu.so"), mis.guid_of(ident))
+    d = lib.dll
+    vr = lambda name: mis.vr_of(ident, name)  # noqa: E731
+
+    def position_instance(changes):
+        c = lib.instantiate()
+        assert d.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == mis.OK
+        ref = C.c_int(3)
+        assert d.fmi2SetInteger(c, mis.vrs(vr("reference")), 1, C.byref(ref)) == mis.OK
+        for name, x in changes.items():
+            assert d.fmi2SetReal(c, mis.vrs(vr(name)), 1, mis.reals(x)) == mis.OK
+        assert d.fmi2EnterInitializationMode(c) == mis.OK
+        return c
+
+    for name, bad in [("k_vel[2]", 0.0), ("tilt_max", 2.0), ("max_thrust_to_weight", 9.0)]:
+        c = position_instance({name: bad})
+        assert d.fmi2ExitInitializationMode(c) == mis.ERROR
+        status, _, msg = lib.last()
+        assert status == mis.ERROR and f"`{name}`" in msg, msg
+        d.fmi2FreeInstance(c)
+
+    # 5 cm off in x at rest: the integral grows; a serialised state carries it
+    c = position_instance({"xi[1]": 0.05, "xi[3]": 0.6, "x_d[3]": 0.6})
+    assert d.fmi2ExitInitializationMode(c) == mis.OK
+    for k in range(10):
+        assert d.fmi2DoStep(c, k * 0.02, 0.02, 1) == mis.OK
+    state, size = C.c_void_p(), C.c_size_t()
+    assert d.fmi2GetFMUstate(c, C.byref(state)) == mis.OK
+    assert d.fmi2SerializedFMUstateSize(c, state, C.byref(size)) == mis.OK
+    buf = C.create_string_buffer(size.value)
+    assert d.fmi2SerializeFMUstate(c, state, buf, size.value) == mis.OK
+    out, out2 = mis.reals(0.0, 0.0, 0.0), mis.reals(0.0, 0.0, 0.0)
+    ints = mis.vrs(vr("int_e_x[1]"), vr("int_e_x[2]"), vr("int_e_x[3]"))
+    for k in range(10, 20):
+        assert d.fmi2DoStep(c, k * 0.02, 0.02, 1) == mis.OK
+    d.fmi2GetReal(c, ints, 3, out)
+    assert abs(out[0] - 21 * 0.05 * 0.02) < 1e-12  # one update per tick, 21 ticks (t = 0 .. 0.4)
+    c2 = position_instance({"xi[1]": 0.05, "xi[3]": 0.6, "x_d[3]": 0.6})
+    assert d.fmi2ExitInitializationMode(c2) == mis.OK
+    s2 = C.c_void_p()
+    assert d.fmi2DeSerializeFMUstate(c2, buf, size.value, C.byref(s2)) == mis.OK
+    assert d.fmi2SetFMUstate(c2, s2) == mis.OK
+    for k in range(10, 20):
+        assert d.fmi2DoStep(c2, k * 0.02, 0.02, 1) == mis.OK
+    d.fmi2GetReal(c2, ints, 3, out2)
+    assert list(out2) == list(out)
+    for h in (c, c2):
+        d.fmi2FreeInstance(h)
