@@ -48,6 +48,9 @@ EXAMPLES:
   bicopter-sim stabilise-geometric --initial-euler-deg 45,-20,90 --controller lmi
   bicopter-sim hover-drift --profile realistic --seed 3 --duration 30
   bicopter-sim figure-eight --out-dir out/position
+  bicopter-sim position-hold --profile realistic --duration 60 --seed 4
+  bicopter-sim figure-eight --profile realistic --position-source mocap
+  bicopter-sim position-hold --profile realistic --source-lost-at 20
   bicopter-sim waypoints missions/square.toml";
 
 /// Native closed-loop simulation of the tilt-rotor bicopter (Vundela & Muralidharan 2024).
@@ -104,9 +107,25 @@ struct Cli {
     /// Seed of the realistic unit and its noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Position source of a realistic position-control run: `flow` (optical flow + range
+    /// module) or `mocap` (motion capture); see docs/position-control.md.
+    #[arg(long, value_enum, default_value = "flow")]
+    position_source: Source,
+    /// Cut the position source this many seconds into the reference (realistic position
+    /// runs): the failsafe lands the vehicle.
+    #[arg(long, value_name = "SECONDS")]
+    source_lost_at: Option<f64>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum Source {
+    /// Optical flow + range module.
+    Flow,
+    /// Motion capture.
+    Mocap,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -172,7 +191,19 @@ fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
     s.actuator_model.servo_rate_max = cli.servo_rate_deg.to_radians();
     s.actuator_model.motor_tau = cli.motor_tau;
     if cli.profile == Profile::Realistic {
-        s.realistic = Some(RealisticSetup::new(cli.seed));
+        let mut r = RealisticSetup::new(cli.seed);
+        r.position.source = match cli.position_source {
+            Source::Flow => sim::PositionSource::Flow,
+            Source::Mocap => sim::PositionSource::Mocap,
+        };
+        r.position.source_lost_at = cli.source_lost_at;
+        s.realistic = Some(r);
+        if s.position.is_some() {
+            // the realistic vehicle calibrates on the ground: start below the first point
+            s.initial.xi.z = 0.0;
+        }
+    } else if cli.source_lost_at.is_some() {
+        bail!("--source-lost-at needs --profile realistic and a position scenario");
     }
     if cli.phase_continuous || cli.z_d.is_some() {
         s.trajectory = match s.trajectory {

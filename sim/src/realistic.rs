@@ -185,7 +185,16 @@ pub(crate) fn run(
                     }
                     None => scenario.trajectory.at(t_ref),
                 };
-                (desired, motors_off(&desired)?, None)
+                // a position run logs its columns from the first row (NaN until ready)
+                let ps = scenario.position.as_ref().map(|mode| PositionSample {
+                    x_d: mode.reference.at(0.0).x,
+                    e_x: Vec3::from_element(f64::NAN),
+                    integral: Vec3::zeros(),
+                    limit: 0,
+                    estimate: None,
+                    failsafe: 0,
+                });
+                (desired, motors_off(&desired)?, ps)
             }
         };
         let sample = Sample {

@@ -4,7 +4,7 @@
 use controller::flat::PositionReference;
 use controller::params::Params;
 use controller::so3::Vec3;
-use sim::{run, run_ideal, PositionMode, Sample, Scenario};
+use sim::{run, run_ideal, PositionMode, PositionSource, RealisticSetup, Sample, Scenario};
 
 fn samples(s: &Scenario) -> Vec<Sample> {
     let mut v = Vec::new();
@@ -217,4 +217,123 @@ fn references_beyond_the_tilt_limit_are_refused_before_running() {
     s.position.as_mut().unwrap().gains.k_x[0] = f64::NAN;
     let e = format!("{:#}", run(&Params::PAPER, &s, |_| {}).unwrap_err());
     assert!(e.contains("k_x[1]"), "{e}");
+}
+
+/// The realistic vehicle (docs/realistic-profile.md) with the flight binary's estimator, the
+/// position filter and a position source; the vehicle calibrates on the ground first.
+fn realistic(name: &str, seed: u64, duration: f64, source: PositionSource) -> Scenario {
+    let mut s = Scenario::preset(name).unwrap();
+    let mut r = RealisticSetup::new(seed);
+    r.position.source = source;
+    s.realistic = Some(r);
+    s.initial.xi.z = 0.0;
+    s.duration = duration;
+    s
+}
+
+/// Largest horizontal distance of the true position from the take-off point once the
+/// estimator is ready, and the time the estimator became ready.
+fn drift(v: &[Sample]) -> (f64, f64) {
+    let t0 = v
+        .iter()
+        .find(|x| x.estimate.unwrap().measured.is_some())
+        .unwrap()
+        .t;
+    let d = v
+        .iter()
+        .filter(|x| x.t >= t0)
+        .map(|x| x.state.xi.x.hypot(x.state.xi.y))
+        .fold(0.0, f64::max);
+    (d, t0)
+}
+
+/// Measured over seeds 1-20: the largest drift of the 60 s holds is at most 0.19 m with optical
+/// flow (the position is the integral of a measured velocity: a random walk), 3 cm at most
+/// with motion capture. Without position control the same vehicle drifts metres
+/// (`sim/tests/realistic.rs`: 5.7 m in 30 s for seed 3; the SIL: 201 m in 90 s).
+#[test]
+fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
+    let mut worst: f64 = 0.0;
+    for seed in 1..=20 {
+        let mut v = Vec::new();
+        let s = realistic("position-hold", seed, 60.0, PositionSource::Flow);
+        run(&Params::PAPER, &s, |x| v.push(*x)).unwrap();
+        let (d, t0) = drift(&v);
+        assert!(v.last().unwrap().t >= t0 + 60.0 - 1e-9);
+        let z_end = v.last().unwrap().state.xi.z;
+        assert!((z_end - 0.6).abs() < 0.05, "seed {seed}: z {z_end}");
+        assert!(d <= 0.3, "seed {seed}: drift {d} m");
+        worst = worst.max(d);
+        // the failsafe never fired
+        assert!(v.iter().all(|x| x.position.unwrap().failsafe == 0));
+    }
+    eprintln!("flow hold, 20 seeds: worst drift {worst} m");
+    for seed in 1..=5 {
+        let mut v = Vec::new();
+        let s = realistic("position-hold", seed, 60.0, PositionSource::Mocap);
+        run(&Params::PAPER, &s, |x| v.push(*x)).unwrap();
+        let (d, _) = drift(&v);
+        assert!(d <= 0.05, "mocap seed {seed}: drift {d} m");
+    }
+}
+
+/// Measured (seeds 1-5): RMS 0.19-0.23 m with flow, 0.13 m with motion capture, after
+/// the ramp. The ideal plant tracks to 0.12 mm: what is left is the realistic vehicle's
+/// unmodelled rotor drag (up to 0.2 m/s^2 at the figure's 0.8 m/s), servo lag and deadband,
+/// motor lag and the estimate's errors.
+#[test]
+fn realistic_figure_eight_is_tracked_with_flow_and_with_mocap() {
+    for (source, bound) in [(PositionSource::Flow, 0.35), (PositionSource::Mocap, 0.2)] {
+        for seed in 1..=5 {
+            let mut v = Vec::new();
+            let s = realistic("figure-eight", seed, 40.0, source);
+            run(&Params::PAPER, &s, |x| v.push(*x)).unwrap();
+            let (_, t0) = drift(&v);
+            let e: Vec<f64> = v
+                .iter()
+                .filter(|x| x.t >= t0 + 10.0)
+                .map(|x| {
+                    let p = x.position.unwrap();
+                    (x.state.xi.x - p.x_d.x).hypot(x.state.xi.y - p.x_d.y)
+                })
+                .collect();
+            let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+            eprintln!("{source:?} seed {seed}: figure-eight RMS {rms:.3} m");
+            assert!(rms < bound, "{source:?} seed {seed}: RMS {rms} m");
+            assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
+        }
+    }
+}
+
+/// The flow cut 20 s into a hold: the failsafe declares the loss after its 0.5 s timeout,
+/// descends level at 0.3 m/s and stops the motors on the ground; it stays landed.
+#[test]
+fn flow_lost_mid_flight_leads_to_a_controlled_descent_and_a_landing() {
+    let mut s = realistic("position-hold", 1, 40.0, PositionSource::Flow);
+    s.realistic.as_mut().unwrap().position.source_lost_at = Some(20.0);
+    let mut v = Vec::new();
+    run(&Params::PAPER, &s, |x| v.push(*x)).unwrap();
+    let (_, t0) = drift(&v);
+    let fs = |x: &Sample| x.position.unwrap().failsafe;
+    let t_desc = v.iter().find(|x| fs(x) == 1).unwrap().t - t0;
+    assert!(
+        (20.0..=20.6).contains(&t_desc),
+        "loss declared {t_desc} s into the reference"
+    );
+    let landed = v.iter().find(|x| fs(x) == 2).unwrap();
+    // a controlled descent: 0.6 m at 0.3 m/s is 2 s, no faster than the reference allows
+    assert!(landed.t - t0 - t_desc >= 1.8, "landed after {}", landed.t - t0 - t_desc);
+    let descent: Vec<&Sample> = v.iter().filter(|x| fs(x) == 1).collect();
+    let max_sink = descent.iter().map(|x| -x.state.v.z).fold(0.0, f64::max);
+    assert!(max_sink < 0.6, "sink rate {max_sink} m/s");
+    let max_tilt = descent
+        .iter()
+        .map(|x| x.state.r[(2, 2)].acos())
+        .fold(0.0, f64::max);
+    assert!(max_tilt < 5f64.to_radians(), "tilt {max_tilt} rad in the descent");
+    for x in v.iter().filter(|x| x.t >= landed.t) {
+        assert_eq!(fs(x), 2);
+        assert_eq!(x.control.allocation.actuators.f_l, 0.0);
+        assert!(x.state.xi.z < 0.06);
+    }
 }
