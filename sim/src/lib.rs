@@ -723,7 +723,7 @@ pub const ESTIMATE_COLUMNS: [&str; 11] = [
 
 /// The position columns of a position-control run, after the estimate columns if any:
 /// the reference, the law's position error, its integral and the (P12) limit bits.
-pub const POSITION_COLUMNS: [&str; 14] = [
+pub const POSITION_COLUMNS: [&str; 9] = [
     "x_d",
     "y_d",
     "e_x[1]",
@@ -733,16 +733,18 @@ pub const POSITION_COLUMNS: [&str; 14] = [
     "int_e_x[2]",
     "int_e_x[3]",
     "force_limit",
-    "x_hat",
-    "y_hat",
-    "v_x_hat",
-    "v_y_hat",
-    "failsafe",
 ];
+
+/// The position-estimate columns of a realistic position-control run, last: the position
+/// filter's estimate (NaN until it starts) and the failsafe (0 tracking, 1 descending after
+/// a source loss, 2 landed).
+pub const POSITION_ESTIMATE_COLUMNS: [&str; 5] =
+    ["x_hat", "y_hat", "v_x_hat", "v_y_hat", "failsafe"];
 
 /// The CSV columns of a run log, in order (SI units, radians); with `estimate`, the
 /// realistic profile's estimate columns follow ([`ESTIMATE_COLUMNS`]), then with `position`
-/// the position columns ([`POSITION_COLUMNS`]).
+/// the position columns ([`POSITION_COLUMNS`]), and with both the position-estimate columns
+/// ([`POSITION_ESTIMATE_COLUMNS`]).
 pub fn csv_header_with(estimate: bool, position: bool) -> Vec<String> {
     let mut h = csv_header();
     if estimate {
@@ -750,6 +752,9 @@ pub fn csv_header_with(estimate: bool, position: bool) -> Vec<String> {
     }
     if position {
         h.extend(POSITION_COLUMNS.map(String::from));
+        if estimate {
+            h.extend(POSITION_ESTIMATE_COLUMNS.map(String::from));
+        }
     }
     h
 }
@@ -852,9 +857,11 @@ pub fn csv_row(s: &Sample) -> Vec<String> {
         x.extend(p.integral.iter());
         row.extend(x.iter().map(|v| v.to_string()));
         row.push(p.limit.to_string());
-        let e = p.estimate.unwrap_or([f64::NAN; 4]);
-        row.extend(e.iter().map(|v| v.to_string()));
-        row.push(p.failsafe.to_string());
+        if s.estimate.is_some() {
+            let e = p.estimate.unwrap_or([f64::NAN; 4]);
+            row.extend(e.iter().map(|v| v.to_string()));
+            row.push(p.failsafe.to_string());
+        }
     }
     row
 }
