@@ -2,6 +2,8 @@
 # The main job, end to end on the simulated defaults:
 #   1. set-up (Rust targets, Python venv), release build
 #   2. the paper's scenarios on the native simulator, plots      -> out/sim/
+#      position control: fig. 12 redone, the figure-eight ideal / flow / mocap, a failsafe
+#      landing, plots                                            -> out/position/
 #   3. the FMUs built and packaged                               -> dist/*.fmu, modelDescription/
 #   4. the FMPy closed loop of the two FMUs, plots               -> out/fmu/
 #   5. the simulated gimbal rig: magnetometer calibration, a 60 s real-time sinusoid run
@@ -20,6 +22,18 @@ cargo build --release --workspace --quiet
 log "native simulator: the paper's scenarios -> $OUT/sim"
 ./target/release/bicopter-sim all --out-dir "$OUT/sim"
 .venv/bin/python scripts/plots.py "$OUT/sim" --out "$OUT/sim/plots"
+log "position control (docs/position-control.md): fig. 12 redone, the figure-eight ideal and realistic -> $OUT/position"
+./target/release/bicopter-sim hover-drift --duration 60 --out-dir "$OUT/position/drift" -q
+./target/release/bicopter-sim position-hold --duration 60 --out-dir "$OUT/position/hold" -q
+./target/release/bicopter-sim figure-eight --profile realistic --out-dir "$OUT/position/flow" -q
+./target/release/bicopter-sim figure-eight --profile realistic --position-source mocap --out-dir "$OUT/position/mocap" -q
+./target/release/bicopter-sim position-hold --profile realistic --source-lost-at 20 --duration 40 --out-dir "$OUT/position/flow-lost" -q
+.venv/bin/python scripts/plot_position.py --drift "$OUT/position/drift/hover-drift.csv" \
+  --hold "$OUT/position/hold/position-hold.csv" \
+  --eight "ideal plant, true state=$OUT/sim/figure-eight.csv" \
+  --eight "realistic, optical flow=$OUT/position/flow/figure-eight.csv" \
+  --eight "realistic, motion capture=$OUT/position/mocap/figure-eight.csv" \
+  --out "$OUT/position/plots"
 log "FMUs -> dist/"
 scripts/build_fmus.sh
 log "FMPy closed loop (BicopterController + BicopterPlant) -> $OUT/fmu"

@@ -337,3 +337,12 @@ fn flow_lost_mid_flight_leads_to_a_controlled_descent_and_a_landing() {
         assert!(x.state.xi.z < 0.06);
     }
 }
+
+#[test]
+fn the_shipped_mission_file_flies() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/square.toml");
+    let s = Scenario::waypoints(&path).unwrap();
+    let v = samples(&s);
+    assert!(v.last().unwrap().state.xi.norm() < 0.02, "lands at the take-off point");
+    assert!(rms(&v, 0.0) < 0.01);
+}
