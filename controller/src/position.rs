@@ -58,6 +58,10 @@ pub struct PositionGains {
     /// Subtract the reference's body-x force `F_x = tau_2 / l_p` (eq. 12) from the desired
     /// force, (P11).
     pub fx_feedforward: bool,
+    /// Rotor-drag coefficients `D = diag(d_x, d_y, d_z)` (1/s, mass-normalised, body axes)
+    /// of the drag force `-m R D R^T v`, fed forward on the reference velocity (P10b,
+    /// Faessler et al. 2018). Zero (the paper's vehicle has no drag) disables it.
+    pub drag: [f64; 3],
 }
 
 impl Default for PositionGains {
@@ -79,6 +83,7 @@ impl PositionGains {
         min_thrust_to_weight: 0.3,
         max_thrust_to_weight: 1.3,
         fx_feedforward: true,
+        drag: [0.0; 3],
     };
 
     /// Checks every field against its documented range and against `p` (the thrust limit
@@ -115,6 +120,13 @@ impl PositionGains {
                 1e-3,
                 100.0,
                 "must lie in [1e-3, 100] 1/s",
+            ),
+            (
+                ["drag[1]", "drag[2]", "drag[3]"],
+                self.drag,
+                0.0,
+                5.0,
+                "must lie in [0, 5] 1/s",
             ),
             (
                 ["k_i[1]", "k_i[2]", "k_i[3]"],
@@ -316,6 +328,9 @@ impl PositionLaw {
             - kv.component_mul(&e_v)
             - ki.component_mul(&self.integral);
         let mut force = (a_cmd + Vec3::new(0.0, 0.0, p.g)) * p.m;
+        // (P10b) the drag the reference velocity meets, -m R D R^T v_d, is fed forward
+        let d = Vec3::from(g.drag);
+        force += ff.r * d.component_mul(&(ff.r.transpose() * flat.v)) * p.m;
         // (P11) the reference's pitch torque makes F_x = tau_2 / l_p along body x (eq. 12)
         let j = Vec3::from(p.inertia);
         let tau_ff = j.component_mul(&ff.omega_dot) + ff.omega.cross(&j.component_mul(&ff.omega));

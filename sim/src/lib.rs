@@ -15,9 +15,9 @@ use anyhow::{bail, Context, Result};
 use controller::allocation::Wrench;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
+use controller::estimation::position::PositionFilterConfig;
 use controller::flat::{PositionReference, WaypointPath};
 use controller::params::Params;
-use controller::estimation::position::PositionFilterConfig;
 use controller::position::{FailsafeConfig, FullState, PositionGains, PositionLaw};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{log, Euler, Vec3};
@@ -114,6 +114,9 @@ pub struct PositionEstimation {
     pub failsafe: FailsafeConfig,
     /// Cut the source at this time of the reference (s): the failsafe test.
     pub source_lost_at: Option<f64>,
+    /// Tell the attitude estimator the commanded linear acceleration
+    /// (`StateEstimator::set_linear_acceleration`).
+    pub acc_compensation: bool,
 }
 
 impl Default for PositionEstimation {
@@ -125,6 +128,7 @@ impl Default for PositionEstimation {
             filter: Default::default(),
             failsafe: Default::default(),
             source_lost_at: None,
+            acc_compensation: true,
         }
     }
 }
@@ -294,6 +298,21 @@ impl Scenario {
 }
 
 impl Scenario {
+    /// This scenario on the realistic vehicle `r`. A position scenario starts on the ground
+    /// below its first point (the vehicle calibrates at rest) and, unless `drag_ff` is
+    /// false, its law feeds the profile's nominal rotor drag forward (P10b; the unit's own
+    /// drag differs from it).
+    pub fn on_realistic(mut self, r: RealisticSetup, drag_ff: bool) -> Scenario {
+        if let Some(m) = self.position.as_mut() {
+            self.initial.xi.z = 0.0;
+            if drag_ff {
+                m.gains.drag = r.profile.drag;
+            }
+        }
+        self.realistic = Some(r);
+        self
+    }
+
     /// Position control along the waypoints of `path` (a `[[waypoint]]` TOML file, see
     /// `controller::flat::WaypointPath::from_toml_str`), starting at rest at the first one
     /// and running until 3 s after the last hold ends.

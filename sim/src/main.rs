@@ -115,6 +115,14 @@ struct Cli {
     /// runs): the failsafe lands the vehicle.
     #[arg(long, value_name = "SECONDS")]
     source_lost_at: Option<f64>,
+    /// Realistic position runs: do not feed the profile's nominal rotor drag forward (P10b);
+    /// the law then meets it as an unknown disturbance.
+    #[arg(long)]
+    no_drag_ff: bool,
+    /// Realistic position runs: do not tell the attitude estimator the commanded linear
+    /// acceleration (it then reads the thrust axis as vertical while accelerating).
+    #[arg(long)]
+    no_acc_compensation: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -197,11 +205,8 @@ fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
             Source::Mocap => sim::PositionSource::Mocap,
         };
         r.position.source_lost_at = cli.source_lost_at;
-        s.realistic = Some(r);
-        if s.position.is_some() {
-            // the realistic vehicle calibrates on the ground: start below the first point
-            s.initial.xi.z = 0.0;
-        }
+        r.position.acc_compensation = !cli.no_acc_compensation;
+        s = s.on_realistic(r, !cli.no_drag_ff);
     } else if cli.source_lost_at.is_some() {
         bail!("--source-lost-at needs --profile realistic and a position scenario");
     }

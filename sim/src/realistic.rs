@@ -9,17 +9,15 @@ use anyhow::{bail, Context, Result};
 use controller::allocation::Actuators;
 use controller::control::{self, ControlOutput, Measured};
 use controller::estimation::filter::ImuSample;
-use controller::estimation::position::{
-    flow_body_velocity, FlowFix, MocapFix, PositionFilter,
-};
+use controller::estimation::position::{flow_body_velocity, FlowFix, MocapFix, PositionFilter};
 use controller::estimation::state::StateEstimator;
 use controller::params::Params;
 use controller::position::{Failsafe, FailsafeState, FullState, PositionLaw};
 use controller::reference::Desired;
 use controller::so3::{Euler, Vec3};
+use vehicle::dynamics::{Disturbance, Input, Plant};
 use vehicle::flow::{FlowSensor, FlowTruth};
 use vehicle::mocap::{MocapModel, MocapSample};
-use vehicle::dynamics::{Disturbance, Input, Plant};
 use vehicle::profile::{DelayLine, Unit};
 use vehicle::sensors::{MagneticModel, Readings, SensorModel, Truth};
 
@@ -70,13 +68,17 @@ pub(crate) fn run(
     let mut t_start: Option<f64> = None;
     let mut acc = Accumulator::new(scenario);
     let pe = r.position;
-    let mut law = scenario.position.as_ref().map(|m| PositionLaw::new(m.gains));
+    let mut law = scenario
+        .position
+        .as_ref()
+        .map(|m| PositionLaw::new(m.gains));
     let mut pf = PositionFilter::new(pe.filter).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut flow = FlowSensor::new(pe.flow, r.seed ^ 0xF10F).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut mocap =
         MocapModel::new(pe.mocap, r.seed ^ 0x30CA).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut arrived: Vec<MocapSample> = Vec::new();
     let mut failsafe = Failsafe::new(pe.failsafe);
+    let compensate = pe.acc_compensation;
     let mut k: usize = 0;
     loop {
         let t = k as f64 * period;
@@ -142,9 +144,16 @@ pub(crate) fn run(
                             .with_context(|| format!("position control step at t = {t} s"))?;
                         ps.integral = law.integral();
                         ps.limit = o.limit.0;
+                        if compensate {
+                            // the reference's acceleration, not the commanded one: the
+                            // command depends on the estimate, and compensating with it
+                            // would make the estimate report the commanded tilt
+                            est.set_linear_acceleration(Some(flat.a));
+                        }
                         (o.desired, o.control, Some(ps))
                     }
                     FailsafeState::Descending { .. } => {
+                        est.set_linear_acceleration(None);
                         let d = failsafe.descent_reference(t).expect("descending");
                         ps.failsafe = 1;
                         let o = control::step(params, scenario.law, &m, &d)

@@ -222,13 +222,23 @@ fn references_beyond_the_tilt_limit_are_refused_before_running() {
 /// The realistic vehicle (docs/realistic-profile.md) with the flight binary's estimator, the
 /// position filter and a position source; the vehicle calibrates on the ground first.
 fn realistic(name: &str, seed: u64, duration: f64, source: PositionSource) -> Scenario {
-    let mut s = Scenario::preset(name).unwrap();
     let mut r = RealisticSetup::new(seed);
     r.position.source = source;
-    s.realistic = Some(r);
-    s.initial.xi.z = 0.0;
+    let mut s = Scenario::preset(name).unwrap().on_realistic(r, true);
     s.duration = duration;
     s
+}
+
+fn rms_xy(v: &[Sample], from: f64) -> f64 {
+    let e: Vec<f64> = v
+        .iter()
+        .filter(|x| x.t >= from)
+        .map(|x| {
+            let p = x.position.unwrap();
+            (x.state.xi.x - p.x_d.x).hypot(x.state.xi.y - p.x_d.y)
+        })
+        .collect();
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
 }
 
 /// Largest horizontal distance of the true position from the take-off point once the
@@ -277,32 +287,44 @@ fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
     }
 }
 
-/// Measured (seeds 1-5): RMS 0.19-0.23 m with flow, 0.13 m with motion capture, after
-/// the ramp. The ideal plant tracks to 0.12 mm: what is left is the realistic vehicle's
-/// unmodelled rotor drag (up to 0.2 m/s^2 at the figure's 0.8 m/s), servo lag and deadband,
-/// motor lag and the estimate's errors.
+/// Measured (seeds 1-5): RMS 3.6-8.8 cm with flow, 1.1-1.3 cm with motion capture, after the ramp
+/// (the ideal plant: 0.12 mm). Two things make the difference on the realistic vehicle, each
+/// switched off in turn here:
+/// - the attitude estimator told the reference's acceleration
+///   (`StateEstimator::set_linear_acceleration`): without it TRIAD reads the thrust axis as
+///   vertical while the vehicle accelerates, the estimate shows half the true tilt, and the
+///   vehicle over-tilts: 18 cm RMS with motion capture (seed 1);
+/// - the drag feed-forward (P10b) with the profile's nominal drag: 7 cm without.
 #[test]
 fn realistic_figure_eight_is_tracked_with_flow_and_with_mocap() {
-    for (source, bound) in [(PositionSource::Flow, 0.35), (PositionSource::Mocap, 0.2)] {
+    let run_rms = |s: &Scenario| {
+        let mut v = Vec::new();
+        run(&Params::PAPER, s, |x| v.push(*x)).unwrap();
+        let (_, t0) = drift(&v);
+        assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
+        rms_xy(&v, t0 + 10.0)
+    };
+    for (source, bound) in [(PositionSource::Flow, 0.12), (PositionSource::Mocap, 0.02)] {
         for seed in 1..=5 {
-            let mut v = Vec::new();
-            let s = realistic("figure-eight", seed, 40.0, source);
-            run(&Params::PAPER, &s, |x| v.push(*x)).unwrap();
-            let (_, t0) = drift(&v);
-            let e: Vec<f64> = v
-                .iter()
-                .filter(|x| x.t >= t0 + 10.0)
-                .map(|x| {
-                    let p = x.position.unwrap();
-                    (x.state.xi.x - p.x_d.x).hypot(x.state.xi.y - p.x_d.y)
-                })
-                .collect();
-            let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
-            eprintln!("{source:?} seed {seed}: figure-eight RMS {rms:.3} m");
+            let rms = run_rms(&realistic("figure-eight", seed, 40.0, source));
+            eprintln!("{source:?} seed {seed}: figure-eight RMS {rms:.4} m");
             assert!(rms < bound, "{source:?} seed {seed}: RMS {rms} m");
-            assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
         }
     }
+    let full = run_rms(&realistic("figure-eight", 1, 40.0, PositionSource::Mocap));
+    let mut no_comp = realistic("figure-eight", 1, 40.0, PositionSource::Mocap);
+    no_comp
+        .realistic
+        .as_mut()
+        .unwrap()
+        .position
+        .acc_compensation = false;
+    let no_comp = run_rms(&no_comp);
+    let mut no_drag = realistic("figure-eight", 1, 40.0, PositionSource::Mocap);
+    no_drag.position.as_mut().unwrap().gains.drag = [0.0; 3];
+    let no_drag = run_rms(&no_drag);
+    eprintln!("mocap seed 1: RMS {full:.4} m; {no_comp:.4} m without the acceleration compensation; {no_drag:.4} m without the drag feed-forward");
+    assert!(no_comp > 3.0 * full && no_drag > 3.0 * full);
 }
 
 /// The flow cut 20 s into a hold: the failsafe declares the loss after its 0.5 s timeout,
@@ -322,7 +344,11 @@ fn flow_lost_mid_flight_leads_to_a_controlled_descent_and_a_landing() {
     );
     let landed = v.iter().find(|x| fs(x) == 2).unwrap();
     // a controlled descent: 0.6 m at 0.3 m/s is 2 s, no faster than the reference allows
-    assert!(landed.t - t0 - t_desc >= 1.8, "landed after {}", landed.t - t0 - t_desc);
+    assert!(
+        landed.t - t0 - t_desc >= 1.8,
+        "landed after {}",
+        landed.t - t0 - t_desc
+    );
     let descent: Vec<&Sample> = v.iter().filter(|x| fs(x) == 1).collect();
     let max_sink = descent.iter().map(|x| -x.state.v.z).fold(0.0, f64::max);
     assert!(max_sink < 0.6, "sink rate {max_sink} m/s");
@@ -330,7 +356,10 @@ fn flow_lost_mid_flight_leads_to_a_controlled_descent_and_a_landing() {
         .iter()
         .map(|x| x.state.r[(2, 2)].acos())
         .fold(0.0, f64::max);
-    assert!(max_tilt < 5f64.to_radians(), "tilt {max_tilt} rad in the descent");
+    assert!(
+        max_tilt < 5f64.to_radians(),
+        "tilt {max_tilt} rad in the descent"
+    );
     for x in v.iter().filter(|x| x.t >= landed.t) {
         assert_eq!(fs(x), 2);
         assert_eq!(x.control.allocation.actuators.f_l, 0.0);
@@ -343,6 +372,9 @@ fn the_shipped_mission_file_flies() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/square.toml");
     let s = Scenario::waypoints(&path).unwrap();
     let v = samples(&s);
-    assert!(v.last().unwrap().state.xi.norm() < 0.02, "lands at the take-off point");
+    assert!(
+        v.last().unwrap().state.xi.norm() < 0.02,
+        "lands at the take-off point"
+    );
     assert!(rms(&v, 0.0) < 0.01);
 }

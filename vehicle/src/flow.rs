@@ -121,7 +121,7 @@ impl FlowReading {
 
     /// The range along the sensor axis (m), `None` when invalid.
     pub fn range_m(&self) -> Option<f64> {
-        (self.range_quality > 0 && self.distance_mm > 0).then(|| self.distance_mm as f64 * 1e-3)
+        (self.range_quality > 0 && self.distance_mm > 0).then_some(self.distance_mm as f64 * 1e-3)
     }
 }
 

@@ -658,7 +658,10 @@ mod tests {
             flow_sigma_rad_s: f64::NAN,
             ..Default::default()
         };
-        assert_eq!(PositionFilter::new(c).unwrap_err().field, "flow_sigma_rad_s");
+        assert_eq!(
+            PositionFilter::new(c).unwrap_err().field,
+            "flow_sigma_rad_s"
+        );
         let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
         assert_eq!(
             f.correct(&ZeroVelocity { t: 0.0 }),

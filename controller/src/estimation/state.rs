@@ -45,6 +45,7 @@ pub struct StateEstimator {
     lidar: Option<(f64, f64)>, // (time, range along body z)
     last: Option<Estimate>,
     last_triad_error: Option<TriadError>,
+    linear_acc: Option<Vec3>,
 }
 
 /// Length of [`StateEstimator::state`].
@@ -78,6 +79,7 @@ impl StateEstimator {
             lidar: None,
             last: None,
             last_triad_error: None,
+            linear_acc: None,
         })
     }
 
@@ -160,7 +162,15 @@ impl StateEstimator {
                     verdict = Some(v);
                 }
             }
-            Phase::Running => match self.attitude.update(s) {
+            Phase::Running => match self.attitude.update(&match self.linear_acc {
+                // the attitude filter takes gravity's direction from the accelerometer:
+                // remove the known linear acceleration first (R_hat^T a in the body)
+                Some(a) => ImuSample {
+                    acc: s.acc - self.r_hat().transpose() * a,
+                    ..*s
+                },
+                None => *s,
+            }) {
                 Ok(e) => self.last = Some(e),
                 Err(EstimatorError::NotInitialised(e)) => {
                     // no attitude yet: an error for a replay, a wait for the flight
@@ -181,6 +191,18 @@ impl StateEstimator {
             self.vertical.update(&r_hat, &s.acc, self.g, z_m, dt);
         }
         Ok(verdict)
+    }
+
+    /// The vehicle's linear acceleration in the world (m/s^2), as the position law commands
+    /// it (`A / m - g e3`), or `None` (the default: hover, the paper's laws). The attitude
+    /// filter (TRIAD and eq. 46) reads gravity's direction from the accelerometer, which in
+    /// thrust-driven flight measures `R^T (a + g e3)`: without this, a sustained horizontal
+    /// acceleration tilts the estimate toward the thrust axis and the vehicle over-tilts
+    /// (docs/position-control.md, finding 4). The vertical filter and the position filter
+    /// keep the raw specific force. Not part of [`Self::state`]: the caller sets it at every
+    /// control step. A non-finite value clears it.
+    pub fn set_linear_acceleration(&mut self, a: Option<Vec3>) {
+        self.linear_acc = a.filter(|v| v.iter().all(|c| c.is_finite()));
     }
 
     /// The attitude part of the last sample's estimate (`None` before the filter runs, or

@@ -333,6 +333,8 @@ impl BicopterController {
             min_thrust_to_weight: v[l.min_ttw],
             max_thrust_to_weight: v[l.max_ttw],
             fx_feedforward: v[l.fx_feedforward] != 0.0,
+            // no drag feed-forward parameter yet: the ideal plant FMU has no drag
+            drag: [0.0; 3],
         };
         g.validate(p).map_err(|e| {
             format!(
