@@ -32,7 +32,7 @@ pub const MAX_LIST: usize = 10_000;
 pub const MAX_DURATION: f64 = 600.0;
 
 /// Number of resolved parameters of a run ([`COLUMNS`]).
-pub const N_COLUMNS: usize = 25;
+pub const N_COLUMNS: usize = 33;
 
 /// The resolved parameters of a run, in this order, as columns of the plan and results.
 /// Physical fields (m, J, l_m, l_p) are the plant's truth; the controller's model keeps the
@@ -64,7 +64,23 @@ pub const COLUMNS: [&str; N_COLUMNS] = [
     "servo_rate_deg",
     "servo_tau",
     "motor_tau",
+    "k_p",
+    "k_b",
+    "gyro_sigma",
+    "gyro_turn_on_dps",
+    "acc_sigma",
+    "acc_offset_mg",
+    "imu_latency_s",
+    "drag",
 ];
+
+/// The first of the columns that only a realistic campaign uses (the estimator's gains and
+/// the unit's sensors and drag, [`REALISTIC_COLUMNS`]); a paper-profile campaign keeps them
+/// at their defaults and refuses a key that sets them.
+pub const FIRST_REALISTIC: usize = 25;
+
+/// The realistic-only columns: [`COLUMNS`]`[FIRST_REALISTIC..]`.
+pub const REALISTIC_COLUMNS: std::ops::Range<usize> = FIRST_REALISTIC..N_COLUMNS;
 
 /// The range every value of a parameter (fixed, drawn, listed or on the grid) must lie in,
 /// with its unit, for each column of [`COLUMNS`] (in order), and `J_scale` last.
@@ -94,6 +110,24 @@ const RANGES: [(&str, f64, f64, &str); N_COLUMNS + 1] = [
     ("servo_rate_deg", 0.0, 5000.0, "deg/s (0: no limit)"),
     ("servo_tau", 0.0, 1.0, "s (0: none)"),
     ("motor_tau", 0.0, 1.0, "s (0: none)"),
+    ("k_p", 0.0, 100.0, "rad/s (eq. 46)"),
+    ("k_b", 0.0, 10.0, "1/s (eq. 46)"),
+    ("gyro_sigma", 0.0, 0.5, "rad/s per sample"),
+    (
+        "gyro_turn_on_dps",
+        0.0,
+        100.0,
+        "dps (bias, per axis uniform in +/- this)",
+    ),
+    ("acc_sigma", 0.0, 2.0, "m/s^2 per sample"),
+    (
+        "acc_offset_mg",
+        0.0,
+        500.0,
+        "mg (per axis uniform in +/- this)",
+    ),
+    ("imu_latency_s", 0.0, 0.1, "s"),
+    ("drag", 0.0, 5.0, "1/s (rotor drag, body x and y)"),
     ("J_scale", 0.1, 10.0, "x nominal J"),
 ];
 
@@ -353,6 +387,13 @@ impl Spec {
             dist.check(&key, lo, hi, unit)?;
             params.push((key, i, dist));
         }
+        if !realistic {
+            for (k, i, _) in &params {
+                if REALISTIC_COLUMNS.contains(i) {
+                    bail!("[params.{k}]: the estimator's gains and the unit's sensors and drag exist on the realistic vehicle only: add profile = \"realistic\"");
+                }
+            }
+        }
         if realistic {
             for (k, i, _) in &params {
                 if (22..25).contains(i) {
@@ -368,8 +409,13 @@ impl Spec {
                 "k_Omega" => (11..14).collect(),
                 "k_z" => vec![14],
                 "k_v" => vec![15],
-                _ => bail!("[grid] {key}: unknown gain; known: k_R, k_Omega, k_z, k_v"),
+                "k_p" => vec![25],
+                "k_b" => vec![26],
+                _ => bail!("[grid] {key}: unknown gain; known: k_R, k_Omega, k_z, k_v, k_p, k_b"),
             };
+            if !realistic && columns.iter().any(|c| REALISTIC_COLUMNS.contains(c)) {
+                bail!("[grid] {key}: the estimator's gains exist on the realistic vehicle only: add profile = \"realistic\"");
+            }
             let toml::Value::Array(list) = value else {
                 bail!("[grid] {key}: must be a list of values");
             };
@@ -484,6 +530,8 @@ impl Spec {
         }
         let e = Euler::from_rotation(&scenario.initial.r);
         let a = scenario.actuator_model;
+        let nominal_unit = crate::RealisticSetup::new(0);
+        let (est, prof) = (nominal_unit.estimator, nominal_unit.profile);
         let w = scenario.initial.omega;
         let p = nominal;
         let values = [
@@ -512,6 +560,14 @@ impl Spec {
             a.servo_rate_max.to_degrees(),
             a.servo_tau,
             a.motor_tau,
+            est.k_p,
+            est.k_b,
+            prof.gyro_sigma,
+            prof.gyro_turn_on_dps,
+            prof.acc_sigma,
+            prof.acc_offset_mg,
+            prof.imu_latency_s,
+            prof.drag[0],
         ];
         Ok(Base {
             nominal: *nominal,
@@ -824,10 +880,18 @@ impl Base {
     /// ground), its time counted from the take-off command.
     fn simulate_realistic(&self, plan: &RunPlan) -> Result<Metrics> {
         let (_, ctrl, mut scenario) = self.configure(&plan.values)?;
-        scenario.realistic = Some(crate::RealisticSetup::new(run_seed(
-            self.seed ^ 0x0005_EED0_FA11_u64,
-            plan.draw,
-        )));
+        let v = &plan.values;
+        let mut unit =
+            crate::RealisticSetup::new(run_seed(self.seed ^ 0x0005_EED0_FA11_u64, plan.draw));
+        unit.estimator.k_p = v[25];
+        unit.estimator.k_b = v[26];
+        unit.profile.gyro_sigma = v[27];
+        unit.profile.gyro_turn_on_dps = v[28];
+        unit.profile.acc_sigma = v[29];
+        unit.profile.acc_offset_mg = v[30];
+        unit.profile.imu_latency_s = v[31];
+        unit.profile.drag = [v[32], v[32], unit.profile.drag[2]];
+        scenario.realistic = Some(unit);
         let period = ctrl.control_period();
         let mut acc = MetricAcc::default();
         let mut t0: Option<f64> = None;

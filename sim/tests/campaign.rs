@@ -339,3 +339,53 @@ fn realistic_campaigns_draw_a_unit_per_run_and_check_their_spec() {
         "a run reproduces"
     );
 }
+
+/// Issue 11: the estimator's gains k_p, k_b on a grid, and the unit's sensor noise, bias,
+/// latency and drag as distributions, on the realistic vehicle; refused on the paper's.
+#[test]
+fn realistic_campaigns_sweep_estimator_gains_and_draw_sensor_errors() {
+    let head = "scenario = \"hover-drift\"\nruns = 2\nseed = 5\nduration = 6.0\n\
+                profile = \"realistic\"\ncontroller_model = \"matched\"\nsuccess_threshold = 0.2\n";
+    let text = format!(
+        "{head}[grid]\nk_p = [0.2, 2.0]\nk_b = [0.015]\n\
+         [params.gyro_sigma]\ndist = \"log-uniform\"\nlo = 0.005\nhi = 0.05\n\
+         [params.gyro_turn_on_dps]\ndist = \"uniform\"\nlo = 0\nhi = 30\n\
+         [params.drag]\ndist = \"normal\"\nmean = 0.5\nstd = 0.1\n"
+    );
+    let spec = Spec::from_toml_str(&text).unwrap();
+    assert_eq!(spec.total_runs(), 4);
+    let base = spec.base(&Params::PAPER).unwrap();
+    let col = |name: &str| {
+        sim::campaign::COLUMNS
+            .iter()
+            .position(|c| *c == name)
+            .unwrap()
+    };
+    let plans: Vec<_> = (0..4).map(|i| spec.resolve(&base, i)).collect();
+    // grid point 0 has k_p = 0.2, point 1 k_p = 2.0; the draws are shared across points
+    assert_eq!(plans[0].values[col("k_p")], 0.2);
+    assert_eq!(plans[2].values[col("k_p")], 2.0);
+    assert_eq!(
+        plans[0].values[col("gyro_sigma")],
+        plans[2].values[col("gyro_sigma")]
+    );
+    assert!((0.005..0.05).contains(&plans[1].values[col("gyro_sigma")]));
+    let runs: Vec<_> = plans.iter().map(|p| base.run(p)).collect();
+    for o in &runs {
+        assert!(o.error.is_empty(), "{o:?}");
+    }
+    // the same unit and draw with another k_p flies differently
+    assert_ne!(runs[0].metrics.rms_att_err, runs[2].metrics.rms_att_err);
+    // the paper profile has no estimator to tune: refused, naming the key
+    let paper = "scenario = \"hover-drift\"\nruns = 2\nseed = 5\n";
+    assert!(err(&format!("{paper}[grid]\nk_p = [0.5]\n")).contains("[grid] k_p"));
+    assert!(err(&format!(
+        "{paper}[params.acc_sigma]\ndist = \"fixed\"\nvalue = 0.1\n"
+    ))
+    .contains("[params.acc_sigma]"));
+    // ranges are checked before anything runs
+    assert!(err(&format!(
+        "{head}[params.imu_latency_s]\ndist = \"fixed\"\nvalue = 0.5\n"
+    ))
+    .contains("imu_latency_s"));
+}
