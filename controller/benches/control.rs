@@ -1,7 +1,13 @@
-//! One control step (attitude + altitude + allocation + power) and one RKMK4 plant step.
+//! One control step (attitude + altitude + allocation + power), one position-control step
+//! (figure-eight reference with flatness, the position law, attitude law, allocation), one
+//! position-filter prediction and flow update, and one RKMK4 plant step. The position step
+//! against the attitude step is the cost of position control per tick.
 
 use controller::allocation::Actuators;
 use controller::control::{step, AttitudeLaw, Measured};
+use controller::estimation::position::{FlowFix, PositionFilter, PositionFilterConfig};
+use controller::flat::PositionReference;
+use controller::position::{FullState, PositionGains, PositionLaw};
 use controller::params::Params;
 use controller::reference::{PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
@@ -40,6 +46,42 @@ fn bench(c: &mut Criterion) {
         })
     });
     c.bench_function("reference_eq36", |b| b.iter(|| traj.at(black_box(25.3))));
+    let eight = PositionReference::figure_eight(Vec3::new(0.0, 0.0, 0.6));
+    let mut law = PositionLaw::new(PositionGains::DEFAULT);
+    let full = FullState {
+        r: m.r,
+        omega: m.omega,
+        xi: Vec3::new(0.3, -0.2, 0.55),
+        v: Vec3::new(0.2, 0.1, 0.1),
+    };
+    c.bench_function("position_step_figure_eight", |b| {
+        b.iter(|| {
+            law.step(
+                &p,
+                AttitudeLaw::Geometric,
+                black_box(&full),
+                &eight.at(black_box(13.1)),
+                0.02,
+            )
+        })
+    });
+    let mut pf = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+    pf.start(0.0, [0.0, 0.0], 0.01);
+    let mut t = 0.0;
+    let acc = Vec3::new(0.1, -0.2, 9.8);
+    c.bench_function("position_filter_predict_and_flow", |b| {
+        b.iter(|| {
+            t += 0.01;
+            pf.predict(t, black_box(&m.r), black_box(&acc), 9.8);
+            let _ = pf.correct(&FlowFix {
+                t,
+                v_body: [0.01, -0.02],
+                range: 0.6,
+                r_hat: m.r,
+                v_z: 0.0,
+            });
+        })
+    });
     c.bench_function("control_step_with_reference", |b| {
         b.iter(|| {
             step(
