@@ -206,6 +206,9 @@ impl Axis {
 /// Past positions kept for delayed fixes: 128 IMU samples (1.28 s at 100 Hz).
 pub const HISTORY: usize = 128;
 
+/// Length of [`PositionFilter::state`].
+pub const POSITION_STATE_LEN: usize = 2 * 12 + 7 + 3 * HISTORY;
+
 /// The filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PositionFilter {
@@ -329,6 +332,103 @@ impl PositionFilter {
             [s(&self.axes[0], 0), s(&self.axes[1], 0)],
             [s(&self.axes[0], 1), s(&self.axes[1], 1)],
         ]
+    }
+
+    /// The complete state as numbers (FMU state save): per axis `[p, v, b]` and its 3x3
+    /// covariance (row-major), then `[has_t, last_t, has_fix, last_fix, started, head,
+    /// filled]`, then the history ring (`time, x, y` per entry). [`Self::set_state`] continues
+    /// bit-identically. The configuration is not part of it.
+    pub fn state(&self) -> [f64; POSITION_STATE_LEN] {
+        let mut out = [0.0; POSITION_STATE_LEN];
+        let mut k = 0;
+        let mut put = |v: f64| {
+            out[k] = v;
+            k += 1;
+        };
+        for a in &self.axes {
+            a.x.iter().for_each(|v| put(*v));
+            a.p.iter().flatten().for_each(|v| put(*v));
+        }
+        put(self.last_t.is_some() as u8 as f64);
+        put(self.last_t.unwrap_or(0.0));
+        put(self.last_fix.is_some() as u8 as f64);
+        put(self.last_fix.unwrap_or(0.0));
+        put(self.started as u8 as f64);
+        put(self.head as f64);
+        put(self.filled as f64);
+        for h in &self.history {
+            put(h.0);
+            put(h.1);
+            put(h.2);
+        }
+        out
+    }
+
+    /// Checks a saved state: every number finite, flags 0 or 1, ring indices in range,
+    /// covariances with a non-negative diagonal and symmetric to rounding.
+    pub fn validate_state(s: &[f64; POSITION_STATE_LEN]) -> Result<(), &'static str> {
+        if !s.iter().all(|v| v.is_finite()) {
+            return Err("position filter state: a value is not finite");
+        }
+        for a in 0..2 {
+            let p = &s[a * 12 + 3..a * 12 + 12];
+            for i in 0..3 {
+                if p[i * 3 + i] < 0.0 {
+                    return Err("position filter state: a negative variance");
+                }
+                for j in 0..3 {
+                    let (x, y) = (p[i * 3 + j], p[j * 3 + i]);
+                    if (x - y).abs() > 1e-9 * (1.0 + x.abs().max(y.abs())) {
+                        return Err("position filter state: a covariance is not symmetric");
+                    }
+                }
+            }
+        }
+        let flags = [s[24], s[26], s[28]];
+        if !flags.iter().all(|f| *f == 0.0 || *f == 1.0) {
+            return Err("position filter state: a flag is not 0 or 1");
+        }
+        let (head, filled) = (s[29], s[30]);
+        let int_in = |v: f64, hi: usize| v >= 0.0 && v <= hi as f64 && v.fract() == 0.0;
+        if !(int_in(head, HISTORY - 1) && int_in(filled, HISTORY)) {
+            return Err("position filter state: history indices out of range");
+        }
+        Ok(())
+    }
+
+    /// Restores a state saved by [`Self::state`] (validate it first with
+    /// [`Self::validate_state`]; an invalid one is refused and the filter is unchanged).
+    pub fn set_state(&mut self, s: &[f64; POSITION_STATE_LEN]) -> Result<(), &'static str> {
+        Self::validate_state(s)?;
+        let mut k = 0;
+        let mut get = || {
+            let v = s[k];
+            k += 1;
+            v
+        };
+        for a in 0..2 {
+            for i in 0..3 {
+                self.axes[a].x[i] = get();
+            }
+            for i in 0..3 {
+                for j in 0..3 {
+                    self.axes[a].p[i][j] = get();
+                }
+            }
+        }
+        let has_t = get() == 1.0;
+        let t = get();
+        self.last_t = has_t.then_some(t);
+        let has_fix = get() == 1.0;
+        let f = get();
+        self.last_fix = has_fix.then_some(f);
+        self.started = get() == 1.0;
+        self.head = get() as usize;
+        self.filled = get() as usize;
+        for h in self.history.iter_mut() {
+            *h = (get(), get(), get());
+        }
+        Ok(())
     }
 
     /// The filter's own position at a past time `t` (linear between remembered samples),
@@ -673,5 +773,52 @@ mod tests {
         assert!(f.predict(0.01, &Mat3::identity(), &Vec3::new(0.0, 0.0, G), G));
         assert_eq!(f.xy(), [1.0, 2.0]);
         f.correct(&ZeroVelocity { t: 0.01 }).unwrap();
+    }
+
+    #[test]
+    fn state_round_trips_bit_identically_and_bad_states_are_refused() {
+        let mut a = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+        a.start(0.0, [0.3, -0.2], 0.05);
+        let r = rot_z(0.4);
+        for k in 1..=300 {
+            let t = k as f64 * 0.01;
+            a.predict(t, &r, &Vec3::new(0.1, 0.0, G), G);
+            if k % 7 == 0 {
+                let _ = a.correct(&MocapFix {
+                    t_meas: t - 0.05,
+                    position: Vec3::new(0.3, -0.2, 0.6),
+                });
+            }
+        }
+        let saved = a.state();
+        let mut b = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+        b.set_state(&saved).unwrap();
+        assert_eq!(a, b);
+        for k in 301..=400 {
+            let t = k as f64 * 0.01;
+            for f in [&mut a, &mut b] {
+                f.predict(t, &r, &Vec3::new(0.1, 0.0, G), G);
+                let _ = f.correct(&FlowFix {
+                    t,
+                    v_body: [0.01, 0.0],
+                    range: 0.6,
+                    r_hat: r,
+                    v_z: 0.0,
+                });
+            }
+        }
+        assert_eq!(a.state(), b.state());
+        let mut bad = saved;
+        bad[5] = f64::NAN;
+        assert!(b.set_state(&bad).is_err());
+        let mut bad = saved;
+        bad[3] = -1.0;
+        assert!(PositionFilter::validate_state(&bad).is_err());
+        let mut bad = saved;
+        bad[29] = 500.0;
+        assert!(PositionFilter::validate_state(&bad).is_err());
+        let mut bad = saved;
+        bad[4] += 1.0;
+        assert!(PositionFilter::validate_state(&bad).is_err());
     }
 }
