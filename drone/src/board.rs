@@ -74,7 +74,9 @@ pub enum Message {
     /// 0x11, SIL only, lockstep: the simulated clock. Everything the simulator sent for
     /// times up to `t_us` precedes it on the IMU stream, and it had written `lidar_bytes` to
     /// the lidar port and `board_bytes` to the board port by then (totals since the start),
-    /// so the flight program can wait for exactly those bytes before it ticks.
+    /// so the flight program can wait for exactly those bytes before it ticks. With position
+    /// control the simulator also counts the bytes written to the flow module's port and the
+    /// motion-capture datagrams sent (40-byte payload; the 24-byte form has them zero).
     Sync {
         /// Simulated time (us).
         t_us: u64,
@@ -82,6 +84,10 @@ pub enum Message {
         lidar_bytes: u64,
         /// Bytes written to the board port so far.
         board_bytes: u64,
+        /// Bytes written to the flow module's port so far.
+        flow_bytes: u64,
+        /// Motion-capture datagrams sent so far.
+        mocap_datagrams: u64,
     },
     /// 0x10, SIL only: one IMU sample (specific force m/s^2, rate rad/s, field gauss, body
     /// axes) streamed on its own pty in place of the I2C bus.
@@ -128,8 +134,10 @@ impl Message {
                 t_us,
                 lidar_bytes,
                 board_bytes,
+                flow_bytes,
+                mocap_datagrams,
             } => {
-                for v in [t_us, lidar_bytes, board_bytes] {
+                for v in [t_us, lidar_bytes, board_bytes, flow_bytes, mocap_datagrams] {
                     p.extend_from_slice(&v.to_le_bytes());
                 }
             }
@@ -184,16 +192,19 @@ impl Message {
             },
             (0x03, 1) => Message::ArmSwitch { arm: p[0] != 0 },
             (0x04, 1) => Message::PreArm { status: p[0] },
-            (0x11, 24) => {
+            (0x11, 24) | (0x11, 40) => {
                 let u64at = |i: usize| {
                     let mut b = [0u8; 8];
                     b.copy_from_slice(&p[i..i + 8]);
                     u64::from_le_bytes(b)
                 };
+                let long = p.len() == 40;
                 Message::Sync {
                     t_us: u64at(0),
                     lidar_bytes: u64at(8),
                     board_bytes: u64at(16),
+                    flow_bytes: if long { u64at(24) } else { 0 },
+                    mocap_datagrams: if long { u64at(32) } else { 0 },
                 }
             }
             (0x81, 12) => Message::Status {

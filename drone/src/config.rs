@@ -4,9 +4,11 @@
 use anyhow::{bail, Context, Result};
 use controller::estimation::calibration::CalibrationConfig;
 use controller::estimation::filter::EstimatorConfig;
+use controller::estimation::position::PositionFilterConfig;
 use controller::params::Params;
+use controller::position::{FailsafeConfig, PositionGains};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The whole configuration.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -28,6 +30,147 @@ pub struct Config {
     pub lidar: Lidar,
     /// Pre-arm calibration at rest (gyro bias, initial attitude, sanity checks).
     pub calibration: CalibrationConfig,
+    /// Position control (issue 10): the source and the mission. `source = "none"` (the
+    /// default) keeps the paper's attitude + altitude hover of `[mission]`.
+    pub position: Position,
+}
+
+/// Where the horizontal position comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PositionSource {
+    /// No position control: attitude and altitude only (the paper's hover).
+    #[default]
+    None,
+    /// A down-looking optical-flow + range module on a UART, MSP v2 (MTF-01, 3901-L0X).
+    Flow,
+    /// Motion capture over UDP, MAVLink ATT_POS_MOCAP / VISION_POSITION_ESTIMATE.
+    Mocap,
+}
+
+impl PositionSource {
+    /// `none`, `flow` or `mocap`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PositionSource::None => "none",
+            PositionSource::Flow => "flow",
+            PositionSource::Mocap => "mocap",
+        }
+    }
+}
+
+/// The `[position]` section (docs/position-flight.md lists every key and its range).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Position {
+    /// `none` (default), `flow` or `mocap`.
+    pub source: PositionSource,
+    /// Mission file (take-off, hold, waypoints, land; [`crate::mission`]); required with a
+    /// source. A relative path is taken relative to the configuration file.
+    pub mission: Option<PathBuf>,
+    /// Flow module serial port.
+    pub flow_port: String,
+    /// Its baud rate, in [9600, 3000000].
+    pub flow_baud: u32,
+    /// Its output rate (Hz), in [1, 400]: the interval the raw motion is accumulated over.
+    pub flow_rate_hz: f64,
+    /// Raw motion counts per degree of flow (INAV's `opflow_scale`), in [0.1, 1000].
+    pub flow_counts_per_deg: f64,
+    /// Motion-capture UDP address to bind (`host:port`).
+    pub mocap_bind: String,
+    /// Motion-capture latency, capture to arrival (s), in [0, 0.5]: subtracted from the
+    /// arrival time to date the fix (latency compensation, E4).
+    pub mocap_latency_s: f64,
+    /// The position law's gains and limits (`tilt_max` in rad).
+    pub gains: PositionGains,
+    /// The position filter's noise figures.
+    pub filter: PositionFilterConfig,
+    /// Source-loss failsafe: timeout, descent rate, landed altitude.
+    pub failsafe: FailsafeConfig,
+}
+
+impl Default for Position {
+    fn default() -> Self {
+        Self {
+            source: PositionSource::None,
+            mission: None,
+            flow_port: "/dev/ttyAMA2".into(),
+            flow_baud: 115_200,
+            flow_rate_hz: 100.0,
+            flow_counts_per_deg: crate::msp::INAV_DEFAULT_OPFLOW_SCALE,
+            mocap_bind: "0.0.0.0:14550".into(),
+            mocap_latency_s: 0.01,
+            gains: PositionGains::default(),
+            filter: PositionFilterConfig::default(),
+            failsafe: FailsafeConfig::default(),
+        }
+    }
+}
+
+impl Position {
+    /// Checks every number of the section (whatever the source, so that a file is either
+    /// valid or not).
+    pub fn validate(&self, p: &Params) -> Result<()> {
+        if !(9600..=3_000_000).contains(&self.flow_baud) {
+            bail!(
+                "[position] flow_baud = {} must be in [9600, 3000000]",
+                self.flow_baud
+            );
+        }
+        range(
+            "[position] flow_rate_hz",
+            self.flow_rate_hz,
+            1.0,
+            400.0,
+            "Hz",
+        )?;
+        range(
+            "[position] flow_counts_per_deg",
+            self.flow_counts_per_deg,
+            0.1,
+            1000.0,
+            "counts/deg",
+        )?;
+        range(
+            "[position] mocap_latency_s",
+            self.mocap_latency_s,
+            0.0,
+            0.5,
+            "s",
+        )?;
+        self.gains
+            .validate(p)
+            .map_err(|e| anyhow::anyhow!("[position.gains] {e}"))?;
+        self.filter.validate().map_err(|e| {
+            anyhow::anyhow!(
+                "[position.filter] {} = {} must be finite and in [{}, {}]",
+                e.field,
+                e.value,
+                e.range.0,
+                e.range.1
+            )
+        })?;
+        self.failsafe
+            .validate()
+            .map_err(|e| anyhow::anyhow!("[position.failsafe] {e}"))?;
+        if self.source != PositionSource::None && self.mission.is_none() {
+            bail!(
+                "[position] source = \"{}\" needs a mission file (mission = \"PATH\")",
+                self.source.name()
+            );
+        }
+        if self.source == PositionSource::Mocap {
+            self.mocap_bind
+                .parse::<std::net::SocketAddr>()
+                .map_err(|_| {
+                    anyhow::anyhow!(
+                        "[position] mocap_bind = {:?}: expected host:port, e.g. 0.0.0.0:14550",
+                        self.mocap_bind
+                    )
+                })?;
+        }
+        Ok(())
+    }
 }
 
 /// Estimator settings.
@@ -344,6 +487,7 @@ impl Config {
                 self.mission.z_d
             );
         }
+        self.position.validate(&self.vehicle)?;
         Ok(())
     }
 
@@ -351,8 +495,14 @@ impl Config {
     pub fn load(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read config {}", path.display()))?;
-        let c: Config =
+        let mut c: Config =
             toml::from_str(&text).with_context(|| format!("in config {}", path.display()))?;
+        if let Some(m) = &c.position.mission {
+            if m.is_relative() {
+                let dir = path.parent().unwrap_or(Path::new("."));
+                c.position.mission = Some(dir.join(m));
+            }
+        }
         c.validate()
             .with_context(|| format!("in config {}", path.display()))?;
         Ok(c)

@@ -17,14 +17,22 @@
 //! heartbeat older than `stale_ms`, tilt beyond `max_tilt_deg`, or a non-finite estimate.
 
 use crate::board::Message;
-use crate::config::Config;
+use crate::config::{Config, PositionSource};
+use crate::mission::Mission;
+use crate::msp;
 use crate::tfmini;
+use anyhow::{bail, Result};
 use controller::control::{self, AttitudeLaw};
 use controller::estimation::calibration::{Calibration, Refusal};
 use controller::estimation::filter::ImuSample;
+use controller::estimation::position::{
+    flow_body_velocity, FlowFix, MocapFix, PositionFilter, ZeroVelocity,
+};
 use controller::estimation::state::StateEstimator;
+use controller::flat::FlatOutput;
+use controller::position::{Failsafe as SourceFailsafe, FailsafeState, FullState, PositionLaw};
 use controller::reference::Trajectory;
-use controller::so3::Euler;
+use controller::so3::{Euler, Vec3};
 
 /// Why the vehicle is in failsafe (or was disarmed).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,15 +74,19 @@ pub enum Mode {
     Armed,
     /// Motors stopped, latched until disarmed.
     Failsafe(Cause),
+    /// Position control only: on the ground after the mission's landing or the position
+    /// failsafe's descent; motors stopped, latched until disarmed.
+    Landed,
 }
 
 impl Mode {
-    /// Numeric code for logs: 0 disarmed, 1 armed, 2 failsafe.
+    /// Numeric code for logs: 0 disarmed, 1 armed, 2 failsafe, 3 landed.
     pub fn code(self) -> u8 {
         match self {
             Mode::Disarmed => 0,
             Mode::Armed => 1,
             Mode::Failsafe(_) => 2,
+            Mode::Landed => 3,
         }
     }
 }
@@ -91,6 +103,20 @@ pub enum Note {
     /// The pilot asked to arm with a stale sensor, a non-finite estimate or a tilt beyond
     /// `arm_max_tilt_deg`; the switch must be cycled.
     ArmRefusedUnhealthy(&'static str),
+    /// Position control: the source gave no accepted fix for longer than the failsafe's
+    /// timeout; a level descent starts.
+    PositionLost {
+        /// Age of the last accepted fix (s), `None` if there was none.
+        fix_age: Option<f64>,
+        /// Altitude estimate at the start of the descent (m).
+        z: f64,
+    },
+    /// Position control: landed, motors stopped (after the mission's landing, or after the
+    /// failsafe's descent).
+    Landed {
+        /// Whether the landing was the failsafe's.
+        failsafe: bool,
+    },
 }
 
 impl std::fmt::Display for Note {
@@ -104,6 +130,12 @@ impl std::fmt::Display for Note {
             Note::CalibrationRefused(r) => write!(f, "calibration refused: {r}; recalibrating"),
             Note::ArmRefused(r) => write!(f, "ARMING REFUSED: {r}; switch off and on again once ready"),
             Note::ArmRefusedUnhealthy(r) => write!(f, "ARMING REFUSED: {r}; switch off and on again"),
+            Note::PositionLost { fix_age, z } => match fix_age {
+                Some(a) => write!(f, "POSITION FAILSAFE: no position fix for {a:.2} s; level descent from z = {z:.2} m"),
+                None => write!(f, "POSITION FAILSAFE: no position fix; level descent from z = {z:.2} m"),
+            },
+            Note::Landed { failsafe: true } => write!(f, "LANDED after the position failsafe's descent; motors stopped"),
+            Note::Landed { failsafe: false } => write!(f, "LANDED: mission complete; motors stopped"),
         }
     }
 }
@@ -137,6 +169,74 @@ pub struct Tick {
     pub prearm: u8,
     /// A calibration or arming event of this tick.
     pub note: Option<Note>,
+    /// Position control's state (`None` without a position source).
+    pub position: Option<PositionTick>,
+}
+
+/// Where position control is, for the log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PositionPhase {
+    /// Not flying (disarmed, before take-off).
+    Ground = 0,
+    /// Flying the mission.
+    Tracking = 1,
+    /// The failsafe's level descent.
+    Descending = 2,
+    /// Landed by the failsafe: motors stopped.
+    FailsafeLanded = 3,
+    /// Landed at the mission's end: motors stopped.
+    MissionLanded = 4,
+}
+
+/// Position control's state of one tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionTick {
+    /// Horizontal position estimate (m, world).
+    pub xy: [f64; 2],
+    /// Horizontal velocity estimate (m/s).
+    pub v_xy: [f64; 2],
+    /// The reference position (m, world), when tracking.
+    pub reference: Option<[f64; 3]>,
+    /// The position error `e_x = x - x_d` (m), when tracking.
+    pub error: Option<[f64; 3]>,
+    /// The phase.
+    pub phase: PositionPhase,
+    /// Age of the last accepted fix (s).
+    pub fix_age: Option<f64>,
+}
+
+/// Position-source counters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PositionCounters {
+    /// Flow frames received.
+    pub flow_frames: u64,
+    /// Flow frames below the quality gate.
+    pub flow_low_quality: u64,
+    /// Range readings out of range or of zero quality.
+    pub range_invalid: u64,
+    /// Motion-capture poses refused by the core (non-finite).
+    pub mocap_invalid: u64,
+    /// Fixes the filter accepted.
+    pub fixes: u64,
+    /// Fixes the filter rejected (outlier, too old, invalid).
+    pub fixes_rejected: u64,
+}
+
+/// Position control: the filter, the law on the mission, the source-loss failsafe.
+struct PositionControl {
+    source: PositionSource,
+    mission: Mission,
+    pf: PositionFilter,
+    law: PositionLaw,
+    fs: SourceFailsafe,
+    /// At take-off: time, horizontal position, heading.
+    takeoff: Option<(f64, [f64; 2], f64)>,
+    phase: PositionPhase,
+    gate: msp::FlowQualityGate,
+    pending_flow: Option<msp::OpticalFlow>,
+    gyro_sum: Vec3,
+    gyro_n: u32,
+    counters: PositionCounters,
 }
 
 /// The flight logic's state.
@@ -156,6 +256,7 @@ pub struct FlightCore {
     heartbeat_seq: u32,
     /// Invalid lidar readings seen.
     pub lidar_invalid: u64,
+    position: Option<PositionControl>,
 }
 
 impl FlightCore {
@@ -178,6 +279,138 @@ impl FlightCore {
             notes: [None; 2],
             heartbeat_seq: 0,
             lidar_invalid: 0,
+            position: None,
+        }
+    }
+
+    /// A disarmed vehicle with position control from `cfg.position` flying `mission`
+    /// (checked with [`Mission::load`]); `cfg.position.source` must not be `none`.
+    pub fn with_position(cfg: Config, mission: Mission) -> Result<Self> {
+        let p = &cfg.position;
+        if p.source == PositionSource::None {
+            bail!("[position] source = \"none\": no position control to set up");
+        }
+        let pc = PositionControl {
+            source: p.source,
+            mission,
+            pf: PositionFilter::new(p.filter)
+                .map_err(|e| anyhow::anyhow!("[position.filter] {e}"))?,
+            law: PositionLaw::new(p.gains),
+            fs: SourceFailsafe::new(p.failsafe),
+            takeoff: None,
+            phase: PositionPhase::Ground,
+            gate: msp::FlowQualityGate::default(),
+            pending_flow: None,
+            gyro_sum: Vec3::zeros(),
+            gyro_n: 0,
+            counters: PositionCounters::default(),
+        };
+        let mut core = Self::new(cfg);
+        core.position = Some(pc);
+        Ok(core)
+    }
+
+    /// Position-source counters (`None` without position control).
+    pub fn position_counters(&self) -> Option<PositionCounters> {
+        self.position.as_ref().map(|p| p.counters)
+    }
+
+    /// The position filter's horizontal estimate (`None` without position control).
+    pub fn position_xy(&self) -> Option<[f64; 2]> {
+        self.position.as_ref().map(|p| p.pf.xy())
+    }
+
+    /// One MSP v2 frame from the flow module, received at `t`: the optical flow is kept
+    /// until the rangefinder frame that follows it; the pair, compensated for the
+    /// bias-corrected body rates averaged since the previous pair (E5) and through the
+    /// quality gate, corrects the position filter (E6) once the vehicle is armed.
+    pub fn on_flow_frame(&mut self, f: &msp::Frame, t: f64) {
+        let armed = self.mode == Mode::Armed;
+        let r_hat = self.est.r_hat();
+        let v_z = self.est.vertical().v_z;
+        let last_omega = self.est.measured().map(|m| m.omega);
+        let rate_hz = self.cfg.position.flow_rate_hz;
+        let counts = self.cfg.position.flow_counts_per_deg;
+        let Some(pc) = self.position.as_mut() else {
+            return;
+        };
+        if pc.source != PositionSource::Flow {
+            return;
+        }
+        match f.decode() {
+            Ok(msp::Message::OpticalFlow(of)) => {
+                pc.counters.flow_frames += 1;
+                pc.pending_flow = Some(of);
+            }
+            Ok(msp::Message::Rangefinder(rf)) => {
+                let Some(of) = pc.pending_flow.take() else {
+                    return;
+                };
+                let good = pc.gate.update(&of);
+                let range = match rf.distance_m() {
+                    Ok(d) => d,
+                    Err(_) => {
+                        pc.counters.range_invalid += 1;
+                        return;
+                    }
+                };
+                if !good {
+                    pc.counters.flow_low_quality += 1;
+                    return;
+                }
+                let omega = if pc.gyro_n > 0 {
+                    pc.gyro_sum / pc.gyro_n as f64
+                } else {
+                    last_omega.unwrap_or_else(Vec3::zeros)
+                };
+                pc.gyro_sum = Vec3::zeros();
+                pc.gyro_n = 0;
+                let Ok(rate) = msp::flow_rates_body(&of, 1.0 / rate_hz, counts) else {
+                    return;
+                };
+                if !armed || !pc.pf.is_started() {
+                    return;
+                }
+                let fix = FlowFix {
+                    t,
+                    v_body: flow_body_velocity(rate, &omega, range),
+                    range,
+                    r_hat,
+                    v_z,
+                };
+                match pc.pf.correct(&fix) {
+                    Ok(()) => pc.counters.fixes += 1,
+                    Err(_) => pc.counters.fixes_rejected += 1,
+                }
+            }
+            Err(_) => {}
+        }
+    }
+
+    /// A motion-capture position (m, world NWU) received at `t`: dated `mocap_latency_s`
+    /// earlier (E4); the first one starts the filter there.
+    pub fn on_mocap(&mut self, position: Vec3, t: f64) {
+        let latency = self.cfg.position.mocap_latency_s;
+        let Some(pc) = self.position.as_mut() else {
+            return;
+        };
+        if pc.source != PositionSource::Mocap {
+            return;
+        }
+        if !(position.iter().all(|c| c.is_finite()) && t.is_finite()) {
+            pc.counters.mocap_invalid += 1;
+            return;
+        }
+        if !pc.pf.is_started() {
+            pc.pf.start(t, [position.x, position.y], 0.01);
+            return;
+        }
+        match pc.pf.correct(&MocapFix {
+            t_meas: t - latency,
+            position,
+        }) {
+            Ok(()) => pc.counters.fixes += 1,
+            Err(_) => pc.counters.fixes_rejected += 1,
         }
     }
 
@@ -204,6 +437,14 @@ impl FlightCore {
     pub fn on_imu(&mut self, s: &ImuSample) {
         if let Ok(verdict) = self.est.imu(s) {
             self.last_imu = s.t;
+            if let Some(pc) = self.position.as_mut() {
+                if self.est.not_ready().is_none() {
+                    let r_hat = self.est.r_hat();
+                    pc.pf.predict(s.t, &r_hat, &s.acc, self.cfg.vehicle.g);
+                    pc.gyro_sum += s.gyro - self.est.b_hat();
+                    pc.gyro_n += 1;
+                }
+            }
             match verdict {
                 Some(Ok(c)) => self.note(Note::Calibrated(c)),
                 Some(Err(r)) => self.note(Note::CalibrationRefused(r)),
@@ -295,6 +536,28 @@ impl FlightCore {
         if !self.arm_request {
             self.refused_request = false;
         }
+        // position: the flow filter starts on the ground once the attitude is known; at
+        // rest (disarmed, landed) the velocity is zero
+        let mut position_unready = None;
+        if let Some(pc) = self.position.as_mut() {
+            if pc.source == PositionSource::Flow && !pc.pf.is_started() && measured.is_some() {
+                pc.pf.start(t, [0.0, 0.0], 0.01);
+            }
+            if matches!(self.mode, Mode::Disarmed | Mode::Landed) && pc.pf.is_started() {
+                let _ = pc.pf.correct(&ZeroVelocity { t });
+            }
+            position_unready = if !pc.pf.is_started() {
+                Some("no position fix yet")
+            } else if pc
+                .pf
+                .fix_age(t)
+                .is_none_or(|a| a.is_nan() || a > pc.fs.config.timeout_s)
+            {
+                Some("the position source is stale")
+            } else {
+                None
+            };
+        }
         self.mode = match self.mode {
             Mode::Disarmed => {
                 // a refused request stays refused until the switch is cycled: the motors never
@@ -312,11 +575,17 @@ impl FlightCore {
                 } else if tilt > self.cfg.failsafe.arm_max_tilt_deg {
                     Some(Note::ArmRefusedUnhealthy("tilted beyond arm_max_tilt_deg"))
                 } else {
-                    None
+                    position_unready.map(Note::ArmRefusedUnhealthy)
                 };
                 match (self.arm_request && !self.refused_request, unhealthy) {
                     (true, None) => {
                         self.psi_hold = euler.psi;
+                        if let Some(pc) = self.position.as_mut() {
+                            pc.takeoff = Some((t, pc.pf.xy(), euler.psi));
+                            pc.law.reset();
+                            pc.fs = SourceFailsafe::new(self.cfg.position.failsafe);
+                            pc.phase = PositionPhase::Tracking;
+                        }
                         Mode::Armed
                     }
                     (true, Some(n)) => {
@@ -351,18 +620,53 @@ impl FlightCore {
                     Mode::Failsafe(c)
                 }
             }
+            Mode::Landed => {
+                if !self.arm_request {
+                    Mode::Disarmed
+                } else {
+                    Mode::Landed
+                }
+            }
         };
+        if self.mode == Mode::Disarmed {
+            if let Some(pc) = self.position.as_mut() {
+                pc.takeoff = None;
+                pc.phase = PositionPhase::Ground;
+            }
+        }
         let mut actuators = [0.0; 4];
+        let mut reference = None;
+        let mut pos_note = None;
         let command = match (self.mode, measured) {
             (Mode::Armed, Some(m)) => {
-                let desired = Trajectory::Hover {
-                    z_d: self.cfg.mission.z_d,
-                    psi_d: self.psi_hold,
+                let result = match self.position.as_mut() {
+                    None => {
+                        let desired = Trajectory::Hover {
+                            z_d: self.cfg.mission.z_d,
+                            psi_d: self.psi_hold,
+                        }
+                        .at(t);
+                        control::step(&self.cfg.vehicle, AttitudeLaw::Geometric, &m, &desired)
+                            .map(|out| Some(out.allocation.actuators))
+                            .map_err(|_| ())
+                    }
+                    Some(pc) => {
+                        let period = self.cfg.vehicle.control_period();
+                        let (r, note, x_d_e) = pc.step(&self.cfg, t, &m, euler.psi, period);
+                        reference = x_d_e;
+                        pos_note = note;
+                        r
+                    }
+                };
+                if let Some(n) = pos_note {
+                    self.note(n);
                 }
-                .at(t);
-                match control::step(&self.cfg.vehicle, AttitudeLaw::Geometric, &m, &desired) {
-                    Ok(out) => {
-                        let a = out.allocation.actuators;
+                match result {
+                    Ok(None) => {
+                        self.mode = Mode::Landed;
+                        self.stop_command()
+                    }
+                    Ok(Some(a)) => {
                         actuators = [a.f_l, a.f_r, a.beta_l, a.beta_r];
                         let s = &self.cfg.servos;
                         Message::Actuators {
@@ -382,6 +686,14 @@ impl FlightCore {
         let note = self.notes[0].take();
         self.notes = [self.notes[1].take(), None];
         let b = self.est.b_hat();
+        let position = self.position.as_ref().map(|pc| PositionTick {
+            xy: pc.pf.xy(),
+            v_xy: pc.pf.v_xy(),
+            reference: reference.map(|(x, _)| x),
+            error: reference.map(|(_, e)| e),
+            phase: pc.phase,
+            fix_age: pc.pf.fix_age(t),
+        });
         Tick {
             t,
             mode: self.mode,
@@ -396,6 +708,7 @@ impl FlightCore {
             b_hat: [b.x, b.y, b.z],
             prearm: not_ready.map_or(0, |r| r.code()),
             note,
+            position,
         }
     }
 
@@ -411,6 +724,83 @@ impl FlightCore {
         self.heartbeat_seq = self.heartbeat_seq.wrapping_add(1);
         Message::Heartbeat {
             seq: self.heartbeat_seq,
+        }
+    }
+}
+
+impl PositionControl {
+    /// One armed tick: the source failsafe (P15), then the position law on the mission, the
+    /// failsafe's level descent (attitude + altitude laws, eqs. 27 and 33) or motors off
+    /// once landed (`Ok(None)`). Also returns a note for the log and, when tracking, the
+    /// reference position and the error `e_x`.
+    #[allow(clippy::type_complexity)]
+    fn step(
+        &mut self,
+        cfg: &Config,
+        t: f64,
+        m: &control::Measured,
+        psi: f64,
+        dt: f64,
+    ) -> (
+        Result<Option<controller::allocation::Actuators>, ()>,
+        Option<Note>,
+        Option<([f64; 3], [f64; 3])>,
+    ) {
+        let (t0, origin, psi0) = self.takeoff.unwrap_or((t, self.pf.xy(), psi));
+        let fix_age = self.pf.fix_age(t);
+        let before = self.fs.state();
+        match self.fs.update(t, fix_age, m.z, psi) {
+            FailsafeState::Tracking => {
+                let tm = t - t0;
+                if self.mission.lands()
+                    && tm >= self.mission.path_duration()
+                    && m.z <= self.fs.config.landed_z
+                {
+                    self.phase = PositionPhase::MissionLanded;
+                    return (Ok(None), Some(Note::Landed { failsafe: false }), None);
+                }
+                let mut flat: FlatOutput = self.mission.at(tm);
+                flat.x += Vec3::new(origin[0], origin[1], 0.0);
+                flat.psi += psi0;
+                let [x, y] = self.pf.xy();
+                let [vx, vy] = self.pf.v_xy();
+                let s = FullState {
+                    r: m.r,
+                    omega: m.omega,
+                    xi: Vec3::new(x, y, m.z),
+                    v: Vec3::new(vx, vy, m.v_z),
+                };
+                self.phase = PositionPhase::Tracking;
+                match self
+                    .law
+                    .step(&cfg.vehicle, AttitudeLaw::Geometric, &s, &flat, dt)
+                {
+                    Ok(out) => (
+                        Ok(Some(out.control.allocation.actuators)),
+                        None,
+                        Some((flat.x.into(), out.e_x.into())),
+                    ),
+                    Err(_) => (Err(()), None, None),
+                }
+            }
+            FailsafeState::Descending { .. } => {
+                let note = matches!(before, FailsafeState::Tracking)
+                    .then_some(Note::PositionLost { fix_age, z: m.z });
+                self.phase = PositionPhase::Descending;
+                let r = match self.fs.descent_reference(t) {
+                    Some(d) => control::step(&cfg.vehicle, AttitudeLaw::Geometric, m, &d)
+                        .map(|o| Some(o.allocation.actuators))
+                        .map_err(|_| ()),
+                    None => Err(()),
+                };
+                (r, note, None)
+            }
+            FailsafeState::Landed { .. } => {
+                self.phase = PositionPhase::FailsafeLanded;
+                let note = (!matches!(before, FailsafeState::Landed { .. }))
+                    .then_some(Note::Landed { failsafe: true });
+                (Ok(None), note, None)
+            }
         }
     }
 }

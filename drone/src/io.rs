@@ -3,8 +3,11 @@
 //! deadlines with a CSV log of every cycle.
 
 use crate::board::{self, Message};
-use crate::config::Config;
-use crate::flight::{Cause, FlightCore, Mode};
+use crate::config::{Config, PositionSource};
+use crate::flight::{Cause, FlightCore, Mode, Note, PositionCounters};
+use crate::mission::Mission;
+use crate::mocap::MocapReceiver;
+use crate::msp;
 use crate::tfmini;
 use crate::uart::Uart;
 use anyhow::{bail, Context, Result};
@@ -138,6 +141,10 @@ pub struct Ports {
     board_parser: board::Parser,
     lidar_read: u64,
     board_read: u64,
+    flow: Option<(Uart, msp::Parser)>,
+    flow_read: u64,
+    mocap: Option<MocapReceiver>,
+    mocap_last: Option<u64>,
 }
 
 impl Ports {
@@ -151,8 +158,61 @@ impl Ports {
             board_parser: board::Parser::default(),
             lidar_read: 0,
             board_read: 0,
+            flow: None,
+            flow_read: 0,
+            mocap: None,
+            mocap_last: None,
         })
     }
+
+    /// Opens the position source of `p`: the flow module's UART (`flow_port`, or `flow`
+    /// if given) or the motion-capture socket (`mocap_bind`, or `mocap` if given). Nothing
+    /// for `source = "none"`. Call before flying: the motors move only once every port is
+    /// open.
+    pub fn open_position(
+        &mut self,
+        p: &crate::config::Position,
+        flow: Option<&str>,
+        mocap: Option<&str>,
+    ) -> Result<()> {
+        match p.source {
+            PositionSource::None => {}
+            PositionSource::Flow => {
+                let path = flow.unwrap_or(&p.flow_port);
+                self.flow = Some((
+                    open_uart(path, p.flow_baud, "optical-flow")?,
+                    msp::Parser::default(),
+                ));
+            }
+            PositionSource::Mocap => {
+                let addr = mocap.unwrap_or(&p.mocap_bind);
+                self.mocap =
+                    Some(MocapReceiver::bind(addr).with_context(|| {
+                        format!("cannot bind the motion-capture socket {addr}")
+                    })?);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Lockstep: polls the motion-capture socket until `target` datagrams in total have arrived.
+fn read_datagrams_to(rx: &mut MocapReceiver, target: u64, stop: &AtomicBool) -> Result<()> {
+    let t0 = Instant::now();
+    while rx.datagrams < target {
+        rx.poll(64).context("motion-capture socket")?;
+        if rx.datagrams >= target || stop.load(Ordering::Relaxed) {
+            break;
+        }
+        if t0.elapsed() > Duration::from_millis(LOCKSTEP_TIMEOUT_MS as u64) {
+            bail!(
+                "lockstep: the simulator sent {target} motion-capture datagrams, {} arrived",
+                rx.datagrams
+            );
+        }
+        std::thread::sleep(Duration::from_micros(50));
+    }
+    Ok(())
 }
 
 /// What a flight did.
@@ -172,10 +232,20 @@ pub struct Summary {
     pub lidar_errors: (u64, u64),
     /// Median compute time of a cycle (us): estimator + control + allocation + encoding.
     pub compute_us_p50: f64,
+    /// Position control: source counters (`None` without a source).
+    pub position: Option<PositionCounters>,
+    /// Motion capture: poses rejected by validation (non-finite, out of range), datagrams.
+    pub mocap: Option<(u64, u64)>,
+    /// Flow link: MSP frames with a bad CRC, oversize headers.
+    pub flow_errors: Option<(u64, u64)>,
+    /// When the position failsafe's descent started.
+    pub position_failsafe_at: Option<f64>,
+    /// When the vehicle landed (mission or failsafe) and stopped its motors.
+    pub landed_at: Option<f64>,
 }
 
 /// The log's columns, in order: [`LogRow`]'s fields.
-pub const LOG_COLUMNS: &str = "t,mode,cause,roll,pitch,yaw,z_est,v_z_est,lidar_h,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,servo_l,servo_r,imu_age,lidar_age,hb_age,overrun,compute_us,b_hat_x,b_hat_y,b_hat_z,prearm,event";
+pub const LOG_COLUMNS: &str = "t,mode,cause,roll,pitch,yaw,z_est,v_z_est,lidar_h,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,servo_l,servo_r,imu_age,lidar_age,hb_age,overrun,compute_us,b_hat_x,b_hat_y,b_hat_z,prearm,x_est,y_est,vx_est,vy_est,x_d,y_d,z_d,e_x,e_y,e_z,pos_phase,fix_age,event";
 
 /// One row of the flight log (CSV with a header, written with the csv crate). The final row
 /// (motors stopped at the end) leaves the fields it has no value for empty.
@@ -233,6 +303,31 @@ pub struct LogRow {
     pub b_hat_z: Option<f64>,
     /// Pre-arm state (0 ready, else the refusal code).
     pub prearm: Option<u8>,
+    /// Position estimate x (m, world; position control only).
+    pub x_est: Option<f64>,
+    /// Position estimate y (m).
+    pub y_est: Option<f64>,
+    /// Velocity estimate x (m/s).
+    pub vx_est: Option<f64>,
+    /// Velocity estimate y (m/s).
+    pub vy_est: Option<f64>,
+    /// Reference position x (m, world), while tracking.
+    pub x_d: Option<f64>,
+    /// Reference position y (m).
+    pub y_d: Option<f64>,
+    /// Reference altitude (m).
+    pub z_d: Option<f64>,
+    /// Position error x (m, estimate less reference).
+    pub e_x: Option<f64>,
+    /// Position error y (m).
+    pub e_y: Option<f64>,
+    /// Position error z (m).
+    pub e_z: Option<f64>,
+    /// Position phase: 0 ground, 1 tracking, 2 failsafe descent, 3 landed by the failsafe,
+    /// 4 landed at the mission's end.
+    pub pos_phase: Option<u8>,
+    /// Age of the last accepted position fix (s).
+    pub fix_age: Option<f64>,
     /// Mode changes, calibration and arming notes.
     pub event: String,
 }
@@ -250,15 +345,25 @@ pub enum Clock {
 /// Lockstep: no clock from the simulator for this long (wall time) is an error.
 const LOCKSTEP_TIMEOUT_MS: i32 = 20_000;
 
+/// A lockstep clock message: the time and what the simulator had sent by then.
+#[derive(Clone, Copy, Debug)]
+struct SyncClock {
+    t: f64,
+    lidar_bytes: u64,
+    board_bytes: u64,
+    flow_bytes: u64,
+    mocap_datagrams: u64,
+}
+
 /// Lockstep: reads the IMU stream until the clock reaches `deadline` (s); returns the
-/// clock's time and the byte totals the simulator had written to the lidar and board ports.
+/// clock (its time and the totals the simulator had written to the other ports).
 fn wait_clock(
     ports: &mut Ports,
     deadline: f64,
     buf: &mut [u8],
     msgs: &mut Vec<Message>,
     stop: &AtomicBool,
-) -> Result<Option<(f64, u64, u64, Samples)>> {
+) -> Result<Option<(SyncClock, Samples)>> {
     let ImuSource::Stream(port, parser) = &mut ports.imu else {
         bail!("lockstep needs the SIL's IMU stream (--imu stream:PATH)");
     };
@@ -283,10 +388,18 @@ fn wait_clock(
                     t_us,
                     lidar_bytes,
                     board_bytes,
+                    flow_bytes,
+                    mocap_datagrams,
                 } => {
                     let t = t_us as f64 * 1e-6;
                     if t + 1e-9 >= deadline {
-                        clock = Some((t, lidar_bytes, board_bytes));
+                        clock = Some(SyncClock {
+                            t,
+                            lidar_bytes,
+                            board_bytes,
+                            flow_bytes,
+                            mocap_datagrams,
+                        });
                     }
                 }
                 _ => {}
@@ -295,7 +408,7 @@ fn wait_clock(
         if let Some(c) = clock {
             // keep what followed the clock for the next tick
             parser_push_back(msgs, rest);
-            return Ok(Some((c.0, c.1, c.2, (samples, n))));
+            return Ok(Some((c, (samples, n))));
         }
         let mut waited = 0;
         while !port.wait_readable(100)? {
@@ -361,10 +474,13 @@ fn read_exactly_to(
 /// Flies: the 50 Hz loop until `duration` (if given) or `stop`. Auto-arms after
 /// `auto_arm_after` seconds if given (the SIL and bench tests; in flight the pilot's
 /// switch arms through the board). `clock` chooses real time (the Pi) or the SIL's
-/// lockstep; everything else is the same code path.
+/// lockstep; everything else is the same code path. With a position source
+/// (`cfg.position.source`, its port opened by [`Ports::open_position`]) the `mission`
+/// (loaded and checked beforehand) is flown.
 #[allow(clippy::too_many_arguments)]
 pub fn fly(
     cfg: Config,
+    mission: Option<Mission>,
     ports: &mut Ports,
     log_path: &Path,
     duration: Option<f64>,
@@ -373,7 +489,20 @@ pub fn fly(
     clock: Clock,
 ) -> Result<Summary> {
     let period = cfg.vehicle.control_period();
-    let mut core = FlightCore::new(cfg);
+    let source = cfg.position.source;
+    if source == PositionSource::Flow && ports.flow.is_none() {
+        bail!("[position] source = \"flow\": the flow port is not open");
+    }
+    if source == PositionSource::Mocap && ports.mocap.is_none() {
+        bail!("[position] source = \"mocap\": the motion-capture socket is not open");
+    }
+    let mut core = match (source, mission) {
+        (PositionSource::None, _) => FlightCore::new(cfg),
+        (_, Some(m)) => FlightCore::with_position(cfg, m)?,
+        (s, None) => bail!("[position] source = \"{}\" needs a mission", s.name()),
+    };
+    let mut flow_frames = Vec::new();
+    let (mut position_failsafe_at, mut landed_at) = (None, None);
     let f = std::fs::File::create(log_path)
         .with_context(|| format!("cannot create log {}", log_path.display()))?;
     let mut log = csv::Writer::from_writer(BufWriter::new(f));
@@ -405,10 +534,17 @@ pub fn fly(
                     ports.board_read += drain(&mut ports.board, &mut buf, |b| {
                         ports.board_parser.feed(b, &mut msgs)
                     })?;
+                    if let Some((port, parser)) = ports.flow.as_mut() {
+                        ports.flow_read +=
+                            drain(port, &mut buf, |b| parser.feed(b, &mut flow_frames))?;
+                    }
+                    if let Some(rx) = ports.mocap.as_mut() {
+                        rx.poll(64).context("motion-capture socket")?;
+                    }
                     (t, t - deadline > period, samples)
                 }
                 Clock::Lockstep => {
-                    let Some((t, lidar_bytes, board_bytes, samples)) =
+                    let Some((c, samples)) =
                         wait_clock(ports, deadline, &mut buf, &mut imu_msgs, stop)?
                     else {
                         break;
@@ -420,15 +556,26 @@ pub fn fly(
                         board,
                         board_parser,
                         board_read,
+                        flow,
+                        flow_read,
+                        mocap,
                         ..
                     } = ports;
-                    read_exactly_to(lidar, lidar_read, lidar_bytes, &mut buf, stop, |b| {
+                    read_exactly_to(lidar, lidar_read, c.lidar_bytes, &mut buf, stop, |b| {
                         lidar_parser.feed(b, &mut frames)
                     })?;
-                    read_exactly_to(board, board_read, board_bytes, &mut buf, stop, |b| {
+                    read_exactly_to(board, board_read, c.board_bytes, &mut buf, stop, |b| {
                         board_parser.feed(b, &mut msgs)
                     })?;
-                    (t, false, samples)
+                    if let Some((port, parser)) = flow.as_mut() {
+                        read_exactly_to(port, flow_read, c.flow_bytes, &mut buf, stop, |b| {
+                            parser.feed(b, &mut flow_frames)
+                        })?;
+                    }
+                    if let Some(rx) = mocap.as_mut() {
+                        read_datagrams_to(rx, c.mocap_datagrams, stop)?;
+                    }
+                    (c.t, false, samples)
                 }
             };
             let (samples, n_samples) = samples;
@@ -443,6 +590,19 @@ pub fn fly(
             }
             feed_samples(&mut core, &samples[..n_samples], t_last, t);
             t_last = t;
+            // the position source, after the IMU samples (the flow is compensated with the
+            // body rates of the same interval)
+            for f in flow_frames.drain(..) {
+                core.on_flow_frame(&f, t);
+            }
+            if let Some(rx) = ports.mocap.as_ref() {
+                if let Some(p) = rx.newest() {
+                    if ports.mocap_last != Some(p.t_usec) {
+                        ports.mocap_last = Some(p.t_usec);
+                        core.on_mocap(p.position, t);
+                    }
+                }
+            }
             if auto_arm_after.is_some_and(|a| t >= a) {
                 // a test harness's pilot: switch on once the vehicle is ready, and off for a
                 // tick after a refusal (the switch must be cycled)
@@ -467,6 +627,11 @@ pub fn fly(
             if let Some(n) = &tick.note {
                 event = n.to_string();
                 eprintln!("t = {t:7.3} s: {event}");
+                match n {
+                    Note::PositionLost { .. } => position_failsafe_at = Some(t),
+                    Note::Landed { .. } => landed_at = Some(t),
+                    _ => {}
+                }
             }
             if let Some((from, to)) = tick.event {
                 let mut e = format!("{from:?} -> {to:?}");
@@ -491,6 +656,9 @@ pub fn fly(
                 _ => ([0; 2], [0; 2]),
             };
             let a = tick.actuators;
+            let pos = tick.position;
+            let xd = pos.and_then(|p| p.reference);
+            let ex = pos.and_then(|p| p.error);
             log.serialize(LogRow {
                 t,
                 mode: tick.mode.code(),
@@ -518,6 +686,18 @@ pub fn fly(
                 b_hat_y: Some(tick.b_hat[1]),
                 b_hat_z: Some(tick.b_hat[2]),
                 prearm: Some(tick.prearm),
+                x_est: pos.map(|p| p.xy[0]),
+                y_est: pos.map(|p| p.xy[1]),
+                vx_est: pos.map(|p| p.v_xy[0]),
+                vy_est: pos.map(|p| p.v_xy[1]),
+                x_d: xd.map(|x| x[0]),
+                y_d: xd.map(|x| x[1]),
+                z_d: xd.map(|x| x[2]),
+                e_x: ex.map(|e| e[0]),
+                e_y: ex.map(|e| e[1]),
+                e_z: ex.map(|e| e[2]),
+                pos_phase: pos.map(|p| p.phase as u8),
+                fix_age: pos.and_then(|p| p.fix_age),
                 event,
             })?;
             if t - last_flush > 1.0 {
@@ -557,5 +737,10 @@ pub fn fly(
         board: ports.board_parser.stats,
         lidar_errors: (ports.lidar_parser.bad_checksum, core.lidar_invalid),
         compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
+        position: core.position_counters(),
+        mocap: ports.mocap.as_ref().map(|m| (m.rejected, m.datagrams)),
+        flow_errors: ports.flow.as_ref().map(|(_, p)| (p.bad_crc, p.oversize)),
+        position_failsafe_at,
+        landed_at,
     })
 }

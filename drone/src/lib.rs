@@ -6,7 +6,8 @@
 //! | [`board`] | the flight-board link: framed messages with CRC-16 (docs/board-protocol.md) |
 //! | [`msp`] | MSP v2 frames of the optical-flow + range module, resynchronising parser, flow to body velocity |
 //! | [`mocap`] | motion capture over UDP: MAVLink ATT_POS_MOCAP / VISION_POSITION_ESTIMATE, NED to NWU |
-//! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes |
+//! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes, position |
+//! | [`mission`] | position-control missions from TOML: take-off, hold, waypoints, land, figure-eight |
 //! | [`flight`] | the 50 Hz logic: estimator, control, allocation, arming and failsafes (no I/O) |
 //! | [`io`] | ports, the IMU sources (I2C or the SIL stream), the real-time loop and its log |
 //! | [`sil`] | the host simulator serving lidar, board and IMU on pseudo-terminals |
@@ -16,6 +17,7 @@ pub mod board;
 pub mod config;
 pub mod flight;
 pub mod io;
+pub mod mission;
 pub mod mocap;
 pub mod msp;
 pub mod sil;

@@ -311,6 +311,11 @@ impl MocapReceiver {
         })
     }
 
+    /// The newest valid pose seen so far (what the last [`MocapReceiver::poll`] returned).
+    pub fn newest(&self) -> Option<MocapPose> {
+        self.newest
+    }
+
     /// The local address.
     pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
         self.socket.local_addr()

@@ -15,7 +15,8 @@
 //! native or the aarch64 build under qemu-aarch64.
 
 use crate::board::{self, Message};
-use crate::config::Config;
+use crate::config::{Config, PositionSource};
+use crate::mocap::{encode_pose, MocapPose, MocapSource};
 use crate::tfmini;
 use anyhow::{bail, Context, Result};
 use controller::allocation::{forward, Actuators};
@@ -25,8 +26,43 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
+use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
+use vehicle::mocap::{MocapConfig, MocapModel, MocapSample};
 use vehicle::profile::{DelayLine, Realistic, ServoModel, Unit};
 use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise, Truth};
+
+/// The position source the SIL emulates (issue 10).
+#[derive(Clone, Debug)]
+pub struct SilPosition {
+    /// `Flow`: an MSP v2 optical-flow + range module on a fourth pty; `Mocap`: motion
+    /// capture as MAVLink ATT_POS_MOCAP over loopback UDP.
+    pub source: PositionSource,
+    /// The flow module's model (seeded from the run's seed).
+    pub flow: FlowConfig,
+    /// The motion-capture model (seeded from the run's seed).
+    pub mocap: MocapConfig,
+    /// Height of the flow module above the ground with the vehicle standing on it (m): the
+    /// range it reads on the ground.
+    pub flow_mount_m: f64,
+    /// The source stops at this time (s): no more flow frames or datagrams.
+    pub cut_at: Option<f64>,
+    /// Motion capture sends one pose with a NaN position at this time (s).
+    pub bad_pose_at: Option<f64>,
+}
+
+impl SilPosition {
+    /// The sensor models' defaults for `source`, nothing cut.
+    pub fn new(source: PositionSource) -> Self {
+        Self {
+            source,
+            flow: FlowConfig::default(),
+            mocap: MocapConfig::default(),
+            flow_mount_m: 0.10,
+            cut_at: None,
+            bad_pose_at: None,
+        }
+    }
+}
 
 /// Faults to inject (times in seconds since the start).
 #[derive(Clone, Copy, Debug, Default)]
@@ -72,6 +108,9 @@ pub struct SilRun {
     pub flight: Vec<String>,
     /// Flight configuration file handed to the flight binary (None: its defaults).
     pub config_path: Option<PathBuf>,
+    /// The position source to emulate (None: none, the paper's setup). The flight
+    /// configuration's `[position] source` must match.
+    pub position: Option<SilPosition>,
 }
 
 /// What the SIL observed.
@@ -130,6 +169,38 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     std::fs::create_dir_all(&r.out)
         .with_context(|| format!("cannot create {}", r.out.display()))?;
     let cfg = &r.config;
+    let source = r
+        .position
+        .as_ref()
+        .map_or(PositionSource::None, |p| p.source);
+    if source != cfg.position.source {
+        bail!(
+            "the SIL emulates position source {:?} but the flight configuration has [position] source = {:?}",
+            source.name(),
+            cfg.position.source.name()
+        );
+    }
+    if let Some(p) = &r.position {
+        p.flow
+            .validate()
+            .map_err(|e| anyhow::anyhow!("flow model: {e}"))?;
+        p.mocap
+            .validate()
+            .map_err(|e| anyhow::anyhow!("mocap model: {e}"))?;
+        if !(p.flow_mount_m.is_finite() && (0.0..=1.0).contains(&p.flow_mount_m)) {
+            bail!(
+                "flow_mount_m {} m: must be finite and in [0, 1]",
+                p.flow_mount_m
+            );
+        }
+        for (n, v) in [("cut_at", p.cut_at), ("bad_pose_at", p.bad_pose_at)] {
+            if let Some(x) = v {
+                if !(x.is_finite() && x >= 0.0) {
+                    bail!("{n} {x} s: must be finite and >= 0");
+                }
+            }
+        }
+    }
     let unit = match &r.profile {
         Some(p) => {
             let mut u = p.unit(cfg.vehicle.g, r.seed);
@@ -163,6 +234,30 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     let (mut imu_m, _imu_s, imu_path) = pty()?;
     let (mut lidar_m, _lidar_s, lidar_path) = pty()?;
     let (mut board_m, _board_s, board_path) = pty()?;
+    // the position source: a fourth pty, or a UDP socket on loopback (the flight binds the
+    // port picked here; the simulator sends only once the flight program has spoken)
+    let mut flow_pty = None;
+    let mut mocap_tx = None;
+    let mut extra_args: Vec<String> = Vec::new();
+    match source {
+        PositionSource::None => {}
+        PositionSource::Flow => {
+            let (m, s, path) = pty()?;
+            extra_args.extend(["--flow".to_string(), path]);
+            flow_pty = Some((m, s));
+        }
+        PositionSource::Mocap => {
+            let port = std::net::UdpSocket::bind("127.0.0.1:0")
+                .and_then(|s| s.local_addr())
+                .context("cannot pick a loopback UDP port")?
+                .port();
+            let tx = std::net::UdpSocket::bind("127.0.0.1:0")
+                .context("cannot bind the motion-capture sender")?;
+            let to: std::net::SocketAddr = ([127, 0, 0, 1], port).into();
+            extra_args.extend(["--mocap".to_string(), to.to_string()]);
+            mocap_tx = Some((tx, to));
+        }
+    }
     let flight_log = r.out.join("flight.csv");
     let (prog, lead) = r.flight.split_first().context("no flight program given")?;
     let mut cmd = Command::new(prog);
@@ -180,6 +275,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     if let Some(c) = &r.config_path {
         cmd.arg("--config").arg(c);
     }
+    cmd.args(&extra_args);
     if r.lockstep {
         cmd.arg("--lockstep")
             .arg("--duration")
@@ -204,6 +300,27 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         r.seed,
     );
     let mut rng = vehicle::rng::Rng::new(r.seed ^ 0xA5A5);
+    let mut flow_sensor = match &r.position {
+        Some(p) if p.source == PositionSource::Flow => Some(
+            FlowSensor::new(p.flow, r.seed ^ 0xF10F)
+                .map_err(|e| anyhow::anyhow!("flow model: {e}"))?,
+        ),
+        _ => None,
+    };
+    let mut mocap_model = match &r.position {
+        Some(p) if p.source == PositionSource::Mocap => Some(
+            MocapModel::new(p.mocap, r.seed ^ 0x30CA)
+                .map_err(|e| anyhow::anyhow!("mocap model: {e}"))?,
+        ),
+        _ => None,
+    };
+    let flow_mount = r.position.as_ref().map_or(0.0, |p| p.flow_mount_m);
+    let cut_at = r.position.as_ref().and_then(|p| p.cut_at);
+    let bad_pose_at = r.position.as_ref().and_then(|p| p.bad_pose_at);
+    let (mut flow_bytes, mut mocap_datagrams, mut bad_pose_sent) = (0u64, 0u64, false);
+    let mut mocap_out: Vec<MocapSample> = Vec::new();
+    let mut flight_spoke = false;
+    let mut mocap_seq = 0u8;
     let mut parser = board::Parser::default();
     let mut msgs = Vec::new();
     let mut cmd_act = Actuators::default();
@@ -219,6 +336,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         r.faults.lidar_stop_at,
         r.faults.heartbeat_stop_at,
         r.faults.lidar_invalid_at,
+        cut_at,
     ]
     .into_iter()
     .flatten()
@@ -344,6 +462,52 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                 lidar_bytes += write_counted(&mut lidar_m, &frame.encode());
             }
         }
+        // the optical-flow + range module (MSP v2) on its pty
+        if let (Some(fs), Some((m, _))) = (flow_sensor.as_mut(), flow_pty.as_mut()) {
+            let truth = FlowTruth {
+                r: s.r,
+                omega: s.omega,
+                v_world: s.v,
+                height_m: s.xi.z.max(0.0) + flow_mount,
+            };
+            if let Some(reading) = fs.sample((t * 1e6).round() as u64, &truth) {
+                if !past(cut_at) {
+                    flow_bytes += write_counted(m, &crate::msp::msp_frames(&reading));
+                }
+            }
+        }
+        // motion capture over loopback UDP, once the flight program runs (it has bound)
+        if let (Some(mm), Some((tx, to))) = (mocap_model.as_mut(), mocap_tx.as_ref()) {
+            mm.step(t, s.xi, s.r, &mut mocap_out);
+            let header = |seq: u8| mavlink::MavHeader {
+                system_id: 1,
+                component_id: 197,
+                sequence: seq,
+            };
+            for smp in mocap_out.drain(..) {
+                if !flight_spoke || past(cut_at) {
+                    continue;
+                }
+                let mut position = smp.position;
+                if past(bad_pose_at) && !bad_pose_sent {
+                    position.x = f64::NAN;
+                    bad_pose_sent = true;
+                }
+                let pose = MocapPose {
+                    t_usec: (smp.t_capture * 1e6).round() as u64,
+                    position,
+                    attitude: Some(smp.r),
+                    source: MocapSource::AttPosMocap,
+                };
+                mocap_seq = mocap_seq.wrapping_add(1);
+                if tx
+                    .send_to(&encode_pose(&pose, header(mocap_seq)), to)
+                    .is_ok()
+                {
+                    mocap_datagrams += 1;
+                }
+            }
+        }
         // board: status + heartbeat + arm switch at 50 Hz
         if k % 20 == 0 && !past(r.faults.heartbeat_stop_at) {
             seq += 1;
@@ -383,6 +547,8 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                     t_us: (t * 1e6).round() as u64,
                     lidar_bytes,
                     board_bytes,
+                    flow_bytes,
+                    mocap_datagrams,
                 };
                 let _ = imu_m.write_all(&sync.encode());
             }
@@ -395,6 +561,8 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                 t_us: (t * 1e6).round() as u64,
                 lidar_bytes,
                 board_bytes,
+                flow_bytes,
+                mocap_datagrams,
             };
             imu_m
                 .write_all(&sync.encode())
@@ -417,6 +585,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         } else if let Ok(n) = board_m.read(&mut buf) {
             parser.feed(&buf[..n], &mut msgs);
         }
+        flight_spoke |= !msgs.is_empty();
         for m in msgs.drain(..) {
             if let Message::PreArm { status } = m {
                 prearm = status;

@@ -38,6 +38,7 @@ fn sil(
         out: out.to_path_buf(),
         flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
         config_path: Some(cfg_path),
+        position: None,
     };
     run(&r).unwrap()
 }
@@ -224,6 +225,7 @@ fn lockstep_at_100_hz_with_a_duration_off_the_tick_grid() {
         out: out.clone(),
         flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
         config_path: Some(cfg_path),
+        position: None,
     };
     let s = run(&r).unwrap();
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);

@@ -37,6 +37,7 @@ fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
         out: out.to_path_buf(),
         flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
         config_path: Some(cfg_path),
+        position: None,
     };
     run(&r).unwrap()
 }

@@ -3,8 +3,9 @@
 
 use anyhow::Result;
 use clap::Parser;
-use drone::config::Config;
+use drone::config::{Config, PositionSource};
 use drone::io::{fly, Clock, Ports};
+use drone::mission::Mission;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -46,6 +47,12 @@ struct Cli {
     /// real time. Same loop, same code path; a 60 s flight takes seconds.
     #[arg(long)]
     lockstep: bool,
+    /// Optical-flow module serial port, overriding [position] flow_port.
+    #[arg(long)]
+    flow: Option<String>,
+    /// Motion-capture UDP address to bind, overriding [position] mocap_bind.
+    #[arg(long)]
+    mocap: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -84,16 +91,38 @@ fn run() -> Result<ExitCode> {
     if cli.lockstep && !cli.imu.starts_with("stream:") {
         anyhow::bail!("--lockstep needs the SIL's IMU stream (--imu stream:PATH)");
     }
+    // the mission is read and checked before any port opens: a bad file moves nothing
+    let mission = match (cfg.position.source, &cfg.position.mission) {
+        (PositionSource::None, _) => None,
+        (_, Some(p)) => Some(Mission::load(p, cfg.vehicle.g, &cfg.position.gains)?),
+        (s, None) => anyhow::bail!("[position] source = {:?} needs a mission file", s.name()),
+    };
+    if let Some(a) = &cli.mocap {
+        a.parse::<std::net::SocketAddr>()
+            .map_err(|_| anyhow::anyhow!("--mocap {a:?}: expected host:port"))?;
+    }
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))?;
     let mut ports = Ports::open(&cli.imu, &cli.lidar, &cli.board)?;
-    eprintln!(
-        "bicopter-flight: {} Hz loop, hover at z_d = {} m; disarmed",
-        cfg.vehicle.control_rate_hz, cfg.mission.z_d
-    );
+    ports.open_position(&cfg.position, cli.flow.as_deref(), cli.mocap.as_deref())?;
+    match &mission {
+        None => eprintln!(
+            "bicopter-flight: {} Hz loop, hover at z_d = {} m; disarmed",
+            cfg.vehicle.control_rate_hz, cfg.mission.z_d
+        ),
+        Some(m) => eprintln!(
+            "bicopter-flight: {} Hz loop, position control from {}, mission of {} waypoints over {:.1} s{}; disarmed",
+            cfg.vehicle.control_rate_hz,
+            cfg.position.source.name(),
+            m.points().len(),
+            m.path_duration(),
+            if m.lands() { ", landing" } else { "" }
+        ),
+    }
     let sum = fly(
         cfg,
+        mission,
         &mut ports,
         &cli.log,
         cli.duration,
@@ -112,9 +141,32 @@ fn run() -> Result<ExitCode> {
     for (t, c) in &sum.failsafes {
         eprintln!("failsafe at t = {t:.3} s: {}", c.name());
     }
-    Ok(if sum.failsafes.is_empty() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
-    })
+    if let Some(p) = &sum.position {
+        eprintln!(
+            "position: {} fixes accepted, {} rejected; flow: {} frames, {} below the quality gate, {} invalid ranges{}",
+            p.fixes,
+            p.fixes_rejected,
+            p.flow_frames,
+            p.flow_low_quality,
+            p.range_invalid,
+            sum.flow_errors
+                .map_or(String::new(), |(c, o)| format!(", {c} bad CRC, {o} oversize")),
+        );
+    }
+    if let Some((rejected, datagrams)) = sum.mocap {
+        eprintln!("mocap: {datagrams} datagrams, {rejected} poses rejected");
+    }
+    if let Some(t) = sum.position_failsafe_at {
+        eprintln!("position failsafe at t = {t:.3} s");
+    }
+    if let Some(t) = sum.landed_at {
+        eprintln!("landed at t = {t:.3} s, motors stopped");
+    }
+    Ok(
+        if sum.failsafes.is_empty() && sum.position_failsafe_at.is_none() {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(3)
+        },
+    )
 }

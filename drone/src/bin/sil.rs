@@ -2,8 +2,8 @@
 
 use anyhow::{bail, Result};
 use clap::Parser;
-use drone::config::Config;
-use drone::sil::{flight_command, run, SilFaults, SilRun};
+use drone::config::{Config, PositionSource};
+use drone::sil::{flight_command, run, SilFaults, SilPosition, SilRun};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -12,7 +12,7 @@ use std::process::ExitCode;
 #[derive(Parser, Debug)]
 #[command(
     version,
-    after_help = "EXAMPLES:\n  bicopter-sil --z-d 0.6 --out out/sil/case1\n  bicopter-sil --imu-stop-at 6 --out out/sil/imu-fault\n  bicopter-sil --out out/sil/arm -- qemu-aarch64 -L /usr/aarch64-linux-gnu target/aarch64-unknown-linux-gnu/release/bicopter-flight"
+    after_help = "EXAMPLES:\n  bicopter-sil --z-d 0.6 --out out/sil/case1\n  bicopter-sil --profile realistic --lockstep --position flow --mission drone/missions/hold.toml --duration 75 --out out/sil/flow-hold\n  bicopter-sil --profile realistic --lockstep --position flow --mission drone/missions/hold.toml --position-cut-at 20 --out out/sil/flow-lost\n  bicopter-sil --imu-stop-at 6 --out out/sil/imu-fault\n  bicopter-sil --out out/sil/arm -- qemu-aarch64 -L /usr/aarch64-linux-gnu target/aarch64-unknown-linux-gnu/release/bicopter-flight"
 )]
 struct Cli {
     /// Flight configuration (also given to the flight program).
@@ -60,6 +60,20 @@ struct Cli {
     /// Replace the unit's gyro turn-on bias (dps, per axis): "X,Y,Z".
     #[arg(long, value_name = "X,Y,Z")]
     gyro_bias_dps: Option<String>,
+    /// Position control (issue 10): emulate this position source, `flow` (an MSP v2
+    /// optical-flow + range module on a fourth pty) or `mocap` (MAVLink ATT_POS_MOCAP over
+    /// loopback UDP), and set the flight configuration's `[position] source` to it.
+    #[arg(long, value_parser = ["flow", "mocap"])]
+    position: Option<String>,
+    /// The mission to fly with --position (sets `[position] mission`).
+    #[arg(long)]
+    mission: Option<PathBuf>,
+    /// Cut the position source (flow frames or mocap datagrams) at T s: the failsafe test.
+    #[arg(long)]
+    position_cut_at: Option<f64>,
+    /// Motion capture sends one pose with a NaN position at T s (the flight must reject it).
+    #[arg(long)]
+    mocap_bad_pose_at: Option<f64>,
     /// Output directory (truth.csv, flight.csv, config.toml).
     #[arg(long, default_value = "out/sil")]
     out: PathBuf,
@@ -104,6 +118,8 @@ fn run_cli() -> Result<ExitCode> {
         ("--lidar-stop-at", cli.lidar_stop_at),
         ("--heartbeat-stop-at", cli.heartbeat_stop_at),
         ("--lidar-invalid-at", cli.lidar_invalid_at),
+        ("--position-cut-at", cli.position_cut_at),
+        ("--mocap-bad-pose-at", cli.mocap_bad_pose_at),
     ] {
         if let Some(x) = v {
             if !(x.is_finite() && (0.0..=3600.0).contains(&x)) {
@@ -134,7 +150,47 @@ fn run_cli() -> Result<ExitCode> {
     if cli.no_calibration {
         config.calibration.enabled = false;
     }
+    let position = match cli.position.as_deref() {
+        None => {
+            if cli.mission.is_some() || cli.position_cut_at.is_some() {
+                bail!("--mission and --position-cut-at need --position flow|mocap");
+            }
+            if config.position.source != PositionSource::None {
+                bail!(
+                    "the configuration has [position] source = {:?}: give --position to emulate it",
+                    config.position.source.name()
+                );
+            }
+            None
+        }
+        Some(name) => {
+            let source = if name == "flow" {
+                PositionSource::Flow
+            } else {
+                PositionSource::Mocap
+            };
+            config.position.source = source;
+            if let Some(m) = &cli.mission {
+                config.position.mission = Some(
+                    std::fs::canonicalize(m)
+                        .map_err(|e| anyhow::anyhow!("--mission {}: {e}", m.display()))?,
+                );
+            }
+            if cli.mocap_bad_pose_at.is_some() && source != PositionSource::Mocap {
+                bail!("--mocap-bad-pose-at needs --position mocap");
+            }
+            Some(SilPosition {
+                cut_at: cli.position_cut_at,
+                bad_pose_at: cli.mocap_bad_pose_at,
+                ..SilPosition::new(source)
+            })
+        }
+    };
     config.validate()?;
+    // the mission is checked here too, before anything starts
+    if let Some(p) = &config.position.mission {
+        drone::mission::Mission::load(p, config.vehicle.g, &config.position.gains)?;
+    }
     std::fs::create_dir_all(&cli.out)?;
     let cfg_path = cli.out.join("config.toml");
     std::fs::write(&cfg_path, toml::to_string(&config)?)?;
@@ -166,6 +222,7 @@ fn run_cli() -> Result<ExitCode> {
         out: cli.out.clone(),
         flight,
         config_path: Some(cfg_path),
+        position,
     };
     let s = run(&r)?;
     eprint!("{}", s.flight_stderr);

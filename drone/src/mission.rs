@@ -1,0 +1,328 @@
+//! Missions for position control (issue 10): take-off to an altitude, hold, waypoints, land,
+//! or a figure-eight, from a small TOML file (docs/position-flight.md).
+//!
+//! Coordinates are relative to the take-off point: `x` and `y` (m, NWU world axes) from
+//! where the vehicle stood when it armed, `z` (m) above the ground; `psi_deg` relative to
+//! the heading at arming. Two forms:
+//!
+//! - a `[mission]` table that expands into a waypoint path: the take-off point on the
+//!   ground, a climb to `takeoff_z` over `takeoff_time`, a `hold`, then the `[[waypoint]]`s
+//!   (if any), then a descent to the ground below the last one over `land_time` (unless
+//!   `land = false`); optionally a `[figure_eight]` flown from the last point to the end of
+//!   the flight (then `land = false`);
+//! - `[[waypoint]]`s alone (the format of `controller::flat::WaypointPath`), which must
+//!   start on the ground at the take-off point, `x = [0, 0, 0]`.
+//!
+//! Every number is checked finite and in range, and the path against the position law's
+//! limits (horizontal peak acceleration below `g tan(tilt_max)`, vertical within the
+//! thrust limits) before anything moves.
+
+use anyhow::{bail, Context, Result};
+use controller::flat::{
+    FlatOutput, PositionReference, Waypoint, WaypointPath, SMOOTHSTEP9_PEAK_ACCEL,
+};
+use controller::position::PositionGains;
+use controller::so3::Vec3;
+use serde::Deserialize;
+use std::path::Path;
+
+/// Highest altitude of a waypoint (m): within the TFmini-S's 12 m.
+pub const MAX_ALTITUDE_M: f64 = 10.0;
+/// Lowest altitude of an airborne waypoint (m).
+pub const MIN_ALTITUDE_M: f64 = 0.1;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    mission: Option<Table>,
+    #[serde(default)]
+    waypoint: Vec<Waypoint>,
+    figure_eight: Option<Figure>,
+}
+
+fn default_phase() -> f64 {
+    4.0
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table {
+    takeoff_z: f64,
+    #[serde(default = "default_phase")]
+    takeoff_time: f64,
+    #[serde(default)]
+    hold: f64,
+    #[serde(default = "yes")]
+    land: bool,
+    #[serde(default = "default_phase")]
+    land_time: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Figure {
+    a_x: f64,
+    a_y: f64,
+    #[serde(default = "ten")]
+    period: f64,
+    #[serde(default = "ten")]
+    ramp: f64,
+}
+
+fn ten() -> f64 {
+    10.0
+}
+
+/// A checked mission: a waypoint path from the ground, then optionally a figure-eight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mission {
+    path: WaypointPath,
+    figure: Option<PositionReference>,
+    lands: bool,
+}
+
+fn check(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        bail!("{field} = {v} must be finite and in [{lo}, {hi}] {unit}")
+    }
+}
+
+impl Mission {
+    /// Parses and checks a mission against gravity `g` and the position law's limits.
+    pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Self> {
+        let f: File = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut points = Vec::new();
+        let mut lands = false;
+        match &f.mission {
+            Some(m) => {
+                check(
+                    "[mission] takeoff_z",
+                    m.takeoff_z,
+                    MIN_ALTITUDE_M,
+                    MAX_ALTITUDE_M,
+                    "m",
+                )?;
+                check("[mission] takeoff_time", m.takeoff_time, 0.5, 600.0, "s")?;
+                check("[mission] hold", m.hold, 0.0, 1e4, "s")?;
+                check("[mission] land_time", m.land_time, 0.5, 600.0, "s")?;
+                points.push(Waypoint::default());
+                points.push(Waypoint {
+                    x: [0.0, 0.0, m.takeoff_z],
+                    psi_deg: 0.0,
+                    time: m.takeoff_time,
+                    hold: m.hold,
+                });
+                for (i, w) in f.waypoint.iter().enumerate() {
+                    check(
+                        &format!("[[waypoint]] {}: z", i + 1),
+                        w.x[2],
+                        MIN_ALTITUDE_M,
+                        MAX_ALTITUDE_M,
+                        "m",
+                    )?;
+                    points.push(*w);
+                }
+                if m.land {
+                    if f.figure_eight.is_some() {
+                        bail!("[figure_eight] is flown to the end of the flight: set [mission] land = false");
+                    }
+                    let last = *points.last().unwrap_or(&Waypoint::default());
+                    points.push(Waypoint {
+                        x: [last.x[0], last.x[1], 0.0],
+                        psi_deg: last.psi_deg,
+                        time: m.land_time,
+                        hold: 0.0,
+                    });
+                    lands = true;
+                }
+            }
+            None => {
+                let Some(first) = f.waypoint.first() else {
+                    bail!("no [mission] table and no [[waypoint]]: nothing to fly");
+                };
+                if first.x != [0.0, 0.0, 0.0] {
+                    bail!(
+                        "[[waypoint]] 1: x = {:?}: without a [mission] table the path must start on the ground at the take-off point, x = [0, 0, 0]",
+                        first.x
+                    );
+                }
+                for (i, w) in f.waypoint.iter().enumerate().skip(1) {
+                    check(
+                        &format!("[[waypoint]] {}: z", i + 1),
+                        w.x[2],
+                        0.0,
+                        MAX_ALTITUDE_M,
+                        "m",
+                    )?;
+                }
+                lands = f.waypoint.len() > 1 && f.waypoint.last().is_some_and(|w| w.x[2] == 0.0);
+                points.extend_from_slice(&f.waypoint);
+            }
+        }
+        let path = WaypointPath::new(&points).map_err(|e| anyhow::anyhow!("[[waypoint]] {e}"))?;
+        PositionReference::Waypoints(path.clone())
+            .validate(g, gains.tilt_max)
+            .map_err(|e| anyhow::anyhow!("infeasible path: {e}"))?;
+        // the vertical acceleration of each segment within the thrust limits of (P12)
+        let up = (gains.max_thrust_to_weight - 1.0) * g;
+        let down = (1.0 - gains.min_thrust_to_weight) * g;
+        for (i, w) in path.points().windows(2).enumerate() {
+            let a =
+                (w[1].x[2] - w[0].x[2]).abs() * SMOOTHSTEP9_PEAK_ACCEL / (w[1].time * w[1].time);
+            let lim = up.min(down);
+            if a > lim {
+                bail!(
+                    "infeasible path: segment {} (to z = {} m in {} s) peaks at {a:.2} m/s^2 vertically, beyond the thrust limits' {lim:.2} m/s^2; give it more time",
+                    i + 1,
+                    w[1].x[2],
+                    w[1].time
+                );
+            }
+        }
+        let figure = match &f.figure_eight {
+            None => None,
+            Some(fe) => {
+                check("[figure_eight] a_x", fe.a_x, 0.0, 100.0, "m")?;
+                check("[figure_eight] a_y", fe.a_y, 0.0, 100.0, "m")?;
+                let last = path.points()[path.points().len() - 1];
+                if last.x[2] < MIN_ALTITUDE_M {
+                    bail!("[figure_eight] needs to start in the air (the path ends on the ground)");
+                }
+                let r = PositionReference::FigureEight {
+                    center: Vec3::from(last.x),
+                    a_x: fe.a_x,
+                    a_y: fe.a_y,
+                    period: fe.period,
+                    ramp: fe.ramp,
+                    psi: last.psi_deg.to_radians(),
+                };
+                r.validate(g, gains.tilt_max)
+                    .map_err(|e| anyhow::anyhow!("[figure_eight] {e}"))?;
+                Some(r)
+            }
+        };
+        Ok(Self {
+            path,
+            figure,
+            lands,
+        })
+    }
+
+    /// Reads and checks a mission file; errors name the file and the field.
+    pub fn load(path: &Path, g: f64, gains: &PositionGains) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read mission {}", path.display()))?;
+        Self::from_toml_str(&text, g, gains)
+            .with_context(|| format!("in mission {}", path.display()))
+    }
+
+    /// The reference at `t` seconds after arming, relative to the take-off point.
+    pub fn at(&self, t: f64) -> FlatOutput {
+        let d = self.path.duration();
+        match &self.figure {
+            Some(f) if t >= d => f.at(t - d),
+            _ => self.path.at(t),
+        }
+    }
+
+    /// When the path ends (s after arming); a figure-eight goes on after it.
+    pub fn path_duration(&self) -> f64 {
+        self.path.duration()
+    }
+
+    /// Whether the mission ends on the ground (then the motors stop once landed).
+    pub fn lands(&self) -> bool {
+        self.lands
+    }
+
+    /// The path's waypoints (with the take-off and the landing the table expanded into).
+    pub fn points(&self) -> &[Waypoint] {
+        self.path.points()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const G: f64 = 9.8;
+
+    fn load(text: &str) -> Result<Mission> {
+        Mission::from_toml_str(text, G, &PositionGains::default())
+    }
+
+    #[test]
+    fn a_mission_table_expands_to_take_off_hold_waypoints_land() {
+        let m = load(
+            "[mission]\ntakeoff_z = 0.6\ntakeoff_time = 4\nhold = 10\nland_time = 5\n\n[[waypoint]]\nx = [1.0, 0.0, 0.6]\ntime = 4\nhold = 2\n",
+        )
+        .unwrap();
+        assert_eq!(m.points().len(), 4);
+        assert!(m.lands());
+        assert_eq!(m.path_duration(), 4.0 + 10.0 + 4.0 + 2.0 + 5.0);
+        assert_eq!(m.at(0.0).x, Vec3::zeros());
+        assert!((m.at(10.0).x - Vec3::new(0.0, 0.0, 0.6)).norm() < 1e-12);
+        assert!((m.at(19.0).x - Vec3::new(1.0, 0.0, 0.6)).norm() < 1e-12);
+        assert!((m.at(100.0).x - Vec3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_figure_eight_follows_the_hold_and_starts_at_rest() {
+        let m = load("[mission]\ntakeoff_z = 0.6\nhold = 5\nland = false\n\n[figure_eight]\na_x = 1.0\na_y = 0.5\n").unwrap();
+        assert!(!m.lands());
+        let d = m.path_duration();
+        let a = m.at(d - 1e-9);
+        let b = m.at(d + 1e-9);
+        assert!((a.x - b.x).norm() < 1e-9 && b.v.norm() < 1e-9);
+        assert!((m.at(d + 25.0).x - Vec3::new(0.0, 0.0, 0.6)).norm() < 2.0);
+    }
+
+    #[test]
+    fn bad_missions_name_the_field() {
+        for (text, want) in [
+            ("[mission]\ntakeoff_z = 30", "[mission] takeoff_z"),
+            ("[mission]\ntakeoff_z = nan", "[mission] takeoff_z"),
+            ("[mission]\ntakeoff_z = 0.6\nhold = -1", "[mission] hold"),
+            ("[mission]\ntakeoff_z = 0.6\ntakeoff_time = 0.1", "takeoff_time"),
+            ("[mission]\ntakeoff_z = 0.6\naltitude = 1", "unknown field"),
+            (
+                "[mission]\ntakeoff_z = 0.6\n[[waypoint]]\nx = [20.0, 0.0, 0.6]\ntime = 2\n",
+                "infeasible",
+            ),
+            (
+                "[mission]\ntakeoff_z = 0.6\n[[waypoint]]\nx = [1.0, 0.0, 0.0]\ntime = 5\n",
+                "[[waypoint]] 1: z",
+            ),
+            ("[mission]\ntakeoff_z = 5\ntakeoff_time = 1", "vertically"),
+            (
+                "[mission]\ntakeoff_z = 0.6\n[figure_eight]\na_x = 1\na_y = 0.5\n",
+                "land = false",
+            ),
+            (
+                "[mission]\ntakeoff_z = 0.6\nland = false\n[figure_eight]\na_x = 10\na_y = 5\nperiod = 2\nramp = 2\n",
+                "[figure_eight]",
+            ),
+            ("[[waypoint]]\nx = [1.0, 0.0, 0.0]\n", "take-off point"),
+            ("", "nothing to fly"),
+        ] {
+            let e = format!("{:#}", load(text).unwrap_err());
+            assert!(e.contains(want), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_plain_waypoint_list_from_the_ground_is_a_mission() {
+        let m = load(
+            "[[waypoint]]\nx = [0.0, 0.0, 0.0]\n[[waypoint]]\nx = [0.0, 0.0, 0.5]\ntime = 4\nhold = 3\n[[waypoint]]\nx = [0.0, 0.0, 0.0]\ntime = 4\n",
+        )
+        .unwrap();
+        assert!(m.lands());
+        assert_eq!(m.path_duration(), 11.0);
+    }
+}
