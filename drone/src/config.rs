@@ -101,7 +101,18 @@ impl Default for Position {
             mocap_bind: "0.0.0.0:14550".into(),
             mocap_latency_s: 0.01,
             gains: PositionGains::default(),
-            filter: PositionFilterConfig::default(),
+            // the flow noise of the MTF-01 class (0.15 rad/s, PX4's EKF2_OF_N_MIN, as the
+            // SIL's flow model): with the controller's 0.05 the filter trusts the flow
+            // three times too much and the 60 s hold drifts twice as far in SIL
+            // and the accelerometer's noise raised to 1 m/s^2: the world acceleration
+            // `R_hat acc - g e3` (E3) also carries the attitude estimate's error (the body-x
+            // force F_x that TRIAD reads as tilt), which with 0.3 makes the motion-capture
+            // gate refuse good fixes in the figure-eight
+            filter: PositionFilterConfig {
+                flow_sigma: 0.15,
+                acc_sigma: 1.0,
+                ..PositionFilterConfig::default()
+            },
             failsafe: FailsafeConfig::default(),
         }
     }
@@ -579,6 +590,29 @@ mod tests {
     }
 
     #[test]
+    fn position_defaults_to_none_and_a_source_needs_a_mission() {
+        let c = Config::default();
+        assert_eq!(c.position.source, PositionSource::None);
+        c.validate().unwrap();
+        let c: Config = toml::from_str("[position]\nsource = \"flow\"").unwrap();
+        assert!(c.validate().unwrap_err().to_string().contains("mission"));
+        let c: Config = toml::from_str(
+            "[position]\nsource = \"mocap\"\nmission = \"m.toml\"\nmocap_bind = \"nowhere\"",
+        )
+        .unwrap();
+        assert!(c.validate().unwrap_err().to_string().contains("mocap_bind"));
+        assert!(toml::from_str::<Config>("[position]\nsource = \"gps\"").is_err());
+        // round trip through the file the SIL writes
+        let c: Config = toml::from_str(
+            "[position]\nsource = \"flow\"\nmission = \"/m.toml\"\n[position.gains]\nk_x = [3.0, 3.0, 2.5]",
+        )
+        .unwrap();
+        c.validate().unwrap();
+        let back: Config = toml::from_str(&toml::to_string(&c).unwrap()).unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
     fn every_unsafe_value_is_refused_with_its_field_and_range() {
         for (text, field) in [
             ("[lidar]\nground_offset_m = 5", "[lidar] ground_offset_m"),
@@ -603,6 +637,29 @@ mod tests {
             ),
             ("[vehicle]\ncontrol_rate_hz = 1e-300", "control_rate_hz"),
             ("[esc]\nstop_us = 0", "[esc] stop_us"),
+            ("[position]\nflow_baud = 0", "[position] flow_baud"),
+            ("[position]\nflow_rate_hz = inf", "[position] flow_rate_hz"),
+            (
+                "[position]\nflow_counts_per_deg = 0",
+                "[position] flow_counts_per_deg",
+            ),
+            (
+                "[position]\nmocap_latency_s = 2",
+                "[position] mocap_latency_s",
+            ),
+            (
+                "[position.gains]\nk_x = [4.0, nan, 2.5]",
+                "[position.gains]",
+            ),
+            ("[position.gains]\ntilt_max = 2.0", "tilt_max"),
+            (
+                "[position.filter]\nacc_sigma = -1",
+                "[position.filter] acc_sigma",
+            ),
+            (
+                "[position.failsafe]\ndescent_rate = 9",
+                "[position.failsafe]",
+            ),
         ] {
             let c: Config = toml::from_str(text).unwrap();
             let e = c.validate().unwrap_err().to_string();
