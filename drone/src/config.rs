@@ -87,6 +87,10 @@ pub struct Position {
     pub filter: PositionFilterConfig,
     /// Source-loss failsafe: timeout, descent rate, landed altitude.
     pub failsafe: FailsafeConfig,
+    /// Feed the reference's acceleration to the attitude estimator while tracking (E7,
+    /// `StateEstimator::set_linear_acceleration`): without it a sustained horizontal
+    /// acceleration tilts the estimate toward the thrust axis.
+    pub acc_compensation: bool,
 }
 
 impl Default for Position {
@@ -101,19 +105,9 @@ impl Default for Position {
             mocap_bind: "0.0.0.0:14550".into(),
             mocap_latency_s: 0.01,
             gains: PositionGains::default(),
-            // the flow noise of the MTF-01 class (0.15 rad/s, PX4's EKF2_OF_N_MIN, as the
-            // SIL's flow model): with the controller's 0.05 the filter trusts the flow
-            // three times too much and the 60 s hold drifts twice as far in SIL
-            // and the accelerometer's noise raised to 1 m/s^2: the world acceleration
-            // `R_hat acc - g e3` (E3) also carries the attitude estimate's error (the body-x
-            // force F_x that TRIAD reads as tilt), which with 0.3 makes the motion-capture
-            // gate refuse good fixes in the figure-eight
-            filter: PositionFilterConfig {
-                flow_sigma: 0.15,
-                acc_sigma: 1.0,
-                ..PositionFilterConfig::default()
-            },
+            filter: PositionFilterConfig::default(),
             failsafe: FailsafeConfig::default(),
+            acc_compensation: true,
         }
     }
 }

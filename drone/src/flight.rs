@@ -237,6 +237,8 @@ struct PositionControl {
     gyro_sum: Vec3,
     gyro_n: u32,
     counters: PositionCounters,
+    /// The reference's acceleration for the attitude estimator (E7), set by each step.
+    linear_acc: Option<Vec3>,
 }
 
 /// The flight logic's state.
@@ -304,6 +306,7 @@ impl FlightCore {
             gyro_sum: Vec3::zeros(),
             gyro_n: 0,
             counters: PositionCounters::default(),
+            linear_acc: None,
         };
         let mut core = Self::new(cfg);
         core.position = Some(pc);
@@ -655,6 +658,9 @@ impl FlightCore {
                         let (r, note, x_d_e) = pc.step(&self.cfg, t, &m, euler.psi, period);
                         reference = x_d_e;
                         pos_note = note;
+                        if self.cfg.position.acc_compensation {
+                            self.est.set_linear_acceleration(pc.linear_acc);
+                        }
                         r
                     }
                 };
@@ -683,6 +689,9 @@ impl FlightCore {
             }
             _ => self.stop_command(),
         };
+        if self.mode != Mode::Armed {
+            self.est.set_linear_acceleration(None);
+        }
         let note = self.notes[0].take();
         self.notes = [self.notes[1].take(), None];
         let b = self.est.b_hat();
@@ -749,6 +758,7 @@ impl PositionControl {
         let (t0, origin, psi0) = self.takeoff.unwrap_or((t, self.pf.xy(), psi));
         let fix_age = self.pf.fix_age(t);
         let before = self.fs.state();
+        self.linear_acc = None;
         match self.fs.update(t, fix_age, m.z, psi) {
             FailsafeState::Tracking => {
                 let tm = t - t0;
@@ -775,11 +785,16 @@ impl PositionControl {
                     .law
                     .step(&cfg.vehicle, AttitudeLaw::Geometric, &s, &flat, dt)
                 {
-                    Ok(out) => (
-                        Ok(Some(out.control.allocation.actuators)),
-                        None,
-                        Some((flat.x.into(), out.e_x.into())),
-                    ),
+                    Ok(out) => {
+                        // the reference's acceleration, not the commanded one (which
+                        // depends on the estimate): docs/position-control.md (E7)
+                        self.linear_acc = Some(flat.a);
+                        (
+                            Ok(Some(out.control.allocation.actuators)),
+                            None,
+                            Some((flat.x.into(), out.e_x.into())),
+                        )
+                    }
                     Err(_) => (Err(()), None, None),
                 }
             }

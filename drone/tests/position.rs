@@ -156,9 +156,10 @@ fn hold_20_seeds(source: PositionSource, bound: f64, name: &str) -> Vec<f64> {
 }
 
 /// Optical flow: take-off to 0.6 m, a 60 s hold over the take-off point, landing; 20 seeds.
-/// Measured (native and aarch64 under qemu, the same figures: lockstep is deterministic
-/// per seed): largest true horizontal distance from the take-off point over the hold
-/// 0.03-0.22 m (median 0.10 m); altitude within 5 mm of 0.6 m. Asserted: 0.3 m.
+/// Measured (native and the aarch64 build under qemu give the same figures: lockstep is
+/// deterministic per seed): largest true horizontal distance from the take-off point over
+/// the hold 0.085-0.225 m, median 0.140 m (the flow's random walk: the position is the
+/// integral of a measured velocity); altitude within 8 mm of 0.6 m. Asserted: 0.3 m.
 #[test]
 fn flow_hold_60_s_20_seeds() {
     hold_20_seeds(PositionSource::Flow, 0.3, "flow");
@@ -166,20 +167,23 @@ fn flow_hold_60_s_20_seeds() {
 
 /// Motion capture over loopback UDP (10 ms latency, 2 ms jitter, 1 % dropouts in bursts):
 /// the same mission, 20 seeds. Measured: largest horizontal distance over the hold
-/// 8-14 mm. Asserted: 3 cm.
+/// 11-34 mm, median 24 mm (the largest just after the climb, from the take-off transient;
+/// the estimate is within 2 mm of the truth). Asserted: 5 cm.
 #[test]
 fn mocap_hold_60_s_20_seeds() {
     hold_20_seeds(PositionSource::Mocap, 0.05, "mocap");
 }
 
 /// The figure-eight (2 m x 1 m, period 10 s, one period of ramp) about the take-off
-/// point after a 5 s hold, flown for 4 loops. Measured RMS of the true position against
-/// the reference over the loops after the ramp: flow 0.21-0.25 m, motion capture 0.14 m
-/// (seeds 1-3). Asserted: 0.35 m and 0.2 m, tilt below 10 deg, no failsafe.
+/// point after a 5 s hold, flown for 4 loops, with the acceleration-compensated attitude
+/// (E7) and the nominal rotor-drag feed-forward (P10b) of flight.toml. Measured RMS of the
+/// true position against the reference over the loops after the ramp (seeds 1-3): flow
+/// 4.3-13.4 cm (worst 21 cm; the flow estimate's drift), motion capture 1.2 cm (worst
+/// 2.6 cm); tilt 5-6.4 deg. Asserted: 25 cm and 3 cm, tilt below 10 deg, no failsafe.
 #[test]
 fn figure_eight_tracked_with_flow_and_mocap() {
     let dir = tempfile::tempdir().unwrap();
-    for (source, bound) in [(PositionSource::Flow, 0.35), (PositionSource::Mocap, 0.2)] {
+    for (source, bound) in [(PositionSource::Flow, 0.25), (PositionSource::Mocap, 0.03)] {
         for seed in 1..=3 {
             let out = dir.path().join(format!("f8-{}-{seed}", source.name()));
             let s = sil(
