@@ -206,3 +206,89 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
         t - t_tip
     );
 }
+
+/// Position control with motion capture: arming is refused until a fix arrives; a
+/// non-finite pose is counted, not used; armed, the source falling silent starts the
+/// failsafe's level descent (motors still on), and on the ground the motors stop (Landed).
+#[test]
+fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
+    use controller::so3::Vec3;
+    use drone::config::PositionSource;
+    use drone::flight::{Note, PositionPhase};
+    let mut cfg = quick();
+    cfg.position.source = PositionSource::Mocap;
+    cfg.position.mission = Some("unused.toml".into());
+    cfg.validate().unwrap();
+    let mission = drone::mission::Mission::from_toml_str(
+        "[mission]\ntakeoff_z = 0.6\nhold = 30\n",
+        9.8,
+        &cfg.position.gains,
+    )
+    .unwrap();
+    let mut c = FlightCore::with_position(cfg, mission).unwrap();
+    for k in 0..40 {
+        feed(&mut c, k as f64 * 0.02, true, true, true);
+    }
+    assert!(c.ready_to_arm());
+    c.request_arm(true);
+    let tk = feed(&mut c, 0.8, true, true, true);
+    assert_eq!(tk.mode, Mode::Disarmed);
+    assert!(
+        matches!(tk.note, Some(Note::ArmRefusedUnhealthy(r)) if r.contains("no position fix")),
+        "{:?}",
+        tk.note
+    );
+    // a NaN pose is refused and counted; good poses start the filter
+    c.on_mocap(Vec3::new(f64::NAN, 0.0, 0.0), 0.81);
+    assert_eq!(c.position_counters().unwrap().mocap_invalid, 1);
+    let mut t = 0.82;
+    let step = |c: &mut FlightCore, t: f64, pose: bool| {
+        if pose {
+            c.on_mocap(Vec3::new(0.3, -0.2, 0.0), t);
+        }
+        feed(c, t, true, true, true)
+    };
+    c.request_arm(false);
+    step(&mut c, t, true);
+    t += 0.02;
+    c.request_arm(true);
+    let tk = step(&mut c, t, true);
+    assert_eq!(tk.mode, Mode::Armed, "{:?}", tk.note);
+    let p = tk.position.unwrap();
+    assert_eq!(p.phase, PositionPhase::Tracking);
+    assert!((p.xy[0] - 0.3).abs() < 0.01 && (p.xy[1] + 0.2).abs() < 0.01);
+    // the reference starts at the take-off point, on the ground
+    let x_d = p.reference.unwrap();
+    assert!(
+        (x_d[0] - 0.3).abs() < 0.01 && x_d[2].abs() < 1e-9,
+        "{x_d:?}"
+    );
+    // the source falls silent: after timeout_s the descent starts, motors still on
+    let mut lost = None;
+    for _ in 0..40 {
+        t += 0.02;
+        let tk = step(&mut c, t, false);
+        if let Some(Note::PositionLost { .. }) = tk.note {
+            lost = Some(t);
+            assert!(matches!(tk.command, Message::Actuators { armed: true, .. }));
+            assert_eq!(tk.position.unwrap().phase, PositionPhase::Descending);
+        }
+    }
+    let lost = lost.expect("no position failsafe");
+    // the last fix was dated 0.84 - mocap_latency_s
+    assert!(lost > 0.83 + 0.5 && lost < 0.83 + 0.55, "lost at {lost}");
+    // the lidar reads 0 (on the ground): landed, motors off, latched
+    t += 0.02;
+    let tk = step(&mut c, t, false);
+    assert_eq!(tk.mode, Mode::Landed);
+    assert!(matches!(
+        tk.command,
+        Message::Actuators { armed: false, .. }
+    ));
+    assert_eq!(tk.position.unwrap().phase, PositionPhase::FailsafeLanded);
+    t += 0.02;
+    assert_eq!(step(&mut c, t, true).mode, Mode::Landed);
+    c.request_arm(false);
+    t += 0.02;
+    assert_eq!(step(&mut c, t, true).mode, Mode::Disarmed);
+}
