@@ -16,10 +16,10 @@ use std::sync::Arc;
 #[derive(Parser, Debug)]
 #[command(
     version,
-    after_help = "The vehicle starts disarmed. It arms on the pilot's switch (sent by the flight board), or with\n--auto-arm-after S, and only with fresh IMU, lidar and heartbeat, a finite estimate and a\nnear-level attitude. A failsafe stops the motors and says why on stderr and in the log.\nSIGINT/SIGTERM disarm before exit.\n\nON THE PI:\n  bicopter-flight --config flight.toml --imu i2c:/dev/i2c-1 --lidar /dev/ttyAMA1 --board /dev/ttyAMA0 --log flight.csv"
+    after_help = "The vehicle starts disarmed. It arms on the pilot's switch (sent by the flight board), or with\n--auto-arm-after S, and only with fresh IMU, lidar and heartbeat, a finite estimate and a\nnear-level attitude. A failsafe stops the motors and says why on stderr and in the log.\nSIGINT/SIGTERM disarm before exit.\n\nON THE PI:\n  bicopter-flight --config flight.toml --imu i2c:/dev/i2c-1 --lidar /dev/ttyAMA1 --board /dev/ttyAMA0 --log flight.csv\n\nPOSITION CONTROL (docs/position-flight.md): [position] source = \"flow\" (MSP v2 module on flow_port) or\n\"mocap\" (MAVLink on mocap_bind) with mission = \"missions/hold.toml\"; the mission is checked before any port opens.\nOn source loss: level descent, landing, motors off (logged; exit code 3)."
 )]
 struct Cli {
-    /// Configuration (TOML: [vehicle], [estimator] k_p/k_b, [esc] table, [servos], [failsafe], [mission]).
+    /// Configuration (TOML: [vehicle], [estimator] k_p/k_b, [esc] table, [servos], [failsafe], [mission], [position]).
     #[arg(long)]
     config: Option<PathBuf>,
     /// Filter gains from `gimbal_rig tune` (its GAINS.toml), overriding [estimator].
@@ -97,6 +97,12 @@ fn run() -> Result<ExitCode> {
         (_, Some(p)) => Some(Mission::load(p, cfg.vehicle.g, &cfg.position.gains)?),
         (s, None) => anyhow::bail!("[position] source = {:?} needs a mission file", s.name()),
     };
+    if cli.flow.is_some() && cfg.position.source != PositionSource::Flow {
+        anyhow::bail!("--flow needs [position] source = \"flow\"");
+    }
+    if cli.mocap.is_some() && cfg.position.source != PositionSource::Mocap {
+        anyhow::bail!("--mocap needs [position] source = \"mocap\"");
+    }
     if let Some(a) = &cli.mocap {
         a.parse::<std::net::SocketAddr>()
             .map_err(|_| anyhow::anyhow!("--mocap {a:?}: expected host:port"))?;
