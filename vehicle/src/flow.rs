@@ -206,6 +206,25 @@ impl FlowSensor {
         &self.cfg
     }
 
+    /// The noise stream (for a saved simulation state, as `SensorModel::rng`).
+    pub fn rng(&self) -> &Rng {
+        &self.rng
+    }
+
+    /// The schedule: the next due time (us) and the last sample's time (`None` before the
+    /// first).
+    pub fn schedule(&self) -> (u64, Option<u64>) {
+        (self.next_us, self.last_us)
+    }
+
+    /// Restores a saved noise stream and schedule ([`Self::rng`], [`Self::schedule`]): the
+    /// sensor continues bit-identically.
+    pub fn restore(&mut self, rng: Rng, next_us: u64, last_us: Option<u64>) {
+        self.rng = rng;
+        self.next_us = next_us;
+        self.last_us = last_us;
+    }
+
     /// Samples at time `t_us` if a sample is due (the first at 0, then every period);
     /// otherwise `None`. The first sample's interval is one period.
     pub fn sample(&mut self, t_us: u64, truth: &FlowTruth) -> Option<FlowReading> {
@@ -341,6 +360,25 @@ mod tests {
             &level(Vec3::new(10.0, 0.0, 0.0), Vec3::zeros(), 1.0),
         );
         assert_eq!(r.flow_quality, 0);
+    }
+
+    #[test]
+    fn a_restored_sensor_continues_bit_identically() {
+        let t = level(Vec3::new(0.3, -0.2, 0.0), Vec3::zeros(), 1.0);
+        let mut a = FlowSensor::new(FlowConfig::default(), 11).unwrap();
+        for k in 0..7u64 {
+            a.sample(k * 5000, &t);
+        }
+        let (next, last) = a.schedule();
+        let mut b = FlowSensor::new(FlowConfig::default(), 99).unwrap();
+        b.restore(
+            Rng::from_state(a.rng().state(), a.rng().spare()),
+            next,
+            last,
+        );
+        for k in 7..40u64 {
+            assert_eq!(a.sample(k * 5000, &t), b.sample(k * 5000, &t));
+        }
     }
 
     #[test]

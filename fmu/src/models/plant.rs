@@ -11,6 +11,7 @@ use controller::params::Params;
 use controller::so3::{Euler, Mat3, Vec3};
 use std::sync::OnceLock;
 use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
+use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
 use vehicle::profile::{Realistic, ServoModel};
 use vehicle::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
 
@@ -54,6 +55,12 @@ struct Layout {
     gyro: usize,
     mag: usize,
     lidar_h: usize,
+    // the flow + range module (appended, so that the value references above stay)
+    flow_rate: usize,
+    flow_quality: usize,
+    flow_range: usize,
+    flow_valid: usize,
+    flow_time: usize,
 }
 
 fn table() -> &'static (Vec<Var>, Layout) {
@@ -224,6 +231,15 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 false,
                 "Lidar range along body -z to the ground z = 0; -1 when invalid",
             )),
+            flow_rate: {
+                let f = t.add(Var::output("flow_rate[1]", Some("rad/s"), false, "Optical flow about body x (FLU), rad/s: Omega_x + v_y / range plus noise, from the module's counts; 0 when flow_valid is false"));
+                t.add(Var::output("flow_rate[2]", Some("rad/s"), false, "Optical flow about body y (FLU), rad/s: Omega_y - v_x / range plus noise; 0 when flow_valid is false"));
+                f
+            },
+            flow_quality: t.add(Var::int_output("flow_quality", false, "Flow quality 0..255 of the last flow sample (0: invalid; INAV uses it from 90, 35 %)")),
+            flow_range: t.add(Var::output("flow_range", Some("m"), false, "Range along the flow module's axis (body -z) of the last sample; -1 when invalid")),
+            flow_valid: t.add(Var::bool_output("flow_valid", false, "The last flow sample has a flow (quality > 0) and a valid range")),
+            flow_time: t.add(Var::output("flow_time", Some("s"), false, "Time of the last flow sample (100 Hz on the communication grid in profile 1, every communication point in profile 0); a consumer takes a sample once when this advances")),
         };
         (t.vars, l)
     })
@@ -240,8 +256,36 @@ pub const H_MAX_RANGE: (f64, f64) = (1e-6, 0.1);
 /// million sub-steps take about 0.3 s).
 pub const MAX_SUBSTEPS: f64 = 1e6;
 
-/// Numbers in the plant's saved state (see `save`).
-const STATE_LEN: usize = 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6 + 1;
+/// Numbers in the plant's saved state before the flow block (see `save`).
+const BASE_LEN: usize = 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6 + 1;
+/// Numbers of the flow block: `t0`, the held output (rates, quality, range, valid, time),
+/// the sensor flag, its noise stream (4 words, spare flag, spare word) and its schedule
+/// (next due, last-sample flag, last sample), times in us.
+const FLOW_LEN: usize = 1 + 6 + 1 + 6 + 3;
+/// Numbers in the plant's saved state before the sensor history.
+const STATE_LEN: usize = BASE_LEN + FLOW_LEN;
+/// Largest time (us) of the flow schedule in a restored state: exact in an f64.
+const MAX_FLOW_US: f64 = 9.0e15;
+
+/// What the flow outputs hold: the last sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FlowOut {
+    rate: [f64; 2],
+    quality: u8,
+    range: f64,
+    valid: bool,
+    time: f64,
+}
+
+impl FlowOut {
+    const INVALID: FlowOut = FlowOut {
+        rate: [0.0; 2],
+        quality: 0,
+        range: -1.0,
+        valid: false,
+        time: -1.0,
+    };
+}
 
 /// The plant FMU's internal state.
 #[derive(Clone, Debug)]
@@ -263,6 +307,12 @@ pub struct BicopterPlant {
     history: std::collections::VecDeque<[f64; 11]>,
     t_now: f64,
     latency: (f64, f64),
+    /// The flow + range module of the realistic profile (`None`: profile 0, the noiseless
+    /// truth at every communication point).
+    flow: Option<FlowSensor>,
+    flow_out: FlowOut,
+    /// Start time: the flow module's clock counts from it.
+    flow_t0: f64,
 }
 
 /// Sensor samples kept for the latencies (one per communication step).
@@ -332,6 +382,49 @@ impl BicopterPlant {
         };
     }
 
+    /// Samples the flow module at communication point `t` (profile 1: when a sample is due,
+    /// else the last one is held; profile 0: the noiseless truth).
+    fn sense_flow(&mut self, t: f64) {
+        let s = &self.plant.state;
+        let truth = FlowTruth {
+            r: s.r,
+            omega: s.omega,
+            v_world: s.v,
+            height_m: s.xi.z.max(0.0),
+        };
+        match &mut self.flow {
+            Some(sensor) => {
+                let t_us = ((t - self.flow_t0).max(0.0) * 1e6).round() as u64;
+                if let Some(rd) = sensor.sample(t_us, &truth) {
+                    let rates = rd.rates_rad_s(sensor.config().counts_per_deg);
+                    let range = rd.range_m();
+                    self.flow_out = FlowOut {
+                        rate: rates.unwrap_or([0.0; 2]),
+                        quality: rd.flow_quality,
+                        range: range.unwrap_or(-1.0),
+                        valid: rates.is_some() && range.is_some(),
+                        time: t,
+                    };
+                }
+            }
+            None => {
+                self.flow_out = match vehicle::flow::true_flow(&truth) {
+                    Some((rate, range)) => FlowOut {
+                        rate,
+                        quality: 255,
+                        range,
+                        valid: true,
+                        time: t,
+                    },
+                    None => FlowOut {
+                        time: t,
+                        ..FlowOut::INVALID
+                    },
+                };
+            }
+        }
+    }
+
     /// A reproducible noise source for the lidar that does not disturb the IMU stream.
     fn sensors_seed_mix(&self, z: f64) -> u64 {
         z.to_bits() ^ 0x9E37_79B9_7F4A_7C15
@@ -369,6 +462,9 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             history: std::collections::VecDeque::with_capacity(HISTORY),
             t_now: 0.0,
             latency: (0.0, 0.0),
+            flow: None,
+            flow_out: FlowOut::INVALID,
+            flow_t0: 0.0,
         }
     }
 
@@ -469,9 +565,15 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 ));
             }
         }
+        self.flow = None;
         match v[l.profile] as i32 {
             0 => {}
             1 => {
+                let seed = v[l.seed] as i64 as u64;
+                self.flow = Some(
+                    FlowSensor::new(FlowConfig::default(), seed ^ 0xF10F)
+                        .map_err(|e| format!("flow module: {e}"))?,
+                );
                 let u = Realistic::default().unit(p.g, v[l.seed] as i64 as u64);
                 noise = u.noise;
                 self.plant.actuator_model = u.actuators;
@@ -502,6 +604,9 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         self.sense(0.0);
         self.history.clear();
         self.record(t0);
+        self.flow_t0 = t0;
+        self.flow_out = FlowOut::INVALID;
+        self.sense_flow(t0);
         self.initialized = true;
         Ok(())
     }
@@ -537,6 +642,13 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         put3(v, l.gyro, &gyro);
         put3(v, l.mag, &mag);
         v[l.lidar_h] = self.delayed(self.latency.1).map_or(self.lidar_h, |e| e[10]);
+        let f = self.flow_out;
+        v[l.flow_rate] = f.rate[0];
+        v[l.flow_rate + 1] = f.rate[1];
+        v[l.flow_quality] = f64::from(f.quality);
+        v[l.flow_range] = f.range;
+        v[l.flow_valid] = f.valid as u8 as f64;
+        v[l.flow_time] = f.time;
         Ok(())
     }
 
@@ -564,6 +676,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         }
         self.sense(h);
         self.record(t + h);
+        self.sense_flow(t + h);
         Ok(())
     }
 
@@ -590,6 +703,31 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         out.push(f64::from_bits(rng.spare().unwrap_or(0)));
         // saved in Initialization Mode: restored outputs follow the restored parameters
         out.push(self.initialized as u8 as f64);
+        // the flow module: its held output, noise stream and schedule
+        let f = self.flow_out;
+        out.extend_from_slice(&[
+            self.flow_t0,
+            f.rate[0],
+            f.rate[1],
+            f64::from(f.quality),
+            f.range,
+            f.valid as u8 as f64,
+            f.time,
+        ]);
+        match &self.flow {
+            None => out.extend_from_slice(&[0.0; 10]),
+            Some(sensor) => {
+                out.push(1.0);
+                let rng = sensor.rng();
+                out.extend(rng.state().iter().map(|w| f64::from_bits(*w)));
+                out.push(rng.spare().is_some() as u8 as f64);
+                out.push(f64::from_bits(rng.spare().unwrap_or(0)));
+                let (next, last) = sensor.schedule();
+                out.push(next as f64);
+                out.push(last.is_some() as u8 as f64);
+                out.push(last.unwrap_or(0) as f64);
+            }
+        }
         // the sensor history for the latencies: time now, count, then the samples
         out.push(self.t_now);
         out.push(self.history.len() as f64);
@@ -598,8 +736,9 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         }
     }
 
-    /// The default checks of the variable values, then the plant's data: 46 numbers, then
-    /// the time, a count n <= HISTORY and n sensor samples of 11 (all finite);
+    /// The default checks of the variable values, then the plant's data: 46 numbers, the
+    /// flow block of 17 (`validate_flow`), then the time, a count n <= HISTORY and n
+    /// sensor samples of 11 (all finite);
     /// xi, v, R, Omega, actuators, held inputs, lidar_h, gyro bias and readings finite
     /// (entries 0..39); `R` a rotation to 1e-9 (`|R^T R - I| + |det R - 1|`); `lidar_h`
     /// -1 (invalid) or >= 0; the spare flag 0 or 1. The noise-stream words (39..43, 44) are
@@ -652,10 +791,81 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 d[45]
             ));
         }
-        Ok(())
+        Self::validate_flow(values, &d[BASE_LEN..STATE_LEN])
     }
 
     fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
+        self.load_base(values, d)?;
+        let f = &d[BASE_LEN..STATE_LEN];
+        self.flow_t0 = f[0];
+        self.flow_out = FlowOut {
+            rate: [f[1], f[2]],
+            quality: f[3] as u8,
+            range: f[4],
+            valid: f[5] != 0.0,
+            time: f[6],
+        };
+        match (&mut self.flow, f[7] != 0.0) {
+            (None, false) => {}
+            (Some(sensor), true) => {
+                let words = [f[8].to_bits(), f[9].to_bits(), f[10].to_bits(), f[11].to_bits()];
+                let spare = (f[12] != 0.0).then(|| f[13].to_bits());
+                let last = (f[15] != 0.0).then_some(f[16] as u64);
+                sensor.restore(
+                    vehicle::rng::Rng::from_state(words, spare),
+                    f[14] as u64,
+                    last,
+                );
+            }
+            _ => return Err("plant state: the flow module's flag does not match `profile`".into()),
+        }
+        Ok(())
+    }
+}
+
+impl BicopterPlant {
+    /// The flow block of a saved state (see `save`): `t0`, rates, range and time finite,
+    /// the quality a whole number in [0, 255], the range -1 or >= 0, the flags 0 or 1, the
+    /// sensor flag 1 exactly in profile 1, the schedule's times whole and in [0, 9e15] us.
+    /// The noise-stream words are raw bit patterns.
+    fn validate_flow(values: &[f64], f: &[f64]) -> Result<(), String> {
+        if let Some((i, x)) = f[..7].iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(format!("plant state: flow entry {i} = {x} is not finite"));
+        }
+        let flag = |x: f64| x == 0.0 || x == 1.0;
+        let whole = |x: f64, hi: f64| x >= 0.0 && x <= hi && x.fract() == 0.0;
+        if !whole(f[3], 255.0) {
+            return Err(format!(
+                "plant state: flow quality = {} must be a whole number in [0, 255]",
+                f[3]
+            ));
+        }
+        if !(f[4] == -1.0 || f[4] >= 0.0) {
+            return Err(format!(
+                "plant state: flow range = {} must be -1 (invalid) or >= 0",
+                f[4]
+            ));
+        }
+        if !(flag(f[5]) && flag(f[7]) && flag(f[12]) && flag(f[15])) {
+            return Err("plant state: a flow flag is not 0 or 1".into());
+        }
+        let profile = values.get(lay().profile).copied().unwrap_or(0.0);
+        if (f[7] == 1.0) != (profile == 1.0) {
+            return Err(format!(
+                "plant state: flow module flag {} does not match profile = {profile}",
+                f[7]
+            ));
+        }
+        if !(whole(f[14], MAX_FLOW_US) && whole(f[16], MAX_FLOW_US)) {
+            return Err(format!(
+                "plant state: flow schedule ({}, {}) us must be whole numbers in [0, {MAX_FLOW_US:e}]",
+                f[14], f[16]
+            ));
+        }
+        Ok(())
+    }
+
+    fn load_base(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
         if d.len() < STATE_LEN + 2 {
             return Err("plant state: wrong length".into());
         }
