@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{03b719f7-649c-91ed-23c5-ccc8724764d8}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{66c52c56-a528-c0c9-192b-27cb76bd2b40}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -296,6 +296,24 @@
     <ScalarVariable name="lidar_h" valueReference="84" description="Lidar range along body -z to the ground z = 0; -1 when invalid" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
+    <ScalarVariable name="flow_rate[1]" valueReference="85" description="Optical flow about body x (FLU), rad/s: Omega_x + v_y / range plus noise, from the module&apos;s counts; 0 when flow_valid is false" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="flow_rate[2]" valueReference="86" description="Optical flow about body y (FLU), rad/s: Omega_y - v_x / range plus noise; 0 when flow_valid is false" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="flow_quality" valueReference="87" description="Flow quality 0..255 of the last flow sample (0: invalid; INAV uses it from 90, 35 %)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="flow_range" valueReference="88" description="Range along the flow module&apos;s axis (body -z) of the last sample; -1 when invalid" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="flow_valid" valueReference="89" description="The last flow sample has a flow (quality &gt; 0) and a valid range" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="flow_time" valueReference="90" description="Time of the last flow sample (100 Hz on the communication grid in profile 1, every communication point in profile 0); a consumer takes a sample once when this advances" causality="output" variability="continuous" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -332,6 +350,12 @@
       <Unknown index="83" dependencies=""/>
       <Unknown index="84" dependencies=""/>
       <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="88" dependencies=""/>
+      <Unknown index="89" dependencies=""/>
+      <Unknown index="90" dependencies=""/>
+      <Unknown index="91" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="53"/>
@@ -367,6 +391,12 @@
       <Unknown index="83"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -144,8 +144,14 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
     try:
         p_out, c_in = plant.names("output"), ctrl.names("input")
         c_out, p_in = ctrl.names("output"), plant.names("input")
-        to_ctrl = [x for x in c_in if x in p_out]
-        to_plant = [x for x in p_in if x in c_out]
+        # connected by name and type: Reals every step, Integers and Booleans (the flow
+        # module's quality and validity) alongside
+        def typed(names, ty):
+            return [x for x in names if ctrl.vars[x].type == ty and plant.vars[x].type == ty]
+        linked = [x for x in c_in if x in p_out]
+        to_ctrl = typed(linked, "Real")
+        to_ctrl_int, to_ctrl_bool = typed(linked, "Integer"), typed(linked, "Boolean")
+        to_plant = typed([x for x in p_in if x in c_out], "Real")
         for needed in ["f_l", "f_r", "beta_l", "beta_r"]:
             if needed not in to_plant:
                 raise SystemExit(f"{plant_path}: plant has no input `{needed}`")
@@ -156,6 +162,8 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
         ctrl.start(0.0, t_end, {**sc["controller"], **(extra_ctrl or {})})
         ctrl.set(sc["inputs"])
         vr_p_out, vr_c_in = plant.vr(to_ctrl), ctrl.vr(to_ctrl)
+        vr_p_int, vr_c_int = plant.vr(to_ctrl_int), ctrl.vr(to_ctrl_int)
+        vr_p_bool, vr_c_bool = plant.vr(to_ctrl_bool), ctrl.vr(to_ctrl_bool)
         vr_c_out, vr_p_in = ctrl.vr(to_plant), plant.vr(to_plant)
         log_p = (["xi[1]", "xi[2]", "z", "v[1]", "v[2]", "v_z"] + [f"R[{i},{j}]" for i in (1, 2, 3) for j in (1, 2, 3)]
                  + ["Omega[1]", "Omega[2]", "Omega[3]", "phi", "theta", "psi"])
@@ -183,6 +191,10 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
             if inputs_at is not None:
                 ctrl.set(inputs_at(t))
             ctrl.fmu.setReal(vr_c_in, plant.fmu.getReal(vr_p_out))
+            if vr_c_int:
+                ctrl.fmu.setInteger(vr_c_int, plant.fmu.getInteger(vr_p_int))
+            if vr_c_bool:
+                ctrl.fmu.setBoolean(vr_c_bool, plant.fmu.getBoolean(vr_p_bool))
             u = ctrl.fmu.getReal(vr_c_out)
             ps, cs = plant.fmu.getReal(vr_log_p), ctrl.fmu.getReal(vr_log_c)
             # |log(R_d^T R)| = atan2(sin, cos) with |e_R| = 2 sin(angle), Psi = 2 - 2 cos(angle)

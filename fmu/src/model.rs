@@ -177,6 +177,30 @@ impl Var {
             d,
         )
     }
+    /// A discrete Integer input.
+    pub fn int_input(name: impl Into<String>, start: i32, d: impl Into<String>) -> Self {
+        Self::new(
+            name,
+            VarType::Integer,
+            Causality::Input,
+            Variability::Discrete,
+            Some(start as f64),
+            None,
+            d,
+        )
+    }
+    /// A discrete Boolean input.
+    pub fn bool_input(name: impl Into<String>, start: bool, d: impl Into<String>) -> Self {
+        Self::new(
+            name,
+            VarType::Boolean,
+            Causality::Input,
+            Variability::Discrete,
+            Some(start as u8 as f64),
+            None,
+            d,
+        )
+    }
     /// A continuous Real output; `feedthrough` when it depends directly on inputs.
     pub fn output(
         name: impl Into<String>,
@@ -282,6 +306,14 @@ pub trait Model: Clone + Send + 'static {
     /// Restores what [`Model::save`] wrote; `values` are the restored variable values
     /// (parameters included), from which the model may rebuild its configuration.
     fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String>;
+
+    /// Why this instance's state cannot be serialised (`fmi2SerializedFMUstateSize` and
+    /// `fmi2SerializeFMUstate` log it and return `fmi2Error`), or `None` (the default): a
+    /// model whose state holds a part without a complete numeric form refuses here, while
+    /// `fmi2GetFMUstate` and `fmi2SetFMUstate`, which copy the instance, still work.
+    fn serialization_refused(&self) -> Option<String> {
+        None
+    }
 
     /// Checks a deserialised state before it is accepted (`fmi2DeSerializeFMUstate`):
     /// `values` are the variable values, `data` what [`Model::save`] wrote. The layer has

@@ -235,6 +235,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
         };
         // SAFETY: the object of a live state handle is a leaked `Box<Instance<M>>`.
         let st = unsafe { &*(p as *const Instance<M>) };
+        if let Some(why) = st.model.serialization_refused() {
+            return inst.error(&format!("fmi2SerializedFMUstateSize: {why}"));
+        }
         // SAFETY: non-NULL, valid per the caller's contract.
         unsafe { *size = serialize_state(st).len() };
         OK
@@ -254,7 +257,11 @@ pub unsafe fn serialize_fmu_state<M: Model>(
             return inst.error("fmi2SerializeFMUstate: not a live FMU state, or buffer is NULL");
         };
         // SAFETY: the object of a live state handle is a leaked `Box<Instance<M>>`.
-        let data = serialize_state(unsafe { &*(p as *const Instance<M>) });
+        let st = unsafe { &*(p as *const Instance<M>) };
+        if let Some(why) = st.model.serialization_refused() {
+            return inst.error(&format!("fmi2SerializeFMUstate: {why}"));
+        }
+        let data = serialize_state(st);
         if data.len() > size {
             return inst.error(&format!(
                 "fmi2SerializeFMUstate: buffer of {size} bytes is smaller than {}",

@@ -21,7 +21,14 @@ use controller::estimation::filter::{EstimatorConfig, FilterGains, ImuSample};
 use controller::estimation::state::{StateEstimator, STATE_LEN};
 use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
 use controller::params::Params;
-use controller::position::{FullState, PositionGains, PositionLaw, PositionOutput};
+use controller::allocation::Actuators;
+use controller::estimation::position::{
+    flow_body_velocity, FlowFix, PositionFilter, PositionFilterConfig,
+};
+use controller::position::{
+    Failsafe, FailsafeConfig, FailsafeState, FullState, PositionGains, PositionLaw,
+    PositionOutput,
+};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
 use std::sync::OnceLock;
@@ -111,6 +118,21 @@ struct Layout {
     xi_d: usize,
     int_e_x: usize,
     force_limit: usize,
+    // position control in estimator mode, and the drag feed-forward (appended)
+    drag: usize,
+    start_xy: usize,
+    failsafe_timeout: usize,
+    descent_rate: usize,
+    landed_z: usize,
+    flow_rate: usize,
+    flow_quality: usize,
+    flow_range: usize,
+    flow_valid: usize,
+    flow_time: usize,
+    failsafe: usize,
+    xy_hat: usize,
+    v_xy_hat: usize,
+    flow_fix_age: usize,
 }
 
 fn table() -> &'static (Vec<Var>, Layout) {
@@ -209,6 +231,36 @@ fn table() -> &'static (Vec<Var>, Layout) {
             xi_d: t.add3("xi_d", |n, d| Var::output(n, Some("m"), true, d), "Reference position the law used (references 3, 4; 0 otherwise)"),
             int_e_x: t.add3("int_e_x", |n, d| Var::output(n, Some("m.s"), true, d), "Position-error integral after this tick's update (references 3, 4)"),
             force_limit: t.add(Var::int_output("force_limit", true, "Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust")),
+            drag: t.add3_start("drag", g.drag, Some("1/s"), "Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile's nominal drag is 0.5, 0.5, 0)"),
+            start_xy: {
+                let f = t.add(Var::param("start_x", 0.0, Some("m"), "Estimator mode, references 3 and 4: x where the position filter starts when the estimate becomes usable (the take-off point), finite within 1e4 m"));
+                t.add(Var::param("start_y", 0.0, Some("m"), "As start_x, for y"));
+                f
+            },
+            failsafe_timeout: t.add(Var::param("failsafe_timeout", FailsafeConfig::default().timeout_s, Some("s"), "Estimator mode, references 3 and 4: a flow source without an accepted fix for longer than this is lost and the failsafe lands, in [0.02, 10] s")),
+            descent_rate: t.add(Var::param("descent_rate", FailsafeConfig::default().descent_rate, Some("m/s"), "Failsafe descent rate, in [0.05, 2] m/s")),
+            landed_z: t.add(Var::param("landed_z", FailsafeConfig::default().landed_z, Some("m"), "Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 1] m")),
+            flow_rate: {
+                let f = t.add(Var::input("flow_rate[1]", 0.0, Some("rad/s"), "Optical flow about body x (FLU), rad/s, not compensated (estimator mode, references 3, 4)"));
+                t.add(Var::input("flow_rate[2]", 0.0, Some("rad/s"), "Optical flow about body y (FLU), rad/s"));
+                f
+            },
+            flow_quality: t.add(Var::int_input("flow_quality", 0, "Flow quality 0..255; a sample is used from 90 (INAV's 35 %)")),
+            flow_range: t.add(Var::input("flow_range", -1.0, Some("m"), "Range along the flow module's axis (m); negative means invalid")),
+            flow_valid: t.add(Var::bool_input("flow_valid", false, "The flow sample has a flow and a valid range")),
+            flow_time: t.add(Var::input("flow_time", -1.0, Some("s"), "Time of the flow sample: a sample is used once, when this advances")),
+            failsafe: t.add(Var::int_output("failsafe", true, "Position-source failsafe (estimator mode, references 3, 4): 0 tracking, 1 descending (no accepted flow fix for failsafe_timeout), 2 landed, motors off")),
+            xy_hat: {
+                let f = t.add(Var::output("xy_hat[1]", Some("m"), true, "Position filter: x estimate (estimator mode, references 3, 4; 0 otherwise)"));
+                t.add(Var::output("xy_hat[2]", Some("m"), true, "Position filter: y estimate"));
+                f
+            },
+            v_xy_hat: {
+                let f = t.add(Var::output("v_xy_hat[1]", Some("m/s"), true, "Position filter: x velocity estimate (estimator mode, references 3, 4; 0 otherwise)"));
+                t.add(Var::output("v_xy_hat[2]", Some("m/s"), true, "Position filter: y velocity estimate"));
+                f
+            },
+            flow_fix_age: t.add(Var::output("flow_fix_age", Some("s"), true, "Seconds since the last accepted flow fix (estimator mode, references 3, 4); -1 before the filter starts")),
         };
         (t.vars, l)
     })
@@ -236,6 +288,9 @@ pub struct BicopterController {
     psi_hold: Option<f64>,
     /// References 3 and 4: the position law.
     position: Option<PositionMode>,
+    /// References 3 and 4 in estimator mode: the position filter on the flow inputs and
+    /// the failsafe.
+    pos_est: Option<PosEst>,
     t0: f64,
     period: f64,
     last_tick: i64,
@@ -257,6 +312,28 @@ struct PositionMode {
     /// The law after the last evaluated tick's integral update: the next tick starts from it.
     after: PositionLaw,
 }
+
+/// Position estimation (references 3 and 4 with `use_estimator`), as `sim/src/realistic.rs`.
+#[derive(Clone, Debug)]
+struct PosEst {
+    /// The filter through the last committed sensor sample.
+    filter: PositionFilter,
+    /// Where it starts.
+    start_xy: [f64; 2],
+    /// When it started: the built-in reference's time counts from here.
+    t_ready: Option<f64>,
+    /// The `flow_time` of the last flow sample taken.
+    last_flow_t: f64,
+    /// The failsafe before and after the last evaluated tick (as `PositionMode`).
+    failsafe_before: Failsafe,
+    failsafe: Failsafe,
+    /// The reference's acceleration the last tick gave the attitude estimator
+    /// (`StateEstimator::set_linear_acceleration`; `None` outside tracking).
+    lin_acc: Option<Vec3>,
+}
+
+/// Smallest flow quality used (of 255): INAV's 35 %.
+pub const FLOW_QUALITY_MIN: f64 = 90.0;
 
 /// Splits a position-mode state into the rest and its last six numbers (the integrals).
 fn split_position(d: &[f64]) -> Result<(&[f64], &[f64]), String> {
@@ -333,8 +410,7 @@ impl BicopterController {
             min_thrust_to_weight: v[l.min_ttw],
             max_thrust_to_weight: v[l.max_ttw],
             fx_feedforward: v[l.fx_feedforward] != 0.0,
-            // no drag feed-forward parameter yet: the ideal plant FMU has no drag
-            drag: [0.0; 3],
+            drag: arr(l.drag),
         };
         g.validate(p).map_err(|e| {
             format!(
@@ -345,6 +421,46 @@ impl BicopterController {
             )
         })?;
         Ok(g)
+    }
+
+    /// Position estimation for references 3 and 4 in estimator mode, validated: the
+    /// filter's start point and the failsafe.
+    fn position_estimation(v: &[f64]) -> Result<PosEst, String> {
+        let l = lay();
+        let start_xy = [v[l.start_xy], v[l.start_xy + 1]];
+        for (name, c) in [("start_x", start_xy[0]), ("start_y", start_xy[1])] {
+            if !(c.is_finite() && c.abs() <= MAX_COORD) {
+                return Err(format!(
+                    "parameter `{name}` = {c} must be finite and in [-{MAX_COORD}, {MAX_COORD}] m"
+                ));
+            }
+        }
+        let cfg = FailsafeConfig {
+            timeout_s: v[l.failsafe_timeout],
+            descent_rate: v[l.descent_rate],
+            landed_z: v[l.landed_z],
+        };
+        cfg.validate().map_err(|e| {
+            let name = match e.field {
+                "timeout_s" => "failsafe_timeout",
+                f => f,
+            };
+            format!(
+                "parameter `{name}` = {} is invalid: it {}",
+                e.value, e.requirement
+            )
+        })?;
+        let filter = PositionFilter::new(PositionFilterConfig::default())
+            .map_err(|e| format!("position filter: {e}"))?;
+        Ok(PosEst {
+            filter,
+            start_xy,
+            t_ready: None,
+            last_flow_t: f64::NEG_INFINITY,
+            failsafe_before: Failsafe::new(cfg),
+            failsafe: Failsafe::new(cfg),
+            lin_acc: None,
+        })
     }
 
     /// Position mode for reference `reference` (3 or 4), validated: gains, and for the
@@ -362,6 +478,14 @@ impl BicopterController {
                     ));
                 }
             }
+        }
+        let drag = get3(v, l.drag);
+        if let Some(k) = (0..3).find(|&k| !(drag[k].is_finite() && (0.0..=5.0).contains(&drag[k]))) {
+            return Err(format!(
+                "parameter `drag[{}]` = {} must be finite and in [0, 5] 1/s",
+                k + 1,
+                drag[k]
+            ));
         }
         let reference = (reference == REFERENCE_FIGURE_EIGHT)
             .then(|| PositionReference::figure_eight(get3(v, l.eight_center)));
@@ -381,8 +505,14 @@ impl BicopterController {
     /// zero jerk, snap and heading rates.
     fn flat_at(&self, t: f64, v: &[f64], reference: Option<&PositionReference>) -> FlatOutput {
         let l = lay();
+        // in estimator mode the built-in reference starts when the estimate is usable
+        let origin = self
+            .pos_est
+            .as_ref()
+            .and_then(|p| p.t_ready)
+            .unwrap_or(self.t0);
         match reference {
-            Some(r) => r.at(t - self.t0),
+            Some(r) => r.at(t - origin),
             None => FlatOutput {
                 x: get3(v, l.x_d),
                 v: get3(v, l.v_d),
@@ -403,16 +533,10 @@ impl BicopterController {
         t_ref: f64,
         new_tick: bool,
         v: &[f64],
-    ) -> Result<(FullState, Vec3, PositionOutput), String> {
-        let l = lay();
+        full: FullState,
+    ) -> Result<(FullState, FlatOutput, PositionOutput), String> {
         let pm = self.position.as_ref().expect("position mode");
         let before = if new_tick { pm.after } else { pm.before };
-        let full = FullState {
-            r: get9(v, l.r),
-            omega: get3(v, l.omega),
-            xi: get3(v, l.xi),
-            v: get3(v, l.vel),
-        };
         let flat = self.flat_at(t_ref, v, pm.reference.as_ref());
         let mut after = before;
         let out = after
@@ -421,7 +545,170 @@ impl BicopterController {
         let pm = self.position.as_mut().expect("position mode");
         pm.before = before;
         pm.after = after;
-        Ok((full, flat.x, out))
+        Ok((full, flat, out))
+    }
+
+    /// The estimator and the position filter advanced by the sensor sample at `t` (not
+    /// committed), as the realistic loop does: lidar, IMU, then the filter's prediction
+    /// with the raw specific force (or its start at `start_xy` when the estimate first
+    /// becomes usable), then a new flow sample of quality >= 90 with a valid range,
+    /// compensated with the bias-corrected gyro and scaled by the range.
+    fn advance_position_estimate(
+        &self,
+        t: f64,
+        v: &[f64],
+    ) -> Result<(StateEstimator, PosEst), String> {
+        let l = lay();
+        let mut est = self.estimator.expect("estimator mode");
+        let mut pe = self.pos_est.clone().expect("position estimation");
+        if t > self.last_sensor_t {
+            let h = v[l.lidar_h];
+            if h >= 0.0 {
+                est.lidar(t, h);
+            }
+            let s = self.sample(t, v);
+            est.imu(&s).map_err(|e| format!("estimator: {e}"))?;
+            if pe.filter.is_started() {
+                pe.filter.predict(t, &est.r_hat(), &s.acc, self.params.g);
+            } else if est.measured().is_some() {
+                pe.filter.start(t, pe.start_xy, 0.01);
+                pe.t_ready = Some(t);
+            }
+            let ft = v[l.flow_time];
+            if ft.is_finite() && ft > pe.last_flow_t {
+                pe.last_flow_t = ft;
+                let rates = [v[l.flow_rate], v[l.flow_rate + 1]];
+                let range = v[l.flow_range];
+                let usable = v[l.flow_valid] != 0.0
+                    && v[l.flow_quality] >= FLOW_QUALITY_MIN
+                    && range > 0.0
+                    && range.is_finite()
+                    && rates.iter().all(|x| x.is_finite());
+                if usable && pe.filter.is_started() {
+                    let gyro = est.measured().map_or(Vec3::zeros(), |m| m.omega);
+                    // a rejected fix (outlier) only leaves the source's age growing
+                    let _ = pe.filter.correct(&FlowFix {
+                        t,
+                        v_body: flow_body_velocity(rates, &gyro, range),
+                        range,
+                        r_hat: est.r_hat(),
+                        v_z: est.vertical().v_z,
+                    });
+                }
+            }
+        }
+        Ok((est, pe))
+    }
+
+    /// A tick of position control on the estimates (references 3 and 4 in estimator
+    /// mode), with the failsafe.
+    fn calculate_estimated_position(
+        &mut self,
+        t: f64,
+        t_ref: f64,
+        tick: i64,
+        v: &mut [f64],
+    ) -> Result<(), String> {
+        let l = lay();
+        let (est, pe) = self.advance_position_estimate(t, v)?;
+        let write_filter = |v: &mut [f64], pe: &PosEst| {
+            let [x, y] = pe.filter.xy();
+            let [vx, vy] = pe.filter.v_xy();
+            v[l.xy_hat] = x;
+            v[l.xy_hat + 1] = y;
+            v[l.v_xy_hat] = vx;
+            v[l.v_xy_hat + 1] = vy;
+            v[l.flow_fix_age] = pe.filter.fix_age(t).unwrap_or(-1.0);
+        };
+        let Some(m) = est.measured() else {
+            self.safe_outputs(t, tick, v, est.not_ready());
+            write_filter(v, &pe);
+            v[l.failsafe] = 0.0;
+            return Ok(());
+        };
+        let new_tick = tick > self.last_tick;
+        let stored = self.pos_est.as_ref().expect("position estimation");
+        let before = if new_tick {
+            stored.failsafe
+        } else {
+            stored.failsafe_before
+        };
+        let mut fs = before;
+        let [x, y] = pe.filter.xy();
+        let [vx, vy] = pe.filter.v_xy();
+        let psi = Euler::from_rotation(&m.r).psi;
+        let b_hat = est.b_hat();
+        let (lin_acc, code) = match fs.update(t, pe.filter.fix_age(t), m.z, psi) {
+            FailsafeState::Tracking => {
+                // the origin of the built-in reference is the filter's start
+                let t_ready = pe.t_ready;
+                if let Some(p) = self.pos_est.as_mut() {
+                    p.t_ready = t_ready;
+                }
+                let full = FullState {
+                    r: m.r,
+                    omega: m.omega,
+                    xi: Vec3::new(x, y, m.z),
+                    v: Vec3::new(vx, vy, m.v_z),
+                };
+                let (_, flat, o) = self.position_step(t_ref, new_tick, v, full)?;
+                write_control(v, &m, &o.desired, &o.control, &b_hat);
+                put3(v, l.e_x, &o.e_x);
+                put3(v, l.e_v, &o.e_v);
+                put3(v, l.xi_d, &flat.x);
+                let integral = self.position.as_ref().map(|p| p.after.integral());
+                put3(v, l.int_e_x, &integral.unwrap_or_default());
+                v[l.force_limit] = o.limit.0 as f64;
+                // the reference's acceleration, not the commanded one (see
+                // StateEstimator::set_linear_acceleration and sim/src/realistic.rs)
+                (Some(flat.a), 0.0)
+            }
+            FailsafeState::Descending { .. } => {
+                let d = fs.descent_reference(t).expect("descending");
+                let out = control::step(&self.params, self.law, &m, &d)
+                    .map_err(|e| format!("failsafe descent: {e}"))?;
+                write_control(v, &m, &d, &out, &b_hat);
+                v[l.force_limit] = 0.0;
+                (None, 1.0)
+            }
+            FailsafeState::Landed { .. } => {
+                let d = Desired::from_euler(
+                    Euler::new(0.0, 0.0, psi),
+                    Vec3::zeros(),
+                    Vec3::zeros(),
+                    Default::default(),
+                );
+                let at_rest = Measured {
+                    r: m.r,
+                    omega: Vec3::zeros(),
+                    z: d.altitude.z_d,
+                    v_z: 0.0,
+                };
+                let mut out = control::step(&self.params, self.law, &at_rest, &d)
+                    .map_err(|e| format!("failsafe, landed: {e}"))?;
+                out.allocation.actuators = Actuators::default();
+                write_control(v, &m, &d, &out, &b_hat);
+                v[l.p_l] = 0.0;
+                v[l.p_r] = 0.0;
+                v[l.force_limit] = 0.0;
+                (None, 2.0)
+            }
+        };
+        if code != 0.0 && new_tick {
+            // the law did not step: a re-evaluation starts from its integral as it is
+            if let Some(pm) = self.position.as_mut() {
+                pm.before = pm.after;
+            }
+        }
+        let stored = self.pos_est.as_mut().expect("position estimation");
+        stored.failsafe_before = before;
+        stored.failsafe = fs;
+        stored.lin_acc = lin_acc;
+        write_filter(v, &pe);
+        v[l.failsafe] = code;
+        self.last_tick = tick.max(self.last_tick);
+        self.last_eval_t = t;
+        Ok(())
     }
 
     fn desired(&self, t: f64, v: &[f64]) -> Desired {
@@ -587,6 +874,7 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             estimator: None,
             psi_hold: None,
             position: None,
+            pos_est: None,
             t0: 0.0,
             period: 0.02,
             last_tick: -1,
@@ -616,13 +904,12 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             ));
         }
         self.position = if is_position_mode(self.reference) {
-            if v[l.use_estimator] != 0.0 {
-                return Err(format!(
-                    "parameter `reference` = {} (position control) needs `use_estimator` = false: the FMU has no position estimate; feed the true xi and v",
-                    self.reference
-                ));
-            }
             Some(Self::position_mode(v, &self.params, self.reference)?)
+        } else {
+            None
+        };
+        self.pos_est = if self.position.is_some() && v[l.use_estimator] != 0.0 {
+            Some(Self::position_estimation(v)?)
         } else {
             None
         };
@@ -690,8 +977,18 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         } else {
             t
         };
+        if self.pos_est.is_some() {
+            return self.calculate_estimated_position(t, t_ref, tick, v);
+        }
         if self.position.is_some() {
-            let (full, x_d, o) = self.position_step(t_ref, tick > self.last_tick, v)?;
+            let full = FullState {
+                r: get9(v, l.r),
+                omega: get3(v, l.omega),
+                xi: get3(v, l.xi),
+                v: get3(v, l.vel),
+            };
+            let (full, flat, o) = self.position_step(t_ref, tick > self.last_tick, v, full)?;
+            let x_d = flat.x;
             let m = Measured {
                 r: full.r,
                 omega: full.omega,
@@ -740,6 +1037,20 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
     }
 
     fn do_step(&mut self, t: f64, _h: f64, v: &mut [f64]) -> Result<(), String> {
+        if self.pos_est.is_some() {
+            // commit the sensor sample at t, then give the estimator the acceleration of
+            // the last tick's reference for the samples that follow
+            let (mut est, mut pe) = self.advance_position_estimate(t, v)?;
+            let stored = self.pos_est.as_ref().expect("position estimation");
+            est.set_linear_acceleration(stored.lin_acc);
+            pe.failsafe_before = stored.failsafe_before;
+            pe.failsafe = stored.failsafe;
+            pe.lin_acc = stored.lin_acc;
+            self.estimator = Some(est);
+            self.pos_est = Some(pe);
+            self.last_sensor_t = t;
+            return Ok(());
+        }
         // commit the estimator update with the sensor sample at t
         match self.estimate(t, v)? {
             Est::Ready(est, _) | Est::NotReady(est, _) => {
@@ -749,6 +1060,12 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             Est::Off => {}
         }
         Ok(())
+    }
+
+    fn serialization_refused(&self) -> Option<String> {
+        self.pos_est.as_ref().map(|_| {
+            "position control in estimator mode (references 3, 4 with use_estimator) cannot be serialised: controller::estimation::position::PositionFilter has no complete state accessor yet (its covariance and history are private); fmi2GetFMUstate and fmi2SetFMUstate work".to_string()
+        })
     }
 
     fn save(&self, out: &mut Vec<f64>) {
@@ -781,6 +1098,9 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             return Err(format!("state: variable `{}` = {x} is not finite", v.name));
         }
         let reference = values.get(lay().reference).map_or(0, |x| *x as i32);
+        if is_position_mode(reference) && values.get(lay().use_estimator) == Some(&1.0) {
+            return Err("controller state: position control in estimator mode has no serialised form (the position filter's state is not accessible)".into());
+        }
         let d = if is_position_mode(reference) {
             let (d, tail) = split_position(d)?;
             // the integrals must be finite and within the clamp of the restored gains
