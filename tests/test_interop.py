@@ -60,7 +60,11 @@ def ours_delayed(name, ctrl_path, plant_path):
     sc = cl.SCENARIOS[name]
     ctrl, plant = cl.Fmu(ctrl_path, "controller"), cl.Fmu(plant_path, "plant")
     try:
-        to_ctrl = [x for x in ctrl.names("input") if x in plant.names("output")]
+        linked = [x for x in ctrl.names("input") if x in plant.names("output")]
+        # by name and type: the Reals, and the flow module's Integer quality and Boolean flag
+        to_ctrl = [x for x in linked if ctrl.vars[x].type == "Real"]
+        ints = [x for x in linked if ctrl.vars[x].type == "Integer"]
+        bools = [x for x in linked if ctrl.vars[x].type == "Boolean"]
         to_plant = [x for x in plant.names("input") if x in ctrl.names("output")]
         plant.start(0.0, DURATION, sc["plant"])
         ctrl.start(0.0, DURATION, sc["controller"])
@@ -73,6 +77,8 @@ def ours_delayed(name, ctrl_path, plant_path):
         for k in range(n + 1):
             t = k * STEP
             ctrl.fmu.setReal(vr_ci, plant.fmu.getReal(vr_po))
+            ctrl.fmu.setInteger(ctrl.vr(ints), plant.fmu.getInteger(plant.vr(ints)))
+            ctrl.fmu.setBoolean(ctrl.vr(bools), plant.fmu.getBoolean(plant.vr(bools)))
             u = ctrl.fmu.getReal(vr_co)
             rows.append([t] + plant.fmu.getReal(vr_log))
             if k == n:
@@ -93,7 +99,8 @@ def connections(ctrl_path, plant_path):
     mc, mp = read_model_description(ctrl_path), read_model_description(plant_path)
     vc = {v.name: v for v in mc.modelVariables}
     vp = {v.name: v for v in mp.modelVariables}
-    p2c = [n for n, v in vp.items() if v.causality == "output" and n in vc and vc[n].causality == "input"]
+    p2c = [n for n, v in vp.items()
+           if v.causality == "output" and n in vc and vc[n].causality == "input" and vc[n].type == v.type]
     c2p = [n for n, v in vc.items() if v.causality == "output" and n in vp and vp[n].causality == "input"]
     assert {"R[1,1]", "Omega[3]", "z", "v_z"} <= set(p2c)
     assert set(c2p) == {"f_l", "f_r", "beta_l", "beta_r"}
@@ -110,8 +117,12 @@ def libcosim(name, ctrl_path, plant_path):
     ex = CosimExecution.from_step_size(step_size=int(round(STEP * 1e9)))  # ns
     ic = ex.add_local_slave(CosimLocalSlave(fmu_path=ctrl_path, instance_name="controller"))
     ip = ex.add_local_slave(CosimLocalSlave(fmu_path=plant_path, instance_name="plant"))
+    # Reals only: these scenarios do not read the flow module's Integer quality and Boolean
+    # flag, and libcosimpy's connect_integer_variables fails (AttributeError on its
+    # private binding in the pinned version)
     for n in p2c:
-        ex.connect_real_variables(ip, vp[n].valueReference, ic, vc[n].valueReference)
+        if vp[n].type == "Real":
+            ex.connect_real_variables(ip, vp[n].valueReference, ic, vc[n].valueReference)
     for n in c2p:
         ex.connect_real_variables(ic, vc[n].valueReference, ip, vp[n].valueReference)
     for k, x in sc["plant"].items():

@@ -206,10 +206,31 @@ fn bad_position_gains_are_refused_with_the_parameter_name() {
     // the altitude-law modes do not use them (a campaign varying m keeps working)
     let mut v = values(&[("reference", 2.0), ("k_x[2]", 0.0)]);
     assert!(C::new().initialize(0.0, &mut v).is_ok());
-    // position control needs the true position: no estimator mode yet
+    // the drag feed-forward, in every position mode
+    for reference in [3.0, 4.0] {
+        for (name, bad) in [("drag[1]", -0.1), ("drag[3]", 6.0), ("drag[2]", f64::NAN)] {
+            let mut v = values(&[("reference", reference), (name, bad)]);
+            let err = C::new().initialize(0.0, &mut v).unwrap_err();
+            assert!(err.contains(&format!("`{name}`")), "{name}: {err}");
+        }
+    }
+    // in estimator mode (the flow inputs): the filter's start and the failsafe
     let mut v = values(&[("reference", 3.0), ("use_estimator", 1.0)]);
-    let err = C::new().initialize(0.0, &mut v).unwrap_err();
-    assert!(err.contains("use_estimator"), "{err}");
+    assert!(C::new().initialize(0.0, &mut v).is_ok());
+    for (name, bad) in [
+        ("start_x", f64::NAN),
+        ("start_y", 1e5),
+        ("failsafe_timeout", 0.0),
+        ("descent_rate", 5.0),
+        ("landed_z", -1.0),
+    ] {
+        let mut v = values(&[("reference", 4.0), ("use_estimator", 1.0), (name, bad)]);
+        let err = C::new().initialize(0.0, &mut v).unwrap_err();
+        assert!(err.contains(&format!("`{name}`")), "{name}: {err}");
+        // without the estimator they are not used
+        let mut v = values(&[("reference", 4.0), (name, bad)]);
+        assert!(C::new().initialize(0.0, &mut v).is_ok(), "{name}");
+    }
     let mut v = values(&[("reference", 5.0)]);
     let err = C::new().initialize(0.0, &mut v).unwrap_err();
     assert!(err.contains("`reference` = 5"), "{err}");

@@ -15,19 +15,18 @@
 //! filter state advances in `fmi2DoStep`.
 
 use crate::model::{get3, get9, put3, put9, Model, Table, Var, VehicleVars};
+use controller::allocation::Actuators;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::calibration::Refusal;
 use controller::estimation::filter::{EstimatorConfig, FilterGains, ImuSample};
-use controller::estimation::state::{StateEstimator, STATE_LEN};
-use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
-use controller::params::Params;
-use controller::allocation::Actuators;
 use controller::estimation::position::{
     flow_body_velocity, FlowFix, PositionFilter, PositionFilterConfig,
 };
+use controller::estimation::state::{StateEstimator, STATE_LEN};
+use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
+use controller::params::Params;
 use controller::position::{
-    Failsafe, FailsafeConfig, FailsafeState, FullState, PositionGains, PositionLaw,
-    PositionOutput,
+    Failsafe, FailsafeConfig, FailsafeState, FullState, PositionGains, PositionLaw, PositionOutput,
 };
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
@@ -480,7 +479,8 @@ impl BicopterController {
             }
         }
         let drag = get3(v, l.drag);
-        if let Some(k) = (0..3).find(|&k| !(drag[k].is_finite() && (0.0..=5.0).contains(&drag[k]))) {
+        if let Some(k) = (0..3).find(|&k| !(drag[k].is_finite() && (0.0..=5.0).contains(&drag[k])))
+        {
             return Err(format!(
                 "parameter `drag[{}]` = {} must be finite and in [0, 5] 1/s",
                 k + 1,

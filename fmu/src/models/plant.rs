@@ -808,7 +808,12 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         match (&mut self.flow, f[7] != 0.0) {
             (None, false) => {}
             (Some(sensor), true) => {
-                let words = [f[8].to_bits(), f[9].to_bits(), f[10].to_bits(), f[11].to_bits()];
+                let words = [
+                    f[8].to_bits(),
+                    f[9].to_bits(),
+                    f[10].to_bits(),
+                    f[11].to_bits(),
+                ];
                 let spare = (f[12] != 0.0).then(|| f[13].to_bits());
                 let last = (f[15] != 0.0).then_some(f[16] as u64);
                 sensor.restore(
