@@ -32,7 +32,7 @@ def fmus(tmp_path_factory):
     return {"controller": str(dist / "BicopterController.fmu"), "plant": str(dist / "BicopterPlant.fmu")}
 
 
-def flow_loop(fmus, seed, reference, duration, lost_at=None, snapshot_at=None):
+def flow_loop(fmus, seed, reference, duration, lost_at=None, snapshot_at=None, serialise=False):
     """The loop, connected by name and type. `lost_at`: from then on the master holds the
     flow sample time (the source falls silent). `snapshot_at`: save both FMU states there,
     run on, restore them and run the rest again; returns (log, rerun log of the rest)."""
@@ -81,6 +81,12 @@ def flow_loop(fmus, seed, reference, duration, lost_at=None, snapshot_at=None):
         ks = int(round(snapshot_at / STEP))
         rows = run(0, ks - 1)
         saved = (ctrl.fmu.getFMUstate(), plant.fmu.getFMUstate())
+        if serialise:
+            # through bytes: serialise, free, deserialise (another process could restore them)
+            blobs = (ctrl.fmu.serializeFMUstate(saved[0]), plant.fmu.serializeFMUstate(saved[1]))
+            ctrl.fmu.freeFMUstate(saved[0])
+            plant.fmu.freeFMUstate(saved[1])
+            saved = (ctrl.fmu.deSerializeFMUstate(blobs[0]), plant.fmu.deSerializeFMUstate(blobs[1]))
         rows += run(ks, n)
         ctrl.fmu.setFMUstate(saved[0])
         plant.fmu.setFMUstate(saved[1])
@@ -159,9 +165,10 @@ def test_flow_lost_mid_flight_lands_with_the_failsafe(fmus):
     assert tilt < 5.0, tilt  # a level descent
 
 
-def test_fmu_state_get_and_set_in_the_loop_replay_identically(fmus):
-    # the position filter has no serialised form yet, but fmi2Get/SetFMUstate copy the
-    # instance: restored mid-flight, both FMUs replay the rest bit for bit
-    a, again = flow_loop(fmus, 3, 4, 16.0, snapshot_at=10.0)
+@pytest.mark.parametrize("serialise", [False, True])
+def test_fmu_state_get_and_set_in_the_loop_replay_identically(fmus, serialise):
+    # restored mid-flight (from a copy, or through serialised bytes: the position filter,
+    # its delayed-fix history and the failsafe included), both FMUs replay the rest bit for bit
+    a, again = flow_loop(fmus, 3, 4, 16.0, snapshot_at=10.0, serialise=serialise)
     k = int(round(10.0 / STEP))
     np.testing.assert_array_equal(a[k:], again)

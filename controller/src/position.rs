@@ -535,6 +535,22 @@ impl Failsafe {
         self.state
     }
 
+    /// Restores a state (an FMU state save); its times, altitude and heading must be finite.
+    pub fn restore(&mut self, state: FailsafeState) -> Result<(), &'static str> {
+        let ok = match state {
+            FailsafeState::Tracking => true,
+            FailsafeState::Descending { t0, z0, psi } => {
+                t0.is_finite() && z0.is_finite() && psi.is_finite()
+            }
+            FailsafeState::Landed { t } => t.is_finite(),
+        };
+        if !ok {
+            return Err("failsafe state: a time, altitude or heading is not finite");
+        }
+        self.state = state;
+        Ok(())
+    }
+
     /// Advances the machine at time `t` with the age of the last accepted fix (`None`:
     /// never had one), the altitude estimate `z` and the current heading estimate `psi`.
     /// Returns the state after the update.

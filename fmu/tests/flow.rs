@@ -150,7 +150,7 @@ fn callbacks() -> CallbackFunctions {
 }
 
 #[test]
-fn estimated_position_mode_copies_its_state_but_refuses_to_serialise_it() {
+fn estimated_position_mode_serialises_its_state_and_refuses_corrupt_bytes() {
     let cb = callbacks();
     let guid = CString::new(guid::<C>()).unwrap();
     // SAFETY: valid NUL-terminated strings and a valid callbacks struct, as FMI requires.
@@ -176,22 +176,46 @@ fn estimated_position_mode_copies_its_state_but_refuses_to_serialise_it() {
     // SAFETY: one value reference and one value.
     assert_eq!(unsafe { set_boolean::<C>(c, refs.as_ptr(), 1, &1) }, OK);
     assert_eq!(exit_initialization_mode::<C>(c), OK);
-    assert_eq!(do_step::<C>(c, 0.0, 0.005, 1), OK);
+    for k in 0..4 {
+        assert_eq!(do_step::<C>(c, k as f64 * 0.005, 0.005, 1), OK);
+    }
     let mut s: *mut c_void = std::ptr::null_mut();
     // SAFETY: a valid out pointer.
     assert_eq!(unsafe { get_fmu_state::<C>(c, &mut s) }, OK);
-    assert_eq!(set_fmu_state::<C>(c, s), OK);
     let mut size = 0usize;
     // SAFETY: a live state and a valid out pointer.
     assert_eq!(
         unsafe { serialized_fmu_state_size::<C>(c, s, &mut size) },
-        ERROR
+        OK
     );
-    // SAFETY: a live state handle.
+    let mut bytes = vec![0u8; size];
+    // SAFETY: `bytes` has room for `size` bytes.
+    assert_eq!(
+        unsafe { serialize_fmu_state::<C>(c, s, bytes.as_mut_ptr() as *mut _, size) },
+        OK
+    );
+    // the bytes restore into a state of the same instance, and that state re-serialises to them
+    let mut r: *mut c_void = std::ptr::null_mut();
+    // SAFETY: `bytes` holds `size` bytes; a valid out pointer.
+    assert_eq!(
+        unsafe { deserialize_fmu_state::<C>(c, bytes.as_ptr() as *const _, size, &mut r) },
+        OK
+    );
+    assert_eq!(set_fmu_state::<C>(c, r), OK);
+    let mut again = vec![0u8; size];
+    // SAFETY: a live state; `again` has room for `size` bytes.
+    assert_eq!(
+        unsafe { serialize_fmu_state::<C>(c, r, again.as_mut_ptr() as *mut _, size) },
+        OK
+    );
+    assert_eq!(bytes, again);
+    // SAFETY: live state handles.
     assert_eq!(unsafe { free_fmu_state::<C>(c, &mut s) }, OK);
+    // SAFETY: a live state handle.
+    assert_eq!(unsafe { free_fmu_state::<C>(c, &mut r) }, OK);
     free_instance::<C>(c);
-    // and bytes claiming this mode are refused on restore
+    // a truncated position-estimation block is refused on restore
     let v = values::<C>(&[("reference", 4.0), ("use_estimator", 1.0)]);
     let err = C::validate_state(&v, &[0.0; 8]).unwrap_err();
-    assert!(err.contains("estimator mode"), "{err}");
+    assert!(err.contains("controller state"), "{err}");
 }

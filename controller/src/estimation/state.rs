@@ -205,6 +205,12 @@ impl StateEstimator {
         self.linear_acc = a.filter(|v| v.iter().all(|c| c.is_finite()));
     }
 
+    /// The linear acceleration set by [`Self::set_linear_acceleration`] (a caller that saves
+    /// the estimator's state saves this too).
+    pub fn linear_acceleration(&self) -> Option<Vec3> {
+        self.linear_acc
+    }
+
     /// The attitude part of the last sample's estimate (`None` before the filter runs, or
     /// when that sample could not initialise it).
     pub fn last_estimate(&self) -> Option<Estimate> {
