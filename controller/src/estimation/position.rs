@@ -389,7 +389,7 @@ impl PositionFilter {
             return Err("position filter state: a flag is not 0 or 1");
         }
         let (head, filled) = (s[29], s[30]);
-        let int_in = |v: f64, hi: usize| v >= 0.0 && v <= hi as f64 && v.fract() == 0.0;
+        let int_in = |v: f64, hi: usize| v >= 0.0 && v <= hi as f64 && (v as usize) as f64 == v;
         if !(int_in(head, HISTORY - 1) && int_in(filled, HISTORY)) {
             return Err("position filter state: history indices out of range");
         }
