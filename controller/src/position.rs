@@ -1,6 +1,6 @@
 //! Position control on SE(3): the paper's future work (section 6.2.5), after Lee, Leok &
 //! McClamroch (2010) with the flat feed-forward of Mellinger & Kumar (2011). Equation
-//! numbers (P10)-(P16) are those of `docs/position-control.md`, where the derivation and
+//! numbers (P10)-(P15) are those of `docs/position-control.md`, where the derivation and
 //! the stability argument are.
 //!
 //! The law replaces the altitude law (eq. 33) and feeds the attitude law (eq. 27):
@@ -139,6 +139,15 @@ impl PositionGains {
             for (n, v) in names.into_iter().zip(vals) {
                 check(within(v, lo, hi), n, v, req)?;
             }
+        }
+        for k in 0..3 {
+            // Routh-Hurwitz of s^3 + k_v s^2 + k_x s + k_i (docs/position-control.md, section 4)
+            check(
+                self.k_i[k] < self.k_x[k] * self.k_v[k],
+                ["k_i[1]", "k_i[2]", "k_i[3]"][k],
+                self.k_i[k],
+                "must be below k_x k_v on its axis (the integral loop's stability)",
+            )?;
         }
         check(
             within(self.i_max, 0.0, 5.0),

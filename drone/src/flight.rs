@@ -236,6 +236,9 @@ struct PositionControl {
     pending_flow: Option<msp::OpticalFlow>,
     gyro_sum: Vec3,
     gyro_n: u32,
+    /// When the flow module's link last delivered a frame (its health on the ground, where
+    /// the flow itself may be below its range).
+    last_frame: Option<f64>,
     counters: PositionCounters,
     /// The reference's acceleration for the attitude estimator (E7), set by each step.
     linear_acc: Option<Vec3>,
@@ -305,6 +308,7 @@ impl FlightCore {
             pending_flow: None,
             gyro_sum: Vec3::zeros(),
             gyro_n: 0,
+            last_frame: None,
             counters: PositionCounters::default(),
             linear_acc: None,
         };
@@ -340,7 +344,11 @@ impl FlightCore {
         if pc.source != PositionSource::Flow {
             return;
         }
-        match f.decode() {
+        let decoded = f.decode();
+        if decoded.is_ok() {
+            pc.last_frame = Some(t);
+        }
+        match decoded {
             Ok(msp::Message::OpticalFlow(of)) => {
                 pc.counters.flow_frames += 1;
                 pc.pending_flow = Some(of);
@@ -444,8 +452,10 @@ impl FlightCore {
                 if self.est.not_ready().is_none() {
                     let r_hat = self.est.r_hat();
                     pc.pf.predict(s.t, &r_hat, &s.acc, self.cfg.vehicle.g);
-                    pc.gyro_sum += s.gyro - self.est.b_hat();
-                    pc.gyro_n += 1;
+                    if pc.source == PositionSource::Flow {
+                        pc.gyro_sum += s.gyro - self.est.b_hat();
+                        pc.gyro_n += 1;
+                    }
                 }
             }
             match verdict {
@@ -549,13 +559,17 @@ impl FlightCore {
             if matches!(self.mode, Mode::Disarmed | Mode::Landed) && pc.pf.is_started() {
                 let _ = pc.pf.correct(&ZeroVelocity { t });
             }
+            // the source's health: for motion capture its last accepted pose; for the flow
+            // module its link (on the ground the flow may be below its range: its fixes start
+            // in the air, and the failsafe gives it timeout_s from take-off). The zero-velocity
+            // fixes at rest do not count (PositionFix::is_source).
+            let age = match pc.source {
+                PositionSource::Flow => pc.last_frame.map(|f| t - f),
+                _ => pc.pf.fix_age(t),
+            };
             position_unready = if !pc.pf.is_started() {
                 Some("no position fix yet")
-            } else if pc
-                .pf
-                .fix_age(t)
-                .is_none_or(|a| a.is_nan() || a > pc.fs.config.timeout_s)
-            {
+            } else if age.is_none_or(|a| a.is_nan() || a > pc.fs.config.timeout_s) {
                 Some("the position source is stale")
             } else {
                 None
@@ -756,7 +770,8 @@ impl PositionControl {
         Option<([f64; 3], [f64; 3])>,
     ) {
         let (t0, origin, psi0) = self.takeoff.unwrap_or((t, self.pf.xy(), psi));
-        let fix_age = self.pf.fix_age(t);
+        // the source has timeout_s from take-off to deliver (the flow starts in the air)
+        let fix_age = self.pf.fix_age(t).map(|a| a.min(t - t0));
         let before = self.fs.state();
         self.linear_acc = None;
         match self.fs.update(t, fix_age, m.z, psi) {

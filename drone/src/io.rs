@@ -534,12 +534,25 @@ pub fn fly(
                     ports.board_read += drain(&mut ports.board, &mut buf, |b| {
                         ports.board_parser.feed(b, &mut msgs)
                     })?;
+                    // a position source that fails is dropped, not fatal: its fixes stop
+                    // and the failsafe lands the vehicle level (P15), where ending the
+                    // flight would stop the motors in the air
                     if let Some((port, parser)) = ports.flow.as_mut() {
-                        ports.flow_read +=
-                            drain(port, &mut buf, |b| parser.feed(b, &mut flow_frames))?;
+                        match drain(port, &mut buf, |b| parser.feed(b, &mut flow_frames)) {
+                            Ok(n) => ports.flow_read += n,
+                            Err(e) => {
+                                eprintln!(
+                                    "flow port failed ({e:#}); the position failsafe takes over"
+                                );
+                                ports.flow = None;
+                            }
+                        }
                     }
                     if let Some(rx) = ports.mocap.as_mut() {
-                        rx.poll(64).context("motion-capture socket")?;
+                        if let Err(e) = rx.poll(64) {
+                            eprintln!("motion-capture socket failed ({e}); the position failsafe takes over");
+                            ports.mocap = None;
+                        }
                     }
                     (t, t - deadline > period, samples)
                 }

@@ -292,3 +292,42 @@ fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
     t += 0.02;
     assert_eq!(step(&mut c, t, true).mode, Mode::Disarmed);
 }
+
+/// A source that stops after the filter has started is caught on the ground: the
+/// zero-velocity fixes at rest do not count as fixes of the source.
+#[test]
+fn a_position_source_that_stops_on_the_ground_refuses_the_arm() {
+    use controller::so3::Vec3;
+    use drone::config::PositionSource;
+    use drone::flight::Note;
+    let mut cfg = quick();
+    cfg.position.source = PositionSource::Mocap;
+    cfg.position.mission = Some("unused.toml".into());
+    cfg.validate().unwrap();
+    let mission = drone::mission::Mission::from_toml_str(
+        "[mission]\ntakeoff_z = 0.6\nhold = 30\n",
+        9.8,
+        &cfg.position.gains,
+    )
+    .unwrap();
+    let mut c = FlightCore::with_position(cfg, mission).unwrap();
+    let mut t = 0.0;
+    for _ in 0..40 {
+        c.on_mocap(Vec3::new(0.1, 0.0, 0.0), t);
+        feed(&mut c, t, true, true, true);
+        t += 0.02;
+    }
+    // the poses stop; a second later the pilot asks to arm
+    for _ in 0..50 {
+        feed(&mut c, t, true, true, true);
+        t += 0.02;
+    }
+    c.request_arm(true);
+    let tk = feed(&mut c, t, true, true, true);
+    assert_eq!(tk.mode, Mode::Disarmed);
+    assert!(
+        matches!(tk.note, Some(Note::ArmRefusedUnhealthy(r)) if r.contains("stale")),
+        "{:?}",
+        tk.note
+    );
+}

@@ -300,8 +300,8 @@ impl Scenario {
 impl Scenario {
     /// This scenario on the realistic vehicle `r`. A position scenario starts on the ground
     /// below its first point (the vehicle calibrates at rest) and, unless `drag_ff` is
-    /// false, its law feeds the profile's nominal rotor drag forward (P10b; the unit's own
-    /// drag differs from it).
+    /// false, its law feeds the profile's rotor drag forward (P10b; every unit of the
+    /// profile has that drag, so this is drag identified exactly).
     pub fn on_realistic(mut self, r: RealisticSetup, drag_ff: bool) -> Scenario {
         if let Some(m) = self.position.as_mut() {
             self.initial.xi.z = 0.0;

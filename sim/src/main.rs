@@ -115,7 +115,7 @@ struct Cli {
     /// runs): the failsafe lands the vehicle.
     #[arg(long, value_name = "SECONDS")]
     source_lost_at: Option<f64>,
-    /// Realistic position runs: do not feed the profile's nominal rotor drag forward (P10b);
+    /// Realistic position runs: do not feed the profile's rotor drag forward (P10b);
     /// the law then meets it as an unknown disturbance.
     #[arg(long)]
     no_drag_ff: bool,

@@ -154,7 +154,7 @@ fn fx_feedforward_reduces_the_tracking_error() {
     eprintln!(
         "figure-eight 2 m x 1 m, 5 s: RMS {with} m with F_x feed-forward, {without} m without"
     );
-    assert!(with < without, "{with} vs {without}");
+    assert!(without > 2.0 * with, "{with} vs {without}");
 }
 
 #[test]

@@ -178,7 +178,7 @@ impl Axis {
     fn update(&mut self, k: usize, y: f64, r: f64, gate: f64) -> Result<(), FixRejected> {
         let s = self.p[k][k] + r;
         let sigmas = crate::math::abs(y) / crate::math::sqrt(s);
-        if sigmas > gate {
+        if !(sigmas <= gate) {
             return Err(FixRejected::Outlier { sigmas });
         }
         let gain = [self.p[0][k] / s, self.p[1][k] / s, self.p[2][k] / s];
@@ -273,7 +273,11 @@ impl PositionFilter {
     /// attitude estimate `r_hat`: the world acceleration is `r_hat acc - g e3` (E3). Returns
     /// `false` (and does nothing) for a non-finite input or a time that does not advance.
     pub fn predict(&mut self, t: f64, r_hat: &Mat3, acc: &Vec3, g: f64) -> bool {
-        if !self.started || !t.is_finite() || !acc.iter().all(|c| c.is_finite()) {
+        if !self.started
+            || !t.is_finite()
+            || !acc.iter().all(|c| c.is_finite())
+            || !r_hat.iter().all(|c| c.is_finite())
+        {
             return false;
         }
         let dt = t - self.last_t.unwrap_or(t);
@@ -294,13 +298,18 @@ impl PositionFilter {
         true
     }
 
-    /// Applies a fix (any [`PositionFix`]); an accepted one resets the source's age.
+    /// Applies a fix (any [`PositionFix`]); an accepted fix from a position source (not
+    /// [`ZeroVelocity`]) resets the source's age.
     pub fn correct(&mut self, fix: &impl PositionFix) -> Result<(), FixRejected> {
         if !self.started {
             return Err(FixRejected::NotStarted);
         }
         fix.apply(self)?;
-        self.last_fix = Some(fix.time());
+        if fix.is_source() {
+            // a late (delayed) fix never moves the source's age backwards
+            let t = fix.time();
+            self.last_fix = Some(self.last_fix.map_or(t, |f| f.max(t)));
+        }
         Ok(())
     }
 
@@ -477,6 +486,11 @@ pub trait PositionFix {
     fn time(&self) -> f64;
     /// Corrects the filter, or says why not.
     fn apply(&self, f: &mut PositionFilter) -> Result<(), FixRejected>;
+    /// Whether it comes from a position source, so that it counts for the source's age
+    /// ([`PositionFilter::fix_age`], the failsafe's input). [`ZeroVelocity`] does not.
+    fn is_source(&self) -> bool {
+        true
+    }
 }
 
 /// (E5) Body velocity from a downward optical-flow sensor: the measured flow `flow` (rad/s,
@@ -536,7 +550,7 @@ impl PositionFix for FlowFix {
         for (a, y) in [(0, yx), (1, yy)] {
             let s = crate::math::sqrt(f.axes[a].p[1][1] + r);
             let sigmas = crate::math::abs(y) / s;
-            if sigmas > gate {
+            if !(sigmas <= gate) {
                 return Err(FixRejected::Outlier { sigmas });
             }
         }
@@ -575,7 +589,7 @@ impl PositionFix for MocapFix {
         for (a, yy) in y.iter().enumerate() {
             let s = crate::math::sqrt(f.axes[a].p[0][0] + r);
             let sigmas = crate::math::abs(*yy) / s;
-            if sigmas > gate {
+            if !(sigmas <= gate) {
                 return Err(FixRejected::Outlier { sigmas });
             }
         }
@@ -594,6 +608,10 @@ pub struct ZeroVelocity {
 impl PositionFix for ZeroVelocity {
     fn time(&self) -> f64 {
         self.t
+    }
+
+    fn is_source(&self) -> bool {
+        false
     }
 
     fn apply(&self, f: &mut PositionFilter) -> Result<(), FixRejected> {
@@ -820,5 +838,50 @@ mod tests {
         let mut bad = saved;
         bad[4] += 1.0;
         assert!(PositionFilter::validate_state(&bad).is_err());
+    }
+
+    #[test]
+    fn only_source_fixes_refresh_the_age_and_bad_values_stay_out() {
+        let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+        f.start(0.0, [0.0, 0.0], 0.01);
+        f.correct(&MocapFix {
+            t_meas: 0.0,
+            position: Vec3::zeros(),
+        })
+        .unwrap();
+        for k in 1..=200 {
+            let t = k as f64 * 0.01;
+            f.predict(t, &Mat3::identity(), &Vec3::new(0.0, 0.0, G), G);
+            f.correct(&ZeroVelocity { t }).unwrap();
+        }
+        // two seconds of zero-velocity fixes: the source is still two seconds old
+        assert!((f.fix_age(2.0).unwrap() - 2.0).abs() < 1e-12);
+        // a late fix does not move the age backwards
+        f.correct(&MocapFix {
+            t_meas: 1.99,
+            position: Vec3::zeros(),
+        })
+        .unwrap();
+        f.correct(&MocapFix {
+            t_meas: 1.9,
+            position: Vec3::zeros(),
+        })
+        .unwrap();
+        assert!((f.fix_age(2.0).unwrap() - 0.01).abs() < 1e-9);
+        // a NaN attitude is not predicted with; a NaN innovation is not applied
+        let before = f.state();
+        let mut nan = Mat3::identity();
+        nan[(0, 0)] = f64::NAN;
+        assert!(!f.predict(2.01, &nan, &Vec3::new(0.0, 0.0, G), G));
+        assert!(f
+            .correct(&FlowFix {
+                t: 2.01,
+                v_body: [0.0, 0.0],
+                range: 0.5,
+                r_hat: nan,
+                v_z: 0.0,
+            })
+            .is_err());
+        assert_eq!(f.state(), before);
     }
 }

@@ -193,12 +193,14 @@ impl StateEstimator {
         Ok(verdict)
     }
 
-    /// The vehicle's linear acceleration in the world (m/s^2), as the position law commands
-    /// it (`A / m - g e3`), or `None` (the default: hover, the paper's laws). The attitude
-    /// filter (TRIAD and eq. 46) reads gravity's direction from the accelerometer, which in
-    /// thrust-driven flight measures `R^T (a + g e3)`: without this, a sustained horizontal
-    /// acceleration tilts the estimate toward the thrust axis and the vehicle over-tilts
-    /// (docs/position-control.md, finding 4). The vertical filter and the position filter
+    /// The vehicle's linear acceleration in the world (m/s^2), or `None` (the default:
+    /// hover, the paper's laws). The position loop passes the reference's acceleration
+    /// `a_d`, not the commanded `A / m - g e3`: the command depends on the estimate, and the
+    /// estimate would then report the commanded tilt. The attitude filter (TRIAD and eq. 46)
+    /// reads gravity's direction from the accelerometer, which in thrust-driven flight
+    /// measures `R^T (a + g e3)`: without this, a sustained horizontal acceleration tilts the
+    /// estimate toward the thrust axis and the vehicle over-tilts (docs/position-control.md,
+    /// E7). The vertical filter and the position filter
     /// keep the raw specific force. Not part of [`Self::state`]: the caller sets it at every
     /// control step. A non-finite value clears it.
     pub fn set_linear_acceleration(&mut self, a: Option<Vec3>) {

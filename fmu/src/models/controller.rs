@@ -380,7 +380,9 @@ fn validate_pos_est(d: &[f64]) -> Result<(), String> {
     PositionFilter::validate_state(f).map_err(|e| format!("controller {e}"))?;
     let r = &d[POSITION_STATE_LEN..];
     if !d.iter().all(|x| x.is_finite())
-        || ![r[0], r[2], r[12]].iter().all(|x| *x == 0.0 || *x == 1.0)
+        || ![r[0], r[2], r[12], r[16]]
+            .iter()
+            .all(|x| *x == 0.0 || *x == 1.0)
     {
         return Err("controller state: position estimation flags malformed".into());
     }
