@@ -210,13 +210,10 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
 /// Position control with motion capture: arming is refused until a fix arrives; a
 /// non-finite pose is counted, not used; armed, the source falling silent starts the
 /// failsafe's level descent (motors still on), and on the ground the motors stop (Landed).
-#[test]
-fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
-    use controller::so3::Vec3;
-    use drone::config::PositionSource;
-    use drone::flight::{Note, PositionPhase};
+/// A flight core with motion capture as its position source, on a 30 s hold mission.
+fn mocap_core() -> FlightCore {
     let mut cfg = quick();
-    cfg.position.source = PositionSource::Mocap;
+    cfg.position.source = drone::config::PositionSource::Mocap;
     cfg.position.mission = Some("unused.toml".into());
     cfg.validate().unwrap();
     let mission = drone::mission::Mission::from_toml_str(
@@ -225,7 +222,14 @@ fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
         &cfg.position.gains,
     )
     .unwrap();
-    let mut c = FlightCore::with_position(cfg, mission).unwrap();
+    FlightCore::with_position(cfg, mission).unwrap()
+}
+
+#[test]
+fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
+    use controller::so3::Vec3;
+    use drone::flight::{Note, PositionPhase};
+    let mut c = mocap_core();
     for k in 0..40 {
         feed(&mut c, k as f64 * 0.02, true, true, true);
     }
@@ -298,19 +302,8 @@ fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
 #[test]
 fn a_position_source_that_stops_on_the_ground_refuses_the_arm() {
     use controller::so3::Vec3;
-    use drone::config::PositionSource;
     use drone::flight::Note;
-    let mut cfg = quick();
-    cfg.position.source = PositionSource::Mocap;
-    cfg.position.mission = Some("unused.toml".into());
-    cfg.validate().unwrap();
-    let mission = drone::mission::Mission::from_toml_str(
-        "[mission]\ntakeoff_z = 0.6\nhold = 30\n",
-        9.8,
-        &cfg.position.gains,
-    )
-    .unwrap();
-    let mut c = FlightCore::with_position(cfg, mission).unwrap();
+    let mut c = mocap_core();
     let mut t = 0.0;
     for _ in 0..40 {
         c.on_mocap(Vec3::new(0.1, 0.0, 0.0), t);

@@ -178,7 +178,7 @@ impl Axis {
     fn update(&mut self, k: usize, y: f64, r: f64, gate: f64) -> Result<(), FixRejected> {
         let s = self.p[k][k] + r;
         let sigmas = crate::math::abs(y) / crate::math::sqrt(s);
-        if !(sigmas <= gate) {
+        if sigmas.is_nan() || sigmas > gate {
             return Err(FixRejected::Outlier { sigmas });
         }
         let gain = [self.p[0][k] / s, self.p[1][k] / s, self.p[2][k] / s];
@@ -550,7 +550,7 @@ impl PositionFix for FlowFix {
         for (a, y) in [(0, yx), (1, yy)] {
             let s = crate::math::sqrt(f.axes[a].p[1][1] + r);
             let sigmas = crate::math::abs(y) / s;
-            if !(sigmas <= gate) {
+            if sigmas.is_nan() || sigmas > gate {
                 return Err(FixRejected::Outlier { sigmas });
             }
         }
@@ -589,7 +589,7 @@ impl PositionFix for MocapFix {
         for (a, yy) in y.iter().enumerate() {
             let s = crate::math::sqrt(f.axes[a].p[0][0] + r);
             let sigmas = crate::math::abs(*yy) / s;
-            if !(sigmas <= gate) {
+            if sigmas.is_nan() || sigmas > gate {
                 return Err(FixRejected::Outlier { sigmas });
             }
         }
