@@ -95,7 +95,10 @@ class _Instance:
         self.live = True
 
     def names(self, causality):
-        return [v.name for v in self.md.modelVariables if v.causality == causality]
+        # Real signals only: the loop exchanges them with getReal/setReal (the plant's
+        # Integer/Boolean flow outputs feed the controller's estimator mode, which a paper-
+        # profile campaign does not use)
+        return [v.name for v in self.md.modelVariables if v.causality == causality and v.type == "Real"]
 
     def vr(self, names):
         return [self.vars[n].valueReference for n in names]
