@@ -447,7 +447,7 @@ impl PositionReference {
                         + hypot2(*a_x, 2.0 * a_y) * w * ramp_rate(*ramp),
                 )
             }
-            PositionReference::Waypoints(w) => accel(w.peak_accel()),
+            PositionReference::Waypoints(w) => w.check_tilt(g, tilt_max),
         }
     }
 }
@@ -645,6 +645,36 @@ impl WaypointPath {
             .enumerate()
             .map(|(i, w)| if i > 0 { w.time + w.hold } else { w.hold })
             .sum()
+    }
+
+    /// Checks every segment against the tilt limit with its vertical acceleration: along a
+    /// segment `Delta` of time `T` the acceleration is `Delta s''(u) / T^2`, so the tilt
+    /// `atan(|a_h| / (g + a_z))` is largest where the segment accelerates downward, at
+    /// `|s''| = ` [`SMOOTHSTEP9_PEAK_ACCEL`]: the horizontal peak `|Delta_h| P / T^2` must
+    /// stay within `(g - |Delta_z| P / T^2) tan(tilt_max)`.
+    pub fn check_tilt(&self, g: f64, tilt_max: f64) -> Result<(), ReferenceError> {
+        let tan_max = crate::math::tan(tilt_max);
+        for (i, w) in self.points().windows(2).enumerate() {
+            let (a, b) = (w[0], w[1]);
+            let k = SMOOTHSTEP9_PEAK_ACCEL / (b.time * b.time);
+            let h = hypot2(b.x[0] - a.x[0], b.x[1] - a.x[1]) * k;
+            let down = abs(b.x[2] - a.x[2]) * k;
+            if down >= g {
+                return Err(ReferenceError::Waypoint {
+                    index: i + 1,
+                    problem: "its segment is vertically infeasible: it needs a downward acceleration of g or more (faster than free fall); give it more time",
+                });
+            }
+            let limit = (g - down) * tan_max;
+            if h > limit {
+                return Err(ReferenceError::Infeasible {
+                    accel: h,
+                    limit,
+                    tilt_max_deg: tilt_max.to_degrees(),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Peak horizontal acceleration over all segments (m/s^2).
@@ -913,6 +943,13 @@ mod tests {
         assert_eq!(p.points().len(), 2);
         assert_eq!(p.duration(), 5.0);
         assert_eq!(p.at(100.0).x, Vec3::new(2.0, 0.0, 0.6));
+        // horizontally feasible alone (2 m in 2.2 s: 3.87 m/s^2 against 4.57), but not while
+        // descending 3 m in the same segment (the downward 5.8 m/s^2 leaves 1.9 m/s^2)
+        let slanted = "[[waypoint]]\nx = [0, 0, 4]\n[[waypoint]]\nx = [2, 0, 1]\ntime = 2.2\n";
+        let level = "[[waypoint]]\nx = [0, 0, 4]\n[[waypoint]]\nx = [2, 0, 4]\ntime = 2.2\n";
+        assert!(WaypointPath::from_toml_str(level, G, 25f64.to_radians()).is_ok());
+        let e = WaypointPath::from_toml_str(slanted, G, 25f64.to_radians()).unwrap_err();
+        assert!(e.contains("infeasible"), "{e}");
         let fast = "[[waypoint]]\nx = [0, 0, 0.6]\n[[waypoint]]\nx = [20, 0, 0.6]\ntime = 1\n";
         let e = WaypointPath::from_toml_str(fast, G, 0.4).unwrap_err();
         assert!(e.contains("infeasible"), "{e}");
