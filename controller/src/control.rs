@@ -149,9 +149,21 @@ pub fn step(
         }
     };
     // Finite inputs give finite tau and F_z unless the numbers overflow.
-    let allocation = inverse(p, &tau, f_z).map_err(|_| NonFiniteInput("tau / F_z (overflow)"))?;
+    allocate(p, tau, f_z, errors, faults).ok_or(NonFiniteInput("tau / F_z (overflow)"))
+}
+
+/// The tail of every control step (this one and the position law's): the exact allocation
+/// (eqs. 13-17) of `tau` and `F_z`, and the rotors' power. `None` if the numbers overflow.
+pub fn allocate(
+    p: &Params,
+    tau: Vec3,
+    f_z: f64,
+    errors: AttitudeErrors,
+    faults: Faults,
+) -> Option<ControlOutput> {
+    let allocation = inverse(p, &tau, f_z).ok()?;
     let cmd = allocation.actuators;
-    Ok(ControlOutput {
+    Some(ControlOutput {
         tau,
         f_z,
         allocation,

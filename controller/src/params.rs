@@ -84,6 +84,25 @@ impl fmt::Display for ParamError {
 
 impl core::error::Error for ParamError {}
 
+/// `Ok` if `ok`, else the [`ParamError`] naming `field`, its `value` and the `requirement`
+/// (the validation helper of every parameter set of this crate).
+pub(crate) fn check(
+    ok: bool,
+    field: &'static str,
+    value: f64,
+    requirement: &'static str,
+) -> Result<(), ParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamError {
+            field,
+            value,
+            requirement,
+        })
+    }
+}
+
 impl Params {
     /// The paper's parameters (section 6; DESIGN.md section 3).
     pub const PAPER: Params = Params {
@@ -116,22 +135,6 @@ impl Params {
                     field,
                     value: v,
                     requirement: POS,
-                })
-            }
-        }
-        fn check(
-            ok: bool,
-            field: &'static str,
-            value: f64,
-            requirement: &'static str,
-        ) -> Result<(), ParamError> {
-            if ok {
-                Ok(())
-            } else {
-                Err(ParamError {
-                    field,
-                    value,
-                    requirement,
                 })
             }
         }

@@ -15,14 +15,12 @@
 //!    band, and is clamped (P14);
 //! 6. [`Failsafe`]: when the position source is lost, a level descent to a landing (P15).
 
-use crate::allocation::inverse;
 use crate::altitude::AltitudeReference;
 use crate::attitude::AttitudeReference;
-use crate::control::{attitude_torque, AttitudeLaw, ControlOutput, Faults, Measured};
+use crate::control::{allocate, attitude_torque, AttitudeLaw, ControlOutput, Faults, Measured};
 use crate::flat::{attitude_of, rotation_from_axis, FlatError, FlatOutput};
 use crate::math::{abs, clamp, sqrt, tan};
-use crate::params::{ParamError, Params};
-use crate::power::rotor_power;
+use crate::params::{check, ParamError, Params};
 use crate::reference::Desired;
 use crate::so3::{body_to_euler_rates, Euler, Mat3, Vec3};
 use core::f64::consts::PI;
@@ -89,22 +87,6 @@ impl PositionGains {
     /// Checks every field against its documented range and against `p` (the thrust limit
     /// must let the vehicle hover at full tilt and leave room below `2 f_max`).
     pub fn validate(&self, p: &Params) -> Result<(), ParamError> {
-        fn check(
-            ok: bool,
-            field: &'static str,
-            value: f64,
-            req: &'static str,
-        ) -> Result<(), ParamError> {
-            if ok {
-                Ok(())
-            } else {
-                Err(ParamError {
-                    field,
-                    value,
-                    requirement: req,
-                })
-            }
-        }
         let within = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
         for (names, vals, lo, hi, req) in [
             (
@@ -409,9 +391,9 @@ impl PositionLaw {
         } else {
             force.dot(&re3)
         };
-        let allocation = inverse(p, &tau, f_z).map_err(|_| PositionError::Overflow)?;
+        let control = allocate(p, tau, f_z, errors, faults).ok_or(PositionError::Overflow)?;
         // (P14) conditional integration with a clamp
-        if limit.is_none() && allocation.saturation.is_none() && faults.is_none() {
+        if limit.is_none() && control.allocation.saturation.is_none() && faults.is_none() {
             for k in 0..3 {
                 if g.k_i[k] > 0.0 && abs(e_v[k]) <= g.i_zone {
                     let cap = g.i_max / g.k_i[k];
@@ -419,17 +401,8 @@ impl PositionLaw {
                 }
             }
         }
-        let cmd = allocation.actuators;
         Ok(PositionOutput {
-            control: ControlOutput {
-                tau,
-                f_z,
-                allocation,
-                errors,
-                power_l: rotor_power(cmd.f_l, p.c_t, p.c_d),
-                power_r: rotor_power(cmd.f_r, p.c_t, p.c_d),
-                faults,
-            },
+            control,
             desired,
             force,
             e_x,
@@ -440,173 +413,9 @@ impl PositionLaw {
     }
 }
 
-/// What to fly when the position source is lost (P15): level at the last heading, the
-/// paper's altitude law (eq. 33) on a reference descending at `descent_rate` to the ground,
-/// then motors off once the altitude estimate is below `landed_z`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(default, deny_unknown_fields)
-)]
-pub struct FailsafeConfig {
-    /// A source silent for longer than this is lost (s).
-    pub timeout_s: f64,
-    /// Descent rate of the landing (m/s).
-    pub descent_rate: f64,
-    /// Below this altitude estimate the vehicle has landed: motors off (m).
-    pub landed_z: f64,
-}
+mod failsafe;
 
-impl Default for FailsafeConfig {
-    fn default() -> Self {
-        Self {
-            timeout_s: 0.5,
-            descent_rate: 0.3,
-            landed_z: 0.05,
-        }
-    }
-}
-
-impl FailsafeConfig {
-    /// Checks each field against its range.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        for (field, v, lo, hi, req) in [
-            (
-                "timeout_s",
-                self.timeout_s,
-                0.02,
-                10.0,
-                "must lie in [0.02, 10] s",
-            ),
-            (
-                "descent_rate",
-                self.descent_rate,
-                0.05,
-                2.0,
-                "must lie in [0.05, 2] m/s",
-            ),
-            ("landed_z", self.landed_z, 0.0, 1.0, "must lie in [0, 1] m"),
-        ] {
-            if !(v.is_finite() && v >= lo && v <= hi) {
-                return Err(ParamError {
-                    field,
-                    value: v,
-                    requirement: req,
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Where the position failsafe is (P15).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum FailsafeState {
-    /// The source is fresh: position control.
-    Tracking,
-    /// The source was lost at `t0` at altitude `z0`: level descent at heading `psi`.
-    Descending {
-        /// When the loss was declared (s).
-        t0: f64,
-        /// Altitude estimate then (m).
-        z0: f64,
-        /// Heading held (rad).
-        psi: f64,
-    },
-    /// On the ground after a failsafe descent: motors off until the pilot re-arms.
-    Landed {
-        /// When (s).
-        t: f64,
-    },
-}
-
-/// The position-source failsafe: a latched state machine (a lost source does not come back
-/// mid-descent; the pilot re-arms).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Failsafe {
-    /// Its configuration.
-    pub config: FailsafeConfig,
-    state: FailsafeState,
-}
-
-impl Failsafe {
-    /// Tracking, with `config` (validate it first).
-    pub fn new(config: FailsafeConfig) -> Self {
-        Self {
-            config,
-            state: FailsafeState::Tracking,
-        }
-    }
-
-    /// The current state.
-    pub fn state(&self) -> FailsafeState {
-        self.state
-    }
-
-    /// Restores a state (an FMU state save); its times, altitude and heading must be finite.
-    pub fn restore(&mut self, state: FailsafeState) -> Result<(), &'static str> {
-        let ok = match state {
-            FailsafeState::Tracking => true,
-            FailsafeState::Descending { t0, z0, psi } => {
-                t0.is_finite() && z0.is_finite() && psi.is_finite()
-            }
-            FailsafeState::Landed { t } => t.is_finite(),
-        };
-        if !ok {
-            return Err("failsafe state: a time, altitude or heading is not finite");
-        }
-        self.state = state;
-        Ok(())
-    }
-
-    /// Advances the machine at time `t` with the age of the last accepted fix (`None`:
-    /// never had one), the altitude estimate `z` and the current heading estimate `psi`.
-    /// Returns the state after the update.
-    pub fn update(&mut self, t: f64, fix_age: Option<f64>, z: f64, psi: f64) -> FailsafeState {
-        match self.state {
-            FailsafeState::Tracking => {
-                let lost = fix_age.is_none_or(|a| a.is_nan() || a > self.config.timeout_s);
-                if lost {
-                    self.state = FailsafeState::Descending {
-                        t0: t,
-                        z0: if z.is_finite() { z } else { 0.0 },
-                        psi: if psi.is_finite() { psi } else { 0.0 },
-                    };
-                }
-            }
-            FailsafeState::Descending { .. } => {
-                if z.is_nan() || z <= self.config.landed_z {
-                    self.state = FailsafeState::Landed { t };
-                }
-            }
-            FailsafeState::Landed { .. } => {}
-        }
-        self.state
-    }
-
-    /// The descent's reference at `t` (attitude and altitude laws, eq. 27 and eq. 33):
-    /// level at the held heading, `z_d` falling at `descent_rate` from `z0` to 0. `None`
-    /// unless descending.
-    pub fn descent_reference(&self, t: f64) -> Option<Desired> {
-        let FailsafeState::Descending { t0, z0, psi } = self.state else {
-            return None;
-        };
-        let rate = self.config.descent_rate;
-        let z_d = (z0 - rate * (t - t0)).max(0.0);
-        let v_zd = if z_d > 0.0 { -rate } else { 0.0 };
-        Some(Desired::from_euler(
-            Euler::new(0.0, 0.0, psi),
-            Vec3::zeros(),
-            Vec3::zeros(),
-            AltitudeReference {
-                z_d,
-                v_zd,
-                a_zd: 0.0,
-            },
-        ))
-    }
-}
+pub use failsafe::{Failsafe, FailsafeConfig, FailsafeState};
 
 #[cfg(test)]
 mod tests {
@@ -773,55 +582,5 @@ mod tests {
         let mut g = PositionGains::DEFAULT;
         g.tilt_max = f64::NAN;
         assert_eq!(g.validate(&p).unwrap_err().field, "tilt_max");
-    }
-
-    #[test]
-    fn failsafe_descends_level_then_lands_and_stays_latched() {
-        let mut f = Failsafe::new(FailsafeConfig::default());
-        FailsafeConfig::default().validate().unwrap();
-        assert_eq!(f.update(1.0, Some(0.1), 0.6, 0.3), FailsafeState::Tracking);
-        assert!(f.descent_reference(1.0).is_none());
-        let s = f.update(2.0, Some(0.6), 0.6, 0.3);
-        assert_eq!(
-            s,
-            FailsafeState::Descending {
-                t0: 2.0,
-                z0: 0.6,
-                psi: 0.3
-            }
-        );
-        let d = f.descent_reference(3.0).unwrap();
-        assert!((d.altitude.z_d - 0.3).abs() < 1e-12 && d.altitude.v_zd == -0.3);
-        assert_eq!(d.euler, Euler::new(0.0, 0.0, 0.3));
-        assert_eq!(f.descent_reference(10.0).unwrap().altitude.z_d, 0.0);
-        // a fresh fix does not bring position control back mid-descent
-        assert!(matches!(
-            f.update(3.5, Some(0.0), 0.2, 0.3),
-            FailsafeState::Descending { .. }
-        ));
-        assert_eq!(
-            f.update(4.5, Some(0.0), 0.04, 0.3),
-            FailsafeState::Landed { t: 4.5 }
-        );
-        assert_eq!(
-            f.update(9.0, Some(0.0), 0.6, 0.3),
-            FailsafeState::Landed { t: 4.5 }
-        );
-        // never had a fix, or a NaN age: lost
-        let mut g = Failsafe::new(FailsafeConfig::default());
-        assert!(matches!(
-            g.update(0.0, None, 0.0, 0.0),
-            FailsafeState::Descending { .. }
-        ));
-        let mut h = Failsafe::new(FailsafeConfig::default());
-        assert!(matches!(
-            h.update(0.0, Some(f64::NAN), 0.0, 0.0),
-            FailsafeState::Descending { .. }
-        ));
-        let c = FailsafeConfig {
-            descent_rate: 0.0,
-            ..Default::default()
-        };
-        assert_eq!(c.validate().unwrap_err().field, "descent_rate");
     }
 }
