@@ -31,6 +31,50 @@ use vehicle::mocap::{MocapConfig, MocapModel, MocapSample};
 use vehicle::profile::{DelayLine, Realistic, ServoModel, Unit};
 use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise, Truth};
 
+/// One row of `truth.csv`: the plant's state at a 100 Hz instant (SI units, radians),
+/// written with the csv crate; readers find the columns by name.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TruthRow {
+    /// Time (s).
+    pub t: f64,
+    /// Position x (m, world frame).
+    pub x: f64,
+    /// Position y (m).
+    pub y: f64,
+    /// Altitude z (m, up).
+    pub z: f64,
+    /// Vertical velocity (m/s).
+    pub v_z: f64,
+    /// Roll (rad, ZYX Euler).
+    pub phi: f64,
+    /// Pitch (rad).
+    pub theta: f64,
+    /// Yaw (rad).
+    pub psi: f64,
+    /// Left rotor thrust as the motor delivers it (N).
+    pub f_l: f64,
+    /// Right rotor thrust (N).
+    pub f_r: f64,
+    /// Left tilt as the servo holds it (rad).
+    pub beta_l: f64,
+    /// Right tilt (rad).
+    pub beta_r: f64,
+    /// Left ESC pulse received from the flight program (us).
+    pub esc_l_us: u16,
+    /// Right ESC pulse (us).
+    pub esc_r_us: u16,
+    /// 1 while the board reports the motors armed.
+    pub armed: u8,
+    /// The unit's true gyro bias x (rad/s).
+    pub bias_x: f64,
+    /// Gyro bias y (rad/s).
+    pub bias_y: f64,
+    /// Gyro bias z (rad/s).
+    pub bias_z: f64,
+}
+
+type TruthWriter = csv::Writer<std::io::BufWriter<std::fs::File>>;
+
 /// The position source the SIL emulates (issue 10).
 #[derive(Clone, Debug)]
 pub struct SilPosition {
@@ -223,14 +267,11 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         },
     };
     let truth_path = r.out.join("truth.csv");
-    let mut truth = std::io::BufWriter::new(
+    // streamed in place (flushed on every exit) so a stopped run keeps every row so far
+    let mut truth = csv::Writer::from_writer(std::io::BufWriter::new(
         std::fs::File::create(&truth_path)
             .with_context(|| format!("cannot create {}", truth_path.display()))?,
-    );
-    writeln!(
-        truth,
-        "t,x,y,z,v_z,phi,theta,psi,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,armed,bias_x,bias_y,bias_z"
-    )?;
+    ));
     let (mut imu_m, _imu_s, imu_path) = pty()?;
     let (mut lidar_m, _lidar_s, lidar_path) = pty()?;
     let (mut board_m, _board_s, board_path) = pty()?;
@@ -362,18 +403,17 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         // end on a tick, where the flight program sees its duration reached
         n_steps = n_steps.div_ceil(tick_steps) * tick_steps;
     }
-    let exited_early =
-        |child: &mut Child, truth: &mut std::io::BufWriter<std::fs::File>| -> Result<()> {
-            if let Ok(Some(status)) = child.try_wait() {
-                truth.flush()?;
-                let mut err = String::new();
-                if let Some(mut e) = child.stderr.take() {
-                    let _ = e.read_to_string(&mut err);
-                }
-                bail!("the flight program exited early ({status}): {err}");
+    let exited_early = |child: &mut Child, truth: &mut TruthWriter| -> Result<()> {
+        if let Ok(Some(status)) = child.try_wait() {
+            truth.flush()?;
+            let mut err = String::new();
+            if let Some(mut e) = child.stderr.take() {
+                let _ = e.read_to_string(&mut err);
             }
-            Ok(())
-        };
+            bail!("the flight program exited early ({status}): {err}");
+        }
+        Ok(())
+    };
     for k in 0..=n_steps {
         let t = k as f64 * h;
         if !r.lockstep {
@@ -621,27 +661,26 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         if k % 10 == 0 {
             let b = sensors.gyro_bias();
             let a = plant.actuators;
-            writeln!(
-                truth,
-                "{t},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                s.xi.x,
-                s.xi.y,
-                s.xi.z,
-                s.v.z,
-                e.phi,
-                e.theta,
-                e.psi,
-                a.f_l,
-                a.f_r,
-                a.beta_l,
-                a.beta_r,
-                esc[0],
-                esc[1],
-                armed as u8,
-                b.x,
-                b.y,
-                b.z
-            )?;
+            truth.serialize(TruthRow {
+                t,
+                x: s.xi.x,
+                y: s.xi.y,
+                z: s.xi.z,
+                v_z: s.v.z,
+                phi: e.phi,
+                theta: e.theta,
+                psi: e.psi,
+                f_l: a.f_l,
+                f_r: a.f_r,
+                beta_l: a.beta_l,
+                beta_r: a.beta_r,
+                esc_l_us: esc[0],
+                esc_r_us: esc[1],
+                armed: armed as u8,
+                bias_x: b.x,
+                bias_y: b.y,
+                bias_z: b.z,
+            })?;
         }
         if !r.lockstep {
             exited_early(&mut child, &mut truth)?;

@@ -51,6 +51,16 @@ fn takeoff(z_d: f64, name: &str) {
     let out = dir.path().join(name);
     let s = sil(z_d, 13.0, SilFaults::default(), &out);
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
+    // truth.csv reads back into its serde struct, every row, at 100 Hz
+    let rows: Vec<drone::sil::TruthRow> = csv::Reader::from_path(out.join("truth.csv"))
+        .unwrap()
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert!(rows.len() > 1200, "{} truth rows", rows.len());
+    assert!(rows
+        .windows(2)
+        .all(|w| (w[1].t - w[0].t - 0.01).abs() < 1e-9));
     let z = column(&out.join("truth.csv"), "z");
     let settled: Vec<f64> = z
         .iter()

@@ -10,6 +10,7 @@
 mod realistic;
 
 pub mod campaign;
+pub mod log;
 
 use anyhow::{bail, Context, Result};
 use controller::allocation::Wrench;
@@ -725,164 +726,16 @@ pub fn law_name(law: AttitudeLaw) -> &'static str {
     }
 }
 
-/// The estimate columns of a realistic run, after the others.
-pub const ESTIMATE_COLUMNS: [&str; 11] = [
-    "phi_hat",
-    "theta_hat",
-    "psi_hat",
-    "z_hat",
-    "v_z_hat",
-    "b_hat[1]",
-    "b_hat[2]",
-    "b_hat[3]",
-    "gyro_bias[1]",
-    "gyro_bias[2]",
-    "gyro_bias[3]",
-];
-
-/// The position columns of a position-control run, after the estimate columns if any:
-/// the reference, the law's position error, its integral and the (P12) limit bits.
-pub const POSITION_COLUMNS: [&str; 9] = [
-    "x_d",
-    "y_d",
-    "e_x[1]",
-    "e_x[2]",
-    "e_x[3]",
-    "int_e_x[1]",
-    "int_e_x[2]",
-    "int_e_x[3]",
-    "force_limit",
-];
-
-/// The position-estimate columns of a realistic position-control run, last: the position
-/// filter's estimate (NaN until it starts) and the failsafe (0 tracking, 1 descending after
-/// a source loss, 2 landed).
-pub const POSITION_ESTIMATE_COLUMNS: [&str; 5] =
-    ["x_hat", "y_hat", "v_x_hat", "v_y_hat", "failsafe"];
-
 /// The CSV columns of a run log, in order (SI units, radians); with `estimate`, the
-/// realistic profile's estimate columns follow ([`ESTIMATE_COLUMNS`]), then with `position`
-/// the position columns ([`POSITION_COLUMNS`]), and with both the position-estimate columns
-/// ([`POSITION_ESTIMATE_COLUMNS`]).
+/// realistic profile's estimate columns follow, then with `position` the position columns,
+/// and with both the position-estimate columns (see [`log`]).
 pub fn csv_header_with(estimate: bool, position: bool) -> Vec<String> {
-    let mut h = csv_header();
-    if estimate {
-        h.extend(ESTIMATE_COLUMNS.map(String::from));
-    }
-    if position {
-        h.extend(POSITION_COLUMNS.map(String::from));
-        if estimate {
-            h.extend(POSITION_ESTIMATE_COLUMNS.map(String::from));
-        }
-    }
-    h
+    log::header(estimate, position)
 }
 
-/// The CSV columns of a run log, in order (SI units, radians).
+/// The CSV columns every run log has, in order ([`log::LogRow`]'s).
 pub fn csv_header() -> Vec<String> {
-    let mut h: Vec<String> = ["t", "x", "y", "z", "v_x", "v_y", "v_z"]
-        .map(String::from)
-        .to_vec();
-    for i in 1..=3 {
-        for j in 1..=3 {
-            h.push(format!("R[{i},{j}]"));
-        }
-    }
-    for name in [
-        "Omega[1]",
-        "Omega[2]",
-        "Omega[3]",
-        "phi",
-        "theta",
-        "psi",
-        "phi_d",
-        "theta_d",
-        "psi_d",
-        "z_d",
-        "e_R[1]",
-        "e_R[2]",
-        "e_R[3]",
-        "e_Omega[1]",
-        "e_Omega[2]",
-        "e_Omega[3]",
-        "Psi",
-        "att_err",
-        "tau[1]",
-        "tau[2]",
-        "tau[3]",
-        "F_z",
-        "f_l",
-        "f_r",
-        "beta_l",
-        "beta_r",
-        "P_l",
-        "P_r",
-        "saturated",
-        "faults",
-    ] {
-        h.push(name.to_string());
-    }
-    h
-}
-
-/// One CSV row for `s`, matching [`csv_header`]; floats print in shortest round-trip form.
-pub fn csv_row(s: &Sample) -> Vec<String> {
-    let st = &s.state;
-    let e = Euler::from_rotation(&st.r);
-    let c = &s.control;
-    let a = c.allocation.actuators;
-    let mut v: Vec<f64> = vec![s.t, st.xi.x, st.xi.y, st.xi.z, st.v.x, st.v.y, st.v.z];
-    for i in 0..3 {
-        for j in 0..3 {
-            v.push(st.r[(i, j)]);
-        }
-    }
-    v.extend_from_slice(&[st.omega.x, st.omega.y, st.omega.z, e.phi, e.theta, e.psi]);
-    v.extend_from_slice(&[
-        s.desired.euler.phi,
-        s.desired.euler.theta,
-        s.desired.euler.psi,
-    ]);
-    v.push(s.desired.altitude.z_d);
-    v.extend(c.errors.e_r.iter());
-    v.extend(c.errors.e_omega.iter());
-    v.extend_from_slice(&[c.errors.psi, s.attitude_error()]);
-    v.extend(c.tau.iter());
-    v.extend_from_slice(&[
-        c.f_z,
-        a.f_l,
-        a.f_r,
-        a.beta_l,
-        a.beta_r,
-        c.power_l.power,
-        c.power_r.power,
-    ]);
-    let mut row: Vec<String> = v.iter().map(|x| x.to_string()).collect();
-    row.push(c.allocation.saturation.0.to_string());
-    row.push(c.faults.0.to_string());
-    if let Some(e) = &s.estimate {
-        let mut x = vec![f64::NAN; 5];
-        if let Some(m) = &e.measured {
-            let eu = Euler::from_rotation(&m.r);
-            x = vec![eu.phi, eu.theta, eu.psi, m.z, m.v_z];
-        }
-        x.extend(e.b_hat.iter());
-        x.extend(e.gyro_bias.iter());
-        row.extend(x.iter().map(|v| v.to_string()));
-    }
-    if let Some(p) = &s.position {
-        let mut x = vec![p.x_d.x, p.x_d.y];
-        x.extend(p.e_x.iter());
-        x.extend(p.integral.iter());
-        row.extend(x.iter().map(|v| v.to_string()));
-        row.push(p.limit.to_string());
-        if s.estimate.is_some() {
-            let e = p.estimate.unwrap_or([f64::NAN; 4]);
-            row.extend(e.iter().map(|v| v.to_string()));
-            row.push(p.failsafe.to_string());
-        }
-    }
-    row
+    log::header(false, false)
 }
 
 /// Runs `scenario` and writes its CSV log to `path`; `progress` gets the simulated time.
@@ -905,7 +758,11 @@ pub fn run_to_csv(
     let mut partial = path.as_os_str().to_owned();
     partial.push(".partial");
     let partial = std::path::PathBuf::from(partial);
-    let mut w = csv::Writer::from_path(&partial)
+    // the header first (a run that fails before its first sample still leaves one), then
+    // the rows without their own header
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_path(&partial)
         .with_context(|| format!("cannot write {}", partial.display()))?;
     w.write_record(csv_header_with(
         scenario.realistic.is_some(),
@@ -914,7 +771,7 @@ pub fn run_to_csv(
     let mut err = None;
     let summary = run(params, scenario, |s| {
         if err.is_none() {
-            if let Err(e) = w.write_record(csv_row(s)) {
+            if let Err(e) = log::Record::from_sample(s).write(&mut w) {
                 err = Some(e);
             }
         }

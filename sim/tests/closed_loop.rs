@@ -181,3 +181,61 @@ fn bad_inputs_are_named() {
     let e = format!("{:#}", sim::load_params(&bad).unwrap_err());
     assert!(e.contains("p.toml") && e.contains("k_R"), "{e}");
 }
+
+/// The run log goes through serde structs: a realistic position run (all four column
+/// groups) reads back into exactly the rows of its samples, and the reader finds the columns
+/// by name in any order and ignores extra ones.
+#[test]
+fn run_log_round_trips_through_its_serde_structs_by_column_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.csv");
+    let mut s = Scenario::preset("position-hold")
+        .unwrap()
+        .on_realistic(sim::RealisticSetup::new(5), true);
+    s.duration = 4.0;
+    let (_, samples) = collect(&s);
+    sim::run_to_csv(&Params::PAPER, &s, &path, |_| {}).unwrap();
+    let rows = sim::log::read_log(&path).unwrap();
+    let want: Vec<sim::log::Record> = samples.iter().map(sim::log::Record::from_sample).collect();
+    assert_eq!(rows.len(), want.len());
+    assert!(rows[0].estimate.is_some() && rows[0].position_estimate.is_some());
+    // NaN (the estimate while calibrating) never equals itself: compare the CSV text
+    let text = |r: &[sim::log::Record]| {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        for x in r {
+            x.write(&mut w).unwrap();
+        }
+        String::from_utf8(w.into_inner().unwrap()).unwrap()
+    };
+    assert_eq!(text(&rows), text(&want));
+    assert_eq!(rows[100].base, want[100].base);
+
+    // columns reversed, one extra column: the same records
+    let mut r = csv::Reader::from_path(&path).unwrap();
+    let header: Vec<String> = r
+        .headers()
+        .unwrap()
+        .iter()
+        .rev()
+        .map(String::from)
+        .collect();
+    let shuffled = dir.path().join("shuffled.csv");
+    let mut w = csv::Writer::from_path(&shuffled).unwrap();
+    w.write_record(header.iter().map(String::as_str).chain(["comment"]))
+        .unwrap();
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        w.write_record(rec.iter().rev().chain(["x"])).unwrap();
+    }
+    drop(w);
+    assert_eq!(text(&sim::log::read_log(&shuffled).unwrap()), text(&want));
+
+    // a missing required column is named
+    let cut = dir.path().join("cut.csv");
+    let body = std::fs::read_to_string(&path)
+        .unwrap()
+        .replacen("att_err", "att_error", 1);
+    std::fs::write(&cut, body).unwrap();
+    let e = format!("{:#}", sim::log::read_log(&cut).unwrap_err());
+    assert!(e.contains("att_err") && e.contains("cut.csv:2"), "{e}");
+}
