@@ -76,7 +76,7 @@ impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "parameter `{}` = {} is invalid: it {}",
+            "parameter `{}` = {:?} is invalid: it {}",
             self.field, self.value, self.requirement
         )
     }

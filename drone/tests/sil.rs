@@ -186,3 +186,30 @@ fn lidar_returning_only_invalid_readings_triggers_the_lidar_failsafe() {
         0.01,
     );
 }
+
+/// `bicopter-sil` fails when the flight program does: one that outlives the run, ignores the
+/// stop signal and exits 5, and one killed by a signal at start. (Before: exit 0.)
+#[test]
+fn the_sil_fails_when_the_flight_program_fails_or_is_killed() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, script, says) in [
+        (
+            "late",
+            "trap '' INT; sleep 3; exit 5",
+            "did not exit cleanly (Some(5))",
+        ),
+        ("killed", "kill -9 $$", "exited early"),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_bicopter-sil"))
+            .args(["--duration", "1", "--out"])
+            .arg(dir.path().join(name))
+            .args(["--", "/bin/sh", "-c", script])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(says), "{name}: {err}");
+        // the truth logged so far is kept
+        assert!(dir.path().join(name).join("truth.csv").exists());
+    }
+}

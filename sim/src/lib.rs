@@ -449,7 +449,7 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
     let samples = (scenario.duration + ground) * params.control_rate_hz;
     if samples > MAX_SAMPLES {
         bail!(
-            "duration {} s at {} Hz is {samples:.0} samples, more than the {MAX_SAMPLES:.0} a run may log",
+            "duration {:?} s at {:?} Hz is {samples:e} samples, more than the {MAX_SAMPLES:e} a run may log",
             scenario.duration,
             params.control_rate_hz
         );
