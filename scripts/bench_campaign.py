@@ -72,31 +72,54 @@ def _pool_batch(args):
     return campaign.run_batch(rows, meta, fmus)
 
 
+def spread(xs):
+    """(min, median, max) of a list of times."""
+    ys = sorted(xs)
+    return ys[0], ys[len(ys) // 2] if len(ys) % 2 else 0.5 * (ys[len(ys) // 2 - 1] + ys[len(ys) // 2]), ys[-1]
+
+
+def fmt(xs):
+    lo, med, hi = spread(xs)
+    return f"min {lo:7.2f} s, median {med:7.2f} s (max {hi:.2f}, {len(xs)} rounds)"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--native-runs", type=int, default=2000, help="runs per native measurement (<= 100000)")
     ap.add_argument("--fmu-runs", type=int, default=48, help="runs per FMU measurement (<= 10000)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="rounds; within a round the configurations alternate (1 to 20, default 3)")
+    ap.add_argument("--skip-fmu", action="store_true", help="the native engine only")
     ap.add_argument("--controller", default=os.path.join(ROOT, "dist", "BicopterController.fmu"))
     ap.add_argument("--plant", default=os.path.join(ROOT, "dist", "BicopterPlant.fmu"))
     args = ap.parse_args(argv)
-    if not (1 <= args.native_runs <= 100_000 and 2 <= args.fmu_runs <= 10_000):
-        ap.error("--native-runs in [1, 100000], --fmu-runs in [2, 10000]")
+    if not (1 <= args.native_runs <= 100_000 and 2 <= args.fmu_runs <= 10_000 and 1 <= args.rounds <= 20):
+        ap.error("--native-runs in [1, 100000], --fmu-runs in [2, 10000], --rounds in [1, 20]")
     tmp = tempfile.mkdtemp(prefix="bench-campaign-")
+    n = args.native_runs
     try:
-        print(f"== native engine: {args.native_runs} runs of the 15 s stabilisation (h_max 1 ms, 50 Hz)")
-        t1 = native(tmp, args.native_runs, 1)
-        t2 = native(tmp, args.native_runs, 2)
-        r1, r2 = args.native_runs / t1, args.native_runs / t2
-        print(f"  1 thread : {t1:7.2f} s  {r1:7.1f} runs/s")
-        print(f"  2 threads: {t2:7.2f} s  {r2:7.1f} runs/s  speed-up x{t1 / t2:.2f} (efficiency {t1 / (2 * t2):.0%})")
-        how = "measured" if args.native_runs == 10_000 else "extrapolated"
-        print(f"  10,000 runs on 2 threads: {10_000 / r2:6.1f} s ({how}; goal <= 30 s)")
-        t5 = native(tmp, args.native_runs, 2, 5e-3)
-        print(f"  2 threads, h_max = 5 ms (metrics within 5e-7 of 1 ms, docs/campaigns.md): {t5:7.2f} s "
-              f"{args.native_runs / t5:7.1f} runs/s, x{t2 / t5:.1f} faster; 10,000 runs: "
-              f"{10_000 * t5 / args.native_runs:6.1f} s")
+        print(f"== native engine: {n} runs of the 15 s stabilisation (h_max 1 ms, 50 Hz), "
+              f"{args.rounds} rounds of 1 thread / 2 threads / 2 threads at h_max 5 ms", flush=True)
+        t1s, t2s, t5s = [], [], []
+        for k in range(args.rounds):
+            t1s.append(native(tmp, n, 1))
+            t2s.append(native(tmp, n, 2))
+            t5s.append(native(tmp, n, 2, 5e-3))
+            print(f"  round {k + 1}: {t1s[-1]:.2f} s / {t2s[-1]:.2f} s / {t5s[-1]:.2f} s", flush=True)
+        (l1, m1, h1), (l2, m2, h2), (l5, m5, h5) = spread(t1s), spread(t2s), spread(t5s)
+        print(f"  1 thread : {fmt(t1s)}  {n / m1:7.1f} runs/s (median)")
+        print(f"  2 threads: {fmt(t2s)}  {n / m2:7.1f} runs/s (median)")
+        print(f"  speed-up 1 -> 2 threads: x{m1 / m2:.2f} of medians (x{l1 / h2:.2f} to x{h1 / l2:.2f} over the "
+              f"rounds; efficiency {m1 / (2 * m2):.0%})")
+        how = "measured" if n == 10_000 else "extrapolated"
+        print(f"  10,000 runs on 2 threads: {10_000 * m2 / n:6.1f} s median, {10_000 * l2 / n:6.1f} s best "
+              f"({how}; goal <= 30 s)")
+        print(f"  2 threads, h_max = 5 ms (metrics within 5e-7 of 1 ms, docs/campaigns.md): {fmt(t5s)}, "
+              f"x{m2 / m5:.1f} faster; 10,000 runs: {10_000 * m5 / n:6.1f} s median")
+        if args.skip_fmu:
+            return
 
-        print(f"\n== FMU loop: {args.fmu_runs} runs of a 5 s stabilisation")
+        print(f"\n== FMU loop: {args.fmu_runs} runs of a 5 s stabilisation, {args.rounds} rounds", flush=True)
         spec = os.path.join(tmp, "fmu.toml")
         with open(spec, "w") as f:
             f.write(FMU_SPEC.format(runs=args.fmu_runs))
@@ -104,42 +127,50 @@ def main(argv=None):
                                  "--plant", args.plant, "--quiet"])
         meta, rows = campaign.plan(a)
         paths = {"controller": args.controller, "plant": args.plant}
-        t0 = time.perf_counter()
-        _pool_batch((rows, meta, paths))
-        ts = time.perf_counter() - t0
-        print(f"  serial, in process     : {ts:7.2f} s  {args.fmu_runs / ts:6.2f} runs/s  (compute floor)")
-        results = {}
-        for batch in (1, max(1, args.fmu_runs // 8)):
-            batches = [rows[i:i + batch] for i in range(0, len(rows), batch)]
-            for n in (1, 2):
-                ctx = multiprocessing.get_context("spawn")
-                t0 = time.perf_counter()
-                with ctx.Pool(n) as pool:
-                    pool.map(_pool_batch, [(b, meta, paths) for b in batches])
-                results[("pool", batch, n)] = time.perf_counter() - t0
-            from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client, LocalCluster
 
-            for n in (1, 2):
-                with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None) as c, \
-                        Client(c) as client:
-                    client.wait_for_workers(n)
-                    out = os.path.join(tmp, f"dask-{batch}-{n}")
-                    argv = [spec, "--out", out, "--controller", args.controller, "--plant", args.plant, "--quiet",
-                            "--batch", str(batch)]
+        results = {}
+        serial = []
+        sizes = sorted({1, max(1, args.fmu_runs // 8)})
+        for k in range(args.rounds):
+            t0 = time.perf_counter()
+            _pool_batch((rows, meta, paths))
+            serial.append(time.perf_counter() - t0)
+            for batch in sizes:
+                batches = [rows[i:i + batch] for i in range(0, len(rows), batch)]
+                for w in (1, 2):
+                    ctx = multiprocessing.get_context("spawn")
                     t0 = time.perf_counter()
-                    campaign.main(argv, client=client)
-                    results[("dask", batch, n)] = time.perf_counter() - t0
-            tasks = len(batches)
+                    with ctx.Pool(w) as pool:
+                        pool.map(_pool_batch, [(b, meta, paths) for b in batches])
+                    results.setdefault(("pool", batch, w), []).append(time.perf_counter() - t0)
+                    with LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
+                                      dashboard_address=None) as c, Client(c) as client:
+                        client.wait_for_workers(w)
+                        out = os.path.join(tmp, f"dask-{batch}-{w}-{k}")
+                        argv = [spec, "--out", out, "--controller", args.controller, "--plant", args.plant,
+                                "--quiet", "--batch", str(batch)]
+                        t0 = time.perf_counter()
+                        campaign.main(argv, client=client)
+                        results.setdefault(("dask", batch, w), []).append(time.perf_counter() - t0)
+            print(f"  round {k + 1} done", flush=True)
+        ts = spread(serial)[1]
+        print(f"  serial, in process: {fmt(serial)}  {args.fmu_runs / ts:6.2f} runs/s (compute floor)")
+        for batch in sizes:
+            tasks = -(-len(rows) // batch)
             print(f"  batch {batch} run(s)/task, {tasks} tasks:")
             for eng in ("pool", "dask"):
-                t1, t2 = results[(eng, batch, 1)], results[(eng, batch, 2)]
-                o1 = (t1 - ts) / tasks
-                o2 = (t2 - ts / 2) / tasks
-                print(f"    {eng:<4} 1 worker {t1:7.2f} s, 2 workers {t2:7.2f} s: efficiency {t1 / (2 * t2):4.0%}, "
-                      f"overhead/task {o1 * 1e3:7.1f} ms (1 w) {o2 * 1e3:7.1f} ms (2 w)")
-            print(f"    dask / pool time, 2 workers: x{results[('dask', batch, 2)] / results[('pool', batch, 2)]:.2f}")
+                r1, r2 = results[(eng, batch, 1)], results[(eng, batch, 2)]
+                m1, m2 = spread(r1)[1], spread(r2)[1]
+                print(f"    {eng:<4} 1 worker {fmt(r1)}")
+                print(f"    {eng:<4} 2 workers {fmt(r2)}")
+                print(f"    {eng:<4} efficiency {m1 / (2 * m2):4.0%} (medians), overhead/task "
+                      f"{(m1 - ts) / tasks * 1e3:7.1f} ms (1 w) {(m2 - ts / 2) / tasks * 1e3:7.1f} ms (2 w)")
+            d, q = results[("dask", batch, 2)], results[("pool", batch, 2)]
+            print(f"    dask / pool time, 2 workers: x{spread(d)[1] / spread(q)[1]:.2f} of medians "
+                  f"(x{spread(d)[0] / spread(q)[2]:.2f} to x{spread(d)[2] / spread(q)[0]:.2f} over the rounds)")
         print("\n(each Dask figure includes planning through bicopter-sim and the summary; the pool's includes "
-              "process start-up; the machine is shared, so figures vary run to run)")
+              "process start-up; a ratio inside its range over the rounds is not a difference)")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
