@@ -111,6 +111,15 @@ pub enum Note {
         /// Altitude estimate at the start of the descent (m).
         z: f64,
     },
+    /// Position control with optical flow: the pilot asked to arm while the module's frames
+    /// arrive at a rate off `[position] flow_rate_hz` by more than
+    /// [`FLOW_RATE_TOLERANCE`]; the flow's velocity would be scaled by their ratio.
+    FlowRateMismatch {
+        /// The rate the frames arrive at (Hz, over the last window).
+        measured_hz: f64,
+        /// `[position] flow_rate_hz`.
+        configured_hz: f64,
+    },
     /// Position control: landed, motors stopped (after the mission's landing, or after the
     /// failsafe's descent).
     Landed {
@@ -130,6 +139,11 @@ impl std::fmt::Display for Note {
             Note::CalibrationRefused(r) => write!(f, "calibration refused: {r}; recalibrating"),
             Note::ArmRefused(r) => write!(f, "ARMING REFUSED: {r}; switch off and on again once ready"),
             Note::ArmRefusedUnhealthy(r) => write!(f, "ARMING REFUSED: {r}; switch off and on again"),
+            Note::FlowRateMismatch { measured_hz, configured_hz } => write!(
+                f,
+                "ARMING REFUSED: the flow module's frames arrive at {measured_hz:.1} Hz but [position] flow_rate_hz = {configured_hz} (the flow velocity would be off by x{:.2}); set flow_rate_hz to the module's rate, then switch off and on again",
+                configured_hz / measured_hz
+            ),
             Note::PositionLost { fix_age, z } => match fix_age {
                 Some(a) => write!(f, "POSITION FAILSAFE: no position fix for {a:.2} s; level descent from z = {z:.2} m"),
                 None => write!(f, "POSITION FAILSAFE: no position fix; level descent from z = {z:.2} m"),
@@ -239,9 +253,32 @@ struct PositionControl {
     /// When the flow module's link last delivered a frame (its health on the ground, where
     /// the flow itself may be below its range).
     last_frame: Option<f64>,
+    /// The optical-flow frame rate: the current window (first frame's time, frames) and the
+    /// rate of the last complete one (Hz).
+    flow_window: Option<(f64, u32)>,
+    flow_rate: Option<f64>,
     counters: PositionCounters,
     /// The reference's acceleration for the attitude estimator (E7), set by each step.
     linear_acc: Option<Vec3>,
+}
+
+/// The window over which the optical-flow frame rate is counted (s).
+pub const FLOW_RATE_WINDOW_S: f64 = 5.0;
+/// Arming is refused while the measured flow frame rate is off `[position] flow_rate_hz` by
+/// more than this fraction: the flow's body rates are its counts divided by that interval
+/// (`msp::flow_rates_body`), so the velocity would be off by the same ratio.
+pub const FLOW_RATE_TOLERANCE: f64 = 0.2;
+
+impl PositionControl {
+    /// The flow module's frame rate at `t` (Hz): the last complete window's, else the current
+    /// window's once it spans 1 s.
+    fn flow_rate_hz(&self, t: f64) -> Option<f64> {
+        self.flow_rate.or_else(|| {
+            self.flow_window
+                .filter(|(t0, _)| t - t0 >= 1.0)
+                .map(|(t0, n)| n as f64 / (t - t0))
+        })
+    }
 }
 
 /// The flight logic's state.
@@ -309,6 +346,8 @@ impl FlightCore {
             gyro_sum: Vec3::zeros(),
             gyro_n: 0,
             last_frame: None,
+            flow_window: None,
+            flow_rate: None,
             counters: PositionCounters::default(),
             linear_acc: None,
         };
@@ -352,6 +391,16 @@ impl FlightCore {
             Ok(msp::Message::OpticalFlow(of)) => {
                 pc.counters.flow_frames += 1;
                 pc.pending_flow = Some(of);
+                // the frame rate over FLOW_RATE_WINDOW_S windows, counted at the receiver
+                // (frames read in one tick share its time; over a window that is 1 frame)
+                pc.flow_window = match pc.flow_window {
+                    Some((t0, n)) if t - t0 >= FLOW_RATE_WINDOW_S => {
+                        pc.flow_rate = Some(n as f64 / (t - t0));
+                        Some((t, 1))
+                    }
+                    Some((t0, n)) if t >= t0 => Some((t0, n + 1)),
+                    _ => Some((t, 1)),
+                };
             }
             Ok(msp::Message::Rangefinder(rf)) => {
                 let Some(of) = pc.pending_flow.take() else {
@@ -568,9 +617,25 @@ impl FlightCore {
                 _ => pc.pf.fix_age(t),
             };
             position_unready = if !pc.pf.is_started() {
-                Some("no position fix yet")
+                Some(Note::ArmRefusedUnhealthy("no position fix yet"))
             } else if age.is_none_or(|a| a.is_nan() || a > pc.fs.config.timeout_s) {
-                Some("the position source is stale")
+                Some(Note::ArmRefusedUnhealthy("the position source is stale"))
+            } else if pc.source == PositionSource::Flow {
+                let configured_hz = self.cfg.position.flow_rate_hz;
+                match pc.flow_rate_hz(t) {
+                    None => Some(Note::ArmRefusedUnhealthy(
+                        "the flow module's frame rate is not measured yet (1 s of frames)",
+                    )),
+                    Some(measured_hz)
+                        if (measured_hz / configured_hz - 1.0).abs() > FLOW_RATE_TOLERANCE =>
+                    {
+                        Some(Note::FlowRateMismatch {
+                            measured_hz,
+                            configured_hz,
+                        })
+                    }
+                    Some(_) => None,
+                }
             } else {
                 None
             };
@@ -592,7 +657,7 @@ impl FlightCore {
                 } else if tilt > self.cfg.failsafe.arm_max_tilt_deg {
                     Some(Note::ArmRefusedUnhealthy("tilted beyond arm_max_tilt_deg"))
                 } else {
-                    position_unready.map(Note::ArmRefusedUnhealthy)
+                    position_unready
                 };
                 match (self.arm_request && !self.refused_request, unhealthy) {
                     (true, None) => {

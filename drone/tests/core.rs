@@ -212,8 +212,13 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
 /// failsafe's level descent (motors still on), and on the ground the motors stop (Landed).
 /// A flight core with motion capture as its position source, on a 30 s hold mission.
 fn mocap_core() -> FlightCore {
+    position_core(drone::config::PositionSource::Mocap)
+}
+
+/// A flight core with `source` as its position source, on a 30 s hold mission.
+fn position_core(source: drone::config::PositionSource) -> FlightCore {
     let mut cfg = quick();
-    cfg.position.source = drone::config::PositionSource::Mocap;
+    cfg.position.source = source;
     cfg.position.mission = Some("unused.toml".into());
     cfg.validate().unwrap();
     let mission = drone::mission::Mission::from_toml_str(
@@ -320,6 +325,85 @@ fn a_position_source_that_stops_on_the_ground_refuses_the_arm() {
     assert_eq!(tk.mode, Mode::Disarmed);
     assert!(
         matches!(tk.note, Some(Note::ArmRefusedUnhealthy(r)) if r.contains("stale")),
+        "{:?}",
+        tk.note
+    );
+}
+
+/// A flight core with the optical-flow module as its position source, on a 30 s hold.
+fn flow_core() -> FlightCore {
+    position_core(drone::config::PositionSource::Flow)
+}
+
+/// Feeds `secs` of 50 Hz ticks with flow frames (flow + range pairs) at `flow_hz`, read at
+/// the ticks as the flight loop reads them; the pilot asks to arm at the end.
+fn flow_arm_attempt(flow_hz: f64, secs: f64) -> drone::flight::Tick {
+    use drone::msp::{OpticalFlow, Rangefinder};
+    let mut c = flow_core();
+    let mut t = 0.0;
+    let mut next_frame = 0.0;
+    while t < secs {
+        while next_frame <= t {
+            let of = OpticalFlow {
+                quality: 200,
+                motion_x: 0,
+                motion_y: 0,
+            };
+            let rf = Rangefinder {
+                quality: 255,
+                distance_mm: 0,
+            };
+            c.on_flow_frame(&of.frame(), t);
+            c.on_flow_frame(&rf.frame(), t);
+            next_frame += 1.0 / flow_hz;
+        }
+        feed(&mut c, t, true, true, true);
+        t += 0.02;
+    }
+    c.request_arm(true);
+    feed(&mut c, t, true, true, true)
+}
+
+/// The flow's velocity is its counts over the configured interval (1 / flow_rate_hz): a
+/// module whose frames arrive at another rate would scale it, so arming is refused, with
+/// both rates in the message. At the configured 100 Hz it arms; before a second of frames
+/// the rate is not known and arming is refused.
+#[test]
+fn a_flow_module_off_its_configured_rate_refuses_the_arm() {
+    use drone::flight::Note;
+    let tk = flow_arm_attempt(50.0, 7.0);
+    assert_eq!(tk.mode, Mode::Disarmed);
+    match tk.note {
+        Some(
+            n @ Note::FlowRateMismatch {
+                measured_hz,
+                configured_hz,
+            },
+        ) => {
+            assert!((measured_hz - 50.0).abs() < 1.0, "{measured_hz}");
+            assert_eq!(configured_hz, 100.0);
+            assert!(n.to_string().contains("flow_rate_hz = 100"), "{n}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // 130 Hz: off by 30 % too, within the first (still open) window
+    let tk = flow_arm_attempt(130.0, 3.0);
+    assert!(
+        matches!(tk.note, Some(Note::FlowRateMismatch { .. })),
+        "{:?}",
+        tk.note
+    );
+    assert_eq!(tk.mode, Mode::Disarmed);
+    // the configured rate arms, after one complete window and within the first
+    for secs in [7.0, 2.0] {
+        let tk = flow_arm_attempt(100.0, secs);
+        assert_eq!(tk.mode, Mode::Armed, "{secs} s: {:?}", tk.note);
+    }
+    // 0.8 s of frames (calibrated at 0.5 s): the rate is not measured yet
+    let tk = flow_arm_attempt(100.0, 0.8);
+    assert_eq!(tk.mode, Mode::Disarmed);
+    assert!(
+        matches!(tk.note, Some(Note::ArmRefusedUnhealthy(r)) if r.contains("frame rate")),
         "{:?}",
         tk.note
     );
