@@ -629,6 +629,45 @@ mod tests {
 
     const G: f64 = 9.8;
 
+    /// The history a delayed fix is compared with: at a remembered time the remembered
+    /// position, between two the straight line between them, newer than the newest the
+    /// newest, older than the ring (HISTORY samples) nothing.
+    #[test]
+    fn position_at_interpolates_the_remembered_positions() {
+        let mut f = PositionFilter::new(PositionFilterConfig::default()).unwrap();
+        f.start(0.0, [1.0, -2.0], 0.01);
+        let r = Mat3::identity();
+        // 1 m/s^2 along x and -0.5 along y from rest, IMU at 100 Hz
+        let acc = Vec3::new(1.0, -0.5, G);
+        let mut seen = Vec::new();
+        let dt = 0.01;
+        for k in 1..=300 {
+            let t = k as f64 * dt;
+            assert!(f.predict(t, &r, &acc, G));
+            seen.push((t, f.xy()));
+        }
+        // exactly at remembered times
+        for &(t, xy) in &seen[seen.len() - HISTORY..] {
+            assert_eq!(f.position_at(t), Some(xy), "t {t}");
+        }
+        // between two: linear, at 30 % of the interval
+        let (t0, a) = seen[250];
+        let (t1, b) = seen[251];
+        let want = [a[0] + 0.3 * (b[0] - a[0]), a[1] + 0.3 * (b[1] - a[1])];
+        let got = f.position_at(t0 + 0.3 * (t1 - t0)).unwrap();
+        assert!((got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12);
+        assert!(
+            b[0] > a[0] && b[1] < a[1],
+            "the vehicle moves: {a:?} -> {b:?}"
+        );
+        // newer than the newest sample: the newest
+        assert_eq!(f.position_at(10.0), Some(seen.last().unwrap().1));
+        // the ring keeps the last HISTORY samples: older ones are gone
+        let oldest = seen[seen.len() - HISTORY].0;
+        assert!(f.position_at(oldest).is_some());
+        assert_eq!(f.position_at(oldest - 0.5 * dt), None);
+    }
+
     /// A vehicle accelerating along a known world path, IMU at 100 Hz with a constant
     /// world-x accelerometer error, flow at 50 Hz: the filter tracks the velocity and learns
     /// the bias.
