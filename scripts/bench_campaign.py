@@ -78,6 +78,13 @@ def spread(xs):
     return ys[0], ys[len(ys) // 2] if len(ys) % 2 else 0.5 * (ys[len(ys) // 2 - 1] + ys[len(ys) // 2]), ys[-1]
 
 
+def paired(a, b):
+    """(min, max) over the rounds of the ratio a[k] / b[k] of two measurements of one round:
+    a difference is claimed only when this range excludes 1."""
+    r = [x / y for x, y in zip(a, b)]
+    return min(r), max(r)
+
+
 def fmt(xs):
     lo, med, hi = spread(xs)
     return f"min {lo:7.2f} s, median {med:7.2f} s (max {hi:.2f}, {len(xs)} rounds)"
@@ -90,6 +97,7 @@ def main(argv=None):
     ap.add_argument("--rounds", type=int, default=3,
                     help="rounds; within a round the configurations alternate (1 to 20, default 3)")
     ap.add_argument("--skip-fmu", action="store_true", help="the native engine only")
+    ap.add_argument("--skip-native", action="store_true", help="the FMU engines only")
     ap.add_argument("--controller", default=os.path.join(ROOT, "dist", "BicopterController.fmu"))
     ap.add_argument("--plant", default=os.path.join(ROOT, "dist", "BicopterPlant.fmu"))
     args = ap.parse_args(argv)
@@ -98,52 +106,71 @@ def main(argv=None):
     tmp = tempfile.mkdtemp(prefix="bench-campaign-")
     n = args.native_runs
     try:
-        print(f"== native engine: {n} runs of the 15 s stabilisation (h_max 1 ms, 50 Hz), "
-              f"{args.rounds} rounds of 1 thread / 2 threads / 2 threads at h_max 5 ms", flush=True)
-        t1s, t2s, t5s = [], [], []
-        for k in range(args.rounds):
-            t1s.append(native(tmp, n, 1))
-            t2s.append(native(tmp, n, 2))
-            t5s.append(native(tmp, n, 2, 5e-3))
-            print(f"  round {k + 1}: {t1s[-1]:.2f} s / {t2s[-1]:.2f} s / {t5s[-1]:.2f} s", flush=True)
-        (l1, m1, h1), (l2, m2, h2), (l5, m5, h5) = spread(t1s), spread(t2s), spread(t5s)
-        print(f"  1 thread : {fmt(t1s)}  {n / m1:7.1f} runs/s (median)")
-        print(f"  2 threads: {fmt(t2s)}  {n / m2:7.1f} runs/s (median)")
-        print(f"  speed-up 1 -> 2 threads: x{m1 / m2:.2f} of medians (x{l1 / h2:.2f} to x{h1 / l2:.2f} over the "
-              f"rounds; efficiency {m1 / (2 * m2):.0%})")
-        how = "measured" if n == 10_000 else "extrapolated"
-        print(f"  10,000 runs on 2 threads: {10_000 * m2 / n:6.1f} s median, {10_000 * l2 / n:6.1f} s best "
-              f"({how}; goal <= 30 s)")
-        print(f"  2 threads, h_max = 5 ms (metrics within 5e-7 of 1 ms, docs/campaigns.md): {fmt(t5s)}, "
-              f"x{m2 / m5:.1f} faster; 10,000 runs: {10_000 * m5 / n:6.1f} s median")
+        if not args.skip_native:
+            bench_native(tmp, n, args.rounds)
         if args.skip_fmu:
             return
+        bench_fmu(tmp, args)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
-        print(f"\n== FMU loop: {args.fmu_runs} runs of a 5 s stabilisation, {args.rounds} rounds", flush=True)
-        spec = os.path.join(tmp, "fmu.toml")
-        with open(spec, "w") as f:
-            f.write(FMU_SPEC.format(runs=args.fmu_runs))
-        a = campaign.parse_args([spec, "--out", os.path.join(tmp, "plan"), "--controller", args.controller,
-                                 "--plant", args.plant, "--quiet"])
-        meta, rows = campaign.plan(a)
-        paths = {"controller": args.controller, "plant": args.plant}
-        from dask.distributed import Client, LocalCluster
 
-        results = {}
-        serial = []
-        sizes = sorted({1, max(1, args.fmu_runs // 8)})
-        for k in range(args.rounds):
-            t0 = time.perf_counter()
-            _pool_batch((rows, meta, paths))
-            serial.append(time.perf_counter() - t0)
-            for batch in sizes:
-                batches = [rows[i:i + batch] for i in range(0, len(rows), batch)]
-                for w in (1, 2):
-                    ctx = multiprocessing.get_context("spawn")
-                    t0 = time.perf_counter()
-                    with ctx.Pool(w) as pool:
-                        pool.map(_pool_batch, [(b, meta, paths) for b in batches])
-                    results.setdefault(("pool", batch, w), []).append(time.perf_counter() - t0)
+def bench_native(tmp, n, rounds):
+    """1 thread, 2 threads and 2 threads at h_max 5 ms, alternating over the rounds."""
+    print(f"== native engine: {n} runs of the 15 s stabilisation (h_max 1 ms, 50 Hz), "
+          f"{rounds} rounds of 1 thread / 2 threads / 2 threads at h_max 5 ms", flush=True)
+    t1s, t2s, t5s = [], [], []
+    configs = [(t1s, 1, 1e-3), (t2s, 2, 1e-3), (t5s, 2, 5e-3)]
+    for k in range(rounds):
+        # the order rotates from round to round, so no configuration always runs first
+        for out, threads, h in configs[k % 3:] + configs[:k % 3]:
+            out.append(native(tmp, n, threads, h))
+        print(f"  round {k + 1}: {t1s[-1]:.2f} s / {t2s[-1]:.2f} s / {t5s[-1]:.2f} s", flush=True)
+    (l1, m1, h1), (l2, m2, h2), (l5, m5, h5) = spread(t1s), spread(t2s), spread(t5s)
+    print(f"  1 thread : {fmt(t1s)}  {n / m1:7.1f} runs/s (median)")
+    print(f"  2 threads: {fmt(t2s)}  {n / m2:7.1f} runs/s (median)")
+    lo, hi = paired(t1s, t2s)
+    print(f"  speed-up 1 -> 2 threads: x{m1 / m2:.2f} of medians, x{lo:.2f} to x{hi:.2f} within a round "
+          f"(efficiency {m1 / (2 * m2):.0%})")
+    how = "measured" if n == 10_000 else "extrapolated"
+    print(f"  10,000 runs on 2 threads: {10_000 * m2 / n:6.1f} s median, {10_000 * l2 / n:6.1f} s best "
+          f"({how}; goal <= 30 s)")
+    print(f"  2 threads, h_max = 5 ms (metrics within 5e-7 of 1 ms, docs/campaigns.md): {fmt(t5s)}, "
+          f"x{m2 / m5:.1f} faster; 10,000 runs: {10_000 * m5 / n:6.1f} s median")
+
+
+def bench_fmu(tmp, args):
+    """The FMU loop serially, on a Pool and on Dask, alternating over the rounds."""
+
+    print(f"\n== FMU loop: {args.fmu_runs} runs of a 5 s stabilisation, {args.rounds} rounds", flush=True)
+    spec = os.path.join(tmp, "fmu.toml")
+    with open(spec, "w") as f:
+        f.write(FMU_SPEC.format(runs=args.fmu_runs))
+    a = campaign.parse_args([spec, "--out", os.path.join(tmp, "plan"), "--controller", args.controller,
+                             "--plant", args.plant, "--quiet"])
+    meta, rows = campaign.plan(a)
+    paths = {"controller": args.controller, "plant": args.plant}
+    from dask.distributed import Client, LocalCluster
+
+    results = {}
+    serial = []
+    sizes = sorted({1, max(1, args.fmu_runs // 8)})
+    for k in range(args.rounds):
+        t0 = time.perf_counter()
+        _pool_batch((rows, meta, paths))
+        serial.append(time.perf_counter() - t0)
+        for batch in sizes:
+            batches = [rows[i:i + batch] for i in range(0, len(rows), batch)]
+            for w in (1, 2):
+                # the pool first in even rounds, Dask first in odd ones
+                for eng in (("pool", "dask") if k % 2 == 0 else ("dask", "pool")):
+                    if eng == "pool":
+                        ctx = multiprocessing.get_context("spawn")
+                        t0 = time.perf_counter()
+                        with ctx.Pool(w) as pool:
+                            pool.map(_pool_batch, [(b, meta, paths) for b in batches])
+                        results.setdefault(("pool", batch, w), []).append(time.perf_counter() - t0)
+                        continue
                     with LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
                                       dashboard_address=None) as c, Client(c) as client:
                         client.wait_for_workers(w)
@@ -153,26 +180,25 @@ def main(argv=None):
                         t0 = time.perf_counter()
                         campaign.main(argv, client=client)
                         results.setdefault(("dask", batch, w), []).append(time.perf_counter() - t0)
-            print(f"  round {k + 1} done", flush=True)
-        ts = spread(serial)[1]
-        print(f"  serial, in process: {fmt(serial)}  {args.fmu_runs / ts:6.2f} runs/s (compute floor)")
-        for batch in sizes:
-            tasks = -(-len(rows) // batch)
-            print(f"  batch {batch} run(s)/task, {tasks} tasks:")
-            for eng in ("pool", "dask"):
-                r1, r2 = results[(eng, batch, 1)], results[(eng, batch, 2)]
-                m1, m2 = spread(r1)[1], spread(r2)[1]
-                print(f"    {eng:<4} 1 worker {fmt(r1)}")
-                print(f"    {eng:<4} 2 workers {fmt(r2)}")
-                print(f"    {eng:<4} efficiency {m1 / (2 * m2):4.0%} (medians), overhead/task "
-                      f"{(m1 - ts) / tasks * 1e3:7.1f} ms (1 w) {(m2 - ts / 2) / tasks * 1e3:7.1f} ms (2 w)")
-            d, q = results[("dask", batch, 2)], results[("pool", batch, 2)]
-            print(f"    dask / pool time, 2 workers: x{spread(d)[1] / spread(q)[1]:.2f} of medians "
-                  f"(x{spread(d)[0] / spread(q)[2]:.2f} to x{spread(d)[2] / spread(q)[0]:.2f} over the rounds)")
-        print("\n(each Dask figure includes planning through bicopter-sim and the summary; the pool's includes "
-              "process start-up; a ratio inside its range over the rounds is not a difference)")
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        print(f"  round {k + 1} done", flush=True)
+    ts = spread(serial)[1]
+    print(f"  serial, in process: {fmt(serial)}  {args.fmu_runs / ts:6.2f} runs/s (compute floor)")
+    for batch in sizes:
+        tasks = -(-len(rows) // batch)
+        print(f"  batch {batch} run(s)/task, {tasks} tasks:")
+        for eng in ("pool", "dask"):
+            r1, r2 = results[(eng, batch, 1)], results[(eng, batch, 2)]
+            m1, m2 = spread(r1)[1], spread(r2)[1]
+            print(f"    {eng:<4} 1 worker {fmt(r1)}")
+            print(f"    {eng:<4} 2 workers {fmt(r2)}")
+            print(f"    {eng:<4} efficiency {m1 / (2 * m2):4.0%} (medians), overhead/task "
+                  f"{(m1 - ts) / tasks * 1e3:7.1f} ms (1 w) {(m2 - ts / 2) / tasks * 1e3:7.1f} ms (2 w)")
+        d, q = results[("dask", batch, 2)], results[("pool", batch, 2)]
+        lo, hi = paired(d, q)
+        print(f"    dask / pool time, 2 workers: x{spread(d)[1] / spread(q)[1]:.2f} of medians, "
+              f"x{lo:.2f} to x{hi:.2f} within a round")
+    print("\n(each Dask figure includes planning through bicopter-sim and the summary; the pool's includes "
+          "process start-up; a ratio whose range within the rounds contains 1 is not a difference)")
 
 
 if __name__ == "__main__":

@@ -39,8 +39,10 @@ def run(cmd, cwd, timeout=TIMEOUT_S, stdin=None):
                            preexec_fn=limit_memory, input=stdin,
                            env={**os.environ, "RUST_BACKTRACE": "0"})
     except subprocess.TimeoutExpired as e:
-        out = (e.stdout or b"")
-        out = out.decode(errors="replace") if isinstance(out, bytes) else out
+        out = ""
+        for part in (e.stdout, e.stderr):
+            if part:
+                out += part.decode(errors="replace") if isinstance(part, bytes) else part
         return "timeout", out
     if p.returncode < 0:
         return f"killed (signal {-p.returncode})", p.stdout + p.stderr
@@ -240,6 +242,8 @@ elif case == "state":
     raw = buf.raw
     key = struct.pack("<d", 0.123456789)
     k = raw.find(key)
+    if k < 0:
+        sys.exit("xi0[3] not found in the serialised state")
     bad = raw[:k] + struct.pack("<d", float("nan")) + raw[k + 8:]
     out = C.c_void_p()
     st = d.fmi2DeSerializeFMUstate(a, bad, len(bad), C.byref(out))
@@ -251,6 +255,11 @@ elif case == "initmode":
     d.fmi2EnterInitializationMode(a)
     print(f"RESULT R[3,2] in Initialization Mode={getr(a, 'R[3,2]'):.4f} (sin 0.5 = 0.4794)")
 '''
+
+
+def returned_ok(line):
+    """Whether the probed FMI call (`name(args)=STATUS`) returned fmi2OK."""
+    return re.search(r"\)=0\b", line) is not None
 
 
 def fmu_probe(case, defect):
@@ -338,6 +347,8 @@ def probe_lowpass(b, d):
     # the settings block, in the log's comment or its sidecar
     for name in os.listdir(d):
         path = os.path.join(d, name)
+        if not os.path.isfile(path):
+            continue
         with open(path) as f:
             text = f.read()
         with open(path, "w") as f:
@@ -351,8 +362,8 @@ def probe_lowpass(b, d):
 
 PROBES = [
     ("1 unbounded", "`gimbal_rig report` on a one-sample log at t = 3008 s (4 GiB limit)", probe_report_late_t),
-    ("1 unbounded", "plant `fmi2DoStep` of 1e6 s", fmu_probe("bigstep", lambda s: "=0" in s)),
-    ("1 unbounded", "plant `h_max = 1e-300`, one 20 ms step", fmu_probe("hmax", lambda s: "=0" in s)),
+    ("1 unbounded", "plant `fmi2DoStep` of 1e6 s", fmu_probe("bigstep", returned_ok)),
+    ("1 unbounded", "plant `h_max = 1e-300`, one 20 ms step", fmu_probe("hmax", returned_ok)),
     ("1 unbounded", "`so3::project`, one entry 1e18", so3_project),
     ("1 unbounded", "`bicopter-sim --duration 1e300`", probe_sim_duration),
     ("1 unbounded", "`bicopter-sim --rate 1e9`", probe_sim_rate),
@@ -373,7 +384,7 @@ PROBES = [
     ("5 exit 0 with garbage", "`bicopter-sil`, flight program exits 5 after the run", probe_sil_killed),
     ("7 FMU", "stale handle after free + instantiate",
      fmu_probe("stale", lambda s: "doStep(freed)=0" in s)),
-    ("7 FMU", "deserialised state with a NaN value (`xi0[3]`)", fmu_probe("state", lambda s: "=0" in s)),
+    ("7 FMU", "deserialised state with a NaN value (`xi0[3]`)", fmu_probe("state", returned_ok)),
     ("7 FMU", "plant outputs in Initialization Mode, `phi0 = 0.5`",
      fmu_probe("initmode", lambda s: "=-0.4794" not in s and "=0.4794" not in s)),
 ]
@@ -406,7 +417,7 @@ def main():
                 shutil.rmtree(d, ignore_errors=True)
             mark = {True: "defect", False: "ok", None: "n/a"}[defect]
             cells.append(f"{mark}: {text}".replace("|", "/"))
-            if label == "new" and defect:
+            if label == "new" and defect is not False:
                 failures += 1
         print(f"| {cls} | {what} | {cells[0]} | {cells[1]} |", flush=True)
     sys.exit(1 if failures else 0)

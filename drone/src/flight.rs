@@ -253,9 +253,9 @@ struct PositionControl {
     /// When the flow module's link last delivered a frame (its health on the ground, where
     /// the flow itself may be below its range).
     last_frame: Option<f64>,
-    /// The optical-flow frame rate: the current window (first frame's time, frames) and the
-    /// rate of the last complete one (Hz).
-    flow_window: Option<(f64, u32)>,
+    /// The optical-flow frame rate: the current window and the rate of the last complete one
+    /// (Hz).
+    flow_window: Option<FlowWindow>,
     flow_rate: Option<f64>,
     counters: PositionCounters,
     /// The reference's acceleration for the attitude estimator (E7), set by each step.
@@ -269,14 +269,31 @@ pub const FLOW_RATE_WINDOW_S: f64 = 5.0;
 /// (`msp::flow_rates_body`), so the velocity would be off by the same ratio.
 pub const FLOW_RATE_TOLERANCE: f64 = 0.2;
 
+/// Optical-flow frames counted at the receiver: the first and last frame's times and the
+/// frames from the first to the last, both included.
+#[derive(Clone, Copy, Debug)]
+struct FlowWindow {
+    first: f64,
+    last: f64,
+    frames: u32,
+}
+
+impl FlowWindow {
+    /// Frames per second between the first and the last frame.
+    fn rate(&self) -> Option<f64> {
+        (self.frames >= 2 && self.last > self.first)
+            .then(|| (self.frames - 1) as f64 / (self.last - self.first))
+    }
+}
+
 impl PositionControl {
-    /// The flow module's frame rate at `t` (Hz): the last complete window's, else the current
-    /// window's once it spans 1 s.
-    fn flow_rate_hz(&self, t: f64) -> Option<f64> {
+    /// The flow module's frame rate (Hz): the last complete window's, else the current
+    /// window's once it spans 1 s and 10 frames.
+    fn flow_rate_hz(&self) -> Option<f64> {
         self.flow_rate.or_else(|| {
             self.flow_window
-                .filter(|(t0, _)| t - t0 >= 1.0)
-                .map(|(t0, n)| n as f64 / (t - t0))
+                .filter(|w| w.last - w.first >= 1.0 && w.frames >= 10)
+                .and_then(|w| w.rate())
         })
     }
 }
@@ -393,14 +410,29 @@ impl FlightCore {
                 pc.pending_flow = Some(of);
                 // the frame rate over FLOW_RATE_WINDOW_S windows, counted at the receiver
                 // (frames read in one tick share its time; over a window that is 1 frame)
-                pc.flow_window = match pc.flow_window {
-                    Some((t0, n)) if t - t0 >= FLOW_RATE_WINDOW_S => {
-                        pc.flow_rate = Some(n as f64 / (t - t0));
-                        Some((t, 1))
-                    }
-                    Some((t0, n)) if t >= t0 => Some((t0, n + 1)),
-                    _ => Some((t, 1)),
+                let gap = pc.fs.config.timeout_s;
+                let fresh = FlowWindow {
+                    first: t,
+                    last: t,
+                    frames: 1,
                 };
+                pc.flow_window = Some(match pc.flow_window {
+                    Some(w) if t >= w.last && t - w.last <= gap => {
+                        if t - w.first >= FLOW_RATE_WINDOW_S {
+                            pc.flow_rate = w.rate().or(pc.flow_rate);
+                            fresh
+                        } else {
+                            FlowWindow {
+                                last: t,
+                                frames: w.frames.saturating_add(1),
+                                ..w
+                            }
+                        }
+                    }
+                    // the first frame, a gap longer than the source timeout (a window across it
+                    // would count the gap) or time going backwards: a new window
+                    _ => fresh,
+                });
             }
             Ok(msp::Message::Rangefinder(rf)) => {
                 let Some(of) = pc.pending_flow.take() else {
@@ -622,7 +654,7 @@ impl FlightCore {
                 Some(Note::ArmRefusedUnhealthy("the position source is stale"))
             } else if pc.source == PositionSource::Flow {
                 let configured_hz = self.cfg.position.flow_rate_hz;
-                match pc.flow_rate_hz(t) {
+                match pc.flow_rate_hz() {
                     None => Some(Note::ArmRefusedUnhealthy(
                         "the flow module's frame rate is not measured yet (1 s of frames)",
                     )),

@@ -75,6 +75,21 @@ pub struct TruthRow {
 
 type TruthWriter = csv::Writer<std::io::BufWriter<std::fs::File>>;
 
+/// The columns of `truth.csv`, in order: [`TruthRow`]'s fields.
+pub fn truth_header() -> Vec<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    // serialising a flat struct of numbers to memory cannot fail
+    w.serialize(TruthRow::default())
+        .expect("in-memory CSV header");
+    let bytes = w.into_inner().expect("in-memory CSV header");
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    r.headers()
+        .expect("in-memory CSV header")
+        .iter()
+        .map(String::from)
+        .collect()
+}
+
 /// The position source the SIL emulates (issue 10).
 #[derive(Clone, Debug)]
 pub struct SilPosition {
@@ -267,11 +282,17 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         },
     };
     let truth_path = r.out.join("truth.csv");
-    // streamed in place (flushed on every exit) so a stopped run keeps every row so far
-    let mut truth = csv::Writer::from_writer(std::io::BufWriter::new(
-        std::fs::File::create(&truth_path)
-            .with_context(|| format!("cannot create {}", truth_path.display()))?,
-    ));
+    // streamed in place (flushed on every exit) so a stopped run keeps every row so far; the
+    // header first, so a run that fails before its first row still leaves one
+    let mut truth =
+        csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(std::io::BufWriter::new(
+                std::fs::File::create(&truth_path)
+                    .with_context(|| format!("cannot create {}", truth_path.display()))?,
+            ));
+    truth.write_record(truth_header())?;
+    truth.flush()?;
     let (mut imu_m, _imu_s, imu_path) = pty()?;
     let (mut lidar_m, _lidar_s, lidar_path) = pty()?;
     let (mut board_m, _board_s, board_path) = pty()?;

@@ -338,6 +338,15 @@ fn flow_core() -> FlightCore {
 /// Feeds `secs` of 50 Hz ticks with flow frames (flow + range pairs) at `flow_hz`, read at
 /// the ticks as the flight loop reads them; the pilot asks to arm at the end.
 fn flow_arm_attempt(flow_hz: f64, secs: f64) -> drone::flight::Tick {
+    flow_arm_attempt_with_gap(flow_hz, secs, None)
+}
+
+/// As [`flow_arm_attempt`], with no frames during `gap` (from, to).
+fn flow_arm_attempt_with_gap(
+    flow_hz: f64,
+    secs: f64,
+    gap: Option<(f64, f64)>,
+) -> drone::flight::Tick {
     use drone::msp::{OpticalFlow, Rangefinder};
     let mut c = flow_core();
     let mut t = 0.0;
@@ -353,8 +362,10 @@ fn flow_arm_attempt(flow_hz: f64, secs: f64) -> drone::flight::Tick {
                 quality: 255,
                 distance_mm: 0,
             };
-            c.on_flow_frame(&of.frame(), t);
-            c.on_flow_frame(&rf.frame(), t);
+            if !gap.is_some_and(|(a, b)| next_frame >= a && next_frame < b) {
+                c.on_flow_frame(&of.frame(), t);
+                c.on_flow_frame(&rf.frame(), t);
+            }
             next_frame += 1.0 / flow_hz;
         }
         feed(&mut c, t, true, true, true);
@@ -399,6 +410,10 @@ fn a_flow_module_off_its_configured_rate_refuses_the_arm() {
         let tk = flow_arm_attempt(100.0, secs);
         assert_eq!(tk.mode, Mode::Armed, "{secs} s: {:?}", tk.note);
     }
+    // a link gap (3.5 s, longer than the source timeout) inside a window does not count as
+    // time between frames: the window restarts after it, and 100 Hz still arms
+    let tk = flow_arm_attempt_with_gap(100.0, 10.5, Some((5.5, 9.0)));
+    assert_eq!(tk.mode, Mode::Armed, "{:?}", tk.note);
     // 0.8 s of frames (calibrated at 0.5 s): the rate is not measured yet
     let tk = flow_arm_attempt(100.0, 0.8);
     assert_eq!(tk.mode, Mode::Disarmed);

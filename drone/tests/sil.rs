@@ -209,7 +209,18 @@ fn the_sil_fails_when_the_flight_program_fails_or_is_killed() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{name}: {err}");
         assert!(err.contains(says), "{name}: {err}");
-        // the truth logged so far is kept
-        assert!(dir.path().join(name).join("truth.csv").exists());
+        // the truth logged so far is kept: its header, and for the late failure every row
+        let mut r = csv::Reader::from_path(dir.path().join(name).join("truth.csv")).unwrap();
+        let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        assert_eq!(header, drone::sil::truth_header());
+        // the columns and their order, as plot_sil.py and earlier logs have them
+        assert_eq!(
+            header.join(","),
+            "t,x,y,z,v_z,phi,theta,psi,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,armed,bias_x,bias_y,bias_z"
+        );
+        let rows: Vec<drone::sil::TruthRow> = r.deserialize().collect::<Result<_, _>>().unwrap();
+        if name == "late" {
+            assert!(rows.len() >= 100, "{} rows", rows.len());
+        }
     }
 }

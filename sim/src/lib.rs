@@ -433,13 +433,13 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
     params.validate().context("invalid parameters")?;
     if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
         bail!(
-            "duration must be finite and positive, got {}",
+            "duration must be finite and positive, got {:?}",
             scenario.duration
         );
     }
     if !(scenario.h_max.is_finite() && (1e-6..=0.1).contains(&scenario.h_max)) {
         bail!(
-            "h_max must be finite and in [1e-6, 0.1] s, got {}",
+            "h_max must be finite and in [1e-6, 0.1] s, got {:?}",
             scenario.h_max
         );
     }

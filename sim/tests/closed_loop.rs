@@ -195,6 +195,77 @@ fn run_log_round_trips_through_its_serde_structs_by_column_name() {
     s.duration = 4.0;
     let (_, samples) = collect(&s);
     sim::run_to_csv(&Params::PAPER, &s, &path, |_| {}).unwrap();
+    // the column order of the earlier logs (the Python scripts read by name, other tools may not)
+    let mut want_header = vec!["t", "x", "y", "z", "v_x", "v_y", "v_z"];
+    let r_cols: Vec<String> = (1..=3)
+        .flat_map(|i| (1..=3).map(move |j| format!("R[{i},{j}]")))
+        .collect();
+    want_header.extend(r_cols.iter().map(String::as_str));
+    want_header.extend([
+        "Omega[1]",
+        "Omega[2]",
+        "Omega[3]",
+        "phi",
+        "theta",
+        "psi",
+        "phi_d",
+        "theta_d",
+        "psi_d",
+        "z_d",
+        "e_R[1]",
+        "e_R[2]",
+        "e_R[3]",
+        "e_Omega[1]",
+        "e_Omega[2]",
+        "e_Omega[3]",
+        "Psi",
+        "att_err",
+        "tau[1]",
+        "tau[2]",
+        "tau[3]",
+        "F_z",
+        "f_l",
+        "f_r",
+        "beta_l",
+        "beta_r",
+        "P_l",
+        "P_r",
+        "saturated",
+        "faults",
+        "phi_hat",
+        "theta_hat",
+        "psi_hat",
+        "z_hat",
+        "v_z_hat",
+        "b_hat[1]",
+        "b_hat[2]",
+        "b_hat[3]",
+        "gyro_bias[1]",
+        "gyro_bias[2]",
+        "gyro_bias[3]",
+        "x_d",
+        "y_d",
+        "e_x[1]",
+        "e_x[2]",
+        "e_x[3]",
+        "int_e_x[1]",
+        "int_e_x[2]",
+        "int_e_x[3]",
+        "force_limit",
+        "x_hat",
+        "y_hat",
+        "v_x_hat",
+        "v_y_hat",
+        "failsafe",
+    ]);
+    let header: Vec<String> = csv::Reader::from_path(&path)
+        .unwrap()
+        .headers()
+        .unwrap()
+        .iter()
+        .map(String::from)
+        .collect();
+    assert_eq!(header, want_header);
     let rows = sim::log::read_log(&path).unwrap();
     let want: Vec<sim::log::Record> = samples.iter().map(sim::log::Record::from_sample).collect();
     assert_eq!(rows.len(), want.len());
@@ -237,5 +308,8 @@ fn run_log_round_trips_through_its_serde_structs_by_column_name() {
         .replacen("att_err", "att_error", 1);
     std::fs::write(&cut, body).unwrap();
     let e = format!("{:#}", sim::log::read_log(&cut).unwrap_err());
-    assert!(e.contains("att_err") && e.contains("cut.csv:2"), "{e}");
+    assert!(
+        e.contains("missing field `att_err`") && e.contains("cut.csv:2"),
+        "{e}"
+    );
 }

@@ -497,7 +497,7 @@ impl BicopterController {
         };
         g.validate(p).map_err(|e| {
             format!(
-                "parameter `{}` = {} is invalid: it {}",
+                "parameter `{}` = {:?} is invalid: it {}",
                 gain_name(e.field),
                 e.value,
                 e.requirement
@@ -529,7 +529,7 @@ impl BicopterController {
                 f => f,
             };
             format!(
-                "parameter `{name}` = {} is invalid: it {}",
+                "parameter `{name}` = {:?} is invalid: it {}",
                 e.value, e.requirement
             )
         })?;
