@@ -78,16 +78,11 @@ type TruthWriter = csv::Writer<std::io::BufWriter<std::fs::File>>;
 /// The columns of `truth.csv`, in order: [`TruthRow`]'s fields.
 pub fn truth_header() -> Vec<String> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    // serialising a flat struct of numbers to memory cannot fail
-    w.serialize(TruthRow::default())
-        .expect("in-memory CSV header");
-    let bytes = w.into_inner().expect("in-memory CSV header");
-    let mut r = csv::Reader::from_reader(bytes.as_slice());
-    r.headers()
-        .expect("in-memory CSV header")
-        .iter()
-        .map(String::from)
-        .collect()
+    // serialising a flat struct of numbers to memory cannot fail; the names need no quoting
+    w.serialize(TruthRow::default()).expect("in-memory CSV");
+    let text = String::from_utf8(w.into_inner().expect("in-memory CSV")).unwrap_or_default();
+    let first = text.lines().next().unwrap_or_default();
+    first.split(',').map(String::from).collect()
 }
 
 /// The position source the SIL emulates (issue 10).
