@@ -656,7 +656,7 @@ impl FlightCore {
                 let configured_hz = self.cfg.position.flow_rate_hz;
                 match pc.flow_rate_hz() {
                     None => Some(Note::ArmRefusedUnhealthy(
-                        "the flow module's frame rate is not measured yet (1 s of frames)",
+                        "the flow module's frame rate is not measured yet (it needs 1 s and 10 frames)",
                     )),
                     Some(measured_hz)
                         if (measured_hz / configured_hz - 1.0).abs() > FLOW_RATE_TOLERANCE =>
