@@ -131,14 +131,28 @@ class _Instance:
             self.fmu.freeInstance()
 
 
+def _connected(plant, ctrl):
+    """The Real signals the two FMUs exchange, connected by name: (plant -> controller,
+    controller -> plant)."""
+    p_out, c_in = plant.names("output"), ctrl.names("input")
+    c_out, p_in = ctrl.names("output"), plant.names("input")
+    return [x for x in c_in if x in p_out], [x for x in p_in if x in c_out]
+
+
+def _vehicle_settings(meta, p):
+    """The plant's vehicle, initial state and h_max of one plan row."""
+    return {"m": p["m"], "J[1]": p["J[1]"], "J[2]": p["J[2]"], "J[3]": p["J[3]"], "l_m": p["l_m"], "l_p": p["l_p"],
+            "phi0": math.radians(p["initial_euler_deg[1]"]), "theta0": math.radians(p["initial_euler_deg[2]"]),
+            "psi0": math.radians(p["initial_euler_deg[3]"]),
+            "Omega0[1]": p["Omega0[1]"], "Omega0[2]": p["Omega0[2]"], "Omega0[3]": p["Omega0[3]"],
+            "h_max": meta["h_max"]}
+
+
 def fmu_settings(meta, p):
     """Plant and controller start values of one plan row (a dict column -> float)."""
-    plant = {"m": p["m"], "J[1]": p["J[1]"], "J[2]": p["J[2]"], "J[3]": p["J[3]"], "l_m": p["l_m"], "l_p": p["l_p"],
-             "phi0": math.radians(p["initial_euler_deg[1]"]), "theta0": math.radians(p["initial_euler_deg[2]"]),
-             "psi0": math.radians(p["initial_euler_deg[3]"]),
-             "Omega0[1]": p["Omega0[1]"], "Omega0[2]": p["Omega0[2]"], "Omega0[3]": p["Omega0[3]"],
-             "servo_rate_max": math.radians(p["servo_rate_deg"]), "servo_tau": p["servo_tau"],
-             "motor_tau": p["motor_tau"], "h_max": meta["h_max"]}
+    plant = _vehicle_settings(meta, p)
+    plant.update({"servo_rate_max": math.radians(p["servo_rate_deg"]), "servo_tau": p["servo_tau"],
+                  "motor_tau": p["motor_tau"]})
     ctrl = dict(SCENARIOS[meta["scenario"]]["controller"])
     if meta["controller_model"] == "matched":
         model = {k: p[k] for k in ["m", "J[1]", "J[2]", "J[3]", "l_m", "l_p"]}
@@ -152,8 +166,53 @@ def fmu_settings(meta, p):
     return plant, ctrl
 
 
+MASK64 = (1 << 64) - 1
+
+
+def run_seed(seed, d):
+    """`sim::campaign::run_seed` (docs/campaigns.md): the seed of draw `d`."""
+    def mix(x):
+        x = (x + 0x9E3779B97F4A7C15) & MASK64
+        x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & MASK64
+        x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & MASK64
+        return x ^ (x >> 31)
+    return mix(seed) ^ mix(((d + 1) * 0xD1B54A32D192ED03) & MASK64)
+
+
+def _i32(x):
+    """The 32-bit word `x` as an FMI Integer (two's complement)."""
+    return x - (1 << 32) if x >= 1 << 31 else x
+
+
+def realistic_settings(meta, p):
+    """Plant and controller start values of one plan row of a realistic campaign: the plant
+    in profile 1 (the unit drawn from its 64-bit seed, with the row's sensor errors), the
+    controller in estimator mode on the arrivals, its reference clock from readiness."""
+    rl = meta["realistic"]
+    seed = run_seed(rl["unit_seed_base"], int(p["draw"]))
+    plant = _vehicle_settings(meta, p)
+    plant.update({"profile": 1, "seed": _i32(seed & 0xFFFFFFFF), "seed_hi": _i32(seed >> 32),
+                  "realistic.gyro_sigma": p["gyro_sigma"], "realistic.gyro_turn_on_dps": p["gyro_turn_on_dps"],
+                  "realistic.acc_sigma": p["acc_sigma"], "realistic.acc_offset_mg": p["acc_offset_mg"],
+                  "realistic.imu_latency_s": p["imu_latency_s"], "realistic.drag[1]": p["drag"],
+                  "realistic.drag[2]": p["drag"]})
+    ctrl = dict(SCENARIOS[meta["scenario"]]["controller"])
+    ctrl.update({k: p[k] for k in ["m", "J[1]", "J[2]", "J[3]", "l_m", "l_p"]})  # matched (checked natively)
+    for k in ["c_t", "c_d", "k_R[1]", "k_R[2]", "k_R[3]", "k_Omega[1]", "k_Omega[2]", "k_Omega[3]", "k_z", "k_v",
+              "k_p", "k_b"]:
+        ctrl[k] = p[k]
+    ctrl.update(rl["estimator"])
+    ctrl.update({"use_estimator": True, "sensor_times": True, "reference_at_ready": True})
+    return plant, ctrl
+
+
+FAULT_ESTIMATOR_NOT_READY = 4
+
+
 def simulate(meta, p, ctrl_data, plant_data):
     """One closed-loop run of the two FMUs; returns the metrics dict (docs/campaigns.md)."""
+    if meta.get("profile", "paper") == "realistic":
+        return simulate_realistic(meta, p, ctrl_data, plant_data)
     period, duration = meta["control_period"], meta["duration"]
     steps = int(round(duration / period))
     sc = SCENARIOS[meta["scenario"]]
@@ -162,10 +221,7 @@ def simulate(meta, p, ctrl_data, plant_data):
     ctrl, plant = _Instance(ctrl_data, "controller"), None
     try:
         plant = _Instance(plant_data, "plant")
-        p_out, c_in = plant.names("output"), ctrl.names("input")
-        c_out, p_in = ctrl.names("output"), plant.names("input")
-        to_ctrl = [x for x in c_in if x in p_out]
-        to_plant = [x for x in p_in if x in c_out]
+        to_ctrl, to_plant = _connected(plant, ctrl)
         plant.start(duration, plant_set)
         ctrl.start(duration, ctrl_set)
         ctrl.set(sc["inputs"])
@@ -174,12 +230,7 @@ def simulate(meta, p, ctrl_data, plant_data):
         iz = to_ctrl.index("z")
         vr_log = ctrl.vr(["e_R[1]", "e_R[2]", "e_R[3]", "Psi", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"])
         vr_int = ctrl.vr(["saturation_bits", "faults"])
-        n = 0
-        sum_sq = 0.0
-        last_above = None
-        m = dict(max_att_err=0.0, final_att_err=0.0, final_alt_err=0.0, max_alt_err=0.0, max_thrust=0.0,
-                 max_tilt=0.0, energy=0.0)
-        saturated = faults = 0
+        acc = _Metrics(z_d)
         for k in range(steps + 1):
             t = k * period
             y = plant.fmu.getReal(vr_p_out)
@@ -189,37 +240,133 @@ def simulate(meta, p, ctrl_data, plant_data):
             u = ctrl.fmu.getReal(vr_c_out)
             c = ctrl.fmu.getReal(vr_log)
             sat, flt = ctrl.fmu.getInteger(vr_int)
-            # |log(R_d^T R)| from |e_R| = 2 sin(angle) and Psi = 1 - cos(angle)... as closed_loop.py
-            e = math.atan2(math.sqrt(c[0] ** 2 + c[1] ** 2 + c[2] ** 2) / 2.0, 1.0 - c[3] / 2.0)
-            alt = abs(y[iz] - z_d)
-            sum_sq += e * e
-            if e >= 1e-3:
-                last_above = n
-            n += 1
-            m["max_att_err"] = max(m["max_att_err"], e)
-            m["final_att_err"] = e
-            m["final_alt_err"] = alt
-            m["max_alt_err"] = max(m["max_alt_err"], alt)
-            m["max_thrust"] = max(m["max_thrust"], c[4], c[5])
-            m["max_tilt"] = max(m["max_tilt"], abs(c[6]), abs(c[7]))
-            saturated += sat != 0
-            faults += flt != 0
+            acc.add(t, y[iz], c, sat, flt, period, hold=k < steps)
             if k == steps:
                 break
-            m["energy"] += (c[8] + c[9]) * period
             plant.fmu.setReal(vr_p_in, u)
             ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=period)
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=period)
-        m["rms_att_err"] = math.sqrt(sum_sq / max(n, 1))
-        m["saturated_fraction"] = saturated / max(n, 1)
-        m["fault_fraction"] = faults / max(n, 1)
-        if last_above is None:
+        return acc.finish()
+    finally:
+        ctrl.close()
+        if plant is not None:
+            plant.close()
+
+
+class _Metrics:
+    """The metrics of docs/campaigns.md over the control instants, accumulated in the native
+    engine's order (`MetricAcc`)."""
+
+    def __init__(self, z_d):
+        self.z_d, self.n, self.sum_sq, self.last_above, self.times = z_d, 0, 0.0, None, []
+        self.saturated = self.faults = 0
+        self.m = dict(max_att_err=0.0, final_att_err=0.0, final_alt_err=0.0, max_alt_err=0.0, max_thrust=0.0,
+                      max_tilt=0.0, energy=0.0)
+
+    def add(self, t, z, c, sat, flt, period, hold=True):
+        """One instant at time `t`: altitude `z`, the controller's logged outputs `c`
+        (e_R, Psi, f_l, f_r, beta_l, beta_r, P_l, P_r) and integer flags; its power counts
+        over the interval that follows when `hold`."""
+        m = self.m
+        # |log(R_d^T R)| from |e_R| = 2 sin(angle) and Psi = 1 - cos(angle), as closed_loop.py
+        e = math.atan2(math.sqrt(c[0] ** 2 + c[1] ** 2 + c[2] ** 2) / 2.0, 1.0 - c[3] / 2.0)
+        alt = abs(z - self.z_d)
+        self.sum_sq += e * e
+        if e >= 1e-3:
+            self.last_above = self.n
+        self.times.append(t)
+        self.n += 1
+        m["max_att_err"] = max(m["max_att_err"], e)
+        m["final_att_err"] = e
+        m["final_alt_err"] = alt
+        m["max_alt_err"] = max(m["max_alt_err"], alt)
+        m["max_thrust"] = max(m["max_thrust"], c[4], c[5])
+        m["max_tilt"] = max(m["max_tilt"], abs(c[6]), abs(c[7]))
+        self.saturated += sat != 0
+        self.faults += flt != 0
+        if hold:
+            m["energy"] += (c[8] + c[9]) * period
+
+    def finish(self):
+        m, n = self.m, max(self.n, 1)
+        m["rms_att_err"] = math.sqrt(self.sum_sq / n)
+        m["saturated_fraction"] = self.saturated / n
+        m["fault_fraction"] = self.faults / n
+        if self.last_above is None:
             m["settle_time"] = 0.0
-        elif last_above + 1 < n:
-            m["settle_time"] = (last_above + 1) * period
+        elif self.last_above + 1 < self.n:
+            m["settle_time"] = self.times[self.last_above + 1]
         else:
             m["settle_time"] = INF
         return m
+
+
+def simulate_realistic(meta, p, ctrl_data, plant_data):
+    """One realistic run (bicopter-sim's realistic loop, docs/campaigns.md) through the two
+    FMUs: stepped at the IMU period, the vehicle on the ground with the motors off until the
+    estimator is ready, then `duration` s of flight, the metrics over the flight's control
+    instants with its time counted from readiness."""
+    rl = meta["realistic"]
+    period, duration = meta["control_period"], meta["duration"]
+    n_imu = rl["imu_samples_per_tick"]
+    dt = period / n_imu
+    z_d = SCENARIOS[meta["scenario"]]["inputs"]["z_d"]
+    plant_set, ctrl_set = realistic_settings(meta, p)
+    stop = rl["ground_limit"] + duration + 1.0
+    ctrl, plant = _Instance(ctrl_data, "controller"), None
+    try:
+        plant = _Instance(plant_data, "plant")
+        to_ctrl, to_plant = _connected(plant, ctrl)
+        for need in ("imu_time", "lidar_time"):
+            if need not in to_ctrl:
+                raise RuntimeError(f"the FMUs do not connect `{need}`: rebuild them (scripts/build_fmus.sh)")
+        plant.start(stop, plant_set)
+        ctrl.start(stop, ctrl_set)
+        ctrl.set(SCENARIOS[meta["scenario"]]["inputs"])
+        vr_p_out, vr_c_in = plant.vr(to_ctrl), ctrl.vr(to_ctrl)
+        vr_c_out, vr_p_in = ctrl.vr(to_plant), plant.vr(to_plant)
+        iz = to_ctrl.index("z")
+        vr_count = plant.vr(["imu_count"])
+        vr_log = ctrl.vr(["e_R[1]", "e_R[2]", "e_R[3]", "Psi", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"])
+        vr_int = ctrl.vr(["saturation_bits", "faults", "prearm"])
+        acc = _Metrics(z_d)
+        t_ready = None
+        last_power = 0.0
+        k = 0
+        t = 0.0  # advances by the steps, as the FMUs' own time does (the native loop's clock)
+        while True:
+            for i in range(n_imu):
+                tick = k * period  # the control instants
+                y = plant.fmu.getReal(vr_p_out)
+                if not all(math.isfinite(v) for v in y):
+                    raise RuntimeError(f"plant state became non-finite at t = {t} s")
+                (count,) = plant.fmu.getInteger(vr_count)
+                if count > 1:
+                    raise RuntimeError(f"{count} IMU samples arrived at once at t = {t} s (imu_latency_s = "
+                                       f"{p['imu_latency_s']} s plus the jitter crosses a {dt} s step): the FMU "
+                                       "interface carries one per step; use the native engine")
+                ctrl.fmu.setReal(vr_c_in, y)
+                u = ctrl.fmu.getReal(vr_c_out)
+                if i == 0:
+                    c = ctrl.fmu.getReal(vr_log)
+                    sat, flt, prearm = ctrl.fmu.getInteger(vr_int)
+                    if t_ready is None and not flt & FAULT_ESTIMATOR_NOT_READY:
+                        t_ready = tick
+                    if t_ready is None and tick > rl["ground_limit"]:
+                        raise RuntimeError(f"the estimator did not become ready on the ground within "
+                                           f"{rl['ground_limit']} s (prearm code {prearm})")
+                    if t_ready is not None:
+                        acc.add(tick - t_ready, y[iz], c, sat, flt, period)
+                        last_power = (c[8] + c[9]) * period
+                        if tick - t_ready >= duration - 1e-9:
+                            # the last instant's power is not held over an interval
+                            acc.m["energy"] -= last_power
+                            return acc.finish()
+                plant.fmu.setReal(vr_p_in, u)
+                ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
+                plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
+                t += dt
+            k += 1
     finally:
         ctrl.close()
         if plant is not None:
@@ -262,6 +409,7 @@ def run_batch(rows, meta, fmus):
     out = []
     for r in rows:
         p = {h: float(v) for h, v in zip(header[3:], r[3:])}
+        p["draw"] = int(r[2])
         try:
             m, err = simulate(meta, p, fmus["controller"], fmus["plant"]), ""
         except Exception as e:  # noqa: BLE001 - an FMU error fails its run, not the campaign
@@ -319,9 +467,6 @@ def plan(args):
         rd = csv.reader(f)
         meta["plan_header"] = next(rd)
         rows = list(rd)
-    if meta.get("profile", "paper") != "paper":
-        raise SystemExit(f"profile = \"{meta['profile']}\": the FMU loop runs the paper profile only; "
-                         "use the native engine")
     if meta["direct_wrench"] or meta["scenario"] not in SCENARIOS:
         raise SystemExit(f"scenario `{meta['scenario']}`: the FMU loop runs {', '.join(SCENARIOS)} "
                          "(no direct-wrench input on the plant FMU); use the native engine")

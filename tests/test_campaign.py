@@ -69,15 +69,21 @@ def assert_rows_equal(header, a, b, tol=1e-9):
                 assert abs(x - y) <= tol * max(1.0, abs(x)), (a[0], name, x, y)
 
 
-def test_dask_fmu_engine_equals_the_native_engine_per_run_id(fmus, client, tmp_path):
-    h_n, nat = native(SMALL, tmp_path / "native")
-    completed, lost = campaign.main(dask_args(fmus, SMALL, tmp_path / "dask", "--batch", "10"), client=client)
+def both_engines(fmus, client, spec, tmp_path):
+    """A 200-run spec on both engines: the same rows per run id (metrics to 1e-9)."""
+    h_n, nat = native(spec, tmp_path / "native")
+    completed, lost = campaign.main(dask_args(fmus, spec, tmp_path / "dask", "--batch", "10"), client=client)
     assert (completed, lost) == (200, 0)
     h_d, dsk = load(tmp_path / "dask" / "results.csv")
     assert h_n == h_d
     assert sorted(nat) == sorted(dsk) == list(range(200))
     for i in nat:
         assert_rows_equal(h_n, nat[i], dsk[i])
+    return h_n, nat, dsk
+
+
+def test_dask_fmu_engine_equals_the_native_engine_per_run_id(fmus, client, tmp_path):
+    h_n, nat, _ = both_engines(fmus, client, SMALL, tmp_path)
     # the spec varies things that matter: not every run is the same, and some saturate
     settle = {nat[i][h_n.index("settle_time")] for i in nat}
     assert len(settle) > 10
@@ -150,10 +156,12 @@ def test_a_bad_spec_fails_before_any_worker_starts(fmus, tmp_path):
     with pytest.raises(SystemExit) as e:
         campaign.main(dask_args(fmus, spec, tmp_path / "out2"))
     assert "use the native engine" in str(e.value)
-    spec.write_text('scenario = "hover-drift"\nruns = 5\nseed = 1\nprofile = "realistic"\ncontroller_model = "matched"\n')
+    # the realistic profile's own rules are the native tool's: refused before any worker starts
+    spec.write_text('scenario = "hover-drift"\nruns = 5\nseed = 1\nprofile = "realistic"\n')
     with pytest.raises(SystemExit) as e:
         campaign.main(dask_args(fmus, spec, tmp_path / "out3"))
-    assert "paper profile only" in str(e.value)
+    assert 'controller_model = "matched"' in str(e.value)
+    assert not (tmp_path / "out3" / "results.csv").exists()
 
 
 def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
@@ -267,3 +275,98 @@ def test_dask_engine_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus
         assert sum(1 for _ in f) == 61  # no duplicates
     for i in full:
         assert_rows_equal(h, nat[i], full[i])
+
+
+REALISTIC = """
+scenario = "hover-drift"
+runs = 200
+seed = 77
+duration = 3.0
+profile = "realistic"
+controller_model = "matched"
+
+[params.m]
+dist = "uniform"
+lo = 4.3
+hi = 5.1
+
+[params.l_p]
+dist = "normal"
+mean = 0.1483
+std = 0.01
+
+[params.k_p]
+dist = "log-uniform"
+lo = 0.2
+hi = 2.0
+
+[params.k_b]
+dist = "uniform"
+lo = 0.005
+hi = 0.05
+
+[params.gyro_sigma]
+dist = "uniform"
+lo = 0.002
+hi = 0.03
+
+[params.gyro_turn_on_dps]
+dist = "uniform"
+lo = 0.0
+hi = 30.0
+
+[params.acc_sigma]
+dist = "uniform"
+lo = 0.005
+hi = 0.05
+
+[params.acc_offset_mg]
+dist = "uniform"
+lo = 0.0
+hi = 40.0
+
+[params.imu_latency_s]
+dist = "uniform"
+lo = 0.0
+hi = 0.0039
+
+[params.drag]
+dist = "uniform"
+lo = 0.0
+hi = 1.5
+"""
+
+
+def test_realistic_units_through_the_fmus_equal_the_native_realistic_loop(fmus, client, tmp_path):
+    # 200 realistic units (their sensor errors, latency, drag and filter gains drawn) through
+    # the plant FMU's profile 1 and the controller FMU's estimator mode, stepped at 5 ms: the
+    # native realistic loop's metrics per run id to 1e-9
+    spec = tmp_path / "realistic.toml"
+    spec.write_text(REALISTIC)
+    h_n, nat, dsk = both_engines(fmus, client, spec, tmp_path)
+    # a gyro noise near 0.03 rad/s fails the pre-arm calibration ("moved"): both engines
+    # fail those units; every other unit differs and climbs to within 10 cm of 0.6 m in 3 s
+    failed = [i for i in nat if nat[i][h_n.index("error")]]
+    assert 0 < len(failed) < 10, failed
+    assert all("did not become ready on the ground" in nat[i][h_n.index("error")] for i in failed)
+    assert all("did not become ready on the ground" in dsk[i][h_n.index("error")] for i in failed)
+    flew = [i for i in nat if i not in failed]
+    for name in ("rms_att_err", "energy", "max_thrust"):
+        assert len({nat[i][h_n.index(name)] for i in flew}) == len(flew), name
+    assert all(float(nat[i][h_n.index("final_alt_err")]) < 0.1 for i in flew)
+
+
+def test_imu_samples_arriving_two_at_once_fail_the_run_in_the_fmu_loop(fmus, tmp_path):
+    # 4.5 ms + U(0, 1 ms) straddles the 5 ms step: some samples arrive together, which the
+    # native loop takes both of and the FMU interface (one sample per step) cannot carry
+    spec = tmp_path / "late.toml"
+    spec.write_text('scenario = "hover-drift"\nruns = 2\nseed = 3\nduration = 1.0\nprofile = "realistic"\n'
+                    'controller_model = "matched"\n[params.imu_latency_s]\ndist = "fixed"\nvalue = 0.0045\n')
+    h_n, nat = native(spec, tmp_path / "native")
+    campaign.main(dask_args(fmus, spec, tmp_path / "dask", "--workers", "1"))
+    h_d, dsk = load(tmp_path / "dask" / "results.csv")
+    for i in (0, 1):
+        assert nat[i][h_n.index("error")] == ""
+        err = dsk[i][h_d.index("error")]
+        assert "IMU samples arrived at once" in err and "use the native engine" in err, err
+        assert dsk[i][h_d.index("success")] == "false"

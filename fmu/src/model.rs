@@ -424,6 +424,24 @@ impl Table {
 }
 
 /// Reads three consecutive values as a vector.
+/// The position of each of `M`'s variables in its value vector, by name (for tests and
+/// tools that address variables by name, as a master does).
+pub fn index_by_name<M: Model>() -> std::collections::HashMap<String, usize> {
+    M::variables()
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (v.name.clone(), i))
+        .collect()
+}
+
+/// `M`'s value vector at the start values (outputs, which have none, at 0).
+pub fn start_values<M: Model>() -> Vec<f64> {
+    M::variables()
+        .iter()
+        .map(|x| x.start.unwrap_or(0.0))
+        .collect()
+}
+
 pub fn get3(v: &[f64], at: usize) -> controller::so3::Vec3 {
     controller::so3::Vec3::new(v[at], v[at + 1], v[at + 2])
 }

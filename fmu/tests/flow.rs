@@ -7,23 +7,13 @@ use fmu::fmi2::*;
 use fmu::model::Model;
 use fmu::models::controller::BicopterController;
 use fmu::models::plant::BicopterPlant;
-use std::collections::HashMap;
 use std::ffi::{c_uint, c_void, CString};
 
-fn index<M: Model>() -> HashMap<String, usize> {
-    M::variables()
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (v.name.clone(), i))
-        .collect()
-}
+use fmu::model::index_by_name as index;
 
 fn values<M: Model>(changes: &[(&str, f64)]) -> Vec<f64> {
     let ix = index::<M>();
-    let mut v: Vec<f64> = M::variables()
-        .iter()
-        .map(|x| x.start.unwrap_or(0.0))
-        .collect();
+    let mut v = fmu::model::start_values::<M>();
     for (n, x) in changes {
         v[ix[*n]] = *x;
     }

@@ -875,14 +875,19 @@ impl Base {
         }
     }
 
+    /// The base of the realistic units' seeds: draw `d`'s unit has seed
+    /// `run_seed(unit_seed_base, d)`.
+    pub fn unit_seed_base(&self) -> u64 {
+        self.seed ^ 0x0005_EED0_FA11_u64
+    }
+
     /// The realistic loop of [`crate::run`]: the unit drawn from `(seed, draw)`, the
     /// estimator in the loop; metrics over the flight (after the pre-arm calibration on the
     /// ground), its time counted from the take-off command.
     fn simulate_realistic(&self, plan: &RunPlan) -> Result<Metrics> {
         let (_, ctrl, mut scenario) = self.configure(&plan.values)?;
         let v = &plan.values;
-        let mut unit =
-            crate::RealisticSetup::new(run_seed(self.seed ^ 0x0005_EED0_FA11_u64, plan.draw));
+        let mut unit = crate::RealisticSetup::new(run_seed(self.unit_seed_base(), plan.draw));
         unit.estimator.k_p = v[25];
         unit.estimator.k_b = v[26];
         unit.profile.gyro_sigma = v[27];
@@ -1280,6 +1285,25 @@ pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
         "results_header": results_header(spec),
         "total_runs": spec.total_runs(),
     });
+    let mut meta = meta;
+    if spec.realistic {
+        // what the FMU loop needs besides the plan rows to run the realistic loop
+        let est = crate::RealisticSetup::new(0).estimator;
+        let period = base.nominal.control_period();
+        let n_imu = crate::realistic::imu_samples_per_tick(period);
+        meta["realistic"] = serde_json::json!({
+            "unit_seed_base": base.unit_seed_base(),
+            "imu_samples_per_tick": n_imu,
+            "ground_limit": crate::realistic::ground_limit(&est),
+            "estimator": {
+                "lowpass_acc": est.acc_cutoff_hz.unwrap_or(0.0),
+                "lowpass_gyro": est.gyro_cutoff_hz.unwrap_or(0.0),
+                "lowpass_mag": est.mag_cutoff_hz.unwrap_or(0.0),
+                "vertical_omega": est.vertical_omega,
+                "ground_time": est.calibration.duration_s,
+            },
+        });
+    }
     write_atomic(
         &dir.join("plan.json"),
         serde_json::to_string_pretty(&meta)?.as_bytes(),

@@ -8,7 +8,7 @@ use crate::{
 use anyhow::{bail, Context, Result};
 use controller::allocation::Actuators;
 use controller::control::{self, ControlOutput, Measured};
-use controller::estimation::filter::ImuSample;
+use controller::estimation::filter::{EstimatorConfig, ImuSample};
 use controller::estimation::position::{flow_body_velocity, FlowFix, MocapFix, PositionFilter};
 use controller::estimation::state::StateEstimator;
 use controller::params::Params;
@@ -17,14 +17,28 @@ use controller::reference::Desired;
 use controller::so3::{Euler, Vec3};
 use vehicle::dynamics::{Disturbance, Input, Plant};
 use vehicle::flow::{FlowSensor, FlowTruth};
+use vehicle::link::Links;
 use vehicle::mocap::{MocapModel, MocapSample};
-use vehicle::profile::{DelayLine, Unit};
-use vehicle::sensors::{MagneticModel, Readings, SensorModel, Truth};
+use vehicle::profile::Unit;
+use vehicle::sensors::{MagneticModel, SensorModel, Truth};
+
+/// IMU samples per control tick of `period` s: the IMU runs at about 200 Hz, an integer
+/// number of samples per tick.
+pub fn imu_samples_per_tick(period: f64) -> usize {
+    ((period / 0.005).round() as usize).max(1)
+}
+
+/// How long the vehicle may wait on the ground for a usable estimate (s): three pre-arm
+/// calibrations and a second; a run still not ready then fails.
+pub fn ground_limit(est: &EstimatorConfig) -> f64 {
+    est.calibration.duration_s * 3.0 + 1.0
+}
 
 /// The realistic loop: the vehicle rests on the ground while the estimator calibrates (the
 /// motors off), then the scenario's reference starts (its time counted from there). The IMU
 /// is read at 200 Hz and the lidar at 100 Hz, each released after its latency on that grid;
-/// tilt commands reach the servos after the bus delay, quantised with their deadband.
+/// tilt commands reach the servos after the bus delay, quantised with their deadband (the
+/// links of `vehicle::link`, which the plant FMU's `profile = 1` shares).
 ///
 /// With position control the position filter starts at the take-off point when the
 /// estimator is ready, runs on every IMU sample and takes the source's fixes (the flow
@@ -38,7 +52,7 @@ pub(crate) fn run(
     mut on_sample: impl FnMut(&Sample),
 ) -> Result<Summary> {
     let period = params.control_period();
-    let n_imu = ((period / 0.005).round() as usize).max(1);
+    let n_imu = imu_samples_per_tick(period);
     let dt_imu = period / n_imu as f64;
     let unit: Unit = r.profile.unit(params.g, r.seed);
     let mut plant = Plant::new(*params, scenario.initial);
@@ -56,15 +70,11 @@ pub(crate) fn run(
         MagneticModel::default(),
         r.seed,
     );
-    let mut rng = vehicle::rng::Rng::new(r.seed ^ 0xA5A5);
+    let mut links = Links::new(&unit, r.seed);
     let mut est = StateEstimator::new(r.estimator, params.g)
         .map_err(|e| anyhow::anyhow!("estimator: {e}"))?;
-    let mut imu_line: DelayLine<(f64, Readings), 64> = DelayLine::default();
-    let mut lidar_line: DelayLine<f64, 64> = DelayLine::default();
-    let mut servo_line: DelayLine<(f64, f64), 64> = DelayLine::default();
-    let mut servo_goal = (0.0, 0.0);
     let mut held = Actuators::default();
-    let ground_limit = r.estimator.calibration.duration_s * 3.0 + 1.0;
+    let ground_limit = ground_limit(&r.estimator);
     let mut t_start: Option<f64> = None;
     let mut acc = Accumulator::new(scenario);
     let pe = r.position;
@@ -80,6 +90,10 @@ pub(crate) fn run(
     let mut failsafe = Failsafe::new(pe.failsafe);
     let compensate = pe.acc_compensation;
     let mut k: usize = 0;
+    // the sub-steps' clock: the sum of the sub-steps (as an FMU's time advances by its
+    // communication steps), so that the FMU loop stepped at dt_imu reproduces this one bit
+    // for bit; the control ticks are at k T
+    let mut clock = 0.0;
     loop {
         let t = k as f64 * period;
         let s = plant.state;
@@ -225,24 +239,23 @@ pub(crate) fn run(
         if t_start.is_some_and(|t0| t - t0 >= scenario.duration - 1e-9) {
             break;
         }
-        servo_line.push(
-            t + unit.servo_bus_delay_s,
+        links.send_tilt(
+            t,
             (
                 out.allocation.actuators.beta_l,
                 out.allocation.actuators.beta_r,
             ),
-        );
+        )?;
         held.f_l = out.allocation.actuators.f_l;
         held.f_r = out.allocation.actuators.f_r;
-        for i in 0..n_imu {
-            let ti = t + i as f64 * dt_imu;
-            while let Some(g) = servo_line.pop_due(ti) {
-                servo_goal = g;
-            }
+        for _ in 0..n_imu {
+            let ti = clock;
+            let servo_goal = links.tilt_goal(ti);
             held.beta_l = unit.servo.target(servo_goal.0, plant.actuators.beta_l);
             held.beta_r = unit.servo.target(servo_goal.1, plant.actuators.beta_r);
             plant.advance(&Input::Actuators(held), dt_imu, scenario.h_max);
             let te = ti + dt_imu;
+            clock = te;
             let st = plant.state;
             let w = controller::allocation::forward(&plant.params, &plant.actuators);
             let j = Vec3::from(plant.params.inertia);
@@ -263,25 +276,11 @@ pub(crate) fn run(
                 }
             };
             let rd = sensors.sample(&truth, dt_imu);
-            imu_line.push(
-                te + unit.imu_latency_s + unit.imu_jitter_s * rng.uniform(),
-                (te, rd),
-            );
-            if (k * n_imu + i) % 2 == 1 {
-                let c = st.r[(2, 2)];
-                if c > 0.5 {
-                    // TFmini-S: cm resolution, about 5 mm noise
-                    let h = ((st.xi.z.max(0.0) / c + 0.005 * rng.normal()) * 100.0)
-                        .round()
-                        .clamp(0.0, 1200.0)
-                        / 100.0;
-                    lidar_line.push(te + unit.lidar_latency_s, h);
-                }
-            }
-            while let Some(h) = lidar_line.pop_due(te) {
+            links.sample(te, rd, &st)?;
+            while let Some(h) = links.lidar_due(te) {
                 est.lidar(te, h);
             }
-            while let Some((_, rd)) = imu_line.pop_due(te) {
+            while let Some(rd) = links.imu_due(te) {
                 let _ = est.imu(&ImuSample {
                     t: te,
                     acc: rd.acc,

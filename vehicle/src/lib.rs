@@ -5,6 +5,7 @@
 //! | [`dynamics`] | rigid-body dynamics (eqs. 4-7), RKMK4 on SO(3), actuator models, ground contact |
 //! | [`sensors`] | seeded LSM9DS1-like IMU model (noise, bias, lever arm, hard and soft iron) |
 //! | [`profile`] | the realistic vehicle profile: datasheet IMU errors, latency, jitter, rotor drag, motor lag, AX-12A servos |
+//! | [`link`] | the realistic vehicle's links: IMU latency and jitter, the lidar's rate and latency, the servo bus delay |
 //! | [`flow`] | seeded optical-flow + range module (MSP v2 sensor class): flow with rotation, quantised counts, quality, range |
 //! | [`mocap`] | seeded motion capture: latency and jitter, pose noise, dropout bursts |
 //! | [`rng`] | the seeded random source (xoshiro256**), bit-identical on every target |
@@ -16,6 +17,7 @@
 
 pub mod dynamics;
 pub mod flow;
+pub mod link;
 pub mod mocap;
 pub mod profile;
 pub mod rng;

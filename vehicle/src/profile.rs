@@ -314,6 +314,11 @@ impl<T: Copy, const N: usize> DelayLine<T, N> {
         }
     }
 
+    /// The entries waiting, oldest first, with their release times.
+    pub fn entries(&self) -> impl Iterator<Item = (f64, T)> + '_ {
+        (0..self.len).filter_map(move |i| self.buf[(self.head + i) % N])
+    }
+
     /// Entries waiting.
     pub fn len(&self) -> usize {
         self.len

@@ -132,6 +132,11 @@ struct Layout {
     xy_hat: usize,
     v_xy_hat: usize,
     flow_fix_age: usize,
+    // the realistic loop's sensor arrivals and reference clock (appended)
+    sensor_times: usize,
+    reference_at_ready: usize,
+    imu_time: usize,
+    lidar_time: usize,
 }
 
 fn table() -> &'static (Vec<Var>, Layout) {
@@ -260,6 +265,10 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 f
             },
             flow_fix_age: t.add(Var::output("flow_fix_age", Some("s"), true, "Seconds since the last accepted flow fix (estimator mode, references 3, 4); -1 before the filter starts")),
+            sensor_times: t.add(Var::bool_param("sensor_times", false, "Estimator mode: take an IMU sample only when imu_time advances and a lidar reading only when lidar_time advances (a time before the start time: none yet), as they arrive from the plant's profile 1 (connect its outputs of those names); off: every communication point carries an IMU sample, and lidar_h >= 0 a lidar reading")),
+            reference_at_ready: t.add(Var::bool_param("reference_at_ready", false, "Estimator mode, references 1 and 2: the reference's time counts from the first tick with a usable estimate, and hover holds heading 0 (bicopter-sim --profile realistic); off: time from the start and hover holds the heading estimated at that tick (the flight binary)")),
+            imu_time: t.add(Var::input("imu_time", -1.0, Some("s"), "Arrival time of the IMU sample in acc, gyro, mag (with sensor_times)")),
+            lidar_time: t.add(Var::input("lidar_time", -1.0, Some("s"), "Arrival time of the lidar reading lidar_h (with sensor_times)")),
         };
         (t.vars, l)
     })
@@ -285,6 +294,15 @@ pub struct BicopterController {
     phase_continuous: bool,
     estimator: Option<StateEstimator>,
     psi_hold: Option<f64>,
+    /// `sensor_times`: sensor samples are taken when their arrival times advance.
+    sensor_times: bool,
+    /// `reference_at_ready`: the reference's clock starts at the first usable estimate.
+    reference_at_ready: bool,
+    /// The tick time of the first usable estimate (estimator mode).
+    t_ready: Option<f64>,
+    /// Arrival times of the last IMU sample and lidar reading taken (`sensor_times`).
+    last_imu_t: f64,
+    last_lidar_t: f64,
     /// References 3 and 4: the position law.
     position: Option<PositionMode>,
     /// References 3 and 4 in estimator mode: the position filter on the flow inputs and
@@ -646,17 +664,14 @@ impl BicopterController {
         let mut est = self.estimator.expect("estimator mode");
         let mut pe = self.pos_est.clone().expect("position estimation");
         if t > self.last_sensor_t {
-            let h = v[l.lidar_h];
-            if h >= 0.0 {
-                est.lidar(t, h);
-            }
-            let s = self.sample(t, v);
-            est.imu(&s).map_err(|e| format!("estimator: {e}"))?;
-            if pe.filter.is_started() {
-                pe.filter.predict(t, &est.r_hat(), &s.acc, self.params.g);
-            } else if est.measured().is_some() {
-                pe.filter.start(t, pe.start_xy, 0.01);
-                pe.t_ready = Some(t);
+            if self.ingest(&mut est, t, v)? {
+                let s = self.sample(t, v);
+                if pe.filter.is_started() {
+                    pe.filter.predict(t, &est.r_hat(), &s.acc, self.params.g);
+                } else if est.measured().is_some() {
+                    pe.filter.start(t, pe.start_xy, 0.01);
+                    pe.t_ready = Some(t);
+                }
             }
             let ft = v[l.flow_time];
             if ft.is_finite() && ft > pe.last_flow_t {
@@ -798,18 +813,23 @@ impl BicopterController {
     fn desired(&self, t: f64, v: &[f64]) -> Desired {
         let l = lay();
         let z_d = v[l.z_d];
+        // the reference's clock: from the start, or from the first usable estimate
+        let (origin, psi_hold) = match (self.reference_at_ready, self.estimator.is_some()) {
+            (true, true) => (self.t_ready.unwrap_or(self.t0), None),
+            _ => (self.t0, self.psi_hold),
+        };
         match self.reference {
             1 => PaperTrajectory {
                 phase_continuous: self.phase_continuous,
                 z_d,
                 ..Default::default()
             }
-            .at(t - self.t0),
+            .at(t - origin),
             2 => Trajectory::Hover {
                 z_d,
-                psi_d: self.psi_hold.unwrap_or(0.0),
+                psi_d: psi_hold.unwrap_or(0.0),
             }
-            .at(t - self.t0),
+            .at(t - origin),
             _ => {
                 let r_d = get9(v, l.r_d);
                 let mut d = Desired {
@@ -847,17 +867,55 @@ impl BicopterController {
         };
         let mut est = *est;
         if t > self.last_sensor_t {
-            let h = v[lay().lidar_h];
-            if h >= 0.0 {
-                est.lidar(t, h);
-            }
-            est.imu(&self.sample(t, v))
-                .map_err(|e| format!("estimator: {e}"))?;
+            self.ingest(&mut est, t, v)?;
         }
         Ok(match est.measured() {
             Some(m) => Est::Ready(est, m),
             None => Est::NotReady(est, est.not_ready()),
         })
+    }
+
+    /// Which sensor inputs of this communication point are new: (lidar, IMU). Without
+    /// `sensor_times` both are; with it, a sample whose arrival time is at or after the
+    /// start and later than the last one taken.
+    fn new_samples(&self, v: &[f64]) -> (bool, bool) {
+        if !self.sensor_times {
+            return (true, true);
+        }
+        let l = lay();
+        let new = |t: f64, last: f64| t >= self.t0 && t > last;
+        (
+            new(v[l.lidar_time], self.last_lidar_t),
+            new(v[l.imu_time], self.last_imu_t),
+        )
+    }
+
+    /// Feeds the new sensor samples of communication point `t` to `est`, as the flight
+    /// binary and the realistic loop do: the lidar reading (when valid), then the IMU
+    /// sample. Returns whether an IMU sample was taken.
+    fn ingest(&self, est: &mut StateEstimator, t: f64, v: &[f64]) -> Result<bool, String> {
+        let (lidar, imu) = self.new_samples(v);
+        let h = v[lay().lidar_h];
+        if lidar && h >= 0.0 {
+            est.lidar(t, h);
+        }
+        if imu {
+            est.imu(&self.sample(t, v))
+                .map_err(|e| format!("estimator: {e}"))?;
+        }
+        Ok(imu)
+    }
+
+    /// Records the sensor samples of `v` as taken (`sensor_times`; `fmi2DoStep`).
+    fn commit_samples(&mut self, v: &[f64]) {
+        let l = lay();
+        let (lidar, imu) = self.new_samples(v);
+        if self.sensor_times && lidar {
+            self.last_lidar_t = v[l.lidar_time];
+        }
+        if self.sensor_times && imu {
+            self.last_imu_t = v[l.imu_time];
+        }
     }
 
     /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
@@ -889,6 +947,11 @@ impl BicopterController {
         self.last_eval_t = t;
     }
 }
+
+/// Numbers after the estimator's state in a saved state: the heading hold (flag, value),
+/// the ready time (flag, value) and the arrival times of the last IMU sample and lidar
+/// reading taken.
+const EST_TAIL: usize = 6;
 
 /// Fault bit: estimator mode and no usable estimate yet (calibrating at rest, calibration
 /// refused, or no lidar altitude); the command is motors off.
@@ -957,6 +1020,11 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             phase_continuous: false,
             estimator: None,
             psi_hold: None,
+            sensor_times: false,
+            reference_at_ready: false,
+            t_ready: None,
+            last_imu_t: f64::NEG_INFINITY,
+            last_lidar_t: f64::NEG_INFINITY,
             position: None,
             pos_est: None,
             t0: 0.0,
@@ -1030,6 +1098,11 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         })?;
         self.estimator = (v[l.use_estimator] != 0.0).then_some(est);
         self.psi_hold = None;
+        self.sensor_times = v[l.sensor_times] != 0.0;
+        self.reference_at_ready = v[l.reference_at_ready] != 0.0;
+        self.t_ready = None;
+        self.last_imu_t = f64::NEG_INFINITY;
+        self.last_lidar_t = f64::NEG_INFINITY;
         self.t0 = t0;
         self.period = self.params.control_period();
         self.last_tick = -1;
@@ -1106,6 +1179,9 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             ),
             Est::Ready(est, m) => {
                 // hover (reference 2) holds the heading of the first usable estimate
+                if self.t_ready.is_none() {
+                    self.t_ready = Some(t_ref);
+                }
                 if self.psi_hold.is_none() {
                     self.psi_hold = Some(Euler::from_rotation(&m.r).psi);
                 }
@@ -1125,6 +1201,9 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             // commit the sensor sample at t, then give the estimator the acceleration of
             // the last tick's reference for the samples that follow
             let (mut est, mut pe) = self.advance_position_estimate(t, v)?;
+            if t > self.last_sensor_t {
+                self.commit_samples(v);
+            }
             let stored = self.pos_est.as_ref().expect("position estimation");
             est.set_linear_acceleration(stored.lin_acc);
             pe.failsafe_before = stored.failsafe_before;
@@ -1138,6 +1217,9 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         // commit the estimator update with the sensor sample at t
         match self.estimate(t, v)? {
             Est::Ready(est, _) | Est::NotReady(est, _) => {
+                if t > self.last_sensor_t {
+                    self.commit_samples(v);
+                }
                 self.estimator = Some(est);
                 self.last_sensor_t = t;
             }
@@ -1161,6 +1243,9 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
                 out.extend_from_slice(&est.state());
                 out.push(self.psi_hold.is_some() as u8 as f64);
                 out.push(self.psi_hold.unwrap_or(0.0));
+                out.push(self.t_ready.is_some() as u8 as f64);
+                out.push(self.t_ready.unwrap_or(0.0));
+                out.extend_from_slice(&[self.last_imu_t, self.last_lidar_t]);
             }
         }
         // position estimation: the filter, its clock, the failsafe, before the integrals
@@ -1221,9 +1306,9 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         let pe_len = if pos_est { POS_EST_LEN } else { 0 };
         match (flag, d.len() - 6) {
             (0.0, 0) if !pos_est => Ok(()),
-            (1.0, n) if n == STATE_LEN + 2 + pe_len => {
+            (1.0, n) if n == STATE_LEN + EST_TAIL + pe_len => {
                 if pos_est {
-                    validate_pos_est(&d[8 + STATE_LEN..])?;
+                    validate_pos_est(&d[6 + STATE_LEN + EST_TAIL..])?;
                 }
                 let est: &[f64; STATE_LEN] =
                     d[6..6 + STATE_LEN].try_into().expect("length checked");
@@ -1231,6 +1316,16 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
                 let (pf, psi) = (d[6 + STATE_LEN], d[7 + STATE_LEN]);
                 if !((pf == 0.0 || pf == 1.0) && psi.is_finite()) {
                     return Err("controller state: heading hold malformed".into());
+                }
+                let tail = &d[8 + STATE_LEN..6 + STATE_LEN + EST_TAIL];
+                if !((tail[0] == 0.0 || tail[0] == 1.0) && tail[1].is_finite()) {
+                    return Err("controller state: ready time malformed".into());
+                }
+                if tail[2..]
+                    .iter()
+                    .any(|x| !(x.is_finite() || *x == f64::NEG_INFINITY))
+                {
+                    return Err("controller state: sensor arrival times not finite".into());
                 }
                 Ok(())
             }
@@ -1266,7 +1361,7 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             (true, Some(est))
                 if rest.len()
                     == STATE_LEN
-                        + 2
+                        + EST_TAIL
                         + if self.pos_est.is_some() {
                             POS_EST_LEN
                         } else {
@@ -1275,9 +1370,12 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             {
                 est.set_state(rest[..STATE_LEN].try_into().expect("length checked"));
                 self.psi_hold = (rest[STATE_LEN] != 0.0).then_some(rest[STATE_LEN + 1]);
+                self.t_ready = (rest[STATE_LEN + 2] != 0.0).then_some(rest[STATE_LEN + 3]);
+                self.last_imu_t = rest[STATE_LEN + 4];
+                self.last_lidar_t = rest[STATE_LEN + 5];
                 if let Some(pe) = self.pos_est.as_mut() {
                     // the estimator's linear acceleration is an input it does not save
-                    est.set_linear_acceleration(load_pos_est(pe, &rest[STATE_LEN + 2..])?);
+                    est.set_linear_acceleration(load_pos_est(pe, &rest[STATE_LEN + EST_TAIL..])?);
                 }
             }
             _ => {

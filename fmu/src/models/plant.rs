@@ -12,8 +12,9 @@ use controller::so3::{Euler, Mat3, Vec3};
 use std::sync::OnceLock;
 use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
 use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
+use vehicle::link::Links;
 use vehicle::profile::{Realistic, ServoModel};
-use vehicle::sensors::{MagneticModel, SensorModel, SensorNoise, Truth};
+use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise, Truth};
 
 #[derive(Debug)]
 struct Layout {
@@ -61,6 +62,145 @@ struct Layout {
     flow_range: usize,
     flow_valid: usize,
     flow_time: usize,
+    // the realistic profile's settings and links (appended, as the flow outputs)
+    realistic: usize,
+    seed_hi: usize,
+    imu_time: usize,
+    imu_count: usize,
+    lidar_time: usize,
+}
+
+/// The realistic profile's settings as parameters `realistic.<field>` (profile 1), in the
+/// order of `vehicle::profile::Realistic`'s fields (drag as three entries).
+const REALISTIC_FIELDS: [(&str, Option<&str>, &str); 18] = [
+    (
+        "gyro_turn_on_dps",
+        None,
+        "Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30)",
+    ),
+    ("gyro_sigma", Some("rad/s"), "Gyro white noise per sample"),
+    (
+        "gyro_bias_walk",
+        None,
+        "Gyro bias random walk, rad/s per sqrt(s)",
+    ),
+    (
+        "acc_sigma",
+        Some("m/s2"),
+        "Accelerometer white noise per sample",
+    ),
+    (
+        "acc_offset_mg",
+        None,
+        "Accelerometer offset after bench calibration, per axis uniform in +/- this, mg",
+    ),
+    (
+        "acc_scale_error",
+        None,
+        "Accelerometer scale error, per axis uniform in +/- this (fraction)",
+    ),
+    (
+        "mag_sigma",
+        None,
+        "Magnetometer white noise per sample, gauss",
+    ),
+    (
+        "imu_latency_s",
+        Some("s"),
+        "IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter",
+    ),
+    (
+        "imu_jitter_s",
+        Some("s"),
+        "Extra IMU delivery delay, uniform in [0, this] per sample",
+    ),
+    ("lidar_latency_s", Some("s"), "Lidar latency"),
+    (
+        "drag[1]",
+        Some("1/s"),
+        "Rotor drag along body x, mass-normalised",
+    ),
+    (
+        "drag[2]",
+        Some("1/s"),
+        "Rotor drag along body y, mass-normalised",
+    ),
+    (
+        "drag[3]",
+        Some("1/s"),
+        "Rotor drag along body z, mass-normalised",
+    ),
+    ("motor_tau", Some("s"), "Motor / ESC thrust time constant"),
+    ("servo_tau", Some("s"), "Servo first-order time constant"),
+    (
+        "servo_rate_max",
+        Some("rad/s"),
+        "Servo speed limit (AX-12A no-load: 6.18)",
+    ),
+    (
+        "servo_deadband_units",
+        None,
+        "Servo deadband, in units of 0.29 deg",
+    ),
+    (
+        "servo_bus_delay_s",
+        Some("s"),
+        "Servo bus round trip: a tilt command takes effect this long after it is sent",
+    ),
+];
+
+/// `Realistic`'s fields in [`REALISTIC_FIELDS`] order.
+fn realistic_values(r: &Realistic) -> [f64; 18] {
+    [
+        r.gyro_turn_on_dps,
+        r.gyro_sigma,
+        r.gyro_bias_walk,
+        r.acc_sigma,
+        r.acc_offset_mg,
+        r.acc_scale_error,
+        r.mag_sigma,
+        r.imu_latency_s,
+        r.imu_jitter_s,
+        r.lidar_latency_s,
+        r.drag[0],
+        r.drag[1],
+        r.drag[2],
+        r.motor_tau,
+        r.servo_tau,
+        r.servo_rate_max,
+        r.servo_deadband_units,
+        r.servo_bus_delay_s,
+    ]
+}
+
+/// The profile the `realistic.*` parameters set, checked (the error names the parameter).
+fn realistic_from(v: &[f64]) -> Result<Realistic, String> {
+    let x = &v[lay().realistic..lay().realistic + 18];
+    let r = Realistic {
+        gyro_turn_on_dps: x[0],
+        gyro_sigma: x[1],
+        gyro_bias_walk: x[2],
+        acc_sigma: x[3],
+        acc_offset_mg: x[4],
+        acc_scale_error: x[5],
+        mag_sigma: x[6],
+        imu_latency_s: x[7],
+        imu_jitter_s: x[8],
+        lidar_latency_s: x[9],
+        drag: [x[10], x[11], x[12]],
+        motor_tau: x[13],
+        servo_tau: x[14],
+        servo_rate_max: x[15],
+        servo_deadband_units: x[16],
+        servo_bus_delay_s: x[17],
+    };
+    r.validate().map_err(|e| {
+        format!(
+            "parameter `realistic.{}` = {} must be finite and in [{}, {}]",
+            e.field, e.value, e.range.0, e.range.1
+        )
+    })?;
+    Ok(r)
 }
 
 fn table() -> &'static (Vec<Var>, Layout) {
@@ -240,6 +380,26 @@ fn table() -> &'static (Vec<Var>, Layout) {
             flow_range: t.add(Var::output("flow_range", Some("m"), false, "Range along the flow module's axis (body -z) of the last sample; -1 when invalid")),
             flow_valid: t.add(Var::bool_output("flow_valid", false, "The last flow sample has a flow (quality > 0) and a valid range")),
             flow_time: t.add(Var::output("flow_time", Some("s"), false, "Time of the last flow sample (100 Hz on the communication grid in profile 1, every communication point in profile 0); a consumer takes a sample once when this advances")),
+            realistic: {
+                let defaults = realistic_values(&Realistic::default());
+                let mut first = 0;
+                for (k, ((name, unit, desc), x)) in REALISTIC_FIELDS.iter().zip(defaults).enumerate() {
+                    let at = t.add(Var::param(
+                        format!("realistic.{name}"),
+                        x,
+                        *unit,
+                        format!("Profile 1: {desc} (docs/realistic-profile.md)"),
+                    ));
+                    if k == 0 {
+                        first = at;
+                    }
+                }
+                first
+            },
+            seed_hi: t.add(Var::int_param("seed_hi", 0, "High 32 bits of the 64-bit seed of the noise and the unit: the seed is seed_hi * 2^32 + (seed mod 2^32)")),
+            imu_time: t.add(Var::output("imu_time", Some("s"), false, "Arrival time of the IMU sample that acc, gyro and mag show (profile 1: after latency and jitter; before the first arrival, the start time - 1 with the readings at the start; profile 0: the sample's time); a consumer takes a sample once when this advances")),
+            imu_count: t.add(Var::int_output("imu_count", false, "IMU samples that arrived at this communication point (profile 1; the outputs show the newest; profile 0: 1)")),
+            lidar_time: t.add(Var::output("lidar_time", Some("s"), false, "Arrival time of the lidar reading lidar_h (profile 1: 100 Hz at a 5 ms step, after its latency; the start time - 1 before the first; profile 0: the sample's time)")),
         };
         (t.vars, l)
     })
@@ -262,8 +422,12 @@ const BASE_LEN: usize = 3 + 3 + 9 + 3 + 4 + 5 + 3 + 9 + 6 + 1;
 /// the sensor flag, its noise stream (4 words, spare flag, spare word) and its schedule
 /// (next due, last-sample flag, last sample), times in us.
 const FLOW_LEN: usize = 1 + 6 + 1 + 6 + 3;
+/// Numbers of the links block: the profile-1 flag, what arrived (IMU time, 9 readings,
+/// count, lidar time, lidar_h), then the links (`vehicle::link::SAVED_LEN`; zeros in
+/// profile 0).
+const LINK_LEN: usize = 1 + 13 + vehicle::link::SAVED_LEN;
 /// Numbers in the plant's saved state before the sensor history.
-const STATE_LEN: usize = BASE_LEN + FLOW_LEN;
+const STATE_LEN: usize = BASE_LEN + FLOW_LEN + LINK_LEN;
 /// Largest time (us) of the flow schedule in a restored state: exact in an f64.
 const MAX_FLOW_US: f64 = 9.0e15;
 
@@ -313,10 +477,46 @@ pub struct BicopterPlant {
     flow_out: FlowOut,
     /// Start time: the flow module's clock counts from it.
     flow_t0: f64,
+    /// Profile 1: the unit's links (IMU latency and jitter, the lidar, the servo bus), and
+    /// what arrived through them.
+    links: Option<Links>,
+    arrived: Arrived,
+}
+
+/// What the sensor outputs show in profile 1: the newest IMU sample and lidar reading that
+/// arrived through the links, with their arrival times, and how many IMU samples arrived
+/// at the last communication point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Arrived {
+    imu_time: f64,
+    imu: [Vec3; 3],
+    imu_count: u32,
+    lidar_time: f64,
+    lidar_h: f64,
+}
+
+impl Arrived {
+    /// Nothing yet at start time `t0`: the readings at the start, times `t0 - 1`.
+    fn none(t0: f64, readings: [Vec3; 3]) -> Self {
+        Self {
+            imu_time: t0 - 1.0,
+            imu: readings,
+            imu_count: 0,
+            lidar_time: t0 - 1.0,
+            lidar_h: -1.0,
+        }
+    }
 }
 
 /// Sensor samples kept for the latencies (one per communication step).
 pub const HISTORY: usize = 128;
+
+/// The 64-bit seed of the noise and the unit: `seed_hi * 2^32 + (seed mod 2^32)`.
+fn full_seed(v: &[f64]) -> u64 {
+    let l = lay();
+    let (hi, lo) = (v[l.seed_hi] as i64 as u32, v[l.seed] as i64 as u32);
+    (u64::from(hi) << 32) | u64::from(lo)
+}
 
 fn p3(v: &[f64], at: usize) -> [f64; 3] {
     [v[at], v[at + 1], v[at + 2]]
@@ -436,7 +636,7 @@ impl Model for BicopterPlant {
     const DESCRIPTION: &'static str = "Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs";
     const NOTES: &'static str = "Inputs f_l, f_r, beta_l and beta_r are held over each communication step. The step is integrated in ceil(h / h_max) equal RKMK4 sub-steps, the same rule as the native simulator, so that controller + plant reproduce it.
 
-Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12). profile = 1 switches on the realistic vehicle (docs/realistic-profile.md); imu_latency and lidar_latency delay the sensor outputs on the communication grid (the newest sample at least that old); jitter and the servo bus delay are not modelled inside this FMU. The flow outputs (flow_rate, flow_quality, flow_range, flow_valid, flow_time) are the optical-flow + range module of vehicle::flow: in profile 1 sampled at 100 Hz on the communication grid (seeded, held between samples), in profile 0 the noiseless truth at every communication point.";
+Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12). profile = 1 switches on the realistic vehicle (docs/realistic-profile.md), a unit drawn from the 64-bit seed (seed_hi * 2^32 + seed mod 2^32) with the settings realistic.*, and its links (vehicle::link, the native realistic loop's): an IMU sample is taken at the end of every communication step and arrives imu_latency_s + U(0, imu_jitter_s) later, the lidar (TFmini-S: whole cm, 5 mm noise, R[3,3] > 0.5) is read at every second step and arrives lidar_latency_s later, and the tilt inputs reach the servos servo_bus_delay_s after the communication point they are set at; acc, gyro, mag and lidar_h show the newest arrival, imu_time and lidar_time its arrival time, imu_count the IMU samples that arrived at this point. Stepped at 5 ms with BicopterController (use_estimator, sensor_times, reference_at_ready) this is bicopter-sim --profile realistic. In profile 0, imu_latency and lidar_latency delay the sensor outputs on the communication grid (the newest sample at least that old). The flow outputs (flow_rate, flow_quality, flow_range, flow_valid, flow_time) are the optical-flow + range module of vehicle::flow: in profile 1 sampled at 100 Hz on the communication grid (seeded, held between samples), in profile 0 the noiseless truth at every communication point.";
 
     fn variables() -> &'static [Var] {
         &table().0
@@ -465,6 +665,8 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             flow: None,
             flow_out: FlowOut::INVALID,
             flow_t0: 0.0,
+            links: None,
+            arrived: Arrived::none(0.0, [Vec3::zeros(); 3]),
         }
     }
 
@@ -566,22 +768,25 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             }
         }
         self.flow = None;
+        self.links = None;
+        let seed = full_seed(v);
         match v[l.profile] as i32 {
             0 => {}
             1 => {
-                let seed = v[l.seed] as i64 as u64;
                 self.flow = Some(
                     FlowSensor::new(FlowConfig::default(), seed ^ 0xF10F)
                         .map_err(|e| format!("flow module: {e}"))?,
                 );
-                let u = Realistic::default().unit(p.g, v[l.seed] as i64 as u64);
+                let u = realistic_from(v)?.unit(p.g, seed);
+                self.links = Some(Links::new(&u, seed));
                 noise = u.noise;
                 self.plant.actuator_model = u.actuators;
                 self.plant.disturbance.drag = u.drag;
                 self.plant.ground = Some(0.0);
                 self.plant.settle();
                 self.servo = u.servo;
-                self.latency = (u.imu_latency_s, u.lidar_latency_s);
+                // the links carry the unit's latencies (imu_latency, lidar_latency unused)
+                self.latency = (0.0, 0.0);
             }
             k => {
                 return Err(format!(
@@ -594,14 +799,18 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             hard_iron: p3(v, l.hard_iron),
             ..MagneticModel::default()
         };
-        self.sensors = SensorModel::new(
-            p.g,
-            Vec3::from(p3(v, l.lever_arm)),
-            noise,
-            magnetic,
-            v[l.seed] as i64 as u64,
-        );
-        self.sense(0.0);
+        self.sensors = SensorModel::new(p.g, Vec3::from(p3(v, l.lever_arm)), noise, magnetic, seed);
+        if self.links.is_some() {
+            // profile 1 takes its first sample at the end of the first step (as the
+            // native realistic loop): the readings shown before it come from a copy of
+            // the sensor model, so that the unit's noise stream is not drawn at t0
+            let sensors = self.sensors.clone();
+            self.sense(0.0);
+            self.sensors = sensors;
+        } else {
+            self.sense(0.0);
+        }
+        self.arrived = Arrived::none(t0, self.readings);
         self.history.clear();
         self.record(t0);
         self.flow_t0 = t0;
@@ -632,16 +841,34 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         v[l.euler] = e.phi;
         v[l.euler + 1] = e.theta;
         v[l.euler + 2] = e.psi;
-        let (mut acc, mut gyro, mut mag) = (self.readings[0], self.readings[1], self.readings[2]);
-        if let Some(e) = self.delayed(self.latency.0) {
-            acc = Vec3::new(e[1], e[2], e[3]);
-            gyro = Vec3::new(e[4], e[5], e[6]);
-            mag = Vec3::new(e[7], e[8], e[9]);
+        if self.links.is_some() {
+            let a = &self.arrived;
+            put3(v, l.acc, &a.imu[0]);
+            put3(v, l.gyro, &a.imu[1]);
+            put3(v, l.mag, &a.imu[2]);
+            v[l.imu_time] = a.imu_time;
+            v[l.imu_count] = f64::from(a.imu_count);
+            v[l.lidar_h] = a.lidar_h;
+            v[l.lidar_time] = a.lidar_time;
+        } else {
+            let (mut acc, mut gyro, mut mag) =
+                (self.readings[0], self.readings[1], self.readings[2]);
+            let mut imu_time = self.t_now;
+            if let Some(e) = self.delayed(self.latency.0) {
+                acc = Vec3::new(e[1], e[2], e[3]);
+                gyro = Vec3::new(e[4], e[5], e[6]);
+                mag = Vec3::new(e[7], e[8], e[9]);
+                imu_time = e[0];
+            }
+            put3(v, l.acc, &acc);
+            put3(v, l.gyro, &gyro);
+            put3(v, l.mag, &mag);
+            v[l.imu_time] = imu_time;
+            v[l.imu_count] = 1.0;
+            let lidar = self.delayed(self.latency.1);
+            v[l.lidar_h] = lidar.map_or(self.lidar_h, |e| e[10]);
+            v[l.lidar_time] = lidar.map_or(self.t_now, |e| e[0]);
         }
-        put3(v, l.acc, &acc);
-        put3(v, l.gyro, &gyro);
-        put3(v, l.mag, &mag);
-        v[l.lidar_h] = self.delayed(self.latency.1).map_or(self.lidar_h, |e| e[10]);
         let f = self.flow_out;
         v[l.flow_rate] = f.rate[0];
         v[l.flow_rate + 1] = f.rate[1];
@@ -655,11 +882,18 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     fn do_step(&mut self, t: f64, h: f64, v: &mut [f64]) -> Result<(), String> {
         let l = lay();
         let a = self.plant.actuators;
+        let mut goal = (v[l.f_l + 2], v[l.f_l + 3]);
+        if let Some(links) = self.links.as_mut() {
+            // the tilt inputs go out on the servo bus at t (held values are sent again:
+            // the servos see the newest command sent a bus delay ago)
+            links.send_tilt(t, goal).map_err(|e| e.to_string())?;
+            goal = links.tilt_goal(t);
+        }
         self.held = Actuators {
             f_l: v[l.f_l],
             f_r: v[l.f_l + 1],
-            beta_l: self.servo.target(v[l.f_l + 2], a.beta_l),
-            beta_r: self.servo.target(v[l.f_l + 3], a.beta_r),
+            beta_l: self.servo.target(goal.0, a.beta_l),
+            beta_r: self.servo.target(goal.1, a.beta_r),
         };
         let substeps = (h / self.h_max).ceil();
         if !(substeps.is_finite() && substeps <= MAX_SUBSTEPS) {
@@ -676,6 +910,23 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         }
         self.sense(h);
         self.record(t + h);
+        if let Some(links) = self.links.as_mut() {
+            let te = t + h;
+            let [acc, gyro, mag] = self.readings;
+            links
+                .sample(te, Readings { acc, gyro, mag }, &self.plant.state)
+                .map_err(|e| e.to_string())?;
+            while let Some(h) = links.lidar_due(te) {
+                self.arrived.lidar_h = h;
+                self.arrived.lidar_time = te;
+            }
+            self.arrived.imu_count = 0;
+            while let Some(r) = links.imu_due(te) {
+                self.arrived.imu = [r.acc, r.gyro, r.mag];
+                self.arrived.imu_time = te;
+                self.arrived.imu_count += 1;
+            }
+        }
         self.sense_flow(t + h);
         Ok(())
     }
@@ -728,6 +979,18 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 out.push(last.unwrap_or(0) as f64);
             }
         }
+        // profile 1: what arrived and the links
+        out.push(self.links.is_some() as u8 as f64);
+        let a = &self.arrived;
+        out.push(a.imu_time);
+        for r in &a.imu {
+            out.extend(r.iter());
+        }
+        out.extend_from_slice(&[f64::from(a.imu_count), a.lidar_time, a.lidar_h]);
+        match &self.links {
+            Some(links) => links.save(out),
+            None => out.resize(out.len() + vehicle::link::SAVED_LEN, 0.0),
+        }
         // the sensor history for the latencies: time now, count, then the samples
         out.push(self.t_now);
         out.push(self.history.len() as f64);
@@ -737,7 +1000,8 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     }
 
     /// The default checks of the variable values, then the plant's data: 46 numbers, the
-    /// flow block of 17 (`validate_flow`), then the time, a count n <= HISTORY and n
+    /// flow block of 17 (`validate_flow`), the links block of `LINK_LEN`
+    /// (`validate_links`), then the time, a count n <= HISTORY and n
     /// sensor samples of 11 (all finite);
     /// xi, v, R, Omega, actuators, held inputs, lidar_h, gyro bias and readings finite
     /// (entries 0..39); `R` a rotation to 1e-9 (`|R^T R - I| + |det R - 1|`); `lidar_h`
@@ -791,12 +1055,30 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 d[45]
             ));
         }
-        Self::validate_flow(values, &d[BASE_LEN..STATE_LEN])
+        Self::validate_flow(values, &d[BASE_LEN..BASE_LEN + FLOW_LEN])?;
+        Self::validate_links(values, &d[BASE_LEN + FLOW_LEN..STATE_LEN])
     }
 
     fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
         self.load_base(values, d)?;
-        let f = &d[BASE_LEN..STATE_LEN];
+        let k = &d[BASE_LEN + FLOW_LEN..STATE_LEN];
+        self.arrived = Arrived {
+            imu_time: k[1],
+            imu: [
+                Vec3::new(k[2], k[3], k[4]),
+                Vec3::new(k[5], k[6], k[7]),
+                Vec3::new(k[8], k[9], k[10]),
+            ],
+            imu_count: k[11] as u32,
+            lidar_time: k[12],
+            lidar_h: k[13],
+        };
+        match (&mut self.links, k[0] != 0.0) {
+            (None, false) => {}
+            (Some(links), true) => links.load(&k[14..])?,
+            _ => return Err("plant state: the links flag does not match `profile`".into()),
+        }
+        let f = &d[BASE_LEN..BASE_LEN + FLOW_LEN];
         self.flow_t0 = f[0];
         self.flow_out = FlowOut {
             rate: [f[1], f[2]],
@@ -866,6 +1148,42 @@ impl BicopterPlant {
                 "plant state: flow schedule ({}, {}) us must be whole numbers in [0, {MAX_FLOW_US:e}]",
                 f[14], f[16]
             ));
+        }
+        Ok(())
+    }
+
+    /// The links block of a saved state (see `save`): the flag 1 exactly in profile 1, what
+    /// arrived finite (the count a whole number below 2^32, lidar_h -1 or >= 0), and in
+    /// profile 1 the links as `Links::load` checks them.
+    fn validate_links(values: &[f64], k: &[f64]) -> Result<(), String> {
+        let profile = values.get(lay().profile).copied().unwrap_or(0.0);
+        if !((k[0] == 1.0) == (profile == 1.0) && (k[0] == 0.0 || k[0] == 1.0)) {
+            return Err(format!(
+                "plant state: links flag {} does not match profile = {profile}",
+                k[0]
+            ));
+        }
+        if let Some(x) = k[1..14].iter().find(|x| !x.is_finite()) {
+            return Err(format!(
+                "plant state: arrived sample entry {x} is not finite"
+            ));
+        }
+        if !(k[11] >= 0.0 && k[11] < 4.0e9 && k[11].fract() == 0.0) {
+            return Err(format!(
+                "plant state: IMU arrival count {} is not a whole number",
+                k[11]
+            ));
+        }
+        if !(k[13] == -1.0 || k[13] >= 0.0) {
+            return Err(format!(
+                "plant state: arrived lidar_h = {} must be -1 (invalid) or >= 0",
+                k[13]
+            ));
+        }
+        if k[0] == 1.0 {
+            Links::new(&vehicle::profile::Unit::ideal(), 0)
+                .load(&k[14..])
+                .map_err(|e| format!("plant state: {e}"))?;
         }
         Ok(())
     }
