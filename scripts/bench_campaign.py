@@ -51,14 +51,14 @@ std = 0.2
 """
 
 
-def native(tmp, runs, threads, h_max=1e-3):
+def native(tmp, runs, threads, h_max=1e-3, exe=BIN):
     spec = os.path.join(tmp, f"native{runs}-{h_max}.toml")
     with open(spec, "w") as f:
         f.write(NATIVE_SPEC.format(runs=runs, h_max=h_max))
     out = os.path.join(tmp, f"native-{runs}-{threads}-{h_max}")
     shutil.rmtree(out, ignore_errors=True)
     t0 = time.perf_counter()
-    subprocess.run([BIN, "campaign", spec, "--out", out, "-q", "--threads", str(threads)], check=True,
+    subprocess.run([exe, "campaign", spec, "--out", out, "-q", "--threads", str(threads)], check=True,
                    capture_output=True)
     return time.perf_counter() - t0
 
@@ -97,6 +97,9 @@ def main(argv=None):
     ap.add_argument("--rounds", type=int, default=3,
                     help="rounds; within a round the configurations alternate (1 to 20, default 3)")
     ap.add_argument("--skip-fmu", action="store_true", help="the native engine only")
+    ap.add_argument("--baseline", metavar="EXE",
+                    help="another bicopter-sim (e.g. built from an older commit) run side by side on 2 threads, "
+                         "with the ratio of the two per round")
     ap.add_argument("--skip-native", action="store_true", help="the FMU engines only")
     ap.add_argument("--controller", default=os.path.join(ROOT, "dist", "BicopterController.fmu"))
     ap.add_argument("--plant", default=os.path.join(ROOT, "dist", "BicopterPlant.fmu"))
@@ -107,7 +110,9 @@ def main(argv=None):
     n = args.native_runs
     try:
         if not args.skip_native:
-            bench_native(tmp, n, args.rounds)
+            if args.baseline and not os.path.isfile(args.baseline):
+                ap.error(f"--baseline {args.baseline}: no such file")
+            bench_native(tmp, n, args.rounds, args.baseline)
         if args.skip_fmu:
             return
         bench_fmu(tmp, args)
@@ -115,17 +120,23 @@ def main(argv=None):
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def bench_native(tmp, n, rounds):
-    """1 thread, 2 threads and 2 threads at h_max 5 ms, alternating over the rounds."""
+def bench_native(tmp, n, rounds, baseline=None):
+    """1 thread, 2 threads and 2 threads at h_max 5 ms (and the baseline executable on 2
+    threads), alternating over the rounds."""
     print(f"== native engine: {n} runs of the 15 s stabilisation (h_max 1 ms, 50 Hz), "
-          f"{rounds} rounds of 1 thread / 2 threads / 2 threads at h_max 5 ms", flush=True)
-    t1s, t2s, t5s = [], [], []
-    configs = [(t1s, 1, 1e-3), (t2s, 2, 1e-3), (t5s, 2, 5e-3)]
+          f"{rounds} rounds of 1 thread / 2 threads / 2 threads at h_max 5 ms"
+          + (f" / baseline {baseline} on 2 threads" if baseline else ""), flush=True)
+    t1s, t2s, t5s, tbs = [], [], [], []
+    configs = [(t1s, 1, 1e-3, BIN), (t2s, 2, 1e-3, BIN), (t5s, 2, 5e-3, BIN)]
+    if baseline:
+        configs.append((tbs, 2, 1e-3, baseline))
+    c = len(configs)
     for k in range(rounds):
         # the order rotates from round to round, so no configuration always runs first
-        for out, threads, h in configs[k % 3:] + configs[:k % 3]:
-            out.append(native(tmp, n, threads, h))
-        print(f"  round {k + 1}: {t1s[-1]:.2f} s / {t2s[-1]:.2f} s / {t5s[-1]:.2f} s", flush=True)
+        for out, threads, h, exe in configs[k % c:] + configs[:k % c]:
+            out.append(native(tmp, n, threads, h, exe))
+        extra = f" / {tbs[-1]:.2f} s" if baseline else ""
+        print(f"  round {k + 1}: {t1s[-1]:.2f} s / {t2s[-1]:.2f} s / {t5s[-1]:.2f} s{extra}", flush=True)
     (l1, m1, h1), (l2, m2, h2), (l5, m5, h5) = spread(t1s), spread(t2s), spread(t5s)
     print(f"  1 thread : {fmt(t1s)}  {n / m1:7.1f} runs/s (median)")
     print(f"  2 threads: {fmt(t2s)}  {n / m2:7.1f} runs/s (median)")
@@ -137,6 +148,11 @@ def bench_native(tmp, n, rounds):
           f"({how}; goal <= 30 s)")
     print(f"  2 threads, h_max = 5 ms (metrics within 5e-7 of 1 ms, docs/campaigns.md): {fmt(t5s)}, "
           f"x{m2 / m5:.1f} faster; 10,000 runs: {10_000 * m5 / n:6.1f} s median")
+    if baseline:
+        lo, hi = paired(tbs, t2s)
+        mb = spread(tbs)[1]
+        print(f"  baseline, 2 threads: {fmt(tbs)}; this build takes x{m2 / mb:.3f} of its time (medians), "
+              f"x{1 / hi:.3f} to x{1 / lo:.3f} within a round")
 
 
 def bench_fmu(tmp, args):

@@ -35,21 +35,39 @@ pub fn vee_antisym(a: &Mat3) -> Vec3 {
     )
 }
 
-/// Exponential map `exp(hat(w))` (Rodrigues' formula), with a Taylor expansion near zero.
+/// Exponential map `exp(hat(w))` (Rodrigues' formula), with its series below 0.02 rad.
+#[inline]
 pub fn exp(w: &Vec3) -> Mat3 {
-    let t2 = w.norm_squared();
-    let (a, b) = if t2 < 1e-8 {
-        // sin(t)/t and (1-cos t)/t^2 to O(t^6); exact to rounding for t < 1e-4.
-        (
-            1.0 - t2 / 6.0 + t2 * t2 / 120.0,
-            0.5 - t2 / 24.0 + t2 * t2 / 720.0,
-        )
+    let (a, b) = exp_coefficients(w.norm_squared());
+    let k = hat(w);
+    Mat3::identity() + k * a + k * k * b
+}
+
+/// `exp(hat(w)) x` without forming the matrix: `x + a w x x + b w x (w x x)`, with the
+/// coefficients of [`exp`] (two cross products instead of a 3 x 3 product).
+#[inline]
+pub fn exp_apply(w: &Vec3, x: &Vec3) -> Vec3 {
+    let (a, b) = exp_coefficients(w.norm_squared());
+    let wx = w.cross(x);
+    x + wx * a + w.cross(&wx) * b
+}
+
+/// Rodrigues' coefficients `(sin(t) / t, (1 - cos t) / t^2)` for `t^2 = |w|^2`.
+#[inline]
+fn exp_coefficients(t2: f64) -> (f64, f64) {
+    if t2 < 4e-4 {
+        // t < 0.02 rad (an integrator step): the series to t^8, whose first omitted
+        // terms (t^10 / 11!, t^10 / 12!) are below 3e-25, so exact to rounding, without
+        // the square root, sine, cosine and divisions of the closed form
+        let a =
+            1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 / 362_880.0)));
+        let b = 0.5
+            + t2 * (-1.0 / 24.0 + t2 * (1.0 / 720.0 + t2 * (-1.0 / 40_320.0 + t2 / 3_628_800.0)));
+        (a, b)
     } else {
         let t = sqrt(t2);
         (sin(t) / t, (1.0 - cos(t)) / t2)
-    };
-    let k = hat(w);
-    Mat3::identity() + k * a + k * k * b
+    }
 }
 
 /// Logarithm map: the rotation vector `w` (|w| <= pi) with `exp(hat(w)) = R`.
@@ -316,6 +334,37 @@ mod tests {
         let w = Vec3::new(3e-5, -2e-5, 1e-5);
         let reference = nalgebra::Rotation3::new(w).into_inner();
         assert!(close(&exp(&w), &reference, 1e-15));
+    }
+
+    #[test]
+    fn the_series_branch_is_the_closed_form_to_rounding_and_exp_apply_is_exp_times_x() {
+        // either side of the 0.02 rad switch and well inside it, along a skew axis, against
+        // nalgebra's exponential (its own closed form)
+        let axis = Vec3::new(0.48, -0.6, 0.64);
+        let x = Vec3::new(0.3, 9.81, -1.7);
+        for t in [
+            1e-12,
+            1e-6,
+            1e-3,
+            0.0199,
+            0.019_999_999,
+            0.020_000_001,
+            0.03,
+            1.0,
+        ] {
+            let w = axis * t;
+            let reference = nalgebra::Rotation3::new(w).into_inner();
+            assert!(close(&exp(&w), &reference, 3e-16), "t = {t}");
+            let r = exp(&w);
+            assert!(
+                (r.transpose() * r - Mat3::identity()).norm() < 3e-16,
+                "t = {t}"
+            );
+            assert!(
+                (exp_apply(&w, &x) - reference * x).norm() < 1e-14,
+                "t = {t}"
+            );
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@
 use controller::allocation::{forward, Actuators, Wrench};
 
 use controller::params::Params;
-use controller::so3::{exp, project, Mat3, Vec3};
+use controller::so3::{exp, exp_apply, project, Mat3, Vec3};
 
 /// The rigid-body state: position, velocity (inertial), attitude, body angular velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +132,38 @@ pub struct Plant {
     resting: bool,
 }
 
+/// An RK stage's attitude `R0 exp(hat(u))` (`u = None`: `R0`), applied to vectors.
+struct Attitude<'a> {
+    r0: &'a Mat3,
+    u: Option<Vec3>,
+}
+
+impl Attitude<'_> {
+    /// `R x`: a body vector in the inertial frame.
+    fn to_inertial(&self, x: &Vec3) -> Vec3 {
+        match &self.u {
+            None => self.r0 * x,
+            Some(u) => self.r0 * exp_apply(u, x),
+        }
+    }
+
+    /// `R^T x = exp(-hat(u)) R0^T x`: an inertial vector in the body frame.
+    fn to_body(&self, x: &Vec3) -> Vec3 {
+        let b = self.r0.transpose() * x;
+        match &self.u {
+            None => b,
+            Some(u) => exp_apply(&-u, &b),
+        }
+    }
+}
+
+/// The part of an RK stage's state its derivative needs: velocity, attitude, body rate.
+struct Stage<'a> {
+    v: Vec3,
+    omega: Vec3,
+    att: Attitude<'a>,
+}
+
 /// Time derivative of the full state at one RK stage.
 #[derive(Clone, Copy)]
 struct Deriv {
@@ -192,26 +224,53 @@ impl Plant {
     /// Inertial acceleration `v_dot` for a body force (eq. 6), plus the disturbances and the
     /// rotor drag.
     pub fn acceleration(&self, state: &RigidBodyState, body_force: &Vec3) -> Vec3 {
-        let p = &self.params;
-        let d = Vec3::from(self.disturbance.drag);
-        let drag_body = -d.component_mul(&(state.r.transpose() * state.v)) * p.m;
-        (state.r * (body_force + drag_body) + self.disturbance.force_inertial) / p.m
-            - Vec3::new(0.0, 0.0, p.g)
+        self.acceleration_at(
+            &state.v,
+            &Attitude {
+                r0: &state.r,
+                u: None,
+            },
+            body_force,
+        )
     }
 
-    fn deriv(&self, s: &RigidBodyState, act: &[f64; 4], input: &Input) -> Deriv {
+    /// [`Plant::acceleration`] at velocity `v` and attitude `att`.
+    #[inline]
+    fn acceleration_at(&self, v: &Vec3, att: &Attitude, body_force: &Vec3) -> Vec3 {
         let p = &self.params;
-        let (w, act_dot) = match input {
-            Input::Wrench(w) => (*w, [0.0; 4]),
-            Input::Actuators(cmd) => {
+        let force = if self.disturbance.drag == [0.0; 3] {
+            *body_force // no drag: the term is zero
+        } else {
+            let d = Vec3::from(self.disturbance.drag);
+            body_force - d.component_mul(&att.to_body(v)) * p.m
+        };
+        (att.to_inertial(&force) + self.disturbance.force_inertial) / p.m - Vec3::new(0.0, 0.0, p.g)
+    }
+
+    /// The body wrench of actuator state `act` under `input` (eq. 11, or the input itself).
+    fn wrench_of(&self, act: &[f64; 4], input: &Input) -> Wrench {
+        match input {
+            Input::Wrench(w) => *w,
+            Input::Actuators(_) => {
                 let a = Actuators {
                     f_l: act[0],
                     f_r: act[1],
                     beta_l: act[2],
                     beta_r: act[3],
                 };
-                (forward(p, &a), self.actuator_rates(cmd, act))
+                forward(&self.params, &a)
             }
+        }
+    }
+
+    /// The state derivative at a stage (velocity, attitude, body rate) with actuator state
+    /// `act` and its wrench `w`.
+    #[inline]
+    fn deriv(&self, s: &Stage, act: &[f64; 4], w: &Wrench, input: &Input) -> Deriv {
+        let p = &self.params;
+        let act_dot = match input {
+            Input::Wrench(_) => [0.0; 4],
+            Input::Actuators(cmd) => self.actuator_rates(cmd, act),
         };
         let j = Vec3::from(p.inertia);
         let torque = w.torque + self.disturbance.torque_body;
@@ -219,7 +278,7 @@ impl Plant {
         let omega_dot = (torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j);
         Deriv {
             xi: s.v,
-            v: self.acceleration(s, &w.force),
+            v: self.acceleration_at(&s.v, &s.att, &w.force),
             omega_body: s.omega,
             omega: omega_dot,
             act: act_dot,
@@ -283,17 +342,21 @@ impl Plant {
             self.actuators.beta_l,
             self.actuators.beta_r,
         ];
-        let stage = |u: &Vec3, d: &Deriv, c: f64, a: &[f64; 4]| -> (RigidBodyState, [f64; 4]) {
-            let st = RigidBodyState {
-                xi: s0.xi + d.xi * c,
-                v: s0.v + d.v * c,
-                r: s0.r * exp(u),
-                omega: s0.omega + d.omega * c,
-            };
-            let mut an = *a;
+        // a stage's attitude is R0 exp(hat(u)); its derivative needs it only applied to
+        // vectors, so no stage matrix is formed
+        let stage = |u: Vec3, d: &Deriv, c: f64| -> (Stage, [f64; 4]) {
+            let mut an = a0;
             for (x, dx) in an.iter_mut().zip(d.act) {
                 *x += dx * c;
             }
+            let st = Stage {
+                v: s0.v + d.v * c,
+                omega: s0.omega + d.omega * c,
+                att: Attitude {
+                    r0: &s0.r,
+                    u: Some(u),
+                },
+            };
             (st, an)
         };
         let dexpinv = |u: &Vec3, w: &Vec3| -> Vec3 {
@@ -301,27 +364,43 @@ impl Plant {
             w + uw * 0.5 + u.cross(&uw) / 12.0
         };
 
-        let d1 = self.deriv(&s0, &a0, input);
+        // the wrench of the step's actuator state, reused by the stages whose actuator
+        // state equals it (every stage, when the actuators are settled or instant)
+        let w0 = self.wrench_of(&a0, input);
+        let wrench = |a: &[f64; 4]| {
+            if *a == a0 {
+                w0
+            } else {
+                self.wrench_of(a, input)
+            }
+        };
+        let st1 = Stage {
+            v: s0.v,
+            omega: s0.omega,
+            att: Attitude { r0: &s0.r, u: None },
+        };
+        let d1 = self.deriv(&st1, &a0, &w0, input);
         let k1 = d1.omega_body; // u = 0
         let u2 = k1 * (h / 2.0);
-        let (s2, a2) = stage(&u2, &d1, h / 2.0, &a0);
-        let d2 = self.deriv(&s2, &a2, input);
+        let (s2, a2) = stage(u2, &d1, h / 2.0);
+        let d2 = self.deriv(&s2, &a2, &wrench(&a2), input);
         let k2 = dexpinv(&u2, &d2.omega_body);
         let u3 = k2 * (h / 2.0);
-        let (s3, a3) = stage(&u3, &d2, h / 2.0, &a0);
-        let d3 = self.deriv(&s3, &a3, input);
+        let (s3, a3) = stage(u3, &d2, h / 2.0);
+        let d3 = self.deriv(&s3, &a3, &wrench(&a3), input);
         let k3 = dexpinv(&u3, &d3.omega_body);
         let u4 = k3 * h;
-        let (s4, a4) = stage(&u4, &d3, h, &a0);
-        let d4 = self.deriv(&s4, &a4, input);
+        let (s4, a4) = stage(u4, &d3, h);
+        let d4 = self.deriv(&s4, &a4, &wrench(&a4), input);
         let k4 = dexpinv(&u4, &d4.omega_body);
 
         let w = h / 6.0;
         let u = (k1 + (k2 + k3) * 2.0 + k4) * w;
         let comb = |a: Vec3, b: Vec3, c: Vec3, d: Vec3| (a + (b + c) * 2.0 + d) * w;
         let mut r = s0.r * exp(&u);
-        // exp keeps R on SO(3) to rounding; re-project only if rounding has accumulated.
-        if (r.transpose() * r - Mat3::identity()).norm() > 1e-12 {
+        // exp keeps R on SO(3) to rounding; re-project only if rounding has accumulated
+        // (|R^T R - I|_F > 1e-12, from the six distinct entries of the symmetric R^T R)
+        if orthogonality_sq(&r) > 1e-24 {
             r = project(&r);
         }
         self.state = RigidBodyState {
@@ -357,6 +436,21 @@ impl Plant {
     }
 }
 
+/// `|R^T R - I|_F^2`, from the upper triangle of the symmetric `R^T R`.
+fn orthogonality_sq(r: &Mat3) -> f64 {
+    let c = [r.column(0), r.column(1), r.column(2)];
+    let mut sum = 0.0;
+    for i in 0..3 {
+        let d = c[i].dot(&c[i]) - 1.0;
+        sum += d * d;
+        for j in i + 1..3 {
+            let o = c[i].dot(&c[j]);
+            sum += 2.0 * o * o;
+        }
+    }
+    sum
+}
+
 /// Number of equal sub-steps no longer than `h_max` that cover `dt` (at least 1).
 /// A relative slack of 1e-9 keeps `dt = k h_max` from rounding up to `k + 1`.
 pub fn substeps(dt: f64, h_max: f64) -> usize {
@@ -365,5 +459,44 @@ pub fn substeps(dt: f64, h_max: f64) -> usize {
         1
     } else {
         n as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use controller::so3::Euler;
+
+    #[test]
+    fn a_stage_attitude_applied_to_vectors_is_the_stage_matrix() {
+        // R0 exp(hat(u)) applied to vectors (RKMK4's stages) against the matrix, with drag
+        // (which needs R^T v) and without, for stage rotations both sides of exp's switch
+        let mut plant = Plant::new(
+            Params::PAPER,
+            RigidBodyState {
+                r: Euler::new(0.4, -0.3, 1.1).to_rotation(),
+                v: Vec3::new(1.5, -0.7, 0.4),
+                ..Default::default()
+            },
+        );
+        let f = Vec3::new(2.0, 0.0, 45.0);
+        for drag in [[0.0; 3], [0.5, 0.5, 0.1]] {
+            plant.disturbance.drag = drag;
+            for t in [0.0, 1e-4, 0.015, 0.05] {
+                let u = Vec3::new(0.6, 0.0, -0.8) * t;
+                let s = plant.state;
+                let stage = Attitude {
+                    r0: &s.r,
+                    u: Some(u),
+                };
+                let matrix = RigidBodyState {
+                    r: s.r * exp(&u),
+                    ..s
+                };
+                let a = plant.acceleration_at(&s.v, &stage, &f);
+                let b = plant.acceleration(&matrix, &f);
+                assert!((a - b).norm() < 1e-14, "drag {drag:?}, t {t}: {a} vs {b}");
+            }
+        }
     }
 }
