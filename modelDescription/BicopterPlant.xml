@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{01a81db9-1da6-258a-b4f5-6ae015c9850f}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{6336c5d4-3569-0b3e-b91d-db517e11bc39}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -374,7 +374,7 @@
     <ScalarVariable name="imu_time" valueReference="110" description="Arrival time of the IMU sample that acc, gyro and mag show (profile 1: after latency and jitter; before the first arrival, the start time - 1 with the readings at the start; profile 0: the sample&apos;s time); a consumer takes a sample once when this advances" causality="output" variability="continuous" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="imu_count" valueReference="111" description="IMU samples that arrived at this communication point (profile 1; the outputs show the newest; profile 0: 1)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="imu_count" valueReference="111" description="IMU samples that arrived at this communication point (profile 1; the outputs show the newest, an older one arriving with it is overwritten, as the native realistic loop reads them; profile 0: 1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="lidar_time" valueReference="112" description="Arrival time of the lidar reading lidar_h (profile 1: 100 Hz at a 5 ms step, after its latency; the start time - 1 before the first; profile 0: the sample&apos;s time)" causality="output" variability="continuous" initial="calculated">

@@ -326,7 +326,6 @@ def simulate_realistic(meta, p, ctrl_data, plant_data):
         vr_p_out, vr_c_in = plant.vr(to_ctrl), ctrl.vr(to_ctrl)
         vr_c_out, vr_p_in = ctrl.vr(to_plant), plant.vr(to_plant)
         iz = to_ctrl.index("z")
-        vr_count = plant.vr(["imu_count"])
         vr_log = ctrl.vr(["e_R[1]", "e_R[2]", "e_R[3]", "Psi", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"])
         vr_int = ctrl.vr(["saturation_bits", "faults", "prearm"])
         acc = _Metrics(z_d)
@@ -340,11 +339,6 @@ def simulate_realistic(meta, p, ctrl_data, plant_data):
                 y = plant.fmu.getReal(vr_p_out)
                 if not all(math.isfinite(v) for v in y):
                     raise RuntimeError(f"plant state became non-finite at t = {t} s")
-                (count,) = plant.fmu.getInteger(vr_count)
-                if count > 1:
-                    raise RuntimeError(f"{count} IMU samples arrived at once at t = {t} s (imu_latency_s = "
-                                       f"{p['imu_latency_s']} s plus the jitter crosses a {dt} s step): the FMU "
-                                       "interface carries one per step; use the native engine")
                 ctrl.fmu.setReal(vr_c_in, y)
                 u = ctrl.fmu.getReal(vr_c_out)
                 if i == 0:

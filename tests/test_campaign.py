@@ -356,17 +356,20 @@ def test_realistic_units_through_the_fmus_equal_the_native_realistic_loop(fmus, 
     assert all(float(nat[i][h_n.index("final_alt_err")]) < 0.1 for i in flew)
 
 
-def test_imu_samples_arriving_two_at_once_fail_the_run_in_the_fmu_loop(fmus, tmp_path):
-    # 4.5 ms + U(0, 1 ms) straddles the 5 ms step: some samples arrive together, which the
-    # native loop takes both of and the FMU interface (one sample per step) cannot carry
-    spec = tmp_path / "late.toml"
-    spec.write_text('scenario = "hover-drift"\nruns = 2\nseed = 3\nduration = 1.0\nprofile = "realistic"\n'
-                    'controller_model = "matched"\n[params.imu_latency_s]\ndist = "fixed"\nvalue = 0.0045\n')
+def test_an_imu_latency_sweep_across_the_step_agrees_on_both_engines(fmus, client, tmp_path):
+    # imu_latency_s from 0 to 12 ms: with the 1 ms jitter, latencies in (4, 5) and (9, 10) ms
+    # make two samples arrive together at times, and both loops read the newest
+    spec = tmp_path / "latency.toml"
+    spec.write_text('scenario = "hover-drift"\nruns = 24\nseed = 3\nduration = 2.0\nprofile = "realistic"\n'
+                    'controller_model = "matched"\n[params.imu_latency_s]\ndist = "list"\n'
+                    'values = [0.0, 0.002, 0.0041, 0.0045, 0.0049, 0.007, 0.0093, 0.0098, 0.012]\n')
     h_n, nat = native(spec, tmp_path / "native")
-    campaign.main(dask_args(fmus, spec, tmp_path / "dask", "--workers", "1"))
+    completed, lost = campaign.main(dask_args(fmus, spec, tmp_path / "dask", "--batch", "4"), client=client)
+    assert (completed, lost) == (24, 0)
     h_d, dsk = load(tmp_path / "dask" / "results.csv")
-    for i in (0, 1):
-        assert nat[i][h_n.index("error")] == ""
-        err = dsk[i][h_d.index("error")]
-        assert "IMU samples arrived at once" in err and "use the native engine" in err, err
-        assert dsk[i][h_d.index("success")] == "false"
+    lat = h_n.index("imu_latency_s")
+    straddling = [i for i in nat if any(k * 5e-3 - 1e-3 < float(nat[i][lat]) < k * 5e-3 for k in (1, 2))]
+    assert len(straddling) >= 3, straddling
+    for i in nat:
+        assert nat[i][h_n.index("error")] == "", nat[i]
+        assert_rows_equal(h_n, nat[i], dsk[i])

@@ -24,11 +24,13 @@ fn initial() -> Euler {
     Euler::new(2f64.to_radians(), -1.5f64.to_radians(), 0.3)
 }
 
-fn native(name: &str, seed: u64, duration: f64) -> Vec<Tick> {
+fn native(name: &str, seed: u64, duration: f64, imu_latency: f64) -> Vec<Tick> {
     let mut scenario = Scenario::preset(name).unwrap();
     scenario.duration = duration;
     scenario.initial.r = initial().to_rotation();
-    scenario.realistic = Some(RealisticSetup::new(seed));
+    let mut setup = RealisticSetup::new(seed);
+    setup.profile.imu_latency_s = imu_latency;
+    scenario.realistic = Some(setup);
     let mut out = Vec::new();
     sim::run(&Params::PAPER, &scenario, |s| {
         if s.estimate.is_none_or(|e| e.measured.is_none()) {
@@ -73,8 +75,15 @@ fn reloaded<M: Model>(m: &M, values: &[f64]) -> M {
 }
 
 /// The FMU pair for as many ticks as `ticks`, the master stepping at the IMU period; at
-/// communication point `restore_at` both FMUs continue from their serialised state.
-fn fmus(name: &str, seed: u64, ticks: usize, restore_at: Option<usize>) -> Vec<Tick> {
+/// communication point `restore_at` both FMUs continue from their serialised state. Also
+/// how many points had 0, 1 and 2 IMU arrivals.
+fn fmus(
+    name: &str,
+    seed: u64,
+    ticks: usize,
+    restore_at: Option<usize>,
+    imu_latency: f64,
+) -> (Vec<Tick>, [usize; 3]) {
     let setup = RealisticSetup::new(seed);
     let (ip, ic) = (index::<BicopterPlant>(), index::<BicopterController>());
     let (mut vp, mut vc) = (start::<BicopterPlant>(), start::<BicopterController>());
@@ -86,6 +95,7 @@ fn fmus(name: &str, seed: u64, ticks: usize, restore_at: Option<usize>) -> Vec<T
         ("phi0", e.phi),
         ("theta0", e.theta),
         ("psi0", e.psi),
+        ("realistic.imu_latency_s", imu_latency),
     ] {
         vp[ip[n]] = x;
     }
@@ -129,6 +139,7 @@ fn fmus(name: &str, seed: u64, ticks: usize, restore_at: Option<usize>) -> Vec<T
     let dt = period / n_imu as f64;
     let mut out = Vec::new();
     let mut t_ready = None;
+    let mut arrivals = [0; 3];
     // the master's clock advances by its steps (as an FMU's own time does); the ticks are
     // the control instants k T
     let mut t = 0.0;
@@ -187,13 +198,11 @@ fn fmus(name: &str, seed: u64, ticks: usize, restore_at: Option<usize>) -> Vec<T
                         },
                     ));
                     if out.len() == ticks {
-                        return out;
+                        return (out, arrivals);
                     }
                 }
             }
-            // 3 ms + U(0, 1 ms) late: a sample arrives one step after it is taken
-            let first = k * n_imu + i < 2;
-            assert_eq!(vp[ip["imu_count"]] as u32, u32::from(!first), "t = {t}");
+            arrivals[vp[ip["imu_count"]] as usize] += 1;
             for &(c, p) in &c_to_p {
                 vp[p] = vc[c];
             }
@@ -205,9 +214,16 @@ fn fmus(name: &str, seed: u64, ticks: usize, restore_at: Option<usize>) -> Vec<T
     unreachable!()
 }
 
-fn compare(name: &str, seed: u64, duration: f64, restore_at: Option<usize>) {
-    let a = native(name, seed, duration);
-    let b = fmus(name, seed, a.len(), restore_at);
+/// Runs both loops and compares them; returns the FMU loop's arrival counts.
+fn compare(
+    name: &str,
+    seed: u64,
+    duration: f64,
+    restore_at: Option<usize>,
+    imu_latency: f64,
+) -> [usize; 3] {
+    let a = native(name, seed, duration, imu_latency);
+    let (b, arrivals) = fmus(name, seed, a.len(), restore_at, imu_latency);
     assert!(a.len() > 100, "{} flight ticks", a.len());
     // the same first tick with a usable estimate, then the same flight
     assert_eq!(a[0].0, b[0].0, "{name}: ready at different ticks");
@@ -232,23 +248,36 @@ fn compare(name: &str, seed: u64, duration: f64, restore_at: Option<usize>) {
     // the flight moved: a real take-off, not two idle loops agreeing
     let top = b.iter().map(|s| s.1[2]).fold(0.0, f64::max);
     assert!(top > 0.3, "{name}: highest altitude {top} m");
+    arrivals
 }
 
 #[test]
 fn the_fmu_pair_on_profile_1_is_the_native_realistic_hover() {
-    compare("hover-drift", 7, 4.0, None);
+    // 3 ms + U(0, 1 ms) late: every sample arrives one step after it is taken
+    let arrivals = compare("hover-drift", 7, 4.0, None, 0.003);
+    assert_eq!(arrivals[0], 2, "{arrivals:?}");
+    assert_eq!(arrivals[2], 0, "{arrivals:?}");
 }
 
 #[test]
 fn the_fmu_pair_on_profile_1_is_the_native_realistic_track_with_a_64_bit_seed() {
-    compare("track", 0xDEAD_BEEF_8000_0001, 4.0, None);
+    compare("track", 0xDEAD_BEEF_8000_0001, 4.0, None, 0.003);
 }
 
 #[test]
 fn the_profile_1_loop_continues_exactly_from_serialised_states() {
     // mid-flight (the take-off is at about 2 s = point 400): links, arrivals, the ready
     // time and the sensor clocks are all in the saved states
-    compare("hover-drift", 11, 3.0, Some(613));
+    compare("hover-drift", 11, 3.0, Some(613), 0.003);
+}
+
+#[test]
+fn imu_samples_arriving_together_give_the_newest_in_both_loops() {
+    // 4.5 ms + U(0, 1 ms) straddles the 5 ms step: a sample arrives one or two steps after
+    // it is taken, so some points have none and some two, of which both loops take the
+    // newest (the outputs carry it)
+    let arrivals = compare("hover-drift", 5, 3.0, None, 0.0045);
+    assert!(arrivals[0] > 100 && arrivals[2] > 100, "{arrivals:?}");
 }
 
 #[test]
