@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{5842eeed-5dca-7277-3510-08846ebd85c4}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{5984194a-4dd9-04ae-043d-466bdb969e61}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -605,10 +605,10 @@
     <ScalarVariable name="reference_at_ready" valueReference="181" description="Estimator mode, references 1 and 2: the reference&apos;s time counts from the first tick with a usable estimate, and hover holds heading 0 (bicopter-sim --profile realistic); off: time from the start and hover holds the heading estimated at that tick (the flight binary)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="imu_time" valueReference="182" description="Arrival time of the IMU sample in acc, gyro, mag (with sensor_times)" causality="input" variability="continuous">
+    <ScalarVariable name="imu_time" valueReference="182" description="Arrival time of the IMU sample in acc, gyro, mag (with sensor_times; connect the plant&apos;s output of this name): at most the communication point, before the start time while none has arrived; the first must arrive within 1 s" causality="input" variability="continuous">
       <Real start="-1.0" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="lidar_time" valueReference="183" description="Arrival time of the lidar reading lidar_h (with sensor_times)" causality="input" variability="continuous">
+    <ScalarVariable name="lidar_time" valueReference="183" description="Arrival time of the lidar reading lidar_h (with sensor_times; connect the plant&apos;s output of this name): at most the communication point, before the start time while none has arrived" causality="input" variability="continuous">
       <Real start="-1.0" unit="s"/>
     </ScalarVariable>
   </ModelVariables>

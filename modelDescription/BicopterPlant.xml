@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{6336c5d4-3569-0b3e-b91d-db517e11bc39}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{d0ab3487-2cbb-bdab-2f95-1f6f4baa0e72}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -161,7 +161,7 @@
     <ScalarVariable name="lidar_sigma" valueReference="39" description="Lidar range white noise (0 = ideal)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="seed" valueReference="40" description="Seed of the sensor noise" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="seed" valueReference="40" description="Low 32 bits of the 64-bit seed of the sensor noise and the unit: (seed_hi mod 2^32) * 2^32 + (seed mod 2^32)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
     <ScalarVariable name="ground" valueReference="41" description="Model the ground z = 0: the vehicle rests on it until the thrust lifts it (off: free fall)" causality="parameter" variability="fixed" initial="exact">
@@ -314,61 +314,61 @@
     <ScalarVariable name="flow_time" valueReference="90" description="Time of the last flow sample (100 Hz on the communication grid in profile 1, every communication point in profile 0); a consumer takes a sample once when this advances" causality="output" variability="continuous" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.gyro_turn_on_dps" valueReference="91" description="Profile 1: Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30) (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.gyro_turn_on_dps" valueReference="91" description="Profile 1: Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30), in [0, 100] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="30.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.gyro_sigma" valueReference="92" description="Profile 1: Gyro white noise per sample (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.gyro_sigma" valueReference="92" description="Profile 1: Gyro white noise per sample, in [0, 1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.01" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.gyro_bias_walk" valueReference="93" description="Profile 1: Gyro bias random walk, rad/s per sqrt(s) (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.gyro_bias_walk" valueReference="93" description="Profile 1: Gyro bias random walk, rad/s per sqrt(s), in [0, 0.1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.acc_sigma" valueReference="94" description="Profile 1: Accelerometer white noise per sample (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.acc_sigma" valueReference="94" description="Profile 1: Accelerometer white noise per sample, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.02" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.acc_offset_mg" valueReference="95" description="Profile 1: Accelerometer offset after bench calibration, per axis uniform in +/- this, mg (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.acc_offset_mg" valueReference="95" description="Profile 1: Accelerometer offset after bench calibration, per axis uniform in +/- this, mg, in [0, 200] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.acc_scale_error" valueReference="96" description="Profile 1: Accelerometer scale error, per axis uniform in +/- this (fraction) (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.acc_scale_error" valueReference="96" description="Profile 1: Accelerometer scale error, per axis uniform in +/- this (fraction), in [0, 0.2] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.mag_sigma" valueReference="97" description="Profile 1: Magnetometer white noise per sample, gauss (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.mag_sigma" valueReference="97" description="Profile 1: Magnetometer white noise per sample, gauss, in [0, 0.5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.003"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.imu_latency_s" valueReference="98" description="Profile 1: IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.imu_latency_s" valueReference="98" description="Profile 1: IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter, in [0, 0.1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.003" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.imu_jitter_s" valueReference="99" description="Profile 1: Extra IMU delivery delay, uniform in [0, this] per sample (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.imu_jitter_s" valueReference="99" description="Profile 1: Extra IMU delivery delay, uniform in [0, this] per sample, in [0, 0.05] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.001" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.lidar_latency_s" valueReference="100" description="Profile 1: Lidar latency (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.lidar_latency_s" valueReference="100" description="Profile 1: Lidar latency, in [0, 0.2] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.01" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.drag[1]" valueReference="101" description="Profile 1: Rotor drag along body x, mass-normalised (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.drag[1]" valueReference="101" description="Profile 1: Rotor drag along body x, mass-normalised, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.drag[2]" valueReference="102" description="Profile 1: Rotor drag along body y, mass-normalised (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.drag[2]" valueReference="102" description="Profile 1: Rotor drag along body y, mass-normalised, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.drag[3]" valueReference="103" description="Profile 1: Rotor drag along body z, mass-normalised (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.drag[3]" valueReference="103" description="Profile 1: Rotor drag along body z, mass-normalised, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.motor_tau" valueReference="104" description="Profile 1: Motor / ESC thrust time constant (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.motor_tau" valueReference="104" description="Profile 1: Motor / ESC thrust time constant, in [0, 1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.05" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_tau" valueReference="105" description="Profile 1: Servo first-order time constant (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.servo_tau" valueReference="105" description="Profile 1: Servo first-order time constant, in [0, 1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.02" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_rate_max" valueReference="106" description="Profile 1: Servo speed limit (AX-12A no-load: 6.18) (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.servo_rate_max" valueReference="106" description="Profile 1: Servo speed limit (AX-12A no-load: 6.18), in [0, 100] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="6.178465552059927" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_deadband_units" valueReference="107" description="Profile 1: Servo deadband, in units of 0.29 deg (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.servo_deadband_units" valueReference="107" description="Profile 1: Servo deadband, in units of 0.29 deg, in [0, 20] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_bus_delay_s" valueReference="108" description="Profile 1: Servo bus round trip: a tilt command takes effect this long after it is sent (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="realistic.servo_bus_delay_s" valueReference="108" description="Profile 1: Servo bus round trip: a tilt command takes effect at the first communication point at least this long after it is sent, in [0, 0.1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.002" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="seed_hi" valueReference="109" description="High 32 bits of the 64-bit seed of the noise and the unit: the seed is seed_hi * 2^32 + (seed mod 2^32)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="seed_hi" valueReference="109" description="High 32 bits of the 64-bit seed of the noise and the unit: (seed_hi mod 2^32) * 2^32 + (seed mod 2^32)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
     <ScalarVariable name="imu_time" valueReference="110" description="Arrival time of the IMU sample that acc, gyro and mag show (profile 1: after latency and jitter; before the first arrival, the start time - 1 with the readings at the start; profile 0: the sample&apos;s time); a consumer takes a sample once when this advances" causality="output" variability="continuous" initial="calculated">

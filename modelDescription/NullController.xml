@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{d5e928b9-755b-de59-d734-e116ff1f2d88}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{cb9e4487-0ceb-ba8c-3599-2845695b41e5}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -605,10 +605,10 @@
     <ScalarVariable name="reference_at_ready" valueReference="181" description="Estimator mode, references 1 and 2: the reference&apos;s time counts from the first tick with a usable estimate, and hover holds heading 0 (bicopter-sim --profile realistic); off: time from the start and hover holds the heading estimated at that tick (the flight binary)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="imu_time" valueReference="182" description="Arrival time of the IMU sample in acc, gyro, mag (with sensor_times)" causality="input" variability="continuous">
+    <ScalarVariable name="imu_time" valueReference="182" description="Arrival time of the IMU sample in acc, gyro, mag (with sensor_times; connect the plant&apos;s output of this name): at most the communication point, before the start time while none has arrived; the first must arrive within 1 s" causality="input" variability="continuous">
       <Real start="-1.0" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="lidar_time" valueReference="183" description="Arrival time of the lidar reading lidar_h (with sensor_times)" causality="input" variability="continuous">
+    <ScalarVariable name="lidar_time" valueReference="183" description="Arrival time of the lidar reading lidar_h (with sensor_times; connect the plant&apos;s output of this name): at most the communication point, before the start time while none has arrived" causality="input" variability="continuous">
       <Real start="-1.0" unit="s"/>
     </ScalarVariable>
   </ModelVariables>

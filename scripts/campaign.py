@@ -469,6 +469,31 @@ def plan(args):
     return meta, rows
 
 
+REALISTIC_NEEDS = {
+    "plant": ["profile", "seed_hi", "imu_time", "lidar_time", "realistic.imu_latency_s", "realistic.drag[1]"],
+    "controller": ["use_estimator", "sensor_times", "reference_at_ready", "imu_time", "lidar_time", "k_p", "k_b"],
+}
+
+
+def check_realistic(args, meta):
+    """A realistic campaign needs the plan's `realistic` block and FMUs with the realistic
+    loop's variables: checked once before any worker starts (a stale build would otherwise
+    fail every run, and a rerun would skip those failed rows)."""
+    if meta.get("profile", "paper") != "realistic":
+        return
+    if "realistic" not in meta:
+        raise SystemExit(f"{args.bicopter_sim}: its plan has no `realistic` block; rebuild it "
+                         "(cargo build --release -p sim)")
+    from fmpy import read_model_description
+
+    for kind, path in (("plant", args.plant), ("controller", args.controller)):
+        names = {v.name for v in read_model_description(path).modelVariables}
+        missing = [n for n in REALISTIC_NEEDS[kind] if n not in names]
+        if missing:
+            raise SystemExit(f"{path}: no variable {', '.join(missing)} for the realistic loop; rebuild the FMUs "
+                             "(scripts/build_fmus.sh)")
+
+
 def check_spec_copy(args):
     os.makedirs(args.out, exist_ok=True)
     with open(args.spec) as f:
@@ -579,6 +604,7 @@ def parse_args(argv=None):
 def main(argv=None, client=None, on_result=None):
     args = parse_args(argv)
     meta, rows = plan(args)  # the spec is validated here, before any worker starts
+    check_realistic(args, meta)
     check_spec_copy(args)
     own = None
     if client is None:

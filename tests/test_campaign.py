@@ -373,3 +373,15 @@ def test_an_imu_latency_sweep_across_the_step_agrees_on_both_engines(fmus, clien
     for i in nat:
         assert nat[i][h_n.index("error")] == "", nat[i]
         assert_rows_equal(h_n, nat[i], dsk[i])
+
+
+def test_fmus_without_the_realistic_variables_are_refused_before_any_worker_starts(fmus, tmp_path, monkeypatch):
+    # a stale build would fail every run (and a rerun would skip those rows): refused up front
+    spec = tmp_path / "r.toml"
+    spec.write_text('scenario = "hover-drift"\nruns = 2\nseed = 3\nduration = 1.0\nprofile = "realistic"\n'
+                    'controller_model = "matched"\n')
+    monkeypatch.setitem(campaign.REALISTIC_NEEDS, "plant", campaign.REALISTIC_NEEDS["plant"] + ["no_such_output"])
+    with pytest.raises(SystemExit) as e:
+        campaign.main(dask_args(fmus, spec, tmp_path / "out"))
+    assert "no variable no_such_output" in str(e.value) and "build_fmus.sh" in str(e.value)
+    assert not (tmp_path / "out" / "results.csv").exists()

@@ -143,7 +143,15 @@ fn fmus(
     // the master's clock advances by its steps (as an FMU's own time does); the ticks are
     // the control instants k T
     let mut t = 0.0;
+    // the ground phase is at most 3 calibrations and a second (7 s), then the flight
+    let most = 7.0 / period + ticks as f64 + 10.0;
     for k in 0.. {
+        assert!(
+            (k as f64) < most,
+            "{name}: no usable estimate after {most} ticks (faults {}, prearm {})",
+            vc[ic["faults"]],
+            vc[ic["prearm"]]
+        );
         for i in 0..n_imu {
             if restore_at == Some(k * n_imu + i) {
                 plant = reloaded(&plant, &vp);
@@ -211,7 +219,7 @@ fn fmus(
             t += dt;
         }
     }
-    unreachable!()
+    unreachable!("the loop returns or panics")
 }
 
 /// Runs both loops and compares them; returns the FMU loop's arrival counts.
@@ -297,4 +305,155 @@ fn a_bad_realistic_setting_is_refused_by_name() {
         v[ip["profile"]] = 0.0;
         BicopterPlant::new().initialize(0.0, &mut v).unwrap();
     }
+}
+
+#[test]
+fn every_realistic_range_in_the_descriptions_is_the_one_checked() {
+    // the documented "in [lo, hi]" of each realistic.* parameter: hi and lo are accepted,
+    // just outside is refused by name
+    let ip = index::<BicopterPlant>();
+    let mut n = 0;
+    for var in BicopterPlant::variables() {
+        let Some(field) = var.name.strip_prefix("realistic.") else {
+            continue;
+        };
+        n += 1;
+        let range = var
+            .description
+            .split(", in [")
+            .nth(1)
+            .expect(&var.description);
+        let range = range.split(']').next().unwrap();
+        let (lo, hi) = range.split_once(", ").unwrap();
+        let (lo, hi): (f64, f64) = (lo.parse().unwrap(), hi.parse().unwrap());
+        for (x, ok) in [
+            (lo, true),
+            (hi, true),
+            (lo - 1e-9, false),
+            (hi * 1.001 + 1e-9, false),
+        ] {
+            let mut v = start::<BicopterPlant>();
+            v[ip["profile"]] = 1.0;
+            v[ip[&var.name]] = x;
+            let r = BicopterPlant::new().initialize(0.0, &mut v);
+            match (ok, r) {
+                (true, Ok(())) => {}
+                (false, Err(e)) => assert!(e.contains(&format!("`realistic.{field}`")), "{e}"),
+                (ok, r) => panic!("realistic.{field} = {x}: expected ok = {ok}, got {r:?}"),
+            }
+        }
+    }
+    assert_eq!(n, 18);
+}
+
+/// A profile-1 plant and an estimator-mode controller with sensor_times, a few steps in,
+/// and their saved states.
+fn saved_pair() -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (ip, ic) = (index::<BicopterPlant>(), index::<BicopterController>());
+    let (mut vp, mut vc) = (start::<BicopterPlant>(), start::<BicopterController>());
+    vp[ip["profile"]] = 1.0;
+    vc[ic["use_estimator"]] = 1.0;
+    vc[ic["sensor_times"]] = 1.0;
+    let (mut plant, mut ctrl) = (BicopterPlant::new(), BicopterController::new());
+    plant.initialize(0.0, &mut vp).unwrap();
+    ctrl.initialize(0.0, &mut vc).unwrap();
+    let mut t = 0.0;
+    for _ in 0..20 {
+        plant.calculate(t, &mut vp).unwrap();
+        for n in [
+            "acc[1]",
+            "acc[2]",
+            "acc[3]",
+            "gyro[1]",
+            "gyro[2]",
+            "gyro[3]",
+            "mag[1]",
+            "mag[2]",
+            "mag[3]",
+            "lidar_h",
+            "imu_time",
+            "lidar_time",
+        ] {
+            vc[ic[n]] = vp[ip[n]];
+        }
+        ctrl.calculate(t, &mut vc).unwrap();
+        ctrl.do_step(t, 0.005, &mut vc).unwrap();
+        plant.do_step(t, 0.005, &mut vp).unwrap();
+        t += 0.005;
+    }
+    let (mut dp, mut dc) = (Vec::new(), Vec::new());
+    plant.save(&mut dp);
+    ctrl.save(&mut dc);
+    BicopterPlant::validate_state(&vp, &dp).unwrap();
+    BicopterController::validate_state(&vc, &dc).unwrap();
+    (vp, dp, vc, dc)
+}
+
+#[test]
+fn corrupt_links_and_arrival_state_is_refused_on_restore() {
+    let (vp, dp, vc, dc) = saved_pair();
+    // the plant's links block follows the 46 base numbers and the 17 of the flow block:
+    // flag, IMU time, 9 readings, count, lidar time, lidar_h, then the links
+    let k = 46 + 17;
+    for (at, x, what) in [
+        (k, 0.0, "links flag"),
+        (k + 1, f64::NAN, "not finite"),
+        (k + 11, 0.5, "arrival count"),
+        (k + 13, -2.0, "lidar_h"),
+        (k + 14 + 9, 65.0, "IMU line count"),
+        (k + 14 + 10, f64::INFINITY, "not finite"),
+    ] {
+        let mut d = dp.clone();
+        d[at] = x;
+        let e = BicopterPlant::validate_state(&vp, &d).unwrap_err();
+        assert!(e.contains(what), "entry {at} = {x}: {e}");
+    }
+    // the controller's tail after the estimator state: heading hold (2), ready (2), the
+    // last arrival times (2), at the end of its data in this mode
+    let n = dc.len();
+    for (at, x, what) in [
+        (n - 4, 0.5, "ready time"),
+        (n - 3, f64::NAN, "ready time"),
+        (n - 2, f64::INFINITY, "arrival times"),
+        (n - 1, f64::NAN, "arrival times"),
+    ] {
+        let mut d = dc.clone();
+        d[at] = x;
+        let e = BicopterController::validate_state(&vc, &d).unwrap_err();
+        assert!(e.contains(what), "entry {at} = {x}: {e}");
+    }
+}
+
+#[test]
+fn sensor_times_refuses_unconnected_or_future_arrival_times() {
+    let ic = index::<BicopterController>();
+    let mut v = start::<BicopterController>();
+    v[ic["use_estimator"]] = 1.0;
+    v[ic["sensor_times"]] = 1.0;
+    v[ic["acc[3]"]] = 9.8;
+    v[ic["mag[1]"]] = 0.4;
+    let mut c = BicopterController::new();
+    c.initialize(0.0, &mut v).unwrap();
+    // an arrival time after the communication point
+    v[ic["imu_time"]] = 0.5;
+    let e = c.calculate(0.1, &mut v).unwrap_err();
+    assert!(e.contains("`imu_time` = 0.5 s is later"), "{e}");
+    // imu_time left at its start value (not connected): refused after the first second
+    v[ic["imu_time"]] = -1.0;
+    let mut t = 0.0;
+    let e = loop {
+        match c
+            .calculate(t, &mut v)
+            .and_then(|_| c.do_step(t, 0.005, &mut v))
+        {
+            Ok(()) => t += 0.005,
+            Err(e) => break e,
+        }
+        assert!(t < 1.1, "no refusal by t = {t}");
+    };
+    assert!(
+        e.contains("no IMU sample has arrived in the first 1 s"),
+        "{e}"
+    );
+    assert!(t > 1.0 - 1e-9, "refused at t = {t}");
 }

@@ -84,6 +84,22 @@ impl Links {
         }
     }
 
+    /// Whether each line has room for one more entry: checked before a step, so that a step
+    /// that passes it cannot fail half-way ([`Links::send_tilt`] and [`Links::sample`] add
+    /// at most one entry to each line).
+    pub fn room(&self) -> Result<(), LinkFull> {
+        for (len, name) in [
+            (self.imu.len(), "IMU"),
+            (self.lidar.len(), "lidar"),
+            (self.servo.len(), "servo bus"),
+        ] {
+            if len == LINE_CAPACITY {
+                return Err(LinkFull(name));
+            }
+        }
+        Ok(())
+    }
+
     /// Sends the tilt command `(beta_l, beta_r)` at time `t`.
     pub fn send_tilt(&mut self, t: f64, beta: (f64, f64)) -> Result<(), LinkFull> {
         push(&mut self.servo, t + self.bus_delay, beta, "servo bus")
@@ -151,7 +167,8 @@ impl Links {
 
     /// Restores a state [`Links::save`] wrote (the delays stay this instance's), after
     /// checking it: the length, the count a whole number below 2^53, times and values
-    /// finite, entry counts whole and at most [`LINE_CAPACITY`], the spare flag 0 or 1.
+    /// finite, entry counts whole and at most [`LINE_CAPACITY`], the spare flag 0 or 1 and
+    /// a cached normal finite.
     pub fn load(&mut self, d: &[f64]) -> Result<(), String> {
         if d.len() != SAVED_LEN {
             return Err(format!("links: {} numbers, expected {SAVED_LEN}", d.len()));
@@ -165,6 +182,9 @@ impl Links {
         }
         if !(d[5] == 0.0 || d[5] == 1.0) {
             return Err(format!("links: noise flag {} must be 0 or 1", d[5]));
+        }
+        if d[5] == 1.0 && !d[6].is_finite() {
+            return Err(format!("links: the cached normal {} is not finite", d[6]));
         }
         if !(d[7].is_finite() && d[8].is_finite()) {
             return Err("links: servo goal not finite".into());
@@ -329,9 +349,13 @@ mod tests {
         let mut bad = saved.clone();
         bad[9] = 65.0;
         assert!(b.load(&bad).unwrap_err().contains("IMU line count"));
-        bad = saved;
+        bad = saved.clone();
         bad[10] = f64::NAN;
         assert!(b.load(&bad).unwrap_err().contains("not finite"));
+        bad = saved;
+        bad[5] = 1.0;
+        bad[6] = f64::INFINITY;
+        assert!(b.load(&bad).unwrap_err().contains("cached normal"));
     }
 
     #[test]
@@ -349,5 +373,6 @@ mod tests {
         }
         assert_eq!(err, Some(LinkFull("IMU")));
         assert!(err.unwrap().to_string().contains("more than 64"));
+        assert_eq!(l.room(), Err(LinkFull("IMU")));
     }
 }

@@ -267,8 +267,8 @@ fn table() -> &'static (Vec<Var>, Layout) {
             flow_fix_age: t.add(Var::output("flow_fix_age", Some("s"), true, "Seconds since the last accepted flow fix (estimator mode, references 3, 4); -1 before the filter starts")),
             sensor_times: t.add(Var::bool_param("sensor_times", false, "Estimator mode: take an IMU sample only when imu_time advances and a lidar reading only when lidar_time advances (a time before the start time: none yet), as they arrive from the plant's profile 1 (connect its outputs of those names); off: every communication point carries an IMU sample, and lidar_h >= 0 a lidar reading")),
             reference_at_ready: t.add(Var::bool_param("reference_at_ready", false, "Estimator mode, references 1 and 2: the reference's time counts from the first tick with a usable estimate, and hover holds heading 0 (bicopter-sim --profile realistic); off: time from the start and hover holds the heading estimated at that tick (the flight binary)")),
-            imu_time: t.add(Var::input("imu_time", -1.0, Some("s"), "Arrival time of the IMU sample in acc, gyro, mag (with sensor_times)")),
-            lidar_time: t.add(Var::input("lidar_time", -1.0, Some("s"), "Arrival time of the lidar reading lidar_h (with sensor_times)")),
+            imu_time: t.add(Var::input("imu_time", -1.0, Some("s"), "Arrival time of the IMU sample in acc, gyro, mag (with sensor_times; connect the plant's output of this name): at most the communication point, before the start time while none has arrived; the first must arrive within 1 s")),
+            lidar_time: t.add(Var::input("lidar_time", -1.0, Some("s"), "Arrival time of the lidar reading lidar_h (with sensor_times; connect the plant's output of this name): at most the communication point, before the start time while none has arrived")),
         };
         (t.vars, l)
     })
@@ -894,6 +894,9 @@ impl BicopterController {
     /// binary and the realistic loop do: the lidar reading (when valid), then the IMU
     /// sample. Returns whether an IMU sample was taken.
     fn ingest(&self, est: &mut StateEstimator, t: f64, v: &[f64]) -> Result<bool, String> {
+        if self.sensor_times {
+            self.check_arrivals(t, v)?;
+        }
         let (lidar, imu) = self.new_samples(v);
         let h = v[lay().lidar_h];
         if lidar && h >= 0.0 {
@@ -904,6 +907,30 @@ impl BicopterController {
                 .map_err(|e| format!("estimator: {e}"))?;
         }
         Ok(imu)
+    }
+
+    /// With `sensor_times`: the arrival times at communication point `t` are not later than
+    /// it, and an IMU sample has arrived within [`FIRST_ARRIVAL_S`] of the start (else the
+    /// inputs are likely not connected, and the estimator would wait for ever).
+    fn check_arrivals(&self, t: f64, v: &[f64]) -> Result<(), String> {
+        let l = lay();
+        let tol = 1e-9 * t.abs().max(1.0);
+        for (name, at) in [("imu_time", l.imu_time), ("lidar_time", l.lidar_time)] {
+            if v[at] > t + tol {
+                return Err(format!(
+                    "input `{name}` = {} s is later than the communication point {t} s: with sensor_times it must be an arrival time at or before it (before the start time: none yet)",
+                    v[at]
+                ));
+            }
+        }
+        let (_, imu) = self.new_samples(v);
+        if !imu && self.last_imu_t == f64::NEG_INFINITY && t - self.t0 > FIRST_ARRIVAL_S {
+            return Err(format!(
+                "sensor_times is on but no IMU sample has arrived in the first {FIRST_ARRIVAL_S} s (imu_time = {} s): connect the plant's imu_time and lidar_time outputs to these inputs, or turn sensor_times off",
+                v[l.imu_time]
+            ));
+        }
+        Ok(())
     }
 
     /// Records the sensor samples of `v` as taken (`sensor_times`; `fmi2DoStep`).
@@ -947,6 +974,10 @@ impl BicopterController {
         self.last_eval_t = t;
     }
 }
+
+/// With `sensor_times`, the first IMU sample must arrive within this time of the start (s):
+/// the realistic latencies are at most 0.15 s.
+pub const FIRST_ARRIVAL_S: f64 = 1.0;
 
 /// Numbers after the estimator's state in a saved state: the heading hold (flag, value),
 /// the ready time (flag, value) and the arrival times of the last IMU sample and lidar

@@ -71,82 +71,31 @@ struct Layout {
 }
 
 /// The realistic profile's settings as parameters `realistic.<field>` (profile 1), in the
-/// order of `vehicle::profile::Realistic`'s fields (drag as three entries).
-const REALISTIC_FIELDS: [(&str, Option<&str>, &str); 18] = [
-    (
-        "gyro_turn_on_dps",
-        None,
-        "Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30)",
-    ),
-    ("gyro_sigma", Some("rad/s"), "Gyro white noise per sample"),
-    (
-        "gyro_bias_walk",
-        None,
-        "Gyro bias random walk, rad/s per sqrt(s)",
-    ),
-    (
-        "acc_sigma",
-        Some("m/s2"),
-        "Accelerometer white noise per sample",
-    ),
-    (
-        "acc_offset_mg",
-        None,
-        "Accelerometer offset after bench calibration, per axis uniform in +/- this, mg",
-    ),
-    (
-        "acc_scale_error",
-        None,
-        "Accelerometer scale error, per axis uniform in +/- this (fraction)",
-    ),
-    (
-        "mag_sigma",
-        None,
-        "Magnetometer white noise per sample, gauss",
-    ),
-    (
-        "imu_latency_s",
-        Some("s"),
-        "IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter",
-    ),
-    (
-        "imu_jitter_s",
-        Some("s"),
-        "Extra IMU delivery delay, uniform in [0, this] per sample",
-    ),
-    ("lidar_latency_s", Some("s"), "Lidar latency"),
-    (
-        "drag[1]",
-        Some("1/s"),
-        "Rotor drag along body x, mass-normalised",
-    ),
-    (
-        "drag[2]",
-        Some("1/s"),
-        "Rotor drag along body y, mass-normalised",
-    ),
-    (
-        "drag[3]",
-        Some("1/s"),
-        "Rotor drag along body z, mass-normalised",
-    ),
-    ("motor_tau", Some("s"), "Motor / ESC thrust time constant"),
-    ("servo_tau", Some("s"), "Servo first-order time constant"),
-    (
-        "servo_rate_max",
-        Some("rad/s"),
-        "Servo speed limit (AX-12A no-load: 6.18)",
-    ),
-    (
-        "servo_deadband_units",
-        None,
-        "Servo deadband, in units of 0.29 deg",
-    ),
-    (
-        "servo_bus_delay_s",
-        Some("s"),
-        "Servo bus round trip: a tilt command takes effect this long after it is sent",
-    ),
+/// order of `vehicle::profile::Realistic`'s fields (drag as three entries), with the range
+/// `Realistic::validate` checks.
+/// A `realistic.*` parameter: field name, unit, range, description.
+type RealisticField = (&'static str, Option<&'static str>, (f64, f64), &'static str);
+
+#[rustfmt::skip]
+const REALISTIC_FIELDS: [RealisticField; 18] = [
+    ("gyro_turn_on_dps", None, (0.0, 100.0), "Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30)"),
+    ("gyro_sigma", Some("rad/s"), (0.0, 1.0), "Gyro white noise per sample"),
+    ("gyro_bias_walk", None, (0.0, 0.1), "Gyro bias random walk, rad/s per sqrt(s)"),
+    ("acc_sigma", Some("m/s2"), (0.0, 5.0), "Accelerometer white noise per sample"),
+    ("acc_offset_mg", None, (0.0, 200.0), "Accelerometer offset after bench calibration, per axis uniform in +/- this, mg"),
+    ("acc_scale_error", None, (0.0, 0.2), "Accelerometer scale error, per axis uniform in +/- this (fraction)"),
+    ("mag_sigma", None, (0.0, 0.5), "Magnetometer white noise per sample, gauss"),
+    ("imu_latency_s", Some("s"), (0.0, 0.1), "IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter"),
+    ("imu_jitter_s", Some("s"), (0.0, 0.05), "Extra IMU delivery delay, uniform in [0, this] per sample"),
+    ("lidar_latency_s", Some("s"), (0.0, 0.2), "Lidar latency"),
+    ("drag[1]", Some("1/s"), (0.0, 5.0), "Rotor drag along body x, mass-normalised"),
+    ("drag[2]", Some("1/s"), (0.0, 5.0), "Rotor drag along body y, mass-normalised"),
+    ("drag[3]", Some("1/s"), (0.0, 5.0), "Rotor drag along body z, mass-normalised"),
+    ("motor_tau", Some("s"), (0.0, 1.0), "Motor / ESC thrust time constant"),
+    ("servo_tau", Some("s"), (0.0, 1.0), "Servo first-order time constant"),
+    ("servo_rate_max", Some("rad/s"), (0.0, 100.0), "Servo speed limit (AX-12A no-load: 6.18)"),
+    ("servo_deadband_units", None, (0.0, 20.0), "Servo deadband, in units of 0.29 deg"),
+    ("servo_bus_delay_s", Some("s"), (0.0, 0.1), "Servo bus round trip: a tilt command takes effect at the first communication point at least this long after it is sent"),
 ];
 
 /// `Realistic`'s fields in [`REALISTIC_FIELDS`] order.
@@ -294,7 +243,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 Some("m"),
                 "Lidar range white noise (0 = ideal)",
             )),
-            seed: t.add(Var::int_param("seed", 1, "Seed of the sensor noise")),
+            seed: t.add(Var::int_param("seed", 1, "Low 32 bits of the 64-bit seed of the sensor noise and the unit: (seed_hi mod 2^32) * 2^32 + (seed mod 2^32)")),
             ground: t.add(Var::bool_param("ground", false, "Model the ground z = 0: the vehicle rests on it until the thrust lifts it (off: free fall)")),
             drag: t.add3("drag", zero3(Some("1/s")), "Rotor drag, mass-normalised, body axes: body force -m diag(drag) R^T v (0 = none)"),
             imu_latency: t.add(Var::param("imu_latency", 0.0, Some("s"), "IMU latency in [0, 0.1] s: acc, gyro and mag show the newest sample at least this old, on the communication grid (0 = none)")),
@@ -383,12 +332,14 @@ fn table() -> &'static (Vec<Var>, Layout) {
             realistic: {
                 let defaults = realistic_values(&Realistic::default());
                 let mut first = 0;
-                for (k, ((name, unit, desc), x)) in REALISTIC_FIELDS.iter().zip(defaults).enumerate() {
+                for (k, ((name, unit, (lo, hi), desc), x)) in
+                    REALISTIC_FIELDS.iter().zip(defaults).enumerate()
+                {
                     let at = t.add(Var::param(
                         format!("realistic.{name}"),
                         x,
                         *unit,
-                        format!("Profile 1: {desc} (docs/realistic-profile.md)"),
+                        format!("Profile 1: {desc}, in [{lo}, {hi}] (docs/realistic-profile.md)"),
                     ));
                     if k == 0 {
                         first = at;
@@ -396,7 +347,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 }
                 first
             },
-            seed_hi: t.add(Var::int_param("seed_hi", 0, "High 32 bits of the 64-bit seed of the noise and the unit: the seed is seed_hi * 2^32 + (seed mod 2^32)")),
+            seed_hi: t.add(Var::int_param("seed_hi", 0, "High 32 bits of the 64-bit seed of the noise and the unit: (seed_hi mod 2^32) * 2^32 + (seed mod 2^32)")),
             imu_time: t.add(Var::output("imu_time", Some("s"), false, "Arrival time of the IMU sample that acc, gyro and mag show (profile 1: after latency and jitter; before the first arrival, the start time - 1 with the readings at the start; profile 0: the sample's time); a consumer takes a sample once when this advances")),
             imu_count: t.add(Var::int_output("imu_count", false, "IMU samples that arrived at this communication point (profile 1; the outputs show the newest, an older one arriving with it is overwritten, as the native realistic loop reads them; profile 0: 1)")),
             lidar_time: t.add(Var::output("lidar_time", Some("s"), false, "Arrival time of the lidar reading lidar_h (profile 1: 100 Hz at a 5 ms step, after its latency; the start time - 1 before the first; profile 0: the sample's time)")),
@@ -881,11 +832,24 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
 
     fn do_step(&mut self, t: f64, h: f64, v: &mut [f64]) -> Result<(), String> {
         let l = lay();
+        // every check before anything changes: a refused step leaves the state at t
+        let substeps = (h / self.h_max).ceil();
+        if !(substeps.is_finite() && substeps <= MAX_SUBSTEPS) {
+            return Err(format!(
+                "communication step {h} s needs {substeps} RKMK4 sub-steps of h_max = {} s: at most {MAX_SUBSTEPS} (step at most {} s, or raise h_max)",
+                self.h_max,
+                MAX_SUBSTEPS * self.h_max
+            ));
+        }
+        if let Some(links) = &self.links {
+            links.room().map_err(|e| e.to_string())?;
+        }
         let a = self.plant.actuators;
         let mut goal = (v[l.f_l + 2], v[l.f_l + 3]);
         if let Some(links) = self.links.as_mut() {
             // the tilt inputs go out on the servo bus at t (held values are sent again:
-            // the servos see the newest command sent a bus delay ago)
+            // the servos take the newest command sent at least a bus delay before the
+            // communication point)
             links.send_tilt(t, goal).map_err(|e| e.to_string())?;
             goal = links.tilt_goal(t);
         }
@@ -895,14 +859,6 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             beta_l: self.servo.target(goal.0, a.beta_l),
             beta_r: self.servo.target(goal.1, a.beta_r),
         };
-        let substeps = (h / self.h_max).ceil();
-        if !(substeps.is_finite() && substeps <= MAX_SUBSTEPS) {
-            return Err(format!(
-                "communication step {h} s needs {substeps} RKMK4 sub-steps of h_max = {} s: at most {MAX_SUBSTEPS} (step at most {} s, or raise h_max)",
-                self.h_max,
-                MAX_SUBSTEPS * self.h_max
-            ));
-        }
         self.plant
             .advance(&Input::Actuators(self.held), h, self.h_max);
         if !self.plant.state.is_finite() {
@@ -1005,8 +961,8 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     /// sensor samples of 11 (all finite);
     /// xi, v, R, Omega, actuators, held inputs, lidar_h, gyro bias and readings finite
     /// (entries 0..39); `R` a rotation to 1e-9 (`|R^T R - I| + |det R - 1|`); `lidar_h`
-    /// -1 (invalid) or >= 0; the spare flag 0 or 1. The noise-stream words (39..43, 44) are
-    /// raw bit patterns and may be anything.
+    /// -1 (invalid) or >= 0; the spare flag 0 or 1, and with it set the cached normal (44)
+    /// finite. The noise-stream words (39..43) are raw bit patterns and may be anything.
     fn validate_state(values: &[f64], d: &[f64]) -> Result<(), String> {
         let vars = Self::variables();
         if let Some((v, x)) = vars.iter().zip(values).find(|(_, x)| !x.is_finite()) {
@@ -1047,6 +1003,12 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             return Err(format!(
                 "plant state: noise flag = {} must be 0 or 1",
                 d[43]
+            ));
+        }
+        if d[43] == 1.0 && !d[44].is_finite() {
+            return Err(format!(
+                "plant state: the noise stream's cached normal {} is not finite",
+                d[44]
             ));
         }
         if !(d[45] == 0.0 || d[45] == 1.0) {
@@ -1135,6 +1097,12 @@ impl BicopterPlant {
         }
         if !(flag(f[5]) && flag(f[7]) && flag(f[12]) && flag(f[15])) {
             return Err("plant state: a flow flag is not 0 or 1".into());
+        }
+        if f[12] == 1.0 && !f[13].is_finite() {
+            return Err(format!(
+                "plant state: the flow noise stream's cached normal {} is not finite",
+                f[13]
+            ));
         }
         let profile = values.get(lay().profile).copied().unwrap_or(0.0);
         if (f[7] == 1.0) != (profile == 1.0) {
