@@ -249,8 +249,10 @@ def test_a_task_whose_worker_dies_past_the_allowed_failures_is_recorded_as_faile
 
 
 def test_dask_engine_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
+    # 10 s runs (about 0.1 s each through FMPy): the interrupt after 8 rows comes with most
+    # of the 60 still to run, however fast the host
     spec = tmp_path / "s.toml"
-    spec.write_text('scenario = "stabilise-geometric"\nruns = 60\nseed = 12\nduration = 3.0\n'
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 60\nseed = 12\nduration = 10.0\n'
                     '[params.l_p]\ndist = "uniform"\nlo = 0.1\nhi = 0.2\n')
     h, nat = native(spec, tmp_path / "native")
     out = tmp_path / "dask"
