@@ -258,7 +258,10 @@ def test_dask_engine_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus
     out = tmp_path / "dask"
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "campaign.py"),
            *dask_args(fmus, spec, out, "--workers", "1", "--batch", "2")]
-    p = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    # SIGINT back to its default in the child: Python ignores Ctrl-C for good when it starts
+    # with SIGINT ignored, as under a shell that runs the suite in the background
+    p = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     results = out / "results.csv"
     deadline = time.time() + 90
     while time.time() < deadline and (not results.exists() or results.read_text().count("\n") < 8):
