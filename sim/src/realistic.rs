@@ -280,14 +280,8 @@ pub(crate) fn run(
             while let Some(h) = links.lidar_due(te) {
                 est.lidar(te, h);
             }
-            // samples that arrive together (a latency plus jitter straddling a sub-step)
-            // are read as the flight computer reads the IMU's output registers: the newest
-            // only, the older one overwritten (the plant FMU's outputs carry the same one)
-            let mut newest = None;
-            while let Some(rd) = links.imu_due(te) {
-                newest = Some(rd);
-            }
-            if let Some(rd) = newest {
+            // the newest arrival only (as the plant FMU's outputs carry it)
+            if let (Some(rd), _) = links.imu_arrived(te) {
                 let _ = est.imu(&ImuSample {
                     t: te,
                     acc: rd.acc,

@@ -139,9 +139,16 @@ impl Links {
         self.lidar.pop_due(t)
     }
 
-    /// The next IMU sample arrived by time `t`, oldest first.
-    pub fn imu_due(&mut self, t: f64) -> Option<Readings> {
-        self.imu.pop_due(t)
+    /// The IMU samples arrived by time `t`, as the flight computer reads them: the newest,
+    /// and how many arrived (samples arriving together, a latency plus jitter straddling a
+    /// step, overwrite one another as in an IMU's output registers).
+    pub fn imu_arrived(&mut self, t: f64) -> (Option<Readings>, u32) {
+        let (mut newest, mut count) = (None, 0);
+        while let Some(r) = self.imu.pop_due(t) {
+            newest = Some(r);
+            count += 1;
+        }
+        (newest, count)
     }
 
     /// Appends the links' dynamic state, [`SAVED_LEN`] numbers: the sample count, the
@@ -296,7 +303,9 @@ mod tests {
             while let Some(h) = l.lidar_due(te) {
                 lidar.push((te, h));
             }
-            while let Some(r) = l.imu_due(te) {
+            let (newest, count) = l.imu_arrived(te);
+            assert!(count <= 1, "{count} at {te}");
+            if let Some(r) = newest {
                 imu.push((te, r.acc.x));
             }
         }
@@ -343,7 +352,7 @@ mod tests {
                 l.sample(t, readings(t), &s).unwrap();
             }
             assert_eq!(a.tilt_goal(t), b.tilt_goal(t));
-            assert_eq!(a.imu_due(t), b.imu_due(t));
+            assert_eq!(a.imu_arrived(t), b.imu_arrived(t));
             assert_eq!(a.lidar_due(t), b.lidar_due(t));
         }
         let mut bad = saved.clone();

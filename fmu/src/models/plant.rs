@@ -876,12 +876,12 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 self.arrived.lidar_h = h;
                 self.arrived.lidar_time = te;
             }
-            self.arrived.imu_count = 0;
-            while let Some(r) = links.imu_due(te) {
+            let (newest, count) = links.imu_arrived(te);
+            if let Some(r) = newest {
                 self.arrived.imu = [r.acc, r.gyro, r.mag];
                 self.arrived.imu_time = te;
-                self.arrived.imu_count += 1;
             }
+            self.arrived.imu_count = count;
         }
         self.sense_flow(t + h);
         Ok(())
