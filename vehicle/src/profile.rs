@@ -126,26 +126,80 @@ pub fn check_range(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<
 }
 
 impl Realistic {
-    /// Checks every field against its documented range.
-    pub fn validate(&self) -> Result<(), FieldError> {
-        check_range("gyro_turn_on_dps", self.gyro_turn_on_dps, 0.0, 100.0)?;
-        check_range("gyro_sigma", self.gyro_sigma, 0.0, 1.0)?;
-        check_range("gyro_bias_walk", self.gyro_bias_walk, 0.0, 0.1)?;
-        check_range("acc_sigma", self.acc_sigma, 0.0, 5.0)?;
-        check_range("acc_offset_mg", self.acc_offset_mg, 0.0, 200.0)?;
-        check_range("acc_scale_error", self.acc_scale_error, 0.0, 0.2)?;
-        check_range("mag_sigma", self.mag_sigma, 0.0, 0.5)?;
-        check_range("imu_latency_s", self.imu_latency_s, 0.0, 0.1)?;
-        check_range("imu_jitter_s", self.imu_jitter_s, 0.0, 0.05)?;
-        check_range("lidar_latency_s", self.lidar_latency_s, 0.0, 0.2)?;
-        for (name, d) in ["drag[1]", "drag[2]", "drag[3]"].into_iter().zip(self.drag) {
-            check_range(name, d, 0.0, 5.0)?;
+    /// The fields' names and documented ranges, in [`Realistic::values`] order (drag as
+    /// three entries): what [`Realistic::validate`] checks.
+    pub const FIELDS: [(&'static str, f64, f64); 18] = [
+        ("gyro_turn_on_dps", 0.0, 100.0),
+        ("gyro_sigma", 0.0, 1.0),
+        ("gyro_bias_walk", 0.0, 0.1),
+        ("acc_sigma", 0.0, 5.0),
+        ("acc_offset_mg", 0.0, 200.0),
+        ("acc_scale_error", 0.0, 0.2),
+        ("mag_sigma", 0.0, 0.5),
+        ("imu_latency_s", 0.0, 0.1),
+        ("imu_jitter_s", 0.0, 0.05),
+        ("lidar_latency_s", 0.0, 0.2),
+        ("drag[1]", 0.0, 5.0),
+        ("drag[2]", 0.0, 5.0),
+        ("drag[3]", 0.0, 5.0),
+        ("motor_tau", 0.0, 1.0),
+        ("servo_tau", 0.0, 1.0),
+        ("servo_rate_max", 0.0, 100.0),
+        ("servo_deadband_units", 0.0, 20.0),
+        ("servo_bus_delay_s", 0.0, 0.1),
+    ];
+
+    /// The fields' values in [`Realistic::FIELDS`] order.
+    pub fn values(&self) -> [f64; 18] {
+        [
+            self.gyro_turn_on_dps,
+            self.gyro_sigma,
+            self.gyro_bias_walk,
+            self.acc_sigma,
+            self.acc_offset_mg,
+            self.acc_scale_error,
+            self.mag_sigma,
+            self.imu_latency_s,
+            self.imu_jitter_s,
+            self.lidar_latency_s,
+            self.drag[0],
+            self.drag[1],
+            self.drag[2],
+            self.motor_tau,
+            self.servo_tau,
+            self.servo_rate_max,
+            self.servo_deadband_units,
+            self.servo_bus_delay_s,
+        ]
+    }
+
+    /// The profile of `x`, values in [`Realistic::FIELDS`] order (unchecked).
+    pub fn from_values(x: [f64; 18]) -> Self {
+        Self {
+            gyro_turn_on_dps: x[0],
+            gyro_sigma: x[1],
+            gyro_bias_walk: x[2],
+            acc_sigma: x[3],
+            acc_offset_mg: x[4],
+            acc_scale_error: x[5],
+            mag_sigma: x[6],
+            imu_latency_s: x[7],
+            imu_jitter_s: x[8],
+            lidar_latency_s: x[9],
+            drag: [x[10], x[11], x[12]],
+            motor_tau: x[13],
+            servo_tau: x[14],
+            servo_rate_max: x[15],
+            servo_deadband_units: x[16],
+            servo_bus_delay_s: x[17],
         }
-        check_range("motor_tau", self.motor_tau, 0.0, 1.0)?;
-        check_range("servo_tau", self.servo_tau, 0.0, 1.0)?;
-        check_range("servo_rate_max", self.servo_rate_max, 0.0, 100.0)?;
-        check_range("servo_deadband_units", self.servo_deadband_units, 0.0, 20.0)?;
-        check_range("servo_bus_delay_s", self.servo_bus_delay_s, 0.0, 0.1)?;
+    }
+
+    /// Checks every field against its documented range ([`Realistic::FIELDS`]).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        for ((name, lo, hi), x) in Self::FIELDS.into_iter().zip(self.values()) {
+            check_range(name, x, lo, hi)?;
+        }
         Ok(())
     }
 

@@ -70,79 +70,35 @@ struct Layout {
     lidar_time: usize,
 }
 
-/// The realistic profile's settings as parameters `realistic.<field>` (profile 1), in the
-/// order of `vehicle::profile::Realistic`'s fields (drag as three entries), with the range
-/// `Realistic::validate` checks.
-/// A `realistic.*` parameter: field name, unit, range, description.
-type RealisticField = (&'static str, Option<&'static str>, (f64, f64), &'static str);
-
+/// The units and descriptions of the `realistic.*` parameters (profile 1), in the order of
+/// `Realistic::FIELDS`, which gives their names and ranges.
 #[rustfmt::skip]
-const REALISTIC_FIELDS: [RealisticField; 18] = [
-    ("gyro_turn_on_dps", None, (0.0, 100.0), "Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30)"),
-    ("gyro_sigma", Some("rad/s"), (0.0, 1.0), "Gyro white noise per sample"),
-    ("gyro_bias_walk", None, (0.0, 0.1), "Gyro bias random walk, rad/s per sqrt(s)"),
-    ("acc_sigma", Some("m/s2"), (0.0, 5.0), "Accelerometer white noise per sample"),
-    ("acc_offset_mg", None, (0.0, 200.0), "Accelerometer offset after bench calibration, per axis uniform in +/- this, mg"),
-    ("acc_scale_error", None, (0.0, 0.2), "Accelerometer scale error, per axis uniform in +/- this (fraction)"),
-    ("mag_sigma", None, (0.0, 0.5), "Magnetometer white noise per sample, gauss"),
-    ("imu_latency_s", Some("s"), (0.0, 0.1), "IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter"),
-    ("imu_jitter_s", Some("s"), (0.0, 0.05), "Extra IMU delivery delay, uniform in [0, this] per sample"),
-    ("lidar_latency_s", Some("s"), (0.0, 0.2), "Lidar latency"),
-    ("drag[1]", Some("1/s"), (0.0, 5.0), "Rotor drag along body x, mass-normalised"),
-    ("drag[2]", Some("1/s"), (0.0, 5.0), "Rotor drag along body y, mass-normalised"),
-    ("drag[3]", Some("1/s"), (0.0, 5.0), "Rotor drag along body z, mass-normalised"),
-    ("motor_tau", Some("s"), (0.0, 1.0), "Motor / ESC thrust time constant"),
-    ("servo_tau", Some("s"), (0.0, 1.0), "Servo first-order time constant"),
-    ("servo_rate_max", Some("rad/s"), (0.0, 100.0), "Servo speed limit (AX-12A no-load: 6.18)"),
-    ("servo_deadband_units", None, (0.0, 20.0), "Servo deadband, in units of 0.29 deg"),
-    ("servo_bus_delay_s", Some("s"), (0.0, 0.1), "Servo bus round trip: a tilt command takes effect at the first communication point at least this long after it is sent"),
+const REALISTIC_DOCS: [(Option<&str>, &str); 18] = [
+    (None, "Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30)"),
+    (Some("rad/s"), "Gyro white noise per sample"),
+    (None, "Gyro bias random walk, rad/s per sqrt(s)"),
+    (Some("m/s2"), "Accelerometer white noise per sample"),
+    (None, "Accelerometer offset after bench calibration, per axis uniform in +/- this, mg"),
+    (None, "Accelerometer scale error, per axis uniform in +/- this (fraction)"),
+    (None, "Magnetometer white noise per sample, gauss"),
+    (Some("s"), "IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter"),
+    (Some("s"), "Extra IMU delivery delay, uniform in [0, this] per sample"),
+    (Some("s"), "Lidar latency"),
+    (Some("1/s"), "Rotor drag along body x, mass-normalised"),
+    (Some("1/s"), "Rotor drag along body y, mass-normalised"),
+    (Some("1/s"), "Rotor drag along body z, mass-normalised"),
+    (Some("s"), "Motor / ESC thrust time constant"),
+    (Some("s"), "Servo first-order time constant"),
+    (Some("rad/s"), "Servo speed limit (AX-12A no-load: 6.18)"),
+    (None, "Servo deadband, in units of 0.29 deg"),
+    (Some("s"), "Servo bus round trip: a tilt command takes effect at the first communication point at least this long after it is sent"),
 ];
-
-/// `Realistic`'s fields in [`REALISTIC_FIELDS`] order.
-fn realistic_values(r: &Realistic) -> [f64; 18] {
-    [
-        r.gyro_turn_on_dps,
-        r.gyro_sigma,
-        r.gyro_bias_walk,
-        r.acc_sigma,
-        r.acc_offset_mg,
-        r.acc_scale_error,
-        r.mag_sigma,
-        r.imu_latency_s,
-        r.imu_jitter_s,
-        r.lidar_latency_s,
-        r.drag[0],
-        r.drag[1],
-        r.drag[2],
-        r.motor_tau,
-        r.servo_tau,
-        r.servo_rate_max,
-        r.servo_deadband_units,
-        r.servo_bus_delay_s,
-    ]
-}
 
 /// The profile the `realistic.*` parameters set, checked (the error names the parameter).
 fn realistic_from(v: &[f64]) -> Result<Realistic, String> {
-    let x = &v[lay().realistic..lay().realistic + 18];
-    let r = Realistic {
-        gyro_turn_on_dps: x[0],
-        gyro_sigma: x[1],
-        gyro_bias_walk: x[2],
-        acc_sigma: x[3],
-        acc_offset_mg: x[4],
-        acc_scale_error: x[5],
-        mag_sigma: x[6],
-        imu_latency_s: x[7],
-        imu_jitter_s: x[8],
-        lidar_latency_s: x[9],
-        drag: [x[10], x[11], x[12]],
-        motor_tau: x[13],
-        servo_tau: x[14],
-        servo_rate_max: x[15],
-        servo_deadband_units: x[16],
-        servo_bus_delay_s: x[17],
-    };
+    let at = lay().realistic;
+    let x: [f64; 18] = v[at..at + 18].try_into().expect("18 parameters");
+    let r = Realistic::from_values(x);
     r.validate().map_err(|e| {
         format!(
             "parameter `realistic.{}` = {} must be finite and in [{}, {}]",
@@ -330,10 +286,13 @@ fn table() -> &'static (Vec<Var>, Layout) {
             flow_valid: t.add(Var::bool_output("flow_valid", false, "The last flow sample has a flow (quality > 0) and a valid range")),
             flow_time: t.add(Var::output("flow_time", Some("s"), false, "Time of the last flow sample (100 Hz on the communication grid in profile 1, every communication point in profile 0); a consumer takes a sample once when this advances")),
             realistic: {
-                let defaults = realistic_values(&Realistic::default());
+                let defaults = Realistic::default().values();
                 let mut first = 0;
-                for (k, ((name, unit, (lo, hi), desc), x)) in
-                    REALISTIC_FIELDS.iter().zip(defaults).enumerate()
+                for (k, (((name, lo, hi), (unit, desc)), x)) in Realistic::FIELDS
+                    .iter()
+                    .zip(&REALISTIC_DOCS)
+                    .zip(defaults)
+                    .enumerate()
                 {
                     let at = t.add(Var::param(
                         format!("realistic.{name}"),
