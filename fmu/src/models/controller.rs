@@ -18,7 +18,7 @@ use crate::model::{get3, get9, put3, put9, Model, Table, Var, VehicleVars};
 use controller::allocation::Actuators;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::calibration::Refusal;
-use controller::estimation::filter::{EstimatorConfig, FilterGains, ImuSample};
+use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::{
     flow_body_velocity, FlowFix, PositionFilter, PositionFilterConfig, POSITION_STATE_LEN,
 };
@@ -31,6 +31,9 @@ use controller::position::{
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
 use std::sync::OnceLock;
+
+mod arrivals;
+pub use arrivals::FIRST_ARRIVAL_S;
 
 /// Value references of the variable groups.
 #[derive(Debug)]
@@ -664,8 +667,7 @@ impl BicopterController {
         let mut est = self.estimator.expect("estimator mode");
         let mut pe = self.pos_est.clone().expect("position estimation");
         if t > self.last_sensor_t {
-            if self.ingest(&mut est, t, v)? {
-                let s = self.sample(t, v);
+            if let Some(s) = self.ingest(&mut est, t, v)? {
                 if pe.filter.is_started() {
                     pe.filter.predict(t, &est.r_hat(), &s.acc, self.params.g);
                 } else if est.measured().is_some() {
@@ -849,16 +851,6 @@ impl BicopterController {
         }
     }
 
-    fn sample(&self, t: f64, v: &[f64]) -> ImuSample {
-        let l = lay();
-        ImuSample {
-            t,
-            acc: get3(v, l.acc),
-            gyro: get3(v, l.gyro),
-            mag: get3(v, l.mag),
-        }
-    }
-
     /// The estimator advanced by the sensor sample at `t` (without committing it): the
     /// lidar range (if `lidar_h >= 0`), then the IMU sample, as the flight core does.
     fn estimate(&self, t: f64, v: &[f64]) -> Result<Est, String> {
@@ -873,76 +865,6 @@ impl BicopterController {
             Some(m) => Est::Ready(est, m),
             None => Est::NotReady(est, est.not_ready()),
         })
-    }
-
-    /// Which sensor inputs of this communication point are new: (lidar, IMU). Without
-    /// `sensor_times` both are; with it, a sample whose arrival time is at or after the
-    /// start and later than the last one taken.
-    fn new_samples(&self, v: &[f64]) -> (bool, bool) {
-        if !self.sensor_times {
-            return (true, true);
-        }
-        let l = lay();
-        let new = |t: f64, last: f64| t >= self.t0 && t > last;
-        (
-            new(v[l.lidar_time], self.last_lidar_t),
-            new(v[l.imu_time], self.last_imu_t),
-        )
-    }
-
-    /// Feeds the new sensor samples of communication point `t` to `est`, as the flight
-    /// binary and the realistic loop do: the lidar reading (when valid), then the IMU
-    /// sample. Returns whether an IMU sample was taken.
-    fn ingest(&self, est: &mut StateEstimator, t: f64, v: &[f64]) -> Result<bool, String> {
-        if self.sensor_times {
-            self.check_arrivals(t, v)?;
-        }
-        let (lidar, imu) = self.new_samples(v);
-        let h = v[lay().lidar_h];
-        if lidar && h >= 0.0 {
-            est.lidar(t, h);
-        }
-        if imu {
-            est.imu(&self.sample(t, v))
-                .map_err(|e| format!("estimator: {e}"))?;
-        }
-        Ok(imu)
-    }
-
-    /// With `sensor_times`: the arrival times at communication point `t` are not later than
-    /// it, and an IMU sample has arrived within [`FIRST_ARRIVAL_S`] of the start (else the
-    /// inputs are likely not connected, and the estimator would wait for ever).
-    fn check_arrivals(&self, t: f64, v: &[f64]) -> Result<(), String> {
-        let l = lay();
-        let tol = 1e-9 * t.abs().max(1.0);
-        for (name, at) in [("imu_time", l.imu_time), ("lidar_time", l.lidar_time)] {
-            if v[at] > t + tol {
-                return Err(format!(
-                    "input `{name}` = {} s is later than the communication point {t} s: with sensor_times it must be an arrival time at or before it (before the start time: none yet)",
-                    v[at]
-                ));
-            }
-        }
-        let (_, imu) = self.new_samples(v);
-        if !imu && self.last_imu_t == f64::NEG_INFINITY && t - self.t0 > FIRST_ARRIVAL_S {
-            return Err(format!(
-                "sensor_times is on but no IMU sample has arrived in the first {FIRST_ARRIVAL_S} s (imu_time = {} s): connect the plant's imu_time and lidar_time outputs to these inputs, or turn sensor_times off",
-                v[l.imu_time]
-            ));
-        }
-        Ok(())
-    }
-
-    /// Records the sensor samples of `v` as taken (`sensor_times`; `fmi2DoStep`).
-    fn commit_samples(&mut self, v: &[f64]) {
-        let l = lay();
-        let (lidar, imu) = self.new_samples(v);
-        if self.sensor_times && lidar {
-            self.last_lidar_t = v[l.lidar_time];
-        }
-        if self.sensor_times && imu {
-            self.last_imu_t = v[l.imu_time];
-        }
     }
 
     /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
@@ -974,10 +896,6 @@ impl BicopterController {
         self.last_eval_t = t;
     }
 }
-
-/// With `sensor_times`, the first IMU sample must arrive within this time of the start (s):
-/// the realistic latencies are at most 0.15 s.
-pub const FIRST_ARRIVAL_S: f64 = 1.0;
 
 /// Numbers after the estimator's state in a saved state: the heading hold (flag, value),
 /// the ready time (flag, value) and the arrival times of the last IMU sample and lidar
@@ -1232,9 +1150,7 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             // commit the sensor sample at t, then give the estimator the acceleration of
             // the last tick's reference for the samples that follow
             let (mut est, mut pe) = self.advance_position_estimate(t, v)?;
-            if t > self.last_sensor_t {
-                self.commit_samples(v);
-            }
+            self.commit_samples(t, v);
             let stored = self.pos_est.as_ref().expect("position estimation");
             est.set_linear_acceleration(stored.lin_acc);
             pe.failsafe_before = stored.failsafe_before;
@@ -1248,9 +1164,7 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         // commit the estimator update with the sensor sample at t
         match self.estimate(t, v)? {
             Est::Ready(est, _) | Est::NotReady(est, _) => {
-                if t > self.last_sensor_t {
-                    self.commit_samples(v);
-                }
+                self.commit_samples(t, v);
                 self.estimator = Some(est);
                 self.last_sensor_t = t;
             }
