@@ -131,12 +131,63 @@ class _Instance:
             self.fmu.freeInstance()
 
 
-def _connected(plant, ctrl):
-    """The Real signals the two FMUs exchange, connected by name: (plant -> controller,
-    controller -> plant)."""
-    p_out, c_in = plant.names("output"), ctrl.names("input")
-    c_out, p_in = ctrl.names("output"), plant.names("input")
-    return [x for x in c_in if x in p_out], [x for x in p_in if x in c_out]
+class _Pair:
+    """The two FMUs of one run, instantiated, connected by name (their Real signals) and
+    initialised; a context manager that frees both."""
+
+    LOG = ["e_R[1]", "e_R[2]", "e_R[3]", "Psi", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"]
+
+    def __init__(self, ctrl_data, plant_data, stop, plant_set, ctrl_set, inputs, ints, need=()):
+        self.ctrl, self.plant = _Instance(ctrl_data, "controller"), None
+        try:
+            self.plant = _Instance(plant_data, "plant")
+            p_out, c_in = self.plant.names("output"), self.ctrl.names("input")
+            c_out, p_in = self.ctrl.names("output"), self.plant.names("input")
+            to_ctrl = [x for x in c_in if x in p_out]
+            to_plant = [x for x in p_in if x in c_out]
+            for n in need:
+                if n not in to_ctrl:
+                    raise RuntimeError(f"the FMUs do not connect `{n}`: rebuild them (scripts/build_fmus.sh)")
+            self.plant.start(stop, plant_set)
+            self.ctrl.start(stop, ctrl_set)
+            self.ctrl.set(inputs)
+            self.vr_p_out, self.vr_c_in = self.plant.vr(to_ctrl), self.ctrl.vr(to_ctrl)
+            self.vr_c_out, self.vr_p_in = self.ctrl.vr(to_plant), self.plant.vr(to_plant)
+            self.iz = to_ctrl.index("z")
+            self.vr_log, self.vr_int = self.ctrl.vr(self.LOG), self.ctrl.vr(ints)
+        except BaseException:
+            self.close()
+            raise
+
+    def exchange(self, t):
+        """The plant's outputs at `t` (checked finite) into the controller; returns them and
+        the controller's outputs."""
+        y = self.plant.fmu.getReal(self.vr_p_out)
+        if not all(math.isfinite(v) for v in y):
+            raise RuntimeError(f"plant state became non-finite at t = {t} s")
+        self.ctrl.fmu.setReal(self.vr_c_in, y)
+        return y, self.ctrl.fmu.getReal(self.vr_c_out)
+
+    def logged(self):
+        """The controller's logged Real outputs (`LOG`) and the integer ones asked for."""
+        return self.ctrl.fmu.getReal(self.vr_log), self.ctrl.fmu.getInteger(self.vr_int)
+
+    def step(self, u, t, h):
+        """The controller's outputs `u` into the plant, then both FMUs step from `t` by `h`."""
+        self.plant.fmu.setReal(self.vr_p_in, u)
+        self.ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        self.plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+
+    def close(self):
+        self.ctrl.close()
+        if self.plant is not None:
+            self.plant.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def _vehicle_settings(meta, p):
@@ -218,39 +269,17 @@ def simulate(meta, p, ctrl_data, plant_data):
     sc = SCENARIOS[meta["scenario"]]
     z_d = sc["inputs"]["z_d"]
     plant_set, ctrl_set = fmu_settings(meta, p)
-    ctrl, plant = _Instance(ctrl_data, "controller"), None
-    try:
-        plant = _Instance(plant_data, "plant")
-        to_ctrl, to_plant = _connected(plant, ctrl)
-        plant.start(duration, plant_set)
-        ctrl.start(duration, ctrl_set)
-        ctrl.set(sc["inputs"])
-        vr_p_out, vr_c_in = plant.vr(to_ctrl), ctrl.vr(to_ctrl)
-        vr_c_out, vr_p_in = ctrl.vr(to_plant), plant.vr(to_plant)
-        iz = to_ctrl.index("z")
-        vr_log = ctrl.vr(["e_R[1]", "e_R[2]", "e_R[3]", "Psi", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"])
-        vr_int = ctrl.vr(["saturation_bits", "faults"])
+    with _Pair(ctrl_data, plant_data, duration, plant_set, ctrl_set, sc["inputs"], ["saturation_bits", "faults"]) as fm:
         acc = _Metrics(z_d)
         for k in range(steps + 1):
             t = k * period
-            y = plant.fmu.getReal(vr_p_out)
-            if not all(math.isfinite(v) for v in y):
-                raise RuntimeError(f"plant state became non-finite at t = {t} s")
-            ctrl.fmu.setReal(vr_c_in, y)
-            u = ctrl.fmu.getReal(vr_c_out)
-            c = ctrl.fmu.getReal(vr_log)
-            sat, flt = ctrl.fmu.getInteger(vr_int)
-            acc.add(t, y[iz], c, sat, flt, period, hold=k < steps)
+            y, u = fm.exchange(t)
+            c, (sat, flt) = fm.logged()
+            acc.add(t, y[fm.iz], c, sat, flt, period, hold=k < steps)
             if k == steps:
                 break
-            plant.fmu.setReal(vr_p_in, u)
-            ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=period)
-            plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=period)
+            fm.step(u, t, period)
         return acc.finish()
-    finally:
-        ctrl.close()
-        if plant is not None:
-            plant.close()
 
 
 class _Metrics:
@@ -310,24 +339,12 @@ def simulate_realistic(meta, p, ctrl_data, plant_data):
     period, duration = meta["control_period"], meta["duration"]
     n_imu = rl["imu_samples_per_tick"]
     dt = period / n_imu
-    z_d = SCENARIOS[meta["scenario"]]["inputs"]["z_d"]
+    inputs = SCENARIOS[meta["scenario"]]["inputs"]
+    z_d = inputs["z_d"]
     plant_set, ctrl_set = realistic_settings(meta, p)
     stop = rl["ground_limit"] + duration + 1.0
-    ctrl, plant = _Instance(ctrl_data, "controller"), None
-    try:
-        plant = _Instance(plant_data, "plant")
-        to_ctrl, to_plant = _connected(plant, ctrl)
-        for need in ("imu_time", "lidar_time"):
-            if need not in to_ctrl:
-                raise RuntimeError(f"the FMUs do not connect `{need}`: rebuild them (scripts/build_fmus.sh)")
-        plant.start(stop, plant_set)
-        ctrl.start(stop, ctrl_set)
-        ctrl.set(SCENARIOS[meta["scenario"]]["inputs"])
-        vr_p_out, vr_c_in = plant.vr(to_ctrl), ctrl.vr(to_ctrl)
-        vr_c_out, vr_p_in = ctrl.vr(to_plant), plant.vr(to_plant)
-        iz = to_ctrl.index("z")
-        vr_log = ctrl.vr(["e_R[1]", "e_R[2]", "e_R[3]", "Psi", "f_l", "f_r", "beta_l", "beta_r", "P_l", "P_r"])
-        vr_int = ctrl.vr(["saturation_bits", "faults", "prearm"])
+    with _Pair(ctrl_data, plant_data, stop, plant_set, ctrl_set, inputs, ["saturation_bits", "faults", "prearm"],
+               need=("imu_time", "lidar_time")) as fm:
         acc = _Metrics(z_d)
         t_ready = None
         last_power = 0.0
@@ -336,35 +353,24 @@ def simulate_realistic(meta, p, ctrl_data, plant_data):
         while True:
             for i in range(n_imu):
                 tick = k * period  # the control instants
-                y = plant.fmu.getReal(vr_p_out)
-                if not all(math.isfinite(v) for v in y):
-                    raise RuntimeError(f"plant state became non-finite at t = {t} s")
-                ctrl.fmu.setReal(vr_c_in, y)
-                u = ctrl.fmu.getReal(vr_c_out)
+                y, u = fm.exchange(t)
                 if i == 0:
-                    c = ctrl.fmu.getReal(vr_log)
-                    sat, flt, prearm = ctrl.fmu.getInteger(vr_int)
+                    c, (sat, flt, prearm) = fm.logged()
                     if t_ready is None and not flt & FAULT_ESTIMATOR_NOT_READY:
                         t_ready = tick
                     if t_ready is None and tick > rl["ground_limit"]:
                         raise RuntimeError(f"the estimator did not become ready on the ground within "
                                            f"{rl['ground_limit']} s (prearm code {prearm})")
                     if t_ready is not None:
-                        acc.add(tick - t_ready, y[iz], c, sat, flt, period)
+                        acc.add(tick - t_ready, y[fm.iz], c, sat, flt, period)
                         last_power = (c[8] + c[9]) * period
                         if tick - t_ready >= duration - 1e-9:
                             # the last instant's power is not held over an interval
                             acc.m["energy"] -= last_power
                             return acc.finish()
-                plant.fmu.setReal(vr_p_in, u)
-                ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
-                plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
+                fm.step(u, t, dt)
                 t += dt
             k += 1
-    finally:
-        ctrl.close()
-        if plant is not None:
-            plant.close()
 
 
 def fmt(x):
