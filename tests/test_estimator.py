@@ -85,7 +85,7 @@ def test_filter_matches_numpy_eq46_sample_by_sample(exe, tmp_path):
 
 def test_converged_attitude_and_bias_agree_with_ahrs_mahony(exe, tmp_path):
     # Static attitude, constant gyro bias, light noise. ahrs' Mahony is the explicit filter
-    # with an ENU magnetometer reference: R_NWU = Rz(-90 deg) R_ENU (reference/control.md 2).
+    # with an ENU magnetometer reference: R_NWU = Rz(-90 deg) R_ENU (docs/control-notes.md 2).
     rng = np.random.default_rng(9)
     r_true = nf.expm_so3(np.array([0.2, -0.3, 0.8]))
     bias = np.array([0.01, -0.02, 0.015])

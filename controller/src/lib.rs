@@ -17,6 +17,7 @@
 //! | [`lmi`] | LMI baseline (37-42) and its certificate |
 //! | [`power`] | thruster power (section 6) |
 //! | [`control`] | one step of fig. 2: laws, allocation, power |
+//! | [`flight`] | fig. 2 and the position stack as one event-driven core: what every host runs |
 //! | [`estimation`] | low-pass, TRIAD (43-44), complementary filter (45-46), pre-arm calibration, magnetometer fit, lidar, [`estimation::StateEstimator`] |
 //!
 //! Conventions: NWU frames, z up; `R` maps body to inertial; ZYX Euler angles
@@ -45,6 +46,7 @@ pub mod attitude;
 pub mod control;
 pub mod estimation;
 pub mod flat;
+pub mod flight;
 pub mod lmi;
 mod math;
 pub mod params;

@@ -6,7 +6,7 @@
 //! the nonlinear dynamics (eq. 7). For a non-zero reference this module uses
 //! `U = K (X - X_d)`, which is the paper's law when `X_d = 0`.
 //!
-//! The paper's K cannot be re-derived from its LMI statement (reference/control.md 4),
+//! The paper's K cannot be re-derived from its LMI statement (docs/control-notes.md 4),
 //! so it is shipped as printed and *certified* here instead: [`certify`] checks the
 //! closed-loop poles of the design model (eq. 40) against `-alpha` and finds a `Q > 0`
 //! that satisfies the LMI (41) with K fixed.
@@ -174,7 +174,7 @@ mod tests {
 
     #[test]
     fn paper_k_gives_one_normalised_closed_loop_per_axis() {
-        // reference/control.md 4: K_i l_i / J_i is [-6.151, -5.754] on every axis to 1e-3
+        // docs/control-notes.md 4: K_i l_i / J_i is [-6.151, -5.754] on every axis to 1e-3
         // relative (pitch is -6.1476, -5.7513).
         let p = Params::PAPER;
         let arms = [p.l_m, p.l_p, p.l_m];

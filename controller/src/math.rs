@@ -50,3 +50,7 @@ pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
+#[inline]
+pub fn round(x: f64) -> f64 {
+    libm::round(x)
+}

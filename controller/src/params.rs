@@ -1,5 +1,5 @@
 //! Physical parameters, gains and limits, with the paper's values as defaults
-//! (section 6 and DESIGN.md section 3), validated with an error that names the bad field.
+//! (section 6 and docs/conventions.md), validated with an error that names the bad field.
 //!
 //! Field names in files are the paper's (`J`, `k_R`, `k_Omega`, ...). With the `std`
 //! feature, [`Params::from_toml_str`] and [`Params::from_json_str`] parse a configuration;
@@ -104,7 +104,7 @@ pub(crate) fn check(
 }
 
 impl Params {
-    /// The paper's parameters (section 6; DESIGN.md section 3).
+    /// The paper's parameters (section 6; docs/conventions.md).
     pub const PAPER: Params = Params {
         m: 4.7,
         g: 9.8,

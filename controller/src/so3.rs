@@ -1,7 +1,7 @@
 //! The SO(3) toolkit: hat / vee (eqs. 8-9), exponential and logarithm maps, projection
 //! onto SO(3), ZYX Euler angles and the Euler-rate kinematics.
 //!
-//! Conventions (DESIGN.md section 3): frames are NWU, right-handed, z up; `R` maps body
+//! Conventions (docs/conventions.md): frames are NWU, right-handed, z up; `R` maps body
 //! to inertial; Euler angles are ZYX, `R = Rz(psi) Ry(theta) Rx(phi)`.
 
 use crate::math::{abs, atan2, clamp, cos, sin, sqrt};

@@ -49,7 +49,7 @@ fn hover_state_gives_weight_split_evenly_with_zero_tilt() {
             (p.m * p.g / 2.0, p.m * p.g / 2.0, 0.0, 0.0)
         );
         assert!(out.allocation.saturation.is_none() && out.faults.is_none());
-        // DESIGN.md: 460 W at 23 N; P scales as f^1.5
+        // docs/conventions.md: 460 W at 23 N; P scales as f^1.5
         assert!((out.power_l.power - 462.9 * (p.m * p.g / 2.0 / 23.0f64).powf(1.5)).abs() < 0.2);
     }
 }
@@ -133,7 +133,7 @@ fn analytic_omega_d_and_its_derivative_match_finite_differences() {
 fn paper_lmi_gain_is_certified() {
     let p = Params::PAPER;
     let cert = certify(&p, &paper_k(), PAPER_ALPHA, PAPER_EPSILON, PAPER_GAMMA);
-    // reference/control.md 4: closed loop s^2 + 5.754 s + 6.151 per axis, slowest pole -1.419
+    // docs/control-notes.md 4: closed loop s^2 + 5.754 s + 6.151 per axis, slowest pole -1.419
     assert!(
         (cert.max_pole_real + 1.419).abs() < 2e-3,
         "{}",

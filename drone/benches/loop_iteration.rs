@@ -10,7 +10,7 @@ use drone::tfmini::Frame;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let mut core = FlightCore::new(Config::default());
+    let mut core = FlightCore::new(Config::default()).expect("the default configuration is valid");
     let mut t = 0.0;
     let cycle = |core: &mut FlightCore, t: f64| {
         for k in 0..4 {
@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
         );
         core.on_board(&Message::Heartbeat { seq: 1 }, t);
         let tick = core.tick(t);
-        let mut out = tick.command.encode();
+        let mut out = core.message(&tick.command).encode();
         out.extend(core.heartbeat().encode());
         out
     };

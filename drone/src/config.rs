@@ -30,7 +30,7 @@ pub struct Config {
     pub lidar: Lidar,
     /// Pre-arm calibration at rest (gyro bias, initial attitude, sanity checks).
     pub calibration: CalibrationConfig,
-    /// Position control (issue 10): the source and the mission. `source = "none"` (the
+    /// Position control: the source and the mission. `source = "none"` (the
     /// default) keeps the paper's attitude + altitude hover of `[mission]`.
     pub position: Position,
 }

@@ -497,7 +497,7 @@ pub fn fly(
         bail!("[position] source = \"mocap\": the motion-capture socket is not open");
     }
     let mut core = match (source, mission) {
-        (PositionSource::None, _) => FlightCore::new(cfg),
+        (PositionSource::None, _) => FlightCore::new(cfg)?,
         (_, Some(m)) => FlightCore::with_position(cfg, m)?,
         (s, None) => bail!("[position] source = \"{}\" needs a mission", s.name()),
     };
@@ -629,7 +629,8 @@ pub fn fly(
             // compute and command
             let c0 = Instant::now();
             let tick = core.tick(t);
-            let mut out = tick.command.encode();
+            let command = core.message(&tick.command);
+            let mut out = command.encode();
             out.extend(core.heartbeat().encode());
             out.extend(core.prearm_message().encode());
             let compute_us = c0.elapsed().as_secs_f64() * 1e6;
@@ -664,7 +665,7 @@ pub fn fly(
             } else {
                 0
             };
-            let (esc, servo) = match tick.command {
+            let (esc, servo) = match command {
                 Message::Actuators { esc_us, servo, .. } => (esc_us, servo),
                 _ => ([0; 2], [0; 2]),
             };
@@ -727,7 +728,8 @@ pub fn fly(
         Clock::RealTime => start.elapsed().as_secs_f64(),
         Clock::Lockstep => t_clock,
     };
-    let stop_cmd = core.tick(t_end).command.encode();
+    let stop = core.tick(t_end).command;
+    let stop_cmd = core.message(&stop).encode();
     for _ in 0..3 {
         let _ = ports.board.write_all(&stop_cmd);
         std::thread::sleep(Duration::from_millis(5));
@@ -748,7 +750,7 @@ pub fn fly(
         final_mode,
         failsafes,
         board: ports.board_parser.stats,
-        lidar_errors: (ports.lidar_parser.bad_checksum, core.lidar_invalid),
+        lidar_errors: (ports.lidar_parser.bad_checksum, core.lidar_invalid()),
         compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
         position: core.position_counters(),
         mocap: ports.mocap.as_ref().map(|m| (m.rejected, m.datagrams)),

@@ -1,4 +1,4 @@
-//! Missions for position control (issue 10): take-off to an altitude, hold, waypoints, land,
+//! Missions for position control: take-off to an altitude, hold, waypoints, land,
 //! or a figure-eight, from a small TOML file (docs/position-flight.md).
 //!
 //! Coordinates are relative to the take-off point: `x` and `y` (m, NWU world axes) from
@@ -18,9 +18,7 @@
 //! thrust limits) before anything moves.
 
 use anyhow::{bail, Context, Result};
-use controller::flat::{
-    FlatOutput, PositionReference, Waypoint, WaypointPath, SMOOTHSTEP9_PEAK_ACCEL,
-};
+use controller::flat::{PositionReference, Waypoint, WaypointPath, SMOOTHSTEP9_PEAK_ACCEL};
 use controller::position::PositionGains;
 use controller::so3::Vec3;
 use serde::Deserialize;
@@ -77,13 +75,7 @@ fn ten() -> f64 {
     10.0
 }
 
-/// A checked mission: a waypoint path from the ground, then optionally a figure-eight.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Mission {
-    path: WaypointPath,
-    figure: Option<PositionReference>,
-    lands: bool,
-}
+pub use controller::flight::Mission;
 
 fn check(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
     if v.is_finite() && v >= lo && v <= hi {
@@ -93,158 +85,126 @@ fn check(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
     }
 }
 
-impl Mission {
-    /// Parses and checks a mission against gravity `g` and the position law's limits.
-    pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Self> {
-        let f: File = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let mut points = Vec::new();
-        let mut lands = false;
-        match &f.mission {
-            Some(m) => {
+/// Parses and checks a mission against gravity `g` and the position law's limits.
+pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Mission> {
+    let f: File = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut points = Vec::new();
+    let mut lands = false;
+    match &f.mission {
+        Some(m) => {
+            check(
+                "[mission] takeoff_z",
+                m.takeoff_z,
+                MIN_ALTITUDE_M,
+                MAX_ALTITUDE_M,
+                "m",
+            )?;
+            check("[mission] takeoff_time", m.takeoff_time, 0.5, 600.0, "s")?;
+            check("[mission] hold", m.hold, 0.0, 1e4, "s")?;
+            check("[mission] land_time", m.land_time, 0.5, 600.0, "s")?;
+            points.push(Waypoint::default());
+            points.push(Waypoint {
+                x: [0.0, 0.0, m.takeoff_z],
+                psi_deg: 0.0,
+                time: m.takeoff_time,
+                hold: m.hold,
+            });
+            for (i, w) in f.waypoint.iter().enumerate() {
                 check(
-                    "[mission] takeoff_z",
-                    m.takeoff_z,
+                    &format!("[[waypoint]] {}: z", i + 1),
+                    w.x[2],
                     MIN_ALTITUDE_M,
                     MAX_ALTITUDE_M,
                     "m",
                 )?;
-                check("[mission] takeoff_time", m.takeoff_time, 0.5, 600.0, "s")?;
-                check("[mission] hold", m.hold, 0.0, 1e4, "s")?;
-                check("[mission] land_time", m.land_time, 0.5, 600.0, "s")?;
-                points.push(Waypoint::default());
-                points.push(Waypoint {
-                    x: [0.0, 0.0, m.takeoff_z],
-                    psi_deg: 0.0,
-                    time: m.takeoff_time,
-                    hold: m.hold,
-                });
-                for (i, w) in f.waypoint.iter().enumerate() {
-                    check(
-                        &format!("[[waypoint]] {}: z", i + 1),
-                        w.x[2],
-                        MIN_ALTITUDE_M,
-                        MAX_ALTITUDE_M,
-                        "m",
-                    )?;
-                    points.push(*w);
-                }
-                if m.land {
-                    if f.figure_eight.is_some() {
-                        bail!("[figure_eight] is flown to the end of the flight: set [mission] land = false");
-                    }
-                    let last = *points.last().unwrap_or(&Waypoint::default());
-                    points.push(Waypoint {
-                        x: [last.x[0], last.x[1], 0.0],
-                        psi_deg: last.psi_deg,
-                        time: m.land_time,
-                        hold: 0.0,
-                    });
-                    lands = true;
-                }
+                points.push(*w);
             }
-            None => {
-                let Some(first) = f.waypoint.first() else {
-                    bail!("no [mission] table and no [[waypoint]]: nothing to fly");
-                };
-                if first.x != [0.0, 0.0, 0.0] {
-                    bail!(
+            if m.land {
+                if f.figure_eight.is_some() {
+                    bail!("[figure_eight] is flown to the end of the flight: set [mission] land = false");
+                }
+                let last = *points.last().unwrap_or(&Waypoint::default());
+                points.push(Waypoint {
+                    x: [last.x[0], last.x[1], 0.0],
+                    psi_deg: last.psi_deg,
+                    time: m.land_time,
+                    hold: 0.0,
+                });
+                lands = true;
+            }
+        }
+        None => {
+            let Some(first) = f.waypoint.first() else {
+                bail!("no [mission] table and no [[waypoint]]: nothing to fly");
+            };
+            if first.x != [0.0, 0.0, 0.0] {
+                bail!(
                         "[[waypoint]] 1: x = {:?}: without a [mission] table the path must start on the ground at the take-off point, x = [0, 0, 0]",
                         first.x
                     );
-                }
-                for (i, w) in f.waypoint.iter().enumerate().skip(1) {
-                    check(
-                        &format!("[[waypoint]] {}: z", i + 1),
-                        w.x[2],
-                        0.0,
-                        MAX_ALTITUDE_M,
-                        "m",
-                    )?;
-                }
-                lands = f.waypoint.len() > 1 && f.waypoint.last().is_some_and(|w| w.x[2] == 0.0);
-                points.extend_from_slice(&f.waypoint);
             }
+            for (i, w) in f.waypoint.iter().enumerate().skip(1) {
+                check(
+                    &format!("[[waypoint]] {}: z", i + 1),
+                    w.x[2],
+                    0.0,
+                    MAX_ALTITUDE_M,
+                    "m",
+                )?;
+            }
+            lands = f.waypoint.len() > 1 && f.waypoint.last().is_some_and(|w| w.x[2] == 0.0);
+            points.extend_from_slice(&f.waypoint);
         }
-        let path = WaypointPath::new(&points).map_err(|e| anyhow::anyhow!("[[waypoint]] {e}"))?;
-        PositionReference::Waypoints(path.clone())
-            .validate(g, gains.tilt_max)
-            .map_err(|e| anyhow::anyhow!("infeasible path: {e}"))?;
-        // the vertical acceleration of each segment within the thrust limits of (P12)
-        let up = (gains.max_thrust_to_weight - 1.0) * g;
-        let down = (1.0 - gains.min_thrust_to_weight) * g;
-        for (i, w) in path.points().windows(2).enumerate() {
-            let a =
-                (w[1].x[2] - w[0].x[2]).abs() * SMOOTHSTEP9_PEAK_ACCEL / (w[1].time * w[1].time);
-            let lim = up.min(down);
-            if a > lim {
-                bail!(
+    }
+    let path = WaypointPath::new(&points).map_err(|e| anyhow::anyhow!("[[waypoint]] {e}"))?;
+    PositionReference::Waypoints(path.clone())
+        .validate(g, gains.tilt_max)
+        .map_err(|e| anyhow::anyhow!("infeasible path: {e}"))?;
+    // the vertical acceleration of each segment within the thrust limits of (P12)
+    let up = (gains.max_thrust_to_weight - 1.0) * g;
+    let down = (1.0 - gains.min_thrust_to_weight) * g;
+    for (i, w) in path.points().windows(2).enumerate() {
+        let a = (w[1].x[2] - w[0].x[2]).abs() * SMOOTHSTEP9_PEAK_ACCEL / (w[1].time * w[1].time);
+        let lim = up.min(down);
+        if a > lim {
+            bail!(
                     "infeasible path: segment {} (to z = {} m in {} s) peaks at {a:.2} m/s^2 vertically, beyond the thrust limits' {lim:.2} m/s^2; give it more time",
                     i + 1,
                     w[1].x[2],
                     w[1].time
                 );
-            }
-        }
-        let figure = match &f.figure_eight {
-            None => None,
-            Some(fe) => {
-                check("[figure_eight] a_x", fe.a_x, 0.0, 100.0, "m")?;
-                check("[figure_eight] a_y", fe.a_y, 0.0, 100.0, "m")?;
-                let last = path.points()[path.points().len() - 1];
-                if last.x[2] < MIN_ALTITUDE_M {
-                    bail!("[figure_eight] needs to start in the air (the path ends on the ground)");
-                }
-                let r = PositionReference::FigureEight {
-                    center: Vec3::from(last.x),
-                    a_x: fe.a_x,
-                    a_y: fe.a_y,
-                    period: fe.period,
-                    ramp: fe.ramp,
-                    psi: last.psi_deg.to_radians(),
-                };
-                r.validate(g, gains.tilt_max)
-                    .map_err(|e| anyhow::anyhow!("[figure_eight] {e}"))?;
-                Some(r)
-            }
-        };
-        Ok(Self {
-            path,
-            figure,
-            lands,
-        })
-    }
-
-    /// Reads and checks a mission file; errors name the file and the field.
-    pub fn load(path: &Path, g: f64, gains: &PositionGains) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read mission {}", path.display()))?;
-        Self::from_toml_str(&text, g, gains)
-            .with_context(|| format!("in mission {}", path.display()))
-    }
-
-    /// The reference at `t` seconds after arming, relative to the take-off point.
-    pub fn at(&self, t: f64) -> FlatOutput {
-        let d = self.path.duration();
-        match &self.figure {
-            Some(f) if t >= d => f.at(t - d),
-            _ => self.path.at(t),
         }
     }
+    let figure = match &f.figure_eight {
+        None => None,
+        Some(fe) => {
+            check("[figure_eight] a_x", fe.a_x, 0.0, 100.0, "m")?;
+            check("[figure_eight] a_y", fe.a_y, 0.0, 100.0, "m")?;
+            let last = path.points()[path.points().len() - 1];
+            if last.x[2] < MIN_ALTITUDE_M {
+                bail!("[figure_eight] needs to start in the air (the path ends on the ground)");
+            }
+            let r = PositionReference::FigureEight {
+                center: Vec3::from(last.x),
+                a_x: fe.a_x,
+                a_y: fe.a_y,
+                period: fe.period,
+                ramp: fe.ramp,
+                psi: last.psi_deg.to_radians(),
+            };
+            r.validate(g, gains.tilt_max)
+                .map_err(|e| anyhow::anyhow!("[figure_eight] {e}"))?;
+            Some(r)
+        }
+    };
+    Mission::new(path, figure, lands).map_err(|e| anyhow::anyhow!("{e}"))
+}
 
-    /// When the path ends (s after arming); a figure-eight goes on after it.
-    pub fn path_duration(&self) -> f64 {
-        self.path.duration()
-    }
-
-    /// Whether the mission ends on the ground (then the motors stop once landed).
-    pub fn lands(&self) -> bool {
-        self.lands
-    }
-
-    /// The path's waypoints (with the take-off and the landing the table expanded into).
-    pub fn points(&self) -> &[Waypoint] {
-        self.path.points()
-    }
+/// Reads and checks a mission file; errors name the file and the field.
+pub fn load(path: &Path, g: f64, gains: &PositionGains) -> Result<Mission> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read mission {}", path.display()))?;
+    from_toml_str(&text, g, gains).with_context(|| format!("in mission {}", path.display()))
 }
 
 #[cfg(test)]
@@ -254,7 +214,7 @@ mod tests {
     const G: f64 = 9.8;
 
     fn load(text: &str) -> Result<Mission> {
-        Mission::from_toml_str(text, G, &PositionGains::default())
+        from_toml_str(text, G, &PositionGains::default())
     }
 
     #[test]

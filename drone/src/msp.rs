@@ -29,8 +29,6 @@ pub const MSP2_SENSOR_OPTIC_FLOW: u16 = 0x1F02;
 pub const MAX_PAYLOAD: usize = 255;
 /// Bytes around the payload: `$ X dir flags fn fn size size` and the CRC.
 pub const OVERHEAD: usize = 9;
-/// INAV's default `opflow_scale` (raw motion counts per degree of flow), `sensors/opflow.c`.
-pub const INAV_DEFAULT_OPFLOW_SCALE: f64 = 10.5;
 
 const CRC_TABLE: [u8; 256] = {
     let mut t = [0u8; 256];
@@ -218,170 +216,57 @@ impl Frame {
     }
 }
 
-/// The messages decoded here.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Message {
-    /// MSP2_SENSOR_RANGEFINDER.
-    Rangefinder(Rangefinder),
-    /// MSP2_SENSOR_OPTIC_FLOW.
-    OpticalFlow(OpticalFlow),
+/// The messages decoded here: the flight core's readings of the flow module, and the
+/// conversions the core applies to them (one home, `controller::flight::flow`).
+pub use controller::flight::flow::{
+    flow_counts, flow_rates_body, FlowInvalid, FlowQualityGate, OpticalFlow, RangeInvalid,
+    Rangefinder, INAV_DEFAULT_OPFLOW_SCALE,
+};
+pub use controller::flight::FlowMessage as Message;
+
+/// The wire side of the flow module's readings: their payloads and frames.
+pub trait SensorFrame {
+    /// The payload bytes.
+    fn payload_bytes(&self) -> Vec<u8>;
+    /// The MSP v2 function.
+    fn function(&self) -> u16;
+    /// The frame a sensor sends.
+    fn frame(&self) -> Frame {
+        Frame::to_fc(self.function(), self.payload_bytes())
+    }
 }
 
-/// MSP2_SENSOR_RANGEFINDER payload (INAV `mspSensorRangefinderDataMessage_t`, packed).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Rangefinder {
-    /// Quality, 0..=255.
-    pub quality: u8,
-    /// Distance along the sensor axis (mm); negative when out of range.
-    pub distance_mm: i32,
-}
-
-/// Why a range reading is not a distance.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RangeInvalid {
-    /// Quality 0.
-    ZeroQuality,
-    /// Distance `<= 0` (INAV maps it to `RANGEFINDER_OUT_OF_RANGE`).
-    OutOfRange,
-}
-
-impl Rangefinder {
-    /// The 5-byte payload.
-    pub fn payload(&self) -> [u8; 5] {
-        let mut b = [0u8; 5];
-        b[0] = self.quality;
-        b[1..5].copy_from_slice(&self.distance_mm.to_le_bytes());
+impl SensorFrame for Rangefinder {
+    fn payload_bytes(&self) -> Vec<u8> {
+        let mut b = vec![self.quality];
+        b.extend_from_slice(&self.distance_mm.to_le_bytes());
         b
     }
-
-    /// The frame a sensor sends.
-    pub fn frame(&self) -> Frame {
-        Frame::to_fc(MSP2_SENSOR_RANGEFINDER, self.payload().to_vec())
-    }
-
-    /// Distance in metres, or why the reading is invalid: quality 0, or distance `<= 0`.
-    pub fn distance_m(&self) -> Result<f64, RangeInvalid> {
-        if self.quality == 0 {
-            Err(RangeInvalid::ZeroQuality)
-        } else if self.distance_mm <= 0 {
-            Err(RangeInvalid::OutOfRange)
-        } else {
-            Ok(self.distance_mm as f64 * 1e-3)
-        }
+    fn function(&self) -> u16 {
+        MSP2_SENSOR_RANGEFINDER
     }
 }
 
-/// MSP2_SENSOR_OPTIC_FLOW payload (INAV `mspSensorOpflowDataMessage_t`, packed).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct OpticalFlow {
-    /// Quality, 0..=255 (INAV uses `quality * 100 / 255` percent).
-    pub quality: u8,
-    /// Raw motion accumulated since the previous frame, sensor x (counts).
-    pub motion_x: i32,
-    /// Raw motion accumulated since the previous frame, sensor y (counts).
-    pub motion_y: i32,
-}
-
-impl OpticalFlow {
-    /// The 9-byte payload.
-    pub fn payload(&self) -> [u8; 9] {
-        let mut b = [0u8; 9];
-        b[0] = self.quality;
-        b[1..5].copy_from_slice(&self.motion_x.to_le_bytes());
-        b[5..9].copy_from_slice(&self.motion_y.to_le_bytes());
+impl SensorFrame for OpticalFlow {
+    fn payload_bytes(&self) -> Vec<u8> {
+        let mut b = vec![self.quality];
+        b.extend_from_slice(&self.motion_x.to_le_bytes());
+        b.extend_from_slice(&self.motion_y.to_le_bytes());
         b
     }
-
-    /// The frame a sensor sends.
-    pub fn frame(&self) -> Frame {
-        Frame::to_fc(MSP2_SENSOR_OPTIC_FLOW, self.payload().to_vec())
+    fn function(&self) -> u16 {
+        MSP2_SENSOR_OPTIC_FLOW
     }
-
-    /// Quality in percent as INAV computes it (`quality * 100 / 255`, integer).
-    pub fn quality_percent(&self) -> u8 {
-        (self.quality as u32 * 100 / 255) as u8
-    }
-}
-
-/// Why flow cannot be converted.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum FlowInvalid {
-    /// The interval is not finite and positive.
-    BadInterval(f64),
-    /// The scale is not finite and positive.
-    BadScale(f64),
-}
-
-/// Body-frame angular flow rates (rad/s, about body x and y of this project's FLU frame) from
-/// one frame's raw motion, as INAV computes them (`sensors/opflow.c`) with its default
-/// alignment `CW0_DEG_FLIP` (`x -> -x`, `y -> y`):
-/// `rate = deg_to_rad(aligned_motion / dt / counts_per_deg)`.
-///
-/// `dt_s` is the interval the motion was accumulated over (INAV: the time between two
-/// received frames), `counts_per_deg` INAV's `opflow_scale` ([`INAV_DEFAULT_OPFLOW_SCALE`]).
-///
-/// Convention (docs/position-sensors.md): the rates are those of a rotation that would
-/// move the image as the ground moves, so a pure body rotation gives `rate = (p, q)` and a
-/// translation at body velocity `v` over ground at range `r` along the sensor axis gives
-/// `(v_y / r, -v_x / r)`; INAV's position estimator inverts exactly this.
-pub fn flow_rates_body(
-    flow: &OpticalFlow,
-    dt_s: f64,
-    counts_per_deg: f64,
-) -> Result<[f64; 2], FlowInvalid> {
-    if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(FlowInvalid::BadInterval(dt_s));
-    }
-    if !(counts_per_deg.is_finite() && counts_per_deg > 0.0) {
-        return Err(FlowInvalid::BadScale(counts_per_deg));
-    }
-    let k = (1.0 / dt_s / counts_per_deg).to_radians();
-    Ok([-(flow.motion_x as f64) * k, flow.motion_y as f64 * k])
-}
-
-/// The raw motion counts (`motion_x`, `motion_y`) a sensor reports for body flow rates
-/// `rate` (rad/s) over `dt_s`: the inverse of [`flow_rates_body`], rounded to the nearest
-/// count (saturating; a non-finite rate gives 0).
-pub fn flow_counts(rate: [f64; 2], dt_s: f64, counts_per_deg: f64) -> [i32; 2] {
-    let c = |r: f64| (r.to_degrees() * dt_s * counts_per_deg).round() as i32;
-    [-c(rate[0]), c(rate[1])]
 }
 
 /// Body velocity (m/s, FLU x and y) from flow rates (rad/s, [`flow_rates_body`]), the
 /// gyro's body rates averaged over the same interval (rad/s, FLU) and the range along the
 /// sensor axis (m): `v_x = -(rate_y - omega_y) r`, `v_y = (rate_x - omega_x) r`, INAV's
-/// `estimationCalculateCorrection_XY_FLOW` with this project's frame. The range is the slant
-/// distance the down-looking rangefinder measures, which is the depth of the point at the
-/// image centre, so the relation holds at any tilt for flat ground.
-/// The mathematics is the controller's (`controller::estimation::position::flow_body_velocity`,
-/// eq. E5 of docs/position-control.md); this is its name on the sensor side.
+/// `estimationCalculateCorrection_XY_FLOW` with this project's frame. The mathematics is the
+/// controller's (`controller::estimation::position::flow_body_velocity`, eq. E5 of
+/// docs/position-control.md); this is its name on the sensor side.
 pub fn body_velocity_from_flow(rate: [f64; 2], gyro: Vec3, range_m: f64) -> [f64; 2] {
     controller::estimation::position::flow_body_velocity(rate, &gyro, range_m)
-}
-
-/// INAV's hysteresis on the flow quality (`sensors/opflow.c`): flow becomes valid when the
-/// quality reaches 35 %, invalid again when it drops to 10 %.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct FlowQualityGate {
-    valid: bool,
-}
-
-impl FlowQualityGate {
-    /// Valid from this percentage up.
-    pub const HIGH_PERCENT: u8 = 35;
-    /// Invalid from this percentage down.
-    pub const LOW_PERCENT: u8 = 10;
-
-    /// Feeds one frame's quality; returns whether the flow is valid now.
-    pub fn update(&mut self, flow: &OpticalFlow) -> bool {
-        let q = flow.quality_percent();
-        if self.valid {
-            self.valid = q > Self::LOW_PERCENT;
-        } else {
-            self.valid = q >= Self::HIGH_PERCENT;
-        }
-        self.valid
-    }
 }
 
 /// The bytes a flow + range module sends for one simulated reading: the optical-flow frame
@@ -757,50 +642,6 @@ mod tests {
         assert!(w.work() <= (MAX_PAYLOAD + OVERHEAD) as u64 * n);
         assert!(w.work() >= 30 * n, "work {}", w.work()); // about 260 / 8 per byte
         assert_eq!(w.bad_crc, n / 8 - 32); // the last 32 headers wait for their payload
-    }
-
-    #[test]
-    fn flow_scaling_follows_inav() {
-        // 21 counts on y over 20 ms at 10.5 counts/deg: 2 deg / 0.02 s = 100 deg/s
-        let f = OpticalFlow {
-            quality: 255,
-            motion_x: 21,
-            motion_y: 21,
-        };
-        let r = flow_rates_body(&f, 0.02, INAV_DEFAULT_OPFLOW_SCALE).unwrap();
-        assert!((r[0] + 100f64.to_radians()).abs() < 1e-12);
-        assert!((r[1] - 100f64.to_radians()).abs() < 1e-12);
-        assert_eq!(flow_counts(r, 0.02, INAV_DEFAULT_OPFLOW_SCALE), [21, 21]);
-        assert_eq!(
-            flow_rates_body(&f, 0.0, 10.5),
-            Err(FlowInvalid::BadInterval(0.0))
-        );
-        assert!(matches!(
-            flow_rates_body(&f, 0.01, f64::NAN),
-            Err(FlowInvalid::BadScale(_))
-        ));
-        // pure rotation: compensated, no velocity; forward flight: -rate_y r = v_x
-        let v = body_velocity_from_flow([0.3, -0.2], Vec3::new(0.3, -0.2, 1.0), 2.0);
-        assert_eq!(v, [0.0, 0.0]);
-        let v = body_velocity_from_flow([0.0, -0.5], Vec3::zeros(), 2.0);
-        assert_eq!(v, [1.0, 0.0]);
-        let v = body_velocity_from_flow([0.25, 0.0], Vec3::zeros(), 2.0);
-        assert_eq!(v, [0.0, 0.5]);
-    }
-
-    #[test]
-    fn quality_gate_has_inav_hysteresis() {
-        let q = |quality| OpticalFlow {
-            quality,
-            motion_x: 0,
-            motion_y: 0,
-        };
-        let mut g = FlowQualityGate::default();
-        assert!(!g.update(&q(80))); // 31 %
-        assert!(g.update(&q(90))); // 35 %
-        assert!(g.update(&q(30))); // 11 %
-        assert!(!g.update(&q(28))); // 10 %
-        assert!(!g.update(&q(85))); // 33 %
     }
 
     /// vehicle flow model -> MSP bytes -> parser -> decode -> INAV scaling -> inverse: the

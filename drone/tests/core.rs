@@ -38,12 +38,12 @@ fn feed(core: &mut FlightCore, t: f64, imu: bool, lidar: bool, hb: bool) -> dron
 
 #[test]
 fn stays_disarmed_without_command_or_with_stale_sensors() {
-    let mut c = FlightCore::new(quick());
+    let mut c = FlightCore::new(quick()).unwrap();
     for k in 0..50 {
         let tk = feed(&mut c, k as f64 * 0.02, true, true, true);
         assert_eq!(tk.mode, Mode::Disarmed);
         assert!(matches!(
-            tk.command,
+            c.message(&tk.command),
             Message::Actuators {
                 armed: false,
                 esc_us: [1000, 1000],
@@ -69,12 +69,15 @@ fn stays_disarmed_without_command_or_with_stale_sensors() {
     c.request_arm(true);
     let tk = feed(&mut c, 1.36, true, true, true);
     assert_eq!(tk.mode, Mode::Armed);
-    assert!(matches!(tk.command, Message::Actuators { armed: true, .. }));
+    assert!(matches!(
+        c.message(&tk.command),
+        Message::Actuators { armed: true, .. }
+    ));
 }
 
 #[test]
 fn arming_while_calibrating_is_refused_and_needs_the_switch_cycled() {
-    let mut c = FlightCore::new(quick());
+    let mut c = FlightCore::new(quick()).unwrap();
     c.request_arm(true);
     let first = feed(&mut c, 0.0, true, true, true);
     assert!(
@@ -101,7 +104,7 @@ fn arming_while_calibrating_is_refused_and_needs_the_switch_cycled() {
 
 #[test]
 fn a_tilted_vehicle_cannot_arm() {
-    let mut c = FlightCore::new(quick());
+    let mut c = FlightCore::new(quick()).unwrap();
     c.request_arm(true);
     let tilted = [9.8 * 0.5f64.sin(), 0.0, 9.8 * 0.5f64.cos()]; // 29 deg
     for k in 0..100 {
@@ -124,7 +127,7 @@ fn a_tilted_vehicle_cannot_arm() {
 
 #[test]
 fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
-    let mut c = FlightCore::new(quick());
+    let mut c = FlightCore::new(quick()).unwrap();
     // 0.5 s of calibration at rest, then the switch on: armed
     for k in 0..40 {
         feed(&mut c, k as f64 * 0.02, true, true, true);
@@ -148,7 +151,7 @@ fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
     let tk = feed(&mut c, t + 0.02, true, true, true);
     assert_eq!(tk.mode, Mode::Failsafe(Cause::HeartbeatLost));
     assert!(matches!(
-        tk.command,
+        c.message(&tk.command),
         Message::Actuators { armed: false, .. }
     ));
     // switch off: disarmed
@@ -166,7 +169,7 @@ fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
 
 #[test]
 fn tilt_beyond_the_limit_is_a_failsafe() {
-    let mut c = FlightCore::new(quick());
+    let mut c = FlightCore::new(quick()).unwrap();
     let mut t = 0.0;
     for _ in 0..40 {
         t += 0.02;
@@ -221,7 +224,7 @@ fn position_core(source: drone::config::PositionSource) -> FlightCore {
     cfg.position.source = source;
     cfg.position.mission = Some("unused.toml".into());
     cfg.validate().unwrap();
-    let mission = drone::mission::Mission::from_toml_str(
+    let mission = drone::mission::from_toml_str(
         "[mission]\ntakeoff_z = 0.6\nhold = 30\n",
         9.8,
         &cfg.position.gains,
@@ -279,7 +282,10 @@ fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
         let tk = step(&mut c, t, false);
         if let Some(Note::PositionLost { .. }) = tk.note {
             lost = Some(t);
-            assert!(matches!(tk.command, Message::Actuators { armed: true, .. }));
+            assert!(matches!(
+                c.message(&tk.command),
+                Message::Actuators { armed: true, .. }
+            ));
             assert_eq!(tk.position.unwrap().phase, PositionPhase::Descending);
         }
     }
@@ -291,7 +297,7 @@ fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
     let tk = step(&mut c, t, false);
     assert_eq!(tk.mode, Mode::Landed);
     assert!(matches!(
-        tk.command,
+        c.message(&tk.command),
         Message::Actuators { armed: false, .. }
     ));
     assert_eq!(tk.position.unwrap().phase, PositionPhase::FailsafeLanded);
@@ -347,7 +353,7 @@ fn flow_arm_attempt_with_gap(
     secs: f64,
     gap: Option<(f64, f64)>,
 ) -> drone::flight::Tick {
-    use drone::msp::{OpticalFlow, Rangefinder};
+    use drone::msp::{OpticalFlow, Rangefinder, SensorFrame};
     let mut c = flow_core();
     let mut t = 0.0;
     let mut next_frame = 0.0;

@@ -25,7 +25,7 @@ fn index() -> HashMap<String, usize> {
 fn fmu_estimator_mode_equals_the_flight_core_bit_for_bit() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../drone/flight.toml");
     let cfg = Config::load(&path).unwrap();
-    let mut core = FlightCore::new(cfg.clone());
+    let mut core = FlightCore::new(cfg.clone()).unwrap();
 
     let ix = index();
     let mut v: Vec<f64> = BicopterController::variables()

@@ -1,4 +1,4 @@
-//! Mission files (`drone::mission::Mission::from_toml_str`, issue 10): no panic on any text,
+//! Mission files (`drone::mission::from_toml_str`): no panic on any text,
 //! and an accepted mission gives a finite reference over its whole path and after it.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
@@ -8,7 +8,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let gains = controller::position::PositionGains::default();
-    if let Ok(m) = drone::mission::Mission::from_toml_str(text, 9.8, &gains) {
+    if let Ok(m) = drone::mission::from_toml_str(text, 9.8, &gains) {
         let d = m.path_duration();
         assert!(d.is_finite() && d >= 0.0, "path duration {d}");
         for k in 0..=16 {

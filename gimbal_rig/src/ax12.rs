@@ -1,4 +1,4 @@
-//! The AX-12A control table (ROBOTIS eManual, reference/hardware.md 1) and unit conversions.
+//! The AX-12A control table (ROBOTIS eManual, docs/hardware.md 1) and unit conversions.
 
 use crate::bus::{Bus, DxlError, Port};
 

@@ -1,4 +1,4 @@
-//! Dynamixel Protocol 1.0 framing (ROBOTIS eManual, reference/hardware.md 1).
+//! Dynamixel Protocol 1.0 framing (ROBOTIS eManual, docs/hardware.md 1).
 //!
 //! Instruction `FF FF ID LEN INSTR P1..PN CHK` and status `FF FF ID LEN ERROR P1..PN CHK`,
 //! `LEN = N + 2`, `CHK = !(ID + LEN + INSTR/ERROR + sum P)` (low byte). The same framing
@@ -267,7 +267,7 @@ impl Parser {
 mod tests {
     use super::*;
 
-    // Byte-exact vectors from the ROBOTIS Protocol 1.0 eManual (reference/hardware.md 1).
+    // Byte-exact vectors from the ROBOTIS Protocol 1.0 eManual (docs/hardware.md 1).
     #[test]
     fn manual_vectors() {
         // WRITE at 0x0C the bytes 0x64 0xAA

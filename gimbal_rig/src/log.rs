@@ -1,5 +1,5 @@
-//! Gimbal logs: CSV with a header row (DESIGN.md section 4), the run's settings as a JSON
-//! header comment (so a report can be made from the log alone) and as a readable TOML
+//! Gimbal logs: CSV with a header row (docs/conventions.md, logs), the run's settings as a
+//! JSON header comment (so a report can be made from the log alone) and as a readable TOML
 //! sidecar `LOG.csv.settings.toml`. The reader names the file and line of any problem.
 //!
 //! The reader (csv crate, serde [`Record`]) finds columns by name, in any order, and

@@ -7,7 +7,7 @@
 //! - [`Lsm9ds1`]: WHO_AM_I checks, output data rate and full-scale configuration, burst
 //!   reads of the three vectors, conversion to SI (m/s^2, rad/s) and gauss, and a
 //!   configurable signed axis permutation for the magnetometer (the sources disagree on
-//!   its axes; reference/hardware.md 2) and for the whole IMU-to-body mounting.
+//!   its axes; docs/hardware.md 2) and for the whole IMU-to-body mounting.
 //!
 //! Register facts: ST datasheet DocID025715, SparkFun_LSM9DS1_Arduino_Library.
 //!

@@ -20,6 +20,7 @@
 
 use crate::profile::{check_range, FieldError};
 use crate::rng::Rng;
+use controller::flight::flow::{flow_counts, flow_rates_body, OpticalFlow};
 use controller::so3::{Mat3, Vec3};
 
 /// Configuration of the flow + range module.
@@ -108,15 +109,18 @@ impl FlowConfig {
 
 impl FlowReading {
     /// The flow rates (rad/s, body FLU x and y) the counts stand for, at `counts_per_deg`:
-    /// the inverse of the quantisation in [`FlowSensor::reading`] (the flight side does the
-    /// same from the MSP frame with `drone::msp::flow_rates_body`). `None` when the flow is
+    /// the inverse of the quantisation in [`FlowSensor::reading`] (`controller::flight::flow::flow_rates_body`, the flight core's own conversion). `None` when the flow is
     /// invalid (quality 0) or the interval is zero.
     pub fn rates_rad_s(&self, counts_per_deg: f64) -> Option<[f64; 2]> {
         if self.flow_quality == 0 || self.dt_us == 0 {
             return None;
         }
-        let k = (1.0 / (self.dt_us as f64 * 1e-6) / counts_per_deg).to_radians();
-        Some([-(self.motion_x as f64) * k, self.motion_y as f64 * k])
+        let frame = OpticalFlow {
+            quality: self.flow_quality,
+            motion_x: self.motion_x,
+            motion_y: self.motion_y,
+        };
+        flow_rates_body(&frame, self.dt_us as f64 * 1e-6, counts_per_deg).ok()
     }
 
     /// The range along the sensor axis (m), `None` when invalid.
@@ -277,11 +281,11 @@ impl FlowSensor {
         };
         out.flow_quality = q.round().clamp(1.0, 255.0) as u8;
         let dt = dt_us as f64 * 1e-6;
-        let counts = |rate: f64, n: f64| {
-            ((rate + c.flow_sigma_rad_s * n).to_degrees() * dt * c.counts_per_deg).round() as i32
-        };
-        out.motion_x = -counts(flow[0], n_flow[0]);
-        out.motion_y = counts(flow[1], n_flow[1]);
+        let noisy = [
+            flow[0] + c.flow_sigma_rad_s * n_flow[0],
+            flow[1] + c.flow_sigma_rad_s * n_flow[1],
+        ];
+        [out.motion_x, out.motion_y] = flow_counts(noisy, dt, c.counts_per_deg);
         out
     }
 }

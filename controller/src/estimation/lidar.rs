@@ -1,5 +1,5 @@
 //! Lidar altitude (section 6.2.3): `z_est = e3^T R_hat h e3`, with the TFmini-S invalid
-//! readings (reference/hardware.md 3, manual table 8) rejected rather than used as
+//! readings (docs/hardware.md 3, manual table 8) rejected rather than used as
 //! distances.
 
 use crate::so3::Mat3;

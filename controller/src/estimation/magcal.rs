@@ -1,5 +1,5 @@
 //! Magnetometer calibration by the least-squares ellipsoid fit of Li and Griffiths (2004),
-//! the paper's reference 38 (reference/control.md 3).
+//! the paper's reference 38 (docs/control-notes.md 3).
 //!
 //! Design row `d = [x^2, y^2, z^2, 2yz, 2xz, 2xy, 2x, 2y, 2z, 1]`, quadric coefficients
 //! `v = [a, b, c, f, g, h, p, q, r, d]`. With the scatter matrix `S = sum d d^T` split as

@@ -5,7 +5,6 @@ use anyhow::Result;
 use clap::Parser;
 use drone::config::{Config, PositionSource};
 use drone::io::{fly, Clock, Ports};
-use drone::mission::Mission;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -94,7 +93,7 @@ fn run() -> Result<ExitCode> {
     // the mission is read and checked before any port opens: a bad file moves nothing
     let mission = match (cfg.position.source, &cfg.position.mission) {
         (PositionSource::None, _) => None,
-        (_, Some(p)) => Some(Mission::load(p, cfg.vehicle.g, &cfg.position.gains)?),
+        (_, Some(p)) => Some(drone::mission::load(p, cfg.vehicle.g, &cfg.position.gains)?),
         (s, None) => anyhow::bail!("[position] source = {:?} needs a mission file", s.name()),
     };
     if cli.flow.is_some() && cfg.position.source != PositionSource::Flow {

@@ -189,7 +189,7 @@ fn run_cli() -> Result<ExitCode> {
     config.validate()?;
     // the mission is checked here too, before anything starts
     if let Some(p) = &config.position.mission {
-        drone::mission::Mission::load(p, config.vehicle.g, &config.position.gains)?;
+        drone::mission::load(p, config.vehicle.g, &config.position.gains)?;
     }
     std::fs::create_dir_all(&cli.out)?;
     let cfg_path = cli.out.join("config.toml");

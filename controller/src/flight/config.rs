@@ -1,0 +1,179 @@
+//! The flight core's settings: the vehicle, the estimator, the health limits of arming and
+//! the failsafes, and position control. Hosts build one from their own configuration (the
+//! flight binary's TOML, a simulator scenario, FMU parameters); [`CoreConfig::validate`] checks
+//! the fields that interact, so that a core is never built from settings it cannot fly.
+
+use super::mission::Mission;
+use crate::estimation::filter::EstimatorConfig;
+use crate::estimation::position::PositionFilterConfig;
+use crate::params::{check, ParamError, Params};
+use crate::position::{FailsafeConfig, PositionGains};
+
+/// Health limits of arming and of the latched failsafes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HealthConfig {
+    /// A sensor or the board heartbeat older than this is stale (s), in [0.01, 1].
+    pub stale_s: f64,
+    /// Failsafe when roll or pitch exceeds this (deg), in [1, 90].
+    pub max_tilt_deg: f64,
+    /// Arming needs roll and pitch within this (deg), in [1, 45].
+    pub arm_max_tilt_deg: f64,
+}
+
+impl Default for HealthConfig {
+    fn default() -> Self {
+        Self {
+            stale_s: 0.1,
+            max_tilt_deg: 45.0,
+            arm_max_tilt_deg: 10.0,
+        }
+    }
+}
+
+/// Where the horizontal position comes from, and what the core needs to read it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Source {
+    /// A down-looking optical-flow + range module (MSP v2).
+    Flow {
+        /// Its output rate (Hz), in [1, 400]: the interval the raw motion is accumulated over.
+        rate_hz: f64,
+        /// Raw motion counts per degree of flow (INAV's `opflow_scale`), in [0.1, 1000].
+        counts_per_deg: f64,
+    },
+    /// Motion capture.
+    Mocap {
+        /// Capture-to-arrival latency (s), in [0, 0.5]: a pose is dated this much before
+        /// its arrival (E4).
+        latency_s: f64,
+    },
+}
+
+/// Position control: the source, the mission, the filter, the law and the source failsafe.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PositionConfig {
+    /// The source.
+    pub source: Source,
+    /// What to fly, relative to the take-off point and heading.
+    pub mission: Mission,
+    /// The position filter's noise figures.
+    pub filter: PositionFilterConfig,
+    /// The position law's gains and limits.
+    pub gains: PositionGains,
+    /// The source-loss failsafe.
+    pub failsafe: FailsafeConfig,
+    /// Feed the reference's acceleration to the attitude estimator while tracking (E7).
+    pub acc_compensation: bool,
+}
+
+/// Everything the flight core needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoreConfig {
+    /// Vehicle parameters, gains and limits (paper names).
+    pub vehicle: Params,
+    /// The attitude estimator and its pre-arm calibration.
+    pub estimator: EstimatorConfig,
+    /// Arming and failsafe limits.
+    pub health: HealthConfig,
+    /// Without position control: the hover altitude (m), in [0, 12) (the lidar's range).
+    pub hover_z_d: f64,
+    /// Range the lidar reads on the ground, subtracted (m), in [0, 1].
+    pub lidar_offset_m: f64,
+    /// Position control (`None`: the paper's attitude and altitude hover).
+    pub position: Option<PositionConfig>,
+}
+
+impl Default for CoreConfig {
+    fn default() -> Self {
+        Self {
+            vehicle: Params::PAPER,
+            estimator: EstimatorConfig::default(),
+            health: HealthConfig::default(),
+            hover_z_d: 0.6,
+            lidar_offset_m: 0.0,
+            position: None,
+        }
+    }
+}
+
+fn within(
+    field: &'static str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    req: &'static str,
+) -> Result<(), ParamError> {
+    check(v.is_finite() && v >= lo && v <= hi, field, v, req)
+}
+
+impl CoreConfig {
+    /// Checks every field the core reads, each against its range and against the fields it
+    /// interacts with. Errors name the field as the core calls it; hosts map the names to
+    /// their own (a TOML section, an FMU variable).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.vehicle.validate()?;
+        let h = &self.health;
+        within("stale_s", h.stale_s, 0.01, 1.0, "must lie in [0.01, 1] s")?;
+        within(
+            "max_tilt_deg",
+            h.max_tilt_deg,
+            1.0,
+            90.0,
+            "must lie in [1, 90] deg",
+        )?;
+        within(
+            "arm_max_tilt_deg",
+            h.arm_max_tilt_deg,
+            1.0,
+            45.0,
+            "must lie in [1, 45] deg",
+        )?;
+        check(
+            self.hover_z_d.is_finite() && (0.0..12.0).contains(&self.hover_z_d),
+            "hover_z_d",
+            self.hover_z_d,
+            "must lie in [0, 12) m (the lidar's range)",
+        )?;
+        within(
+            "lidar_offset_m",
+            self.lidar_offset_m,
+            0.0,
+            1.0,
+            "must lie in [0, 1] m",
+        )?;
+        if let Some(p) = &self.position {
+            p.gains.validate(&self.vehicle)?;
+            p.failsafe.validate()?;
+            match p.source {
+                Source::Flow {
+                    rate_hz,
+                    counts_per_deg,
+                } => {
+                    within(
+                        "flow_rate_hz",
+                        rate_hz,
+                        1.0,
+                        400.0,
+                        "must lie in [1, 400] Hz",
+                    )?;
+                    within(
+                        "flow_counts_per_deg",
+                        counts_per_deg,
+                        0.1,
+                        1000.0,
+                        "must lie in [0.1, 1000] counts/deg",
+                    )?;
+                }
+                Source::Mocap { latency_s } => {
+                    within(
+                        "mocap_latency_s",
+                        latency_s,
+                        0.0,
+                        0.5,
+                        "must lie in [0, 0.5] s",
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,545 @@
+//! The flight core: fig. 2 of the paper and the position stack as one event-driven object.
+//! Every host (the flight binary on the drone, the controller FMU, the native simulator's
+//! realistic loop, the campaign engine, the software-in-the-loop runs) only moves sensor
+//! readings and time into a [`FlightCore`] and its [`Command`] out; what is simulated is what
+//! flies.
+//!
+//! Events: [`FlightCore::on_imu`], [`FlightCore::on_lidar`], [`FlightCore::on_flow`],
+//! [`FlightCore::on_mocap`], [`FlightCore::on_board`]; then [`FlightCore::tick`] at the
+//! control rate returns the command and what is worth logging ([`Tick`], [`Note`]).
+//!
+//! Inside: the pre-arm calibration at rest and the attitude estimator
+//! ([`crate::estimation::state::StateEstimator`]: low-pass, TRIAD, eqs. 43-46, the lidar
+//! altitude and the vertical filter); the position filter and its fix gating (the optical
+//! flow's quality hysteresis, the gyro averaged over the flow interval, motion-capture
+//! latency); arming checks; failsafes; the reference (the hover of the paper's experiments,
+//! or a mission relative to the take-off point); the laws (eqs. 27 and 33, or the position
+//! law) and the allocation (eqs. 13-17).
+//!
+//! Safety: disarmed at start. Arming happens only on request (the pilot's switch, or a
+//! host's auto-arm), and only after an accepted calibration at rest, with fresh sensors, a
+//! heartbeat, a finite estimate, a near-level attitude and, with position control, a healthy
+//! source. A refused request stays refused until it is withdrawn. Hover holds the heading of
+//! the arming instant. Failsafes latch and stop the motors: IMU, lidar or heartbeat older
+//! than `stale_s`, tilt beyond `max_tilt_deg`, or a non-finite estimate; the position
+//! source's loss starts a level descent to a landing. No heap, no I/O.
+
+mod config;
+pub mod flow;
+mod mission;
+mod position;
+mod types;
+
+pub use config::{CoreConfig, HealthConfig, PositionConfig, Source};
+pub use mission::Mission;
+pub use types::{Cause, Command, Mode, Note, PositionCounters, PositionPhase, PositionTick, Tick};
+
+use crate::allocation::Actuators;
+use crate::control::{self, AttitudeLaw, Measured};
+use crate::estimation::filter::{ConfigError, ImuSample};
+use crate::estimation::lidar::LidarInvalid;
+use crate::estimation::position::{
+    flow_body_velocity, FlowFix, MocapFix, PositionConfigError, PositionFilter, ZeroVelocity,
+};
+use crate::estimation::state::StateEstimator;
+use crate::params::ParamError;
+use crate::reference::Trajectory;
+use crate::so3::{Euler, Vec3};
+use core::fmt;
+use flow::{flow_rates_body, OpticalFlow, Rangefinder};
+use position::PositionControl;
+
+/// One reading of the optical-flow + range module (what its MSP v2 frames carry).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FlowMessage {
+    /// MSP2_SENSOR_RANGEFINDER.
+    Rangefinder(Rangefinder),
+    /// MSP2_SENSOR_OPTIC_FLOW.
+    OpticalFlow(OpticalFlow),
+}
+
+/// What the board (ESCs, servos, the pilot's switch) tells the core.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoardEvent {
+    /// The board is alive.
+    Heartbeat,
+    /// The pilot's arm switch (also a sign of life).
+    ArmSwitch(bool),
+}
+
+/// Why a core could not be built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CoreError {
+    /// A vehicle, health or position setting.
+    Param(ParamError),
+    /// An estimator setting.
+    Estimator(ConfigError),
+    /// A position-filter setting.
+    Filter(PositionConfigError),
+}
+
+impl fmt::Display for CoreError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CoreError::Param(e) => e.fmt(f),
+            CoreError::Estimator(e) => e.fmt(f),
+            CoreError::Filter(e) => e.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for CoreError {}
+
+/// The flight logic's state.
+#[derive(Clone, Debug)]
+pub struct FlightCore {
+    cfg: CoreConfig,
+    est: StateEstimator,
+    last_imu: f64,
+    last_lidar: f64,
+    last_hb: f64,
+    lidar_h: Option<f64>,
+    mode: Mode,
+    arm_request: bool,
+    refused_request: bool,
+    psi_hold: f64,
+    notes: [Option<Note>; 2],
+    lidar_invalid: u64,
+    position: Option<PositionControl>,
+}
+
+impl FlightCore {
+    /// A disarmed vehicle, from settings that must pass [`CoreConfig::validate`] and the
+    /// estimator's and the position filter's own checks.
+    pub fn new(cfg: CoreConfig) -> Result<Self, CoreError> {
+        cfg.validate().map_err(CoreError::Param)?;
+        let est =
+            StateEstimator::new(cfg.estimator, cfg.vehicle.g).map_err(CoreError::Estimator)?;
+        let position = match &cfg.position {
+            None => None,
+            Some(p) => {
+                let pf = PositionFilter::new(p.filter).map_err(CoreError::Filter)?;
+                Some(PositionControl::new(p.clone(), pf))
+            }
+        };
+        Ok(Self {
+            est,
+            cfg,
+            last_imu: f64::NEG_INFINITY,
+            last_lidar: f64::NEG_INFINITY,
+            last_hb: f64::NEG_INFINITY,
+            lidar_h: None,
+            mode: Mode::Disarmed,
+            arm_request: false,
+            refused_request: false,
+            psi_hold: 0.0,
+            notes: [None; 2],
+            lidar_invalid: 0,
+            position,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &CoreConfig {
+        &self.cfg
+    }
+
+    /// Position-source counters (`None` without position control).
+    pub fn position_counters(&self) -> Option<PositionCounters> {
+        self.position.as_ref().map(|p| p.counters)
+    }
+
+    /// The position filter (`None` without position control).
+    pub fn position_filter(&self) -> Option<&PositionFilter> {
+        self.position.as_ref().map(|p| &p.pf)
+    }
+
+    /// The position filter's horizontal estimate (`None` without position control).
+    pub fn position_xy(&self) -> Option<[f64; 2]> {
+        self.position.as_ref().map(|p| p.pf.xy())
+    }
+
+    /// The estimator.
+    pub fn estimator(&self) -> &StateEstimator {
+        &self.est
+    }
+
+    /// The mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// Invalid lidar readings seen.
+    pub fn lidar_invalid(&self) -> u64 {
+        self.lidar_invalid
+    }
+
+    fn note(&mut self, n: Note) {
+        // at most two per tick are kept (a calibration verdict and an arming refusal)
+        if let Some(slot) = self.notes.iter_mut().find(|s| s.is_none()) {
+            *slot = Some(n);
+        }
+    }
+
+    /// An IMU sample (specific force, rate, field; body axes) taken at `s.t`. A sample the
+    /// estimator rejects (time not advancing, non-finite gyro) is dropped and does not count
+    /// as fresh. Once the estimate is usable it also predicts the position filter, and
+    /// accumulates the bias-corrected rate for the next optical-flow interval.
+    pub fn on_imu(&mut self, s: &ImuSample) {
+        let Ok(verdict) = self.est.imu(s) else {
+            return;
+        };
+        self.last_imu = s.t;
+        if let Some(pc) = self.position.as_mut() {
+            if self.est.not_ready().is_none() {
+                let r_hat = self.est.r_hat();
+                pc.pf.predict(s.t, &r_hat, &s.acc, self.cfg.vehicle.g);
+                if pc.is_flow() {
+                    pc.gyro_sum += s.gyro - self.est.b_hat();
+                    pc.gyro_n += 1;
+                }
+            }
+        }
+        match verdict {
+            Some(Ok(c)) => self.note(Note::Calibrated(c)),
+            Some(Err(r)) => self.note(Note::CalibrationRefused(r)),
+            None => {}
+        }
+    }
+
+    /// A lidar reading that arrived at `t` (the range along body z, m, or why it is
+    /// invalid); invalid readings are counted, not used. The ground offset is subtracted.
+    pub fn on_lidar(&mut self, t: f64, reading: Result<f64, LidarInvalid>) {
+        match reading {
+            Ok(h) if h.is_finite() => {
+                let h = (h - self.cfg.lidar_offset_m).max(0.0);
+                self.lidar_h = Some(h);
+                self.est.lidar(t, h);
+                self.last_lidar = t;
+            }
+            _ => self.lidar_invalid += 1,
+        }
+    }
+
+    /// A reading of the flow module received at `t`: the optical flow is kept until the
+    /// range reading that follows it; the pair, compensated for the bias-corrected body
+    /// rates averaged since the previous pair (E5) and through INAV's quality hysteresis,
+    /// corrects the position filter (E6) once the vehicle is armed.
+    pub fn on_flow(&mut self, t: f64, msg: FlowMessage) {
+        let armed = self.mode == Mode::Armed;
+        let r_hat = self.est.r_hat();
+        let v_z = self.est.vertical().v_z;
+        let last_omega = self.est.measured().map(|m| m.omega);
+        let Some(pc) = self.position.as_mut() else {
+            return;
+        };
+        let Source::Flow {
+            rate_hz,
+            counts_per_deg,
+        } = pc.config.source
+        else {
+            return;
+        };
+        pc.last_frame = Some(t);
+        let rf = match msg {
+            FlowMessage::OpticalFlow(of) => {
+                pc.counters.flow_frames += 1;
+                pc.pending_flow = Some(of);
+                pc.flow_rate.count(t, pc.fs.config.timeout_s);
+                return;
+            }
+            FlowMessage::Rangefinder(rf) => rf,
+        };
+        let Some(of) = pc.pending_flow.take() else {
+            return;
+        };
+        let good = pc.gate.update(&of);
+        let Ok(range) = rf.distance_m() else {
+            pc.counters.range_invalid += 1;
+            return;
+        };
+        if !good {
+            pc.counters.flow_low_quality += 1;
+            return;
+        }
+        let omega = if pc.gyro_n > 0 {
+            pc.gyro_sum / pc.gyro_n as f64
+        } else {
+            last_omega.unwrap_or_else(Vec3::zeros)
+        };
+        pc.gyro_sum = Vec3::zeros();
+        pc.gyro_n = 0;
+        let Ok(rate) = flow_rates_body(&of, 1.0 / rate_hz, counts_per_deg) else {
+            return;
+        };
+        if !armed || !pc.pf.is_started() {
+            return;
+        }
+        let fix = FlowFix {
+            t,
+            v_body: flow_body_velocity(rate, &omega, range),
+            range,
+            r_hat,
+            v_z,
+        };
+        match pc.pf.correct(&fix) {
+            Ok(()) => pc.counters.fixes += 1,
+            Err(_) => pc.counters.fixes_rejected += 1,
+        }
+    }
+
+    /// A motion-capture position (m, world NWU) received at `t`: dated the source's latency
+    /// earlier (E4); the first one starts the filter there.
+    pub fn on_mocap(&mut self, t: f64, position: Vec3) {
+        let Some(pc) = self.position.as_mut() else {
+            return;
+        };
+        let Source::Mocap { latency_s } = pc.config.source else {
+            return;
+        };
+        if !(position.iter().all(|c| c.is_finite()) && t.is_finite()) {
+            pc.counters.mocap_invalid += 1;
+            return;
+        }
+        if !pc.pf.is_started() {
+            pc.pf.start(t, [position.x, position.y], 0.01);
+            return;
+        }
+        match pc.pf.correct(&MocapFix {
+            t_meas: t - latency_s,
+            position,
+        }) {
+            Ok(()) => pc.counters.fixes += 1,
+            Err(_) => pc.counters.fixes_rejected += 1,
+        }
+    }
+
+    /// A board event at `t`.
+    pub fn on_board(&mut self, t: f64, e: BoardEvent) {
+        self.last_hb = t;
+        if let BoardEvent::ArmSwitch(arm) = e {
+            self.arm_request = arm;
+        }
+    }
+
+    /// An arm (or disarm) request from elsewhere (a host's auto-arm, the command line).
+    pub fn request_arm(&mut self, arm: bool) {
+        self.arm_request = arm;
+    }
+
+    /// Whether the current arm request was refused (it stays refused until withdrawn).
+    pub fn arm_refused(&self) -> bool {
+        self.refused_request
+    }
+
+    /// Whether the estimator would let an arm request through now (calibrated, with an
+    /// altitude): what a host's auto-arm waits for.
+    pub fn ready_to_arm(&self) -> bool {
+        self.est.measured().is_some()
+    }
+
+    /// The pre-arm state: 0 ready, otherwise the refusal code (`Refusal::code`).
+    pub fn prearm_status(&self) -> u8 {
+        self.est.not_ready().map_or(0, |r| r.code())
+    }
+
+    /// The host is shutting down (SIGINT, SIGTERM): disarm now, latched.
+    pub fn shutdown(&mut self) {
+        self.mode = Mode::Failsafe(Cause::Signal);
+        self.arm_request = false;
+    }
+
+    /// The position filter's upkeep before a tick, and why arming would be refused by the
+    /// position source (`None`: no position control, or healthy).
+    fn position_upkeep(&mut self, t: f64, ready: bool) -> Option<Note> {
+        let pc = self.position.as_mut()?;
+        // the flow filter starts on the ground once the attitude is known; at rest
+        // (disarmed, landed) the velocity is zero
+        if pc.is_flow() && !pc.pf.is_started() && ready {
+            pc.pf.start(t, [0.0, 0.0], 0.01);
+        }
+        if matches!(self.mode, Mode::Disarmed | Mode::Landed) && pc.pf.is_started() {
+            let _ = pc.pf.correct(&ZeroVelocity { t });
+        }
+        pc.arm_check(t)
+    }
+
+    /// The mode after this tick's checks, before the law runs.
+    fn next_mode(&mut self, t: f64, h: &Health, position_unready: Option<Note>) -> Mode {
+        let stale = self.cfg.health.stale_s;
+        match self.mode {
+            Mode::Disarmed => {
+                // a refused request stays refused until it is withdrawn: the motors never
+                // start by themselves when a check passes later
+                let unhealthy = if let Some(r) = self.est.not_ready() {
+                    Some(Note::ArmRefused(r))
+                } else if !h.measured {
+                    Some(Note::ArmRefusedUnhealthy("no lidar altitude yet"))
+                } else if !h.finite {
+                    Some(Note::ArmRefusedUnhealthy("estimate not finite"))
+                } else if h.ages.iter().any(|a| *a > stale) {
+                    Some(Note::ArmRefusedUnhealthy(
+                        "a sensor or the heartbeat is stale",
+                    ))
+                } else if h.tilt_deg > self.cfg.health.arm_max_tilt_deg {
+                    Some(Note::ArmRefusedUnhealthy("tilted beyond arm_max_tilt_deg"))
+                } else {
+                    position_unready
+                };
+                match (self.arm_request && !self.refused_request, unhealthy) {
+                    (true, None) => {
+                        self.psi_hold = h.psi;
+                        if let Some(pc) = self.position.as_mut() {
+                            pc.take_off(t, h.psi);
+                        }
+                        Mode::Armed
+                    }
+                    (true, Some(n)) => {
+                        self.refused_request = true;
+                        self.note(n);
+                        Mode::Disarmed
+                    }
+                    (false, _) => Mode::Disarmed,
+                }
+            }
+            Mode::Armed => {
+                if !self.arm_request {
+                    Mode::Disarmed
+                } else if !h.finite || !h.measured {
+                    Mode::Failsafe(Cause::NonFiniteEstimate)
+                } else if h.ages[0] > stale {
+                    Mode::Failsafe(Cause::ImuStale)
+                } else if h.ages[1] > stale {
+                    Mode::Failsafe(Cause::LidarStale)
+                } else if h.ages[2] > stale {
+                    Mode::Failsafe(Cause::HeartbeatLost)
+                } else if h.tilt_deg > self.cfg.health.max_tilt_deg {
+                    Mode::Failsafe(Cause::TiltLimit)
+                } else {
+                    Mode::Armed
+                }
+            }
+            Mode::Failsafe(c) if !self.arm_request && c != Cause::Signal => Mode::Disarmed,
+            Mode::Landed if !self.arm_request => Mode::Disarmed,
+            m => m,
+        }
+    }
+
+    /// The armed law on `m`: hover, or position control. Returns the actuators (`Ok(None)`:
+    /// landed, motors off) and, when tracking a position reference, it and the error.
+    #[allow(clippy::type_complexity)]
+    fn armed_law(
+        &mut self,
+        t: f64,
+        m: &Measured,
+        psi: f64,
+    ) -> (Result<Option<Actuators>, ()>, Option<([f64; 3], [f64; 3])>) {
+        let Some(pc) = self.position.as_mut() else {
+            let desired = Trajectory::Hover {
+                z_d: self.cfg.hover_z_d,
+                psi_d: self.psi_hold,
+            }
+            .at(t);
+            let out = control::step(&self.cfg.vehicle, AttitudeLaw::Geometric, m, &desired)
+                .map(|out| Some(out.allocation.actuators))
+                .map_err(|_| ());
+            return (out, None);
+        };
+        let step = pc.step(&self.cfg.vehicle, t, m, psi);
+        if pc.config.acc_compensation {
+            self.est.set_linear_acceleration(pc.linear_acc);
+        }
+        if let Some(n) = step.note {
+            self.note(n);
+        }
+        (step.actuators, step.reference)
+    }
+
+    /// One tick (at the control rate) at time `t`, after the sensor events up to `t`.
+    pub fn tick(&mut self, t: f64) -> Tick {
+        let r_hat = self.est.r_hat();
+        let measured = self.est.measured();
+        let not_ready = self.est.not_ready();
+        let euler = Euler::from_rotation(&r_hat);
+        let (vz, vvz) = (self.est.vertical().z, self.est.vertical().v_z);
+        let health = Health {
+            ages: [t - self.last_imu, t - self.last_lidar, t - self.last_hb],
+            finite: r_hat.iter().all(|x| x.is_finite()) && vz.is_finite() && vvz.is_finite(),
+            measured: measured.is_some(),
+            tilt_deg: euler.phi.abs().max(euler.theta.abs()).to_degrees(),
+            psi: euler.psi,
+        };
+        let before = self.mode;
+        if !self.arm_request {
+            self.refused_request = false;
+        }
+        let position_unready = self.position_upkeep(t, measured.is_some());
+        self.mode = self.next_mode(t, &health, position_unready);
+        if self.mode == Mode::Disarmed {
+            if let Some(pc) = self.position.as_mut() {
+                pc.takeoff = None;
+                pc.phase = PositionPhase::Ground;
+            }
+        }
+        let mut command = Command {
+            armed: false,
+            actuators: Actuators::default(),
+        };
+        let mut reference = None;
+        if let (Mode::Armed, Some(m)) = (self.mode, measured) {
+            let (result, r) = self.armed_law(t, &m, euler.psi);
+            reference = r;
+            match result {
+                Ok(None) => self.mode = Mode::Landed,
+                Ok(Some(a)) => {
+                    command = Command {
+                        armed: true,
+                        actuators: a,
+                    }
+                }
+                Err(()) => self.mode = Mode::Failsafe(Cause::NonFiniteEstimate),
+            }
+        }
+        if self.mode != Mode::Armed {
+            self.est.set_linear_acceleration(None);
+        }
+        let note = self.notes[0].take();
+        self.notes = [self.notes[1].take(), None];
+        let b = self.est.b_hat();
+        let a = command.actuators;
+        let position = self.position.as_ref().map(|pc| PositionTick {
+            xy: pc.pf.xy(),
+            v_xy: pc.pf.v_xy(),
+            reference: reference.map(|(x, _)| x),
+            error: reference.map(|(_, e)| e),
+            phase: pc.phase,
+            fix_age: pc.pf.fix_age(t),
+        });
+        Tick {
+            t,
+            mode: self.mode,
+            event: (before != self.mode).then_some((before, self.mode)),
+            command,
+            euler: [euler.phi, euler.theta, euler.psi],
+            z: vz,
+            v_z: vvz,
+            actuators: [a.f_l, a.f_r, a.beta_l, a.beta_r],
+            ages: health.ages,
+            lidar_h: self.lidar_h.unwrap_or(-1.0),
+            b_hat: [b.x, b.y, b.z],
+            prearm: not_ready.map_or(0, |r| r.code()),
+            note,
+            position,
+        }
+    }
+}
+
+/// What a tick's checks read off the estimate.
+struct Health {
+    /// Ages of the IMU sample, valid lidar reading and heartbeat (s).
+    ages: [f64; 3],
+    finite: bool,
+    measured: bool,
+    tilt_deg: f64,
+    psi: f64,
+}
