@@ -253,7 +253,7 @@ def realistic_settings(meta, p):
               "k_p", "k_b"]:
         ctrl[k] = p[k]
     ctrl.update(rl["estimator"])
-    ctrl.update({"use_estimator": True, "sensor_times": True, "reference_at_ready": True})
+    ctrl.update({"use_estimator": True, "sensor_times": True})
     return plant, ctrl
 
 
@@ -477,7 +477,7 @@ def plan(args):
 
 REALISTIC_NEEDS = {
     "plant": ["profile", "seed_hi", "imu_time", "lidar_time", "realistic.imu_latency_s", "realistic.drag[1]"],
-    "controller": ["use_estimator", "sensor_times", "reference_at_ready", "imu_time", "lidar_time", "k_p", "k_b"],
+    "controller": ["use_estimator", "sensor_times", "imu_time", "lidar_time", "k_p", "k_b"],
 }
 
 

@@ -296,7 +296,7 @@ pub enum PositionReference {
 }
 
 impl PositionReference {
-    /// The figure-eight: 2 m x 1 m, period 10 s, at `center`, with a one-period ramp.
+    /// The project's standard figure-eight: 2 m x 1 m, period 10 s, at `center`, with a one-period ramp.
     pub fn figure_eight(center: Vec3) -> Self {
         PositionReference::FigureEight {
             center,

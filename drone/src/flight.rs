@@ -51,6 +51,7 @@ pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig>
             gains: p.gains,
             failsafe: p.failsafe,
             acc_compensation: p.acc_compensation,
+            start_xy: [0.0, 0.0],
         }),
     };
     Ok(CoreConfig {
@@ -61,7 +62,11 @@ pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig>
             max_tilt_deg: cfg.failsafe.max_tilt_deg,
             arm_max_tilt_deg: cfg.failsafe.arm_max_tilt_deg,
         },
-        hover_z_d: cfg.mission.z_d,
+        law: controller::control::AttitudeLaw::Geometric,
+        reference: controller::reference::Trajectory::Hover {
+            z_d: cfg.mission.z_d,
+            psi_d: 0.0,
+        },
         lidar_offset_m: cfg.lidar.ground_offset_m,
         position,
     })

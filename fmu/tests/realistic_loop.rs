@@ -103,7 +103,6 @@ fn fmus(
     for (n, x) in [
         ("use_estimator", 1.0),
         ("sensor_times", 1.0),
-        ("reference_at_ready", 1.0),
         ("reference", if name == "track" { 1.0 } else { 2.0 }),
         ("z_d", 0.6),
         ("k_p", est.k_p),
@@ -408,12 +407,15 @@ fn corrupt_links_and_arrival_state_is_refused_on_restore() {
         let e = BicopterPlant::validate_state(&vp, &d).unwrap_err();
         assert!(e.contains(what), "entry {at} = {x}: {e}");
     }
-    // the controller's tail after the estimator state: heading hold (2), ready (2), the
-    // last arrival times (2), at the end of its data in this mode
+    // the controller's data after its header: the flight core's state, then the last
+    // arrival times (IMU, lidar, flow)
     let n = dc.len();
+    let core = n - 3 - controller::flight::CORE_STATE_LEN;
+    let est_end = core + 1 + controller::estimation::state::STATE_LEN;
     for (at, x, what) in [
-        (n - 4, 0.5, "ready time"),
-        (n - 3, f64::NAN, "ready time"),
+        (core, 1.0, "position control differs"),
+        (est_end + 4, f64::NAN, "time is not finite"),
+        (est_end + 9, 7.0, "unknown mode"),
         (n - 2, f64::INFINITY, "arrival times"),
         (n - 1, f64::NAN, "arrival times"),
     ] {

@@ -1,18 +1,21 @@
-//! The realistic loop of [`crate::run`]: the flight binary's estimator (with its pre-arm
-//! calibration on the ground) feeds the law, on a unit of the realistic vehicle profile.
+//! The realistic loop of [`crate::run`]: the flight core (`controller::flight::FlightCore`,
+//! the code that flies) on a unit of the realistic vehicle profile. This host only moves the
+//! unit's sensor readings into the core and the core's command into the plant.
 
 use crate::{
     Accumulator, Estimated, PositionSample, PositionSource, RealisticSetup, Sample, Scenario,
     Summary,
 };
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use controller::allocation::Actuators;
 use controller::control::{self, ControlOutput, Measured};
 use controller::estimation::filter::{EstimatorConfig, ImuSample};
-use controller::estimation::position::{flow_body_velocity, FlowFix, MocapFix, PositionFilter};
-use controller::estimation::state::StateEstimator;
+use controller::flight::flow::{OpticalFlow, Rangefinder};
+use controller::flight::{
+    BoardEvent, CoreConfig, FlightCore, FlowMessage, HealthConfig, Mission, Mode, PositionConfig,
+    PositionPhase, Source, Tick,
+};
 use controller::params::Params;
-use controller::position::{Failsafe, FailsafeState, FullState, PositionLaw};
 use controller::reference::Desired;
 use controller::so3::{Euler, Vec3};
 use vehicle::dynamics::{Disturbance, Input, Plant};
@@ -29,209 +32,97 @@ pub fn imu_samples_per_tick(period: f64) -> usize {
 }
 
 /// How long the vehicle may wait on the ground for a usable estimate (s): three pre-arm
-/// calibrations and a second; a run still not ready then fails.
+/// calibrations and a second; a run still not armed then fails.
 pub fn ground_limit(est: &EstimatorConfig) -> f64 {
     est.calibration.duration_s * 3.0 + 1.0
 }
 
-/// The realistic loop: the vehicle rests on the ground while the estimator calibrates (the
-/// motors off), then the scenario's reference starts (its time counted from there). The IMU
-/// is read at 200 Hz and the lidar at 100 Hz, each released after its latency on that grid;
-/// tilt commands reach the servos after the bus delay, quantised with their deadband (the
-/// links of `vehicle::link`, which the plant FMU's `profile = 1` shares).
-///
-/// With position control the position filter starts at the take-off point when the
-/// estimator is ready, runs on every IMU sample and takes the source's fixes (the flow
-/// module at its rate, compensated with the estimator's bias-corrected gyro and scaled by
-/// its range; or motion capture after its latency); the failsafe lands the vehicle when the
-/// source falls silent.
+/// The flight core's settings for `scenario` on the realistic vehicle `r`: the scenario's
+/// law and reference (a position reference flown from arming, relative to the take-off
+/// point and heading), the flow module's rate and scale or the motion capture's nominal
+/// latency (the drone knows that, not the jitter), the default health limits.
+pub fn core_config(params: &Params, scenario: &Scenario, r: &RealisticSetup) -> CoreConfig {
+    let pe = &r.position;
+    let position = scenario.position.as_ref().map(|m| PositionConfig {
+        source: match pe.source {
+            PositionSource::Flow => Source::Flow {
+                rate_hz: pe.flow.rate_hz,
+                counts_per_deg: pe.flow.counts_per_deg,
+            },
+            PositionSource::Mocap => Source::Mocap {
+                latency_s: pe.mocap.latency_s,
+            },
+        },
+        mission: Mission::from_reference(m.reference.clone()),
+        filter: pe.filter,
+        gains: m.gains,
+        failsafe: pe.failsafe,
+        acc_compensation: pe.acc_compensation,
+        start_xy: [scenario.initial.xi.x, scenario.initial.xi.y],
+    });
+    CoreConfig {
+        vehicle: *params,
+        estimator: r.estimator,
+        health: HealthConfig::default(),
+        law: scenario.law,
+        reference: scenario.trajectory,
+        lidar_offset_m: 0.0,
+        position,
+    }
+}
+
+/// The host's auto-arm, as `bicopter-flight --auto-arm-after` does it: ask to arm once the
+/// estimate is usable; a refused request is withdrawn and asked again at the next tick.
+pub fn auto_arm(core: &mut FlightCore) {
+    if core.mode() == Mode::Disarmed {
+        if core.arm_refused() {
+            core.request_arm(false);
+        } else if core.ready_to_arm() {
+            core.request_arm(true);
+        }
+    }
+}
+
+/// The realistic loop: the vehicle rests on the ground while the core calibrates (the
+/// motors off); the host asks to arm once the estimate is usable, and the scenario's
+/// reference starts at arming. The IMU is read at 200 Hz and the lidar at 100 Hz, each
+/// released after its latency on that grid; tilt commands reach the servos after the bus
+/// delay, quantised with their deadband (the links of `vehicle::link`, which the plant
+/// FMU's `profile = 1` shares). The flow module and the motion capture run from power-up;
+/// `source_lost_at` cuts them that long after arming.
 pub(crate) fn run(
     params: &Params,
     scenario: &Scenario,
     r: &RealisticSetup,
     mut on_sample: impl FnMut(&Sample),
 ) -> Result<Summary> {
+    let mut host = Host::new(params, scenario, r)?;
     let period = params.control_period();
-    let n_imu = imu_samples_per_tick(period);
-    let dt_imu = period / n_imu as f64;
-    let unit: Unit = r.profile.unit(params.g, r.seed);
-    let mut plant = Plant::new(*params, scenario.initial);
-    plant.actuator_model = unit.actuators;
-    plant.disturbance = Disturbance {
-        drag: unit.drag,
-        ..scenario.disturbance
-    };
-    plant.ground = Some(0.0);
-    plant.settle();
-    let mut sensors = SensorModel::new(
-        params.g,
-        Vec3::zeros(),
-        unit.noise,
-        MagneticModel::default(),
-        r.seed,
-    );
-    let mut links = Links::new(&unit, r.seed);
-    let mut est = StateEstimator::new(r.estimator, params.g)
-        .map_err(|e| anyhow::anyhow!("estimator: {e}"))?;
-    let mut held = Actuators::default();
-    let ground_limit = ground_limit(&r.estimator);
-    let mut t_start: Option<f64> = None;
+    let limit = ground_limit(&r.estimator);
     let mut acc = Accumulator::new(scenario);
-    let pe = r.position;
-    let mut law = scenario
-        .position
-        .as_ref()
-        .map(|m| PositionLaw::new(m.gains));
-    let mut pf = PositionFilter::new(pe.filter).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut flow = FlowSensor::new(pe.flow, r.seed ^ 0xF10F).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut mocap =
-        MocapModel::new(pe.mocap, r.seed ^ 0x30CA).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut arrived: Vec<MocapSample> = Vec::new();
-    let mut failsafe = Failsafe::new(pe.failsafe);
-    let compensate = pe.acc_compensation;
+    let mut t_start: Option<f64> = None;
     let mut k: usize = 0;
-    // the sub-steps' clock: the sum of the sub-steps (as an FMU's time advances by its
-    // communication steps), so that the FMU loop stepped at dt_imu reproduces this one bit
-    // for bit; the control ticks are at k T
-    let mut clock = 0.0;
     loop {
         let t = k as f64 * period;
-        let s = plant.state;
-        if !s.is_finite() {
+        if !host.plant.state.is_finite() {
             bail!("plant state became non-finite at t = {t} s");
         }
-        let measured = est.measured();
-        if measured.is_some() && t_start.is_none() {
+        host.core.on_board(t, BoardEvent::Heartbeat);
+        auto_arm(&mut host.core);
+        let tick = host.core.tick(t);
+        if t_start.is_none() && tick.mode == Mode::Armed {
             t_start = Some(t);
         }
-        if t_start.is_none() && t > ground_limit {
+        if t_start.is_none() && t > limit {
             bail!(
-                "the estimator did not become ready on the ground within {ground_limit} s: {}",
-                est.not_ready()
-                    .map_or("no lidar altitude".to_string(), |x| x.to_string())
+                "the vehicle did not arm on the ground within {limit} s: {}",
+                host.core
+                    .estimator()
+                    .not_ready()
+                    .map_or("an arming check failed".to_string(), |x| x.to_string())
             );
         }
-        let t_ref = t_start.map_or(0.0, |t0| t - t0);
-        let motors_off = |desired: &Desired| -> Result<ControlOutput> {
-            // calibrating or landed: motors off, servos centred (the flight binary's stop)
-            let mut o = control::step(
-                params,
-                scenario.law,
-                &Measured {
-                    r: s.r,
-                    omega: Vec3::zeros(),
-                    z: desired.altitude.z_d,
-                    v_z: 0.0,
-                },
-                desired,
-            )?;
-            o.allocation.actuators = Actuators::default();
-            Ok(o)
-        };
-        let (desired, out, position) = match (measured, &scenario.position, law.as_mut()) {
-            (Some(m), Some(mode), Some(law)) => {
-                if !pf.is_started() {
-                    pf.start(t, [s.xi.x, s.xi.y], 0.01);
-                }
-                let [x, y] = pf.xy();
-                let [vx, vy] = pf.v_xy();
-                let psi = Euler::from_rotation(&m.r).psi;
-                let flat = mode.reference.at(t_ref);
-                let mut ps = PositionSample {
-                    x_d: flat.x,
-                    e_x: Vec3::new(x, y, m.z) - flat.x,
-                    integral: law.integral(),
-                    limit: 0,
-                    estimate: Some([x, y, vx, vy]),
-                    failsafe: 0,
-                };
-                match failsafe.update(t, pf.fix_age(t), m.z, psi) {
-                    FailsafeState::Tracking => {
-                        let full = FullState {
-                            r: m.r,
-                            omega: m.omega,
-                            xi: Vec3::new(x, y, m.z),
-                            v: Vec3::new(vx, vy, m.v_z),
-                        };
-                        let o = law
-                            .step(params, scenario.law, &full, &flat, period)
-                            .with_context(|| format!("position control step at t = {t} s"))?;
-                        ps.integral = law.integral();
-                        ps.limit = o.limit.0;
-                        if compensate {
-                            // the reference's acceleration, not the commanded one: the
-                            // command depends on the estimate, and compensating with it
-                            // would make the estimate report the commanded tilt
-                            est.set_linear_acceleration(Some(flat.a));
-                        }
-                        (o.desired, o.control, Some(ps))
-                    }
-                    FailsafeState::Descending { .. } => {
-                        est.set_linear_acceleration(None);
-                        let d = failsafe.descent_reference(t).expect("descending");
-                        ps.failsafe = 1;
-                        let o = control::step(params, scenario.law, &m, &d)
-                            .with_context(|| format!("failsafe descent at t = {t} s"))?;
-                        (d, o, Some(ps))
-                    }
-                    FailsafeState::Landed { .. } => {
-                        let d = Desired::from_euler(
-                            Euler::new(0.0, 0.0, psi),
-                            Vec3::zeros(),
-                            Vec3::zeros(),
-                            Default::default(),
-                        );
-                        ps.failsafe = 2;
-                        (d, motors_off(&d)?, Some(ps))
-                    }
-                }
-            }
-            (Some(m), _, _) => {
-                let desired = scenario.trajectory.at(t_ref);
-                let o = control::step(params, scenario.law, &m, &desired)
-                    .with_context(|| format!("control step at t = {t} s"))?;
-                (desired, o, None)
-            }
-            (None, _, _) => {
-                let desired = match &scenario.position {
-                    Some(mode) => {
-                        let f = mode.reference.at(0.0);
-                        Desired::from_euler(
-                            Euler::new(0.0, 0.0, f.psi),
-                            Vec3::zeros(),
-                            Vec3::zeros(),
-                            controller::altitude::AltitudeReference {
-                                z_d: f.x.z,
-                                ..Default::default()
-                            },
-                        )
-                    }
-                    None => scenario.trajectory.at(t_ref),
-                };
-                // a position run logs its columns from the first row (NaN until ready)
-                let ps = scenario.position.as_ref().map(|mode| PositionSample {
-                    x_d: mode.reference.at(0.0).x,
-                    e_x: Vec3::from_element(f64::NAN),
-                    integral: Vec3::zeros(),
-                    limit: 0,
-                    estimate: None,
-                    failsafe: 0,
-                });
-                (desired, motors_off(&desired)?, ps)
-            }
-        };
-        let sample = Sample {
-            t,
-            state: s,
-            desired,
-            control: out,
-            estimate: Some(Estimated {
-                measured,
-                b_hat: est.b_hat(),
-                gyro_bias: sensors.gyro_bias(),
-            }),
-            position,
-        };
+        let sample = host.sample(t, &tick, t_start)?;
         if t_start.is_some() {
             acc.add(&sample);
         }
@@ -239,103 +130,277 @@ pub(crate) fn run(
         if t_start.is_some_and(|t0| t - t0 >= scenario.duration - 1e-9) {
             break;
         }
-        links.send_tilt(
-            t,
-            (
-                out.allocation.actuators.beta_l,
-                out.allocation.actuators.beta_r,
-            ),
-        )?;
-        held.f_l = out.allocation.actuators.f_l;
-        held.f_r = out.allocation.actuators.f_r;
-        for _ in 0..n_imu {
-            let ti = clock;
-            let servo_goal = links.tilt_goal(ti);
-            held.beta_l = unit.servo.target(servo_goal.0, plant.actuators.beta_l);
-            held.beta_r = unit.servo.target(servo_goal.1, plant.actuators.beta_r);
-            plant.advance(&Input::Actuators(held), dt_imu, scenario.h_max);
-            let te = ti + dt_imu;
-            clock = te;
-            let st = plant.state;
-            let w = controller::allocation::forward(&plant.params, &plant.actuators);
-            let j = Vec3::from(plant.params.inertia);
-            let truth = if plant.is_resting() {
-                Truth {
-                    r: st.r,
-                    omega: Vec3::zeros(),
-                    omega_dot: Vec3::zeros(),
-                    accel: Vec3::zeros(),
-                }
-            } else {
-                Truth {
-                    r: st.r,
-                    omega: st.omega,
-                    omega_dot: (w.torque - st.omega.cross(&j.component_mul(&st.omega)))
-                        .component_div(&j),
-                    accel: plant.acceleration(&st, &w.force),
-                }
-            };
-            let rd = sensors.sample(&truth, dt_imu);
-            links.sample(te, rd, &st)?;
-            while let Some(h) = links.lidar_due(te) {
-                est.lidar(te, h);
-            }
-            // the newest arrival only (as the plant FMU's outputs carry it)
-            if let (Some(rd), _) = links.imu_arrived(te) {
-                let _ = est.imu(&ImuSample {
-                    t: te,
-                    acc: rd.acc,
-                    gyro: rd.gyro,
-                    mag: rd.mag,
-                });
-                pf.predict(te, &est.r_hat(), &rd.acc, params.g);
-            }
-            let lost = pe
-                .source_lost_at
-                .is_some_and(|tl| t_start.is_some_and(|t0| te - t0 >= tl));
-            if pf.is_started() && !lost {
-                match pe.source {
-                    PositionSource::Flow => {
-                        let truth = FlowTruth {
-                            r: st.r,
-                            omega: st.omega,
-                            v_world: st.v,
-                            height_m: st.xi.z.max(0.0),
-                        };
-                        let t_us = (te * 1e6).round() as u64;
-                        if let Some(rd) = flow.sample(t_us, &truth) {
-                            let rates = rd.rates_rad_s(pe.flow.counts_per_deg);
-                            // INAV's quality gate: 35 % (90 of 255)
-                            if let (Some(rates), Some(range), true) =
-                                (rates, rd.range_m(), rd.flow_quality >= 90)
-                            {
-                                let gyro = est.measured().map_or(Vec3::zeros(), |m| m.omega);
-                                let _ = pf.correct(&FlowFix {
-                                    t: te,
-                                    v_body: flow_body_velocity(rates, &gyro, range),
-                                    range,
-                                    r_hat: est.r_hat(),
-                                    v_z: est.vertical().v_z,
-                                });
-                            }
-                        }
-                    }
-                    PositionSource::Mocap => {
-                        arrived.clear();
-                        mocap.step(te, st.xi, st.r, &mut arrived);
-                        for m in &arrived {
-                            // the drone knows the system's nominal latency, not the jitter
-                            let _ = pf.correct(&MocapFix {
-                                t_meas: te - pe.mocap.latency_s,
-                                position: m.position,
-                            });
-                        }
-                    }
-                }
-            }
-        }
+        let a = if tick.command.armed {
+            tick.command.actuators
+        } else {
+            Actuators::default()
+        };
+        host.advance(t, a, t_start)?;
         k += 1;
     }
     let t0 = t_start.unwrap_or(0.0);
     Ok(acc.finish(scenario, t0 + scenario.duration))
+}
+
+/// The unit around the core: plant, sensors, links, flow module, motion capture.
+struct Host<'a> {
+    params: &'a Params,
+    scenario: &'a Scenario,
+    r: &'a RealisticSetup,
+    unit: Unit,
+    plant: Plant,
+    sensors: SensorModel,
+    links: Links,
+    flow: FlowSensor,
+    mocap: MocapModel,
+    arrived: Vec<MocapSample>,
+    core: FlightCore,
+    held: Actuators,
+    /// The sub-steps' clock: the sum of the sub-steps (as an FMU's time advances by its
+    /// communication steps), so that the FMU loop stepped at the IMU period reproduces this
+    /// one bit for bit; the control ticks are at `k T`.
+    clock: f64,
+}
+
+impl<'a> Host<'a> {
+    fn new(params: &'a Params, scenario: &'a Scenario, r: &'a RealisticSetup) -> Result<Self> {
+        let unit: Unit = r.profile.unit(params.g, r.seed);
+        let mut plant = Plant::new(*params, scenario.initial);
+        plant.actuator_model = unit.actuators;
+        plant.disturbance = Disturbance {
+            drag: unit.drag,
+            ..scenario.disturbance
+        };
+        plant.ground = Some(0.0);
+        plant.settle();
+        let pe = &r.position;
+        Ok(Self {
+            sensors: SensorModel::new(
+                params.g,
+                Vec3::zeros(),
+                unit.noise,
+                MagneticModel::default(),
+                r.seed,
+            ),
+            links: Links::new(&unit, r.seed),
+            flow: FlowSensor::new(pe.flow, r.seed ^ 0xF10F).map_err(|e| anyhow::anyhow!("{e}"))?,
+            mocap: MocapModel::new(pe.mocap, r.seed ^ 0x30CA)
+                .map_err(|e| anyhow::anyhow!("{e}"))?,
+            arrived: Vec::new(),
+            core: FlightCore::new(core_config(params, scenario, r))
+                .map_err(|e| anyhow::anyhow!("flight core: {e}"))?,
+            held: Actuators::default(),
+            clock: 0.0,
+            params,
+            scenario,
+            r,
+            unit,
+            plant,
+        })
+    }
+
+    /// The log row of the tick at `t`.
+    fn sample(&self, t: f64, tick: &Tick, t_start: Option<f64>) -> Result<Sample> {
+        let est = self.core.estimator();
+        let measured = est.measured();
+        let t_ref = t_start.map_or(0.0, |t0| t - t0);
+        let (desired, control) = match tick.law {
+            Some(l) => (l.desired, l.control),
+            None => {
+                let d = self.idle_reference(t_ref, t_start.is_some(), tick.euler[2]);
+                (d, self.motors_off(&d)?)
+            }
+        };
+        let position = self.scenario.position.as_ref().map(|mode| {
+            let pl = tick.law.and_then(|l| l.position);
+            let x_d = pl.map_or_else(|| mode.reference.at(t_ref).x, |p| p.x_d);
+            let pt = tick.position.expect("position control");
+            let [x, y] = pt.xy;
+            let [vx, vy] = pt.v_xy;
+            PositionSample {
+                x_d,
+                e_x: match (pl, measured) {
+                    (Some(p), _) => p.e_x,
+                    (None, Some(m)) => Vec3::new(x, y, m.z) - x_d,
+                    (None, None) => Vec3::from_element(f64::NAN),
+                },
+                integral: self.core.position_integral().unwrap_or_default(),
+                limit: pl.map_or(0, |p| p.force_limit),
+                estimate: measured.map(|_| [x, y, vx, vy]),
+                failsafe: match pt.phase {
+                    PositionPhase::Descending => 1,
+                    PositionPhase::FailsafeLanded | PositionPhase::MissionLanded => 2,
+                    _ => 0,
+                },
+            }
+        });
+        Ok(Sample {
+            t,
+            state: self.plant.state,
+            desired,
+            control,
+            estimate: Some(Estimated {
+                measured,
+                b_hat: est.b_hat(),
+                gyro_bias: self.sensors.gyro_bias(),
+            }),
+            position,
+        })
+    }
+
+    /// What the log shows as the reference while the law does not run: before arming the
+    /// scenario's start (level, at the reference's altitude), after it (landed, a failsafe)
+    /// level at the estimated heading on the ground.
+    fn idle_reference(&self, t_ref: f64, armed_once: bool, psi: f64) -> Desired {
+        let level = |psi, z_d| {
+            Desired::from_euler(
+                Euler::new(0.0, 0.0, psi),
+                Vec3::zeros(),
+                Vec3::zeros(),
+                controller::altitude::AltitudeReference {
+                    z_d,
+                    ..Default::default()
+                },
+            )
+        };
+        match (&self.scenario.position, armed_once) {
+            (_, true) => level(psi, 0.0),
+            (Some(mode), false) => {
+                let f = mode.reference.at(0.0);
+                level(f.psi, f.x.z)
+            }
+            (None, false) => self.scenario.trajectory.at(t_ref),
+        }
+    }
+
+    /// The law's output with the motors off and the servos centred (the flight binary's
+    /// stop), for the log.
+    fn motors_off(&self, desired: &Desired) -> Result<ControlOutput> {
+        let mut o = control::step(
+            self.params,
+            self.scenario.law,
+            &Measured {
+                r: self.plant.state.r,
+                omega: Vec3::zeros(),
+                z: desired.altitude.z_d,
+                v_z: 0.0,
+            },
+            desired,
+        )?;
+        o.allocation.actuators = Actuators::default();
+        Ok(o)
+    }
+
+    /// One control period after the tick at `t` under the command `a`: the IMU sub-steps,
+    /// each with its sensor arrivals fed to the core.
+    fn advance(&mut self, t: f64, a: Actuators, t_start: Option<f64>) -> Result<()> {
+        let period = self.params.control_period();
+        let n_imu = imu_samples_per_tick(period);
+        let dt_imu = period / n_imu as f64;
+        self.links.send_tilt(t, (a.beta_l, a.beta_r))?;
+        self.held.f_l = a.f_l;
+        self.held.f_r = a.f_r;
+        for _ in 0..n_imu {
+            let ti = self.clock;
+            let servo_goal = self.links.tilt_goal(ti);
+            self.held.beta_l = self
+                .unit
+                .servo
+                .target(servo_goal.0, self.plant.actuators.beta_l);
+            self.held.beta_r = self
+                .unit
+                .servo
+                .target(servo_goal.1, self.plant.actuators.beta_r);
+            self.plant
+                .advance(&Input::Actuators(self.held), dt_imu, self.scenario.h_max);
+            let te = ti + dt_imu;
+            self.clock = te;
+            self.sense(te, dt_imu, t_start)?;
+        }
+        Ok(())
+    }
+
+    /// The sensor readings that arrive at `te`, into the core: lidar, IMU (the newest
+    /// arrival only, as the plant FMU's outputs carry it), then the position source.
+    fn sense(&mut self, te: f64, dt_imu: f64, t_start: Option<f64>) -> Result<()> {
+        let st = self.plant.state;
+        let truth = self.truth();
+        let rd = self.sensors.sample(&truth, dt_imu);
+        self.links.sample(te, rd, &st)?;
+        while let Some(h) = self.links.lidar_due(te) {
+            self.core.on_lidar(te, Ok(h));
+        }
+        if let (Some(rd), _) = self.links.imu_arrived(te) {
+            self.core.on_imu(&ImuSample {
+                t: te,
+                acc: rd.acc,
+                gyro: rd.gyro,
+                mag: rd.mag,
+            });
+        }
+        let pe = &self.r.position;
+        let lost = pe
+            .source_lost_at
+            .is_some_and(|tl| t_start.is_some_and(|t0| te - t0 >= tl));
+        if self.scenario.position.is_none() || lost {
+            return Ok(());
+        }
+        match pe.source {
+            PositionSource::Flow => {
+                let truth = FlowTruth {
+                    r: st.r,
+                    omega: st.omega,
+                    v_world: st.v,
+                    height_m: st.xi.z.max(0.0),
+                };
+                let t_us = (te * 1e6).round() as u64;
+                if let Some(rd) = self.flow.sample(t_us, &truth) {
+                    self.core.on_flow(
+                        te,
+                        FlowMessage::OpticalFlow(OpticalFlow {
+                            quality: rd.flow_quality,
+                            motion_x: rd.motion_x,
+                            motion_y: rd.motion_y,
+                        }),
+                    );
+                    self.core.on_flow(
+                        te,
+                        FlowMessage::Rangefinder(Rangefinder {
+                            quality: rd.range_quality,
+                            distance_mm: rd.distance_mm,
+                        }),
+                    );
+                }
+            }
+            PositionSource::Mocap => {
+                self.arrived.clear();
+                self.mocap.step(te, st.xi, st.r, &mut self.arrived);
+                for m in &self.arrived {
+                    self.core.on_mocap(te, m.position);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// What the IMU senses: at rest on the ground nothing moves.
+    fn truth(&self) -> Truth {
+        let st = self.plant.state;
+        if self.plant.is_resting() {
+            return Truth {
+                r: st.r,
+                omega: Vec3::zeros(),
+                omega_dot: Vec3::zeros(),
+                accel: Vec3::zeros(),
+            };
+        }
+        let w = controller::allocation::forward(&self.plant.params, &self.plant.actuators);
+        let j = Vec3::from(self.plant.params.inertia);
+        Truth {
+            r: st.r,
+            omega: st.omega,
+            omega_dot: (w.torque - st.omega.cross(&j.component_mul(&st.omega))).component_div(&j),
+            accel: self.plant.acceleration(&st, &w.force),
+        }
+    }
 }

@@ -4,10 +4,12 @@
 //! the fields that interact, so that a core is never built from settings it cannot fly.
 
 use super::mission::Mission;
+use crate::control::AttitudeLaw;
 use crate::estimation::filter::EstimatorConfig;
 use crate::estimation::position::PositionFilterConfig;
 use crate::params::{check, ParamError, Params};
 use crate::position::{FailsafeConfig, PositionGains};
+use crate::reference::Trajectory;
 
 /// Health limits of arming and of the latched failsafes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,6 +65,10 @@ pub struct PositionConfig {
     pub failsafe: FailsafeConfig,
     /// Feed the reference's acceleration to the attitude estimator while tracking (E7).
     pub acc_compensation: bool,
+    /// Where the vehicle stands when the flow module's filter starts, on the ground (m,
+    /// world), each within 1e4 m; the flight binary starts at the origin. (Motion capture
+    /// starts at its first pose.)
+    pub start_xy: [f64; 2],
 }
 
 /// Everything the flight core needs.
@@ -74,8 +80,12 @@ pub struct CoreConfig {
     pub estimator: EstimatorConfig,
     /// Arming and failsafe limits.
     pub health: HealthConfig,
-    /// Without position control: the hover altitude (m), in [0, 12) (the lidar's range).
-    pub hover_z_d: f64,
+    /// The attitude law (the position law feeds it too).
+    pub law: AttitudeLaw,
+    /// Without position control: the reference, its time counted from arming. A hover
+    /// holds the heading of the arming instant (its `psi_d` is ignored); its altitude, and
+    /// every altitude of a reference, in [0, 12) m (the lidar's range).
+    pub reference: Trajectory,
     /// Range the lidar reads on the ground, subtracted (m), in [0, 1].
     pub lidar_offset_m: f64,
     /// Position control (`None`: the paper's attitude and altitude hover).
@@ -88,7 +98,11 @@ impl Default for CoreConfig {
             vehicle: Params::PAPER,
             estimator: EstimatorConfig::default(),
             health: HealthConfig::default(),
-            hover_z_d: 0.6,
+            law: AttitudeLaw::Geometric,
+            reference: Trajectory::Hover {
+                z_d: 0.6,
+                psi_d: 0.0,
+            },
             lidar_offset_m: 0.0,
             position: None,
         }
@@ -127,10 +141,14 @@ impl CoreConfig {
             45.0,
             "must lie in [1, 45] deg",
         )?;
+        let z_d = match self.reference {
+            Trajectory::Paper(p) => p.z_d,
+            Trajectory::Hover { z_d, .. } | Trajectory::Step { z_d, .. } => z_d,
+        };
         check(
-            self.hover_z_d.is_finite() && (0.0..12.0).contains(&self.hover_z_d),
-            "hover_z_d",
-            self.hover_z_d,
+            z_d.is_finite() && (0.0..12.0).contains(&z_d),
+            "z_d",
+            z_d,
             "must lie in [0, 12) m (the lidar's range)",
         )?;
         within(
@@ -141,6 +159,9 @@ impl CoreConfig {
             "must lie in [0, 1] m",
         )?;
         if let Some(p) = &self.position {
+            for (field, c) in [("start_x", p.start_xy[0]), ("start_y", p.start_xy[1])] {
+                within(field, c, -1e4, 1e4, "must lie in [-1e4, 1e4] m")?;
+            }
             p.gains.validate(&self.vehicle)?;
             p.failsafe.validate()?;
             match p.source {

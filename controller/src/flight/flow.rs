@@ -125,6 +125,16 @@ impl FlowQualityGate {
         }
         self.valid
     }
+
+    /// Whether the flow is valid now.
+    pub fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// Restores the gate (a saved state).
+    pub fn set_valid(&mut self, valid: bool) {
+        self.valid = valid;
+    }
 }
 
 /// The window over which the optical-flow frame rate is counted (s).
@@ -137,10 +147,10 @@ pub const FLOW_RATE_TOLERANCE: f64 = 0.2;
 /// Optical-flow frames counted at the receiver: the first and last frame's times and the
 /// frames from the first to the last, both included.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct FlowWindow {
-    first: f64,
-    last: f64,
-    frames: u32,
+pub(super) struct FlowWindow {
+    pub(super) first: f64,
+    pub(super) last: f64,
+    pub(super) frames: u32,
 }
 
 impl FlowWindow {
@@ -161,6 +171,16 @@ pub struct FlowRateMeter {
 }
 
 impl FlowRateMeter {
+    /// The current window and the last complete window's rate (a saved state).
+    pub(super) fn parts(&self) -> (Option<FlowWindow>, Option<f64>) {
+        (self.window, self.complete)
+    }
+
+    /// A meter from [`FlowRateMeter::parts`].
+    pub(super) fn from_parts(window: Option<FlowWindow>, complete: Option<f64>) -> Self {
+        Self { window, complete }
+    }
+
     /// Counts an optical-flow frame received at `t`. After a gap longer than `gap` s (a
     /// window across it would count the gap), or when time goes backwards, a new window
     /// starts.

@@ -5,11 +5,14 @@
 
 use crate::flat::{FlatOutput, PositionReference, ReferenceError, Waypoint, WaypointPath};
 
-/// A checked mission: a waypoint path from the ground, then optionally a figure-eight.
+/// A checked mission: a waypoint path from the ground, then optionally a figure-eight; or
+/// one reference flown from arming (a simulator scenario, an FMU's built-in figure-eight).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mission {
-    path: WaypointPath,
-    figure: Option<PositionReference>,
+    first: PositionReference,
+    then: Option<PositionReference>,
+    /// When `then` takes over, and when a landing mission's path ends (s after arming).
+    switch_at: f64,
     lands: bool,
 }
 
@@ -29,24 +32,35 @@ impl Mission {
             });
         }
         Ok(Self {
-            path,
-            figure,
+            switch_at: path.duration(),
+            first: PositionReference::Waypoints(path),
+            then: figure,
             lands,
         })
     }
 
+    /// `reference` flown from arming, relative to the take-off point and heading; it never
+    /// lands by itself. The caller checks it (`PositionReference::validate`).
+    pub fn from_reference(reference: PositionReference) -> Self {
+        Self {
+            first: reference,
+            then: None,
+            switch_at: f64::INFINITY,
+            lands: false,
+        }
+    }
+
     /// The reference at `t` seconds after arming, relative to the take-off point.
     pub fn at(&self, t: f64) -> FlatOutput {
-        let d = self.path.duration();
-        match &self.figure {
-            Some(f) if t >= d => f.at(t - d),
-            _ => self.path.at(t),
+        match &self.then {
+            Some(f) if t >= self.switch_at => f.at(t - self.switch_at),
+            _ => self.first.at(t),
         }
     }
 
     /// When the path ends (s after arming); a figure-eight goes on after it.
     pub fn path_duration(&self) -> f64 {
-        self.path.duration()
+        self.switch_at
     }
 
     /// Whether the mission ends on the ground (then the motors stop once landed).
@@ -54,13 +68,21 @@ impl Mission {
         self.lands
     }
 
-    /// The path's waypoints.
+    /// The path's waypoints (none for a mission from a plain reference).
     pub fn points(&self) -> &[Waypoint] {
-        self.path.points()
+        match &self.first {
+            PositionReference::Waypoints(w) => w.points(),
+            _ => &[],
+        }
+    }
+
+    /// The reference flown first (the waypoint path, or the plain reference).
+    pub fn first(&self) -> &PositionReference {
+        &self.first
     }
 
     /// The figure-eight flown after the path, if any.
     pub fn figure(&self) -> Option<&PositionReference> {
-        self.figure.as_ref()
+        self.then.as_ref()
     }
 }

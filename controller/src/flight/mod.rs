@@ -28,22 +28,28 @@ mod config;
 pub mod flow;
 mod mission;
 mod position;
+mod state;
 mod types;
 
 pub use config::{CoreConfig, HealthConfig, PositionConfig, Source};
 pub use mission::Mission;
-pub use types::{Cause, Command, Mode, Note, PositionCounters, PositionPhase, PositionTick, Tick};
+pub use state::CORE_STATE_LEN;
+pub use types::{
+    Cause, Command, LawOutput, Mode, Note, PositionCounters, PositionLawOutput, PositionPhase,
+    PositionTick, Tick,
+};
 
 use crate::allocation::Actuators;
-use crate::control::{self, AttitudeLaw, Measured};
+use crate::control::{self, Measured};
 use crate::estimation::filter::{ConfigError, ImuSample};
 use crate::estimation::lidar::LidarInvalid;
 use crate::estimation::position::{
     flow_body_velocity, FlowFix, MocapFix, PositionConfigError, PositionFilter, ZeroVelocity,
 };
 use crate::estimation::state::StateEstimator;
+use crate::flat::FlatOutput;
 use crate::params::ParamError;
-use crate::reference::Trajectory;
+use crate::reference::{Desired, Trajectory};
 use crate::so3::{Euler, Vec3};
 use core::fmt;
 use flow::{flow_rates_body, OpticalFlow, Rangefinder};
@@ -103,6 +109,10 @@ pub struct FlightCore {
     arm_request: bool,
     refused_request: bool,
     psi_hold: f64,
+    /// When the vehicle armed (the reference's clock starts there).
+    t_arm: Option<f64>,
+    /// The host's attitude reference in place of the configured one.
+    external_desired: Option<Desired>,
     notes: [Option<Note>; 2],
     lidar_invalid: u64,
     position: Option<PositionControl>,
@@ -133,6 +143,8 @@ impl FlightCore {
             arm_request: false,
             refused_request: false,
             psi_hold: 0.0,
+            t_arm: None,
+            external_desired: None,
             notes: [None; 2],
             lidar_invalid: 0,
             position,
@@ -152,6 +164,26 @@ impl FlightCore {
     /// The position filter (`None` without position control).
     pub fn position_filter(&self) -> Option<&PositionFilter> {
         self.position.as_ref().map(|p| &p.pf)
+    }
+
+    /// A reference for the next ticks in place of the configured one (a host that computes
+    /// it, like an FMU with its reference inputs): an attitude and altitude reference
+    /// without position control, and nothing with it. `None` returns to the configured one.
+    pub fn set_external_reference(&mut self, d: Option<Desired>) {
+        self.external_desired = d;
+    }
+
+    /// A position reference (absolute, world) for the next ticks in place of the mission;
+    /// nothing without position control. `None` returns to the mission.
+    pub fn set_external_position_reference(&mut self, f: Option<FlatOutput>) {
+        if let Some(pc) = self.position.as_mut() {
+            pc.external = f;
+        }
+    }
+
+    /// The position law's integral `int e_x dt` (m s; `None` without position control).
+    pub fn position_integral(&self) -> Option<Vec3> {
+        self.position.as_ref().map(|p| p.law.integral())
     }
 
     /// The position filter's horizontal estimate (`None` without position control).
@@ -356,7 +388,7 @@ impl FlightCore {
         // the flow filter starts on the ground once the attitude is known; at rest
         // (disarmed, landed) the velocity is zero
         if pc.is_flow() && !pc.pf.is_started() && ready {
-            pc.pf.start(t, [0.0, 0.0], 0.01);
+            pc.pf.start(t, pc.config.start_xy, 0.01);
         }
         if matches!(self.mode, Mode::Disarmed | Mode::Landed) && pc.pf.is_started() {
             let _ = pc.pf.correct(&ZeroVelocity { t });
@@ -389,6 +421,7 @@ impl FlightCore {
                 match (self.arm_request && !self.refused_request, unhealthy) {
                     (true, None) => {
                         self.psi_hold = h.psi;
+                        self.t_arm = Some(t);
                         if let Some(pc) = self.position.as_mut() {
                             pc.take_off(t, h.psi);
                         }
@@ -425,34 +458,41 @@ impl FlightCore {
         }
     }
 
-    /// The armed law on `m`: hover, or position control. Returns the actuators (`Ok(None)`:
-    /// landed, motors off) and, when tracking a position reference, it and the error.
-    #[allow(clippy::type_complexity)]
-    fn armed_law(
-        &mut self,
-        t: f64,
-        m: &Measured,
-        psi: f64,
-    ) -> (Result<Option<Actuators>, ()>, Option<([f64; 3], [f64; 3])>) {
+    /// The armed law on `m`: the attitude reference, or position control. `Ok(None)`:
+    /// landed, motors off.
+    fn armed_law(&mut self, t: f64, m: &Measured, psi: f64) -> Result<Option<LawOutput>, ()> {
+        let law = self.cfg.law;
         let Some(pc) = self.position.as_mut() else {
-            let desired = Trajectory::Hover {
-                z_d: self.cfg.hover_z_d,
-                psi_d: self.psi_hold,
-            }
-            .at(t);
-            let out = control::step(&self.cfg.vehicle, AttitudeLaw::Geometric, m, &desired)
-                .map(|out| Some(out.allocation.actuators))
+            let t_ref = t - self.t_arm.unwrap_or(t);
+            let desired = match (self.external_desired, self.cfg.reference) {
+                (Some(d), _) => d,
+                (None, r) => match r {
+                    Trajectory::Hover { z_d, .. } => Trajectory::Hover {
+                        z_d,
+                        psi_d: self.psi_hold,
+                    },
+                    r => r,
+                }
+                .at(t_ref),
+            };
+            return control::step(&self.cfg.vehicle, law, m, &desired)
+                .map(|control| {
+                    Some(LawOutput {
+                        desired,
+                        control,
+                        position: None,
+                    })
+                })
                 .map_err(|_| ());
-            return (out, None);
         };
-        let step = pc.step(&self.cfg.vehicle, t, m, psi);
+        let step = pc.step(&self.cfg.vehicle, law, t, m, psi);
         if pc.config.acc_compensation {
             self.est.set_linear_acceleration(pc.linear_acc);
         }
         if let Some(n) = step.note {
             self.note(n);
         }
-        (step.actuators, step.reference)
+        step.law
     }
 
     /// One tick (at the control rate) at time `t`, after the sensor events up to `t`.
@@ -476,6 +516,7 @@ impl FlightCore {
         let position_unready = self.position_upkeep(t, measured.is_some());
         self.mode = self.next_mode(t, &health, position_unready);
         if self.mode == Mode::Disarmed {
+            self.t_arm = None;
             if let Some(pc) = self.position.as_mut() {
                 pc.takeoff = None;
                 pc.phase = PositionPhase::Ground;
@@ -485,21 +526,21 @@ impl FlightCore {
             armed: false,
             actuators: Actuators::default(),
         };
-        let mut reference = None;
+        let mut law = None;
         if let (Mode::Armed, Some(m)) = (self.mode, measured) {
-            let (result, r) = self.armed_law(t, &m, euler.psi);
-            reference = r;
-            match result {
+            match self.armed_law(t, &m, euler.psi) {
                 Ok(None) => self.mode = Mode::Landed,
-                Ok(Some(a)) => {
+                Ok(Some(out)) => {
                     command = Command {
                         armed: true,
-                        actuators: a,
-                    }
+                        actuators: out.control.allocation.actuators,
+                    };
+                    law = Some(out);
                 }
                 Err(()) => self.mode = Mode::Failsafe(Cause::NonFiniteEstimate),
             }
         }
+        let reference = law.and_then(|l| l.position).map(|p| (p.x_d, p.e_x));
         if self.mode != Mode::Armed {
             self.est.set_linear_acceleration(None);
         }
@@ -510,8 +551,8 @@ impl FlightCore {
         let position = self.position.as_ref().map(|pc| PositionTick {
             xy: pc.pf.xy(),
             v_xy: pc.pf.v_xy(),
-            reference: reference.map(|(x, _)| x),
-            error: reference.map(|(_, e)| e),
+            reference: reference.map(|(x, _)| x.into()),
+            error: reference.map(|(_, e)| e.into()),
             phase: pc.phase,
             fix_age: pc.pf.fix_age(t),
         });
@@ -530,6 +571,8 @@ impl FlightCore {
             prearm: not_ready.map_or(0, |r| r.code()),
             note,
             position,
+            law,
+            t_armed: self.t_arm.map(|t0| t - t0),
         }
     }
 }

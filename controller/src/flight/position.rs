@@ -4,8 +4,7 @@
 
 use super::config::{PositionConfig, Source};
 use super::flow::{FlowQualityGate, FlowRateMeter, OpticalFlow};
-use super::types::{Note, PositionCounters, PositionPhase};
-use crate::allocation::Actuators;
+use super::types::{LawOutput, Note, PositionCounters, PositionLawOutput, PositionPhase};
 use crate::control::{self, AttitudeLaw, Measured};
 use crate::estimation::position::PositionFilter;
 use crate::flat::FlatOutput;
@@ -15,12 +14,10 @@ use crate::so3::Vec3;
 
 /// What one armed position tick asks for.
 pub(super) struct Step {
-    /// The actuators, `Ok(None)` when landed (motors off), `Err` when the law failed.
-    pub actuators: Result<Option<Actuators>, ()>,
+    /// The law's output, `Ok(None)` when landed (motors off), `Err` when the law failed.
+    pub law: Result<Option<LawOutput>, ()>,
     /// A note for the log.
     pub note: Option<Note>,
-    /// When tracking: the reference position and the error `e_x`.
-    pub reference: Option<([f64; 3], [f64; 3])>,
 }
 
 /// Position control: the filter, the law on the mission, the source-loss failsafe.
@@ -45,6 +42,8 @@ pub(super) struct PositionControl {
     pub(super) counters: PositionCounters,
     /// The reference's acceleration for the attitude estimator (E7), set by each step.
     pub(super) linear_acc: Option<Vec3>,
+    /// A reference the host gives each tick in place of the mission (absolute, world).
+    pub(super) external: Option<FlatOutput>,
 }
 
 impl PositionControl {
@@ -65,6 +64,7 @@ impl PositionControl {
             flow_rate: FlowRateMeter::default(),
             counters: PositionCounters::default(),
             linear_acc: None,
+            external: None,
         }
     }
 
@@ -106,57 +106,78 @@ impl PositionControl {
     /// One armed tick: the source failsafe (P15), then the position law on the mission, the
     /// failsafe's level descent (attitude + altitude laws, eqs. 27 and 33) or motors off
     /// once landed.
-    pub(super) fn step(&mut self, p: &Params, t: f64, m: &Measured, psi: f64) -> Step {
+    pub(super) fn step(
+        &mut self,
+        p: &Params,
+        law: AttitudeLaw,
+        t: f64,
+        m: &Measured,
+        psi: f64,
+    ) -> Step {
         let (t0, origin, psi0) = self.takeoff.unwrap_or((t, self.pf.xy(), psi));
         // the source has timeout_s from take-off to deliver (the flow starts in the air)
         let fix_age = self.pf.fix_age(t).map(|a| a.min(t - t0));
         let before = self.fs.state();
         self.linear_acc = None;
         match self.fs.update(t, fix_age, m.z, psi) {
-            FailsafeState::Tracking => self.track(p, t - t0, origin, psi0, m),
+            FailsafeState::Tracking => self.track(p, law, t - t0, origin, psi0, m),
             FailsafeState::Descending { .. } => {
                 let note = matches!(before, FailsafeState::Tracking)
                     .then_some(Note::PositionLost { fix_age, z: m.z });
                 self.phase = PositionPhase::Descending;
-                let actuators = match self.fs.descent_reference(t) {
-                    Some(d) => control::step(p, AttitudeLaw::Geometric, m, &d)
-                        .map(|o| Some(o.allocation.actuators))
+                let out = match self.fs.descent_reference(t) {
+                    Some(d) => control::step(p, law, m, &d)
+                        .map(|control| {
+                            Some(LawOutput {
+                                desired: d,
+                                control,
+                                position: None,
+                            })
+                        })
                         .map_err(|_| ()),
                     None => Err(()),
                 };
-                Step {
-                    actuators,
-                    note,
-                    reference: None,
-                }
+                Step { law: out, note }
             }
             FailsafeState::Landed { .. } => {
                 self.phase = PositionPhase::FailsafeLanded;
                 let note = (!matches!(before, FailsafeState::Landed { .. }))
                     .then_some(Note::Landed { failsafe: true });
                 Step {
-                    actuators: Ok(None),
+                    law: Ok(None),
                     note,
-                    reference: None,
                 }
             }
         }
     }
 
     /// Tracking, `tm` s after take-off: the mission's landing, or the law on its reference.
-    fn track(&mut self, p: &Params, tm: f64, origin: [f64; 2], psi0: f64, m: &Measured) -> Step {
+    fn track(
+        &mut self,
+        p: &Params,
+        law: AttitudeLaw,
+        tm: f64,
+        origin: [f64; 2],
+        psi0: f64,
+        m: &Measured,
+    ) -> Step {
         let mission = &self.config.mission;
         if mission.lands() && tm >= mission.path_duration() && m.z <= self.fs.config.landed_z {
             self.phase = PositionPhase::MissionLanded;
             return Step {
-                actuators: Ok(None),
+                law: Ok(None),
                 note: Some(Note::Landed { failsafe: false }),
-                reference: None,
             };
         }
-        let mut flat: FlatOutput = mission.at(tm);
-        flat.x += Vec3::new(origin[0], origin[1], 0.0);
-        flat.psi += psi0;
+        let flat = match self.external {
+            Some(f) => f,
+            None => {
+                let mut f: FlatOutput = mission.at(tm);
+                f.x += Vec3::new(origin[0], origin[1], 0.0);
+                f.psi += psi0;
+                f
+            }
+        };
         let [x, y] = self.pf.xy();
         let [vx, vy] = self.pf.v_xy();
         let s = FullState {
@@ -167,21 +188,30 @@ impl PositionControl {
         };
         self.phase = PositionPhase::Tracking;
         let dt = p.control_period();
-        match self.law.step(p, AttitudeLaw::Geometric, &s, &flat, dt) {
+        match self.law.step(p, law, &s, &flat, dt) {
             Ok(out) => {
                 // the reference's acceleration, not the commanded one (which depends on
                 // the estimate): docs/position-control.md (E7)
                 self.linear_acc = Some(flat.a);
+                let position = PositionLawOutput {
+                    x_d: flat.x,
+                    e_x: out.e_x,
+                    e_v: out.e_v,
+                    integral: self.law.integral(),
+                    force_limit: out.limit.0,
+                };
                 Step {
-                    actuators: Ok(Some(out.control.allocation.actuators)),
+                    law: Ok(Some(LawOutput {
+                        desired: out.desired,
+                        control: out.control,
+                        position: Some(position),
+                    })),
                     note: None,
-                    reference: Some((flat.x.into(), out.e_x.into())),
                 }
             }
             Err(_) => Step {
-                actuators: Err(()),
+                law: Err(()),
                 note: None,
-                reference: None,
             },
         }
     }

@@ -2,7 +2,10 @@
 //! and one tick's outcome.
 
 use crate::allocation::Actuators;
+use crate::control::ControlOutput;
 use crate::estimation::calibration::{Calibration, Refusal};
+use crate::reference::Desired;
+use crate::so3::Vec3;
 use core::fmt;
 
 /// Why the vehicle is in failsafe (or was disarmed).
@@ -136,6 +139,33 @@ pub struct Command {
     pub actuators: Actuators,
 }
 
+/// What the law computed in an armed tick: the reference it followed and its output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LawOutput {
+    /// The attitude and altitude reference (from the position law's force when tracking a
+    /// position reference, the level descent's in the source failsafe).
+    pub desired: Desired,
+    /// Torque, thrust, allocation, errors, power, faults.
+    pub control: ControlOutput,
+    /// The position law's view, when it ran.
+    pub position: Option<PositionLawOutput>,
+}
+
+/// The position law's view of one tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionLawOutput {
+    /// The reference position `x_d` (m, world).
+    pub x_d: Vec3,
+    /// Position error `e_x = xi - x_d` (m).
+    pub e_x: Vec3,
+    /// Velocity error `e_v = v - v_d` (m/s).
+    pub e_v: Vec3,
+    /// The integral `int e_x dt` after this tick's update (m s).
+    pub integral: Vec3,
+    /// Limits of (P12) that acted (`ForceLimit` bits).
+    pub force_limit: u8,
+}
+
 /// Where position control is, for the log.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PositionPhase {
@@ -216,4 +246,8 @@ pub struct Tick {
     pub note: Option<Note>,
     /// Position control's state (`None` without a position source).
     pub position: Option<PositionTick>,
+    /// What the law computed (`None` when it did not run: not armed, or landed).
+    pub law: Option<LawOutput>,
+    /// Seconds since arming, the reference's clock (`None` when not armed).
+    pub t_armed: Option<f64>,
 }

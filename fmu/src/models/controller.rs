@@ -15,27 +15,26 @@
 //! filter state advances in `fmi2DoStep`.
 
 use crate::model::{get3, get9, put3, put9, Model, Table, Var, VehicleVars};
-use controller::allocation::Actuators;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::calibration::Refusal;
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
-use controller::estimation::position::{
-    flow_body_velocity, FlowFix, PositionFilter, PositionFilterConfig,
-};
-use controller::estimation::state::{StateEstimator, STATE_LEN};
+use controller::estimation::position::PositionFilterConfig;
 use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
-use controller::params::Params;
-use controller::position::{
-    Failsafe, FailsafeConfig, FailsafeState, FullState, PositionGains, PositionLaw, PositionOutput,
+use controller::flight::flow::INAV_DEFAULT_OPFLOW_SCALE;
+use controller::flight::{
+    CoreConfig, FlightCore, HealthConfig, Mission, PositionConfig, Source, CORE_STATE_LEN,
 };
+use controller::params::Params;
+use controller::position::{FailsafeConfig, FullState, PositionGains, PositionLaw, PositionOutput};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
-use controller::so3::{Euler, Vec3};
+use controller::so3::Vec3;
 use std::sync::OnceLock;
 
 mod arrivals;
-mod pos_est_state;
+mod flight;
 pub use arrivals::FIRST_ARRIVAL_S;
-use pos_est_state::{load_pos_est, save_pos_est, validate_pos_est, POS_EST_LEN};
+use flight::Pending;
+pub use flight::FAULT_MOTORS_STOPPED;
 
 /// Value references of the variable groups.
 #[derive(Debug)]
@@ -139,9 +138,12 @@ struct Layout {
     flow_fix_age: usize,
     // the realistic loop's sensor arrivals and reference clock (appended)
     sensor_times: usize,
-    reference_at_ready: usize,
     imu_time: usize,
     lidar_time: usize,
+    // the flight core's mode and the flow module's settings (appended)
+    flight_mode: usize,
+    flow_rate_hz: usize,
+    flow_counts_per_deg: usize,
 }
 
 fn table() -> &'static (Vec<Var>, Layout) {
@@ -213,7 +215,7 @@ fn table() -> &'static (Vec<Var>, Layout) {
             p_r: t.add(Var::output("P_r", Some("W"), true, "Right rotor power")),
             saturated: t.add(Var::bool_output("saturated", true, "The allocator hit a thrust or tilt limit")),
             saturation_bits: t.add(Var::int_output("saturation_bits", true, "Which limits: 1 f_l<min, 2 f_l>max, 4 beta_l, 8 f_r<min, 16 f_r>max, 32 beta_r, 64 F_z<=|tau_1|/l_m")),
-            faults: t.add(Var::int_output("faults", true, "1: altitude law undefined (body z not up), 2: LMI at the Euler singularity, 4: estimator has no attitude yet (motors off)")),
+            faults: t.add(Var::int_output("faults", true, "1: altitude law undefined (body z not up), 2: LMI at the Euler singularity, 4: estimator mode, not flying yet (calibrating, or no lidar altitude: motors off), 8: estimator mode, the flight core stopped the motors after flying (a failsafe, or landed)")),
             r_hat: t.add9("R_hat", |n, d| Var::output(n, None, true, d), "Attitude used by the law (estimate in estimator mode)"),
             b_hat: t.add3("b_hat", |n, d| Var::output(n, Some("rad/s"), true, d), "Gyro-bias estimate (estimator mode)"),
             z_hat: t.add(Var::output("z_hat", Some("m"), true, "Altitude used by the law (estimate in estimator mode)")),
@@ -242,11 +244,11 @@ fn table() -> &'static (Vec<Var>, Layout) {
             force_limit: t.add(Var::int_output("force_limit", true, "Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust")),
             drag: t.add3_start("drag", g.drag, Some("1/s"), "Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile's nominal drag is 0.5, 0.5, 0)"),
             start_xy: {
-                let f = t.add(Var::param("start_x", 0.0, Some("m"), "Estimator mode, references 3 and 4: x where the position filter starts when the estimate becomes usable (the take-off point), finite within 1e4 m"));
+                let f = t.add(Var::param("start_x", 0.0, Some("m"), "Estimator mode, references 3 and 4: x where the vehicle stands when the flight core starts its position filter (on the ground, once the estimate is usable), finite within 1e4 m"));
                 t.add(Var::param("start_y", 0.0, Some("m"), "As start_x, for y"));
                 f
             },
-            failsafe_timeout: t.add(Var::param("failsafe_timeout", FailsafeConfig::default().timeout_s, Some("s"), "Estimator mode, references 3 and 4: a flow source without an accepted fix for longer than this is lost and the failsafe lands, in [0.02, 10] s")),
+            failsafe_timeout: t.add(Var::param("failsafe_timeout", FailsafeConfig::default().timeout_s, Some("s"), "Estimator mode, references 3 and 4: a flow source without an accepted fix for longer than this (counted from take-off) is lost and the failsafe lands, in [0.02, 10] s")),
             descent_rate: t.add(Var::param("descent_rate", FailsafeConfig::default().descent_rate, Some("m/s"), "Failsafe descent rate, in [0.05, 2] m/s")),
             landed_z: t.add(Var::param("landed_z", FailsafeConfig::default().landed_z, Some("m"), "Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 1] m")),
             flow_rate: {
@@ -254,11 +256,11 @@ fn table() -> &'static (Vec<Var>, Layout) {
                 t.add(Var::input("flow_rate[2]", 0.0, Some("rad/s"), "Optical flow about body y (FLU), rad/s"));
                 f
             },
-            flow_quality: t.add(Var::int_input("flow_quality", 0, "Flow quality 0..255; a sample is used from 90 (INAV's 35 %)")),
+            flow_quality: t.add(Var::int_input("flow_quality", 0, "Flow quality 0..255: the flight core's gate is INAV's hysteresis, valid from 35 % (90) and invalid again at 10 % (25)")),
             flow_range: t.add(Var::input("flow_range", -1.0, Some("m"), "Range along the flow module's axis (m); negative means invalid")),
             flow_valid: t.add(Var::bool_input("flow_valid", false, "The flow sample has a flow and a valid range")),
-            flow_time: t.add(Var::input("flow_time", -1.0, Some("s"), "Time of the flow sample: a sample is used once, when this advances")),
-            failsafe: t.add(Var::int_output("failsafe", true, "Position-source failsafe (estimator mode, references 3, 4): 0 tracking, 1 descending (no accepted flow fix for failsafe_timeout), 2 landed, motors off")),
+            flow_time: t.add(Var::input("flow_time", -1.0, Some("s"), "Time of the flow sample: a sample enters the flight core once, when this advances")),
+            failsafe: t.add(Var::int_output("failsafe", true, "Position-source failsafe (estimator mode, references 3, 4): 0 tracking (or on the ground), 1 descending (no accepted flow fix for failsafe_timeout), 2 landed, motors off")),
             xy_hat: {
                 let f = t.add(Var::output("xy_hat[1]", Some("m"), true, "Position filter: x estimate (estimator mode, references 3, 4; 0 otherwise)"));
                 t.add(Var::output("xy_hat[2]", Some("m"), true, "Position filter: y estimate"));
@@ -271,9 +273,11 @@ fn table() -> &'static (Vec<Var>, Layout) {
             },
             flow_fix_age: t.add(Var::output("flow_fix_age", Some("s"), true, "Seconds since the last accepted flow fix (estimator mode, references 3, 4); -1 before the filter starts")),
             sensor_times: t.add(Var::bool_param("sensor_times", false, "Estimator mode: take an IMU sample only when imu_time advances and a lidar reading only when lidar_time advances (a time before the start time: none yet), as they arrive from the plant's profile 1 (connect its outputs of those names); off: every communication point carries an IMU sample, and lidar_h >= 0 a lidar reading")),
-            reference_at_ready: t.add(Var::bool_param("reference_at_ready", false, "Estimator mode, references 1 and 2: the reference's time counts from the first tick with a usable estimate, and hover holds heading 0 (bicopter-sim --profile realistic); off: time from the start and hover holds the heading estimated at that tick (the flight binary)")),
             imu_time: t.add(Var::input("imu_time", -1.0, Some("s"), "Arrival time of the IMU sample in acc, gyro, mag (with sensor_times; connect the plant's output of this name): at most the communication point, before the start time while none has arrived; the first must arrive within 1 s")),
             lidar_time: t.add(Var::input("lidar_time", -1.0, Some("s"), "Arrival time of the lidar reading lidar_h (with sensor_times; connect the plant's output of this name): at most the communication point, before the start time while none has arrived")),
+            flight_mode: t.add(Var::int_output("flight_mode", true, "Estimator mode: the flight core's mode, 0 disarmed (calibrating, or not yet armed), 1 armed (flying), 2 failsafe (motors stopped: a sensor stale, tilt beyond 45 deg, a non-finite estimate), 3 landed (motors stopped)")),
+            flow_rate_hz: t.add(Var::param("flow_rate_hz", 100.0, Some("Hz"), "Estimator mode, references 3 and 4: the flow module's output rate, in [1, 400] Hz; flow_rate is turned back into the module's raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)")),
+            flow_counts_per_deg: t.add(Var::param("flow_counts_per_deg", INAV_DEFAULT_OPFLOW_SCALE, None, "Estimator mode, references 3 and 4: the flow module's raw counts per degree of flow (INAV's opflow_scale), in [0.1, 1000]")),
         };
         (t.vars, l)
     })
@@ -297,22 +301,19 @@ pub struct BicopterController {
     law: AttitudeLaw,
     reference: i32,
     phase_continuous: bool,
-    estimator: Option<StateEstimator>,
-    psi_hold: Option<f64>,
+    /// Estimator mode: the flight core, as committed by the last `fmi2DoStep`.
+    core: Option<FlightCore>,
+    /// Estimator mode: the core advanced to the last evaluated communication point.
+    pending: Option<Pending>,
     /// `sensor_times`: sensor samples are taken when their arrival times advance.
     sensor_times: bool,
-    /// `reference_at_ready`: the reference's clock starts at the first usable estimate.
-    reference_at_ready: bool,
-    /// The tick time of the first usable estimate (estimator mode).
-    t_ready: Option<f64>,
-    /// Arrival times of the last IMU sample and lidar reading taken (`sensor_times`).
+    /// Arrival times of the last IMU sample and lidar reading taken (`sensor_times`), and
+    /// the `flow_time` of the last flow sample taken.
     last_imu_t: f64,
     last_lidar_t: f64,
-    /// References 3 and 4: the position law.
+    last_flow_t: f64,
+    /// References 3 and 4 on the true state: the position law.
     position: Option<PositionMode>,
-    /// References 3 and 4 in estimator mode: the position filter on the flow inputs and
-    /// the failsafe.
-    pos_est: Option<PosEst>,
     t0: f64,
     period: f64,
     last_tick: i64,
@@ -333,36 +334,6 @@ struct PositionMode {
     before: PositionLaw,
     /// The law after the last evaluated tick's integral update: the next tick starts from it.
     after: PositionLaw,
-}
-
-/// Position estimation (references 3 and 4 with `use_estimator`), as `sim/src/realistic.rs`.
-#[derive(Clone, Debug)]
-struct PosEst {
-    /// The filter through the last committed sensor sample.
-    filter: PositionFilter,
-    /// Where it starts.
-    start_xy: [f64; 2],
-    /// When it started: the built-in reference's time counts from here.
-    t_ready: Option<f64>,
-    /// The `flow_time` of the last flow sample taken.
-    last_flow_t: f64,
-    /// The failsafe before and after the last evaluated tick (as `PositionMode`).
-    failsafe_before: Failsafe,
-    failsafe: Failsafe,
-    /// The reference's acceleration the last tick gave the attitude estimator
-    /// (`StateEstimator::set_linear_acceleration`; `None` outside tracking).
-    lin_acc: Option<Vec3>,
-}
-
-/// Smallest flow quality used (of 255): INAV's 35 %.
-pub const FLOW_QUALITY_MIN: f64 = 90.0;
-
-/// Splits a position-mode state into the rest and its last six numbers (the integrals).
-fn split_position(d: &[f64]) -> Result<(&[f64], &[f64]), String> {
-    if d.len() < 6 + 6 {
-        return Err("controller state: position mode, but no position integral".into());
-    }
-    Ok(d.split_at(d.len() - 6))
 }
 
 /// The reference modes that run the position law.
@@ -445,46 +416,6 @@ impl BicopterController {
         Ok(g)
     }
 
-    /// Position estimation for references 3 and 4 in estimator mode, validated: the
-    /// filter's start point and the failsafe.
-    fn position_estimation(v: &[f64]) -> Result<PosEst, String> {
-        let l = lay();
-        let start_xy = [v[l.start_xy], v[l.start_xy + 1]];
-        for (name, c) in [("start_x", start_xy[0]), ("start_y", start_xy[1])] {
-            if !(c.is_finite() && c.abs() <= MAX_COORD) {
-                return Err(format!(
-                    "parameter `{name}` = {c} must be finite and in [-{MAX_COORD}, {MAX_COORD}] m"
-                ));
-            }
-        }
-        let cfg = FailsafeConfig {
-            timeout_s: v[l.failsafe_timeout],
-            descent_rate: v[l.descent_rate],
-            landed_z: v[l.landed_z],
-        };
-        cfg.validate().map_err(|e| {
-            let name = match e.field {
-                "timeout_s" => "failsafe_timeout",
-                f => f,
-            };
-            format!(
-                "parameter `{name}` = {:?} is invalid: it {}",
-                e.value, e.requirement
-            )
-        })?;
-        let filter = PositionFilter::new(PositionFilterConfig::default())
-            .map_err(|e| format!("position filter: {e}"))?;
-        Ok(PosEst {
-            filter,
-            start_xy,
-            t_ready: None,
-            last_flow_t: f64::NEG_INFINITY,
-            failsafe_before: Failsafe::new(cfg),
-            failsafe: Failsafe::new(cfg),
-            lin_acc: None,
-        })
-    }
-
     /// Position mode for reference `reference` (3 or 4), validated: gains, and for the
     /// figure-eight its centre and peak acceleration against the tilt limit.
     fn position_mode(v: &[f64], p: &Params, reference: i32) -> Result<PositionMode, String> {
@@ -528,12 +459,7 @@ impl BicopterController {
     /// zero jerk, snap and heading rates.
     fn flat_at(&self, t: f64, v: &[f64], reference: Option<&PositionReference>) -> FlatOutput {
         let l = lay();
-        // in estimator mode the built-in reference starts when the estimate is usable
-        let origin = self
-            .pos_est
-            .as_ref()
-            .and_then(|p| p.t_ready)
-            .unwrap_or(self.t0);
+        let origin = self.t0;
         match reference {
             Some(r) => r.at(t - origin),
             None => FlatOutput {
@@ -571,254 +497,140 @@ impl BicopterController {
         Ok((full, flat, out))
     }
 
-    /// The estimator and the position filter advanced by the sensor sample at `t` (not
-    /// committed), as the realistic loop does: lidar, IMU, then the filter's prediction
-    /// with the raw specific force (or its start at `start_xy` when the estimate first
-    /// becomes usable), then a new flow sample of quality >= 90 with a valid range,
-    /// compensated with the bias-corrected gyro and scaled by the range.
-    fn advance_position_estimate(
-        &self,
-        t: f64,
-        v: &[f64],
-    ) -> Result<(StateEstimator, PosEst), String> {
-        let l = lay();
-        let mut est = self.estimator.expect("estimator mode");
-        let mut pe = self.pos_est.clone().expect("position estimation");
-        if t > self.last_sensor_t {
-            if let Some(s) = self.ingest(&mut est, t, v)? {
-                if pe.filter.is_started() {
-                    pe.filter.predict(t, &est.r_hat(), &s.acc, self.params.g);
-                } else if est.measured().is_some() {
-                    pe.filter.start(t, pe.start_xy, 0.01);
-                    pe.t_ready = Some(t);
-                }
-            }
-            let ft = v[l.flow_time];
-            if ft.is_finite() && ft > pe.last_flow_t {
-                pe.last_flow_t = ft;
-                let rates = [v[l.flow_rate], v[l.flow_rate + 1]];
-                let range = v[l.flow_range];
-                let usable = v[l.flow_valid] != 0.0
-                    && v[l.flow_quality] >= FLOW_QUALITY_MIN
-                    && range > 0.0
-                    && range.is_finite()
-                    && rates.iter().all(|x| x.is_finite());
-                if usable && pe.filter.is_started() {
-                    let gyro = est.measured().map_or(Vec3::zeros(), |m| m.omega);
-                    // a rejected fix (outlier) only leaves the source's age growing
-                    let _ = pe.filter.correct(&FlowFix {
-                        t,
-                        v_body: flow_body_velocity(rates, &gyro, range),
-                        range,
-                        r_hat: est.r_hat(),
-                        v_z: est.vertical().v_z,
-                    });
-                }
-            }
-        }
-        Ok((est, pe))
-    }
-
-    /// A tick of position control on the estimates (references 3 and 4 in estimator
-    /// mode), with the failsafe.
-    fn calculate_estimated_position(
-        &mut self,
-        t: f64,
-        t_ref: f64,
-        tick: i64,
-        v: &mut [f64],
-    ) -> Result<(), String> {
-        let l = lay();
-        let (est, pe) = self.advance_position_estimate(t, v)?;
-        let write_filter = |v: &mut [f64], pe: &PosEst| {
-            let [x, y] = pe.filter.xy();
-            let [vx, vy] = pe.filter.v_xy();
-            v[l.xy_hat] = x;
-            v[l.xy_hat + 1] = y;
-            v[l.v_xy_hat] = vx;
-            v[l.v_xy_hat + 1] = vy;
-            v[l.flow_fix_age] = pe.filter.fix_age(t).unwrap_or(-1.0);
-        };
-        let Some(m) = est.measured() else {
-            self.safe_outputs(t, tick, v, est.not_ready());
-            write_filter(v, &pe);
-            v[l.failsafe] = 0.0;
-            return Ok(());
-        };
-        let new_tick = tick > self.last_tick;
-        let stored = self.pos_est.as_ref().expect("position estimation");
-        let before = if new_tick {
-            stored.failsafe
-        } else {
-            stored.failsafe_before
-        };
-        let mut fs = before;
-        let [x, y] = pe.filter.xy();
-        let [vx, vy] = pe.filter.v_xy();
-        let psi = Euler::from_rotation(&m.r).psi;
-        let b_hat = est.b_hat();
-        let (lin_acc, code) = match fs.update(t, pe.filter.fix_age(t), m.z, psi) {
-            FailsafeState::Tracking => {
-                // the origin of the built-in reference is the filter's start
-                let t_ready = pe.t_ready;
-                if let Some(p) = self.pos_est.as_mut() {
-                    p.t_ready = t_ready;
-                }
-                let full = FullState {
-                    r: m.r,
-                    omega: m.omega,
-                    xi: Vec3::new(x, y, m.z),
-                    v: Vec3::new(vx, vy, m.v_z),
-                };
-                let (_, flat, o) = self.position_step(t_ref, new_tick, v, full)?;
-                write_control(v, &m, &o.desired, &o.control, &b_hat);
-                put3(v, l.e_x, &o.e_x);
-                put3(v, l.e_v, &o.e_v);
-                put3(v, l.xi_d, &flat.x);
-                let integral = self.position.as_ref().map(|p| p.after.integral());
-                put3(v, l.int_e_x, &integral.unwrap_or_default());
-                v[l.force_limit] = o.limit.0 as f64;
-                // the reference's acceleration, not the commanded one (see
-                // StateEstimator::set_linear_acceleration and sim/src/realistic.rs)
-                (Some(flat.a), 0.0)
-            }
-            FailsafeState::Descending { .. } => {
-                let d = fs.descent_reference(t).expect("descending");
-                let out = control::step(&self.params, self.law, &m, &d)
-                    .map_err(|e| format!("failsafe descent: {e}"))?;
-                write_control(v, &m, &d, &out, &b_hat);
-                v[l.force_limit] = 0.0;
-                (None, 1.0)
-            }
-            FailsafeState::Landed { .. } => {
-                let d = Desired::from_euler(
-                    Euler::new(0.0, 0.0, psi),
-                    Vec3::zeros(),
-                    Vec3::zeros(),
-                    Default::default(),
-                );
-                let at_rest = Measured {
-                    r: m.r,
-                    omega: Vec3::zeros(),
-                    z: d.altitude.z_d,
-                    v_z: 0.0,
-                };
-                let mut out = control::step(&self.params, self.law, &at_rest, &d)
-                    .map_err(|e| format!("failsafe, landed: {e}"))?;
-                out.allocation.actuators = Actuators::default();
-                write_control(v, &m, &d, &out, &b_hat);
-                v[l.p_l] = 0.0;
-                v[l.p_r] = 0.0;
-                v[l.force_limit] = 0.0;
-                (None, 2.0)
-            }
-        };
-        if code != 0.0 && new_tick {
-            // the law did not step: a re-evaluation starts from its integral as it is
-            if let Some(pm) = self.position.as_mut() {
-                pm.before = pm.after;
-            }
-        }
-        let stored = self.pos_est.as_mut().expect("position estimation");
-        stored.failsafe_before = before;
-        stored.failsafe = fs;
-        stored.lin_acc = lin_acc;
-        write_filter(v, &pe);
-        v[l.failsafe] = code;
-        self.last_tick = tick.max(self.last_tick);
-        self.last_eval_t = t;
-        Ok(())
-    }
-
+    /// The attitude and altitude reference on the true state at `t`.
     fn desired(&self, t: f64, v: &[f64]) -> Desired {
-        let l = lay();
-        let z_d = v[l.z_d];
-        // the reference's clock: from the start, or from the first usable estimate
-        let (origin, psi_hold) = match (self.reference_at_ready, self.estimator.is_some()) {
-            (true, true) => (self.t_ready.unwrap_or(self.t0), None),
-            _ => (self.t0, self.psi_hold),
-        };
+        let z_d = v[lay().z_d];
         match self.reference {
             1 => PaperTrajectory {
                 phase_continuous: self.phase_continuous,
                 z_d,
                 ..Default::default()
             }
-            .at(t - origin),
-            2 => Trajectory::Hover {
-                z_d,
-                psi_d: psi_hold.unwrap_or(0.0),
-            }
-            .at(t - origin),
-            _ => {
-                let r_d = get9(v, l.r_d);
-                let mut d = Desired {
-                    euler: Euler::from_rotation(&r_d),
-                    ..Default::default()
-                };
-                d.attitude.r_d = r_d;
-                d.attitude.omega_d = get3(v, l.omega_d);
-                d.attitude.omega_d_dot = get3(v, l.omega_d_dot);
-                d.euler_rate = controller::so3::body_to_euler_rates(d.euler, &d.attitude.omega_d)
-                    .unwrap_or_default();
-                d.altitude.z_d = z_d;
-                d.altitude.v_zd = v[l.v_zd];
-                d.altitude.a_zd = v[l.a_zd];
-                d
-            }
+            .at(t - self.t0),
+            2 => Trajectory::Hover { z_d, psi_d: 0.0 }.at(t - self.t0),
+            _ => self.desired_from_inputs(v),
         }
     }
 
-    /// The estimator advanced by the sensor sample at `t` (without committing it): the
-    /// lidar range (if `lidar_h >= 0`), then the IMU sample, as the flight core does.
-    fn estimate(&self, t: f64, v: &[f64]) -> Result<Est, String> {
-        let Some(est) = &self.estimator else {
-            return Ok(Est::Off);
+    /// The flight core's settings for estimator mode, validated; an error names the FMU
+    /// parameter.
+    fn core_config(&self, v: &[f64]) -> Result<CoreConfig, String> {
+        let l = lay();
+        let est = Self::estimator_config(v)?;
+        let z_d = v[l.z_d];
+        let reference = match self.reference {
+            1 => Trajectory::Paper(PaperTrajectory {
+                phase_continuous: self.phase_continuous,
+                z_d,
+                ..Default::default()
+            }),
+            _ => Trajectory::Hover { z_d, psi_d: 0.0 },
         };
-        let mut est = *est;
-        if t > self.last_sensor_t {
-            self.ingest(&mut est, t, v)?;
+        let position = match &self.position {
+            None => None,
+            Some(pm) => Some(Self::core_position(v, pm)?),
+        };
+        let cfg = CoreConfig {
+            vehicle: self.params,
+            estimator: est,
+            health: HealthConfig::default(),
+            law: self.law,
+            reference,
+            lidar_offset_m: 0.0,
+            position,
+        };
+        FlightCore::new(cfg.clone()).map_err(|e| {
+            let e = e.to_string();
+            let e = e.replace("`timeout_s`", "`failsafe_timeout`");
+            format!("parameter {e}")
+        })?;
+        Ok(cfg)
+    }
+
+    /// Position control in estimator mode: the flow module, the mission (the built-in
+    /// figure-eight flown from arming relative to the take-off point, or the inputs'
+    /// reference), the failsafe.
+    fn core_position(v: &[f64], pm: &PositionMode) -> Result<PositionConfig, String> {
+        let l = lay();
+        let start_xy = [v[l.start_xy], v[l.start_xy + 1]];
+        for (name, c) in [("start_x", start_xy[0]), ("start_y", start_xy[1])] {
+            if !(c.is_finite() && c.abs() <= MAX_COORD) {
+                return Err(format!(
+                    "parameter `{name}` = {c} must be finite and in [-{MAX_COORD}, {MAX_COORD}] m"
+                ));
+            }
         }
-        Ok(match est.measured() {
-            Some(m) => Est::Ready(est, m),
-            None => Est::NotReady(est, est.not_ready()),
+        let failsafe = FailsafeConfig {
+            timeout_s: v[l.failsafe_timeout],
+            descent_rate: v[l.descent_rate],
+            landed_z: v[l.landed_z],
+        };
+        let mission = match &pm.reference {
+            Some(r) => Mission::from_reference(r.clone()),
+            None => Mission::from_reference(PositionReference::Hold {
+                x: Vec3::zeros(),
+                psi: 0.0,
+            }),
+        };
+        Ok(PositionConfig {
+            source: Source::Flow {
+                rate_hz: v[l.flow_rate_hz],
+                counts_per_deg: v[l.flow_counts_per_deg],
+            },
+            mission,
+            filter: PositionFilterConfig::default(),
+            gains: pm.after.gains,
+            failsafe,
+            acc_compensation: true,
+            start_xy,
         })
     }
 
-    /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
-    fn safe_outputs(&mut self, t: f64, tick: i64, v: &mut [f64], why: Option<Refusal>) {
+    /// The estimator's settings from the parameters.
+    fn estimator_config(v: &[f64]) -> Result<EstimatorConfig, String> {
         let l = lay();
-        for at in [
-            l.f_l,
-            l.f_r,
-            l.beta_l,
-            l.beta_r,
-            l.f_z,
-            l.psi_err,
-            l.p_l,
-            l.p_r,
-            l.saturated,
-            l.saturation_bits,
-            l.z_hat,
-            l.v_z_hat,
-        ] {
-            v[at] = 0.0;
+        for (k, name) in ["lowpass_acc", "lowpass_gyro", "lowpass_mag"]
+            .iter()
+            .enumerate()
+        {
+            if v[l.lowpass + k] < 0.0 {
+                return Err(format!(
+                    "parameter `{name}` = {} must be >= 0 (0 = off)",
+                    v[l.lowpass + k]
+                ));
+            }
         }
-        for at in [l.tau, l.e_r, l.e_omega, l.b_hat] {
-            put3(v, at, &Vec3::zeros());
+        let mut cfg = EstimatorConfig {
+            k_p: v[l.k_p],
+            k_b: v[l.k_b],
+            acc_cutoff_hz: cutoff(v[l.lowpass]),
+            gyro_cutoff_hz: cutoff(v[l.lowpass + 1]),
+            mag_cutoff_hz: cutoff(v[l.lowpass + 2]),
+            vertical_omega: v[l.vertical_omega],
+            ..Default::default()
+        };
+        let ground = v[l.ground_time];
+        cfg.calibration.enabled = ground != 0.0;
+        if cfg.calibration.enabled {
+            cfg.calibration.duration_s = ground;
         }
-        v[l.faults] = FAULT_ESTIMATOR_NOT_READY as f64;
-        // the calibration's state, as the flight binary reports it to its board
-        v[l.prearm] = why.map_or(0.0, |r| r.code() as f64);
-        self.last_tick = tick.max(self.last_tick);
-        self.last_eval_t = t;
+        cfg.validate().map_err(|e| {
+            let e = e.to_string();
+            let e = e.replace("calibration.duration_s", "ground_time");
+            format!("parameter {e}")
+        })?;
+        Ok(cfg)
+    }
+
+    /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
+    fn safe_outputs(&self, v: &mut [f64], why: Option<Refusal>) {
+        flight::motors_off(v, why);
     }
 }
 
-/// Numbers after the estimator's state in a saved state: the heading hold (flag, value),
-/// the ready time (flag, value) and the arrival times of the last IMU sample and lidar
-/// reading taken.
-const EST_TAIL: usize = 6;
+/// Numbers after the flight core's state in a saved state: the arrival times of the last
+/// IMU sample and lidar reading taken, and the last flow sample's time.
+const CORE_TAIL: usize = 3;
 
 /// Fault bit: estimator mode and no usable estimate yet (calibrating at rest, calibration
 /// refused, or no lidar altitude); the command is motors off.
@@ -851,18 +663,6 @@ fn write_control(v: &mut [f64], m: &Measured, d: &Desired, out: &ControlOutput, 
     v[l.v_z_hat] = m.v_z;
     v[l.prearm] = 0.0;
 }
-
-/// The estimator's answer for one communication point.
-#[allow(clippy::large_enum_variant)] // a short-lived value on the stack, never stored
-enum Est {
-    /// Estimator mode is off: the law uses the R, Omega, z, v_z inputs.
-    Off,
-    /// No usable estimate yet, and why (`None`: calibrated, but no lidar altitude yet).
-    NotReady(StateEstimator, Option<Refusal>),
-    /// Updated estimator and the state for the law.
-    Ready(StateEstimator, Measured),
-}
-
 impl Model for BicopterController {
     const IDENTIFIER: &'static str = "BicopterController";
     const DESCRIPTION: &'static str =
@@ -871,9 +671,9 @@ impl Model for BicopterController {
 
 The control law runs at control_rate Hz on ticks t0 + k/control_rate. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate reproduces the native simulator exactly.
 
-reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. use_estimator = true runs the flight binary's estimation block (the control crate's StateEstimator): a pre-arm calibration at rest for ground_time seconds (gyro bias averaged, R_hat by TRIAD, motors off until accepted; output prearm says why not), then TRIAD + the complementary filter of eq. 46 on acc, gyro and mag, and the altitude from lidar_h fused with acc. In that mode reference 2 holds the heading estimated when the estimate became usable. The filter state advances in fmi2DoStep.
+reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator the law reads the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]).
 
-reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator both read the true position xi[1..3] and velocity v[1..3] (the plant's outputs of those names) with R and Omega. With use_estimator = true they run the realistic loop of bicopter-sim: the position filter (controller::estimation::position) starts at start_x, start_y when the estimate becomes usable (the built-in reference's time counts from there), predicts with acc on every sample and takes each new flow sample (flow_time advanced, flow_valid, flow_quality >= 90) from flow_rate, flow_range, compensated with the bias-corrected gyro; the attitude estimator is told the reference's acceleration; a source without an accepted fix for failsafe_timeout makes the failsafe descend at descent_rate and stop the motors below landed_z (output failsafe). That mode's FMU state can be got and set but not serialised. The gains k_x, k_vel, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward and drag are validated at fmi2ExitInitializationMode in these modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the law; the integral advances once per tick and is part of the FMU state.";
+use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for ground_time seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s, tilt beyond 45 deg, a non-finite estimate; with position control the source's loss: a level descent at descent_rate, motors off below landed_z) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The gains k_x, k_vel, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward and drag are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
 
     fn variables() -> &'static [Var] {
         &table().0
@@ -885,15 +685,13 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             law: AttitudeLaw::Geometric,
             reference: 0,
             phase_continuous: false,
-            estimator: None,
-            psi_hold: None,
+            core: None,
+            pending: None,
             sensor_times: false,
-            reference_at_ready: false,
-            t_ready: None,
             last_imu_t: f64::NEG_INFINITY,
             last_lidar_t: f64::NEG_INFINITY,
+            last_flow_t: f64::NEG_INFINITY,
             position: None,
-            pos_est: None,
             t0: 0.0,
             period: 0.02,
             last_tick: -1,
@@ -927,49 +725,20 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         } else {
             None
         };
-        self.pos_est = if self.position.is_some() && v[l.use_estimator] != 0.0 {
-            Some(Self::position_estimation(v)?)
+        self.phase_continuous = v[l.phase_continuous] != 0.0;
+        // the estimator's settings are checked whatever the mode, so a file is valid or not
+        Self::estimator_config(v)?;
+        self.core = if v[l.use_estimator] != 0.0 {
+            let cfg = self.core_config(v)?;
+            Some(FlightCore::new(cfg).map_err(|e| format!("parameter {e}"))?)
         } else {
             None
         };
-        self.phase_continuous = v[l.phase_continuous] != 0.0;
-        for (k, name) in ["lowpass_acc", "lowpass_gyro", "lowpass_mag"]
-            .iter()
-            .enumerate()
-        {
-            if v[l.lowpass + k] < 0.0 {
-                return Err(format!(
-                    "parameter `{name}` = {} must be >= 0 (0 = off)",
-                    v[l.lowpass + k]
-                ));
-            }
-        }
-        let mut cfg = EstimatorConfig {
-            k_p: v[l.k_p],
-            k_b: v[l.k_b],
-            acc_cutoff_hz: cutoff(v[l.lowpass]),
-            gyro_cutoff_hz: cutoff(v[l.lowpass + 1]),
-            mag_cutoff_hz: cutoff(v[l.lowpass + 2]),
-            vertical_omega: v[l.vertical_omega],
-            ..Default::default()
-        };
-        let ground = v[l.ground_time];
-        cfg.calibration.enabled = ground != 0.0;
-        if cfg.calibration.enabled {
-            cfg.calibration.duration_s = ground;
-        }
-        let est = StateEstimator::new(cfg, self.params.g).map_err(|e| {
-            let e = e.to_string();
-            let e = e.replace("calibration.duration_s", "ground_time");
-            format!("parameter {e}")
-        })?;
-        self.estimator = (v[l.use_estimator] != 0.0).then_some(est);
-        self.psi_hold = None;
+        self.pending = None;
         self.sensor_times = v[l.sensor_times] != 0.0;
-        self.reference_at_ready = v[l.reference_at_ready] != 0.0;
-        self.t_ready = None;
         self.last_imu_t = f64::NEG_INFINITY;
         self.last_lidar_t = f64::NEG_INFINITY;
+        self.last_flow_t = f64::NEG_INFINITY;
         self.t0 = t0;
         self.period = self.params.control_period();
         self.last_tick = -1;
@@ -989,10 +758,6 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         }
         let l = lay();
         let tick = ((t - self.t0) / self.period + 1e-9).floor() as i64;
-        let same_instant = (t - self.last_eval_t).abs() <= 1e-12 * t.abs().max(1.0);
-        if tick <= self.last_tick && !same_instant {
-            return Ok(()); // between ticks: hold
-        }
         // on a tick, evaluate the reference at t0 + k T exactly (not at an accumulated sum
         // of steps), so that jumps of eq. (36) fall on the same samples as the native loop
         let t_tick = self.t0 + tick as f64 * self.period;
@@ -1001,92 +766,52 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         } else {
             t
         };
-        if self.pos_est.is_some() {
-            return self.calculate_estimated_position(t, t_ref, tick, v);
+        if self.core.is_some() {
+            return self.calculate_core(t, t_ref, tick, v);
         }
+        let same_instant = (t - self.last_eval_t).abs() <= 1e-12 * t.abs().max(1.0);
+        if tick <= self.last_tick && !same_instant {
+            return Ok(()); // between ticks: hold
+        }
+        let m = Measured {
+            r: get9(v, l.r),
+            omega: get3(v, l.omega),
+            z: v[l.z],
+            v_z: v[l.v_z],
+        };
         if self.position.is_some() {
             let full = FullState {
-                r: get9(v, l.r),
-                omega: get3(v, l.omega),
+                r: m.r,
+                omega: m.omega,
                 xi: get3(v, l.xi),
                 v: get3(v, l.vel),
             };
-            let (full, flat, o) = self.position_step(t_ref, tick > self.last_tick, v, full)?;
-            let x_d = flat.x;
+            let (_, flat, o) = self.position_step(t_ref, tick > self.last_tick, v, full)?;
             let m = Measured {
-                r: full.r,
-                omega: full.omega,
                 z: full.xi.z,
                 v_z: full.v.z,
+                ..m
             };
             write_control(v, &m, &o.desired, &o.control, &Vec3::zeros());
             put3(v, l.e_x, &o.e_x);
             put3(v, l.e_v, &o.e_v);
-            put3(v, l.xi_d, &x_d);
+            put3(v, l.xi_d, &flat.x);
             let integral = self.position.as_ref().map(|p| p.after.integral());
             put3(v, l.int_e_x, &integral.unwrap_or_default());
             v[l.force_limit] = o.limit.0 as f64;
-            self.last_tick = tick.max(self.last_tick);
-            self.last_eval_t = t;
-            return Ok(());
+        } else {
+            let d = self.desired(t_ref, v);
+            let out = control::step(&self.params, self.law, &m, &d).map_err(|e| e.to_string())?;
+            write_control(v, &m, &d, &out, &Vec3::zeros());
         }
-        let (m, b_hat) = match self.estimate(t, v)? {
-            Est::NotReady(_, why) => {
-                self.safe_outputs(t, tick, v, why);
-                return Ok(());
-            }
-            Est::Off => (
-                Measured {
-                    r: get9(v, l.r),
-                    omega: get3(v, l.omega),
-                    z: v[l.z],
-                    v_z: v[l.v_z],
-                },
-                Vec3::zeros(),
-            ),
-            Est::Ready(est, m) => {
-                // hover (reference 2) holds the heading of the first usable estimate
-                if self.t_ready.is_none() {
-                    self.t_ready = Some(t_ref);
-                }
-                if self.psi_hold.is_none() {
-                    self.psi_hold = Some(Euler::from_rotation(&m.r).psi);
-                }
-                (m, est.b_hat())
-            }
-        };
-        let d = self.desired(t_ref, v);
-        let out = control::step(&self.params, self.law, &m, &d).map_err(|e| e.to_string())?;
-        write_control(v, &m, &d, &out, &b_hat);
         self.last_tick = tick.max(self.last_tick);
         self.last_eval_t = t;
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, _h: f64, v: &mut [f64]) -> Result<(), String> {
-        if self.pos_est.is_some() {
-            // commit the sensor sample at t, then give the estimator the acceleration of
-            // the last tick's reference for the samples that follow
-            let (mut est, mut pe) = self.advance_position_estimate(t, v)?;
-            self.commit_samples(t, v);
-            let stored = self.pos_est.as_ref().expect("position estimation");
-            est.set_linear_acceleration(stored.lin_acc);
-            pe.failsafe_before = stored.failsafe_before;
-            pe.failsafe = stored.failsafe;
-            pe.lin_acc = stored.lin_acc;
-            self.estimator = Some(est);
-            self.pos_est = Some(pe);
-            self.last_sensor_t = t;
-            return Ok(());
-        }
-        // commit the estimator update with the sensor sample at t
-        match self.estimate(t, v)? {
-            Est::Ready(est, _) | Est::NotReady(est, _) => {
-                self.commit_samples(t, v);
-                self.estimator = Some(est);
-                self.last_sensor_t = t;
-            }
-            Est::Off => {}
+        if self.core.is_some() {
+            return self.commit_core(t, v);
         }
         Ok(())
     }
@@ -1099,25 +824,16 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
             self.last_eval_t,
             self.last_sensor_t,
         ]);
-        match &self.estimator {
+        match &self.core {
             None => out.push(0.0),
-            Some(est) => {
+            Some(core) => {
                 out.push(1.0);
-                out.extend_from_slice(&est.state());
-                out.push(self.psi_hold.is_some() as u8 as f64);
-                out.push(self.psi_hold.unwrap_or(0.0));
-                out.push(self.t_ready.is_some() as u8 as f64);
-                out.push(self.t_ready.unwrap_or(0.0));
-                out.extend_from_slice(&[self.last_imu_t, self.last_lidar_t]);
+                out.extend_from_slice(&core.state());
+                out.extend_from_slice(&[self.last_imu_t, self.last_lidar_t, self.last_flow_t]);
             }
         }
-        // position estimation: the filter, its clock, the failsafe, before the integrals
-        if let Some(pe) = &self.pos_est {
-            let committed = self.estimator.and_then(|e| e.linear_acceleration());
-            save_pos_est(pe, committed, out);
-        }
-        // position mode: the integral before and after the last evaluated tick, last
-        if let Some(p) = &self.position {
+        // position mode on the true state: the integral before and after the last tick
+        if let (Some(p), None) = (&self.position, &self.core) {
             out.extend(p.before.integral().iter());
             out.extend(p.after.integral().iter());
         }
@@ -1128,27 +844,18 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         if let Some((v, x)) = vars.iter().zip(values).find(|(_, x)| !x.is_finite()) {
             return Err(format!("state: variable `{}` = {x} is not finite", v.name));
         }
-        let reference = values.get(lay().reference).map_or(0, |x| *x as i32);
-        let pos_est = is_position_mode(reference) && values.get(lay().use_estimator) == Some(&1.0);
-        let d = if is_position_mode(reference) {
-            let (d, tail) = split_position(d)?;
-            // the integrals must be finite and within the clamp of the restored gains
-            let p = Self::params_from(values).map_err(|e| format!("controller state: {e}"))?;
-            let mut law = PositionLaw::new(
-                Self::gains_from(values, &p).map_err(|e| format!("controller state: {e}"))?,
-            );
-            for (which, i) in [("before", &tail[..3]), ("after", &tail[3..])] {
-                law.set_integral(Vec3::from_column_slice(i)).map_err(|e| {
-                    format!("controller state: position integral ({which} the last tick): {e}")
-                })?;
-            }
-            d
-        } else {
-            d
-        };
-        let head = d
-            .get(..6)
-            .ok_or("controller state: shorter than its header")?;
+        // rebuild an instance from the values, then load the dynamic state into it
+        let mut probe = Self::new();
+        probe.load(values, d).map(|_| ())
+    }
+
+    fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
+        let bad = || "controller state: truncated or malformed".to_string();
+        // rebuild parameters and mode from the restored values, then the dynamic state
+        let mut v = values.to_vec();
+        let mut next = self.clone();
+        next.initialize(d.first().copied().ok_or_else(bad)?, &mut v)?;
+        let head = d.get(..6).ok_or_else(bad)?;
         let [t0, period, last_tick, last_eval_t, last_sensor_t, flag] =
             <[f64; 6]>::try_from(head).expect("length checked");
         if !(t0.is_finite() && period.is_finite() && period > 0.0) {
@@ -1166,90 +873,56 @@ reference = 3 and 4 are position control on SE(3) (the control crate's PositionL
         {
             return Err("controller state: evaluation or sensor time not finite".into());
         }
-        let pe_len = if pos_est { POS_EST_LEN } else { 0 };
-        match (flag, d.len() - 6) {
-            (0.0, 0) if !pos_est => Ok(()),
-            (1.0, n) if n == STATE_LEN + EST_TAIL + pe_len => {
-                if pos_est {
-                    validate_pos_est(&d[6 + STATE_LEN + EST_TAIL..])?;
+        let rest = &d[6..];
+        match (flag, next.core.as_mut()) {
+            (0.0, None) => match &mut next.position {
+                Some(p) if rest.len() == 6 => {
+                    for (which, law, i) in [
+                        ("before", &mut p.before, &rest[..3]),
+                        ("after", &mut p.after, &rest[3..]),
+                    ] {
+                        law.set_integral(Vec3::from_column_slice(i)).map_err(|e| {
+                            format!("controller state: position integral ({which} the last tick): {e}")
+                        })?;
+                    }
                 }
-                let est: &[f64; STATE_LEN] =
-                    d[6..6 + STATE_LEN].try_into().expect("length checked");
-                StateEstimator::validate_state(est).map_err(|e| format!("controller {e}"))?;
-                let (pf, psi) = (d[6 + STATE_LEN], d[7 + STATE_LEN]);
-                if !((pf == 0.0 || pf == 1.0) && psi.is_finite()) {
-                    return Err("controller state: heading hold malformed".into());
+                None if rest.is_empty() => {}
+                Some(_) => {
+                    return Err(
+                        "controller state: position mode, but no position integral".into()
+                    )
                 }
-                let tail = &d[8 + STATE_LEN..6 + STATE_LEN + EST_TAIL];
-                if !((tail[0] == 0.0 || tail[0] == 1.0) && tail[1].is_finite()) {
-                    return Err("controller state: ready time malformed".into());
-                }
-                if tail[2..]
+                None => return Err(bad()),
+            },
+            (1.0, Some(core)) if rest.len() == CORE_STATE_LEN + CORE_TAIL => {
+                let s: &[f64; CORE_STATE_LEN] =
+                    rest[..CORE_STATE_LEN].try_into().expect("length checked");
+                core.set_state(s)
+                    .map_err(|e| format!("controller state: {e}"))?;
+                let tail = &rest[CORE_STATE_LEN..];
+                if tail
                     .iter()
                     .any(|x| !(x.is_finite() || *x == f64::NEG_INFINITY))
                 {
                     return Err("controller state: sensor arrival times not finite".into());
                 }
-                Ok(())
-            }
-            _ => Err(format!(
-                "controller state: estimator flag {flag} with {} numbers",
-                d.len() - 6
-            )),
-        }
-    }
-
-    fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
-        let bad = || "controller state: truncated or malformed".to_string();
-        // rebuild parameters and mode from the restored values, then the dynamic state
-        let mut v = values.to_vec();
-        self.initialize(d.first().copied().ok_or_else(bad)?, &mut v)?;
-        let d = match &mut self.position {
-            Some(p) => {
-                let (d, tail) = split_position(d)?;
-                p.before
-                    .set_integral(Vec3::from_column_slice(&tail[..3]))
-                    .map_err(|e| format!("controller state: position integral: {e}"))?;
-                p.after
-                    .set_integral(Vec3::from_column_slice(&tail[3..]))
-                    .map_err(|e| format!("controller state: position integral: {e}"))?;
-                d
-            }
-            None => d,
-        };
-        let head = d.get(..6).ok_or_else(bad)?;
-        let (flag, rest) = (head[5], &d[6..]);
-        match (flag != 0.0, &mut self.estimator) {
-            (false, _) if rest.is_empty() => {}
-            (true, Some(est))
-                if rest.len()
-                    == STATE_LEN
-                        + EST_TAIL
-                        + if self.pos_est.is_some() {
-                            POS_EST_LEN
-                        } else {
-                            0
-                        } =>
-            {
-                est.set_state(rest[..STATE_LEN].try_into().expect("length checked"));
-                self.psi_hold = (rest[STATE_LEN] != 0.0).then_some(rest[STATE_LEN + 1]);
-                self.t_ready = (rest[STATE_LEN + 2] != 0.0).then_some(rest[STATE_LEN + 3]);
-                self.last_imu_t = rest[STATE_LEN + 4];
-                self.last_lidar_t = rest[STATE_LEN + 5];
-                if let Some(pe) = self.pos_est.as_mut() {
-                    // the estimator's linear acceleration is an input it does not save
-                    est.set_linear_acceleration(load_pos_est(pe, &rest[STATE_LEN + EST_TAIL..])?);
-                }
+                next.last_imu_t = tail[0];
+                next.last_lidar_t = tail[1];
+                next.last_flow_t = tail[2];
             }
             _ => {
-                return Err("controller state: estimator mode differs from this instance's".into())
+                return Err(format!(
+                    "controller state: estimator flag {flag} with {} numbers does not match this instance's mode",
+                    rest.len()
+                ))
             }
         }
-        self.t0 = head[0];
-        self.period = head[1];
-        self.last_tick = head[2] as i64;
-        self.last_eval_t = head[3];
-        self.last_sensor_t = head[4];
+        next.t0 = t0;
+        next.period = period;
+        next.last_tick = last_tick as i64;
+        next.last_eval_t = last_eval_t;
+        next.last_sensor_t = last_sensor_t;
+        *self = next;
         Ok(())
     }
 }

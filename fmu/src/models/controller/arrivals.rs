@@ -1,12 +1,10 @@
 //! Estimator mode's sensor samples at a communication point: which are new (every one, or
-//! with `sensor_times` those whose arrival time advanced), feeding them to the estimator
-//! (lidar, then IMU, as the flight binary and the realistic loop do), and recording them as
+//! with `sensor_times` those whose arrival time advanced, checked), and recording them as
 //! taken in `fmi2DoStep`.
 
 use super::{lay, BicopterController};
 use crate::model::get3;
 use controller::estimation::filter::ImuSample;
-use controller::estimation::state::StateEstimator;
 
 /// With `sensor_times`, the first IMU sample must arrive within this time of the start (s):
 /// the realistic latencies are at most 0.15 s.
@@ -24,43 +22,25 @@ impl BicopterController {
         }
     }
 
-    /// Which sensor inputs of this communication point are new: (lidar, IMU). Without
+    /// Which sensor inputs of communication point `t` are new: (lidar, IMU). Without
     /// `sensor_times` both are; with it, a sample whose arrival time is at or after the
-    /// start and later than the last one taken.
-    fn new_samples(&self, v: &[f64]) -> (bool, bool) {
+    /// start and later than the last one taken, after checking the arrival times.
+    pub(super) fn new_samples(&self, t: f64, v: &[f64]) -> Result<(bool, bool), String> {
         if !self.sensor_times {
-            return (true, true);
+            return Ok((true, true));
         }
+        let (lidar, imu) = self.arrived(v);
+        self.check_arrivals(t, v, imu)?;
+        Ok((lidar, imu))
+    }
+
+    fn arrived(&self, v: &[f64]) -> (bool, bool) {
         let l = lay();
         let new = |t: f64, last: f64| t >= self.t0 && t > last;
         (
             new(v[l.lidar_time], self.last_lidar_t),
             new(v[l.imu_time], self.last_imu_t),
         )
-    }
-
-    /// Feeds the new sensor samples of communication point `t` to `est`: the lidar reading
-    /// (when valid), then the IMU sample, which it returns (`None`: no new IMU sample).
-    pub(super) fn ingest(
-        &self,
-        est: &mut StateEstimator,
-        t: f64,
-        v: &[f64],
-    ) -> Result<Option<ImuSample>, String> {
-        let (lidar, imu) = self.new_samples(v);
-        if self.sensor_times {
-            self.check_arrivals(t, v, imu)?;
-        }
-        let h = v[lay().lidar_h];
-        if lidar && h >= 0.0 {
-            est.lidar(t, h);
-        }
-        if !imu {
-            return Ok(None);
-        }
-        let s = self.sample(t, v);
-        est.imu(&s).map_err(|e| format!("estimator: {e}"))?;
-        Ok(Some(s))
     }
 
     /// With `sensor_times`: the arrival times at communication point `t` are not later than
@@ -94,7 +74,7 @@ impl BicopterController {
             return;
         }
         let l = lay();
-        let (lidar, imu) = self.new_samples(v);
+        let (lidar, imu) = self.arrived(v);
         if lidar {
             self.last_lidar_t = v[l.lidar_time];
         }

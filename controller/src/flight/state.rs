@@ -1,0 +1,322 @@
+//! The flight core's state as numbers, for hosts that save and restore it (an FMU's
+//! `fmi2SerializeFMUstate`): [`FlightCore::state`] and the checked [`FlightCore::set_state`].
+//! The settings are not part of it (the host rebuilds the core from them first), nor the
+//! notes not yet reported by a tick (log lines only).
+
+use super::flow::{FlowRateMeter, FlowWindow, OpticalFlow};
+use super::types::{Cause, Mode, PositionCounters, PositionPhase};
+use super::FlightCore;
+use crate::estimation::position::{PositionFilter, POSITION_STATE_LEN};
+use crate::estimation::state::{StateEstimator, STATE_LEN};
+use crate::position::FailsafeState;
+use crate::so3::Vec3;
+
+/// Numbers of the position block of [`CORE_STATE_LEN`].
+const POSITION_LEN: usize = POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 4 + 3 + 1 + 2 + 4 + 2 + 6 + 4;
+/// Numbers before the position block.
+const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1;
+/// Length of [`FlightCore::state`].
+pub const CORE_STATE_LEN: usize = HEAD_LEN + POSITION_LEN;
+
+struct Writer<'a> {
+    out: &'a mut [f64; CORE_STATE_LEN],
+    at: usize,
+}
+
+impl Writer<'_> {
+    fn put(&mut self, x: f64) {
+        self.out[self.at] = x;
+        self.at += 1;
+    }
+    fn all(&mut self, xs: &[f64]) {
+        for &x in xs {
+            self.put(x);
+        }
+    }
+    fn opt(&mut self, o: Option<f64>) {
+        self.put(o.is_some() as u8 as f64);
+        self.put(o.unwrap_or(0.0));
+    }
+    fn opt3(&mut self, o: Option<Vec3>) {
+        self.put(o.is_some() as u8 as f64);
+        self.all(o.unwrap_or_default().as_slice());
+    }
+}
+
+struct Reader<'a> {
+    d: &'a [f64; CORE_STATE_LEN],
+    at: usize,
+}
+
+type Check<T> = Result<T, &'static str>;
+
+impl Reader<'_> {
+    fn take(&mut self) -> f64 {
+        self.at += 1;
+        self.d[self.at - 1]
+    }
+    fn finite(&mut self) -> Check<f64> {
+        let x = self.take();
+        x.is_finite()
+            .then_some(x)
+            .ok_or("flight core state: a value is not finite")
+    }
+    /// A time that may be `-inf` (never).
+    fn time(&mut self) -> Check<f64> {
+        let x = self.take();
+        (x.is_finite() || x == f64::NEG_INFINITY)
+            .then_some(x)
+            .ok_or("flight core state: a time is not finite")
+    }
+    fn flag(&mut self) -> Check<bool> {
+        match self.take() {
+            0.0 => Ok(false),
+            1.0 => Ok(true),
+            _ => Err("flight core state: a flag is not 0 or 1"),
+        }
+    }
+    fn count(&mut self, max: f64) -> Check<f64> {
+        let x = self.take();
+        (x >= 0.0 && x <= max && libm::trunc(x) == x)
+            .then_some(x)
+            .ok_or("flight core state: a count is not a whole number in range")
+    }
+    fn opt(&mut self) -> Check<Option<f64>> {
+        let some = self.flag()?;
+        let x = self.finite()?;
+        Ok(some.then_some(x))
+    }
+    fn vec3(&mut self) -> Check<Vec3> {
+        Ok(Vec3::new(self.finite()?, self.finite()?, self.finite()?))
+    }
+    fn opt3(&mut self) -> Check<Option<Vec3>> {
+        let some = self.flag()?;
+        let v = self.vec3()?;
+        Ok(some.then_some(v))
+    }
+    fn slice<const N: usize>(&mut self) -> &[f64; N] {
+        let s = self.d[self.at..self.at + N]
+            .try_into()
+            .expect("fixed length");
+        self.at += N;
+        s
+    }
+}
+
+fn mode_code(m: Mode) -> (f64, f64) {
+    match m {
+        Mode::Disarmed => (0.0, 0.0),
+        Mode::Armed => (1.0, 0.0),
+        Mode::Failsafe(c) => (2.0, c as u8 as f64),
+        Mode::Landed => (3.0, 0.0),
+    }
+}
+
+fn mode_of(code: f64, cause: f64) -> Check<Mode> {
+    let cause = match cause {
+        1.0 => Cause::ImuStale,
+        2.0 => Cause::LidarStale,
+        3.0 => Cause::HeartbeatLost,
+        4.0 => Cause::TiltLimit,
+        5.0 => Cause::NonFiniteEstimate,
+        6.0 => Cause::Signal,
+        _ => Cause::NonFiniteEstimate,
+    };
+    Ok(match code {
+        0.0 => Mode::Disarmed,
+        1.0 => Mode::Armed,
+        2.0 => Mode::Failsafe(cause),
+        3.0 => Mode::Landed,
+        _ => return Err("flight core state: unknown mode"),
+    })
+}
+
+fn phase_of(x: f64) -> Check<PositionPhase> {
+    Ok(match x {
+        0.0 => PositionPhase::Ground,
+        1.0 => PositionPhase::Tracking,
+        2.0 => PositionPhase::Descending,
+        3.0 => PositionPhase::FailsafeLanded,
+        4.0 => PositionPhase::MissionLanded,
+        _ => return Err("flight core state: unknown position phase"),
+    })
+}
+
+impl FlightCore {
+    /// The state as numbers: [`FlightCore::set_state`] on a core built from the same
+    /// settings continues bit for bit.
+    pub fn state(&self) -> [f64; CORE_STATE_LEN] {
+        let mut out = [0.0; CORE_STATE_LEN];
+        let mut w = Writer {
+            out: &mut out,
+            at: 0,
+        };
+        w.put(self.position.is_some() as u8 as f64);
+        w.all(&self.est.state());
+        w.opt3(self.est.linear_acceleration());
+        w.all(&[self.last_imu, self.last_lidar, self.last_hb]);
+        w.opt(self.lidar_h);
+        let (code, cause) = mode_code(self.mode);
+        w.all(&[code, cause]);
+        w.all(&[
+            self.arm_request as u8 as f64,
+            self.refused_request as u8 as f64,
+        ]);
+        w.put(self.psi_hold);
+        w.opt(self.t_arm);
+        w.put(self.lidar_invalid as f64);
+        if let Some(pc) = &self.position {
+            w.all(&pc.pf.state());
+            w.all(pc.law.integral().as_slice());
+            w.all(&match pc.fs.state() {
+                FailsafeState::Tracking => [0.0; 4],
+                FailsafeState::Descending { t0, z0, psi } => [1.0, t0, z0, psi],
+                FailsafeState::Landed { t } => [2.0, t, 0.0, 0.0],
+            });
+            let (t0, xy, psi) = pc.takeoff.unwrap_or_default();
+            w.all(&[pc.takeoff.is_some() as u8 as f64, t0, xy[0], xy[1], psi]);
+            w.put(pc.phase as u8 as f64);
+            w.put(pc.gate.is_valid() as u8 as f64);
+            let f = pc.pending_flow.unwrap_or(OpticalFlow {
+                quality: 0,
+                motion_x: 0,
+                motion_y: 0,
+            });
+            w.all(&[
+                pc.pending_flow.is_some() as u8 as f64,
+                f.quality as f64,
+                f.motion_x as f64,
+                f.motion_y as f64,
+            ]);
+            w.all(pc.gyro_sum.as_slice());
+            w.put(pc.gyro_n as f64);
+            w.opt(pc.last_frame);
+            let (window, complete) = pc.flow_rate.parts();
+            let win = window.unwrap_or(FlowWindow {
+                first: 0.0,
+                last: 0.0,
+                frames: 0,
+            });
+            w.all(&[
+                window.is_some() as u8 as f64,
+                win.first,
+                win.last,
+                win.frames as f64,
+            ]);
+            w.opt(complete);
+            let c = pc.counters;
+            for n in [
+                c.flow_frames,
+                c.flow_low_quality,
+                c.range_invalid,
+                c.mocap_invalid,
+                c.fixes,
+                c.fixes_rejected,
+            ] {
+                w.put(n as f64);
+            }
+            w.opt3(pc.linear_acc);
+        }
+        out
+    }
+
+    /// Restores what [`FlightCore::state`] returned, after checking every number: finite
+    /// (times may be `-inf`: never), flags 0 or 1, counts whole, codes known, the estimator's
+    /// and the position filter's states valid, the integral within its clamp. On an error
+    /// nothing changes.
+    pub fn set_state(&mut self, d: &[f64; CORE_STATE_LEN]) -> Result<(), &'static str> {
+        let mut next = self.clone();
+        next.load(d)?;
+        *self = next;
+        Ok(())
+    }
+
+    fn load(&mut self, d: &[f64; CORE_STATE_LEN]) -> Check<()> {
+        let mut r = Reader { d, at: 0 };
+        if r.flag()? != self.position.is_some() {
+            return Err("flight core state: position control differs from this core's");
+        }
+        let est: &[f64; STATE_LEN] = r.slice();
+        StateEstimator::validate_state(est)?;
+        self.est.set_state(est);
+        let lin = r.opt3()?;
+        self.est.set_linear_acceleration(lin);
+        self.last_imu = r.time()?;
+        self.last_lidar = r.time()?;
+        self.last_hb = r.time()?;
+        self.lidar_h = r.opt()?;
+        let (code, cause) = (r.take(), r.take());
+        self.mode = mode_of(code, cause)?;
+        self.arm_request = r.flag()?;
+        self.refused_request = r.flag()?;
+        self.psi_hold = r.finite()?;
+        self.t_arm = r.opt()?;
+        self.lidar_invalid = r.count(1e15)? as u64;
+        self.notes = [None; 2];
+        let Some(pc) = self.position.as_mut() else {
+            return Ok(());
+        };
+        let pf: &[f64; POSITION_STATE_LEN] = r.slice();
+        PositionFilter::validate_state(pf)?;
+        pc.pf.set_state(pf)?;
+        let integral = r.vec3()?;
+        pc.law
+            .set_integral(integral)
+            .map_err(|_| "flight core state: the position integral is beyond its clamp")?;
+        let kind = r.take();
+        let (a, b, c) = (r.finite()?, r.finite()?, r.finite()?);
+        let fs = match kind {
+            0.0 => FailsafeState::Tracking,
+            1.0 => FailsafeState::Descending {
+                t0: a,
+                z0: b,
+                psi: c,
+            },
+            2.0 => FailsafeState::Landed { t: a },
+            _ => return Err("flight core state: unknown failsafe state"),
+        };
+        pc.fs.restore(fs)?;
+        let has_takeoff = r.flag()?;
+        let takeoff = (r.finite()?, [r.finite()?, r.finite()?], r.finite()?);
+        pc.takeoff = has_takeoff.then_some(takeoff);
+        pc.phase = phase_of(r.take())?;
+        pc.gate.set_valid(r.flag()?);
+        let has_flow = r.flag()?;
+        let quality = r.count(255.0)? as u8;
+        let (mx, my) = (r.finite()?, r.finite()?);
+        let whole = |x: f64| libm::trunc(x) == x && x.abs() <= i32::MAX as f64;
+        if !(whole(mx) && whole(my)) {
+            return Err("flight core state: flow motion counts are not whole numbers");
+        }
+        pc.pending_flow = has_flow.then_some(OpticalFlow {
+            quality,
+            motion_x: mx as i32,
+            motion_y: my as i32,
+        });
+        pc.gyro_sum = r.vec3()?;
+        pc.gyro_n = r.count(u32::MAX as f64)? as u32;
+        pc.last_frame = r.opt()?;
+        let has_window = r.flag()?;
+        let window = FlowWindow {
+            first: r.finite()?,
+            last: r.finite()?,
+            frames: r.count(u32::MAX as f64)? as u32,
+        };
+        let complete = r.opt()?;
+        pc.flow_rate = FlowRateMeter::from_parts(has_window.then_some(window), complete);
+        let mut n = [0u64; 6];
+        for x in n.iter_mut() {
+            *x = r.count(1e15)? as u64;
+        }
+        pc.counters = PositionCounters {
+            flow_frames: n[0],
+            flow_low_quality: n[1],
+            range_invalid: n[2],
+            mocap_invalid: n[3],
+            fixes: n[4],
+            fixes_rejected: n[5],
+        };
+        pc.linear_acc = r.opt3()?;
+        Ok(())
+    }
+}

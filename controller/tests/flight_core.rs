@@ -1,0 +1,132 @@
+//! The flight core as a host sees it: arming on request once calibrated, the command it
+//! gives, and its state saved and restored mid-flight continuing bit for bit.
+
+use controller::estimation::filter::ImuSample;
+use controller::flat::PositionReference;
+use controller::flight::flow::{OpticalFlow, Rangefinder};
+use controller::flight::{
+    BoardEvent, CoreConfig, FlightCore, FlowMessage, Mission, Mode, PositionConfig, Source, Tick,
+    CORE_STATE_LEN,
+};
+use controller::position::PositionGains;
+use controller::so3::Vec3;
+
+fn flow_core() -> FlightCore {
+    let cfg = CoreConfig {
+        position: Some(PositionConfig {
+            source: Source::Flow {
+                rate_hz: 100.0,
+                counts_per_deg: 10.5,
+            },
+            mission: Mission::from_reference(PositionReference::Hold {
+                x: Vec3::new(0.0, 0.0, 0.6),
+                psi: 0.0,
+            }),
+            filter: Default::default(),
+            gains: PositionGains::DEFAULT,
+            failsafe: Default::default(),
+            acc_compensation: true,
+            start_xy: [0.0, 0.0],
+        }),
+        ..Default::default()
+    };
+    FlightCore::new(cfg).unwrap()
+}
+
+/// One 20 ms period ending at tick `k`: four IMU samples (a slow wobble so the filters
+/// move), a lidar reading and two flow pairs, a heartbeat; then the tick.
+fn period(c: &mut FlightCore, k: usize) -> Tick {
+    let t = k as f64 * 0.02;
+    for i in 0..4 {
+        let ti = t - 0.015 + 0.005 * i as f64;
+        let w = 0.01 * (3.0 * ti).sin();
+        c.on_imu(&ImuSample {
+            t: ti,
+            acc: Vec3::new(0.02 * w, -0.01, 9.8),
+            gyro: Vec3::new(w, -w, 0.002),
+            mag: Vec3::new(0.4, 0.01, -0.1),
+        });
+    }
+    c.on_lidar(t, Ok(0.3 + 0.1 * (t * 0.5).sin()));
+    for dt in [0.01, 0.0] {
+        c.on_flow(
+            t - dt,
+            FlowMessage::OpticalFlow(OpticalFlow {
+                quality: 200,
+                motion_x: (k % 3) as i32 - 1,
+                motion_y: 1,
+            }),
+        );
+        c.on_flow(
+            t - dt,
+            FlowMessage::Rangefinder(Rangefinder {
+                quality: 255,
+                distance_mm: 300,
+            }),
+        );
+    }
+    c.on_board(t, BoardEvent::Heartbeat);
+    if c.mode() == Mode::Disarmed && c.ready_to_arm() && !c.arm_refused() {
+        c.request_arm(true);
+    }
+    c.tick(t)
+}
+
+#[test]
+fn arms_after_calibration_and_a_restored_state_continues_bit_for_bit() {
+    let mut a = flow_core();
+    let mut armed_at = None;
+    for k in 1..=200 {
+        let tk = period(&mut a, k);
+        if tk.mode == Mode::Armed && armed_at.is_none() {
+            armed_at = Some(k);
+            assert!(tk.command.armed && tk.command.actuators.f_l > 0.0);
+            assert_eq!(tk.t_armed, Some(0.0));
+        }
+        if armed_at.is_none() {
+            assert!(!tk.command.armed && tk.command.actuators.f_l == 0.0);
+        }
+    }
+    // the 2 s calibration, then the first tick with a usable estimate
+    let k0 = armed_at.expect("the core never armed");
+    assert!((100..=110).contains(&k0), "armed at tick {k0}");
+    let saved = a.state();
+    let mut b = flow_core();
+    b.set_state(&saved).unwrap();
+    assert_eq!(b.state(), saved);
+    for k in 201..=260 {
+        let (ta, tb) = (period(&mut a, k), period(&mut b, k));
+        assert_eq!(ta, tb, "tick {k}");
+    }
+    assert!(a.position_counters().unwrap().fixes > 0);
+}
+
+#[test]
+fn a_corrupt_state_is_refused_and_changes_nothing() {
+    let mut a = flow_core();
+    for k in 1..=150 {
+        period(&mut a, k);
+    }
+    let good = a.state();
+    let before = a.state();
+    for (at, x) in [(0, 0.0), (1, f64::NAN), (CORE_STATE_LEN - 4, 2.0)] {
+        let mut bad = good;
+        bad[at] = x;
+        assert!(a.set_state(&bad).is_err(), "index {at} = {x} accepted");
+        assert_eq!(a.state(), before);
+    }
+    // a state of a core without position control does not fit one with it
+    let plain = FlightCore::new(CoreConfig::default()).unwrap();
+    assert!(a.set_state(&plain.state()).is_err());
+}
+
+#[test]
+fn settings_are_checked_before_a_core_exists() {
+    let mut cfg = CoreConfig::default();
+    cfg.health.max_tilt_deg = 0.5;
+    let e = FlightCore::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("max_tilt_deg"), "{e}");
+    let mut cfg = CoreConfig::default();
+    cfg.estimator.k_p = f64::NAN;
+    assert!(FlightCore::new(cfg).is_err());
+}

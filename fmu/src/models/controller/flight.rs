@@ -1,0 +1,290 @@
+//! Estimator mode of `BicopterController`: the flight core (`controller::flight::FlightCore`,
+//! what the drone flies) behind the FMU's variables. At each communication point the sensor
+//! inputs that are new enter a copy of the committed core (lidar, IMU, then the flow
+//! module, the order of the realistic loop); on a control tick the host gives the core a
+//! heartbeat, asks it to arm once its estimate is usable, and ticks it. `fmi2DoStep` commits
+//! that copy, so a master that sets inputs again at the same instant re-evaluates from the
+//! committed state.
+
+use super::{lay, write_control, BicopterController, FAULT_ESTIMATOR_NOT_READY};
+use crate::model::{get3, get9, put3};
+use controller::control::Measured;
+use controller::flat::FlatOutput;
+use controller::flight::flow::{flow_counts, OpticalFlow, Rangefinder};
+use controller::flight::{BoardEvent, FlightCore, FlowMessage, Mode, PositionPhase, Source, Tick};
+use controller::reference::Desired;
+use controller::so3::{Euler, Vec3};
+
+/// Fault bit: the flight core stopped the motors after flying (a failsafe, or landed).
+pub const FAULT_MOTORS_STOPPED: u8 = 8;
+
+/// A core advanced to a communication point, not yet committed.
+#[derive(Clone, Debug)]
+pub(super) struct Pending {
+    /// The communication point.
+    pub(super) t: f64,
+    /// The core after the point's samples (and its tick, if it was one).
+    pub(super) core: FlightCore,
+    /// The tick evaluated, if any.
+    pub(super) tick: Option<i64>,
+}
+
+/// The host's auto-arm (`bicopter-sim --profile realistic` and `bicopter-flight
+/// --auto-arm-after` do the same): ask to arm once the estimate is usable; a refused request
+/// is withdrawn and asked again at the next tick.
+fn auto_arm(core: &mut FlightCore) {
+    if core.mode() == Mode::Disarmed {
+        if core.arm_refused() {
+            core.request_arm(false);
+        } else if core.ready_to_arm() {
+            core.request_arm(true);
+        }
+    }
+}
+
+impl BicopterController {
+    /// The flow inputs as the module's two readings: the rates back to the raw motion
+    /// counts over the module's interval (`flow_rate_hz`, `flow_counts_per_deg`; exact for
+    /// the plant's profile 1, whose rates are counts scaled by the same numbers), the range
+    /// in whole millimetres.
+    fn flow_readings(&self, core: &FlightCore, v: &[f64]) -> Option<[FlowMessage; 2]> {
+        let l = lay();
+        let Source::Flow {
+            rate_hz,
+            counts_per_deg,
+        } = core.config().position.as_ref()?.source
+        else {
+            return None;
+        };
+        let rates = [v[l.flow_rate], v[l.flow_rate + 1]];
+        let finite = rates.iter().all(|x| x.is_finite());
+        let [motion_x, motion_y] = if finite && v[l.flow_valid] != 0.0 {
+            flow_counts(rates, 1.0 / rate_hz, counts_per_deg)
+        } else {
+            [0, 0]
+        };
+        let range = v[l.flow_range];
+        let valid_range = range.is_finite() && range > 0.0 && range < 1e3;
+        Some([
+            FlowMessage::OpticalFlow(OpticalFlow {
+                quality: v[l.flow_quality].clamp(0.0, 255.0) as u8,
+                motion_x,
+                motion_y,
+            }),
+            FlowMessage::Rangefinder(Rangefinder {
+                quality: if valid_range { 255 } else { 0 },
+                distance_mm: if valid_range {
+                    (range * 1000.0).round() as i32
+                } else {
+                    -1
+                },
+            }),
+        ])
+    }
+
+    /// Feeds the new sensor samples of communication point `t` to `core`: the lidar reading
+    /// (when valid), the IMU sample, then a new flow sample (`flow_time` advanced).
+    fn feed(&self, core: &mut FlightCore, t: f64, v: &[f64]) -> Result<(), String> {
+        let l = lay();
+        let (lidar, imu) = self.new_samples(t, v)?;
+        let h = v[l.lidar_h];
+        if lidar && h >= 0.0 {
+            core.on_lidar(t, Ok(h));
+        }
+        if imu {
+            core.on_imu(&self.sample(t, v));
+        }
+        let ft = v[l.flow_time];
+        if ft.is_finite() && ft > self.last_flow_t {
+            if let Some([a, b]) = self.flow_readings(core, v) {
+                core.on_flow(t, a);
+                core.on_flow(t, b);
+            }
+        }
+        Ok(())
+    }
+
+    /// Estimator mode at communication point `t` (tick `tick` of the law, `t_ref` its exact
+    /// time): the committed core advanced by the point's samples and, on a new tick, ticked;
+    /// the outputs written on a tick, held otherwise.
+    pub(super) fn calculate_core(
+        &mut self,
+        t: f64,
+        t_ref: f64,
+        tick: i64,
+        v: &mut [f64],
+    ) -> Result<(), String> {
+        let mut core = self.core.clone().expect("estimator mode");
+        if t > self.last_sensor_t {
+            self.feed(&mut core, t, v)?;
+        }
+        let on_tick = tick > self.last_tick;
+        if on_tick {
+            self.set_external_reference(&mut core, v);
+            core.on_board(t_ref, BoardEvent::Heartbeat);
+            auto_arm(&mut core);
+            let tk = core.tick(t_ref);
+            self.write_tick(&core, &tk, v);
+            self.last_eval_t = t;
+        }
+        self.pending = Some(Pending {
+            t,
+            core,
+            tick: on_tick.then_some(tick),
+        });
+        Ok(())
+    }
+
+    /// References 0 and 3 take their reference from the inputs at every tick.
+    fn set_external_reference(&self, core: &mut FlightCore, v: &[f64]) {
+        let l = lay();
+        match self.reference {
+            0 => core.set_external_reference(Some(self.desired_from_inputs(v))),
+            super::REFERENCE_POSITION_INPUTS => {
+                core.set_external_position_reference(Some(FlatOutput {
+                    x: get3(v, l.x_d),
+                    v: get3(v, l.v_d),
+                    a: get3(v, l.a_d),
+                    jerk: Vec3::zeros(),
+                    snap: Vec3::zeros(),
+                    psi: v[l.psi_ref],
+                    psi_dot: 0.0,
+                    psi_ddot: 0.0,
+                }))
+            }
+            _ => {}
+        }
+    }
+
+    /// The attitude and altitude reference of the inputs (reference 0).
+    pub(super) fn desired_from_inputs(&self, v: &[f64]) -> Desired {
+        let l = lay();
+        let r_d = get9(v, l.r_d);
+        let mut d = Desired {
+            euler: Euler::from_rotation(&r_d),
+            ..Default::default()
+        };
+        d.attitude.r_d = r_d;
+        d.attitude.omega_d = get3(v, l.omega_d);
+        d.attitude.omega_d_dot = get3(v, l.omega_d_dot);
+        d.euler_rate =
+            controller::so3::body_to_euler_rates(d.euler, &d.attitude.omega_d).unwrap_or_default();
+        d.altitude.z_d = v[l.z_d];
+        d.altitude.v_zd = v[l.v_zd];
+        d.altitude.a_zd = v[l.a_zd];
+        d
+    }
+
+    /// The outputs of a tick.
+    fn write_tick(&self, core: &FlightCore, tk: &Tick, v: &mut [f64]) {
+        let l = lay();
+        let est = core.estimator();
+        v[l.flight_mode] = tk.mode.code() as f64;
+        match (tk.law, est.measured()) {
+            (Some(law), Some(m)) => {
+                write_control(v, &m, &law.desired, &law.control, &est.b_hat());
+                if let Some(p) = law.position {
+                    put3(v, l.e_x, &p.e_x);
+                    put3(v, l.e_v, &p.e_v);
+                    put3(v, l.xi_d, &p.x_d);
+                    put3(v, l.int_e_x, &p.integral);
+                    v[l.force_limit] = p.force_limit as f64;
+                } else {
+                    v[l.force_limit] = 0.0;
+                }
+            }
+            (_, m) => {
+                self.safe_outputs(v, est.not_ready());
+                if tk.mode != Mode::Disarmed {
+                    // flew, then stopped: a failsafe or landed, not a calibration
+                    v[l.faults] = FAULT_MOTORS_STOPPED as f64;
+                }
+                if let Some(m) = m {
+                    self.write_estimate(v, &m, &est.b_hat());
+                }
+            }
+        }
+        if let Some(p) = tk.position {
+            v[l.xy_hat] = p.xy[0];
+            v[l.xy_hat + 1] = p.xy[1];
+            v[l.v_xy_hat] = p.v_xy[0];
+            v[l.v_xy_hat + 1] = p.v_xy[1];
+            v[l.flow_fix_age] = p.fix_age.unwrap_or(-1.0);
+            v[l.failsafe] = match p.phase {
+                PositionPhase::Descending => 1.0,
+                PositionPhase::FailsafeLanded | PositionPhase::MissionLanded => 2.0,
+                _ => 0.0,
+            };
+        }
+    }
+
+    /// The estimate the law would use, while the motors are off.
+    fn write_estimate(&self, v: &mut [f64], m: &Measured, b_hat: &Vec3) {
+        let l = lay();
+        crate::model::put9(v, l.r_hat, &m.r);
+        put3(v, l.b_hat, b_hat);
+        v[l.z_hat] = m.z;
+        v[l.v_z_hat] = m.v_z;
+    }
+
+    /// `fmi2DoStep` in estimator mode: commits the core advanced to `t` (its samples, and
+    /// its tick if `t` was one).
+    pub(super) fn commit_core(&mut self, t: f64, v: &[f64]) -> Result<(), String> {
+        let pending = match self.pending.take() {
+            Some(p) if p.t == t => p,
+            _ => {
+                // no evaluation at this point (cannot happen: fmi2DoStep computes the
+                // outputs first); take the samples only
+                let mut core = self.core.clone().expect("estimator mode");
+                if t > self.last_sensor_t {
+                    self.feed(&mut core, t, v)?;
+                }
+                Pending {
+                    t,
+                    core,
+                    tick: None,
+                }
+            }
+        };
+        self.commit_samples(t, v);
+        if t > self.last_sensor_t {
+            let ft = v[lay().flow_time];
+            if ft.is_finite() && ft > self.last_flow_t {
+                self.last_flow_t = ft;
+            }
+            self.last_sensor_t = t;
+        }
+        if let Some(k) = pending.tick {
+            self.last_tick = k.max(self.last_tick);
+        }
+        self.core = Some(pending.core);
+        Ok(())
+    }
+}
+
+/// Motors off, servos centred, flagged: what the outputs say while the core does not fly.
+pub(super) fn motors_off(v: &mut [f64], why: Option<controller::estimation::calibration::Refusal>) {
+    let l = lay();
+    for at in [
+        l.f_l,
+        l.f_r,
+        l.beta_l,
+        l.beta_r,
+        l.f_z,
+        l.psi_err,
+        l.p_l,
+        l.p_r,
+        l.saturated,
+        l.saturation_bits,
+        l.z_hat,
+        l.v_z_hat,
+    ] {
+        v[at] = 0.0;
+    }
+    for at in [l.tau, l.e_r, l.e_omega, l.b_hat] {
+        put3(v, at, &Vec3::zeros());
+    }
+    v[l.faults] = FAULT_ESTIMATOR_NOT_READY as f64;
+    // the calibration's state, as the flight binary reports it to its board
+    v[l.prearm] = why.map_or(0.0, |r| r.code() as f64);
+}
