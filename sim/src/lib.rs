@@ -7,7 +7,7 @@
 //! `ceil(T / h_max)` equal RKMK4 sub-steps under the held command.
 #![forbid(unsafe_code)]
 
-mod realistic;
+pub mod realistic;
 
 pub mod campaign;
 pub mod log;

@@ -12,8 +12,8 @@ use controller::control::{self, ControlOutput, Measured};
 use controller::estimation::filter::{EstimatorConfig, ImuSample};
 use controller::flight::flow::{OpticalFlow, Rangefinder};
 use controller::flight::{
-    BoardEvent, CoreConfig, FlightCore, FlowMessage, HealthConfig, Mission, Mode, PositionConfig,
-    PositionPhase, Source, Tick,
+    BoardEvent, CoreConfig, Event, FlightCore, FlowMessage, HealthConfig, Mission, Mode,
+    PositionConfig, PositionPhase, Source, Tick,
 };
 use controller::params::Params;
 use controller::reference::Desired;
@@ -71,18 +71,6 @@ pub fn core_config(params: &Params, scenario: &Scenario, r: &RealisticSetup) -> 
     }
 }
 
-/// The host's auto-arm, as `bicopter-flight --auto-arm-after` does it: ask to arm once the
-/// estimate is usable; a refused request is withdrawn and asked again at the next tick.
-pub fn auto_arm(core: &mut FlightCore) {
-    if core.mode() == Mode::Disarmed {
-        if core.arm_refused() {
-            core.request_arm(false);
-        } else if core.ready_to_arm() {
-            core.request_arm(true);
-        }
-    }
-}
-
 /// The realistic loop: the vehicle rests on the ground while the core calibrates (the
 /// motors off); the host asks to arm once the estimate is usable, and the scenario's
 /// reference starts at arming. The IMU is read at 200 Hz and the lidar at 100 Hz, each
@@ -94,9 +82,46 @@ pub(crate) fn run(
     params: &Params,
     scenario: &Scenario,
     r: &RealisticSetup,
+    on_sample: impl FnMut(&Sample),
+) -> Result<Summary> {
+    run_with(params, scenario, r, on_sample, None)
+}
+
+/// [`run`], recording every event the core was fed and every tick it gave: a sensor stream
+/// that any host of the core can replay.
+pub fn record(
+    params: &Params,
+    scenario: &Scenario,
+    on_sample: impl FnMut(&Sample),
+) -> Result<(Summary, Vec<Event>, Vec<Tick>)> {
+    crate::validate(params, scenario)?;
+    let Some(r) = scenario.realistic else {
+        bail!(
+            "scenario `{}` is not on the realistic vehicle: nothing to record",
+            scenario.name
+        );
+    };
+    let mut rec = Recording::default();
+    let summary = run_with(params, scenario, &r, on_sample, Some(&mut rec))?;
+    Ok((summary, rec.events, rec.ticks))
+}
+
+/// What [`record`] keeps.
+#[derive(Default)]
+struct Recording {
+    events: Vec<Event>,
+    ticks: Vec<Tick>,
+}
+
+fn run_with(
+    params: &Params,
+    scenario: &Scenario,
+    r: &RealisticSetup,
     mut on_sample: impl FnMut(&Sample),
+    recording: Option<&mut Recording>,
 ) -> Result<Summary> {
     let mut host = Host::new(params, scenario, r)?;
+    host.recording = recording;
     let period = params.control_period();
     let limit = ground_limit(&r.estimator);
     let mut acc = Accumulator::new(scenario);
@@ -107,9 +132,11 @@ pub(crate) fn run(
         if !host.plant.state.is_finite() {
             bail!("plant state became non-finite at t = {t} s");
         }
-        host.core.on_board(t, BoardEvent::Heartbeat);
-        auto_arm(&mut host.core);
-        let tick = host.core.tick(t);
+        host.feed(Event::Board(t, BoardEvent::Heartbeat));
+        if let Some(a) = host.core.auto_arm() {
+            host.record(Event::RequestArm(a));
+        }
+        let tick = host.feed(Event::Tick(t)).expect("a tick");
         if t_start.is_none() && tick.mode == Mode::Armed {
             t_start = Some(t);
         }
@@ -143,7 +170,7 @@ pub(crate) fn run(
 }
 
 /// The unit around the core: plant, sensors, links, flow module, motion capture.
-struct Host<'a> {
+struct Host<'a, 'r> {
     params: &'a Params,
     scenario: &'a Scenario,
     r: &'a RealisticSetup,
@@ -160,9 +187,10 @@ struct Host<'a> {
     /// communication steps), so that the FMU loop stepped at the IMU period reproduces this
     /// one bit for bit; the control ticks are at `k T`.
     clock: f64,
+    recording: Option<&'r mut Recording>,
 }
 
-impl<'a> Host<'a> {
+impl<'a, 'r> Host<'a, 'r> {
     fn new(params: &'a Params, scenario: &'a Scenario, r: &'a RealisticSetup) -> Result<Self> {
         let unit: Unit = r.profile.unit(params.g, r.seed);
         let mut plant = Plant::new(*params, scenario.initial);
@@ -191,12 +219,29 @@ impl<'a> Host<'a> {
                 .map_err(|e| anyhow::anyhow!("flight core: {e}"))?,
             held: Actuators::default(),
             clock: 0.0,
+            recording: None,
             params,
             scenario,
             r,
             unit,
             plant,
         })
+    }
+
+    /// Feeds one event to the core (and the recording).
+    fn feed(&mut self, e: Event) -> Option<Tick> {
+        self.record(e);
+        let tick = self.core.apply(&e);
+        if let (Some(r), Some(t)) = (self.recording.as_mut(), tick) {
+            r.ticks.push(t);
+        }
+        tick
+    }
+
+    fn record(&mut self, e: Event) {
+        if let Some(r) = self.recording.as_mut() {
+            r.events.push(e);
+        }
     }
 
     /// The log row of the tick at `t`.
@@ -328,15 +373,15 @@ impl<'a> Host<'a> {
         let rd = self.sensors.sample(&truth, dt_imu);
         self.links.sample(te, rd, &st)?;
         while let Some(h) = self.links.lidar_due(te) {
-            self.core.on_lidar(te, Ok(h));
+            self.feed(Event::Lidar(te, Ok(h)));
         }
         if let (Some(rd), _) = self.links.imu_arrived(te) {
-            self.core.on_imu(&ImuSample {
+            self.feed(Event::Imu(ImuSample {
                 t: te,
                 acc: rd.acc,
                 gyro: rd.gyro,
                 mag: rd.mag,
-            });
+            }));
         }
         let pe = &self.r.position;
         let lost = pe
@@ -355,28 +400,30 @@ impl<'a> Host<'a> {
                 };
                 let t_us = (te * 1e6).round() as u64;
                 if let Some(rd) = self.flow.sample(t_us, &truth) {
-                    self.core.on_flow(
+                    self.feed(Event::Flow(
                         te,
                         FlowMessage::OpticalFlow(OpticalFlow {
                             quality: rd.flow_quality,
                             motion_x: rd.motion_x,
                             motion_y: rd.motion_y,
                         }),
-                    );
-                    self.core.on_flow(
+                    ));
+                    self.feed(Event::Flow(
                         te,
                         FlowMessage::Rangefinder(Rangefinder {
                             quality: rd.range_quality,
                             distance_mm: rd.distance_mm,
                         }),
-                    );
+                    ));
                 }
             }
             PositionSource::Mocap => {
                 self.arrived.clear();
                 self.mocap.step(te, st.xi, st.r, &mut self.arrived);
-                for m in &self.arrived {
-                    self.core.on_mocap(te, m.position);
+                for k in 0..self.arrived.len() {
+                    // a pose crosses the link as MAVLink's f32 metres
+                    let p = self.arrived[k].position.map(|c| c as f32 as f64);
+                    self.feed(Event::Mocap(te, p));
                 }
             }
         }

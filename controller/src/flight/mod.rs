@@ -73,6 +73,26 @@ pub enum BoardEvent {
     ArmSwitch(bool),
 }
 
+/// One input of the core as a host feeds it, in order: what a recorded sensor stream holds
+/// (replayed with [`FlightCore::apply`] through any host, it gives the same ticks).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Event {
+    /// [`FlightCore::on_imu`].
+    Imu(ImuSample),
+    /// [`FlightCore::on_lidar`] at `t`.
+    Lidar(f64, Result<f64, LidarInvalid>),
+    /// [`FlightCore::on_flow`] at `t`.
+    Flow(f64, FlowMessage),
+    /// [`FlightCore::on_mocap`] at `t`.
+    Mocap(f64, Vec3),
+    /// [`FlightCore::on_board`] at `t`.
+    Board(f64, BoardEvent),
+    /// [`FlightCore::request_arm`].
+    RequestArm(bool),
+    /// [`FlightCore::tick`] at `t`.
+    Tick(f64),
+}
+
 /// Why a core could not be built.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CoreError {
@@ -373,6 +393,38 @@ impl FlightCore {
     /// The pre-arm state: 0 ready, otherwise the refusal code (`Refusal::code`).
     pub fn prearm_status(&self) -> u8 {
         self.est.not_ready().map_or(0, |r| r.code())
+    }
+
+    /// Feeds one event; a [`Event::Tick`] returns the tick.
+    pub fn apply(&mut self, e: &Event) -> Option<Tick> {
+        match *e {
+            Event::Imu(s) => self.on_imu(&s),
+            Event::Lidar(t, r) => self.on_lidar(t, r),
+            Event::Flow(t, m) => self.on_flow(t, m),
+            Event::Mocap(t, p) => self.on_mocap(t, p),
+            Event::Board(t, b) => self.on_board(t, b),
+            Event::RequestArm(a) => self.request_arm(a),
+            Event::Tick(t) => return Some(self.tick(t)),
+        }
+        None
+    }
+
+    /// The host's auto-arm, as the flight binary's `--auto-arm-after` does it once its
+    /// delay is over: ask to arm once the estimate is usable; a refused request is withdrawn
+    /// and asked again at the next call. Returns the request made, if any.
+    pub fn auto_arm(&mut self) -> Option<bool> {
+        if self.mode != Mode::Disarmed {
+            return None;
+        }
+        let request = if self.refused_request {
+            false
+        } else if self.ready_to_arm() {
+            true
+        } else {
+            return None;
+        };
+        self.request_arm(request);
+        Some(request)
     }
 
     /// The host is shutting down (SIGINT, SIGTERM): disarm now, latched.

@@ -29,19 +29,6 @@ pub(super) struct Pending {
     pub(super) tick: Option<i64>,
 }
 
-/// The host's auto-arm (`bicopter-sim --profile realistic` and `bicopter-flight
-/// --auto-arm-after` do the same): ask to arm once the estimate is usable; a refused request
-/// is withdrawn and asked again at the next tick.
-fn auto_arm(core: &mut FlightCore) {
-    if core.mode() == Mode::Disarmed {
-        if core.arm_refused() {
-            core.request_arm(false);
-        } else if core.ready_to_arm() {
-            core.request_arm(true);
-        }
-    }
-}
-
 impl BicopterController {
     /// The flow inputs as the module's two readings: the rates back to the raw motion
     /// counts over the module's interval (`flow_rate_hz`, `flow_counts_per_deg`; exact for
@@ -122,7 +109,7 @@ impl BicopterController {
         if on_tick {
             self.set_external_reference(&mut core, v);
             core.on_board(t_ref, BoardEvent::Heartbeat);
-            auto_arm(&mut core);
+            core.auto_arm();
             let tk = core.tick(t_ref);
             self.write_tick(&core, &tk, v);
             self.last_eval_t = t;
