@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 rounds=${1:-5}
 case "$rounds" in ''|*[!0-9]*) echo "ROUNDS must be a positive integer, got '$rounds'" >&2; exit 2;; esac
 [ "$rounds" -ge 1 ] && [ "$rounds" -le 100 ] || { echo "ROUNDS must be in [1, 100]" >&2; exit 2; }
-cargo build --release -q -p drone
+cargo build --release -q -p drone -p sil
 scripts/build_drone.sh >/dev/null
 duration=40
 out=$(mktemp -d)

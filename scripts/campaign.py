@@ -359,7 +359,7 @@ def simulate_realistic(meta, p, ctrl_data, plant_data):
                     if t_ready is None and not flt & FAULT_ESTIMATOR_NOT_READY:
                         t_ready = tick
                     if t_ready is None and tick > rl["ground_limit"]:
-                        raise RuntimeError(f"the estimator did not become ready on the ground within "
+                        raise RuntimeError(f"the vehicle did not arm on the ground within "
                                            f"{rl['ground_limit']} s (prearm code {prearm})")
                     if t_ready is not None:
                         acc.add(tick - t_ready, y[fm.iz], c, sat, flt, period)

@@ -11,6 +11,11 @@ log "cargo fmt --check"
 cargo fmt --all -- --check
 log "cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
+log "the flight binary's package does not depend on the simulator (cargo tree -p drone)"
+if cargo tree -p drone --edges normal,build --prefix none | grep -E '^(vehicle|sim|sil|fmu) ' ; then
+  echo "the flight package links the simulator: what flies must not depend on what simulates" >&2
+  exit 1
+fi
 log "no_std build of the control crate for thumbv7em-none-eabihf"
 cargo build -p controller --no-default-features --target thumbv7em-none-eabihf --quiet
 log "cross build of bicopter-flight for the Pi (aarch64; installs the cross gcc and qemu-user)"

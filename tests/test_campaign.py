@@ -353,8 +353,8 @@ def test_realistic_units_through_the_fmus_equal_the_native_realistic_loop(fmus, 
     # fail those units; every other unit differs and climbs to within 10 cm of 0.6 m in 3 s
     failed = [i for i in nat if nat[i][h_n.index("error")]]
     assert 0 < len(failed) < 10, failed
-    assert all("did not become ready on the ground" in nat[i][h_n.index("error")] for i in failed)
-    assert all("did not become ready on the ground" in dsk[i][h_n.index("error")] for i in failed)
+    assert all("did not arm on the ground" in nat[i][h_n.index("error")] for i in failed)
+    assert all("did not arm on the ground" in dsk[i][h_n.index("error")] for i in failed)
     flew = [i for i in nat if i not in failed]
     for name in ("rms_att_err", "energy", "max_thrust"):
         assert len({nat[i][h_n.index(name)] for i in flew}) == len(flew), name

@@ -1,4 +1,6 @@
-//! The bicopter's flight software for the Raspberry Pi and its software-in-the-loop rig.
+//! The bicopter's flight software for the Raspberry Pi. The software in the loop that flies
+//! it against the simulated vehicle is the `sil` package; this one does not depend on the
+//! simulator.
 //!
 //! | module | what |
 //! |---|---|
@@ -8,9 +10,8 @@
 //! | [`mocap`] | motion capture over UDP: MAVLink ATT_POS_MOCAP / VISION_POSITION_ESTIMATE, NED to NWU |
 //! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes, position |
 //! | [`mission`] | position-control missions from TOML: take-off, hold, waypoints, land, figure-eight |
-//! | [`flight`] | the 50 Hz logic: estimator, control, allocation, arming and failsafes (no I/O) |
+//! | [`flight`] | the adapter around the control crate's flight core: wire formats in, board messages out |
 //! | [`io`] | ports, the IMU sources (I2C or the SIL stream), the real-time loop and its log |
-//! | [`sil`] | the host simulator serving lidar, board and IMU on pseudo-terminals |
 //! | [`uart`] | a raw termios UART (classic ioctls only, so it also runs under qemu-user) |
 
 pub mod board;
@@ -20,6 +21,5 @@ pub mod io;
 pub mod mission;
 pub mod mocap;
 pub mod msp;
-pub mod sil;
 pub mod tfmini;
 pub mod uart;

@@ -592,8 +592,15 @@ mod tests {
         assert_eq!(st.ignored, 1);
         assert!(st.bad_crc >= 2, "{st:?}");
         // pure garbage: no panic, nothing found
-        let mut r = vehicle::rng::Rng::new(5);
-        let g: Vec<u8> = (0..65_000).map(|_| r.next_u64() as u8).collect();
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        let g: Vec<u8> = (0..65_000)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 56) as u8
+            })
+            .collect();
         let mut out = Vec::new();
         decode_datagram(&g, &mut out);
         assert!(out.is_empty());

@@ -269,29 +269,6 @@ pub fn body_velocity_from_flow(rate: [f64; 2], gyro: Vec3, range_m: f64) -> [f64
     controller::estimation::position::flow_body_velocity(rate, &gyro, range_m)
 }
 
-/// The bytes a flow + range module sends for one simulated reading: the optical-flow frame
-/// then the rangefinder frame (both `'<'`, flags 0).
-pub fn msp_frames(reading: &vehicle::flow::FlowReading) -> Vec<u8> {
-    let mut b = OpticalFlow {
-        quality: reading.flow_quality,
-        motion_x: reading.motion_x,
-        motion_y: reading.motion_y,
-    }
-    .frame()
-    .encode()
-    .unwrap_or_default();
-    b.extend(
-        Rangefinder {
-            quality: reading.range_quality,
-            distance_mm: reading.distance_mm,
-        }
-        .frame()
-        .encode()
-        .unwrap_or_default(),
-    );
-    b
-}
-
 /// Incremental MSP v2 parser. It walks a cursor over its buffer and drops the consumed prefix
 /// once per [`Parser::feed`]; what is left then is shorter than the largest frame, so at most
 /// `MAX_PAYLOAD + OVERHEAD` bytes are moved per call. A candidate header that turns out false
@@ -387,6 +364,19 @@ impl Parser {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Reproducible noise bytes (xorshift64*).
+    fn noise_bytes(seed: u64, n: usize) -> Vec<u8> {
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        (0..n)
+            .map(|_| {
+                x ^= x >> 12;
+                x ^= x << 25;
+                x ^= x >> 27;
+                (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 56) as u8
+            })
+            .collect()
+    }
 
     #[test]
     fn crc8_dvb_s2_known_vectors() {
@@ -623,8 +613,7 @@ mod tests {
         assert_eq!(out.len(), frames);
         assert!(q.moved() <= (MAX_PAYLOAD + OVERHEAD) as u64 * calls);
         // random bytes: work stays a small multiple of the input
-        let mut r = vehicle::rng::Rng::new(1);
-        let noise: Vec<u8> = (0..1 << 20).map(|_| r.next_u64() as u8).collect();
+        let noise = noise_bytes(1, 1 << 20);
         let mut z = Parser::default();
         z.feed(&noise, &mut Vec::new());
         assert!(z.work() <= 2 * noise.len() as u64, "work {}", z.work());
@@ -642,66 +631,5 @@ mod tests {
         assert!(w.work() <= (MAX_PAYLOAD + OVERHEAD) as u64 * n);
         assert!(w.work() >= 30 * n, "work {}", w.work()); // about 260 / 8 per byte
         assert_eq!(w.bad_crc, n / 8 - 32); // the last 32 headers wait for their payload
-    }
-
-    /// vehicle flow model -> MSP bytes -> parser -> decode -> INAV scaling -> inverse: the
-    /// true body velocity comes back within the quantisation of one count, at several
-    /// attitudes and body rates (no noise).
-    #[test]
-    fn model_encode_decode_inverse_recovers_body_velocity() {
-        use controller::so3::{rot_x, rot_y, rot_z, Mat3};
-        use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
-        let cfg = FlowConfig::ideal();
-        let mut sensor = FlowSensor::new(cfg, 0).unwrap();
-        let dt_us = 10_000u32;
-        let dt = dt_us as f64 * 1e-6;
-        let attitudes: [Mat3; 5] = [
-            Mat3::identity(),
-            rot_x(0.3),
-            rot_y(-0.4),
-            rot_z(2.0) * rot_y(0.25) * rot_x(-0.2),
-            rot_z(-1.0) * rot_x(0.5),
-        ];
-        let mut checked = 0;
-        for (k, r) in attitudes.iter().enumerate() {
-            for omega in [
-                Vec3::zeros(),
-                Vec3::new(0.5, -0.3, 0.2),
-                Vec3::new(-1.2, 0.8, -0.5),
-            ] {
-                for v_world in [Vec3::new(0.8, -0.4, 0.1), Vec3::new(-0.3, 1.1, -0.2)] {
-                    let truth = FlowTruth {
-                        r: *r,
-                        omega,
-                        v_world,
-                        height_m: 1.0 + 0.3 * k as f64,
-                    };
-                    let reading = sensor.reading(0, dt_us, &truth);
-                    assert!(reading.flow_quality > 0, "{truth:?}");
-                    let bytes = msp_frames(&reading);
-                    let mut p = Parser::default();
-                    let mut frames = Vec::new();
-                    p.feed(&bytes, &mut frames);
-                    assert_eq!(frames.len(), 2);
-                    let (Ok(Message::OpticalFlow(f)), Ok(Message::Rangefinder(rf))) =
-                        (frames[0].decode(), frames[1].decode())
-                    else {
-                        panic!("{frames:?}")
-                    };
-                    let range = rf.distance_m().unwrap();
-                    let rate = flow_rates_body(&f, dt, cfg.counts_per_deg).unwrap();
-                    let v = body_velocity_from_flow(rate, omega, range);
-                    let v_true = r.transpose() * v_world;
-                    // half a count of flow times the range, plus the 0.5 mm range rounding
-                    let step = (0.5 / cfg.counts_per_deg / dt).to_radians();
-                    let rate_max = (v_true[0].hypot(v_true[1])) / range + omega.norm();
-                    let tol = step * range + 0.0005 * rate_max + 1e-9;
-                    assert!((v[0] - v_true[0]).abs() <= tol, "{v:?} {v_true:?} {tol}");
-                    assert!((v[1] - v_true[1]).abs() <= tol, "{v:?} {v_true:?} {tol}");
-                    checked += 1;
-                }
-            }
-        }
-        assert_eq!(checked, 30);
     }
 }

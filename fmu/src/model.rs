@@ -61,7 +61,7 @@ pub struct Var {
 }
 
 /// The units used by the models: `(name, kg, m, s, rad)` exponents.
-pub const UNITS: [(&str, [i32; 4]); 16] = [
+pub const UNITS: [(&str, [i32; 4]); 17] = [
     ("kg", [1, 0, 0, 0]),
     ("m", [0, 1, 0, 0]),
     ("s", [0, 0, 1, 0]),
@@ -78,6 +78,7 @@ pub const UNITS: [(&str, [i32; 4]); 16] = [
     ("1/s", [0, 0, -1, 0]),
     ("1/s3", [0, 0, -3, 0]),
     ("m.s", [0, 1, 1, 0]),
+    ("Hz", [0, 0, -1, 0]),
 ];
 
 /// Shorthand builders for the model files.

@@ -23,6 +23,21 @@ fn structure<M: Model>() {
     let xml = fmu::xml::model_description::<M>();
     let vars = M::variables();
     // names unique; every output listed once in <Outputs> by its 1-based index
+    // every unit a variable names is defined (FMPy refuses an undefined one)
+    for v in vars {
+        if let Some(u) = v.unit {
+            assert!(
+                fmu::model::UNITS.iter().any(|(n, _)| *n == u),
+                "{}: unit {u} of `{}` is not in UNITS",
+                M::IDENTIFIER,
+                v.name
+            );
+            assert!(
+                xml.contains(&format!("<Unit name=\"{u}\">")),
+                "unit {u} not defined"
+            );
+        }
+    }
     let mut names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
     names.sort();
     names.dedup();

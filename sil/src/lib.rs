@@ -14,13 +14,14 @@
 //! only transport that differs from flight (I2C). The flight binary is a child process,
 //! native or the aarch64 build under qemu-aarch64.
 
-use crate::board::{self, Message};
-use crate::config::{Config, PositionSource};
-use crate::mocap::{encode_pose, MocapPose, MocapSource};
-use crate::tfmini;
 use anyhow::{bail, Context, Result};
 use controller::allocation::{forward, Actuators};
 use controller::so3::{rot_x, Euler, Vec3};
+use drone::board::{self, Message};
+use drone::config::{Config, PositionSource};
+use drone::mocap::{encode_pose, MocapPose, MocapSource};
+use drone::msp::SensorFrame;
+use drone::tfmini;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
@@ -528,7 +529,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             };
             if let Some(reading) = fs.sample((t * 1e6).round() as u64, &truth) {
                 if !past(cut_at) {
-                    flow_bytes += write_counted(m, &crate::msp::msp_frames(&reading));
+                    flow_bytes += write_counted(m, &msp_frames(&reading));
                 }
             }
         }
@@ -753,6 +754,29 @@ fn write_counted(port: &mut serialport::TTYPort, bytes: &[u8]) -> u64 {
         }
     }
     done as u64
+}
+
+/// The bytes a flow + range module sends for one simulated reading: the optical-flow frame
+/// then the rangefinder frame (both `'<'`, flags 0).
+pub fn msp_frames(reading: &vehicle::flow::FlowReading) -> Vec<u8> {
+    let mut b = drone::msp::OpticalFlow {
+        quality: reading.flow_quality,
+        motion_x: reading.motion_x,
+        motion_y: reading.motion_y,
+    }
+    .frame()
+    .encode()
+    .unwrap_or_default();
+    b.extend(
+        drone::msp::Rangefinder {
+            quality: reading.range_quality,
+            distance_mm: reading.distance_mm,
+        }
+        .frame()
+        .encode()
+        .unwrap_or_default(),
+    );
+    b
 }
 
 /// The flight program to run: `BICOPTER_FLIGHT` (with `BICOPTER_QEMU` before it, e.g.

@@ -4,13 +4,13 @@
 //! holding R_d = I) and the failsafes (IMU, lidar, heartbeat, invalid lidar).
 
 use drone::config::Config;
-use drone::sil::{flight_command, run, SilFaults, SilRun, SilSummary};
+use sil::{flight_command, run, SilFaults, SilRun, SilSummary};
 mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 
 fn config(z_d: f64) -> (Config, PathBuf) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("flight.toml");
+    let path = common::drone_dir().join("flight.toml");
     let mut c = Config::load(&path).unwrap();
     c.mission.z_d = z_d;
     (c, path)
@@ -35,7 +35,7 @@ fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
         lockstep: false,
         seed: 3,
         out: out.to_path_buf(),
-        flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
+        flight: flight_command(&common::native_flight()),
         config_path: Some(cfg_path),
         position: None,
     };
@@ -52,7 +52,7 @@ fn takeoff(z_d: f64, name: &str) {
     let s = sil(z_d, 13.0, SilFaults::default(), &out);
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
     // truth.csv reads back into its serde struct, every row, at 100 Hz
-    let rows: Vec<drone::sil::TruthRow> = csv::Reader::from_path(out.join("truth.csv"))
+    let rows: Vec<sil::TruthRow> = csv::Reader::from_path(out.join("truth.csv"))
         .unwrap()
         .deserialize()
         .collect::<Result<_, _>>()
@@ -212,13 +212,13 @@ fn the_sil_fails_when_the_flight_program_fails_or_is_killed() {
         // the truth logged so far is kept: its header, and for the late failure every row
         let mut r = csv::Reader::from_path(dir.path().join(name).join("truth.csv")).unwrap();
         let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-        assert_eq!(header, drone::sil::truth_header());
+        assert_eq!(header, sil::truth_header());
         // the columns and their order, as plot_sil.py and earlier logs have them
         assert_eq!(
             header.join(","),
             "t,x,y,z,v_z,phi,theta,psi,f_l,f_r,beta_l,beta_r,esc_l_us,esc_r_us,armed,bias_x,bias_y,bias_z"
         );
-        let rows: Vec<drone::sil::TruthRow> = r.deserialize().collect::<Result<_, _>>().unwrap();
+        let rows: Vec<sil::TruthRow> = r.deserialize().collect::<Result<_, _>>().unwrap();
         if name == "late" {
             assert!(rows.len() >= 100, "{} rows", rows.len());
         }

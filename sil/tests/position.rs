@@ -7,14 +7,14 @@
 //! flow / mocap models. Truth comes from the SIL's truth.csv.
 
 use drone::config::{Config, PositionSource};
-use drone::sil::{flight_command, run, SilFaults, SilPosition, SilRun, SilSummary};
+use sil::{flight_command, run, SilFaults, SilPosition, SilRun, SilSummary};
 mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use vehicle::profile::Realistic;
 
-fn manifest() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+fn manifest() -> std::path::PathBuf {
+    common::drone_dir()
 }
 
 fn mission(name: &str) -> PathBuf {
@@ -40,7 +40,7 @@ fn sil(seed: u64, duration: f64, pos: SilPosition, mission: &Path, out: &Path) -
         lockstep: true,
         seed,
         out: out.to_path_buf(),
-        flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
+        flight: flight_command(&common::native_flight()),
         config_path: Some(cfg_path),
         position: Some(pos),
     };
@@ -343,7 +343,7 @@ fn an_infeasible_mission_is_refused_before_anything_moves() {
     let cfg = dir.path().join("flight.toml");
     let run_flight = |cfg_text: &str| {
         std::fs::write(&cfg, cfg_text).unwrap();
-        let cmd = flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight")));
+        let cmd = flight_command(&common::native_flight());
         let out = std::process::Command::new(&cmd[0])
             .args(&cmd[1..])
             .arg("--config")

@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use clap::Parser;
 use drone::config::{Config, PositionSource};
-use drone::sil::{flight_command, run, SilFaults, SilPosition, SilRun};
+use sil::{flight_command, run, SilFaults, SilPosition, SilRun};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

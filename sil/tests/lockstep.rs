@@ -5,7 +5,7 @@
 //! lag, AX-12A servos.
 
 use drone::config::Config;
-use drone::sil::{flight_command, run, SilFaults, SilRun, SilSummary};
+use sil::{flight_command, run, SilFaults, SilRun, SilSummary};
 mod common;
 use common::*;
 use std::path::Path;
@@ -19,7 +19,7 @@ fn sil(
     bias: Option<[f64; 3]>,
     out: &Path,
 ) -> SilSummary {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("flight.toml");
+    let path = common::drone_dir().join("flight.toml");
     let mut cfg = Config::load(&path).unwrap();
     cfg.calibration.enabled = calibrate;
     std::fs::create_dir_all(out).unwrap();
@@ -36,7 +36,7 @@ fn sil(
         lockstep: true,
         seed,
         out: out.to_path_buf(),
-        flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
+        flight: flight_command(&common::native_flight()),
         config_path: Some(cfg_path),
         position: None,
     };
@@ -206,7 +206,7 @@ fn lockstep_is_deterministic_per_seed() {
 fn lockstep_at_100_hz_with_a_duration_off_the_tick_grid() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r100");
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("flight.toml");
+    let path = common::drone_dir().join("flight.toml");
     let mut cfg = Config::load(&path).unwrap();
     cfg.vehicle.control_rate_hz = 100.0;
     std::fs::create_dir_all(&out).unwrap();
@@ -223,7 +223,7 @@ fn lockstep_at_100_hz_with_a_duration_off_the_tick_grid() {
         lockstep: true,
         seed: 2,
         out: out.clone(),
-        flight: flight_command(Path::new(env!("CARGO_BIN_EXE_bicopter-flight"))),
+        flight: flight_command(&common::native_flight()),
         config_path: Some(cfg_path),
         position: None,
     };
