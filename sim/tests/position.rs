@@ -21,7 +21,7 @@ fn rms(v: &[Sample], from: f64) -> f64 {
     (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
 }
 
-/// Measured: 3.2 mm after 10 s, 0.6 mm after 20 s; the attitude-only law drifts 10.3 m
+/// Measured: 1.9 mm after 10 s; the attitude-only law drifts 10.3 m
 /// in the same 120 s from the same 2 deg tilt.
 #[test]
 fn hold_at_0_6_m_for_120_s_within_2_cm() {
@@ -34,6 +34,7 @@ fn hold_at_0_6_m_for_120_s_within_2_cm() {
         .filter(|x| x.t >= 10.0)
         .map(err)
         .fold(0.0, f64::max);
+    eprintln!("ideal hold: largest error {worst:.5} m from 10 s on");
     assert!(worst < 0.02, "hold error {worst} m after take-off");
     assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
     // without position control (hover-drift: the paper's attitude and altitude laws)
@@ -43,7 +44,7 @@ fn hold_at_0_6_m_for_120_s_within_2_cm() {
     assert!(d.final_xy_drift > 1.0, "drift {}", d.final_xy_drift);
 }
 
-/// Measured: 5.6 cm of overshoot at 1.8 s after the step, within 5 cm from 2.0 s on.
+/// Measured: 5.8 cm of overshoot, within 5 cm from 2.0 s after the step on.
 #[test]
 fn one_metre_step_settles_to_5_cm_within_4_s_without_saturation() {
     let s = Scenario::preset("position-step").unwrap();
@@ -56,6 +57,14 @@ fn one_metre_step_settles_to_5_cm_within_4_s_without_saturation() {
         .filter(|x| err(x) > 0.05)
         .map(|x| x.t)
         .fold(t_step, f64::max);
+    let overshoot = after
+        .iter()
+        .map(|x| x.state.xi.x - x.position.unwrap().x_d.x)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "1 m step: {overshoot:.4} m of overshoot, within 5 cm {:.2} s after the step",
+        last_out - t_step
+    );
     assert!(
         last_out - t_step < 4.0,
         "last outside 5 cm at {} s after the step",
@@ -257,13 +266,13 @@ fn drift(v: &[Sample]) -> (f64, f64) {
     (d, t0)
 }
 
-/// Measured over seeds 1-20: the largest drift of the 60 s holds is at most 0.19 m with optical
-/// flow (the position is the integral of a measured velocity: a random walk), 3 cm at most
-/// with motion capture. Without position control the same vehicle drifts metres
+/// Measured over seeds 1-20: the drift of the 60 s holds is 0.05-0.175 m with optical
+/// flow (the position is the integral of a measured velocity: a random walk), 2.6-4.3 cm
+/// with motion capture (seeds 1-5). Without position control the same vehicle drifts metres
 /// (`sim/tests/realistic.rs`: 5.7 m in 30 s for seed 3; the SIL: 201 m in 90 s).
 #[test]
 fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut best): (f64, f64) = (0.0, f64::INFINITY);
     for seed in 1..=20 {
         let mut v = Vec::new();
         let s = realistic("position-hold", seed, 60.0, PositionSource::Flow);
@@ -274,20 +283,22 @@ fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
         assert!((z_end - 0.6).abs() < 0.05, "seed {seed}: z {z_end}");
         assert!(d <= 0.3, "seed {seed}: drift {d} m");
         worst = worst.max(d);
+        best = best.min(d);
         // the failsafe never fired
         assert!(v.iter().all(|x| x.position.unwrap().failsafe == 0));
     }
-    eprintln!("flow hold, 20 seeds: worst drift {worst} m");
+    eprintln!("flow hold, 20 seeds: drift {best:.4}-{worst:.4} m");
     for seed in 1..=5 {
         let mut v = Vec::new();
         let s = realistic("position-hold", seed, 60.0, PositionSource::Mocap);
         run(&Params::PAPER, &s, |x| v.push(*x)).unwrap();
         let (d, _) = drift(&v);
+        eprintln!("mocap hold, seed {seed}: drift {d:.4} m");
         assert!(d <= 0.05, "mocap seed {seed}: drift {d} m");
     }
 }
 
-/// Measured (seeds 1-5): RMS 3.6-8.8 cm with flow, 1.1-1.3 cm with motion capture, after the ramp
+/// Measured (seeds 1-5): RMS 3.5-10.9 cm with flow, 1.1-1.3 cm with motion capture, after the ramp
 /// (the ideal plant: 0.12 mm). Two things make the difference on the realistic vehicle, each
 /// switched off in turn here:
 /// - the attitude estimator told the reference's acceleration

@@ -30,7 +30,11 @@ fn realistic_hover_holds_altitude_and_level_on_estimates() {
         (t0 - 2.0).abs() < 0.05,
         "estimator ready at {t0} s (2 s calibration)"
     );
+    let (mut dz, mut tilt) = (0.0f64, 0.0f64);
     for x in samples.iter().filter(|x| x.t > t0 + 10.0) {
+        dz = dz.max((x.state.xi.z - 0.6).abs());
+        let e = controller::so3::Euler::from_rotation(&x.state.r);
+        tilt = tilt.max(e.phi.abs().max(e.theta.abs()));
         assert!(
             (x.state.xi.z - 0.6).abs() < 0.02,
             "z {} at {}",
@@ -43,6 +47,10 @@ fn realistic_hover_holds_altitude_and_level_on_estimates() {
         let est = x.estimate.unwrap();
         assert!((est.b_hat - est.gyro_bias).norm() < 0.01);
     }
+    eprintln!(
+        "realistic hover, seed 3, from 10 s after arming: |z - 0.6| <= {dz:.4} m, tilt <= {:.2} deg",
+        tilt.to_degrees()
+    );
     assert!(
         s.final_xy_drift > 0.5,
         "position is not controlled; drift {}",

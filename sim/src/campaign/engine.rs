@@ -1,0 +1,290 @@
+//! The native engine: the out directory, resume, the plan, running a campaign.
+
+use super::*;
+use anyhow::{bail, Context, Result};
+use controller::params::Params;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Mutex;
+
+/// Writes `bytes` to `path` atomically (a temporary file in the same directory, renamed).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    let tmp = std::path::PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}
+
+/// Options of [`run_campaign`].
+#[derive(Clone, Debug)]
+pub struct EngineOptions {
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+    /// Stop after this many new runs (a campaign stopped this way resumes like any other).
+    pub max_runs: Option<u64>,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// What [`run_campaign`] did.
+#[derive(Clone, Debug)]
+pub struct EngineReport {
+    /// Runs found done in `results.csv` before starting.
+    pub resumed: u64,
+    /// Runs completed now.
+    pub completed: u64,
+    /// Runs of the campaign.
+    pub total: u64,
+    /// Whether the stop flag (Ctrl-C) ended the campaign early.
+    pub interrupted: bool,
+}
+
+/// Reads `results.csv` record by record, calling `on_row` on each well-formed one, and
+/// returns the header. A last record cut short (the process killed while writing it) is
+/// removed from the file; any other malformed record is an error.
+pub fn scan_results(
+    path: &Path,
+    mut on_row: impl FnMut(&csv::StringRecord),
+) -> Result<Vec<String>> {
+    let mut rd = csv::ReaderBuilder::new()
+        .flexible(true)
+        .has_headers(true)
+        .from_path(path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let header: Vec<String> = rd
+        .headers()
+        .with_context(|| format!("{}: no header", path.display()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    let mut good_end = rd.position().byte();
+    let mut rec = csv::StringRecord::new();
+    let mut cut = None;
+    loop {
+        match rd.read_record(&mut rec) {
+            Ok(false) => break,
+            Ok(true) if rec.len() == header.len() && rec[0].parse::<u64>().is_ok() => {
+                if cut.is_some() {
+                    bail!(
+                        "{}: a malformed record before byte {}: not a file this engine wrote",
+                        path.display(),
+                        rd.position().byte()
+                    );
+                }
+                on_row(&rec);
+                good_end = rd.position().byte();
+            }
+            _ => {
+                if cut.is_some() {
+                    bail!("{}: more than one malformed record", path.display());
+                }
+                cut = Some(good_end);
+            }
+        }
+    }
+    if let Some(end) = cut {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        f.set_len(end)
+            .with_context(|| format!("cannot truncate {}", path.display()))?;
+        eprintln!(
+            "{}: dropped a last record cut short at byte {end}",
+            path.display()
+        );
+    }
+    Ok(header)
+}
+
+/// Reads `results.csv` as (header, rows) (see [`scan_results`]).
+pub fn read_results(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
+    let mut rows = Vec::new();
+    let header = scan_results(path, |r| rows.push(r.iter().map(String::from).collect()))?;
+    Ok((header, rows))
+}
+
+/// Writes the plan of `spec` to `dir/plan.csv` and `dir/plan.json` (atomically): one row per
+/// run with its resolved parameters, and what an engine needs besides (scenario, duration,
+/// control period, the results header).
+pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let base = spec.base(&Params::PAPER)?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(plan_header())?;
+    for id in 0..spec.total_runs() {
+        w.write_record(plan_row(&spec.resolve(&base, id)))?;
+    }
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+    write_atomic(&dir.join("plan.csv"), &bytes)?;
+    let meta = serde_json::json!({
+        "scenario": spec.scenario,
+        "duration": base.scenario.duration,
+        "control_period": base.nominal.control_period(),
+        "h_max": base.scenario.h_max,
+        "direct_wrench": base.scenario.direct_wrench,
+        "profile": if spec.realistic { "realistic" } else { "paper" },
+        "controller_model": spec.controller_model,
+        "success_threshold": spec.success_threshold,
+        "nominal": {"m": base.nominal.m, "J": base.nominal.inertia, "l_m": base.nominal.l_m,
+                    "l_p": base.nominal.l_p},
+        "metrics": spec.metrics,
+        "results_header": results_header(spec),
+        "total_runs": spec.total_runs(),
+    });
+    let mut meta = meta;
+    if spec.realistic {
+        // what the FMU loop needs besides the plan rows to run the realistic loop
+        let est = crate::RealisticSetup::new(0).estimator;
+        let period = base.nominal.control_period();
+        let n_imu = crate::realistic::imu_samples_per_tick(period);
+        meta["realistic"] = serde_json::json!({
+            "unit_seed_base": base.unit_seed_base(),
+            "imu_samples_per_tick": n_imu,
+            "ground_limit": crate::realistic::ground_limit(&est),
+            "estimator": {
+                "lowpass_acc": est.acc_cutoff_hz.unwrap_or(0.0),
+                "lowpass_gyro": est.gyro_cutoff_hz.unwrap_or(0.0),
+                "lowpass_mag": est.mag_cutoff_hz.unwrap_or(0.0),
+                "vertical_omega": est.vertical_omega,
+                "ground_time": est.calibration.duration_s,
+            },
+        });
+    }
+    write_atomic(
+        &dir.join("plan.json"),
+        serde_json::to_string_pretty(&meta)?.as_bytes(),
+    )
+}
+
+/// Runs a campaign into `dir`: `results.csv` streamed row by row (resumable: run ids already
+/// there are skipped), `spec.toml` (a rerun with another spec is refused) and `summary.json`
+/// (atomic). `stop` (set by Ctrl-C) lets in-flight runs finish and starts no new one.
+pub fn run_campaign(
+    spec: &Spec,
+    spec_text: &str,
+    dir: &Path,
+    opts: &EngineOptions,
+    stop: &AtomicBool,
+) -> Result<EngineReport> {
+    use rayon::prelude::*;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let spec_path = dir.join("spec.toml");
+    match std::fs::read_to_string(&spec_path) {
+        Ok(old) if old != spec_text => bail!(
+            "{} holds a campaign of another spec ({} differs): choose another --out or remove it",
+            dir.display(),
+            spec_path.display()
+        ),
+        Ok(_) => {}
+        Err(_) => write_atomic(&spec_path, spec_text.as_bytes())?,
+    }
+    let results = dir.join("results.csv");
+    let header = results_header(spec);
+    let total = spec.total_runs();
+    let mut done = vec![false; total as usize];
+    let mut resumed = 0;
+    if results.exists() {
+        let mut outside = None;
+        let h = scan_results(&results, |r| {
+            let id: u64 = r[0].parse().expect("checked by scan_results");
+            match done.get_mut(id as usize) {
+                Some(d) => {
+                    resumed += u64::from(!*d);
+                    *d = true;
+                }
+                None => outside = Some(id),
+            }
+        })?;
+        if h != header {
+            bail!(
+                "{}: its columns differ from this spec's results: choose another --out",
+                results.display()
+            );
+        }
+        if let Some(id) = outside {
+            bail!("{}: run id {id} is not in this campaign", results.display());
+        }
+    }
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&results)
+        .with_context(|| format!("cannot open {}", results.display()))?;
+    let fresh = file.metadata()?.len() == 0;
+    let mut w = csv::Writer::from_writer(file);
+    if fresh {
+        w.write_record(&header)?;
+        w.flush()?;
+    }
+    let writer = Mutex::new(w);
+    let mut pending: Vec<u64> = (0..total).filter(|i| !done[*i as usize]).collect();
+    if let Some(m) = opts.max_runs {
+        pending.truncate(m.min(MAX_RUNS) as usize);
+    }
+    let bar = if opts.progress {
+        indicatif::ProgressBar::new(total)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:40}] {pos}/{len} runs ({per_sec}, ETA {eta}) {msg}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(spec.scenario.clone());
+    bar.set_position(resumed);
+    let base = spec.base(&Params::PAPER)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .context("thread pool")?;
+    let completed = AtomicU64::new(0);
+    let write_err: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    pool.install(|| {
+        pending.par_iter().with_max_len(1).for_each(|id| {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            let plan = spec.resolve(&base, *id);
+            let outcome = base.run(&plan);
+            let row = result_row(spec, &plan, &outcome);
+            let mut w = writer.lock().unwrap_or_else(|e| e.into_inner());
+            if let Err(e) = w
+                .write_record(&row)
+                .and_then(|_| w.flush().map_err(Into::into))
+            {
+                stop.store(true, Ordering::Relaxed);
+                write_err
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(anyhow::Error::new(e).context("cannot append to results.csv"));
+                return;
+            }
+            drop(w);
+            completed.fetch_add(1, Ordering::Relaxed);
+            bar.inc(1);
+        })
+    });
+    bar.finish_and_clear();
+    drop(writer);
+    if let Some(e) = write_err.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
+    }
+    let summary = summarise_file(spec, &results)?;
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    let completed = completed.into_inner();
+    Ok(EngineReport {
+        resumed,
+        completed,
+        total,
+        interrupted: stop.load(Ordering::Relaxed) && resumed + completed < total,
+    })
+}

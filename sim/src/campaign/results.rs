@@ -1,0 +1,234 @@
+//! The plan and results files: their columns, rows and the summary.
+
+use super::*;
+use anyhow::{bail, Result};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Columns of the plan: run id, grid point, draw, then [`COLUMNS`].
+pub fn plan_header() -> Vec<String> {
+    let mut h: Vec<String> = ["run_id", "grid_point", "draw"].map(String::from).to_vec();
+    h.extend(COLUMNS.map(String::from));
+    h
+}
+
+/// Columns of the results: the plan's, then the spec's metrics, then `error`.
+pub fn results_header(spec: &Spec) -> Vec<String> {
+    let mut h = plan_header();
+    h.extend(spec.metrics.iter().cloned());
+    h.push("error".into());
+    h
+}
+
+/// A plan row (floats in shortest round-trip form).
+pub fn plan_row(p: &RunPlan) -> Vec<String> {
+    let mut r = vec![
+        p.id.to_string(),
+        p.grid_point.to_string(),
+        p.draw.to_string(),
+    ];
+    r.extend(p.values.iter().map(|x| x.to_string()));
+    r
+}
+
+/// A results row for `p` and its outcome.
+pub fn result_row(spec: &Spec, p: &RunPlan, o: &Outcome) -> Vec<String> {
+    let mut r = plan_row(p);
+    for name in &spec.metrics {
+        if name == "success" {
+            r.push(o.success.to_string());
+        } else {
+            r.push(o.metrics.get(name).to_string());
+        }
+    }
+    r.push(o.error.replace(['\n', '\r'], " "));
+    r
+}
+
+/// Which varied columns the spec has (for plots and the summary).
+pub fn varied_columns(spec: &Spec) -> Vec<String> {
+    let mut v: Vec<String> = Vec::new();
+    for (k, i, _) in &spec.params {
+        if *i == J_SCALE {
+            v.extend(["J[1]", "J[2]", "J[3]"].map(String::from));
+        } else {
+            v.push(k.clone());
+        }
+    }
+    for a in &spec.grid {
+        v.extend(a.columns.iter().map(|c| COLUMNS[*c].to_string()));
+    }
+    v.dedup();
+    v
+}
+
+/// The parameter ranges, for the docs and the error messages' users.
+pub fn ranges() -> Vec<(&'static str, f64, f64, &'static str)> {
+    RANGES.to_vec()
+}
+
+/// Streaming summary of a results table (one record at a time, so a million-run table is
+/// never held in memory: only the metric values, 8 bytes each, are kept for the quantiles):
+/// counts, success rate, per-metric statistics of the successful runs, and per grid point
+/// success counts with settle-time and energy statistics.
+pub struct Summariser<'a> {
+    spec: &'a Spec,
+    metric_cols: Vec<(String, usize)>,
+    metric_vals: Vec<Vec<f64>>,
+    succ: Option<usize>,
+    err: Option<usize>,
+    gp: usize,
+    gain_cols: Vec<(String, usize)>,
+    settle: Option<usize>,
+    energy: Option<usize>,
+    points: BTreeMap<u64, GridAcc>,
+    rows: u64,
+    ok: u64,
+    errors: u64,
+}
+
+#[derive(Default)]
+struct GridAcc {
+    runs: u64,
+    successes: u64,
+    settle: Vec<f64>,
+    energy: Vec<f64>,
+    gains: Vec<(String, f64)>,
+}
+
+impl<'a> Summariser<'a> {
+    /// A summariser of rows with columns `header` (a [`results_header`] of `spec`).
+    pub fn new(spec: &'a Spec, header: &[String]) -> Self {
+        let col = |name: &str| header.iter().position(|h| h == name);
+        let metric_cols: Vec<(String, usize)> = spec
+            .metrics
+            .iter()
+            .filter(|m| *m != "success")
+            .filter_map(|m| Some((m.clone(), col(m)?)))
+            .collect();
+        let gain_cols = spec
+            .grid
+            .iter()
+            .flat_map(|a| a.columns.iter())
+            .filter_map(|c| Some((COLUMNS[*c].to_string(), col(COLUMNS[*c])?)))
+            .collect();
+        Self {
+            spec,
+            metric_vals: vec![Vec::new(); metric_cols.len()],
+            metric_cols,
+            succ: col("success"),
+            err: col("error"),
+            gp: col("grid_point").unwrap_or(1),
+            gain_cols,
+            settle: col("settle_time"),
+            energy: col("energy"),
+            points: BTreeMap::new(),
+            rows: 0,
+            ok: 0,
+            errors: 0,
+        }
+    }
+
+    /// Adds one row.
+    pub fn add<S: AsRef<str>>(&mut self, r: &[S]) {
+        let get = |i: usize| r.get(i).map_or("", |x| x.as_ref());
+        let has_err = self.err.is_some_and(|i| !get(i).is_empty());
+        // without a `success` column (a spec's metrics subset), a run without error counts
+        let ok = match self.succ {
+            Some(i) => get(i) == "true",
+            None => !has_err,
+        };
+        let num = |i: Option<usize>| i.and_then(|i| get(i).parse::<f64>().ok());
+        self.rows += 1;
+        self.errors += has_err as u64;
+        let g: u64 = get(self.gp).parse().unwrap_or(u64::MAX);
+        let e = self.points.entry(g).or_default();
+        if e.runs == 0 {
+            e.gains = self
+                .gain_cols
+                .iter()
+                .filter_map(|(n, i)| Some((n.clone(), get(*i).parse().ok()?)))
+                .collect();
+        }
+        e.runs += 1;
+        if ok {
+            self.ok += 1;
+            e.successes += 1;
+            e.settle.extend(num(self.settle));
+            e.energy.extend(num(self.energy));
+            for (k, (_, i)) in self.metric_cols.iter().enumerate() {
+                self.metric_vals[k].extend(num(Some(*i)));
+            }
+        }
+    }
+
+    /// The summary (JSON).
+    pub fn finish(self) -> serde_json::Value {
+        use serde_json::json;
+        fn stats(mut vals: Vec<f64>) -> serde_json::Value {
+            vals.retain(|x| x.is_finite());
+            vals.sort_by(f64::total_cmp);
+            if vals.is_empty() {
+                return json!(null);
+            }
+            let q = |p: f64| vals[((vals.len() - 1) as f64 * p).round() as usize];
+            let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+            json!({"n": vals.len(), "min": vals[0], "p05": q(0.05), "median": q(0.5), "mean": mean,
+                   "p95": q(0.95), "max": vals[vals.len() - 1]})
+        }
+        let spec = self.spec;
+        let mut metrics = serde_json::Map::new();
+        for ((name, _), vals) in self.metric_cols.into_iter().zip(self.metric_vals) {
+            metrics.insert(name, stats(vals));
+        }
+        let grid: Vec<serde_json::Value> = self
+            .points
+            .into_iter()
+            .map(|(g, p)| {
+                let gains: serde_json::Map<String, serde_json::Value> =
+                    p.gains.into_iter().map(|(k, v)| (k, json!(v))).collect();
+                json!({"grid_point": g, "gains": gains, "runs": p.runs, "successes": p.successes,
+                       "settle_time": stats(p.settle), "energy": stats(p.energy)})
+            })
+            .collect();
+        json!({
+            "scenario": spec.scenario,
+            "seed": spec.seed,
+            "runs_per_grid_point": spec.runs,
+            "grid_points": spec.grid_points(),
+            "planned_runs": spec.total_runs(),
+            "completed_runs": self.rows,
+            "successes": self.ok,
+            "success_rate": if self.rows == 0 { 0.0 } else { self.ok as f64 / self.rows as f64 },
+            "runs_with_error": self.errors,
+            "controller_model": spec.controller_model,
+            "success_threshold": spec.success_threshold,
+            "varied": varied_columns(spec),
+            "metrics": metrics,
+            "grid": grid,
+        })
+    }
+}
+
+/// The summary of `rows` (see [`Summariser`]).
+pub fn summarise(spec: &Spec, header: &[String], rows: &[Vec<String>]) -> serde_json::Value {
+    let mut s = Summariser::new(spec, header);
+    for r in rows {
+        s.add(r);
+    }
+    s.finish()
+}
+
+/// Summarises `results.csv` at `path` record by record, checking its header against `spec`.
+pub fn summarise_file(spec: &Spec, path: &Path) -> Result<serde_json::Value> {
+    let header = results_header(spec);
+    let mut s = Summariser::new(spec, &header);
+    let h = scan_results(path, |r| s.add(&r.iter().collect::<Vec<_>>()))?;
+    if h != header {
+        bail!(
+            "{}: its columns differ from this spec's results",
+            path.display()
+        );
+    }
+    Ok(s.finish())
+}
