@@ -200,20 +200,9 @@ impl BicopterController {
     /// The flat output at `t` (absolute time): the built-in reference, or the inputs with
     /// zero jerk, snap and heading rates.
     fn flat_at(&self, t: f64, v: &[f64], reference: Option<&PositionReference>) -> FlatOutput {
-        let l = lay();
-        let origin = self.t0;
         match reference {
-            Some(r) => r.at(t - origin),
-            None => FlatOutput {
-                x: get3(v, l.x_d),
-                v: get3(v, l.v_d),
-                a: get3(v, l.a_d),
-                jerk: Vec3::zeros(),
-                snap: Vec3::zeros(),
-                psi: v[l.psi_ref],
-                psi_dot: 0.0,
-                psi_ddot: 0.0,
-            },
+            Some(r) => r.at(t - self.t0),
+            None => flat_from_inputs(v),
         }
     }
 
@@ -377,6 +366,22 @@ const CORE_TAIL: usize = 3;
 /// Fault bit: estimator mode and no usable estimate yet (calibrating at rest, calibration
 /// refused, or no lidar altitude); the command is motors off.
 pub const FAULT_ESTIMATOR_NOT_READY: u8 = 4;
+
+/// The flat reference of the inputs (reference 3): `x_d`, `v_d`, `a_d`, `psi_ref`, with zero
+/// jerk, snap and heading rates.
+fn flat_from_inputs(v: &[f64]) -> FlatOutput {
+    let l = lay();
+    FlatOutput {
+        x: get3(v, l.x_d),
+        v: get3(v, l.v_d),
+        a: get3(v, l.a_d),
+        jerk: Vec3::zeros(),
+        snap: Vec3::zeros(),
+        psi: v[l.psi_ref],
+        psi_dot: 0.0,
+        psi_ddot: 0.0,
+    }
+}
 
 /// Writes the command, the errors and the state the law used into the outputs.
 fn write_control(v: &mut [f64], m: &Measured, d: &Desired, out: &ControlOutput, b_hat: &Vec3) {

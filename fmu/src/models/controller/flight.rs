@@ -9,7 +9,6 @@
 use super::{lay, write_control, BicopterController, FAULT_ESTIMATOR_NOT_READY};
 use crate::model::{get3, get9, put3};
 use controller::control::Measured;
-use controller::flat::FlatOutput;
 use controller::flight::flow::{flow_counts, OpticalFlow, Rangefinder};
 use controller::flight::{BoardEvent, FlightCore, FlowMessage, Mode, PositionPhase, Source, Tick};
 use controller::reference::Desired;
@@ -124,20 +123,10 @@ impl BicopterController {
 
     /// References 0 and 3 take their reference from the inputs at every tick.
     fn set_external_reference(&self, core: &mut FlightCore, v: &[f64]) {
-        let l = lay();
         match self.reference {
             0 => core.set_external_reference(Some(self.desired_from_inputs(v))),
             super::REFERENCE_POSITION_INPUTS => {
-                core.set_external_position_reference(Some(FlatOutput {
-                    x: get3(v, l.x_d),
-                    v: get3(v, l.v_d),
-                    a: get3(v, l.a_d),
-                    jerk: Vec3::zeros(),
-                    snap: Vec3::zeros(),
-                    psi: v[l.psi_ref],
-                    psi_dot: 0.0,
-                    psi_ddot: 0.0,
-                }))
+                core.set_external_position_reference(Some(super::flat_from_inputs(v)))
             }
             _ => {}
         }
