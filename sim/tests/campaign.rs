@@ -389,3 +389,46 @@ fn realistic_campaigns_sweep_estimator_gains_and_draw_sensor_errors() {
     ))
     .contains("imu_latency_s"));
 }
+
+/// Every realistic column's range is one the models accept at both ends: a spec that passes
+/// the campaign's check cannot then fail in every run (the unit's profile and the
+/// estimator validate the same numbers).
+#[test]
+fn realistic_column_ranges_are_the_models_ranges() {
+    let ranges = sim::campaign::ranges();
+    for name in sim::campaign::COLUMNS[sim::campaign::REALISTIC_COLUMNS].iter() {
+        let (_, lo, hi, _) = ranges.iter().find(|r| r.0 == *name).copied().unwrap();
+        for x in [lo, hi] {
+            let mut r = sim::RealisticSetup::new(1);
+            match *name {
+                "k_p" => r.estimator.k_p = x,
+                "k_b" => r.estimator.k_b = x,
+                "gyro_sigma" => r.profile.gyro_sigma = x,
+                "gyro_turn_on_dps" => r.profile.gyro_turn_on_dps = x,
+                "acc_sigma" => r.profile.acc_sigma = x,
+                "acc_offset_mg" => r.profile.acc_offset_mg = x,
+                "imu_latency_s" => r.profile.imu_latency_s = x,
+                "drag" => r.profile.drag = [x, x, r.profile.drag[2]],
+                other => panic!("a realistic column this test does not know: {other}"),
+            }
+            r.estimator
+                .validate()
+                .unwrap_or_else(|e| panic!("{name} = {x}: the estimator refuses it: {e}"));
+            r.profile
+                .validate()
+                .unwrap_or_else(|e| panic!("{name} = {x}: the profile refuses it: {e}"));
+        }
+    }
+    // the profile's names are the columns'
+    let f = vehicle::profile::Realistic::FIELDS;
+    for (i, n) in [
+        (0, "gyro_turn_on_dps"),
+        (1, "gyro_sigma"),
+        (3, "acc_sigma"),
+        (4, "acc_offset_mg"),
+        (7, "imu_latency_s"),
+        (10, "drag[1]"),
+    ] {
+        assert_eq!(f[i].0, n);
+    }
+}

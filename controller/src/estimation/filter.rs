@@ -138,6 +138,11 @@ pub struct ImuSample {
     pub mag: Vec3,
 }
 
+/// Largest complementary-filter gain `k_p` (rad/s); it must be positive.
+pub const K_P_MAX: f64 = 1000.0;
+/// Largest bias gain `k_b`; it may be 0 (no bias estimate).
+pub const K_B_MAX: f64 = 100.0;
+
 /// The estimator's settings, validated once by [`EstimatorConfig::validate`]: the filter
 /// gains (the only home of `k_p` and `k_b`), the low-pass cut-offs (`None` = no low-pass),
 /// the discretisation of eq. (45), the vertical filter and the pre-arm calibration.
@@ -246,10 +251,11 @@ impl EstimatorConfig {
         }
     }
 
-    /// Checks every field against its documented range; the error names the field.
+    /// Checks every field against its documented range ([`K_P_MAX`], [`K_B_MAX`]); the
+    /// error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        in_range("k_p", self.k_p, 0.0, 1000.0, true, "(0, 1000] rad/s")?;
-        in_range("k_b", self.k_b, 0.0, 100.0, false, "[0, 100]")?;
+        in_range("k_p", self.k_p, 0.0, K_P_MAX, true, "(0, 1000] rad/s")?;
+        in_range("k_b", self.k_b, 0.0, K_B_MAX, false, "[0, 100]")?;
         for (name, c) in [
             ("acc_cutoff_hz", self.acc_cutoff_hz),
             ("gyro_cutoff_hz", self.gyro_cutoff_hz),

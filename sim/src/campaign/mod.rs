@@ -15,11 +15,13 @@
 
 use crate::{Sample, Scenario};
 use anyhow::{bail, Context, Result};
+use controller::estimation::filter::{K_B_MAX, K_P_MAX};
 use controller::params::Params;
 use controller::so3::{Euler, Vec3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
+use vehicle::profile::Realistic;
 use vehicle::rng::Rng;
 
 /// Largest number of runs of a campaign (grid points x draws).
@@ -108,26 +110,33 @@ const RANGES: [(&str, f64, f64, &str); N_COLUMNS + 1] = [
     ("servo_rate_deg", 0.0, 5000.0, "deg/s (0: no limit)"),
     ("servo_tau", 0.0, 1.0, "s (0: none)"),
     ("motor_tau", 0.0, 1.0, "s (0: none)"),
-    ("k_p", 0.0, 100.0, "rad/s (eq. 46)"),
-    ("k_b", 0.0, 10.0, "1/s (eq. 46)"),
-    ("gyro_sigma", 0.0, 0.5, "rad/s per sample"),
-    (
+    // the realistic unit's columns take the models' own ranges, so that a spec that passes
+    // here cannot fail in every run (k_p must be positive: the campaign starts at 1e-3)
+    ("k_p", 1e-3, K_P_MAX, "rad/s (eq. 46)"),
+    ("k_b", 0.0, K_B_MAX, "1/s (eq. 46)"),
+    profile_range(1, "gyro_sigma", "rad/s per sample"),
+    profile_range(
+        0,
         "gyro_turn_on_dps",
-        0.0,
-        100.0,
         "dps (bias, per axis uniform in +/- this)",
     ),
-    ("acc_sigma", 0.0, 2.0, "m/s^2 per sample"),
-    (
-        "acc_offset_mg",
-        0.0,
-        500.0,
-        "mg (per axis uniform in +/- this)",
-    ),
-    ("imu_latency_s", 0.0, 0.1, "s"),
-    ("drag", 0.0, 5.0, "1/s (rotor drag, body x and y)"),
+    profile_range(3, "acc_sigma", "m/s^2 per sample"),
+    profile_range(4, "acc_offset_mg", "mg (per axis uniform in +/- this)"),
+    profile_range(7, "imu_latency_s", "s"),
+    profile_range(10, "drag", "1/s (rotor drag, body x and y)"),
     ("J_scale", 0.1, 10.0, "x nominal J"),
 ];
+
+/// The range of field `i` of `vehicle::profile::Realistic::FIELDS` (named `name` there, but
+/// for `drag`, its `drag[1]`) as a column of [`RANGES`].
+const fn profile_range(
+    i: usize,
+    name: &'static str,
+    unit: &'static str,
+) -> (&'static str, f64, f64, &'static str) {
+    let (_, lo, hi) = Realistic::FIELDS[i];
+    (name, lo, hi, unit)
+}
 
 /// Index of `J_scale` in [`RANGES`]: a multiplier of the three inertia components, applied
 /// after them.
