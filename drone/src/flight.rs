@@ -128,7 +128,7 @@ impl FlightCore {
 
     /// One MSP v2 frame from the flow module, received at `t` (frames that do not decode
     /// are ignored; the parser has counted them).
-    pub fn on_flow_frame(&mut self, f: &msp::Frame, t: f64) {
+    pub fn on_msp_frame(&mut self, f: &msp::Frame, t: f64) {
         if let Ok(m) = f.decode() {
             self.core.on_flow(t, m);
         }

@@ -606,7 +606,7 @@ pub fn fly(
             // the position source, after the IMU samples (the flow is compensated with the
             // body rates of the same interval)
             for f in flow_frames.drain(..) {
-                core.on_flow_frame(&f, t);
+                core.on_msp_frame(&f, t);
             }
             if let Some(rx) = ports.mocap.as_ref() {
                 if let Some(p) = rx.newest() {

@@ -369,8 +369,8 @@ fn flow_arm_attempt_with_gap(
                 distance_mm: 0,
             };
             if !gap.is_some_and(|(a, b)| next_frame >= a && next_frame < b) {
-                c.on_flow_frame(&of.frame(), t);
-                c.on_flow_frame(&rf.frame(), t);
+                c.on_msp_frame(&of.frame(), t);
+                c.on_msp_frame(&rf.frame(), t);
             }
             next_frame += 1.0 / flow_hz;
         }

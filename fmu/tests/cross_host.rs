@@ -104,7 +104,7 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                 let mut out = Vec::new();
                 msp.feed(&bytes, &mut out);
                 assert_eq!(out.len(), 1);
-                d.on_flow_frame(&out[0], t);
+                d.on_msp_frame(&out[0], t);
             }
             Event::Mocap(t, p) => {
                 let pose = drone::mocap::MocapPose {

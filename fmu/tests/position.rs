@@ -223,10 +223,13 @@ fn bad_position_gains_are_refused_with_the_parameter_name() {
         ("failsafe_timeout", 0.0),
         ("descent_rate", 5.0),
         ("landed_z", -1.0),
+        ("flow_rate_hz", 0.5),
+        ("flow_counts_per_deg", f64::INFINITY),
     ] {
         let mut v = values(&[("reference", 4.0), ("use_estimator", 1.0), (name, bad)]);
         let err = C::new().initialize(0.0, &mut v).unwrap_err();
         assert!(err.contains(&format!("`{name}`")), "{name}: {err}");
+        assert!(!err.contains("parameter parameter"), "{name}: {err}");
         // without the estimator they are not used
         let mut v = values(&[("reference", 4.0), (name, bad)]);
         assert!(C::new().initialize(0.0, &mut v).is_ok(), "{name}");

@@ -21,7 +21,8 @@ use controller::estimation::filter::EstimatorConfig;
 use controller::estimation::position::PositionFilterConfig;
 use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
 use controller::flight::{
-    CoreConfig, FlightCore, HealthConfig, Mission, PositionConfig, Source, CORE_STATE_LEN,
+    CoreConfig, CoreError, FlightCore, HealthConfig, Mission, PositionConfig, Source,
+    CORE_STATE_LEN,
 };
 use controller::params::Params;
 use controller::position::{FailsafeConfig, FullState, PositionGains, PositionLaw, PositionOutput};
@@ -270,11 +271,7 @@ impl BicopterController {
             lidar_offset_m: 0.0,
             position,
         };
-        FlightCore::new(cfg.clone()).map_err(|e| {
-            let e = e.to_string();
-            let e = e.replace("`timeout_s`", "`failsafe_timeout`");
-            format!("parameter {e}")
-        })?;
+        FlightCore::new(cfg.clone()).map_err(core_error)?;
         Ok(cfg)
     }
 
@@ -383,6 +380,14 @@ fn flat_from_inputs(v: &[f64]) -> FlatOutput {
     }
 }
 
+/// A flight core's refusal of its settings, named as the FMU names them.
+fn core_error(e: CoreError) -> String {
+    match e {
+        CoreError::Param(p) => p.to_string().replace("`timeout_s`", "`failsafe_timeout`"),
+        other => format!("parameter {other}"),
+    }
+}
+
 /// Writes the command, the errors and the state the law used into the outputs.
 fn write_control(v: &mut [f64], m: &Measured, d: &Desired, out: &ControlOutput, b_hat: &Vec3) {
     let l = lay();
@@ -477,7 +482,7 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
         Self::estimator_config(v)?;
         self.core = if v[l.use_estimator] != 0.0 {
             let cfg = self.core_config(v)?;
-            Some(FlightCore::new(cfg).map_err(|e| format!("parameter {e}"))?)
+            Some(FlightCore::new(cfg).map_err(core_error)?)
         } else {
             None
         };
