@@ -2,8 +2,9 @@
 //! bit for bit: the native realistic loop records what it fed its core (a take-off, the
 //! figure-eight, the flow module cut mid-flight, the failsafe's descent and landing; and a
 //! motion-capture flight), and the stream is replayed through
-//! - the flight binary's adapter, each reading through its wire format and parser (TFmini-S
-//!   frames, MSP v2 frames, board messages, MAVLink ATT_POS_MOCAP datagrams);
+//! - the flight binary's adapter, each reading through its wire format, across a
+//!   pseudo-terminal as from its UART, and through its parser (TFmini-S frames, MSP v2 frames,
+//!   board messages; MAVLink ATT_POS_MOCAP datagrams, which come over UDP, without the pty);
 //! - the controller FMU in estimator mode, the readings set as its inputs on the 5 ms grid;
 //! - a bare core built from the native loop's settings.
 //!
@@ -17,6 +18,36 @@ use drone::msp::SensorFrame;
 use fmu::model::{index_by_name as index, start_values as start, Model};
 use fmu::models::controller::BicopterController;
 use sim::{PositionSource, RealisticSetup, Scenario};
+use std::io::{Read, Write};
+use std::sync::Mutex;
+use std::time::Duration;
+
+/// A pseudo-terminal pair: the bytes a sensor writes at one end are read at the other, as
+/// the flight binary reads its UARTs.
+struct Wire {
+    tx: serialport::TTYPort,
+    rx: serialport::TTYPort,
+}
+
+/// Creating pty pairs concurrently races inside the library: one at a time.
+static PTY: Mutex<()> = Mutex::new(());
+
+impl Wire {
+    fn new() -> Self {
+        let _g = PTY.lock().unwrap_or_else(|e| e.into_inner());
+        let (tx, mut rx) = serialport::TTYPort::pair().expect("a pseudo-terminal");
+        serialport::SerialPort::set_timeout(&mut rx, Duration::from_secs(5)).unwrap();
+        Self { tx, rx }
+    }
+
+    /// Writes `bytes` and reads back as many.
+    fn carry(&mut self, bytes: &[u8]) -> Vec<u8> {
+        self.tx.write_all(bytes).unwrap();
+        let mut got = vec![0; bytes.len()];
+        self.rx.read_exact(&mut got).unwrap();
+        got
+    }
+}
 
 fn scenario(source: PositionSource, lost_at: Option<f64>, duration: f64) -> Scenario {
     let mut r = RealisticSetup::new(7);
@@ -79,6 +110,7 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
         drone::msp::Parser::default(),
         drone::board::Parser::default(),
     );
+    let (mut lidar_wire, mut flow_wire, mut board_wire) = (Wire::new(), Wire::new(), Wire::new());
     let mut ticks = Vec::new();
     let mut seq = 0;
     for e in events {
@@ -92,7 +124,7 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                     temp_raw: 2248,
                 };
                 let mut out = Vec::new();
-                lidar.feed(&frame.encode(), &mut out);
+                lidar.feed(&lidar_wire.carry(&frame.encode()), &mut out);
                 assert_eq!(out.len(), 1);
                 d.on_lidar(&out[0], t);
             }
@@ -102,7 +134,7 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                     FlowMessage::Rangefinder(r) => r.frame().encode().unwrap(),
                 };
                 let mut out = Vec::new();
-                msp.feed(&bytes, &mut out);
+                msp.feed(&flow_wire.carry(&bytes), &mut out);
                 assert_eq!(out.len(), 1);
                 d.on_msp_frame(&out[0], t);
             }
@@ -122,7 +154,8 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
             Event::Board(t, BoardEvent::Heartbeat) => {
                 seq += 1;
                 let mut out = Vec::new();
-                board.feed(&drone::board::Message::Heartbeat { seq }.encode(), &mut out);
+                let bytes = drone::board::Message::Heartbeat { seq }.encode();
+                board.feed(&board_wire.carry(&bytes), &mut out);
                 d.on_board(&out[0], t);
             }
             Event::Board(..) => unreachable!("the native loop sends heartbeats only"),
