@@ -22,6 +22,8 @@ use std::io::{Read, Write};
 use std::sync::Mutex;
 use std::time::Duration;
 
+mod common;
+
 /// A pseudo-terminal pair: the bytes a sensor writes at one end are read at the other, as
 /// the flight binary reads its UARTs.
 struct Wire {
@@ -196,11 +198,7 @@ fn fmu_view(v: &[f64]) -> Vec<f64> {
 fn tick_view(t: &Tick) -> Vec<f64> {
     let a = t.command.actuators;
     let p = t.position.unwrap();
-    let failsafe = match p.phase {
-        PositionPhase::Descending => 1.0,
-        PositionPhase::FailsafeLanded | PositionPhase::MissionLanded => 2.0,
-        _ => 0.0,
-    };
+    let failsafe = p.phase.failsafe_code() as f64;
     vec![
         a.f_l,
         a.f_r,
@@ -221,25 +219,17 @@ fn through_the_fmu(s: &Scenario, events: &[Event]) -> Vec<Vec<f64>> {
     let r = s.realistic.unwrap();
     let ix = index::<BicopterController>();
     let mut v = start::<BicopterController>();
-    let est = r.estimator;
     let drag = s.position.as_ref().unwrap().gains.drag;
-    for (n, x) in [
+    for (n, x) in common::estimator_values(&r.estimator).into_iter().chain([
         ("use_estimator", 1.0),
         ("sensor_times", 1.0),
         ("reference", 4.0),
-        ("k_p", est.k_p),
-        ("k_b", est.k_b),
-        ("lowpass_acc", est.acc_cutoff_hz.unwrap_or(0.0)),
-        ("lowpass_gyro", est.gyro_cutoff_hz.unwrap_or(0.0)),
-        ("lowpass_mag", est.mag_cutoff_hz.unwrap_or(0.0)),
-        ("vertical_omega", est.vertical_omega),
-        ("ground_time", est.calibration.duration_s),
         ("drag[1]", drag[0]),
         ("drag[2]", drag[1]),
         ("drag[3]", drag[2]),
         ("flow_rate_hz", r.position.flow.rate_hz),
         ("flow_counts_per_deg", r.position.flow.counts_per_deg),
-    ] {
+    ]) {
         v[ix[n]] = x;
     }
     let mut c = BicopterController::new();

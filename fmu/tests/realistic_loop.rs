@@ -15,6 +15,8 @@ use sim::{RealisticSetup, Scenario};
 
 use fmu::model::{index_by_name as index, start_values as start};
 
+mod common;
+
 /// Per tick: time, the true position and attitude, the command, the estimate (z, v_z,
 /// the gyro bias, R).
 type Tick = (f64, [f64; 3], [f64; 9], [f64; 4], [f64; 14]);
@@ -99,20 +101,15 @@ fn fmus(
     ] {
         vp[ip[n]] = x;
     }
-    let est = setup.estimator;
-    for (n, x) in [
-        ("use_estimator", 1.0),
-        ("sensor_times", 1.0),
-        ("reference", if name == "track" { 1.0 } else { 2.0 }),
-        ("z_d", 0.6),
-        ("k_p", est.k_p),
-        ("k_b", est.k_b),
-        ("lowpass_acc", est.acc_cutoff_hz.unwrap_or(0.0)),
-        ("lowpass_gyro", est.gyro_cutoff_hz.unwrap_or(0.0)),
-        ("lowpass_mag", est.mag_cutoff_hz.unwrap_or(0.0)),
-        ("vertical_omega", est.vertical_omega),
-        ("ground_time", est.calibration.duration_s),
-    ] {
+    for (n, x) in common::estimator_values(&setup.estimator)
+        .into_iter()
+        .chain([
+            ("use_estimator", 1.0),
+            ("sensor_times", 1.0),
+            ("reference", if name == "track" { 1.0 } else { 2.0 }),
+            ("z_d", 0.6),
+        ])
+    {
         vc[ic[n]] = x;
     }
     let (mut plant, mut ctrl) = (BicopterPlant::new(), BicopterController::new());

@@ -13,7 +13,7 @@ use controller::estimation::filter::{EstimatorConfig, ImuSample};
 use controller::flight::flow::{OpticalFlow, Rangefinder};
 use controller::flight::{
     BoardEvent, CoreConfig, Event, FlightCore, FlowMessage, HealthConfig, Mission, Mode,
-    PositionConfig, PositionPhase, Source, Tick,
+    PositionConfig, Source, Tick,
 };
 use controller::params::Params;
 use controller::reference::Desired;
@@ -272,11 +272,7 @@ impl<'a, 'r> Host<'a, 'r> {
                 integral: self.core.position_integral().unwrap_or_default(),
                 limit: pl.map_or(0, |p| p.force_limit),
                 estimate: measured.map(|_| [x, y, vx, vy]),
-                failsafe: match pt.phase {
-                    PositionPhase::Descending => 1,
-                    PositionPhase::FailsafeLanded | PositionPhase::MissionLanded => 2,
-                    _ => 0,
-                },
+                failsafe: pt.phase.failsafe_code(),
             }
         });
         Ok(Sample {

@@ -181,11 +181,6 @@ impl FlightCore {
         self.position.as_ref().map(|p| p.counters)
     }
 
-    /// The position filter (`None` without position control).
-    pub fn position_filter(&self) -> Option<&PositionFilter> {
-        self.position.as_ref().map(|p| &p.pf)
-    }
-
     /// A reference for the next ticks in place of the configured one (a host that computes
     /// it, like an FMU with its reference inputs): an attitude and altitude reference
     /// without position control, and nothing with it. `None` returns to the configured one.

@@ -181,6 +181,18 @@ pub enum PositionPhase {
     MissionLanded = 4,
 }
 
+impl PositionPhase {
+    /// The source failsafe's code, as the logs and the FMU output `failsafe` give it:
+    /// 0 on the ground or tracking, 1 descending, 2 landed (by the failsafe or the mission).
+    pub fn failsafe_code(self) -> u8 {
+        match self {
+            PositionPhase::Ground | PositionPhase::Tracking => 0,
+            PositionPhase::Descending => 1,
+            PositionPhase::FailsafeLanded | PositionPhase::MissionLanded => 2,
+        }
+    }
+}
+
 /// Position control's state of one tick.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PositionTick {

@@ -16,7 +16,6 @@
 
 use crate::model::{get3, get9, put3, put9, Model, Var};
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
-use controller::estimation::calibration::Refusal;
 use controller::estimation::filter::EstimatorConfig;
 use controller::estimation::position::PositionFilterConfig;
 use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
@@ -349,11 +348,6 @@ impl BicopterController {
         })?;
         Ok(cfg)
     }
-
-    /// Motors off, servos centred, flagged: the command while the estimator has no attitude.
-    fn safe_outputs(&self, v: &mut [f64], why: Option<Refusal>) {
-        flight::motors_off(v, why);
-    }
 }
 
 /// Numbers after the flight core's state in a saved state: the arrival times of the last
@@ -409,11 +403,17 @@ fn write_control(v: &mut [f64], m: &Measured, d: &Desired, out: &ControlOutput, 
     v[l.saturated] = (!out.allocation.saturation.is_none()) as u8 as f64;
     v[l.saturation_bits] = out.allocation.saturation.0 as f64;
     v[l.faults] = out.faults.0 as f64;
+    write_estimate(v, m, b_hat);
+    v[l.prearm] = 0.0;
+}
+
+/// Writes the state the law used (or would use, while the motors are off).
+fn write_estimate(v: &mut [f64], m: &Measured, b_hat: &Vec3) {
+    let l = lay();
     put9(v, l.r_hat, &m.r);
     put3(v, l.b_hat, b_hat);
     v[l.z_hat] = m.z;
     v[l.v_z_hat] = m.v_z;
-    v[l.prearm] = 0.0;
 }
 impl Model for BicopterController {
     const IDENTIFIER: &'static str = "BicopterController";

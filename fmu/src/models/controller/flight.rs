@@ -6,11 +6,10 @@
 //! that copy, so a master that sets inputs again at the same instant re-evaluates from the
 //! committed state.
 
-use super::{lay, write_control, BicopterController, FAULT_ESTIMATOR_NOT_READY};
+use super::{lay, write_control, write_estimate, BicopterController, FAULT_ESTIMATOR_NOT_READY};
 use crate::model::{get3, get9, put3};
-use controller::control::Measured;
 use controller::flight::flow::{flow_counts, OpticalFlow, Rangefinder};
-use controller::flight::{BoardEvent, FlightCore, FlowMessage, Mode, PositionPhase, Source, Tick};
+use controller::flight::{BoardEvent, FlightCore, FlowMessage, Mode, Source, Tick};
 use controller::reference::Desired;
 use controller::so3::{Euler, Vec3};
 
@@ -170,13 +169,13 @@ impl BicopterController {
                 }
             }
             (_, m) => {
-                self.safe_outputs(v, est.not_ready());
+                motors_off(v, est.not_ready());
                 if tk.mode != Mode::Disarmed {
                     // flew, then stopped: a failsafe or landed, not a calibration
                     v[l.faults] = FAULT_MOTORS_STOPPED as f64;
                 }
                 if let Some(m) = m {
-                    self.write_estimate(v, &m, &est.b_hat());
+                    write_estimate(v, &m, &est.b_hat());
                 }
             }
         }
@@ -186,21 +185,8 @@ impl BicopterController {
             v[l.v_xy_hat] = p.v_xy[0];
             v[l.v_xy_hat + 1] = p.v_xy[1];
             v[l.flow_fix_age] = p.fix_age.unwrap_or(-1.0);
-            v[l.failsafe] = match p.phase {
-                PositionPhase::Descending => 1.0,
-                PositionPhase::FailsafeLanded | PositionPhase::MissionLanded => 2.0,
-                _ => 0.0,
-            };
+            v[l.failsafe] = p.phase.failsafe_code() as f64;
         }
-    }
-
-    /// The estimate the law would use, while the motors are off.
-    fn write_estimate(&self, v: &mut [f64], m: &Measured, b_hat: &Vec3) {
-        let l = lay();
-        crate::model::put9(v, l.r_hat, &m.r);
-        put3(v, l.b_hat, b_hat);
-        v[l.z_hat] = m.z;
-        v[l.v_z_hat] = m.v_z;
     }
 
     /// `fmi2DoStep` in estimator mode: commits the core advanced to `t` (its samples, and
