@@ -16,8 +16,9 @@ if cargo tree -p drone --edges normal,build --prefix none | grep -E '^(vehicle|s
   echo "the flight package links the simulator: what flies must not depend on what simulates" >&2
   exit 1
 fi
-log "no_std build of the control crate for thumbv7em-none-eabihf"
+log "no_std builds of the control crate and the link layer for thumbv7em-none-eabihf"
 cargo build -p controller --no-default-features --target thumbv7em-none-eabihf --quiet
+cargo build -p links --target thumbv7em-none-eabihf --quiet
 log "cross build of bicopter-flight for the Pi (aarch64; installs the cross gcc and qemu-user)"
 scripts/build_drone.sh >/dev/null
 # the drone's SIL tests fly the aarch64 binary under qemu-aarch64

@@ -32,8 +32,8 @@ fn bench(c: &mut Criterion) {
         );
         core.on_board(&Message::Heartbeat { seq: 1 }, t);
         let tick = core.tick(t);
-        let mut out = core.message(&tick.command).encode();
-        out.extend(core.heartbeat().encode());
+        let mut out = core.message(&tick.command).encode().to_vec();
+        out.extend_from_slice(&core.heartbeat().encode());
         out
     };
     // 2 s of pre-arm calibration at rest, then the switch on: the benchmark flies armed

@@ -166,7 +166,7 @@ impl FlightCore {
 
     /// A lidar frame arrived at `t`; invalid readings are counted, not used.
     pub fn on_lidar(&mut self, f: &tfmini::Frame, t: f64) {
-        self.core.on_lidar(t, f.distance());
+        self.core.on_lidar(t, tfmini::distance(f));
     }
 
     /// A board message arrived at `t`.

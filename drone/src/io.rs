@@ -24,7 +24,7 @@ pub enum ImuSource {
     I2c(Box<imu::Lsm9ds1<imu::linux::LinuxI2c>>),
     /// Samples framed as `Message::Imu` on a serial port (the SIL; the only transport that
     /// differs from flight).
-    Stream(Uart, board::Parser),
+    Stream(Uart, Box<board::Parser>),
 }
 
 fn open_uart(path: &str, baud: u32, what: &str) -> Result<Uart> {
@@ -46,7 +46,7 @@ impl ImuSource {
         if let Some(path) = spec.strip_prefix("stream:") {
             return Ok(ImuSource::Stream(
                 open_uart(path, 921_600, "IMU stream")?,
-                board::Parser::default(),
+                Box::default(),
             ));
         }
         bail!("--imu {spec:?}: use i2c:/dev/i2c-N (flight) or stream:/dev/pts/N (SIL)")
@@ -63,7 +63,7 @@ impl ImuSource {
                 n = 1;
             }
             ImuSource::Stream(port, parser) => {
-                drain(port, buf, |b| parser.feed(b, msgs))?;
+                drain(port, buf, |b| parser.feed_into(b, msgs))?;
                 for m in msgs.drain(..) {
                     if let Message::Imu { acc, gyro, mag } = m {
                         if n < samples.len() {
@@ -227,7 +227,7 @@ pub struct Summary {
     /// Failsafes that fired, with their time.
     pub failsafes: Vec<(f64, Cause)>,
     /// Board link counters.
-    pub board: board::LinkStats,
+    pub board: links::Counters,
     /// Lidar frames with a bad checksum, invalid readings.
     pub lidar_errors: (u64, u64),
     /// Median compute time of a cycle (us): estimator + control + allocation + encoding.
@@ -423,7 +423,7 @@ fn wait_clock(
                 );
             }
         }
-        drain(port, buf, |b| parser.feed(b, msgs))?;
+        drain(port, buf, |b| parser.feed_into(b, msgs))?;
     }
 }
 
@@ -529,16 +529,16 @@ pub fn fly(
                     // sensors
                     let samples = ports.imu.poll(&mut buf, &mut imu_msgs)?;
                     ports.lidar_read += drain(&mut ports.lidar, &mut buf, |b| {
-                        ports.lidar_parser.feed(b, &mut frames)
+                        ports.lidar_parser.feed_into(b, &mut frames)
                     })?;
                     ports.board_read += drain(&mut ports.board, &mut buf, |b| {
-                        ports.board_parser.feed(b, &mut msgs)
+                        ports.board_parser.feed_into(b, &mut msgs)
                     })?;
                     // a position source that fails is dropped, not fatal: its fixes stop
                     // and the failsafe lands the vehicle level (P15), where ending the
                     // flight would stop the motors in the air
                     if let Some((port, parser)) = ports.flow.as_mut() {
-                        match drain(port, &mut buf, |b| parser.feed(b, &mut flow_frames)) {
+                        match drain(port, &mut buf, |b| parser.feed_into(b, &mut flow_frames)) {
                             Ok(n) => ports.flow_read += n,
                             Err(e) => {
                                 eprintln!(
@@ -575,14 +575,14 @@ pub fn fly(
                         ..
                     } = ports;
                     read_exactly_to(lidar, lidar_read, c.lidar_bytes, &mut buf, stop, |b| {
-                        lidar_parser.feed(b, &mut frames)
+                        lidar_parser.feed_into(b, &mut frames)
                     })?;
                     read_exactly_to(board, board_read, c.board_bytes, &mut buf, stop, |b| {
-                        board_parser.feed(b, &mut msgs)
+                        board_parser.feed_into(b, &mut msgs)
                     })?;
                     if let Some((port, parser)) = flow.as_mut() {
                         read_exactly_to(port, flow_read, c.flow_bytes, &mut buf, stop, |b| {
-                            parser.feed(b, &mut flow_frames)
+                            parser.feed_into(b, &mut flow_frames)
                         })?;
                     }
                     if let Some(rx) = mocap.as_mut() {
@@ -630,9 +630,9 @@ pub fn fly(
             let c0 = Instant::now();
             let tick = core.tick(t);
             let command = core.message(&tick.command);
-            let mut out = command.encode();
-            out.extend(core.heartbeat().encode());
-            out.extend(core.prearm_message().encode());
+            let mut out = command.encode().to_vec();
+            out.extend_from_slice(&core.heartbeat().encode());
+            out.extend_from_slice(&core.prearm_message().encode());
             let compute_us = c0.elapsed().as_secs_f64() * 1e6;
             compute.push(compute_us);
             ports.board.write_all(&out).context("flight board write")?;
@@ -749,12 +749,18 @@ pub fn fly(
         overruns,
         final_mode,
         failsafes,
-        board: ports.board_parser.stats,
-        lidar_errors: (ports.lidar_parser.bad_checksum, core.lidar_invalid()),
+        board: ports.board_parser.counters,
+        lidar_errors: (
+            ports.lidar_parser.counters.bad_checksum,
+            core.lidar_invalid(),
+        ),
         compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
         position: core.position_counters(),
         mocap: ports.mocap.as_ref().map(|m| (m.rejected, m.datagrams)),
-        flow_errors: ports.flow.as_ref().map(|(_, p)| (p.bad_crc, p.oversize)),
+        flow_errors: ports
+            .flow
+            .as_ref()
+            .map(|(_, p)| (p.counters.bad_checksum, p.counters.oversize)),
         position_failsafe_at,
         landed_at,
     })

@@ -14,7 +14,7 @@
 //! | [`io`] | ports, the IMU sources (I2C or the SIL stream), the real-time loop and its log |
 //! | [`uart`] | a raw termios UART (classic ioctls only, so it also runs under qemu-user) |
 
-pub mod board;
+pub use links::board;
 pub mod config;
 pub mod flight;
 pub mod io;

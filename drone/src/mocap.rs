@@ -10,8 +10,9 @@
 //! As quaternions `T` conjugation is `(w, x, y, z) -> (w, x, -y, -z)`.
 //!
 //! A datagram may hold several frames and garbage: [`decode_datagram`] scans it for MAVLink
-//! v2 frames (`0xFD`), checks the X.25 checksum with each message's CRC_EXTRA, skips other
-//! messages and validates the poses ([`MocapError`]). MAVLink v1 frames are not accepted.
+//! v2 frames (`links::mavlink`: `0xFD`, the X.25 checksum with each message's CRC_EXTRA),
+//! skips other messages and validates the poses ([`MocapError`]). MAVLink v1 frames are not
+//! accepted.
 
 #![forbid(unsafe_code)]
 
@@ -26,7 +27,7 @@ pub const MAX_POSITION_M: f64 = 100.0;
 /// Accepted deviation of the quaternion norm from 1 (f32 senders normalise to ~1e-7).
 pub const QUAT_NORM_TOL: f64 = 1e-3;
 /// MAVLink v2 start byte.
-pub const STX_V2: u8 = 0xFD;
+pub use links::mavlink::STX_V2;
 
 /// Which message a pose came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -224,54 +225,37 @@ pub struct DatagramStats {
     pub skipped: u64,
 }
 
+/// The MAVLink v2 codec over the common dialect's CRC_EXTRA table.
+pub const MAVLINK2: links::mavlink::Mavlink2 = links::mavlink::Mavlink2 {
+    crc_extra: |msgid| Some(MavMessage::extra_crc(msgid)),
+};
+
 /// Scans one datagram; appends one result per pose message (valid pose or why not) to
-/// `out`. Work is bounded by 280 checks per byte of the datagram (a false `0xFD` costs at
-/// most one frame's checksum).
+/// `out`. The framing is the link layer's (`links::mavlink`, scanned as a whole datagram:
+/// a candidate cut off by the end counts as a bad CRC and the search goes on inside it);
+/// the work is bounded by one frame's checksum per byte.
 pub fn decode_datagram(
     bytes: &[u8],
     out: &mut Vec<Result<MocapPose, MocapError>>,
 ) -> DatagramStats {
-    let mut st = DatagramStats::default();
-    let mut i = 0usize;
-    while i < bytes.len() {
-        if bytes[i] != STX_V2 {
-            st.skipped += 1;
-            i += 1;
-            continue;
-        }
-        let b = &bytes[i..];
-        if b.len() < 12 {
-            st.bad_crc += 1;
-            st.skipped += b.len() as u64;
-            break;
-        }
-        let len = b[1] as usize;
-        let signed = b[2] & 0x01 != 0;
-        let total = 10 + len + 2 + if signed { 13 } else { 0 };
-        if b.len() < 12 + len {
-            st.bad_crc += 1;
-            st.skipped += 1;
-            i += 1;
-            continue;
-        }
-        let msgid = u32::from_le_bytes([b[7], b[8], b[9], 0]);
-        let crc = mavlink::calculate_crc(&b[1..10 + len], MavMessage::extra_crc(msgid));
-        if crc != u16::from_le_bytes([b[10 + len], b[11 + len]]) {
-            st.bad_crc += 1;
-            st.skipped += 1;
-            i += 1;
-            continue;
-        }
-        st.frames += 1;
-        let payload = &b[10..10 + len];
-        match MavMessage::parse(mavlink::MavlinkVersion::V2, msgid, payload) {
+    let mut c = links::Counters::default();
+    let mut ignored = 0;
+    links::scan_slice(&MAVLINK2, bytes, &mut c, |found| {
+        let links::Found::Frame(f) = found else {
+            return;
+        };
+        match MavMessage::parse(mavlink::MavlinkVersion::V2, f.msgid, f.payload) {
             Ok(MavMessage::ATT_POS_MOCAP(m)) => out.push(pose_from_att_pos_mocap(&m)),
             Ok(MavMessage::VISION_POSITION_ESTIMATE(m)) => out.push(pose_from_vision(&m)),
-            _ => st.ignored += 1,
+            _ => ignored += 1,
         }
-        i += total.min(b.len());
+    });
+    DatagramStats {
+        frames: c.frames,
+        bad_crc: c.rejected(),
+        ignored,
+        skipped: c.skipped,
     }
-    st
 }
 
 /// A nonblocking receiver: drains the socket on each [`MocapReceiver::poll`] and keeps the

@@ -126,7 +126,7 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                     temp_raw: 2248,
                 };
                 let mut out = Vec::new();
-                lidar.feed(&lidar_wire.carry(&frame.encode()), &mut out);
+                lidar.feed_into(&lidar_wire.carry(&frame.encode()), &mut out);
                 assert_eq!(out.len(), 1);
                 d.on_lidar(&out[0], t);
             }
@@ -135,8 +135,8 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                     FlowMessage::OpticalFlow(f) => f.frame().encode().unwrap(),
                     FlowMessage::Rangefinder(r) => r.frame().encode().unwrap(),
                 };
-                let mut out = Vec::new();
-                msp.feed(&flow_wire.carry(&bytes), &mut out);
+                let mut out: Vec<drone::msp::Frame> = Vec::new();
+                msp.feed_into(&flow_wire.carry(&bytes), &mut out);
                 assert_eq!(out.len(), 1);
                 d.on_msp_frame(&out[0], t);
             }
@@ -157,7 +157,7 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                 seq += 1;
                 let mut out = Vec::new();
                 let bytes = drone::board::Message::Heartbeat { seq }.encode();
-                board.feed(&board_wire.carry(&bytes), &mut out);
+                board.feed_into(&board_wire.carry(&bytes), &mut out);
                 d.on_board(&out[0], t);
             }
             Event::Board(..) => unreachable!("the native loop sends heartbeats only"),

@@ -97,7 +97,7 @@ fn fmu_estimator_mode_equals_the_flight_core_bit_for_bit() {
         set(
             &mut v,
             "lidar_h",
-            lidar.map_or(-1.0, |f| f.distance().unwrap()),
+            lidar.map_or(-1.0, |f| drone::tfmini::distance(&f).unwrap()),
         );
         fmu.calculate(t, &mut v).unwrap();
         // the flight core: the same events, then a tick every 20 ms

@@ -101,19 +101,14 @@ impl fmt::Display for ErrorBits {
 }
 
 /// `!(sum of bytes)`, the Protocol 1.0 checksum over ID .. last parameter.
-pub fn checksum(body: &[u8]) -> u8 {
-    !body.iter().fold(0u8, |a, b| a.wrapping_add(*b))
-}
+pub use links::crc::dynamixel_checksum as checksum;
 
 /// A framed packet: `FF FF id (params.len() + 2) code params.. chk`. `code` is the
-/// instruction (host to servo) or the error byte (servo to host).
+/// instruction (host to servo) or the error byte (servo to host). At most
+/// `links::dynamixel::MAX_PARAMS` parameters (the callers send a handful).
 pub fn frame(id: u8, code: u8, params: &[u8]) -> Vec<u8> {
-    let mut p = Vec::with_capacity(params.len() + 6);
-    p.extend_from_slice(&[0xFF, 0xFF, id, (params.len() + 2) as u8, code]);
-    p.extend_from_slice(params);
-    let chk = checksum(&p[2..]);
-    p.push(chk);
-    p
+    let p = links::dynamixel::Packet { id, code, params };
+    p.encode().expect("at most 253 parameters").to_vec()
 }
 
 /// An instruction packet.
@@ -152,114 +147,60 @@ pub enum Parsed {
     BadChecksum(u8),
 }
 
-/// Incremental parser: feed bytes, take packets. Bytes before `FF FF` are skipped and
-/// counted as a resync; a bad checksum drops the frame's first byte and searches again.
+impl From<links::Found<'_, links::dynamixel::Packet<'_>>> for Parsed {
+    fn from(x: links::Found<'_, links::dynamixel::Packet<'_>>) -> Self {
+        match x {
+            links::Found::Frame(p) => Parsed::Packet(Packet {
+                id: p.id,
+                code: p.code,
+                params: p.params.to_vec(),
+            }),
+            // the codec rejects checksums only; the ID is the candidate's third byte
+            links::Found::Rejected(_, b) => Parsed::BadChecksum(b[2]),
+        }
+    }
+}
+
+/// Feed bytes, take packets: the link layer's Protocol 1.0 scanner (`links::dynamixel`:
+/// resynchronising on `FF FF`, a bad checksum drops the frame's first byte and searches
+/// again) with a queue of what it found, so that a feed of any length loses nothing.
 #[derive(Default, Debug)]
 pub struct Parser {
-    /// Received bytes; those before `head` are consumed.
-    buf: Vec<u8>,
-    /// Start of the unconsumed bytes. Consuming advances it (O(1)); the consumed prefix is
-    /// dropped only once it is at least half the buffer, so each byte is moved at most
-    /// once on average and a feed of `n` bytes costs O(n) in total.
-    head: usize,
+    scanner: links::dynamixel::Parser,
+    found: std::collections::VecDeque<Parsed>,
     /// Bytes skipped while resynchronising.
     pub skipped: u64,
-    moved: u64,
 }
 
 impl Parser {
     /// Bytes moved by compaction so far (a work counter: at most the bytes fed, which the
     /// regression test asserts).
     pub fn moved(&self) -> u64 {
-        self.moved
+        self.scanner.counters.moved
     }
 
     /// Appends received bytes.
     pub fn feed(&mut self, bytes: &[u8]) {
-        self.compact();
-        self.buf.extend_from_slice(bytes);
+        let found = &mut self.found;
+        self.scanner.feed(bytes, |x| found.push_back(x.into()));
+        self.skipped = self.scanner.counters.skipped;
     }
 
     /// Drops everything pending.
     pub fn clear(&mut self) {
-        self.buf.clear();
-        self.head = 0;
+        self.scanner.clear();
+        self.found.clear();
     }
 
-    /// Bytes pending.
+    /// Bytes pending (an incomplete frame).
     pub fn pending(&self) -> usize {
-        self.buf.len() - self.head
+        self.scanner.pending()
     }
 
-    fn compact(&mut self) {
-        if self.head > 0 && self.head * 2 >= self.buf.len() {
-            self.moved += (self.buf.len() - self.head) as u64;
-            self.buf.drain(..self.head);
-            self.head = 0;
-        }
-    }
-
-    fn consume(&mut self, n: usize) {
-        self.head += n;
-    }
-
-    /// The next frame, `BadChecksum` for a corrupted one (one byte is skipped and the
-    /// search goes on), or `None` when more bytes are needed. Each call does work
-    /// proportional to the bytes it consumes plus at most one frame (259 bytes).
+    /// The next frame, `BadChecksum` for a corrupted one, or `None` when more bytes are
+    /// needed.
     pub fn next_packet(&mut self) -> Option<Parsed> {
-        loop {
-            let b = &self.buf[self.head..];
-            // find FF FF followed by an ID that is not FF (a third FF shifts the header)
-            let start = b.windows(2).position(|w| w[0] == 0xFF && w[1] == 0xFF);
-            let Some(start) = start else {
-                // keep a trailing FF: it may start a header
-                let keep = usize::from(b.last() == Some(&0xFF));
-                let n = b.len() - keep;
-                self.skipped += n as u64;
-                self.consume(n);
-                self.compact();
-                return None;
-            };
-            if start > 0 {
-                self.skipped += start as u64;
-                self.consume(start);
-            }
-            let b = &self.buf[self.head..];
-            if b.len() < 4 {
-                self.compact();
-                return None;
-            }
-            if b[2] == 0xFF {
-                self.skipped += 1;
-                self.consume(1);
-                continue;
-            }
-            let len = b[3] as usize;
-            if len < 2 {
-                self.skipped += 2;
-                self.consume(2);
-                continue;
-            }
-            let total = 4 + len;
-            if b.len() < total {
-                self.compact();
-                return None;
-            }
-            let frame = &b[..total];
-            if checksum(&frame[2..total - 1]) != frame[total - 1] {
-                let id = frame[2];
-                self.skipped += 1;
-                self.consume(1);
-                return Some(Parsed::BadChecksum(id));
-            }
-            let pkt = Packet {
-                id: frame[2],
-                code: frame[4],
-                params: frame[5..total - 1].to_vec(),
-            };
-            self.consume(total);
-            return Some(Parsed::Packet(pkt));
-        }
+        self.found.pop_front()
     }
 }
 

@@ -568,10 +568,10 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         // board: status + heartbeat + arm switch at 50 Hz
         if k % 20 == 0 && !past(r.faults.heartbeat_stop_at) {
             seq += 1;
-            let mut out = Message::Heartbeat { seq }.encode();
+            let mut out = Message::Heartbeat { seq }.encode().to_vec();
             let pos = |i: usize, b: f64| cfg.servos.units(i, b);
-            out.extend(
-                Message::Status {
+            out.extend_from_slice(
+                &Message::Status {
                     battery_mv: 22_200,
                     servo_pos: [
                         pos(0, plant.actuators.beta_l),
@@ -593,7 +593,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                         pilot = (true, t);
                     }
                 }
-                out.extend(Message::ArmSwitch { arm: pilot.0 }.encode());
+                out.extend_from_slice(&Message::ArmSwitch { arm: pilot.0 }.encode());
             }
             board_bytes += write_counted(&mut board_m, &out);
         }
@@ -627,7 +627,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             let t_wait = Instant::now();
             while !got_command {
                 if let Ok(n) = board_m.read(&mut buf) {
-                    parser.feed(&buf[..n], &mut msgs);
+                    parser.feed_into(&buf[..n], &mut msgs);
                 }
                 got_command = msgs.iter().any(|m| matches!(m, Message::Actuators { .. }));
                 if !got_command {
@@ -640,7 +640,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                 }
             }
         } else if let Ok(n) = board_m.read(&mut buf) {
-            parser.feed(&buf[..n], &mut msgs);
+            parser.feed_into(&buf[..n], &mut msgs);
         }
         flight_spoke |= !msgs.is_empty();
         for m in msgs.drain(..) {

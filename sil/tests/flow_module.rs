@@ -41,8 +41,8 @@ fn model_encode_decode_inverse_recovers_body_velocity() {
                 assert!(reading.flow_quality > 0, "{truth:?}");
                 let bytes = msp_frames(&reading);
                 let mut p = Parser::default();
-                let mut frames = Vec::new();
-                p.feed(&bytes, &mut frames);
+                let mut frames: Vec<drone::msp::Frame> = Vec::new();
+                p.feed_into(&bytes, &mut frames);
                 assert_eq!(frames.len(), 2);
                 let (Ok(Message::OpticalFlow(f)), Ok(Message::Rangefinder(rf))) =
                     (frames[0].decode(), frames[1].decode())

@@ -141,7 +141,7 @@ fn run() -> Result<ExitCode> {
     )?;
     eprintln!(
         "{} cycles, {} overruns, compute p50 {:.1} us, board link: {} messages, {} CRC errors, {} malformed; lidar: {} bad frames, {} invalid readings; motors stopped",
-        sum.cycles, sum.overruns, sum.compute_us_p50, sum.board.messages, sum.board.crc_errors, sum.board.malformed, sum.lidar_errors.0, sum.lidar_errors.1
+        sum.cycles, sum.overruns, sum.compute_us_p50, sum.board.frames, sum.board.bad_checksum, sum.board.malformed + sum.board.oversize, sum.lidar_errors.0, sum.lidar_errors.1
     );
     for (t, c) in &sum.failsafes {
         eprintln!("failsafe at t = {t:.3} s: {}", c.name());

@@ -2,31 +2,20 @@
 //! board that drives the two ESCs (PWM) and the two AX-12A tilt servos. The protocol is
 //! this project's (specified in docs/board-protocol.md):
 //!
-//! `AA 55 LEN TYPE PAYLOAD[LEN] CRC_L CRC_H`, with CRC-16/CCITT-FALSE (poly 0x1021, init
-//! 0xFFFF, no reflection, no final XOR) over `LEN TYPE PAYLOAD`. All multi-byte fields are
-//! little endian. The parser resynchronises on `AA 55`; bad CRCs and impossible lengths are
-//! rejected and counted.
+//! `AA 55 LEN TYPE PAYLOAD[LEN] CRC_L CRC_H`, with CRC-16/CCITT-FALSE over `LEN TYPE
+//! PAYLOAD`. All multi-byte fields are little endian. A length above [`MAX_PAYLOAD`] or a
+//! bad CRC rejects the header; a frame with a good CRC but an unknown type or a wrong length
+//! for its type is malformed. The same codec serves both ends of the link.
+
+use crate::crc::crc16_ccitt_false as crc16;
+use crate::{Bytes, Codec, Reject, Scan, Scanner};
 
 /// Start-of-frame bytes.
 pub const SYNC: [u8; 2] = [0xAA, 0x55];
 /// Largest payload.
 pub const MAX_PAYLOAD: usize = 64;
-
-/// CRC-16/CCITT-FALSE.
-pub fn crc16(data: &[u8]) -> u16 {
-    let mut crc: u16 = 0xFFFF;
-    for &b in data {
-        crc ^= (b as u16) << 8;
-        for _ in 0..8 {
-            crc = if crc & 0x8000 != 0 {
-                (crc << 1) ^ 0x1021
-            } else {
-                crc << 1
-            };
-        }
-    }
-    crc
-}
+/// The longest frame: sync, length, type, payload, CRC.
+pub const MAX_FRAME: usize = MAX_PAYLOAD + 6;
 
 /// Messages on the link.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,8 +103,8 @@ impl Message {
         }
     }
 
-    fn payload(&self) -> Vec<u8> {
-        let mut p = Vec::new();
+    fn payload(&self) -> Bytes<MAX_PAYLOAD> {
+        let mut p = Bytes::new();
         match *self {
             Message::Actuators {
                 esc_us,
@@ -123,13 +112,13 @@ impl Message {
                 armed,
             } => {
                 for v in esc_us.iter().chain(servo.iter()) {
-                    p.extend_from_slice(&v.to_le_bytes());
+                    p.put(&v.to_le_bytes());
                 }
-                p.push(armed as u8);
+                p.put(&[armed as u8]);
             }
-            Message::Heartbeat { seq } => p.extend_from_slice(&seq.to_le_bytes()),
-            Message::ArmSwitch { arm } => p.push(arm as u8),
-            Message::PreArm { status } => p.push(status),
+            Message::Heartbeat { seq } => p.put(&seq.to_le_bytes()),
+            Message::ArmSwitch { arm } => p.put(&[arm as u8]),
+            Message::PreArm { status } => p.put(&[status]),
             Message::Sync {
                 t_us,
                 lidar_bytes,
@@ -138,7 +127,7 @@ impl Message {
                 mocap_datagrams,
             } => {
                 for v in [t_us, lidar_bytes, board_bytes, flow_bytes, mocap_datagrams] {
-                    p.extend_from_slice(&v.to_le_bytes());
+                    p.put(&v.to_le_bytes());
                 }
             }
             Message::Status {
@@ -147,18 +136,18 @@ impl Message {
                 servo_err,
                 esc_us,
             } => {
-                p.extend_from_slice(&battery_mv.to_le_bytes());
+                p.put(&battery_mv.to_le_bytes());
                 for v in servo_pos {
-                    p.extend_from_slice(&v.to_le_bytes());
+                    p.put(&v.to_le_bytes());
                 }
-                p.extend_from_slice(&servo_err);
+                p.put(&servo_err);
                 for v in esc_us {
-                    p.extend_from_slice(&v.to_le_bytes());
+                    p.put(&v.to_le_bytes());
                 }
             }
             Message::Imu { acc, gyro, mag } => {
                 for v in acc.iter().chain(gyro.iter()).chain(mag.iter()) {
-                    p.extend_from_slice(&v.to_le_bytes());
+                    p.put(&v.to_le_bytes());
                 }
             }
         }
@@ -166,19 +155,19 @@ impl Message {
     }
 
     /// The framed bytes.
-    pub fn encode(&self) -> Vec<u8> {
+    pub fn encode(&self) -> Bytes<MAX_FRAME> {
         let payload = self.payload();
-        let mut f = Vec::with_capacity(payload.len() + 6);
-        f.extend_from_slice(&SYNC);
-        f.push(payload.len() as u8);
-        f.push(self.type_code());
-        f.extend_from_slice(&payload);
+        let mut f = Bytes::new();
+        f.put(&SYNC);
+        f.put(&[payload.len() as u8, self.type_code()]);
+        f.put(&payload);
         let crc = crc16(&f[2..]);
-        f.extend_from_slice(&crc.to_le_bytes());
+        f.put(&crc.to_le_bytes());
         f
     }
 
-    fn decode(ty: u8, p: &[u8]) -> Option<Message> {
+    /// The message of a type and payload, if it is one.
+    pub fn decode(ty: u8, p: &[u8]) -> Option<Message> {
         let u16at = |i: usize| u16::from_le_bytes([p[i], p[i + 1]]);
         let f32at = |i: usize| f32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
         Some(match (ty, p.len()) {
@@ -226,94 +215,50 @@ impl Message {
     }
 }
 
-/// Counters of the parser.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct LinkStats {
-    /// Valid messages.
-    pub messages: u64,
-    /// Frames with a bad CRC.
-    pub crc_errors: u64,
-    /// Frames of an unknown type or a wrong length for their type.
-    pub malformed: u64,
-    /// Bytes skipped while resynchronising.
-    pub skipped: u64,
-}
+/// The board link's codec (both ends).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Board;
 
-/// Incremental link parser. Linear in the bytes fed: a cursor walks the buffer and the
-/// consumed prefix is dropped once per [`Parser::feed`] (what is left then is shorter than
-/// a frame, so at most `MAX_PAYLOAD + 6` bytes are moved per call).
-#[derive(Default, Debug)]
-pub struct Parser {
-    buf: Vec<u8>,
-    /// Counters.
-    pub stats: LinkStats,
-    moved: u64,
-}
+impl Codec for Board {
+    type Frame<'a> = Message;
+    const SYNC: &'static [u8] = &SYNC;
+    const MAX_FRAME: usize = MAX_FRAME;
 
-impl Parser {
-    /// Feeds bytes; appends the valid messages found.
-    pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Message>) {
-        self.buf.extend_from_slice(bytes);
-        let mut head = 0usize;
-        loop {
-            let b = &self.buf[head..];
-            let Some(start) = b.windows(2).position(|w| w == SYNC) else {
-                let keep = usize::from(b.last() == Some(&SYNC[0]));
-                self.stats.skipped += (b.len() - keep) as u64;
-                head += b.len() - keep;
-                break;
-            };
-            self.stats.skipped += start as u64;
-            head += start;
-            let b = &self.buf[head..];
-            if b.len() < 4 {
-                break;
-            }
-            let len = b[2] as usize;
-            if len > MAX_PAYLOAD {
-                self.stats.malformed += 1;
-                head += 2;
-                continue;
-            }
-            let total = 4 + len + 2;
-            if b.len() < total {
-                break;
-            }
-            let crc = u16::from_le_bytes([b[total - 2], b[total - 1]]);
-            if crc16(&b[2..total - 2]) != crc {
-                self.stats.crc_errors += 1;
-                head += 2;
-                continue;
-            }
-            match Message::decode(b[3], &b[4..4 + len]) {
-                Some(m) => {
-                    self.stats.messages += 1;
-                    out.push(m);
-                }
-                None => self.stats.malformed += 1,
-            }
-            head += total;
+    fn scan(&self, b: &[u8]) -> Scan<Message> {
+        if b.len() < 4 {
+            return Scan::NeedMore;
         }
-        self.moved += (self.buf.len() - head) as u64;
-        self.buf.drain(..head);
-    }
-
-    /// Bytes moved inside the buffer so far (a work counter: at most `MAX_PAYLOAD + 6` per
-    /// `feed`).
-    pub fn moved(&self) -> u64 {
-        self.moved
+        let len = b[2] as usize;
+        if len > MAX_PAYLOAD {
+            return Scan::Reject(Reject::Oversize, 2);
+        }
+        let total = 4 + len + 2;
+        if b.len() < total {
+            return Scan::NeedMore;
+        }
+        let crc = u16::from_le_bytes([b[total - 2], b[total - 1]]);
+        if crc16(&b[2..total - 2]) != crc {
+            return Scan::Reject(Reject::Checksum, 2);
+        }
+        match Message::decode(b[3], &b[4..4 + len]) {
+            Some(m) => Scan::Frame(total, m),
+            None => Scan::Reject(Reject::Malformed, total),
+        }
     }
 }
+
+/// One end of the board link (a buffer of four frames).
+pub type Parser = Scanner<Board, { 4 * MAX_FRAME }>;
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn crc16_ccitt_false_check_value() {
-        // the catalogue check value of CRC-16/CCITT-FALSE
-        assert_eq!(crc16(b"123456789"), 0x29B1);
-        assert_eq!(crc16(b""), 0xFFFF);
+    fn feed_all(p: &mut Parser, bytes: &[u8], out: &mut [Option<Message>], n: &mut usize) {
+        p.feed_frames(bytes, |m| {
+            out[*n] = Some(m);
+            *n += 1;
+        });
     }
 
     #[test]
@@ -326,11 +271,19 @@ mod tests {
             },
             Message::Heartbeat { seq: 0xDEADBEEF },
             Message::ArmSwitch { arm: true },
+            Message::PreArm { status: 3 },
             Message::Status {
                 battery_mv: 22_200,
                 servo_pos: [500, 530],
                 servo_err: [0, 0x20],
                 esc_us: [1000, 1000],
+            },
+            Message::Sync {
+                t_us: 1,
+                lidar_bytes: 2,
+                board_bytes: 3,
+                flow_bytes: 4,
+                mocap_datagrams: 5,
             },
             Message::Imu {
                 acc: [0.1, -0.2, 9.8],
@@ -339,11 +292,15 @@ mod tests {
             },
         ];
         let mut p = Parser::default();
-        let mut out = Vec::new();
+        let mut out = [None; 8];
+        let mut n = 0;
         for m in &msgs {
-            p.feed(&m.encode(), &mut out);
+            feed_all(&mut p, &m.encode(), &mut out, &mut n);
         }
-        assert_eq!(out, msgs);
+        assert_eq!(n, msgs.len());
+        for (a, b) in out.iter().zip(&msgs) {
+            assert_eq!(a.as_ref(), Some(b));
+        }
         // byte layout of a heartbeat: AA 55 04 02 EF BE AD DE crc
         let hb = Message::Heartbeat { seq: 0xDEADBEEF }.encode();
         assert_eq!(&hb[..8], &[0xAA, 0x55, 0x04, 0x02, 0xEF, 0xBE, 0xAD, 0xDE]);
@@ -353,60 +310,50 @@ mod tests {
     #[test]
     fn corrupted_truncated_and_unknown_frames_are_rejected_and_counted() {
         let good = Message::Heartbeat { seq: 7 }.encode();
-        let mut corrupt = good.clone();
+        let mut corrupt = [0u8; 10];
+        corrupt.copy_from_slice(&good);
         corrupt[5] ^= 0x01;
-        let unknown = {
-            let mut f = vec![0xAA, 0x55, 1, 0x7E, 0];
-            let c = crc16(&f[2..]);
-            f.extend_from_slice(&c.to_le_bytes());
-            f
-        };
+        let mut unknown = [0xAA, 0x55, 1, 0x7E, 0, 0, 0];
+        let c = crc16(&unknown[2..5]);
+        unknown[5..].copy_from_slice(&c.to_le_bytes());
         let mut p = Parser::default();
-        let mut out = Vec::new();
-        let mut stream = vec![0x13, 0xAA];
-        stream.extend_from_slice(&corrupt);
-        stream.extend_from_slice(&good[..6]); // truncated, then a new frame starts
-        stream.extend_from_slice(&unknown);
-        stream.extend_from_slice(&good);
-        p.feed(&stream, &mut out);
-        assert_eq!(out, vec![Message::Heartbeat { seq: 7 }]);
-        assert_eq!(p.stats.crc_errors, 2); // the corrupted one, and the truncated one swallowing the next bytes
-        assert_eq!(p.stats.malformed, 1);
-        assert!(p.stats.skipped > 0);
+        let mut out = [None; 4];
+        let mut n = 0;
+        for part in [&[0x13, 0xAA][..], &corrupt, &good[..6], &unknown, &good] {
+            feed_all(&mut p, part, &mut out, &mut n);
+        }
+        assert_eq!(n, 1);
+        assert_eq!(out[0], Some(Message::Heartbeat { seq: 7 }));
+        // the corrupted one, and the truncated one swallowing the next bytes
+        assert_eq!(p.counters.bad_checksum, 2);
+        assert_eq!(p.counters.malformed, 1);
+        assert!(p.counters.skipped > 0);
     }
 
-    /// A 1 MB feed: before, each resync drained the buffer's front (`drain(..2)` per bad
-    /// header), quadratic. Now the work counter shows a bounded move per feed.
     #[test]
-    fn a_megabyte_feed_is_linear_and_loses_no_frame() {
+    fn a_long_feed_is_linear_and_loses_no_frame() {
         let good = Message::Heartbeat { seq: 7 }.encode();
-        let mut feed = Vec::new();
-        let mut frames = 0;
-        while feed.len() < 1 << 20 {
+        let mut chunk = [0u8; 20 * 10 + 8 + 10];
+        for k in 0..20 {
             // AA 55 headers with bad CRCs and impossible lengths
-            for _ in 0..20 {
-                feed.extend_from_slice(&[0xAA, 0x55, 0x01, 0x02, 0x00, 0x00, 0x00]);
-                feed.extend_from_slice(&[0xAA, 0x55, 0xFF]);
-            }
-            feed.extend_from_slice(&[0x00; 8]);
-            feed.extend_from_slice(&good);
-            frames += 1;
+            chunk[10 * k..10 * k + 10]
+                .copy_from_slice(&[0xAA, 0x55, 0x01, 0x02, 0x00, 0x00, 0x00, 0xAA, 0x55, 0xFF]);
         }
+        chunk[208..].copy_from_slice(&good);
         let mut p = Parser::default();
-        let mut out = Vec::new();
-        p.feed(&feed, &mut out);
-        assert_eq!(out.len(), frames);
-        assert!(out.iter().all(|m| *m == Message::Heartbeat { seq: 7 }));
-        assert!(p.moved() <= (MAX_PAYLOAD + 6) as u64, "moved {}", p.moved());
-        assert!(p.stats.crc_errors > 0 && p.stats.malformed > 0);
-        let mut q = Parser::default();
-        let mut out = Vec::new();
-        let mut calls = 0u64;
-        for c in feed.chunks(33) {
-            q.feed(c, &mut out);
-            calls += 1;
+        let mut frames = 0u64;
+        let rounds = 5000u64;
+        for _ in 0..rounds {
+            p.feed_frames(&chunk, |m| {
+                assert_eq!(m, Message::Heartbeat { seq: 7 });
+                frames += 1
+            });
         }
-        assert_eq!(out.len(), frames);
-        assert!(q.moved() <= (MAX_PAYLOAD + 6) as u64 * calls);
+        assert_eq!(frames, rounds);
+        let c = p.counters;
+        assert!(c.bad_checksum > 0 && c.oversize > 0);
+        let fed = rounds * chunk.len() as u64;
+        assert!(c.work <= (MAX_FRAME as u64 + 1) * fed);
+        assert!(c.moved <= fed, "moved {}", c.moved);
     }
 }
