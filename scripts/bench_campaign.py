@@ -19,14 +19,10 @@ import multiprocessing
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, HERE)
-import campaign  # noqa: E402
+from bicopter_tools import ROOT, campaign
 
 BIN = os.path.join(ROOT, "target", "release", "bicopter-sim")
 

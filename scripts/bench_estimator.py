@@ -10,16 +10,13 @@ import argparse
 import json
 import os
 import subprocess
-import sys
 import tempfile
 import time
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, HERE)
-import numpy_filter as nf  # noqa: E402
+from bicopter_tools import ROOT
+from bicopter_tools import numpy_filter as nf
 
 
 def main():

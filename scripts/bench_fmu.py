@@ -13,18 +13,17 @@ Usage: .venv/bin/python scripts/bench_fmu.py [--rounds 20000] [--skip-closed-loo
 import argparse
 import os
 import subprocess
-import sys
 import tempfile
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, HERE)
-import closed_loop  # noqa: E402
+from bicopter_tools import ROOT, closed_loop
+from bicopter_tools.fmu import Fmu
+
+HERE = os.path.join(ROOT, "scripts")
 
 
 def round_cost(path, rounds):
-    f = closed_loop.Fmu(path, "bench")
+    f = Fmu(path, "bench")
     try:
         f.start(0.0, rounds * 0.02 + 1.0, {})
         ins = [n for n in f.names("input") if n.startswith(("R[", "Omega[")) or n in ("z", "v_z")]

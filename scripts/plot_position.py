@@ -13,10 +13,8 @@ Usage: python3 scripts/plot_position.py --drift A.csv --hold B.csv --eight ideal
 import argparse
 import math
 import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plots import load, plt  # noqa: E402
+from bicopter_tools.plots import load, plt
 
 
 def fig12(drift, hold, out):

@@ -37,4 +37,9 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   .venv/bin/python -m pip install --quiet -r scripts/requirements.txt
   echo "$want" > "$stamp"
 fi
+# the project's own Python package, editable: the tools, the tests and the scripts import it
+if ! .venv/bin/python -c "import bicopter_tools" 2>/dev/null; then
+  log "pip install -e python (bicopter_tools)"
+  .venv/bin/python -m pip install --quiet --no-deps -e python
+fi
 log "set-up complete"

@@ -11,21 +11,11 @@ import time
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
-import campaign  # noqa: E402
+from bicopter_tools import ROOT
+from bicopter_tools import campaign, fmu
 
 BIN = os.path.join(ROOT, "target", "release", "bicopter-sim")
 SMALL = os.path.join(ROOT, "campaigns", "small.toml")
-
-
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory):
-    dist = tmp_path_factory.mktemp("dist")
-    subprocess.run(["nice", "-n", "10", os.path.join(ROOT, "scripts", "build_fmus.sh")], cwd=ROOT, check=True,
-                   env={**os.environ, "DIST": str(dist)}, stdout=subprocess.DEVNULL)
-    subprocess.run(["nice", "-n", "10", "cargo", "build", "--release", "-q", "-p", "sim"], cwd=ROOT, check=True)
-    return {"controller": str(dist / "BicopterController.fmu"), "plant": str(dist / "BicopterPlant.fmu")}
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +99,7 @@ def test_an_fmu_error_fails_its_run_and_not_the_batch(fmus, tmp_path):
     # the good FMUs in the same process (extracted once, cached) still run
     good = campaign.run_batch(rows[:2], meta, {"controller": ctrl, "plant": plant})
     assert [r[h.index("error")] for r in good] == ["", ""]
-    assert len(campaign._fmu_cache()) == 2
+    assert len(fmu.cached_archives()) == 2
 
 
 def test_a_lost_worker_leaves_no_run_missing(fmus, client, tmp_path):

@@ -7,16 +7,14 @@ The Rust code runs through `bicopter-estimate` (sim crate) on CSV files.
 import math
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 from ahrs.common.orientation import q2R
 from ahrs.filters import TRIAD, Mahony
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
-import numpy_filter as nf  # noqa: E402
+from bicopter_tools import ROOT
+from bicopter_tools import numpy_filter as nf
 
 FIELD_NWU = np.array([0.40, 0.0, -0.10])
 

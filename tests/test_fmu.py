@@ -8,29 +8,12 @@ import sys
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
-import closed_loop  # noqa: E402
-import numpy_filter as nf  # noqa: E402
+from bicopter_tools import ROOT
+from bicopter_tools import closed_loop
+from bicopter_tools.fmu import FmuError
+from bicopter_tools import numpy_filter as nf
 
 M, G = 4.7, 9.8
-
-
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory):
-    dist = tmp_path_factory.mktemp("dist")
-    subprocess.run([os.path.join(ROOT, "scripts", "build_fmus.sh")], cwd=ROOT, check=True,
-                   env={**os.environ, "DIST": str(dist)}, stdout=subprocess.DEVNULL)
-    return {"controller": str(dist / "BicopterController.fmu"), "plant": str(dist / "BicopterPlant.fmu")}
-
-
-@pytest.fixture(scope="session")
-def native(tmp_path_factory):
-    out = tmp_path_factory.mktemp("native")
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "sim"], cwd=ROOT, check=True)
-    subprocess.run([os.path.join(ROOT, "target", "release", "bicopter-sim"), "all", "--out-dir", str(out), "-q"],
-                   check=True, capture_output=True)
-    return out
 
 
 @pytest.mark.parametrize("which", ["controller", "plant"])
@@ -179,10 +162,10 @@ def test_estimator_mode_closes_the_loop_on_sensor_signals(fmus):
 
 
 def test_user_plant_without_the_interface_is_rejected_by_name(fmus, tmp_path):
-    with pytest.raises(SystemExit) as e:
+    with pytest.raises(FmuError) as e:
         closed_loop.run("track", fmus["controller"], fmus["controller"], 0.02, progress=False)
     assert "has no input `f_l`" in str(e.value)
-    with pytest.raises(SystemExit) as e:
+    with pytest.raises(FmuError) as e:
         closed_loop.run("track", fmus["controller"], str(tmp_path / "missing.fmu"), 0.02, progress=False)
     assert "no such FMU" in str(e.value)
 

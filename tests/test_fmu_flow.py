@@ -3,16 +3,11 @@
 attitude, altitude and (from the flow) horizontal position and velocity, with the pre-arm
 calibration on the ground first. Closed from FMPy: a 60 s hold, the figure-eight, the
 failsafe landing when the flow falls silent, and FMU state get/set in the loop."""
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
-import closed_loop  # noqa: E402
+from bicopter_tools.fmu import Fmu
 
 STEP = 0.005  # 200 Hz IMU on the communication grid; the flow module samples at 100 Hz
 # the flight binary's filter gains (drone/flight.toml), the 2 s calibration at rest, and the
@@ -24,19 +19,11 @@ LOG_C = ["xi_d[1]", "xi_d[2]", "xi_d[3]", "xy_hat[1]", "xy_hat[2]", "z_hat", "fl
 LOG_CI = ["failsafe", "prearm", "faults"]
 
 
-@pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    dist = tmp_path_factory.mktemp("dist")
-    subprocess.run([os.path.join(ROOT, "scripts", "build_fmus.sh")], cwd=ROOT, check=True,
-                   env={**os.environ, "DIST": str(dist)}, stdout=subprocess.DEVNULL)
-    return {"controller": str(dist / "BicopterController.fmu"), "plant": str(dist / "BicopterPlant.fmu")}
-
-
 def flow_loop(fmus, seed, reference, duration, lost_at=None, snapshot_at=None, serialise=False):
     """The loop, connected by name and type. `lost_at`: from then on the master holds the
     flow sample time (the source falls silent). `snapshot_at`: save both FMU states there,
     run on, restore them and run the rest again; returns (log, rerun log of the rest)."""
-    ctrl, plant = closed_loop.Fmu(fmus["controller"], "c"), closed_loop.Fmu(fmus["plant"], "p")
+    ctrl, plant = Fmu(fmus["controller"], "c"), Fmu(fmus["plant"], "p")
     try:
         linked = [x for x in ctrl.names("input") if x in plant.names("output")]
         by_type = {ty: [x for x in linked if ctrl.vars[x].type == ty] for ty in ("Real", "Integer", "Boolean")}

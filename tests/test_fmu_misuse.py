@@ -12,7 +12,7 @@ import zipfile
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from bicopter_tools import ROOT
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 
 # The logger is variadic in C; it is called with (env, name, status, category, "%s", message).

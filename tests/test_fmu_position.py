@@ -5,25 +5,15 @@ plant's own position."""
 import math
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
-import closed_loop  # noqa: E402
-import numpy_filter as nf  # noqa: E402
+from bicopter_tools import ROOT
+from bicopter_tools import closed_loop
+from bicopter_tools import numpy_filter as nf
 
 SCENARIOS = ["figure-eight", "position-step"]
-
-
-@pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    dist = tmp_path_factory.mktemp("dist")
-    subprocess.run([os.path.join(ROOT, "scripts", "build_fmus.sh")], cwd=ROOT, check=True,
-                   env={**os.environ, "DIST": str(dist)}, stdout=subprocess.DEVNULL)
-    return {"controller": str(dist / "BicopterController.fmu"), "plant": str(dist / "BicopterPlant.fmu")}
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +85,6 @@ def test_binary_logs_bad_gains_by_name_and_keeps_the_integral_in_its_state(fmus)
     # over ctypes on the built cdylib (no FMPy in between), as tests/test_fmu_misuse.py
     import ctypes as C
 
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import test_fmu_misuse as mis
 
     ident = "BicopterController"

@@ -23,14 +23,12 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
-import closed_loop as cl  # noqa: E402
+from bicopter_tools import closed_loop as cl
+from bicopter_tools.fmu import Fmu
 
 STEP = 0.02
 DURATION = 4.0
@@ -39,12 +37,8 @@ SCENARIOS = ["stabilise-geometric", "hover-drift"]
 
 
 @pytest.fixture(scope="module")
-def fmus():
-    dist = tempfile.mkdtemp()
-    subprocess.run([os.path.join(ROOT, "scripts", "build_fmus.sh")], cwd=ROOT, check=True,
-                   env={**os.environ, "DIST": dist}, stdout=subprocess.DEVNULL)
-    yield os.path.join(dist, "BicopterController.fmu"), os.path.join(dist, "BicopterPlant.fmu")
-    shutil.rmtree(dist, ignore_errors=True)
+def pair(fmus):
+    return fmus["controller"], fmus["plant"]
 
 
 def ours(name, ctrl_path, plant_path):
@@ -58,7 +52,7 @@ def ours_delayed(name, ctrl_path, plant_path):
     """Our FMPy master with a one-communication-step delay on the controller -> plant path:
     in step k the plant holds u_{k-1}; in step 0, u_0 (the command of the initial outputs)."""
     sc = cl.SCENARIOS[name]
-    ctrl, plant = cl.Fmu(ctrl_path, "controller"), cl.Fmu(plant_path, "plant")
+    ctrl, plant = Fmu(ctrl_path, "controller"), Fmu(plant_path, "plant")
     try:
         linked = [x for x in ctrl.names("input") if x in plant.names("output")]
         # by name and type: the Reals, and the flow module's Integer quality and Boolean flag
@@ -188,9 +182,9 @@ def compare(label, name, got, ref, delayed):
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_libcosim_closes_the_loop_like_our_master_with_one_step_delay(fmus, name):
+def test_libcosim_closes_the_loop_like_our_master_with_one_step_delay(pair, name):
     pytest.importorskip("libcosimpy")
-    ctrl, plant = fmus
+    ctrl, plant = pair
     ref, delayed = ours(name, ctrl, plant), ours_delayed(name, ctrl, plant)
     got = libcosim(name, ctrl, plant)
     compare("libcosim", name, got, ref, delayed)
@@ -199,27 +193,20 @@ def test_libcosim_closes_the_loop_like_our_master_with_one_step_delay(fmus, name
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_fmucontainer_closes_the_loop_like_our_master_with_one_step_delay(fmus, name, tmp_path):
-    ctrl, plant = fmus
+def test_fmucontainer_closes_the_loop_like_our_master_with_one_step_delay(pair, name, tmp_path):
+    ctrl, plant = pair
     ref, delayed = ours(name, ctrl, plant), ours_delayed(name, ctrl, plant)
     got = container(name, ctrl, plant, str(tmp_path))
     compare("fmucontainer", name, got, ref, delayed)
     assert got[0, 1] == pytest.approx(ref[0, 1], abs=1e-15)  # initial roll: phi0 in the output
 
 
-def test_plant_outputs_in_initialization_mode_follow_phi0(fmus):
+def test_plant_outputs_in_initialization_mode_follow_phi0(pair):
     """What libcosim reads before the first step (FMPy, Initialization Mode)."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
-    _, plant_path = fmus
-    md = read_model_description(plant_path)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    d = extract(plant_path)
+    _, plant_path = pair
+    p = Fmu(plant_path, "p")
+    f, vr = p.fmu, {n: v.valueReference for n, v in p.vars.items()}
     try:
-        f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="p")
-        f.instantiate()
         f.setupExperiment(startTime=0.0)
         f.enterInitializationMode()
         phi, theta, psi = 0.4, -0.3, 1.1
@@ -234,26 +221,17 @@ def test_plant_outputs_in_initialization_mode_follow_phi0(fmus):
         assert got[9] == 1.5 and got[10] == pytest.approx(phi, abs=1e-12)
         f.exitInitializationMode()
         assert f.getReal([vr["R[3,1]"]])[0] == pytest.approx(-st, abs=1e-15)
-        f.terminate()
-        f.freeInstance()
     finally:
-        shutil.rmtree(d, ignore_errors=True)
+        p.close()
 
 
-def test_controller_outputs_in_initialization_mode_follow_the_inputs_set(fmus):
+def test_controller_outputs_in_initialization_mode_follow_the_inputs_set(pair):
     """A master reading the controller in Initialization Mode gets the eq. (33) command of
     the inputs set so far, not zeros (libcosim and fmucontainer read outputs there)."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
-    ctrl_path, _ = fmus
-    md = read_model_description(ctrl_path)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    d = extract(ctrl_path)
+    ctrl_path, _ = pair
+    c = Fmu(ctrl_path, "c")
+    f, vr = c.fmu, {n: v.valueReference for n, v in c.vars.items()}
     try:
-        f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="c")
-        f.instantiate()
         f.setupExperiment(startTime=0.0)
         f.enterInitializationMode()
         f.setReal([vr["z"], vr["z_d"]], [0.5, 0.6])
@@ -264,7 +242,5 @@ def test_controller_outputs_in_initialization_mode_follow_the_inputs_set(fmus):
         assert got[1] == pytest.approx(want / 2, rel=1e-12) and got[2] == pytest.approx(want / 2, rel=1e-12)
         f.exitInitializationMode()
         assert f.getReal([vr["F_z"]])[0] == pytest.approx(want, rel=1e-12)
-        f.terminate()
-        f.freeInstance()
     finally:
-        shutil.rmtree(d, ignore_errors=True)
+        c.close()

@@ -3,17 +3,12 @@
 The Rust code is not imported: each check re-derives a quantity from the paper's equations
 and compares it with what `bicopter-sim` logged.
 """
-import csv
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
+from bicopter_tools.results import read_log
 
 # The paper's parameters (section 6)
 M, G = 4.7, 9.8
@@ -22,29 +17,15 @@ L_M, L_P = 0.2539, 0.1483
 C_T, C_D = 1.39e-6, 6.567e-8
 
 
-@pytest.fixture(scope="module")
-def logs(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sim")
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "sim"], cwd=ROOT, check=True)
-    exe = os.path.join(ROOT, "target", "release", "bicopter-sim")
-    subprocess.run([exe, "all", "--out-dir", str(out), "--quiet"], cwd=ROOT, check=True, capture_output=True)
-    return out
-
-
-def read(path):
-    with open(path, newline="") as f:
-        r = csv.reader(f)
-        header = next(r)
-        data = np.array([[float(x) for x in row] for row in r])
-    return {h: data[:, i] for i, h in enumerate(header)}
+read = read_log
 
 
 def rot(d, k):
     return np.array([[d[f"R[{i},{j}]"][k] for j in (1, 2, 3)] for i in (1, 2, 3)])
 
 
-def test_logged_wrench_is_the_eq11_image_of_the_logged_actuators(logs):
-    d = read(logs / "track.csv")
+def test_logged_wrench_is_the_eq11_image_of_the_logged_actuators(native):
+    d = read(native / "track.csv")
     fl, fr, bl, br = d["f_l"], d["f_r"], d["beta_l"], d["beta_r"]
     # eq. (11b), written out independently
     tau1 = L_M * fl * np.cos(bl) - L_M * fr * np.cos(br)
@@ -57,16 +38,16 @@ def test_logged_wrench_is_the_eq11_image_of_the_logged_actuators(logs):
         np.testing.assert_allclose(got[unsat], d[want][unsat], rtol=1e-9, atol=1e-9)
 
 
-def test_power_column_follows_the_section6_model(logs):
-    d = read(logs / "stabilise-lmi.csv")
+def test_power_column_follows_the_section6_model(native):
+    d = read(native / "stabilise-lmi.csv")
     f = d["f_l"]
     rpm = np.sqrt(f / C_T)
     p = f * C_D / C_T * rpm * 2 * math.pi / 60
     np.testing.assert_allclose(d["P_l"], p, rtol=1e-12)
 
 
-def test_attitude_columns_are_rotations_and_zyx_euler_matches(logs):
-    d = read(logs / "almost-global.csv")
+def test_attitude_columns_are_rotations_and_zyx_euler_matches(native):
+    d = read(native / "almost-global.csv")
     for k in range(0, len(d["t"]), 37):
         r = rot(d, k)
         assert np.abs(r.T @ r - np.eye(3)).max() < 1e-12
@@ -79,8 +60,8 @@ def test_attitude_columns_are_rotations_and_zyx_euler_matches(logs):
         np.testing.assert_allclose(rz @ ry @ rx, r, atol=1e-12)
 
 
-def test_eq36_reference_columns(logs):
-    d = read(logs / "track.csv")
+def test_eq36_reference_columns(native):
+    d = read(native / "track.csv")
     a, w = math.pi / 6, 2 * math.pi / 5
     t = d["t"]
     yaw = (t > 4) & (t <= 16)
@@ -90,9 +71,9 @@ def test_eq36_reference_columns(logs):
     assert np.all(d["theta_d"][yaw | roll] == 0)
 
 
-def test_vertical_motion_obeys_newton_eq6(logs):
+def test_vertical_motion_obeys_newton_eq6(native):
     # m dv_z/dt = -m g + e3^T R F_b, with F_b = (tau_2/l_p, 0, F_z) held over each 20 ms period
-    d = read(logs / "hover-drift.csv")
+    d = read(native / "hover-drift.csv")
     dt = np.diff(d["t"])
     acc = np.diff(d["v_z"]) / dt
     k = np.arange(len(dt))
@@ -104,10 +85,10 @@ def test_vertical_motion_obeys_newton_eq6(logs):
     np.testing.assert_allclose(acc[late], model[late], atol=1e-3)
 
 
-def test_plots_are_written(logs, tmp_path):
-    import plots
+def test_plots_are_written(native, tmp_path):
+    from bicopter_tools import plots
 
-    plots.main([str(logs), "--out", str(tmp_path)])
+    plots.main([str(native), "--out", str(tmp_path)])
     for name in ["fig4_tracking.png", "fig5_attitude.png", "fig6_torques_actuators.png", "fig7_power.png",
                  "fig12_xy_drift.png", "prop2_almost_global.png"]:
         p = tmp_path / name
@@ -115,7 +96,7 @@ def test_plots_are_written(logs, tmp_path):
 
 
 def test_plots_name_the_bad_line(tmp_path):
-    import plots
+    from bicopter_tools import plots
 
     bad = tmp_path / "track.csv"
     bad.write_text("t,z\n0,1\n0.02,oops\n")

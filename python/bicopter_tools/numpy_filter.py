@@ -1,10 +1,11 @@
-#!/usr/bin/env python3
 """A straightforward numpy implementation of the paper's estimator (eqs. 43-46), written
 independently of the Rust code: TRIAD, then the passive complementary filter integrated
 with the exact exponential map, no low-pass filtering. It is the baseline of
 scripts/bench_estimator.py and a sample-by-sample cross-check in tests/.
 """
 import numpy as np
+
+from bicopter_tools import results
 
 
 def hat(w):
@@ -91,11 +92,4 @@ def write_csv(path, t, acc, gyro, mag):
 
 def read_csv(path):
     """A CSV log (quoted headers such as "R[1,1]" allowed) as a dict of column -> array."""
-    import csv
-
-    with open(path, newline="") as f:
-        r = csv.reader(row for row in f if not row.startswith("#"))
-        header = next(r)
-        rows = [[float(x) if x != "" else float("nan") for x in row] for row in r]
-    data = np.array(rows, dtype=float).reshape(len(rows), len(header))
-    return {h: data[:, i] for i, h in enumerate(header)}
+    return results.read_log(path)
