@@ -4,7 +4,7 @@
 
 use crate::board::{self, Message};
 use crate::config::{Config, PositionSource};
-use crate::flight::{Cause, FlightCore, Mode, Note, PositionCounters};
+use crate::flight::{Cause, FlightCore, Mode, Note, PositionCounters, Tick};
 use crate::mission::Mission;
 use crate::mocap::MocapReceiver;
 use crate::msp;
@@ -471,12 +471,258 @@ fn read_exactly_to(
     Ok(())
 }
 
+/// What the ports delivered for one tick, waiting for the core.
+#[derive(Default)]
+struct Inbox {
+    imu: Vec<Message>,
+    board: Vec<Message>,
+    lidar: Vec<tfmini::Frame>,
+    flow: Vec<msp::Frame>,
+}
+
+/// Reads the sensors for the tick due at `deadline` (s from `start`): its time, whether it
+/// overran, and the IMU samples; `None` when `stop` ended a lockstep wait. Real time sleeps
+/// to the deadline and drains every port; lockstep waits for the simulator's clock and
+/// then for exactly the bytes it had sent by then.
+#[allow(clippy::too_many_arguments)]
+fn read_tick(
+    ports: &mut Ports,
+    clock: Clock,
+    start: Instant,
+    deadline: f64,
+    period: f64,
+    inbox: &mut Inbox,
+    buf: &mut [u8],
+    stop: &AtomicBool,
+) -> Result<Option<(f64, bool, Samples)>> {
+    match clock {
+        Clock::RealTime => {
+            let el = start.elapsed().as_secs_f64();
+            if el < deadline {
+                std::thread::sleep(Duration::from_secs_f64(deadline - el));
+            }
+            let t = start.elapsed().as_secs_f64();
+            let samples = ports.imu.poll(buf, &mut inbox.imu)?;
+            ports.lidar_read += drain(&mut ports.lidar, buf, |b| {
+                ports.lidar_parser.feed_into(b, &mut inbox.lidar)
+            })?;
+            ports.board_read += drain(&mut ports.board, buf, |b| {
+                ports.board_parser.feed_into(b, &mut inbox.board)
+            })?;
+            // a position source that fails is dropped, not fatal: its fixes stop and the
+            // failsafe lands the vehicle level (P15), where ending the flight would stop the
+            // motors in the air
+            if let Some((port, parser)) = ports.flow.as_mut() {
+                match drain(port, buf, |b| parser.feed_into(b, &mut inbox.flow)) {
+                    Ok(n) => ports.flow_read += n,
+                    Err(e) => {
+                        eprintln!("flow port failed ({e:#}); the position failsafe takes over");
+                        ports.flow = None;
+                    }
+                }
+            }
+            if let Some(rx) = ports.mocap.as_mut() {
+                if let Err(e) = rx.poll(64) {
+                    eprintln!(
+                        "motion-capture socket failed ({e}); the position failsafe takes over"
+                    );
+                    ports.mocap = None;
+                }
+            }
+            Ok(Some((t, t - deadline > period, samples)))
+        }
+        Clock::Lockstep => {
+            let Some((c, samples)) = wait_clock(ports, deadline, buf, &mut inbox.imu, stop)? else {
+                return Ok(None);
+            };
+            let Ports {
+                lidar,
+                lidar_parser,
+                lidar_read,
+                board,
+                board_parser,
+                board_read,
+                flow,
+                flow_read,
+                mocap,
+                ..
+            } = ports;
+            read_exactly_to(lidar, lidar_read, c.lidar_bytes, buf, stop, |b| {
+                lidar_parser.feed_into(b, &mut inbox.lidar)
+            })?;
+            read_exactly_to(board, board_read, c.board_bytes, buf, stop, |b| {
+                board_parser.feed_into(b, &mut inbox.board)
+            })?;
+            if let Some((port, parser)) = flow.as_mut() {
+                read_exactly_to(port, flow_read, c.flow_bytes, buf, stop, |b| {
+                    parser.feed_into(b, &mut inbox.flow)
+                })?;
+            }
+            if let Some(rx) = mocap.as_mut() {
+                read_datagrams_to(rx, c.mocap_datagrams, stop)?;
+            }
+            Ok(Some((c.t, false, samples)))
+        }
+    }
+}
+
+/// Hands a tick's readings to the core, in the order every host uses: the lidar, the IMU
+/// samples stamped over `(t_last, t]`, the position source (after the IMU: the flow is
+/// compensated with the body rates of the same interval), the harness's arm switch, the
+/// board's messages.
+fn feed_core(
+    core: &mut FlightCore,
+    ports: &mut Ports,
+    inbox: &mut Inbox,
+    samples: &[[f64; 9]],
+    (t_last, t): (f64, f64),
+    auto_arm_after: Option<f64>,
+) {
+    for fr in inbox.lidar.drain(..) {
+        core.on_lidar(&fr, t);
+    }
+    feed_samples(core, samples, t_last, t);
+    for f in inbox.flow.drain(..) {
+        core.on_msp_frame(&f, t);
+    }
+    if let Some(p) = ports.mocap.as_ref().and_then(MocapReceiver::newest) {
+        if ports.mocap_last != Some(p.t_usec) {
+            ports.mocap_last = Some(p.t_usec);
+            core.on_mocap(p.position, t);
+        }
+    }
+    if auto_arm_after.is_some_and(|a| t >= a) {
+        // a test harness's pilot: switch on once the vehicle is ready, and off for a tick
+        // after a refusal (the switch must be cycled)
+        let on = (core.ready_to_arm() && !core.arm_refused()) || core.mode() != Mode::Disarmed;
+        core.request_arm(on);
+    }
+    for m in inbox.board.drain(..) {
+        core.on_board(&m, t);
+    }
+}
+
+/// The failsafes and position events of a flight, for its summary.
+#[derive(Default)]
+struct Track {
+    failsafes: Vec<(f64, Cause)>,
+    position_failsafe_at: Option<f64>,
+    landed_at: Option<f64>,
+}
+
+impl Track {
+    /// The log's event text of a tick (its note and mode change), printed as well.
+    fn events(&mut self, tick: &Tick, t: f64) -> String {
+        let mut event = String::new();
+        if let Some(n) = &tick.note {
+            event = n.to_string();
+            eprintln!("t = {t:7.3} s: {event}");
+            match n {
+                Note::PositionLost { .. } => self.position_failsafe_at = Some(t),
+                Note::Landed { .. } => self.landed_at = Some(t),
+                _ => {}
+            }
+        }
+        if let Some((from, to)) = tick.event {
+            let mut e = format!("{from:?} -> {to:?}");
+            if let Mode::Failsafe(c) = to {
+                self.failsafes.push((t, c));
+                e = format!("FAILSAFE: {} (motors stopped)", c.name());
+            }
+            eprintln!("t = {t:7.3} s: {e}");
+            event = if event.is_empty() {
+                e
+            } else {
+                format!("{event}; {e}")
+            };
+        }
+        event
+    }
+}
+
+impl LogRow {
+    /// The row of a tick at `t` that commanded `command`.
+    fn of_tick(t: f64, tick: &Tick, command: &Message, overrun: bool, compute_us: f64) -> Self {
+        let cause = if let Mode::Failsafe(c) = tick.mode {
+            c as u8
+        } else {
+            0
+        };
+        let (esc, servo) = match *command {
+            Message::Actuators { esc_us, servo, .. } => (esc_us, servo),
+            _ => ([0; 2], [0; 2]),
+        };
+        let a = tick.actuators;
+        let pos = tick.position;
+        let xd = pos.and_then(|p| p.reference);
+        let ex = pos.and_then(|p| p.error);
+        LogRow {
+            t,
+            mode: tick.mode.code(),
+            cause,
+            roll: Some(tick.euler[0]),
+            pitch: Some(tick.euler[1]),
+            yaw: Some(tick.euler[2]),
+            z_est: Some(tick.z),
+            v_z_est: Some(tick.v_z),
+            lidar_h: Some(tick.lidar_h),
+            f_l: Some(a[0]),
+            f_r: Some(a[1]),
+            beta_l: Some(a[2]),
+            beta_r: Some(a[3]),
+            esc_l_us: esc[0],
+            esc_r_us: esc[1],
+            servo_l: Some(servo[0]),
+            servo_r: Some(servo[1]),
+            imu_age: Some(tick.ages[0]),
+            lidar_age: Some(tick.ages[1]),
+            hb_age: Some(tick.ages[2]),
+            overrun: Some(overrun as u8),
+            compute_us: Some((compute_us * 10.0).round() / 10.0),
+            b_hat_x: Some(tick.b_hat[0]),
+            b_hat_y: Some(tick.b_hat[1]),
+            b_hat_z: Some(tick.b_hat[2]),
+            prearm: Some(tick.prearm),
+            x_est: pos.map(|p| p.xy[0]),
+            y_est: pos.map(|p| p.xy[1]),
+            vx_est: pos.map(|p| p.v_xy[0]),
+            vy_est: pos.map(|p| p.v_xy[1]),
+            x_d: xd.map(|x| x[0]),
+            y_d: xd.map(|x| x[1]),
+            z_d: xd.map(|x| x[2]),
+            e_x: ex.map(|e| e[0]),
+            e_y: ex.map(|e| e[1]),
+            e_z: ex.map(|e| e[2]),
+            pos_phase: pos.map(|p| p.phase as u8),
+            fix_age: pos.and_then(|p| p.fix_age),
+            event: String::new(),
+        }
+    }
+}
+
+/// The core for a configuration and its position source, whose port must be open.
+fn core_for(cfg: Config, mission: Option<Mission>, ports: &Ports) -> Result<FlightCore> {
+    let source = cfg.position.source;
+    if source == PositionSource::Flow && ports.flow.is_none() {
+        bail!("[position] source = \"flow\": the flow port is not open");
+    }
+    if source == PositionSource::Mocap && ports.mocap.is_none() {
+        bail!("[position] source = \"mocap\": the motion-capture socket is not open");
+    }
+    Ok(match (source, mission) {
+        (PositionSource::None, _) => FlightCore::new(cfg)?,
+        (_, Some(m)) => FlightCore::with_position(cfg, m)?,
+        (s, None) => bail!("[position] source = \"{}\" needs a mission", s.name()),
+    })
+}
+
 /// Flies: the 50 Hz loop until `duration` (if given) or `stop`. Auto-arms after
 /// `auto_arm_after` seconds if given (the SIL and bench tests; in flight the pilot's
 /// switch arms through the board). `clock` chooses real time (the Pi) or the SIL's
 /// lockstep; everything else is the same code path. With a position source
 /// (`cfg.position.source`, its port opened by [`Ports::open_position`]) the `mission`
-/// (loaded and checked beforehand) is flown.
+/// (loaded and checked beforehand) is flown. Whatever ends the loop (the end, a signal, a
+/// port error), the motors are stopped and every row logged so far is kept.
 #[allow(clippy::too_many_arguments)]
 pub fn fly(
     cfg: Config,
@@ -489,143 +735,40 @@ pub fn fly(
     clock: Clock,
 ) -> Result<Summary> {
     let period = cfg.vehicle.control_period();
-    let source = cfg.position.source;
-    if source == PositionSource::Flow && ports.flow.is_none() {
-        bail!("[position] source = \"flow\": the flow port is not open");
-    }
-    if source == PositionSource::Mocap && ports.mocap.is_none() {
-        bail!("[position] source = \"mocap\": the motion-capture socket is not open");
-    }
-    let mut core = match (source, mission) {
-        (PositionSource::None, _) => FlightCore::new(cfg)?,
-        (_, Some(m)) => FlightCore::with_position(cfg, m)?,
-        (s, None) => bail!("[position] source = \"{}\" needs a mission", s.name()),
-    };
-    let mut flow_frames = Vec::new();
-    let (mut position_failsafe_at, mut landed_at) = (None, None);
+    let mut core = core_for(cfg, mission, ports)?;
     let f = std::fs::File::create(log_path)
         .with_context(|| format!("cannot create log {}", log_path.display()))?;
     let mut log = csv::Writer::from_writer(BufWriter::new(f));
     let start = Instant::now();
-    let (mut t_last, mut t_clock) = (0.0, 0.0);
-    let mut imu_msgs = Vec::new();
+    let (mut t_last, mut t_clock, mut last_flush) = (0.0, 0.0, 0.0);
+    let mut inbox = Inbox::default();
     let mut buf = [0u8; 512];
-    let mut msgs = Vec::new();
-    let mut frames = Vec::new();
-    let mut k: u64 = 0;
-    let (mut overruns, mut failsafes, mut compute) = (0u64, Vec::new(), Vec::new());
-    let mut last_flush = 0.0;
+    let (mut k, mut overruns) = (0u64, 0u64);
+    let (mut track, mut compute) = (Track::default(), Vec::new());
     let mut final_mode = Mode::Disarmed;
     let result: Result<()> = (|| {
         loop {
             let deadline = k as f64 * period;
-            let (t, overrun, samples) = match clock {
-                Clock::RealTime => {
-                    let el = start.elapsed().as_secs_f64();
-                    if el < deadline {
-                        std::thread::sleep(Duration::from_secs_f64(deadline - el));
-                    }
-                    let t = start.elapsed().as_secs_f64();
-                    // sensors
-                    let samples = ports.imu.poll(&mut buf, &mut imu_msgs)?;
-                    ports.lidar_read += drain(&mut ports.lidar, &mut buf, |b| {
-                        ports.lidar_parser.feed_into(b, &mut frames)
-                    })?;
-                    ports.board_read += drain(&mut ports.board, &mut buf, |b| {
-                        ports.board_parser.feed_into(b, &mut msgs)
-                    })?;
-                    // a position source that fails is dropped, not fatal: its fixes stop
-                    // and the failsafe lands the vehicle level (P15), where ending the
-                    // flight would stop the motors in the air
-                    if let Some((port, parser)) = ports.flow.as_mut() {
-                        match drain(port, &mut buf, |b| parser.feed_into(b, &mut flow_frames)) {
-                            Ok(n) => ports.flow_read += n,
-                            Err(e) => {
-                                eprintln!(
-                                    "flow port failed ({e:#}); the position failsafe takes over"
-                                );
-                                ports.flow = None;
-                            }
-                        }
-                    }
-                    if let Some(rx) = ports.mocap.as_mut() {
-                        if let Err(e) = rx.poll(64) {
-                            eprintln!("motion-capture socket failed ({e}); the position failsafe takes over");
-                            ports.mocap = None;
-                        }
-                    }
-                    (t, t - deadline > period, samples)
-                }
-                Clock::Lockstep => {
-                    let Some((c, samples)) =
-                        wait_clock(ports, deadline, &mut buf, &mut imu_msgs, stop)?
-                    else {
-                        break;
-                    };
-                    let Ports {
-                        lidar,
-                        lidar_parser,
-                        lidar_read,
-                        board,
-                        board_parser,
-                        board_read,
-                        flow,
-                        flow_read,
-                        mocap,
-                        ..
-                    } = ports;
-                    read_exactly_to(lidar, lidar_read, c.lidar_bytes, &mut buf, stop, |b| {
-                        lidar_parser.feed_into(b, &mut frames)
-                    })?;
-                    read_exactly_to(board, board_read, c.board_bytes, &mut buf, stop, |b| {
-                        board_parser.feed_into(b, &mut msgs)
-                    })?;
-                    if let Some((port, parser)) = flow.as_mut() {
-                        read_exactly_to(port, flow_read, c.flow_bytes, &mut buf, stop, |b| {
-                            parser.feed_into(b, &mut flow_frames)
-                        })?;
-                    }
-                    if let Some(rx) = mocap.as_mut() {
-                        read_datagrams_to(rx, c.mocap_datagrams, stop)?;
-                    }
-                    (c.t, false, samples)
-                }
+            let read = read_tick(
+                ports, clock, start, deadline, period, &mut inbox, &mut buf, stop,
+            )?;
+            let Some((t, overrun, (samples, n_samples))) = read else {
+                break;
             };
-            let (samples, n_samples) = samples;
             t_clock = t;
             overruns += overrun as u64;
             if stop.load(Ordering::Relaxed) || duration.is_some_and(|d| t >= d) {
                 break;
             }
-            // the lidar first, then the IMU samples: the order the FMU's estimator mode uses
-            for fr in frames.drain(..) {
-                core.on_lidar(&fr, t);
-            }
-            feed_samples(&mut core, &samples[..n_samples], t_last, t);
+            feed_core(
+                &mut core,
+                ports,
+                &mut inbox,
+                &samples[..n_samples],
+                (t_last, t),
+                auto_arm_after,
+            );
             t_last = t;
-            // the position source, after the IMU samples (the flow is compensated with the
-            // body rates of the same interval)
-            for f in flow_frames.drain(..) {
-                core.on_msp_frame(&f, t);
-            }
-            if let Some(rx) = ports.mocap.as_ref() {
-                if let Some(p) = rx.newest() {
-                    if ports.mocap_last != Some(p.t_usec) {
-                        ports.mocap_last = Some(p.t_usec);
-                        core.on_mocap(p.position, t);
-                    }
-                }
-            }
-            if auto_arm_after.is_some_and(|a| t >= a) {
-                // a test harness's pilot: switch on once the vehicle is ready, and off for a
-                // tick after a refusal (the switch must be cycled)
-                let on =
-                    (core.ready_to_arm() && !core.arm_refused()) || core.mode() != Mode::Disarmed;
-                core.request_arm(on);
-            }
-            for m in msgs.drain(..) {
-                core.on_board(&m, t);
-            }
             // compute and command
             let c0 = Instant::now();
             let tick = core.tick(t);
@@ -637,83 +780,9 @@ pub fn fly(
             compute.push(compute_us);
             ports.board.write_all(&out).context("flight board write")?;
             final_mode = tick.mode;
-            let mut event = String::new();
-            if let Some(n) = &tick.note {
-                event = n.to_string();
-                eprintln!("t = {t:7.3} s: {event}");
-                match n {
-                    Note::PositionLost { .. } => position_failsafe_at = Some(t),
-                    Note::Landed { .. } => landed_at = Some(t),
-                    _ => {}
-                }
-            }
-            if let Some((from, to)) = tick.event {
-                let mut e = format!("{from:?} -> {to:?}");
-                if let Mode::Failsafe(c) = to {
-                    failsafes.push((t, c));
-                    e = format!("FAILSAFE: {} (motors stopped)", c.name());
-                }
-                eprintln!("t = {t:7.3} s: {e}");
-                event = if event.is_empty() {
-                    e
-                } else {
-                    format!("{event}; {e}")
-                };
-            }
-            let cause = if let Mode::Failsafe(c) = tick.mode {
-                c as u8
-            } else {
-                0
-            };
-            let (esc, servo) = match command {
-                Message::Actuators { esc_us, servo, .. } => (esc_us, servo),
-                _ => ([0; 2], [0; 2]),
-            };
-            let a = tick.actuators;
-            let pos = tick.position;
-            let xd = pos.and_then(|p| p.reference);
-            let ex = pos.and_then(|p| p.error);
-            log.serialize(LogRow {
-                t,
-                mode: tick.mode.code(),
-                cause,
-                roll: Some(tick.euler[0]),
-                pitch: Some(tick.euler[1]),
-                yaw: Some(tick.euler[2]),
-                z_est: Some(tick.z),
-                v_z_est: Some(tick.v_z),
-                lidar_h: Some(tick.lidar_h),
-                f_l: Some(a[0]),
-                f_r: Some(a[1]),
-                beta_l: Some(a[2]),
-                beta_r: Some(a[3]),
-                esc_l_us: esc[0],
-                esc_r_us: esc[1],
-                servo_l: Some(servo[0]),
-                servo_r: Some(servo[1]),
-                imu_age: Some(tick.ages[0]),
-                lidar_age: Some(tick.ages[1]),
-                hb_age: Some(tick.ages[2]),
-                overrun: Some(overrun as u8),
-                compute_us: Some((compute_us * 10.0).round() / 10.0),
-                b_hat_x: Some(tick.b_hat[0]),
-                b_hat_y: Some(tick.b_hat[1]),
-                b_hat_z: Some(tick.b_hat[2]),
-                prearm: Some(tick.prearm),
-                x_est: pos.map(|p| p.xy[0]),
-                y_est: pos.map(|p| p.xy[1]),
-                vx_est: pos.map(|p| p.v_xy[0]),
-                vy_est: pos.map(|p| p.v_xy[1]),
-                x_d: xd.map(|x| x[0]),
-                y_d: xd.map(|x| x[1]),
-                z_d: xd.map(|x| x[2]),
-                e_x: ex.map(|e| e[0]),
-                e_y: ex.map(|e| e[1]),
-                e_z: ex.map(|e| e[2]),
-                pos_phase: pos.map(|p| p.phase as u8),
-                fix_age: pos.and_then(|p| p.fix_age),
-                event,
-            })?;
+            let mut row = LogRow::of_tick(t, &tick, &command, overrun, compute_us);
+            row.event = track.events(&tick, t);
+            log.serialize(row)?;
             if t - last_flush > 1.0 {
                 log.flush()?;
                 last_flush = t;
@@ -723,11 +792,44 @@ pub fn fly(
         Ok(())
     })();
     // whatever happened: motors stopped, log flushed
-    core.shutdown();
     let t_end = match clock {
         Clock::RealTime => start.elapsed().as_secs_f64(),
         Clock::Lockstep => t_clock,
     };
+    stop_motors(&mut core, ports, &mut log, t_end)?;
+    result?;
+    compute.sort_by(f64::total_cmp);
+    Ok(Summary {
+        cycles: k,
+        overruns,
+        final_mode,
+        failsafes: track.failsafes,
+        board: ports.board_parser.counters,
+        lidar_errors: (
+            ports.lidar_parser.counters.bad_checksum,
+            core.lidar_invalid(),
+        ),
+        compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
+        position: core.position_counters(),
+        mocap: ports.mocap.as_ref().map(|m| (m.rejected, m.datagrams)),
+        flow_errors: ports
+            .flow
+            .as_ref()
+            .map(|(_, p)| (p.counters.bad_checksum, p.counters.oversize)),
+        position_failsafe_at: track.position_failsafe_at,
+        landed_at: track.landed_at,
+    })
+}
+
+/// The end of a flight: the core disarmed, its motors-off command sent three times, the
+/// final row logged and the log flushed.
+fn stop_motors(
+    core: &mut FlightCore,
+    ports: &mut Ports,
+    log: &mut csv::Writer<BufWriter<std::fs::File>>,
+    t_end: f64,
+) -> Result<()> {
+    core.shutdown();
     let stop = core.tick(t_end).command;
     let stop_cmd = core.message(&stop).encode();
     for _ in 0..3 {
@@ -742,26 +844,5 @@ pub fn fly(
         ..Default::default()
     });
     log.flush()?;
-    result?;
-    compute.sort_by(f64::total_cmp);
-    Ok(Summary {
-        cycles: k,
-        overruns,
-        final_mode,
-        failsafes,
-        board: ports.board_parser.counters,
-        lidar_errors: (
-            ports.lidar_parser.counters.bad_checksum,
-            core.lidar_invalid(),
-        ),
-        compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
-        position: core.position_counters(),
-        mocap: ports.mocap.as_ref().map(|m| (m.rejected, m.datagrams)),
-        flow_errors: ports
-            .flow
-            .as_ref()
-            .map(|(_, p)| (p.counters.bad_checksum, p.counters.oversize)),
-        position_failsafe_at,
-        landed_at,
-    })
+    Ok(())
 }
