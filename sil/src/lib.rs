@@ -14,23 +14,24 @@
 //! only transport that differs from flight (I2C). The flight binary is a child process,
 //! native or the aarch64 build under qemu-aarch64.
 
+mod board;
+mod sim;
+mod wires;
+
 use anyhow::{bail, Context, Result};
-use controller::allocation::{forward, Actuators};
-use controller::so3::{rot_x, Euler, Vec3};
-use drone::board::{self, Message};
+use board::BoardSide;
+use controller::so3::Euler;
 use drone::config::{Config, PositionSource};
-use drone::mocap::{encode_pose, MocapPose, MocapSource};
 use drone::msp::SensorFrame;
-use drone::tfmini;
-use std::io::{Read, Write};
+use sim::{first_fault, past, SimVehicle};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command};
 use std::time::{Duration, Instant};
-use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
-use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
-use vehicle::mocap::{MocapConfig, MocapModel, MocapSample};
-use vehicle::profile::{DelayLine, Realistic, ServoModel, Unit};
-use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise, Truth};
+use vehicle::dynamics::ActuatorModel;
+use vehicle::flow::FlowConfig;
+use vehicle::mocap::MocapConfig;
+use vehicle::profile::{Realistic, Unit};
+use vehicle::sensors::SensorNoise;
+use wires::Wires;
 
 /// One row of `truth.csv`: the plant's state at a 100 Hz instant (SI units, radians),
 /// written with the csv crate; readers find the columns by name.
@@ -191,26 +192,9 @@ pub struct SilSummary {
     pub wall_s: f64,
 }
 
-static PTY_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(()); // TTYPort::pair is not thread-safe
-
-fn pty() -> Result<(serialport::TTYPort, serialport::TTYPort, String)> {
-    let _g = PTY_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let (mut m, s) = serialport::TTYPort::pair().context("cannot create a pseudo-terminal")?;
-    serialport::SerialPort::set_timeout(&mut m, Duration::from_millis(0)).ok();
-    let name = serialport::SerialPort::name(&s).context("pty without a name")?;
-    Ok((m, s, name))
-}
-
-fn sigint(child: &Child) {
-    // SAFETY: sending a signal to our own child's pid has no memory-safety preconditions.
-    unsafe {
-        libc::kill(child.id() as libc::pid_t, libc::SIGINT);
-    }
-}
-
-/// Runs the SIL: spawns the flight binary on the three ptys, simulates (real time or
-/// lockstep), stops the flight binary at the end, and writes `truth.csv`.
-pub fn run(r: &SilRun) -> Result<SilSummary> {
+/// Checks a run's settings together before anything starts; returns the unit it flies and
+/// its position source.
+fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
     if !(r.duration.is_finite() && r.duration > 0.0 && r.duration <= 3600.0) {
         bail!("duration {} s: must be finite and in (0, 3600]", r.duration);
     }
@@ -221,8 +205,6 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         p.validate()
             .map_err(|e| anyhow::anyhow!("realistic profile: {e}"))?;
     }
-    std::fs::create_dir_all(&r.out)
-        .with_context(|| format!("cannot create {}", r.out.display()))?;
     let cfg = &r.config;
     let source = r
         .position
@@ -256,6 +238,15 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             }
         }
     }
+    // lockstep: one clock message and one command per control tick, on the 1 ms grid
+    let tick_steps = (cfg.vehicle.control_period() / STEP).round().max(1.0);
+    if r.lockstep && (tick_steps * STEP - cfg.vehicle.control_period()).abs() > 1e-9 {
+        bail!(
+            "lockstep needs a control period that is a whole number of ms; control_rate_hz = {} gives {} s",
+            cfg.vehicle.control_rate_hz,
+            cfg.vehicle.control_period()
+        );
+    }
     let unit = match &r.profile {
         Some(p) => {
             let mut u = p.unit(cfg.vehicle.g, r.seed);
@@ -277,9 +268,22 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             ..Unit::ideal()
         },
     };
+    Ok((unit, source))
+}
+
+/// The SIL's time step (s): the plant's integration and the sensors' sampling grid.
+const STEP: f64 = 1e-3;
+
+/// Runs the SIL: spawns the flight binary on the three ptys, simulates (real time or
+/// lockstep), stops the flight binary at the end, and writes `truth.csv` (streamed and
+/// flushed whatever ends the run, so a stopped run keeps every row so far).
+pub fn run(r: &SilRun) -> Result<SilSummary> {
+    let (unit, source) = validate(r)?;
+    std::fs::create_dir_all(&r.out)
+        .with_context(|| format!("cannot create {}", r.out.display()))?;
+    let cfg = &r.config;
     let truth_path = r.out.join("truth.csv");
-    // streamed in place (flushed on every exit) so a stopped run keeps every row so far; the
-    // header first, so a run that fails before its first row still leaves one
+    // the header first, so a run that fails before its first row still leaves one
     let mut truth =
         csv::WriterBuilder::new()
             .has_headers(false)
@@ -289,395 +293,143 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             ));
     truth.write_record(truth_header())?;
     truth.flush()?;
-    let (mut imu_m, _imu_s, imu_path) = pty()?;
-    let (mut lidar_m, _lidar_s, lidar_path) = pty()?;
-    let (mut board_m, _board_s, board_path) = pty()?;
-    // the position source: a fourth pty, or a UDP socket on loopback (the flight binds the
-    // port picked here; the simulator sends only once the flight program has spoken)
-    let mut flow_pty = None;
-    let mut mocap_tx = None;
-    let mut extra_args: Vec<String> = Vec::new();
-    match source {
-        PositionSource::None => {}
-        PositionSource::Flow => {
-            let (m, s, path) = pty()?;
-            extra_args.extend(["--flow".to_string(), path]);
-            flow_pty = Some((m, s));
-        }
-        PositionSource::Mocap => {
-            let port = std::net::UdpSocket::bind("127.0.0.1:0")
-                .and_then(|s| s.local_addr())
-                .context("cannot pick a loopback UDP port")?
-                .port();
-            let tx = std::net::UdpSocket::bind("127.0.0.1:0")
-                .context("cannot bind the motion-capture sender")?;
-            let to: std::net::SocketAddr = ([127, 0, 0, 1], port).into();
-            extra_args.extend(["--mocap".to_string(), to.to_string()]);
-            mocap_tx = Some((tx, to));
-        }
-    }
-    let flight_log = r.out.join("flight.csv");
-    let (prog, lead) = r.flight.split_first().context("no flight program given")?;
-    let mut cmd = Command::new(prog);
-    cmd.args(lead)
-        .args([
-            "--imu",
-            &format!("stream:{imu_path}"),
-            "--lidar",
-            &lidar_path,
-            "--board",
-            &board_path,
-            "--log",
-        ])
-        .arg(&flight_log);
-    if let Some(c) = &r.config_path {
-        cmd.arg("--config").arg(c);
-    }
-    cmd.args(&extra_args);
-    if r.lockstep {
-        cmd.arg("--lockstep")
-            .arg("--duration")
-            .arg(format!("{}", r.duration));
-    }
-    let mut child = cmd
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .with_context(|| format!("cannot start the flight program {prog}"))?;
-
-    let mut plant = Plant::new(cfg.vehicle, RigidBodyState::default());
-    plant.ground = Some(0.0);
-    plant.actuator_model = unit.actuators;
-    plant.disturbance.drag = unit.drag;
-    plant.settle();
-    let servo: ServoModel = unit.servo;
-    let mut sensors = SensorModel::new(
-        cfg.vehicle.g,
-        Vec3::zeros(),
-        unit.noise,
-        MagneticModel::default(),
-        r.seed,
+    let mut wires = Wires::open(r, source)?;
+    let mut sim = SimVehicle::new(r, cfg, unit)?;
+    let mut board = BoardSide::new(cfg, unit.servo, unit.servo_bus_delay_s);
+    let start = Instant::now();
+    let mut max_tilt = 0.0f64;
+    let looped = fly(
+        r,
+        &mut wires,
+        &mut sim,
+        &mut board,
+        &mut truth,
+        &mut max_tilt,
+        start,
     );
-    let mut rng = vehicle::rng::Rng::new(r.seed ^ 0xA5A5);
-    let mut flow_sensor = match &r.position {
-        Some(p) if p.source == PositionSource::Flow => Some(
-            FlowSensor::new(p.flow, r.seed ^ 0xF10F)
-                .map_err(|e| anyhow::anyhow!("flow model: {e}"))?,
-        ),
-        _ => None,
-    };
-    let mut mocap_model = match &r.position {
-        Some(p) if p.source == PositionSource::Mocap => Some(
-            MocapModel::new(p.mocap, r.seed ^ 0x30CA)
-                .map_err(|e| anyhow::anyhow!("mocap model: {e}"))?,
-        ),
-        _ => None,
-    };
-    let flow_mount = r.position.as_ref().map_or(0.0, |p| p.flow_mount_m);
+    truth.flush()?;
+    if looped.is_err() {
+        // the run failed (the flight program exited or stopped answering): do not leave it
+        let _ = wires.child.kill();
+    }
+    looped?;
+    let (flight_exit, flight_stderr) = wires.finish(r.lockstep)?;
+    let s = sim.plant.state;
+    let b = sim.sensors.gyro_bias();
+    Ok(SilSummary {
+        final_z: s.xi.z,
+        max_tilt_deg: max_tilt,
+        xy_drift: s.xi.xy().norm(),
+        motors_off_at: board.motors_off_at,
+        fault_at: first_fault(&r.faults, r.position.as_ref().and_then(|p| p.cut_at)),
+        flight_exit,
+        flight_stderr,
+        gyro_bias: [b.x, b.y, b.z],
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The simulation loop on the 1 ms grid: sensors out (IMU 200 Hz, lidar 100 Hz, the
+/// position source, the board at 50 Hz), in lockstep the clock and a wait for the
+/// command of every tick, the plant stepped under the board's actuators, a truth row at
+/// 100 Hz.
+fn fly(
+    r: &SilRun,
+    wires: &mut Wires,
+    sim: &mut SimVehicle,
+    board: &mut BoardSide,
+    truth: &mut TruthWriter,
+    max_tilt: &mut f64,
+    start: Instant,
+) -> Result<()> {
+    let cfg = &r.config;
     let cut_at = r.position.as_ref().and_then(|p| p.cut_at);
     let bad_pose_at = r.position.as_ref().and_then(|p| p.bad_pose_at);
-    let (mut flow_bytes, mut mocap_datagrams, mut bad_pose_sent) = (0u64, 0u64, false);
-    let mut mocap_out: Vec<MocapSample> = Vec::new();
-    let mut flight_spoke = false;
-    let mut mocap_seq = 0u8;
-    let mut parser = board::Parser::default();
-    let mut msgs = Vec::new();
-    let mut cmd_act = Actuators::default();
-    // sensor latency and the servo bus: values released on the 1 ms grid after their delay
-    let mut imu_line: DelayLine<Readings, 256> = DelayLine::default();
-    let mut lidar_line: DelayLine<tfmini::Frame, 256> = DelayLine::default();
-    let mut servo_line: DelayLine<[u16; 2], 256> = DelayLine::default();
-    let mut servo_goal = [cfg.servos.units(0, 0.0), cfg.servos.units(1, 0.0)];
-    let (mut esc, mut armed) = ([cfg.esc.stop_us; 2], false);
-    let (mut was_armed, mut motors_off_at) = (false, None::<f64>);
-    let fault_at = [
-        r.faults.imu_stop_at,
-        r.faults.lidar_stop_at,
-        r.faults.heartbeat_stop_at,
-        r.faults.lidar_invalid_at,
-        cut_at,
-    ]
-    .into_iter()
-    .flatten()
-    .reduce(f64::min);
-    let (mut max_tilt, mut seq) = (0.0f64, 0u32);
-    let (mut lidar_bytes, mut board_bytes) = (0u64, 0u64);
-    // the pilot's switch (on?, when it last moved) and the board's pre-arm display
-    let (mut pilot, mut prearm) = ((false, f64::NEG_INFINITY), 1u8);
-    let h = 1e-3;
-    let start = Instant::now();
-    let mut buf = [0u8; 1024];
-    // lockstep: one clock message and one command per control tick, on the 1 ms grid
-    let tick_steps = (cfg.vehicle.control_period() / h).round().max(1.0) as u64;
-    if r.lockstep && ((tick_steps as f64) * h - cfg.vehicle.control_period()).abs() > 1e-9 {
-        bail!(
-            "lockstep needs a control period that is a whole number of ms; control_rate_hz = {} gives {} s",
-            cfg.vehicle.control_rate_hz,
-            cfg.vehicle.control_period()
-        );
-    }
-    let mut n_steps = (r.duration / h).round() as u64;
+    let fault_at = first_fault(&r.faults, cut_at);
+    let tick_steps = (cfg.vehicle.control_period() / STEP).round().max(1.0) as u64;
+    let mut n_steps = (r.duration / STEP).round() as u64;
     if r.lockstep {
         // end on a tick, where the flight program sees its duration reached
         n_steps = n_steps.div_ceil(tick_steps) * tick_steps;
     }
-    let exited_early = |child: &mut Child, truth: &mut TruthWriter| -> Result<()> {
-        if let Ok(Some(status)) = child.try_wait() {
-            truth.flush()?;
-            let mut err = String::new();
-            if let Some(mut e) = child.stderr.take() {
-                let _ = e.read_to_string(&mut err);
-            }
-            bail!("the flight program exited early ({status}): {err}");
-        }
-        Ok(())
-    };
+    let (mut msgs, mut bytes, mut bad_pose_sent) = (Vec::new(), Vec::new(), false);
     for k in 0..=n_steps {
-        let t = k as f64 * h;
+        let t = k as f64 * STEP;
         if !r.lockstep {
             let el = start.elapsed().as_secs_f64();
             if el < t {
                 std::thread::sleep(Duration::from_secs_f64(t - el));
             }
         }
-        let s = plant.state;
+        let s = sim.plant.state;
         let e = Euler::from_rotation(&s.r);
         if s.xi.z > 0.05 {
-            max_tilt = max_tilt.max(e.phi.abs().max(e.theta.abs()).to_degrees());
+            *max_tilt = max_tilt.max(e.phi.abs().max(e.theta.abs()).to_degrees());
         }
-        let past = |x: Option<f64>| x.is_some_and(|ft| t >= ft);
-        // IMU at 200 Hz, delivered after its latency (+ jitter)
+        // IMU at 200 Hz and the lidar at 100 Hz, each delivered after its latency
         if k % 5 == 0 {
-            let w = forward(&plant.params, &plant.actuators);
-            let j = Vec3::from(plant.params.inertia);
-            let (mut omega, mut omega_dot, accel) = if plant.is_resting() {
-                (Vec3::zeros(), Vec3::zeros(), Vec3::zeros())
-            } else {
-                (
-                    s.omega,
-                    (w.torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j),
-                    plant.acceleration(&s, &w.force),
-                )
-            };
-            let mut rr = s.r;
-            if let Some((a, b)) = r.faults.rock {
-                if t >= a && t < b {
-                    let wn = 2.0 * std::f64::consts::PI;
-                    let amp = 6f64.to_radians();
-                    rr = s.r * rot_x(amp * (wn * t).sin());
-                    omega += Vec3::new(amp * wn * (wn * t).cos(), 0.0, 0.0);
-                    omega_dot += Vec3::new(-amp * wn * wn * (wn * t).sin(), 0.0, 0.0);
-                }
-            }
-            let rd = sensors.sample(
-                &Truth {
-                    r: rr,
-                    omega,
-                    omega_dot,
-                    accel,
-                },
-                5e-3,
-            );
-            let jitter = unit.imu_jitter_s * rng.uniform();
-            imu_line.push(t + unit.imu_latency_s + jitter, rd);
+            sim.sample_imu(t);
         }
-        while let Some(rd) = imu_line.pop_due(t) {
-            if !past(r.faults.imu_stop_at) {
-                let f = |v: Vec3| [v.x as f32, v.y as f32, v.z as f32];
-                let _ = imu_m.write_all(
-                    &Message::Imu {
-                        acc: f(rd.acc),
-                        gyro: f(rd.gyro),
-                        mag: f(rd.mag),
-                    }
-                    .encode(),
-                );
-            }
+        bytes.clear();
+        sim.imu_due(t, &mut bytes);
+        if !past(r.faults.imu_stop_at, t) {
+            wires.imu(&bytes);
         }
-        // lidar at 100 Hz, after its latency
         if k % 10 == 0 {
-            let c = s.r[(2, 2)];
-            let frame = if past(r.faults.lidar_invalid_at) || c < 0.5 {
-                tfmini::Frame {
-                    dist_cm: 0xFFFF,
-                    strength: 40,
-                    temp_raw: 2248,
-                }
-            } else {
-                let hcm = ((s.xi.z.max(0.0) / c + 0.005 * rng.normal()) * 100.0)
-                    .round()
-                    .clamp(0.0, 1200.0);
-                tfmini::Frame {
-                    dist_cm: hcm as u16,
-                    strength: 900,
-                    temp_raw: 2248,
-                }
-            };
-            lidar_line.push(t + unit.lidar_latency_s, frame);
+            sim.sample_lidar(t, past(r.faults.lidar_invalid_at, t));
         }
-        while let Some(frame) = lidar_line.pop_due(t) {
-            if !past(r.faults.lidar_stop_at) {
-                lidar_bytes += write_counted(&mut lidar_m, &frame.encode());
-            }
+        bytes.clear();
+        sim.lidar_due(t, &mut bytes);
+        if !past(r.faults.lidar_stop_at, t) {
+            wires.lidar(&bytes);
         }
         // the optical-flow + range module (MSP v2) on its pty
-        if let (Some(fs), Some((m, _))) = (flow_sensor.as_mut(), flow_pty.as_mut()) {
-            let truth = FlowTruth {
-                r: s.r,
-                omega: s.omega,
-                v_world: s.v,
-                height_m: s.xi.z.max(0.0) + flow_mount,
-            };
-            if let Some(reading) = fs.sample((t * 1e6).round() as u64, &truth) {
-                if !past(cut_at) {
-                    flow_bytes += write_counted(m, &msp_frames(&reading));
-                }
+        if let Some(frames) = sim.flow(t) {
+            if !past(cut_at, t) {
+                wires.flow(&frames);
             }
         }
         // motion capture over loopback UDP, once the flight program runs (it has bound)
-        if let (Some(mm), Some((tx, to))) = (mocap_model.as_mut(), mocap_tx.as_ref()) {
-            mm.step(t, s.xi, s.r, &mut mocap_out);
-            let header = |seq: u8| mavlink::MavHeader {
-                system_id: 1,
-                component_id: 197,
-                sequence: seq,
-            };
-            for smp in mocap_out.drain(..) {
-                if !flight_spoke || past(cut_at) {
+        if sim.has_mocap() {
+            let send = wires.flight_spoke && !past(cut_at, t);
+            for mut pose in sim.mocap(t) {
+                if !send {
                     continue;
                 }
-                let mut position = smp.position;
-                if past(bad_pose_at) && !bad_pose_sent {
-                    position.x = f64::NAN;
+                if past(bad_pose_at, t) && !bad_pose_sent {
+                    pose.position.x = f64::NAN;
                     bad_pose_sent = true;
                 }
-                let pose = MocapPose {
-                    t_usec: (smp.t_capture * 1e6).round() as u64,
-                    position,
-                    attitude: Some(smp.r),
-                    source: MocapSource::AttPosMocap,
-                };
-                mocap_seq = mocap_seq.wrapping_add(1);
-                if tx
-                    .send_to(&encode_pose(&pose, header(mocap_seq)), to)
-                    .is_ok()
-                {
-                    mocap_datagrams += 1;
-                }
+                wires.mocap(&pose);
             }
         }
         // board: status + heartbeat + arm switch at 50 Hz
-        if k % 20 == 0 && !past(r.faults.heartbeat_stop_at) {
-            seq += 1;
-            let mut out = Message::Heartbeat { seq }.encode().to_vec();
-            let pos = |i: usize, b: f64| cfg.servos.units(i, b);
-            out.extend_from_slice(
-                &Message::Status {
-                    battery_mv: 22_200,
-                    servo_pos: [
-                        pos(0, plant.actuators.beta_l),
-                        pos(1, plant.actuators.beta_r),
-                    ],
-                    servo_err: [0, 0],
-                    esc_us: esc,
-                }
-                .encode(),
-            );
-            if t >= r.arm_at {
-                // the pilot: switch on when the board shows "ready"; after a refusal (still
-                // calibrating, or no arming within 0.5 s) off, and on again once ready.
-                // Once the vehicle has flown the switch stays on (no re-arm after a failsafe).
-                if !was_armed {
-                    if pilot.0 && !armed && (prearm != 0 || t - pilot.1 > 0.5) {
-                        pilot = (false, t);
-                    } else if !pilot.0 && prearm == 0 && t - pilot.1 >= 0.1 {
-                        pilot = (true, t);
-                    }
-                }
-                out.extend_from_slice(&Message::ArmSwitch { arm: pilot.0 }.encode());
-            }
-            board_bytes += write_counted(&mut board_m, &out);
+        if k % 20 == 0 && !past(r.faults.heartbeat_stop_at, t) {
+            let out = board.frames(t, r.arm_at, cfg, &sim.plant);
+            wires.board(&out);
         }
         if k == n_steps {
             if r.lockstep {
                 // the last clock: the flight program reaches its duration and stops
-                let sync = Message::Sync {
-                    t_us: (t * 1e6).round() as u64,
-                    lidar_bytes,
-                    board_bytes,
-                    flow_bytes,
-                    mocap_datagrams,
-                };
-                let _ = imu_m.write_all(&sync.encode());
+                let _ = wires.sync(t);
             }
-            break;
+            return Ok(());
         }
         // actuator commands from the flight computer
-        let mut got_command = false;
         if r.lockstep && k % tick_steps == 0 {
-            let sync = Message::Sync {
-                t_us: (t * 1e6).round() as u64,
-                lidar_bytes,
-                board_bytes,
-                flow_bytes,
-                mocap_datagrams,
-            };
-            imu_m
-                .write_all(&sync.encode())
-                .context("IMU stream write")?;
-            let t_wait = Instant::now();
-            while !got_command {
-                if let Ok(n) = board_m.read(&mut buf) {
-                    parser.feed_into(&buf[..n], &mut msgs);
-                }
-                got_command = msgs.iter().any(|m| matches!(m, Message::Actuators { .. }));
-                if !got_command {
-                    std::thread::sleep(Duration::from_micros(20));
-                    exited_early(&mut child, &mut truth)?;
-                    if t_wait.elapsed() > Duration::from_secs(20) {
-                        let _ = child.kill();
-                        bail!("lockstep: no command from the flight program for 20 s at t = {t} s");
-                    }
-                }
-            }
-        } else if let Ok(n) = board_m.read(&mut buf) {
-            parser.feed_into(&buf[..n], &mut msgs);
+            wires.sync(t)?;
+            wires.wait_command(t, &mut msgs)?;
+        } else {
+            wires.read_board(&mut msgs);
         }
-        flight_spoke |= !msgs.is_empty();
         for m in msgs.drain(..) {
-            if let Message::PreArm { status } = m {
-                prearm = status;
-            }
-            if let Message::Actuators {
-                esc_us,
-                servo,
-                armed: a,
-            } = m
-            {
-                esc = esc_us;
-                armed = a;
-                servo_line.push(t + unit.servo_bus_delay_s, servo);
-                if a {
-                    was_armed = true;
-                } else if was_armed && motors_off_at.is_none() && fault_at.is_some_and(|ft| t >= ft)
-                {
-                    motors_off_at = Some(t);
-                }
-            }
+            board.receive(&m, t, fault_at);
         }
-        while let Some(g) = servo_line.pop_due(t) {
-            servo_goal = g;
-        }
-        let f = |i: usize| if armed { cfg.esc.thrust(esc[i]) } else { 0.0 };
-        cmd_act = Actuators {
-            f_l: f(0),
-            f_r: f(1),
-            beta_l: servo.target(cfg.servos.beta(0, servo_goal[0]), plant.actuators.beta_l),
-            beta_r: servo.target(cfg.servos.beta(1, servo_goal[1]), plant.actuators.beta_r),
-        };
-        plant.step(&Input::Actuators(cmd_act), h);
+        let act = board.actuators(t, cfg, &sim.plant);
+        sim.step(act, STEP);
         if k % 10 == 0 {
-            let b = sensors.gyro_bias();
-            let a = plant.actuators;
+            let b = sim.sensors.gyro_bias();
+            let a = sim.plant.actuators;
             truth.serialize(TruthRow {
                 t,
                 x: s.xi.x,
@@ -691,69 +443,19 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
                 f_r: a.f_r,
                 beta_l: a.beta_l,
                 beta_r: a.beta_r,
-                esc_l_us: esc[0],
-                esc_r_us: esc[1],
-                armed: armed as u8,
+                esc_l_us: board.esc[0],
+                esc_r_us: board.esc[1],
+                armed: board.armed as u8,
                 bias_x: b.x,
                 bias_y: b.y,
                 bias_z: b.z,
             })?;
         }
         if !r.lockstep {
-            exited_early(&mut child, &mut truth)?;
+            wires.exited_early()?;
         }
     }
-    let _ = cmd_act;
-    truth.flush()?;
-    if !r.lockstep {
-        sigint(&child);
-    }
-    let t_wait = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait()? {
-            break Some(s);
-        }
-        // keep draining the board so the child's final stop commands are not blocked
-        let _ = board_m.read(&mut buf);
-        if t_wait.elapsed() > Duration::from_secs(10) {
-            sigint(&child);
-        }
-        if t_wait.elapsed() > Duration::from_secs(20) {
-            let _ = child.kill();
-            break child.wait().ok();
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
-    let mut err = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        let _ = e.read_to_string(&mut err);
-    }
-    let s = plant.state;
-    let b = sensors.gyro_bias();
-    Ok(SilSummary {
-        final_z: s.xi.z,
-        max_tilt_deg: max_tilt,
-        xy_drift: s.xi.xy().norm(),
-        motors_off_at,
-        fault_at,
-        flight_exit: status.and_then(|s| s.code()),
-        flight_stderr: err,
-        gyro_bias: [b.x, b.y, b.z],
-        wall_s: start.elapsed().as_secs_f64(),
-    })
-}
-
-/// Writes what the port takes (a full pty drops the rest, as a UART would); returns the
-/// count, so that the lockstep totals are what was really sent.
-fn write_counted(port: &mut serialport::TTYPort, bytes: &[u8]) -> u64 {
-    let mut done = 0;
-    while done < bytes.len() {
-        match port.write(&bytes[done..]) {
-            Ok(0) | Err(_) => break,
-            Ok(n) => done += n,
-        }
-    }
-    done as u64
+    Ok(())
 }
 
 /// The bytes a flow + range module sends for one simulated reading: the optical-flow frame

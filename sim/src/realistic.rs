@@ -23,7 +23,7 @@ use vehicle::flow::{FlowSensor, FlowTruth};
 use vehicle::link::Links;
 use vehicle::mocap::{MocapModel, MocapSample};
 use vehicle::profile::Unit;
-use vehicle::sensors::{MagneticModel, SensorModel, Truth};
+use vehicle::sensors::{MagneticModel, SensorModel};
 
 /// IMU samples per control tick of `period` s: the IMU runs at about 200 Hz, an integer
 /// number of samples per tick.
@@ -365,7 +365,7 @@ impl<'a, 'r> Host<'a, 'r> {
     /// arrival only, as the plant FMU's outputs carry it), then the position source.
     fn sense(&mut self, te: f64, dt_imu: f64, t_start: Option<f64>) -> Result<()> {
         let st = self.plant.state;
-        let truth = self.truth();
+        let truth = self.plant.imu_truth();
         let rd = self.sensors.sample(&truth, dt_imu);
         self.links.sample(te, rd, &st)?;
         while let Some(h) = self.links.lidar_due(te) {
@@ -424,26 +424,5 @@ impl<'a, 'r> Host<'a, 'r> {
             }
         }
         Ok(())
-    }
-
-    /// What the IMU senses: at rest on the ground nothing moves.
-    fn truth(&self) -> Truth {
-        let st = self.plant.state;
-        if self.plant.is_resting() {
-            return Truth {
-                r: st.r,
-                omega: Vec3::zeros(),
-                omega_dot: Vec3::zeros(),
-                accel: Vec3::zeros(),
-            };
-        }
-        let w = controller::allocation::forward(&self.plant.params, &self.plant.actuators);
-        let j = Vec3::from(self.plant.params.inertia);
-        Truth {
-            r: st.r,
-            omega: st.omega,
-            omega_dot: (w.torque - st.omega.cross(&j.component_mul(&st.omega))).component_div(&j),
-            accel: self.plant.acceleration(&st, &w.force),
-        }
     }
 }

@@ -216,6 +216,31 @@ impl Plant {
         }
     }
 
+    /// What an IMU on the body senses now (the one home of it for every host): the attitude,
+    /// the body rate, the angular acceleration of eq. (7) with the disturbance torque, and
+    /// the inertial acceleration of eq. (6) with the disturbances and the rotor drag. At rest
+    /// on the ground nothing moves.
+    pub fn imu_truth(&self) -> crate::sensors::Truth {
+        let s = &self.state;
+        if self.resting {
+            return crate::sensors::Truth {
+                r: s.r,
+                omega: Vec3::zeros(),
+                omega_dot: Vec3::zeros(),
+                accel: Vec3::zeros(),
+            };
+        }
+        let w = self.wrench();
+        let j = Vec3::from(self.params.inertia);
+        let torque = w.torque + self.disturbance.torque_body;
+        crate::sensors::Truth {
+            r: s.r,
+            omega: s.omega,
+            omega_dot: (torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j),
+            accel: self.acceleration(s, &w.force),
+        }
+    }
+
     /// The body wrench the current actuator state produces (eq. 11).
     pub fn wrench(&self) -> Wrench {
         forward(&self.params, &self.actuators)
@@ -498,5 +523,75 @@ mod tests {
                 assert!((a - b).norm() < 1e-14, "drag {drag:?}, t {t}: {a} vs {b}");
             }
         }
+    }
+
+    #[test]
+    fn the_imu_truth_is_the_motion_the_integrator_produces() {
+        // a spinning, tilted vehicle under a disturbance torque and force, the actuators held
+        // (wrench input, no lag): the angular and linear accelerations the IMU is told must
+        // be the rates of change of the integrated body rate and velocity (central
+        // differences over +/- 10 us), the disturbance torque included
+        let mut plant = Plant::new(
+            Params::PAPER,
+            RigidBodyState {
+                r: Euler::new(0.3, -0.2, 0.9).to_rotation(),
+                v: Vec3::new(0.4, -0.3, 0.2),
+                omega: Vec3::new(0.5, -0.8, 0.3),
+                ..Default::default()
+            },
+        );
+        plant.disturbance.torque_body = Vec3::new(0.2, -0.1, 0.05);
+        plant.disturbance.force_inertial = Vec3::new(0.3, 0.0, -0.2);
+        let w = Wrench {
+            force: Vec3::new(1.0, 0.0, 48.0),
+            torque: Vec3::new(0.1, 0.3, -0.2),
+        };
+        plant.actuators = controller::allocation::inverse(&Params::PAPER, &w.torque, w.force.z)
+            .expect("a finite wrench")
+            .actuators;
+        let held = plant.wrench();
+        let truth = plant.imu_truth();
+        // forward differences over h and h/2, extrapolated (Richardson)
+        let rate = |h: f64| {
+            let mut p = Plant::new(Params::PAPER, plant.state);
+            p.actuators = plant.actuators;
+            p.disturbance = plant.disturbance;
+            p.step(&Input::Wrench(held), h);
+            (
+                (p.state.omega - plant.state.omega) / h,
+                (p.state.v - plant.state.v) / h,
+            )
+        };
+        let h = 1e-6;
+        let ((w1, v1), (w2, v2)) = (rate(h), rate(h / 2.0));
+        let omega_dot = (w2 * 4.0 - w1) / 3.0;
+        let v_dot = (v2 * 4.0 - v1) / 3.0;
+        // measured: 8e-8 and 2e-6, the differences' own error
+        assert!(
+            (truth.omega_dot - omega_dot).norm() < 1e-5,
+            "{} vs {omega_dot}",
+            truth.omega_dot
+        );
+        assert!(
+            (truth.accel - v_dot).norm() < 1e-5,
+            "{} vs {v_dot}",
+            truth.accel
+        );
+        // without the disturbance torque the angular acceleration differs by J^-1 tau_d
+        let j = Vec3::from(Params::PAPER.inertia);
+        let tau_d = plant.disturbance.torque_body.component_div(&j);
+        assert!(
+            tau_d.norm() > 0.5,
+            "the disturbance's share {tau_d} is what the test tells apart"
+        );
+        // at rest on the ground nothing moves
+        let mut resting = Plant::new(Params::PAPER, RigidBodyState::default());
+        resting.ground = Some(0.0);
+        resting.settle();
+        let t = resting.imu_truth();
+        assert_eq!(
+            (t.omega, t.omega_dot, t.accel),
+            (Vec3::zeros(), Vec3::zeros(), Vec3::zeros())
+        );
     }
 }

@@ -6,14 +6,14 @@
 //! force at the end of the last step under the input held during it.
 
 use crate::model::{put3, put9, Model, Var};
-use controller::allocation::{forward, Actuators};
+use controller::allocation::Actuators;
 use controller::params::Params;
 use controller::so3::{Euler, Mat3, Vec3};
 use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
 use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
 use vehicle::link::Links;
 use vehicle::profile::ServoModel;
-use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise, Truth};
+use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise};
 
 mod state;
 mod variables;
@@ -134,28 +134,6 @@ fn p3(v: &[f64], at: usize) -> [f64; 3] {
 }
 
 impl BicopterPlant {
-    fn truth(&self) -> Truth {
-        let p = &self.plant;
-        let s = &p.state;
-        let w = forward(&p.params, &p.actuators);
-        let j = Vec3::from(p.params.inertia);
-        let torque = w.torque + p.disturbance.torque_body;
-        if p.is_resting() {
-            return Truth {
-                r: s.r,
-                omega: Vec3::zeros(),
-                omega_dot: Vec3::zeros(),
-                accel: Vec3::zeros(),
-            };
-        }
-        Truth {
-            r: s.r,
-            omega: s.omega,
-            omega_dot: (torque - s.omega.cross(&j.component_mul(&s.omega))).component_div(&j),
-            accel: p.acceleration(s, &w.force),
-        }
-    }
-
     /// The sample a latency `lat` shows at `t_now`: the newest at least `lat` old.
     fn delayed(&self, lat: f64) -> Option<&[f64; 11]> {
         if lat <= 0.0 {
@@ -179,7 +157,7 @@ impl BicopterPlant {
     }
 
     fn sense(&mut self, dt: f64) {
-        let truth = self.truth();
+        let truth = self.plant.imu_truth();
         let r = self.sensors.sample(&truth, dt);
         self.readings = [r.acc, r.gyro, r.mag];
         let s = &self.plant.state;

@@ -1,0 +1,128 @@
+//! The flight board as the SIL emulates it: status, heartbeat and the pilot's arm switch
+//! out at 50 Hz; actuator commands in, the servo goals applied after the bus delay, the
+//! ESC pulses turned back into thrust through the configuration's ESC table.
+
+use controller::allocation::Actuators;
+use drone::board::Message;
+use drone::config::Config;
+use vehicle::dynamics::Plant;
+use vehicle::profile::{DelayLine, ServoModel};
+
+/// The board's state.
+pub(crate) struct BoardSide {
+    seq: u32,
+    /// The pilot's switch: on?, and when it last moved.
+    pilot: (bool, f64),
+    /// The pre-arm code the flight program last sent (0: ready).
+    prearm: u8,
+    pub esc: [u16; 2],
+    pub armed: bool,
+    pub was_armed: bool,
+    /// When the board received motors-off after a fault, once armed.
+    pub motors_off_at: Option<f64>,
+    servo_line: DelayLine<[u16; 2], 256>,
+    servo_goal: [u16; 2],
+    servo: ServoModel,
+    bus_delay_s: f64,
+}
+
+impl BoardSide {
+    /// A board with the motors stopped and the servos at zero tilt.
+    pub fn new(cfg: &Config, servo: ServoModel, bus_delay_s: f64) -> Self {
+        Self {
+            seq: 0,
+            pilot: (false, f64::NEG_INFINITY),
+            prearm: 1,
+            esc: [cfg.esc.stop_us; 2],
+            armed: false,
+            was_armed: false,
+            motors_off_at: None,
+            servo_line: DelayLine::default(),
+            servo_goal: [cfg.servos.units(0, 0.0), cfg.servos.units(1, 0.0)],
+            servo,
+            bus_delay_s,
+        }
+    }
+
+    /// The 50 Hz frames at `t`: heartbeat and status, and from `arm_at` on the pilot's
+    /// switch. The pilot switches on when the board shows "ready"; after a refusal (still
+    /// calibrating, or no arming within 0.5 s) off, and on again once ready. Once the
+    /// vehicle has flown the switch stays on (no re-arm after a failsafe).
+    pub fn frames(&mut self, t: f64, arm_at: f64, cfg: &Config, plant: &Plant) -> Vec<u8> {
+        self.seq += 1;
+        let mut out = Message::Heartbeat { seq: self.seq }.encode().to_vec();
+        let pos = |i: usize, b: f64| cfg.servos.units(i, b);
+        let status = Message::Status {
+            battery_mv: 22_200,
+            servo_pos: [
+                pos(0, plant.actuators.beta_l),
+                pos(1, plant.actuators.beta_r),
+            ],
+            servo_err: [0, 0],
+            esc_us: self.esc,
+        };
+        out.extend_from_slice(&status.encode());
+        if t >= arm_at {
+            let (on, since) = self.pilot;
+            if !self.was_armed {
+                if on && !self.armed && (self.prearm != 0 || t - since > 0.5) {
+                    self.pilot = (false, t);
+                } else if !on && self.prearm == 0 && t - since >= 0.1 {
+                    self.pilot = (true, t);
+                }
+            }
+            out.extend_from_slice(&Message::ArmSwitch { arm: self.pilot.0 }.encode());
+        }
+        out
+    }
+
+    /// A message from the flight program at `t`; `fault_at` is the first injected fault.
+    pub fn receive(&mut self, m: &Message, t: f64, fault_at: Option<f64>) {
+        match *m {
+            Message::PreArm { status } => self.prearm = status,
+            Message::Actuators {
+                esc_us,
+                servo,
+                armed,
+            } => {
+                self.esc = esc_us;
+                self.armed = armed;
+                self.servo_line.push(t + self.bus_delay_s, servo);
+                if armed {
+                    self.was_armed = true;
+                } else if self.was_armed
+                    && self.motors_off_at.is_none()
+                    && fault_at.is_some_and(|ft| t >= ft)
+                {
+                    self.motors_off_at = Some(t);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// The actuator targets at `t`: thrust from the ESC pulses while armed, the servo
+    /// goals that have crossed the bus, through the AX-12A model.
+    pub fn actuators(&mut self, t: f64, cfg: &Config, plant: &Plant) -> Actuators {
+        while let Some(g) = self.servo_line.pop_due(t) {
+            self.servo_goal = g;
+        }
+        let f = |i: usize| {
+            if self.armed {
+                cfg.esc.thrust(self.esc[i])
+            } else {
+                0.0
+            }
+        };
+        let beta = |i: usize, now: f64| {
+            self.servo
+                .target(cfg.servos.beta(i, self.servo_goal[i]), now)
+        };
+        Actuators {
+            f_l: f(0),
+            f_r: f(1),
+            beta_l: beta(0, plant.actuators.beta_l),
+            beta_r: beta(1, plant.actuators.beta_r),
+        }
+    }
+}
