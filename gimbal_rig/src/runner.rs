@@ -10,7 +10,7 @@ use crate::bus::{Bus, BusStats, DxlError, Port};
 use crate::gimbal::Gimbal;
 use crate::log::{LogWriter, Row, RunSettings};
 use anyhow::Result;
-use controller::estimation::filter::EstimatorError;
+use controller::estimation::filter::{ConfigError, Estimate, EstimatorError, ImuSample};
 use controller::estimation::state::StateEstimator;
 use controller::so3::Euler;
 use imu::{I2cBus, Lsm9ds1};
@@ -133,6 +133,54 @@ pub fn torque_off<P: Port>(bus: &mut Bus<P>) -> bool {
         .is_ok()
 }
 
+/// Sleeps to `deadline` (s from `start`) in real time, or sets the simulated clock to it;
+/// returns the time now.
+fn wait_until(clock: &Clock<'_>, start: Instant, deadline: f64) -> f64 {
+    match clock {
+        Clock::Real => {
+            let el = start.elapsed().as_secs_f64();
+            if el < deadline {
+                std::thread::sleep(Duration::from_secs_f64(deadline - el));
+            }
+            start.elapsed().as_secs_f64()
+        }
+        Clock::Simulated(set) => {
+            set(deadline);
+            deadline
+        }
+    }
+}
+
+/// One IMU sample into the estimator; its estimate, or why there is none.
+fn estimate(
+    est: &mut Result<StateEstimator, ConfigError>,
+    sample: &ImuSample,
+) -> Result<Estimate, EstimatorError> {
+    match est {
+        Ok(est) => est.imu(sample).and_then(|_| {
+            est.last_estimate().ok_or_else(|| {
+                EstimatorError::NotInitialised(
+                    est.last_triad_error()
+                        .unwrap_or(controller::estimation::TriadError::NonFinite),
+                )
+            })
+        }),
+        Err(e) => Err(EstimatorError::Config(*e)),
+    }
+}
+
+/// The median, 99th percentile and largest of the measured periods.
+fn period_percentiles(mut periods: Vec<f64>) -> [f64; 3] {
+    periods.sort_by(f64::total_cmp);
+    let pct = |q: f64| {
+        periods
+            .get(((periods.len() as f64 - 1.0) * q).round() as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
+    [pct(0.5), pct(0.99), periods.last().copied().unwrap_or(0.0)]
+}
+
 /// Runs the sinusoid segments. `progress(t, total)` is called every cycle.
 #[allow(clippy::too_many_arguments)]
 pub fn run<P: Port, B: I2cBus>(
@@ -168,19 +216,7 @@ pub fn run<P: Port, B: I2cBus>(
         if deadline > total + 1e-9 {
             break;
         }
-        let now = match clock {
-            Clock::Real => {
-                let el = start.elapsed().as_secs_f64();
-                if el < deadline {
-                    std::thread::sleep(Duration::from_secs_f64(deadline - el));
-                }
-                start.elapsed().as_secs_f64()
-            }
-            Clock::Simulated(set) => {
-                set(deadline);
-                deadline
-            }
-        };
+        let now = wait_until(&clock, start, deadline);
         if stop.load(Ordering::Relaxed) {
             ending = Ending::Interrupted;
             break;
@@ -230,18 +266,7 @@ pub fn run<P: Port, B: I2cBus>(
         v[11..14].copy_from_slice(&reading.gyro);
         v[14..17].copy_from_slice(&reading.mag);
         let sample = Row { v }.sample(cal);
-        let update = match &mut est {
-            Ok(est) => est.imu(&sample).and_then(|_| {
-                est.last_estimate().ok_or_else(|| {
-                    EstimatorError::NotInitialised(
-                        est.last_triad_error()
-                            .unwrap_or(controller::estimation::TriadError::NonFinite),
-                    )
-                })
-            }),
-            Err(e) => Err(EstimatorError::Config(*e)),
-        };
-        match update {
+        match estimate(&mut est, &sample) {
             Ok(e) => {
                 let eu = Euler::from_rotation(&e.r_hat);
                 v[17] = eu.phi;
@@ -278,19 +303,11 @@ pub fn run<P: Port, B: I2cBus>(
     }
     let torque_off = torque_off(bus);
     let _ = log.flush();
-    let mut sorted = periods.clone();
-    sorted.sort_by(f64::total_cmp);
-    let pct = |q: f64| {
-        sorted
-            .get(((sorted.len() as f64 - 1.0) * q).round() as usize)
-            .copied()
-            .unwrap_or(0.0)
-    };
     Summary {
         ending,
         samples: log.rows(),
         overruns,
-        period: [pct(0.5), pct(0.99), sorted.last().copied().unwrap_or(0.0)],
+        period: period_percentiles(periods),
         bus: bus.stats,
         bias,
         rms_error: (n_sq > 0).then(|| [(sq[0] / n_sq as f64).sqrt(), (sq[1] / n_sq as f64).sqrt()]),
