@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bicopter_tools import ROOT
-from bicopter_tools import closed_loop
+from bicopter_tools import closed_loop, tuned_gains
 from bicopter_tools.fmu import FmuError
 from bicopter_tools import numpy_filter as nf
 
@@ -179,7 +179,7 @@ def test_realistic_profile_hover_in_estimator_mode_with_the_ground_phase(fmus, s
     # on the ground, then takes off and hovers 30 s. (Before the calibration existed, a
     # constant bias tilted the vehicle about 20 deg and it landed.)
     real = {"profile": 1, "seed": seed, "phi0": 0.0, "theta0": 0.0}
-    ctrl = {"use_estimator": True, "k_p": 0.5, "k_b": 0.015, "ground_time": 2.0}
+    ctrl = {"use_estimator": True, **tuned_gains(), "ground_time": 2.0}
     rows = closed_loop.run("hover-drift", fmus["controller"], fmus["plant"], 0.005, duration=40.0, progress=False,
                            extra_plant=real, extra_ctrl=ctrl)
     a = np.array(rows, dtype=float)

@@ -3,7 +3,7 @@
 
 use anyhow::{bail, Context, Result};
 use controller::estimation::calibration::CalibrationConfig;
-use controller::estimation::filter::EstimatorConfig;
+use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
 use controller::params::Params;
 use controller::position::{FailsafeConfig, PositionGains};
@@ -221,8 +221,8 @@ impl Estimator {
 impl Default for Estimator {
     fn default() -> Self {
         Self {
-            k_p: 1.6 * std::f64::consts::PI,
-            k_b: 0.05,
+            k_p: FilterGains::PAPER.k_p,
+            k_b: FilterGains::PAPER.k_b,
             lowpass_hz: [10.0, 40.0, 10.0],
             vertical_omega: 4.0,
         }

@@ -22,3 +22,14 @@ def repo_root():
 
 
 ROOT = repo_root()
+
+
+def tuned_gains():
+    """The estimator gains tuned for flight, `{"k_p": ..., "k_b": ...}`: `[estimator]` of the
+    flight configuration drone/flight.toml, their one home (the native simulator reads the
+    same file)."""
+    import tomllib
+
+    with open(os.path.join(ROOT, "drone", "flight.toml"), "rb") as f:
+        e = tomllib.load(f)["estimator"]
+    return {"k_p": float(e["k_p"]), "k_b": float(e["k_b"])}

@@ -18,7 +18,7 @@ pub use summary::{Summary, TAIL};
 use anyhow::{bail, Context, Result};
 use controller::allocation::Wrench;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
-use controller::estimation::filter::EstimatorConfig;
+use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
 use controller::flat::{PositionReference, WaypointPath};
 use controller::params::Params;
@@ -137,19 +137,38 @@ impl Default for PositionEstimation {
 }
 
 impl RealisticSetup {
-    /// The profile's defaults with the drone's tuned filter gains (drone/flight.toml).
+    /// The profile's defaults with the drone's tuned filter gains ([`tuned_gains`]).
     pub fn new(seed: u64) -> Self {
+        let g = tuned_gains();
         Self {
             profile: Realistic::default(),
             seed,
             estimator: EstimatorConfig {
-                k_p: 0.5,
-                k_b: 0.015,
+                k_p: g.k_p,
+                k_b: g.k_b,
                 ..Default::default()
             },
             position: PositionEstimation::default(),
         }
     }
+}
+
+/// The flight configuration (`drone/flight.toml`, built in), the one home of the estimator
+/// gains tuned for flight: the realistic simulators fly the gains the drone flies.
+pub const FLIGHT_TOML: &str = include_str!("../../drone/flight.toml");
+
+/// The tuned filter gains: `[estimator] k_p, k_b` of [`FLIGHT_TOML`].
+pub fn tuned_gains() -> FilterGains {
+    let gains = || -> Option<FilterGains> {
+        let t: toml::Table = FLIGHT_TOML.parse().ok()?;
+        let e = t.get("estimator")?.as_table()?;
+        Some(FilterGains {
+            k_p: e.get("k_p")?.as_float()?,
+            k_b: e.get("k_b")?.as_float()?,
+        })
+    };
+    // built in and checked by a test: a failure here is a broken build, not an input
+    gains().expect("drone/flight.toml has [estimator] k_p and k_b")
 }
 
 /// Largest number of control samples (log rows) of one run: `duration x rate` is checked
@@ -672,4 +691,25 @@ pub fn load_params(path: &Path) -> Result<Params> {
         Params::from_toml_str(&text)
     };
     parsed.with_context(|| format!("in parameter file {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tuned_gains_are_the_flight_configurations_and_valid() {
+        let g = tuned_gains();
+        let cfg = EstimatorConfig {
+            k_p: g.k_p,
+            k_b: g.k_b,
+            ..Default::default()
+        };
+        assert!(cfg.validate().is_ok(), "{g:?}");
+        // what the realistic defaults fly
+        let r = RealisticSetup::new(1).estimator;
+        assert_eq!((r.k_p, r.k_b), (g.k_p, g.k_b));
+        // tuned, not the paper's
+        assert_ne!(g, FilterGains::PAPER);
+    }
 }

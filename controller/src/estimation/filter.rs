@@ -33,12 +33,19 @@ pub struct FilterGains {
     pub k_b: f64,
 }
 
+impl FilterGains {
+    /// The paper's gains (section 6.2.1): `k_p = 1.6 pi`, `k_b = 0.05`; the default. The
+    /// gains tuned for flight are the flight configuration's (`drone/flight.toml`), which the
+    /// simulators' realistic defaults and the tests read.
+    pub const PAPER: FilterGains = FilterGains {
+        k_p: 1.6 * core::f64::consts::PI,
+        k_b: 0.05,
+    };
+}
+
 impl Default for FilterGains {
     fn default() -> Self {
-        Self {
-            k_p: 1.6 * core::f64::consts::PI,
-            k_b: 0.05,
-        }
+        Self::PAPER
     }
 }
 

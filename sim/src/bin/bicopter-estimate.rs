@@ -6,7 +6,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use controller::estimation::filter::{
-    replay, Discretisation, Estimate, EstimatorConfig, ImuSample,
+    replay, Discretisation, Estimate, EstimatorConfig, FilterGains, ImuSample,
 };
 use controller::estimation::triad;
 use controller::so3::{Euler, Vec3};
@@ -58,7 +58,7 @@ enum Cmd {
 #[derive(clap::Args, Debug)]
 struct FilterArgs {
     /// Attitude gain k_p (rad/s); paper: 1.6 pi.
-    #[arg(long, default_value_t = 1.6 * std::f64::consts::PI)]
+    #[arg(long, default_value_t = FilterGains::PAPER.k_p)]
     kp: f64,
     /// Bias gain k_b; paper: 0.05.
     #[arg(long, default_value_t = 0.05)]
