@@ -473,12 +473,13 @@ pub fn read_bytes(bytes: &[u8], name: &str) -> Result<Log> {
     read_from(bytes, name, || Ok(None))
 }
 
-fn read_from<R: BufRead>(
+/// The leading comment lines of a log (the settings comment among them) up to the header
+/// row: the settings and where they were, the header line and its number.
+#[allow(clippy::type_complexity)]
+fn read_preamble<R: BufRead>(
     mut input: R,
     name: &str,
-    sidecar: impl Fn() -> Result<Option<(RunSettings, String)>>,
-) -> Result<Log> {
-    // leading comment lines (the settings comment among them), up to the header row
+) -> Result<(Option<(RunSettings, String)>, String, usize)> {
     let mut settings: Option<(RunSettings, String)> = None;
     let mut line_no = 0usize;
     let header = loop {
@@ -509,7 +510,30 @@ fn read_from<R: BufRead>(
         }
         break line;
     };
-    let header_line = line_no;
+    Ok((settings, header, line_no))
+}
+
+/// Settings for a log that has none: the rate and segment length from its rows, the
+/// defaults otherwise.
+fn fallback_settings(rows: &[Row], freqs: &[f64]) -> RunSettings {
+    let span = rows[rows.len() - 1].v[0] - rows[0].v[0];
+    let rate = if span > 0.0 {
+        ((rows.len() - 1) as f64 / span).clamp(limits::RATE_HZ.0, limits::RATE_HZ.1)
+    } else {
+        100.0
+    };
+    let seg: Vec<f64> = freqs.iter().copied().filter(|f| *f > 0.0).collect();
+    let seg = if seg.is_empty() { vec![1.0] } else { seg };
+    let dur = (span / seg.len() as f64).clamp(1e-3, limits::DURATION_S.1);
+    RunSettings::fallback(seg, dur, rate)
+}
+
+fn read_from<R: BufRead>(
+    mut input: R,
+    name: &str,
+    sidecar: impl Fn() -> Result<Option<(RunSettings, String)>>,
+) -> Result<Log> {
+    let (settings, header, header_line) = read_preamble(&mut input, name)?;
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
         .comment(Some(b'#'))
@@ -611,22 +635,10 @@ fn read_from<R: BufRead>(
         None => match sidecar()? {
             Some(s) => s,
             None => {
-                let span = rows[rows.len() - 1].v[0] - rows[0].v[0];
-                let rate = if span > 0.0 {
-                    ((rows.len() - 1) as f64 / span).clamp(limits::RATE_HZ.0, limits::RATE_HZ.1)
-                } else {
-                    100.0
-                };
-                let seg: Vec<f64> = freqs.iter().copied().filter(|f| *f > 0.0).collect();
-                let seg = if seg.is_empty() { vec![1.0] } else { seg };
-                let dur = (span / seg.len() as f64).clamp(1e-3, limits::DURATION_S.1);
                 warnings.push(format!(
                     "{name}: no settings comment and no sidecar: using the defaults (k_p = 1.6 pi, k_b = 0.05, default low-pass and gimbal, no magnetometer calibration)"
                 ));
-                (
-                    RunSettings::fallback(seg, dur, rate),
-                    "defaults".to_string(),
-                )
+                (fallback_settings(&rows, &freqs), "defaults".to_string())
             }
         },
     };

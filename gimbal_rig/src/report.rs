@@ -24,7 +24,10 @@ fn esc(s: &str) -> String {
 
 /// Estimated roll and pitch over a log with `(k_p, k_b)`; a replay error names the log
 /// and the sample.
-fn estimates(log: &Log, k_p: f64, k_b: f64) -> Result<Vec<(f64, f64, [f64; 3])>> {
+/// One estimate of the log's rows: roll, pitch (rad) and the gyro-bias estimate.
+type Est = (f64, f64, [f64; 3]);
+
+fn estimates(log: &Log, k_p: f64, k_b: f64) -> Result<Vec<Est>> {
     let s = &log.settings;
     let cfg = s.estimator_config(k_p, k_b);
     let samples: Vec<_> = log
@@ -133,7 +136,38 @@ pub fn write(
         "</table><p>The first {warmup} s are left out of the scores (bias settling).</p>"
     );
 
-    let _ = write!(h, "<h2>Estimate against ground truth (fig. 10 layout)</h2>");
+    segment_charts(&mut h, log, &est_rec, &est_tuned);
+    error_charts(&mut h, log, &est_tuned);
+    grid_section(&mut h, &tuning, (kp, kb));
+    let _ = write!(h, "</table><h2>Run settings</h2><table>");
+    let settings_toml = toml::to_string(s).unwrap_or_default();
+    for line in settings_toml.lines().filter(|l| !l.trim().is_empty()) {
+        let _ = write!(h, "<tr><td><code>{}</code></td></tr>", esc(line));
+    }
+    let _ = write!(h, "</table></body></html>");
+    let summary = serde_json::json!({
+        "log": log.path.display().to_string(),
+        "recorded": tuning.baseline,
+        "tuned": tuned,
+        "best_per_frequency": tuning.best_per_frequency,
+    });
+    publish(
+        dir,
+        &[
+            ("index.html", h),
+            ("summary.json", serde_json::to_string_pretty(&summary)?),
+        ],
+    )?;
+    Ok(tuning)
+}
+
+/// The per-frequency charts of the estimate against the ground truth (fig. 10 layout).
+fn segment_charts(h: &mut String, log: &Log, est_rec: &[Est], est_tuned: &[Est]) {
+    let s = &log.settings;
+    let _ = write!(
+        *h,
+        "<h2>Estimate against ground truth (fig. 10 layout)</h2>"
+    );
     // rows grouped by frequency in one pass: at most MAX_FREQUENCIES groups (the reader's
     // and `prepare`'s bound), in order of first appearance
     let mut groups: Vec<(f64, Vec<usize>)> = Vec::new();
@@ -162,7 +196,7 @@ pub fn write(
                 .iter()
                 .map(|&i| (log.rows[i].v[0], log.rows[i].get(col).to_degrees()))
                 .collect();
-            let pick = |e: &Vec<(f64, f64, [f64; 3])>| -> Vec<(f64, f64)> {
+            let pick = |e: &[Est]| -> Vec<(f64, f64)> {
                 sel.iter()
                     .filter(|&&i| i < e.len())
                     .map(|&i| {
@@ -179,18 +213,22 @@ pub fn write(
                 &format!("{axis} (deg)"),
                 &[
                     ("ground truth", "#000", truth),
-                    ("estimate, recorded gains", "#d62728", pick(&est_rec)),
-                    ("estimate, tuned gains", "#1f77b4", pick(&est_tuned)),
+                    ("estimate, recorded gains", "#d62728", pick(est_rec)),
+                    ("estimate, tuned gains", "#1f77b4", pick(est_tuned)),
                 ],
             );
             h.push_str(&chart);
         }
     }
-    let _ = write!(h, "<h2>Error over time (tuned gains)</h2>");
+}
+
+/// The error and gyro-bias charts of the tuned gains.
+fn error_charts(h: &mut String, log: &Log, est_tuned: &[Est]) {
+    let _ = write!(*h, "<h2>Error over time (tuned gains)</h2>");
     let err = |k: usize| -> Vec<(f64, f64)> {
         log.rows
             .iter()
-            .zip(&est_tuned)
+            .zip(est_tuned)
             .map(|(r, e)| {
                 (
                     r.v[0],
@@ -214,7 +252,7 @@ pub fn write(
         .map(|k| {
             log.rows
                 .iter()
-                .zip(&est_tuned)
+                .zip(est_tuned)
                 .map(|(r, e)| (r.v[0], e.2[k]))
                 .collect()
         })
@@ -229,8 +267,12 @@ pub fn write(
             ("z", "#1f77b4", bias[2].clone()),
         ],
     ));
+}
 
-    let _ = write!(h, "<h2>RMS error over the (k_p, k_b) grid</h2>");
+/// The RMS error over the grid and the best gains per frequency.
+fn grid_section(h: &mut String, tuning: &Tuning, (kp, kb): (f64, f64)) {
+    let deg = |x: f64| format!("{:.3}", x.to_degrees());
+    let _ = write!(*h, "<h2>RMS error over the (k_p, k_b) grid</h2>");
     let n = tuning.grid_spec.n;
     let xs: Vec<f64> = (0..n).map(|i| tuning.grid[i].k_p).collect();
     let ys: Vec<f64> = (0..n).map(|j| tuning.grid[j * n].k_b).collect();
@@ -247,33 +289,13 @@ pub fn write(
         Some((kp, kb)),
     ));
 
-    let _ = write!(h, "<h2>Best gains per frequency (grid)</h2><table><tr><th>frequency (Hz)</th><th>k_p</th><th>k_b</th><th>f_p (Hz)</th><th>RMS (deg)</th></tr>");
+    let _ = write!(*h, "<h2>Best gains per frequency (grid)</h2><table><tr><th>frequency (Hz)</th><th>k_p</th><th>k_b</th><th>f_p (Hz)</th><th>RMS (deg)</th></tr>");
     for (f, p, b, r) in &tuning.best_per_frequency {
         let _ = write!(
-            h,
+            *h,
             "<tr><td>{f}</td><td>{p:.4}</td><td>{b:.5}</td><td>{:.3}</td><td>{}</td></tr>",
             p / (2.0 * std::f64::consts::PI),
             deg(*r)
         );
     }
-    let _ = write!(h, "</table><h2>Run settings</h2><table>");
-    let settings_toml = toml::to_string(s).unwrap_or_default();
-    for line in settings_toml.lines().filter(|l| !l.trim().is_empty()) {
-        let _ = write!(h, "<tr><td><code>{}</code></td></tr>", esc(line));
-    }
-    let _ = write!(h, "</table></body></html>");
-    let summary = serde_json::json!({
-        "log": log.path.display().to_string(),
-        "recorded": tuning.baseline,
-        "tuned": tuned,
-        "best_per_frequency": tuning.best_per_frequency,
-    });
-    publish(
-        dir,
-        &[
-            ("index.html", h),
-            ("summary.json", serde_json::to_string_pretty(&summary)?),
-        ],
-    )?;
-    Ok(tuning)
 }
