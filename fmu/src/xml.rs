@@ -73,44 +73,14 @@ pub fn model_description<M: Model>() -> String {
     render::<M>(&guid_of::<M>())
 }
 
-fn render<M: Model>(guid: &str) -> String {
-    let vars = M::variables();
-    let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
-    let ok = |r: std::io::Result<()>| r.expect("writing to memory");
-    ok(w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))));
-    let n_events = "0";
-    ok(w.write_event(Event::Start(elem(
-        "fmiModelDescription",
-        &[
-            ("fmiVersion", "2.0"),
-            ("modelName", M::IDENTIFIER),
-            ("guid", guid),
-            ("description", M::DESCRIPTION),
-            (
-                "generationTool",
-                concat!("bicopter fmu ", env!("CARGO_PKG_VERSION")),
-            ),
-            ("variableNamingConvention", "structured"),
-            ("numberOfEventIndicators", n_events),
-        ],
-    ))));
-    ok(w.write_event(Event::Empty(elem(
-        "CoSimulation",
-        &[
-            ("modelIdentifier", M::IDENTIFIER),
-            ("needsExecutionTool", "false"),
-            ("canHandleVariableCommunicationStepSize", "true"),
-            ("canInterpolateInputs", "false"),
-            ("maxOutputDerivativeOrder", "0"),
-            ("canRunAsynchronuously", "false"),
-            ("canBeInstantiatedOnlyOncePerProcess", "false"),
-            ("canNotUseMemoryManagementFunctions", "true"),
-            ("canGetAndSetFMUstate", "true"),
-            ("canSerializeFMUstate", "true"),
-            ("providesDirectionalDerivative", "false"),
-        ],
-    ))));
-    // only the units the variables use, in the table's order
+type XmlWriter = Writer<Cursor<Vec<u8>>>;
+
+fn ok(r: std::io::Result<()>) {
+    r.expect("writing to memory")
+}
+
+/// `UnitDefinitions`: only the units the variables use, in the table's order.
+fn units(w: &mut XmlWriter, vars: &[Var]) {
     ok(w.write_event(Event::Start(BytesStart::new("UnitDefinitions"))));
     for (name, [kg, m, s, rad]) in UNITS {
         if !vars.iter().any(|v| v.unit == Some(name)) {
@@ -133,28 +103,10 @@ fn render<M: Model>(guid: &str) -> String {
         ok(w.write_event(Event::End(BytesEnd::new("Unit"))));
     }
     ok(w.write_event(Event::End(BytesEnd::new("UnitDefinitions"))));
-    ok(w.write_event(Event::Start(BytesStart::new("LogCategories"))));
-    for (name, d) in LOG_CATEGORIES {
-        ok(w.write_event(Event::Empty(elem(
-            "Category",
-            &[("name", name), ("description", d)],
-        ))));
-    }
-    ok(w.write_event(Event::End(BytesEnd::new("LogCategories"))));
-    let (start, stop, step) = (
-        M::DEFAULT_START.to_string(),
-        format!("{:?}", M::DEFAULT_STOP),
-        format!("{:?}", M::DEFAULT_STEP),
-    );
-    ok(w.write_event(Event::Empty(elem(
-        "DefaultExperiment",
-        &[
-            ("startTime", start.as_str()),
-            ("stopTime", stop.as_str()),
-            ("stepSize", step.as_str()),
-        ],
-    ))));
+}
 
+/// `ModelVariables`: one `ScalarVariable` per variable, its value reference its index.
+fn variables(w: &mut XmlWriter, vars: &[Var]) {
     ok(w.write_event(Event::Start(BytesStart::new("ModelVariables"))));
     for (vr, v) in vars.iter().enumerate() {
         let vr_s = vr.to_string();
@@ -188,8 +140,11 @@ fn render<M: Model>(guid: &str) -> String {
         ok(w.write_event(Event::End(BytesEnd::new("ScalarVariable"))));
     }
     ok(w.write_event(Event::End(BytesEnd::new("ModelVariables"))));
+}
 
-    // ModelStructure: 1-based indices into ModelVariables
+/// `ModelStructure`: the outputs with their dependencies (1-based indices into
+/// `ModelVariables`; a feedthrough output depends on every input) and the initial unknowns.
+fn structure(w: &mut XmlWriter, vars: &[Var]) {
     let inputs: Vec<String> = vars
         .iter()
         .enumerate()
@@ -229,6 +184,69 @@ fn render<M: Model>(guid: &str) -> String {
     }
     ok(w.write_event(Event::End(BytesEnd::new("InitialUnknowns"))));
     ok(w.write_event(Event::End(BytesEnd::new("ModelStructure"))));
+}
+
+fn render<M: Model>(guid: &str) -> String {
+    let vars = M::variables();
+    let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
+    ok(w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))));
+    let n_events = "0";
+    ok(w.write_event(Event::Start(elem(
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", "2.0"),
+            ("modelName", M::IDENTIFIER),
+            ("guid", guid),
+            ("description", M::DESCRIPTION),
+            (
+                "generationTool",
+                concat!("bicopter fmu ", env!("CARGO_PKG_VERSION")),
+            ),
+            ("variableNamingConvention", "structured"),
+            ("numberOfEventIndicators", n_events),
+        ],
+    ))));
+    ok(w.write_event(Event::Empty(elem(
+        "CoSimulation",
+        &[
+            ("modelIdentifier", M::IDENTIFIER),
+            ("needsExecutionTool", "false"),
+            ("canHandleVariableCommunicationStepSize", "true"),
+            ("canInterpolateInputs", "false"),
+            ("maxOutputDerivativeOrder", "0"),
+            ("canRunAsynchronuously", "false"),
+            ("canBeInstantiatedOnlyOncePerProcess", "false"),
+            ("canNotUseMemoryManagementFunctions", "true"),
+            ("canGetAndSetFMUstate", "true"),
+            ("canSerializeFMUstate", "true"),
+            ("providesDirectionalDerivative", "false"),
+        ],
+    ))));
+    units(&mut w, vars);
+    ok(w.write_event(Event::Start(BytesStart::new("LogCategories"))));
+    for (name, d) in LOG_CATEGORIES {
+        ok(w.write_event(Event::Empty(elem(
+            "Category",
+            &[("name", name), ("description", d)],
+        ))));
+    }
+    ok(w.write_event(Event::End(BytesEnd::new("LogCategories"))));
+    let (start, stop, step) = (
+        M::DEFAULT_START.to_string(),
+        format!("{:?}", M::DEFAULT_STOP),
+        format!("{:?}", M::DEFAULT_STEP),
+    );
+    ok(w.write_event(Event::Empty(elem(
+        "DefaultExperiment",
+        &[
+            ("startTime", start.as_str()),
+            ("stopTime", stop.as_str()),
+            ("stepSize", step.as_str()),
+        ],
+    ))));
+
+    variables(&mut w, vars);
+    structure(&mut w, vars);
     ok(w.write_event(Event::End(BytesEnd::new("fmiModelDescription"))));
     let mut s = String::from_utf8(w.into_inner().into_inner()).expect("UTF-8");
     s.push('\n');

@@ -357,121 +357,14 @@ impl Spec {
         if !(success_threshold.is_finite() && success_threshold > 0.0 && success_threshold <= 3.2) {
             bail!("success_threshold = {success_threshold}: must be finite and in (0, 3.2] rad");
         }
-        let metrics = match raw.metrics {
-            None => METRICS.iter().map(|s| s.to_string()).collect(),
-            Some(m) => {
-                if m.is_empty() {
-                    bail!("metrics: empty list (omit the key for all metrics)");
-                }
-                for x in &m {
-                    if !METRICS.contains(&x.as_str()) {
-                        bail!(
-                            "metrics: unknown metric `{x}`; known: {}",
-                            METRICS.join(", ")
-                        );
-                    }
-                }
-                // always in the documented order, each once
-                METRICS
-                    .iter()
-                    .filter(|k| m.iter().any(|x| x == *k))
-                    .map(|s| s.to_string())
-                    .collect()
-            }
-        };
-        let mut params = Vec::new();
-        for (key, value) in raw.params.unwrap_or_default() {
-            let Some(i) = range_index(&key) else {
-                bail!(
-                    "[params.{key}]: unknown parameter; known: {}",
-                    RANGES.map(|r| r.0).join(", ")
-                );
-            };
-            let dist: Dist = value
-                .try_into()
-                .map_err(|e: toml::de::Error| anyhow::anyhow!("[params.{key}] {}", e.message()))?;
-            let (_, lo, hi, unit) = RANGES[i];
-            dist.check(&key, lo, hi, unit)?;
-            params.push((key, i, dist));
-        }
-        if !realistic {
-            for (k, i, _) in &params {
-                if REALISTIC_COLUMNS.contains(i) {
-                    bail!("[params.{k}]: the estimator's gains and the unit's sensors and drag exist on the realistic vehicle only: add profile = \"realistic\"");
-                }
-            }
-        }
-        if realistic {
-            for (k, i, _) in &params {
-                if (22..25).contains(i) {
-                    bail!("[params.{k}]: with profile = \"realistic\" the unit's AX-12A servo and motor models apply (docs/realistic-profile.md); drop this key or use the paper profile");
-                }
-            }
-        }
+        let metrics = metrics_of(raw.metrics)?;
+        let params = params_of(raw.params.unwrap_or_default(), realistic)?;
         let mut grid = Vec::new();
         let mut points: u64 = 1;
         for (key, value) in raw.grid.unwrap_or_default() {
-            let columns: Vec<usize> = match key.as_str() {
-                "k_R" => (8..11).collect(),
-                "k_Omega" => (11..14).collect(),
-                "k_z" => vec![14],
-                "k_v" => vec![15],
-                "k_p" => vec![25],
-                "k_b" => vec![26],
-                _ => bail!("[grid] {key}: unknown gain; known: k_R, k_Omega, k_z, k_v, k_p, k_b"),
-            };
-            if !realistic && columns.iter().any(|c| REALISTIC_COLUMNS.contains(c)) {
-                bail!("[grid] {key}: the estimator's gains exist on the realistic vehicle only: add profile = \"realistic\"");
-            }
-            let toml::Value::Array(list) = value else {
-                bail!("[grid] {key}: must be a list of values");
-            };
-            if list.is_empty() || list.len() > MAX_LIST {
-                bail!(
-                    "[grid] {key}: {} values, must be 1 to {MAX_LIST} (an empty grid runs nothing)",
-                    list.len()
-                );
-            }
-            let num = |v: &toml::Value| -> Option<f64> {
-                v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
-            };
-            let mut values = Vec::new();
-            for v in &list {
-                let row: Vec<f64> = match v {
-                    toml::Value::Array(a) if a.len() == columns.len() && columns.len() == 3 => {
-                        a.iter().map(num).collect::<Option<_>>()
-                    }
-                    other => num(other).map(|x| vec![x; columns.len()]),
-                }
-                .with_context(|| {
-                    format!(
-                        "[grid] {key}: `{v}` must be a number{}",
-                        if columns.len() == 3 {
-                            " or a list of 3 numbers"
-                        } else {
-                            ""
-                        }
-                    )
-                })?;
-                for (c, x) in columns.iter().zip(&row) {
-                    let (name, lo, hi, _) = RANGES[*c];
-                    if !x.is_finite() || *x < lo || *x > hi {
-                        bail!("[grid] {key} = {x} ({name}): must be finite and in [{lo}, {hi}]");
-                    }
-                }
-                values.push(row);
-            }
-            for c in &columns {
-                if let Some((k, _, _)) = params.iter().find(|p| p.1 == *c) {
-                    bail!("[grid] {key} and [params.{k}] both set {}", COLUMNS[*c]);
-                }
-            }
-            points = points.saturating_mul(values.len() as u64);
-            grid.push(GridAxis {
-                key,
-                columns,
-                values,
-            });
+            let axis = grid_axis(key, value, realistic, &params)?;
+            points = points.saturating_mul(axis.values.len() as u64);
+            grid.push(axis);
         }
         let total = points.saturating_mul(raw.runs as u64);
         if total > MAX_RUNS {
@@ -629,3 +522,136 @@ mod run;
 pub use engine::*;
 pub use results::*;
 pub use run::*;
+/// The spec's metrics: all of them when not given, else the ones named, in the documented
+/// order, each once.
+fn metrics_of(m: Option<Vec<String>>) -> Result<Vec<String>> {
+    Ok(match m {
+        None => METRICS.iter().map(|s| s.to_string()).collect(),
+        Some(m) => {
+            if m.is_empty() {
+                bail!("metrics: empty list (omit the key for all metrics)");
+            }
+            for x in &m {
+                if !METRICS.contains(&x.as_str()) {
+                    bail!(
+                        "metrics: unknown metric `{x}`; known: {}",
+                        METRICS.join(", ")
+                    );
+                }
+            }
+            // always in the documented order, each once
+            METRICS
+                .iter()
+                .filter(|k| m.iter().any(|x| x == *k))
+                .map(|s| s.to_string())
+                .collect()
+        }
+    })
+}
+
+/// The spec's drawn parameters: each known, its distribution within the column's range,
+/// and only on the profile it exists on.
+fn params_of(
+    raw: BTreeMap<String, toml::Value>,
+    realistic: bool,
+) -> Result<Vec<(String, usize, Dist)>> {
+    let mut params = Vec::new();
+    for (key, value) in raw {
+        let Some(i) = range_index(&key) else {
+            bail!(
+                "[params.{key}]: unknown parameter; known: {}",
+                RANGES.map(|r| r.0).join(", ")
+            );
+        };
+        let dist: Dist = value
+            .try_into()
+            .map_err(|e: toml::de::Error| anyhow::anyhow!("[params.{key}] {}", e.message()))?;
+        let (_, lo, hi, unit) = RANGES[i];
+        dist.check(&key, lo, hi, unit)?;
+        params.push((key, i, dist));
+    }
+    if !realistic {
+        for (k, i, _) in &params {
+            if REALISTIC_COLUMNS.contains(i) {
+                bail!("[params.{k}]: the estimator's gains and the unit's sensors and drag exist on the realistic vehicle only: add profile = \"realistic\"");
+            }
+        }
+    }
+    if realistic {
+        for (k, i, _) in &params {
+            if (22..25).contains(i) {
+                bail!("[params.{k}]: with profile = \"realistic\" the unit's AX-12A servo and motor models apply (docs/realistic-profile.md); drop this key or use the paper profile");
+            }
+        }
+    }
+    Ok(params)
+}
+
+/// One `[grid]` key: its columns and values, each in its column's range, not also drawn.
+fn grid_axis(
+    key: String,
+    value: toml::Value,
+    realistic: bool,
+    params: &[(String, usize, Dist)],
+) -> Result<GridAxis> {
+    let columns: Vec<usize> = match key.as_str() {
+        "k_R" => (8..11).collect(),
+        "k_Omega" => (11..14).collect(),
+        "k_z" => vec![14],
+        "k_v" => vec![15],
+        "k_p" => vec![25],
+        "k_b" => vec![26],
+        _ => bail!("[grid] {key}: unknown gain; known: k_R, k_Omega, k_z, k_v, k_p, k_b"),
+    };
+    if !realistic && columns.iter().any(|c| REALISTIC_COLUMNS.contains(c)) {
+        bail!("[grid] {key}: the estimator's gains exist on the realistic vehicle only: add profile = \"realistic\"");
+    }
+    let toml::Value::Array(list) = value else {
+        bail!("[grid] {key}: must be a list of values");
+    };
+    if list.is_empty() || list.len() > MAX_LIST {
+        bail!(
+            "[grid] {key}: {} values, must be 1 to {MAX_LIST} (an empty grid runs nothing)",
+            list.len()
+        );
+    }
+    let num = |v: &toml::Value| -> Option<f64> {
+        v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+    };
+    let mut values = Vec::new();
+    for v in &list {
+        let row: Vec<f64> = match v {
+            toml::Value::Array(a) if a.len() == columns.len() && columns.len() == 3 => {
+                a.iter().map(num).collect::<Option<_>>()
+            }
+            other => num(other).map(|x| vec![x; columns.len()]),
+        }
+        .with_context(|| {
+            format!(
+                "[grid] {key}: `{v}` must be a number{}",
+                if columns.len() == 3 {
+                    " or a list of 3 numbers"
+                } else {
+                    ""
+                }
+            )
+        })?;
+        for (c, x) in columns.iter().zip(&row) {
+            let (name, lo, hi, _) = RANGES[*c];
+            if !x.is_finite() || *x < lo || *x > hi {
+                bail!("[grid] {key} = {x} ({name}): must be finite and in [{lo}, {hi}]");
+            }
+        }
+        values.push(row);
+    }
+    for c in &columns {
+        if let Some((k, _, _)) = params.iter().find(|p| p.1 == *c) {
+            bail!("[grid] {key} and [params.{k}] both set {}", COLUMNS[*c]);
+        }
+    }
+    Ok(GridAxis {
+        key,
+        columns,
+        values,
+    })
+}
