@@ -45,6 +45,7 @@ pub mod altitude;
 pub mod attitude;
 pub mod control;
 pub mod estimation;
+pub mod field;
 pub mod flat;
 pub mod flight;
 pub mod lmi;
@@ -54,5 +55,7 @@ pub mod position;
 pub mod power;
 pub mod reference;
 pub mod so3;
+
+pub use field::FieldError;
 
 pub use nalgebra;

@@ -6,7 +6,6 @@
 //! a missing field keeps its default, an unknown field is an error.
 
 use core::f64::consts::PI;
-use core::fmt;
 
 /// Everything the model, the controllers and the allocator need.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,28 +60,9 @@ impl Default for Params {
     }
 }
 
-/// A parameter that fails validation: which one, its value, and what it must satisfy.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ParamError {
-    /// The field as named in configuration files, e.g. `J[2]`.
-    pub field: &'static str,
-    /// The offending value.
-    pub value: f64,
-    /// What the value must satisfy.
-    pub requirement: &'static str,
-}
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "parameter `{}` = {:?} is invalid: it {}",
-            self.field, self.value, self.requirement
-        )
-    }
-}
-
-impl core::error::Error for ParamError {}
+/// A parameter that fails validation: the crate's [`crate::FieldError`] (its range a rule
+/// in words).
+pub type ParamError = crate::FieldError;
 
 /// `Ok` if `ok`, else the [`ParamError`] naming `field`, its `value` and the `requirement`
 /// (the validation helper of every parameter set of this crate).
@@ -92,15 +72,7 @@ pub(crate) fn check(
     value: f64,
     requirement: &'static str,
 ) -> Result<(), ParamError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(ParamError {
-            field,
-            value,
-            requirement,
-        })
-    }
+    crate::FieldError::check(ok, field, value, crate::field::Range::Rule(requirement))
 }
 
 impl Params {
@@ -134,7 +106,7 @@ impl Params {
                 Err(ParamError {
                     field,
                     value: v,
-                    requirement: POS,
+                    range: crate::field::Range::Rule(POS),
                 })
             }
         }

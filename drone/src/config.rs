@@ -147,12 +147,11 @@ impl Position {
             .validate(p)
             .map_err(|e| anyhow::anyhow!("[position.gains] {e}"))?;
         self.filter.validate().map_err(|e| {
+            let (lo, hi) = e.bounds().unwrap_or((f64::NAN, f64::NAN));
             anyhow::anyhow!(
-                "[position.filter] {} = {} must be finite and in [{}, {}]",
+                "[position.filter] {} = {} must be finite and in [{lo}, {hi}]",
                 e.field,
                 e.value,
-                e.range.0,
-                e.range.1
             )
         })?;
         self.failsafe

@@ -89,40 +89,12 @@ impl Default for Realistic {
     }
 }
 
-/// A range a field must lie in, for the error message.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FieldError {
-    /// The field's name.
-    pub field: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// The closed range it must lie in.
-    pub range: (f64, f64),
-}
-
-impl core::fmt::Display for FieldError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(
-            f,
-            "`{}` = {} must be finite and in [{}, {}]",
-            self.field, self.value, self.range.0, self.range.1
-        )
-    }
-}
-
-impl std::error::Error for FieldError {}
+/// The profile's check error: the control crate's [`FieldError`] (a closed range).
+pub use controller::FieldError;
 
 /// Checks `value` finite and in `[lo, hi]`.
 pub fn check_range(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<(), FieldError> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(())
-    } else {
-        Err(FieldError {
-            field,
-            value,
-            range: (lo, hi),
-        })
-    }
+    FieldError::closed(field, value, lo, hi)
 }
 
 impl Realistic {

@@ -20,6 +20,7 @@
 
 use super::lowpass::LowPass3;
 use super::triad::{triad, TriadError};
+use crate::field::{FieldError, Range};
 use crate::so3::{exp, hat, project, vee_antisym, Mat3, Vec3};
 use core::fmt;
 
@@ -201,28 +202,8 @@ impl Default for EstimatorConfig {
     }
 }
 
-/// A configuration value outside its documented range.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ConfigError {
-    /// The field, as named in configuration files.
-    pub field: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// The range it must lie in, in words.
-    pub range: &'static str,
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "`{}` = {} must be finite and in {}",
-            self.field, self.value, self.range
-        )
-    }
-}
-
-impl core::error::Error for ConfigError {}
+/// A configuration value outside its documented range: the crate's [`FieldError`].
+pub type ConfigError = FieldError;
 
 /// `Ok` when `v` is finite and `lo < v <= hi` (`open_lo`) or `lo <= v <= hi`.
 pub(crate) fn in_range(
@@ -237,10 +218,10 @@ pub(crate) fn in_range(
     if ok {
         Ok(())
     } else {
-        Err(ConfigError {
+        Err(FieldError {
             field,
             value: v,
-            range,
+            range: Range::Words(range),
         })
     }
 }

@@ -50,28 +50,8 @@ impl Default for PositionFilterConfig {
     }
 }
 
-/// A configuration value out of its documented range.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PositionConfigError {
-    /// The field.
-    pub field: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// Its range.
-    pub range: (f64, f64),
-}
-
-impl fmt::Display for PositionConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "position filter `{}` = {} must be finite and in [{}, {}]",
-            self.field, self.value, self.range.0, self.range.1
-        )
-    }
-}
-
-impl core::error::Error for PositionConfigError {}
+/// A configuration value out of its documented range: the crate's [`crate::FieldError`].
+pub type PositionConfigError = crate::FieldError;
 
 impl PositionFilterConfig {
     /// Checks every field against its range.
@@ -84,13 +64,7 @@ impl PositionFilterConfig {
             ("mocap_sigma", self.mocap_sigma, 1e-5, 10.0),
             ("gate_sigmas", self.gate_sigmas, 1.0, 1e3),
         ] {
-            if !(value.is_finite() && value >= lo && value <= hi) {
-                return Err(PositionConfigError {
-                    field,
-                    value,
-                    range: (lo, hi),
-                });
-            }
+            crate::FieldError::closed(field, value, lo, hi)?;
         }
         Ok(())
     }

@@ -59,7 +59,7 @@ impl StateEstimator {
             return Err(ConfigError {
                 field: "g",
                 value: g,
-                range: "(0, inf) m/s^2",
+                range: crate::field::Range::Words("(0, inf) m/s^2"),
             });
         }
         Ok(Self {

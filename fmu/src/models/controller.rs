@@ -152,7 +152,7 @@ impl BicopterController {
                 "parameter `{}` = {:?} is invalid: it {}",
                 gain_name(e.field),
                 e.value,
-                e.requirement
+                e.range
             )
         })?;
         Ok(g)

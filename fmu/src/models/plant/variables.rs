@@ -91,9 +91,10 @@ pub(super) fn realistic_from(v: &[f64]) -> Result<Realistic, String> {
     let x: [f64; 18] = v[at..at + 18].try_into().expect("18 parameters");
     let r = Realistic::from_values(x);
     r.validate().map_err(|e| {
+        let (lo, hi) = e.bounds().unwrap_or((f64::NAN, f64::NAN));
         format!(
-            "parameter `realistic.{}` = {} must be finite and in [{}, {}]",
-            e.field, e.value, e.range.0, e.range.1
+            "parameter `realistic.{}` = {} must be finite and in [{lo}, {hi}]",
+            e.field, e.value
         )
     })?;
     Ok(r)
