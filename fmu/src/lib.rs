@@ -1,17 +1,14 @@
-//! FMI 2.0 Co-Simulation export for the bicopter: one shared layer ([`fmi2`]), the variable
-//! table and model trait ([`model`]), the two models ([`models`]), and the generated
-//! `modelDescription.xml` and documentation ([`xml`]).
+//! The bicopter's FMUs: the two models ([`models`]) over the FMI 2.0 layer of the `fmi`
+//! crate (re-exported here: [`fmi2`], [`model`], [`xml`], [`export_fmu!`]).
 
-pub mod categories;
-pub mod fmi2;
-pub mod model;
+pub use fmi::{categories, export_fmu, fmi2, model, xml};
+pub mod vars;
 pub mod models {
     //! The two FMUs.
     pub mod controller;
     pub mod null;
     pub mod plant;
 }
-pub mod xml;
 
 /// The model identifiers, the cdylib each is built from, and its generators.
 pub struct FmuInfo {

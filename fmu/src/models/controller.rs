@@ -14,7 +14,8 @@
 //! In estimator mode the sensor inputs at each communication point are filtered, and the
 //! filter state advances in `fmi2DoStep`.
 
-use crate::model::{get3, get9, put3, put9, Model, Var};
+use crate::model::{Model, Var};
+use crate::vars::{get3, get9, put3, put9};
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
 use controller::estimation::position::PositionFilterConfig;

@@ -5,7 +5,8 @@
 //! Outputs are functions of the state only (no direct feedthrough). `acc` is the specific
 //! force at the end of the last step under the input held during it.
 
-use crate::model::{put3, put9, Model, Var};
+use crate::model::{Model, Var};
+use crate::vars::{put3, put9};
 use controller::allocation::Actuators;
 use controller::params::Params;
 use controller::so3::{Euler, Mat3, Vec3};

@@ -3,7 +3,7 @@
 //! taken in `fmi2DoStep`.
 
 use super::{lay, BicopterController};
-use crate::model::get3;
+use crate::vars::get3;
 use controller::estimation::filter::ImuSample;
 
 /// With `sensor_times`, the first IMU sample must arrive within this time of the start (s):

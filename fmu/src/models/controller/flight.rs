@@ -7,7 +7,7 @@
 //! committed state.
 
 use super::{lay, write_control, write_estimate, BicopterController, FAULT_ESTIMATOR_NOT_READY};
-use crate::model::{get3, get9, put3};
+use crate::vars::{get3, get9, put3};
 use controller::flight::flow::{flow_counts, OpticalFlow, Rangefinder};
 use controller::flight::{BoardEvent, FlightCore, FlowMessage, Mode, Source, Tick};
 use controller::reference::Desired;

@@ -1,7 +1,8 @@
 //! The controller FMU's variable table: every parameter, input and output with its start
 //! value, unit and description, and the value references of the groups (`Layout`).
 
-use crate::model::{Table, Var, VehicleVars};
+use crate::model::{Table, Var};
+use crate::vars::{add_vehicle, VehicleVars};
 use controller::estimation::filter::FilterGains;
 use controller::flight::flow::INAV_DEFAULT_OPFLOW_SCALE;
 use controller::params::Params;
@@ -125,7 +126,7 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
         let g = PositionGains::DEFAULT;
         let mut t = Table::default();
         let l = Layout {
-            vehicle: t.add_vehicle(),
+            vehicle: add_vehicle(&mut t),
             k_r: t.add3_start("k_R", p.k_r, None, "Attitude gain k_R (paper: diag(6, 7, 6))"),
             k_omega: t.add3_start("k_Omega", p.k_omega, None, "Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5))"),
             k_z: t.add(Var::param("k_z", p.k_z, Some("1/s2"), "Altitude gain k_z (paper: 2.5)")),

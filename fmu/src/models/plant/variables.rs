@@ -1,7 +1,8 @@
 //! The plant FMU's variable table: every parameter, input and output with its start value,
 //! unit and description, and the value references of the groups (`Layout`).
 
-use crate::model::{Table, Var, VehicleVars};
+use crate::model::{Table, Var};
+use crate::vars::{add_vehicle, VehicleVars};
 use std::sync::OnceLock;
 use vehicle::profile::Realistic;
 use vehicle::sensors::MagneticModel;
@@ -106,7 +107,7 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
         let mut t = Table::default();
         let zero3 = |u: Option<&'static str>| move |n: String, d: String| Var::param(n, 0.0, u, d);
         let l = Layout {
-            vehicle: t.add_vehicle(),
+            vehicle: add_vehicle(&mut t),
             xi0: t.add3("xi0", zero3(Some("m")), "Initial position, NWU"),
             v0: t.add3("v0", zero3(Some("m/s")), "Initial velocity, NWU"),
             euler0: {

@@ -339,21 +339,6 @@ pub trait Model: Clone + Send + 'static {
     }
 }
 
-/// Value references of the shared vehicle parameters.
-#[derive(Clone, Copy, Debug)]
-pub struct VehicleVars {
-    /// `m`.
-    pub m: usize,
-    /// `g`.
-    pub g: usize,
-    /// `J[1]` (then `J[2]`, `J[3]`).
-    pub j: usize,
-    /// `l_m`.
-    pub l_m: usize,
-    /// `l_p`.
-    pub l_p: usize,
-}
-
 /// Builds a variable table and remembers where each group starts.
 #[derive(Default)]
 pub struct Table {
@@ -388,34 +373,6 @@ impl Table {
         first
     }
 
-    /// Adds the vehicle parameters both models share: `m`, `g`, `J[1..3]`, `l_m`, `l_p`,
-    /// with the paper's values (section 6) as start values.
-    pub fn add_vehicle(&mut self) -> VehicleVars {
-        let p = controller::params::Params::PAPER;
-        VehicleVars {
-            m: self.add(Var::param("m", p.m, Some("kg"), "Mass (paper: 4.7 kg)")),
-            g: self.add(Var::param("g", p.g, Some("m/s2"), "Gravity (paper: 9.8)")),
-            j: self.add3_start(
-                "J",
-                p.inertia,
-                Some("kg.m2"),
-                "Principal inertia J = diag(0.366, 0.171, 0.391)",
-            ),
-            l_m: self.add(Var::param(
-                "l_m",
-                p.l_m,
-                Some("m"),
-                "Lateral rotor arm l_m (paper: 0.2539 m)",
-            )),
-            l_p: self.add(Var::param(
-                "l_p",
-                p.l_p,
-                Some("m"),
-                "Vertical rotor arm l_p (paper: 0.1483 m)",
-            )),
-        }
-    }
-
     /// Adds `base[i,j]`, row-major; returns the first value reference.
     pub fn add9(&mut self, base: &str, mk: impl Fn(String, String) -> Var, desc: &str) -> usize {
         let first = self.vars.len();
@@ -424,7 +381,6 @@ impl Table {
     }
 }
 
-/// Reads three consecutive values as a vector.
 /// The position of each of `M`'s variables in its value vector, by name (for tests and
 /// tools that address variables by name, as a master does).
 pub fn index_by_name<M: Model>() -> std::collections::HashMap<String, usize> {
@@ -441,27 +397,4 @@ pub fn start_values<M: Model>() -> Vec<f64> {
         .iter()
         .map(|x| x.start.unwrap_or(0.0))
         .collect()
-}
-
-pub fn get3(v: &[f64], at: usize) -> controller::so3::Vec3 {
-    controller::so3::Vec3::new(v[at], v[at + 1], v[at + 2])
-}
-
-/// Writes a vector into three consecutive values.
-pub fn put3(v: &mut [f64], at: usize, x: &controller::so3::Vec3) {
-    v[at..at + 3].copy_from_slice(x.as_slice());
-}
-
-/// Reads nine consecutive values as a row-major matrix.
-pub fn get9(v: &[f64], at: usize) -> controller::so3::Mat3 {
-    controller::so3::Mat3::from_row_slice(&v[at..at + 9])
-}
-
-/// Writes a matrix row-major into nine consecutive values.
-pub fn put9(v: &mut [f64], at: usize, m: &controller::so3::Mat3) {
-    for i in 0..3 {
-        for j in 0..3 {
-            v[at + 3 * i + j] = m[(i, j)];
-        }
-    }
 }
