@@ -142,10 +142,12 @@ def test_a_bad_spec_fails_before_any_worker_starts(fmus, tmp_path):
     with pytest.raises(SystemExit) as e:
         campaign.main(dask_args(fmus, spec, tmp_path / "out"))
     assert "[grid] k_R" in str(e.value)
-    spec.write_text('scenario = "almost-global"\nruns = 5\nseed = 1\n')
-    with pytest.raises(SystemExit) as e:
-        campaign.main(dask_args(fmus, spec, tmp_path / "out2"))
-    assert "use the native engine" in str(e.value)
+    for scenario in ["almost-global", "position-step", "figure-eight"]:
+        # a direct-wrench scenario, and the position scenarios the plan does not carry
+        spec.write_text(f'scenario = "{scenario}"\nruns = 5\nseed = 1\n')
+        with pytest.raises(SystemExit) as e:
+            campaign.main(dask_args(fmus, spec, tmp_path / "out2"))
+        assert "use the native engine" in str(e.value), scenario
     # the realistic profile's own rules are the native tool's: refused before any worker starts
     spec.write_text('scenario = "hover-drift"\nruns = 5\nseed = 1\nprofile = "realistic"\n')
     with pytest.raises(SystemExit) as e:

@@ -74,7 +74,7 @@ impl fmt::Display for FieldError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let (field, v) = (self.field, self.value);
         match self.range {
-            Range::Rule(r) => write!(f, "`{field}` = {v:?} is invalid: it {r}"),
+            Range::Rule(r) => write!(f, "parameter `{field}` = {v:?} is invalid: it {r}"),
             range => write!(f, "`{field}` = {v} {range}"),
         }
     }
@@ -109,7 +109,7 @@ mod tests {
         let r = FieldError::check(false, "m", 0.0, Range::Rule("must be positive")).unwrap_err();
         assert!(r
             .to_string()
-            .starts_with("`m` = 0.0 is invalid: it must be positive"));
+            .starts_with("parameter `m` = 0.0 is invalid: it must be positive"));
         assert_eq!(r.bounds(), None);
     }
 }

@@ -38,6 +38,9 @@ from bicopter_tools.fmu import Pair
 from bicopter_tools.scenarios import SCENARIOS
 
 MAX_BATCH = 100_000
+# the scenarios this engine runs: the attitude and altitude ones (a position scenario needs
+# its initial position and reference set, which the plan does not carry)
+ATTITUDE_SCENARIOS = [name for name, sc in SCENARIOS.items() if not sc.get("position")]
 
 # ship the task functions and what they use by value: workers on other machines need not
 # have this package installed
@@ -352,9 +355,9 @@ def plan(args):
         rd = csv.reader(f)
         meta["plan_header"] = next(rd)
         rows = list(rd)
-    if meta["direct_wrench"] or meta["scenario"] not in SCENARIOS:
-        raise SystemExit(f"scenario `{meta['scenario']}`: the FMU loop runs {', '.join(SCENARIOS)} "
-                         "(no direct-wrench input on the plant FMU); use the native engine")
+    if meta["direct_wrench"] or meta["scenario"] not in ATTITUDE_SCENARIOS:
+        raise SystemExit(f"scenario `{meta['scenario']}`: the FMU loop runs {', '.join(ATTITUDE_SCENARIOS)} "
+                         "(no direct-wrench input on the plant FMU, no position scenarios); use the native engine")
     if len(rows) != meta["total_runs"]:
         raise SystemExit(f"plan has {len(rows)} rows, expected {meta['total_runs']}")
     return meta, rows

@@ -58,12 +58,17 @@ class Fmu:
                 raise FmuError(f"{path}: no such FMU (build ours with scripts/build_fmus.sh)")
             self.md = read_model_description(path)
             self.unzipdir = self.owned_dir = extract(path)
-        if self.md.coSimulation is None:
-            raise FmuError(f"{self.path}: not a Co-Simulation FMU")
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate()
+        try:
+            if self.md.coSimulation is None:
+                raise FmuError(f"{self.path}: not a Co-Simulation FMU")
+            self.vars = {v.name: v for v in self.md.modelVariables}
+            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                                 modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+            self.fmu.instantiate()
+        except BaseException:
+            if self.owned_dir is not None:
+                shutil.rmtree(self.owned_dir, ignore_errors=True)
+            raise
         self.live = True
 
     def names(self, causality, types=None):

@@ -293,8 +293,8 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
             ));
     truth.write_record(truth_header())?;
     truth.flush()?;
-    let mut wires = Wires::open(r, source)?;
     let mut sim = SimVehicle::new(r, cfg, unit)?;
+    let mut wires = Wires::open(r, source)?;
     let mut board = BoardSide::new(cfg, unit.servo, unit.servo_bus_delay_s);
     let start = Instant::now();
     let mut max_tilt = 0.0f64;
@@ -307,11 +307,12 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         &mut max_tilt,
         start,
     );
-    truth.flush()?;
     if looped.is_err() {
         // the run failed (the flight program exited or stopped answering): do not leave it
         let _ = wires.child.kill();
+        let _ = wires.child.wait();
     }
+    truth.flush()?;
     looped?;
     let (flight_exit, flight_stderr) = wires.finish(r.lockstep)?;
     let s = sim.plant.state;

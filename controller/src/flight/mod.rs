@@ -109,7 +109,7 @@ impl fmt::Display for CoreError {
         match self {
             CoreError::Param(e) => e.fmt(f),
             CoreError::Estimator(e) => e.fmt(f),
-            CoreError::Filter(e) => e.fmt(f),
+            CoreError::Filter(e) => write!(f, "position filter {e}"),
         }
     }
 }
