@@ -11,13 +11,15 @@
 //! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes, position |
 //! | [`mission`] | position-control missions from TOML: take-off, hold, waypoints, land, figure-eight |
 //! | [`flight`] | the adapter around the control crate's flight core: wire formats in, board messages out |
-//! | [`io`] | ports, the IMU sources (I2C or the SIL stream), the real-time loop and its log |
+//! | [`io`] | ports, the IMU sources (I2C or the SIL stream), the real-time loop |
+//! | [`log`] | the flight log: a CSV row per cycle from the core's tick, the flight's events |
 //! | [`uart`] | a raw termios UART (classic ioctls only, so it also runs under qemu-user) |
 
 pub use links::board;
 pub mod config;
 pub mod flight;
 pub mod io;
+pub mod log;
 pub mod mission;
 pub mod mocap;
 pub mod msp;
