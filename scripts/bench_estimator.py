@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Side-by-side timing: the Rust replay (controller::estimation::filter::replay, timed
 in-process by `bicopter-estimate bench-replay`) against the numpy implementation of the same
-eq. (46) filter (scripts/numpy_filter.py), on the same 60 s of 200 Hz data. Both run here,
+eq. (46) filter (bicopter_tools.numpy_filter), on the same 60 s of 200 Hz data. Both run here,
 now, on this machine; the ratio is what to report.
 
 Usage: .venv/bin/python scripts/bench_estimator.py [--seconds 60] [--rate 200]

@@ -6,7 +6,7 @@
    burst reads per cycle) at the requested rate; the period's p50 / p99 / max and overruns.
 2. Tuning a 50 x 50 (k_p, k_b) grid over 60 s of 200 Hz data: `gimbal_rig tune` (Rust,
    all cores, wall time, refinement included) against the numpy implementation of the
-   same eq. (46) filter (scripts/numpy_filter.py) timed on a few grid points and
+   same eq. (46) filter (bicopter_tools.numpy_filter) timed on a few grid points and
    extrapolated to 2500 (numpy has no low-pass stage, so it does a little less work).
 
 Usage: .venv/bin/python scripts/bench_rig.py [--rate 100] [--seconds 20] [--numpy-points 3]
