@@ -155,8 +155,11 @@ impl From<links::Found<'_, links::dynamixel::Packet<'_>>> for Parsed {
                 code: p.code,
                 params: p.params.to_vec(),
             }),
-            // the codec rejects checksums only; the ID is the candidate's third byte
-            links::Found::Rejected(_, b) => Parsed::BadChecksum(b[2]),
+            // the codec rejects checksums only, with the whole candidate (at least 6 bytes on
+            // a stream): the ID is its third byte; a cut datagram has none to name
+            links::Found::Rejected(_, b) => {
+                Parsed::BadChecksum(b.get(2).copied().unwrap_or(BROADCAST))
+            }
         }
     }
 }
@@ -236,6 +239,21 @@ mod tests {
             panic!()
         };
         assert_eq!(ErrorBits(s.code).to_string(), "overheating + overload");
+    }
+
+    #[test]
+    fn a_rejected_candidate_names_its_servo_when_it_can() {
+        use links::{Found, Reject};
+        let full = [0xFF, 0xFF, 0x03, 0x02, 0x00, 0x00];
+        assert_eq!(
+            Parsed::from(Found::Rejected(Reject::Checksum, &full)),
+            Parsed::BadChecksum(3)
+        );
+        // a candidate cut before its ID (the end of a datagram) names no servo
+        assert_eq!(
+            Parsed::from(Found::Rejected(Reject::Truncated, &full[..2])),
+            Parsed::BadChecksum(BROADCAST)
+        );
     }
 
     #[test]
