@@ -209,7 +209,7 @@ impl<P: Port> Bus<P> {
     }
 
     fn sync_skipped(&mut self) {
-        self.stats.skipped_bytes = self.parser.skipped;
+        self.stats.skipped_bytes = self.parser.skipped();
     }
 
     /// Sends an instruction and, unless it is broadcast, waits for its status, retrying

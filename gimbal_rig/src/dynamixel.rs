@@ -171,8 +171,6 @@ impl From<links::Found<'_, links::dynamixel::Packet<'_>>> for Parsed {
 pub struct Parser {
     scanner: links::dynamixel::Parser,
     found: std::collections::VecDeque<Parsed>,
-    /// Bytes skipped while resynchronising.
-    pub skipped: u64,
 }
 
 impl Parser {
@@ -186,7 +184,11 @@ impl Parser {
     pub fn feed(&mut self, bytes: &[u8]) {
         let found = &mut self.found;
         self.scanner.feed(bytes, |x| found.push_back(x.into()));
-        self.skipped = self.scanner.counters.skipped;
+    }
+
+    /// Bytes skipped while resynchronising so far.
+    pub fn skipped(&self) -> u64 {
+        self.scanner.counters.skipped
     }
 
     /// Drops everything pending.
@@ -281,7 +283,7 @@ mod tests {
             panic!("expected the good packet")
         };
         assert_eq!((k.id, k.params.clone()), (3, vec![0x10, 0x02]));
-        assert!(p.skipped >= 4);
+        assert!(p.skipped() >= 4);
         assert_eq!(p.next_packet(), None);
         // split delivery
         for b in &good {

@@ -239,8 +239,7 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
         }
     }
     // lockstep: one clock message and one command per control tick, on the 1 ms grid
-    let tick_steps = (cfg.vehicle.control_period() / STEP).round().max(1.0);
-    if r.lockstep && (tick_steps * STEP - cfg.vehicle.control_period()).abs() > 1e-9 {
+    if r.lockstep && (tick_steps(cfg) as f64 * STEP - cfg.vehicle.control_period()).abs() > 1e-9 {
         bail!(
             "lockstep needs a control period that is a whole number of ms; control_rate_hz = {} gives {} s",
             cfg.vehicle.control_rate_hz,
@@ -273,6 +272,11 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
 
 /// The SIL's time step (s): the plant's integration and the sensors' sampling grid.
 const STEP: f64 = 1e-3;
+
+/// Steps of [`STEP`] in a control period (at least one).
+fn tick_steps(cfg: &Config) -> u64 {
+    (cfg.vehicle.control_period() / STEP).round().max(1.0) as u64
+}
 
 /// Runs the SIL: spawns the flight binary on the three ptys, simulates (real time or
 /// lockstep), stops the flight binary at the end, and writes `truth.csv` (streamed and
@@ -347,7 +351,7 @@ fn fly(
     let cut_at = r.position.as_ref().and_then(|p| p.cut_at);
     let bad_pose_at = r.position.as_ref().and_then(|p| p.bad_pose_at);
     let fault_at = first_fault(&r.faults, cut_at);
-    let tick_steps = (cfg.vehicle.control_period() / STEP).round().max(1.0) as u64;
+    let tick_steps = tick_steps(cfg);
     let mut n_steps = (r.duration / STEP).round() as u64;
     if r.lockstep {
         // end on a tick, where the flight program sees its duration reached
