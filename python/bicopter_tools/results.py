@@ -6,11 +6,10 @@ import math
 import numpy as np
 
 
-def read_log(path, skip_bad_rows=False):
+def read_log(path):
     """A CSV log as a dict column name -> numpy array. Quoted headers such as "R[1,1]" are
     allowed, lines starting with `#` are comments, an empty field is NaN. A row with another
-    field count or a field that is not a number is an error naming the file, line and column,
-    unless `skip_bad_rows` (the SIL's final event row)."""
+    field count or a field that is not a number is an error naming the file, line and column."""
     with open(path, newline="") as f:
         reader = csv.reader(line for line in f if not line.startswith("#"))
         try:
@@ -20,14 +19,10 @@ def read_log(path, skip_bad_rows=False):
         rows = []
         for lineno, row in enumerate(reader, start=2):
             if len(row) != len(header):
-                if skip_bad_rows:
-                    continue
                 raise SystemExit(f"{path}:{lineno}: expected {len(header)} fields, found {len(row)}")
             try:
                 rows.append([float(x) if x != "" else math.nan for x in row])
             except ValueError:
-                if skip_bad_rows:
-                    continue
                 bad = next(h for h, x in zip(header, row) if x != "" and not _is_number(x))
                 raise SystemExit(f"{path}:{lineno}: column {bad}: not a number: "
                                  f"{row[header.index(bad)]!r}") from None
