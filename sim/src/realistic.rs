@@ -18,12 +18,7 @@ use controller::flight::{
 use controller::params::Params;
 use controller::reference::Desired;
 use controller::so3::{Euler, Vec3};
-use vehicle::dynamics::{Disturbance, Input, Plant};
-use vehicle::flow::{FlowSensor, FlowTruth};
-use vehicle::link::Links;
-use vehicle::mocap::{MocapModel, MocapSample};
-use vehicle::profile::Unit;
-use vehicle::sensors::{MagneticModel, SensorModel};
+use vehicle::assembly::{Arrivals, Setup, Vehicle};
 
 /// IMU samples per control tick of `period` s: the IMU runs at about 200 Hz, an integer
 /// number of samples per tick.
@@ -129,7 +124,7 @@ fn run_with(
     let mut k: usize = 0;
     loop {
         let t = k as f64 * period;
-        if !host.plant.state.is_finite() {
+        if !host.vehicle.plant.state.is_finite() {
             bail!("plant state became non-finite at t = {t} s");
         }
         host.feed(Event::Board(t, BoardEvent::Heartbeat));
@@ -169,20 +164,14 @@ fn run_with(
     Ok(acc.finish(scenario, t0 + scenario.duration))
 }
 
-/// The unit around the core: plant, sensors, links, flow module, motion capture.
+/// The vehicle around the core.
 struct Host<'a, 'r> {
     params: &'a Params,
     scenario: &'a Scenario,
     r: &'a RealisticSetup,
-    unit: Unit,
-    plant: Plant,
-    sensors: SensorModel,
-    links: Links,
-    flow: FlowSensor,
-    mocap: MocapModel,
-    arrived: Vec<MocapSample>,
+    vehicle: Vehicle,
+    arrivals: Arrivals,
     core: FlightCore,
-    held: Actuators,
     /// The sub-steps' clock: the sum of the sub-steps (as an FMU's time advances by its
     /// communication steps), so that the FMU loop stepped at the IMU period reproduces this
     /// one bit for bit; the control ticks are at `k T`.
@@ -190,41 +179,33 @@ struct Host<'a, 'r> {
     recording: Option<&'r mut Recording>,
 }
 
+/// The vehicle of `scenario` on the realistic setup `r`: a unit drawn from the seed, on the
+/// ground, with the scenario's position source.
+pub fn vehicle_setup(params: &Params, scenario: &Scenario, r: &RealisticSetup) -> Setup {
+    let pe = &r.position;
+    let position = scenario.position.is_some();
+    Setup {
+        initial: scenario.initial,
+        disturbance: scenario.disturbance,
+        h_max: scenario.h_max,
+        flow: (position && pe.source == PositionSource::Flow).then_some(pe.flow),
+        mocap: (position && pe.source == PositionSource::Mocap).then_some(pe.mocap),
+        ..Setup::on_ground(*params, r.profile.unit(params.g, r.seed), r.seed)
+    }
+}
+
 impl<'a, 'r> Host<'a, 'r> {
     fn new(params: &'a Params, scenario: &'a Scenario, r: &'a RealisticSetup) -> Result<Self> {
-        let unit: Unit = r.profile.unit(params.g, r.seed);
-        let mut plant = Plant::new(*params, scenario.initial);
-        plant.actuator_model = unit.actuators;
-        plant.disturbance = Disturbance {
-            drag: unit.drag,
-            ..scenario.disturbance
-        };
-        plant.ground = Some(0.0);
-        plant.settle();
-        let pe = &r.position;
         Ok(Self {
-            sensors: SensorModel::new(
-                params.g,
-                Vec3::zeros(),
-                unit.noise,
-                MagneticModel::default(),
-                r.seed,
-            ),
-            links: Links::new(&unit, r.seed),
-            flow: FlowSensor::new(pe.flow, r.seed ^ 0xF10F).map_err(|e| anyhow::anyhow!("{e}"))?,
-            mocap: MocapModel::new(pe.mocap, r.seed ^ 0x30CA)
-                .map_err(|e| anyhow::anyhow!("{e}"))?,
-            arrived: Vec::new(),
+            vehicle: Vehicle::new(&vehicle_setup(params, scenario, r))?,
+            arrivals: Arrivals::default(),
             core: FlightCore::new(core_config(params, scenario, r))
                 .map_err(|e| anyhow::anyhow!("flight core: {e}"))?,
-            held: Actuators::default(),
             clock: 0.0,
             recording: None,
             params,
             scenario,
             r,
-            unit,
-            plant,
         })
     }
 
@@ -277,13 +258,13 @@ impl<'a, 'r> Host<'a, 'r> {
         });
         Ok(Sample {
             t,
-            state: self.plant.state,
+            state: self.vehicle.plant.state,
             desired,
             control,
             estimate: Some(Estimated {
                 measured,
                 b_hat: est.b_hat(),
-                gyro_bias: self.sensors.gyro_bias(),
+                gyro_bias: self.vehicle.sensors.gyro_bias(),
             }),
             position,
         })
@@ -321,7 +302,7 @@ impl<'a, 'r> Host<'a, 'r> {
             self.params,
             self.scenario.law,
             &Measured {
-                r: self.plant.state.r,
+                r: self.vehicle.plant.state.r,
                 omega: Vec3::zeros(),
                 z: desired.altitude.z_d,
                 v_z: 0.0,
@@ -338,40 +319,26 @@ impl<'a, 'r> Host<'a, 'r> {
         let period = self.params.control_period();
         let n_imu = imu_samples_per_tick(period);
         let dt_imu = period / n_imu as f64;
-        self.links.send_tilt(t, (a.beta_l, a.beta_r))?;
-        self.held.f_l = a.f_l;
-        self.held.f_r = a.f_r;
+        self.vehicle.command(t, a)?;
         for _ in 0..n_imu {
             let ti = self.clock;
-            let servo_goal = self.links.tilt_goal(ti);
-            self.held.beta_l = self
-                .unit
-                .servo
-                .target(servo_goal.0, self.plant.actuators.beta_l);
-            self.held.beta_r = self
-                .unit
-                .servo
-                .target(servo_goal.1, self.plant.actuators.beta_r);
-            self.plant
-                .advance(&Input::Actuators(self.held), dt_imu, self.scenario.h_max);
+            let mut arrived = std::mem::take(&mut self.arrivals);
+            self.vehicle.step(ti, dt_imu, &mut arrived)?;
             let te = ti + dt_imu;
             self.clock = te;
-            self.sense(te, dt_imu, t_start)?;
+            self.sense(te, &arrived, t_start);
+            self.arrivals = arrived;
         }
         Ok(())
     }
 
-    /// The sensor readings that arrive at `te`, into the core: lidar, IMU (the newest
-    /// arrival only, as the plant FMU's outputs carry it), then the position source.
-    fn sense(&mut self, te: f64, dt_imu: f64, t_start: Option<f64>) -> Result<()> {
-        let st = self.plant.state;
-        let truth = self.plant.imu_truth();
-        let rd = self.sensors.sample(&truth, dt_imu);
-        self.links.sample(te, rd, &st)?;
-        while let Some(h) = self.links.lidar_due(te) {
+    /// What arrived at `te`, into the core: lidar, IMU (the newest arrival only, as the
+    /// plant FMU's outputs carry it), then the position source until it is cut.
+    fn sense(&mut self, te: f64, arrived: &Arrivals, t_start: Option<f64>) {
+        for &h in &arrived.lidar {
             self.feed(Event::Lidar(te, Ok(h)));
         }
-        if let (Some(rd), _) = self.links.imu_arrived(te) {
+        if let Some(rd) = arrived.imu {
             self.feed(Event::Imu(ImuSample {
                 t: te,
                 acc: rd.acc,
@@ -379,50 +346,35 @@ impl<'a, 'r> Host<'a, 'r> {
                 mag: rd.mag,
             }));
         }
-        let pe = &self.r.position;
-        let lost = pe
+        let lost = self
+            .r
+            .position
             .source_lost_at
             .is_some_and(|tl| t_start.is_some_and(|t0| te - t0 >= tl));
-        if self.scenario.position.is_none() || lost {
-            return Ok(());
+        if lost {
+            return;
         }
-        match pe.source {
-            PositionSource::Flow => {
-                let truth = FlowTruth {
-                    r: st.r,
-                    omega: st.omega,
-                    v_world: st.v,
-                    height_m: st.xi.z.max(0.0),
-                };
-                let t_us = (te * 1e6).round() as u64;
-                if let Some(rd) = self.flow.sample(t_us, &truth) {
-                    self.feed(Event::Flow(
-                        te,
-                        FlowMessage::OpticalFlow(OpticalFlow {
-                            quality: rd.flow_quality,
-                            motion_x: rd.motion_x,
-                            motion_y: rd.motion_y,
-                        }),
-                    ));
-                    self.feed(Event::Flow(
-                        te,
-                        FlowMessage::Rangefinder(Rangefinder {
-                            quality: rd.range_quality,
-                            distance_mm: rd.distance_mm,
-                        }),
-                    ));
-                }
-            }
-            PositionSource::Mocap => {
-                self.arrived.clear();
-                self.mocap.step(te, st.xi, st.r, &mut self.arrived);
-                for k in 0..self.arrived.len() {
-                    // a pose crosses the link as MAVLink's f32 metres
-                    let p = self.arrived[k].position.map(|c| c as f32 as f64);
-                    self.feed(Event::Mocap(te, p));
-                }
-            }
+        if let Some(rd) = arrived.flow {
+            self.feed(Event::Flow(
+                te,
+                FlowMessage::OpticalFlow(OpticalFlow {
+                    quality: rd.flow_quality,
+                    motion_x: rd.motion_x,
+                    motion_y: rd.motion_y,
+                }),
+            ));
+            self.feed(Event::Flow(
+                te,
+                FlowMessage::Rangefinder(Rangefinder {
+                    quality: rd.range_quality,
+                    distance_mm: rd.distance_mm,
+                }),
+            ));
         }
-        Ok(())
+        for m in &arrived.mocap {
+            // a pose crosses the link as MAVLink's f32 metres
+            let p = m.position.map(|c| c as f32 as f64);
+            self.feed(Event::Mocap(te, p));
+        }
     }
 }

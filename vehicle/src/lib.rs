@@ -2,6 +2,7 @@
 //!
 //! | module | what |
 //! |---|---|
+//! | [`assembly`] | the simulated vehicle assembled once: plant, IMU, links, flow module, motion capture, seeded streams |
 //! | [`dynamics`] | rigid-body dynamics (eqs. 4-7), RKMK4 on SO(3), actuator models, ground contact |
 //! | [`sensors`] | seeded LSM9DS1-like IMU model (noise, bias, lever arm, hard and soft iron) |
 //! | [`profile`] | the realistic vehicle profile: datasheet IMU errors, latency, jitter, rotor drag, motor lag, AX-12A servos |
@@ -15,6 +16,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod assembly;
 pub mod dynamics;
 pub mod flow;
 pub mod link;
