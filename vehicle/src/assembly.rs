@@ -32,6 +32,9 @@ pub struct Setup {
     pub params: Params,
     /// The state at the start.
     pub initial: RigidBodyState,
+    /// The actuators' state at the start (what the thrusts and tilts are before the first
+    /// command; the thrusts are held until then).
+    pub actuators: Actuators,
     /// The unit: its IMU errors, actuator dynamics, servos, drag and link delays.
     pub unit: Unit,
     /// Wind and external torque (the drag is the unit's).
@@ -63,6 +66,7 @@ impl Setup {
         Self {
             params,
             initial: RigidBodyState::default(),
+            actuators: Actuators::default(),
             unit,
             disturbance: Disturbance::default(),
             ground: Some(0.0),
@@ -154,6 +158,7 @@ impl Vehicle {
     /// The vehicle of `s`, settled on its ground.
     pub fn new(s: &Setup) -> Result<Self, SetupError> {
         let mut plant = Plant::new(s.params, s.initial);
+        plant.actuators = s.actuators;
         plant.actuator_model = s.unit.actuators;
         plant.disturbance = Disturbance {
             drag: s.unit.drag,
@@ -185,7 +190,7 @@ impl Vehicle {
                 mag: zero,
             },
             rock: None,
-            held: Actuators::default(),
+            held: s.actuators,
             h_max: s.h_max,
             flow_mount_m: s.flow_mount_m,
             t0: s.t0,

@@ -10,11 +10,11 @@ use crate::vars::{put3, put9};
 use controller::allocation::Actuators;
 use controller::params::Params;
 use controller::so3::{Euler, Mat3, Vec3};
-use vehicle::dynamics::{ActuatorModel, Input, Plant, RigidBodyState};
-use vehicle::flow::{FlowConfig, FlowSensor, FlowTruth};
-use vehicle::link::Links;
-use vehicle::profile::ServoModel;
-use vehicle::sensors::{MagneticModel, Readings, SensorModel, SensorNoise};
+use vehicle::assembly::{Arrivals, Setup, Vehicle};
+use vehicle::dynamics::{ActuatorModel, Input, RigidBodyState};
+use vehicle::flow::{FlowConfig, FlowReading, FlowTruth};
+use vehicle::profile::Unit;
+use vehicle::sensors::{MagneticModel, SensorNoise};
 
 mod state;
 mod variables;
@@ -69,29 +69,26 @@ pub struct BicopterPlant {
     /// Whether `initialize` ran (Initialization Mode has been left): before, outputs are
     /// computed from a trial initialisation with the parameters set so far.
     initialized: bool,
-    plant: Plant,
-    sensors: SensorModel,
+    /// The vehicle (`vehicle::assembly`): in profile 0 its plant and IMU only, stepped
+    /// here; in profile 1 the whole realistic unit, stepped by itself.
+    vehicle: Vehicle,
+    /// Profile 1.
+    realistic: bool,
     held: Actuators,
     h_max: f64,
     lidar_sigma: f64,
     lidar_h: f64,
     readings: [Vec3; 3],
-    servo: ServoModel,
     /// Past sensor samples for the latencies: `[t, acc, gyro, mag, lidar_h]`, oldest first,
     /// at most [`HISTORY`] (older ones are dropped; a latency longer than the history uses
     /// the oldest sample).
     history: std::collections::VecDeque<[f64; 11]>,
     t_now: f64,
     latency: (f64, f64),
-    /// The flow + range module of the realistic profile (`None`: profile 0, the noiseless
-    /// truth at every communication point).
-    flow: Option<FlowSensor>,
     flow_out: FlowOut,
     /// Start time: the flow module's clock counts from it.
     flow_t0: f64,
-    /// Profile 1: the unit's links (IMU latency and jitter, the lidar, the servo bus), and
-    /// what arrived through them.
-    links: Option<Links>,
+    /// Profile 1: what arrived through the unit's links.
     arrived: Arrived,
 }
 
@@ -158,10 +155,10 @@ impl BicopterPlant {
     }
 
     fn sense(&mut self, dt: f64) {
-        let truth = self.plant.imu_truth();
-        let r = self.sensors.sample(&truth, dt);
+        let truth = self.vehicle.plant.imu_truth();
+        let r = self.vehicle.sensors.sample(&truth, dt);
         self.readings = [r.acc, r.gyro, r.mag];
-        let s = &self.plant.state;
+        let s = &self.vehicle.plant.state;
         let c = s.r[(2, 2)];
         self.lidar_h = if c > 0.05 && s.xi.z >= 0.0 {
             (s.xi.z / c
@@ -172,47 +169,43 @@ impl BicopterPlant {
         };
     }
 
-    /// Samples the flow module at communication point `t` (profile 1: when a sample is due,
-    /// else the last one is held; profile 0: the noiseless truth).
-    fn sense_flow(&mut self, t: f64) {
-        let s = &self.plant.state;
+    /// The flow outputs at communication point `t`: profile 0 the noiseless truth; profile 1
+    /// the reading the module took at `t` (`reading`), else the last one held.
+    fn sense_flow(&mut self, t: f64, reading: Option<FlowReading>) {
+        if self.realistic {
+            if let (Some(rd), Some(sensor)) = (reading, &self.vehicle.flow) {
+                let rates = rd.rates_rad_s(sensor.config().counts_per_deg);
+                let range = rd.range_m();
+                self.flow_out = FlowOut {
+                    rate: rates.unwrap_or([0.0; 2]),
+                    quality: rd.flow_quality,
+                    range: range.unwrap_or(-1.0),
+                    valid: rates.is_some() && range.is_some(),
+                    time: t,
+                };
+            }
+            return;
+        }
+        let s = &self.vehicle.plant.state;
         let truth = FlowTruth {
             r: s.r,
             omega: s.omega,
             v_world: s.v,
             height_m: s.xi.z.max(0.0),
         };
-        match &mut self.flow {
-            Some(sensor) => {
-                let t_us = ((t - self.flow_t0).max(0.0) * 1e6).round() as u64;
-                if let Some(rd) = sensor.sample(t_us, &truth) {
-                    let rates = rd.rates_rad_s(sensor.config().counts_per_deg);
-                    let range = rd.range_m();
-                    self.flow_out = FlowOut {
-                        rate: rates.unwrap_or([0.0; 2]),
-                        quality: rd.flow_quality,
-                        range: range.unwrap_or(-1.0),
-                        valid: rates.is_some() && range.is_some(),
-                        time: t,
-                    };
-                }
-            }
-            None => {
-                self.flow_out = match vehicle::flow::true_flow(&truth) {
-                    Some((rate, range)) => FlowOut {
-                        rate,
-                        quality: 255,
-                        range,
-                        valid: true,
-                        time: t,
-                    },
-                    None => FlowOut {
-                        time: t,
-                        ..FlowOut::INVALID
-                    },
-                };
-            }
-        }
+        self.flow_out = match vehicle::flow::true_flow(&truth) {
+            Some((rate, range)) => FlowOut {
+                rate,
+                quality: 255,
+                range,
+                valid: true,
+                time: t,
+            },
+            None => FlowOut {
+                time: t,
+                ..FlowOut::INVALID
+            },
+        };
     }
 
     /// A reproducible noise source for the lidar that does not disturb the IMU stream.
@@ -233,29 +226,24 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     }
 
     fn new() -> Self {
+        let setup = Setup {
+            ground: None,
+            ..Setup::on_ground(Params::PAPER, Unit::ideal(), 1)
+        };
         Self {
             initialized: false,
-            plant: Plant::new(Params::PAPER, RigidBodyState::default()),
-            sensors: SensorModel::new(
-                9.8,
-                Vec3::zeros(),
-                SensorNoise::ideal(),
-                MagneticModel::default(),
-                1,
-            ),
+            vehicle: Vehicle::new(&setup).expect("no flow module, no motion capture"),
+            realistic: false,
             held: Actuators::default(),
             h_max: 1e-3,
             lidar_sigma: 0.0,
             lidar_h: -1.0,
             readings: [Vec3::zeros(); 3],
-            servo: ServoModel::ideal(),
             history: std::collections::VecDeque::with_capacity(HISTORY),
             t_now: 0.0,
             latency: (0.0, 0.0),
-            flow: None,
             flow_out: FlowOut::INVALID,
             flow_t0: 0.0,
-            links: None,
             arrived: Arrived::none(0.0, [Vec3::zeros(); 3]),
         }
     }
@@ -302,40 +290,6 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 return Err(format!("parameter `{name}` = {} must be >= 0", v[at]));
             }
         }
-        let state = RigidBodyState {
-            xi: Vec3::from(p3(v, l.xi0)),
-            v: Vec3::from(p3(v, l.v0)),
-            r: Euler::new(v[l.euler0], v[l.euler0 + 1], v[l.euler0 + 2]).to_rotation(),
-            omega: Vec3::from(p3(v, l.omega0)),
-        };
-        self.plant = Plant::new(p, state);
-        self.plant.actuator_model = ActuatorModel {
-            servo_tau: v[l.servo_tau],
-            servo_rate_max: v[l.servo_rate_max],
-            motor_tau: v[l.motor_tau],
-        };
-        self.held = Actuators {
-            f_l: v[l.f_l],
-            f_r: v[l.f_l + 1],
-            beta_l: v[l.f_l + 2],
-            beta_r: v[l.f_l + 3],
-        };
-        if !self.plant.actuator_model.is_active() {
-            self.plant.actuators = self.held;
-        }
-        self.plant.ground = (v[l.ground] != 0.0).then_some(0.0);
-        self.plant.settle();
-        self.h_max = v[l.h_max];
-        self.lidar_sigma = v[l.lidar_sigma];
-        let mut noise = SensorNoise {
-            acc_sigma: v[l.acc_sigma],
-            gyro_sigma: v[l.gyro_sigma],
-            mag_sigma: v[l.mag_sigma],
-            gyro_bias: p3(v, l.gyro_bias),
-            gyro_bias_walk: v[l.gyro_bias_walk],
-            acc_offset: [0.0; 3],
-            acc_scale_error: [0.0; 3],
-        };
         for (k, d) in p3(v, l.drag).into_iter().enumerate() {
             if !(d.is_finite() && (0.0..=5.0).contains(&d)) {
                 return Err(format!(
@@ -344,12 +298,10 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 ));
             }
         }
-        self.plant.disturbance.drag = p3(v, l.drag);
-        self.servo = ServoModel::ideal();
-        self.latency = (v[l.imu_latency], v[l.lidar_latency]);
+        let latency = (v[l.imu_latency], v[l.lidar_latency]);
         for (name, x, hi) in [
-            ("imu_latency", self.latency.0, 0.1),
-            ("lidar_latency", self.latency.1, 0.2),
+            ("imu_latency", latency.0, 0.1),
+            ("lidar_latency", latency.1, 0.2),
         ] {
             if !(x.is_finite() && (0.0..=hi).contains(&x)) {
                 return Err(format!(
@@ -357,46 +309,82 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 ));
             }
         }
-        self.flow = None;
-        self.links = None;
         let seed = full_seed(v);
-        match v[l.profile] as i32 {
-            0 => {}
-            1 => {
-                self.flow = Some(
-                    FlowSensor::new(FlowConfig::default(), seed ^ 0xF10F)
-                        .map_err(|e| format!("flow module: {e}"))?,
-                );
-                let u = realistic_from(v)?.unit(p.g, seed);
-                self.links = Some(Links::new(&u, seed));
-                noise = u.noise;
-                self.plant.actuator_model = u.actuators;
-                self.plant.disturbance.drag = u.drag;
-                self.plant.ground = Some(0.0);
-                self.plant.settle();
-                self.servo = u.servo;
-                // the links carry the unit's latencies (imu_latency, lidar_latency unused)
-                self.latency = (0.0, 0.0);
-            }
+        let realistic = match v[l.profile] as i32 {
+            0 => false,
+            1 => true,
             k => {
                 return Err(format!(
                     "parameter `profile` = {k}: use 0 (ideal) or 1 (realistic)"
                 ))
             }
-        }
-        let magnetic = MagneticModel {
-            field_nwu: p3(v, l.field),
-            hard_iron: p3(v, l.hard_iron),
-            ..MagneticModel::default()
         };
-        self.sensors = SensorModel::new(p.g, Vec3::from(p3(v, l.lever_arm)), noise, magnetic, seed);
-        if self.links.is_some() {
+        // profile 0: the parameters' vehicle, its latencies on the communication grid;
+        // profile 1: a unit drawn from the seed, on the ground, its latencies in its links
+        let unit = if realistic {
+            realistic_from(v)?.unit(p.g, seed)
+        } else {
+            Unit {
+                noise: SensorNoise {
+                    acc_sigma: v[l.acc_sigma],
+                    gyro_sigma: v[l.gyro_sigma],
+                    mag_sigma: v[l.mag_sigma],
+                    gyro_bias: p3(v, l.gyro_bias),
+                    gyro_bias_walk: v[l.gyro_bias_walk],
+                    acc_offset: [0.0; 3],
+                    acc_scale_error: [0.0; 3],
+                },
+                actuators: ActuatorModel {
+                    servo_tau: v[l.servo_tau],
+                    servo_rate_max: v[l.servo_rate_max],
+                    motor_tau: v[l.motor_tau],
+                },
+                drag: p3(v, l.drag),
+                ..Unit::ideal()
+            }
+        };
+        self.held = Actuators {
+            f_l: v[l.f_l],
+            f_r: v[l.f_l + 1],
+            beta_l: v[l.f_l + 2],
+            beta_r: v[l.f_l + 3],
+        };
+        let setup = Setup {
+            initial: RigidBodyState {
+                xi: Vec3::from(p3(v, l.xi0)),
+                v: Vec3::from(p3(v, l.v0)),
+                r: Euler::new(v[l.euler0], v[l.euler0 + 1], v[l.euler0 + 2]).to_rotation(),
+                omega: Vec3::from(p3(v, l.omega0)),
+            },
+            actuators: if unit.actuators.is_active() {
+                Actuators::default()
+            } else {
+                self.held
+            },
+            ground: (realistic || v[l.ground] != 0.0).then_some(0.0),
+            h_max,
+            lever_arm: Vec3::from(p3(v, l.lever_arm)),
+            magnetic: MagneticModel {
+                field_nwu: p3(v, l.field),
+                hard_iron: p3(v, l.hard_iron),
+                ..MagneticModel::default()
+            },
+            flow: realistic.then(FlowConfig::default),
+            t0,
+            ..Setup::on_ground(p, unit, seed)
+        };
+        self.vehicle = Vehicle::new(&setup).map_err(|e| e.to_string())?;
+        self.realistic = realistic;
+        self.h_max = h_max;
+        self.lidar_sigma = v[l.lidar_sigma];
+        self.latency = if realistic { (0.0, 0.0) } else { latency };
+        if realistic {
             // profile 1 takes its first sample at the end of the first step (as the
             // native realistic loop): the readings shown before it come from a copy of
             // the sensor model, so that the unit's noise stream is not drawn at t0
-            let sensors = self.sensors.clone();
+            let sensors = self.vehicle.sensors.clone();
             self.sense(0.0);
-            self.sensors = sensors;
+            self.vehicle.sensors = sensors;
         } else {
             self.sense(0.0);
         }
@@ -405,7 +393,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         self.record(t0);
         self.flow_t0 = t0;
         self.flow_out = FlowOut::INVALID;
-        self.sense_flow(t0);
+        self.sense_flow(t0, None);
         self.initialized = true;
         Ok(())
     }
@@ -420,7 +408,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             trial.initialized = true;
             return trial.calculate(t, v);
         }
-        let s = self.plant.state;
+        let s = self.vehicle.plant.state;
         put3(v, l.xi, &s.xi);
         put3(v, l.v, &s.v);
         v[l.z] = s.xi.z;
@@ -431,7 +419,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         v[l.euler] = e.phi;
         v[l.euler + 1] = e.theta;
         v[l.euler + 2] = e.psi;
-        if self.links.is_some() {
+        if self.realistic {
             let a = &self.arrived;
             put3(v, l.acc, &a.imu[0]);
             put3(v, l.gyro, &a.imu[1]);
@@ -480,70 +468,77 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 MAX_SUBSTEPS * self.h_max
             ));
         }
-        if let Some(links) = &self.links {
-            links.room().map_err(|e| e.to_string())?;
-        }
-        let a = self.plant.actuators;
-        let mut goal = (v[l.f_l + 2], v[l.f_l + 3]);
-        if let Some(links) = self.links.as_mut() {
-            // the tilt inputs go out on the servo bus at t (held values are sent again:
-            // the servos take the newest command sent at least a bus delay before the
-            // communication point)
-            links.send_tilt(t, goal).map_err(|e| e.to_string())?;
-            goal = links.tilt_goal(t);
-        }
-        self.held = Actuators {
-            f_l: v[l.f_l],
-            f_r: v[l.f_l + 1],
-            beta_l: self.servo.target(goal.0, a.beta_l),
-            beta_r: self.servo.target(goal.1, a.beta_r),
-        };
-        self.plant
-            .advance(&Input::Actuators(self.held), h, self.h_max);
-        if !self.plant.state.is_finite() {
-            return Err("the state became non-finite (inputs too large?)".into());
-        }
-        self.sense(h);
-        self.record(t + h);
-        if let Some(links) = self.links.as_mut() {
-            let te = t + h;
-            let [acc, gyro, mag] = self.readings;
-            links
-                .sample(te, Readings { acc, gyro, mag }, &self.plant.state)
+        let goal = (v[l.f_l + 2], v[l.f_l + 3]);
+        if self.realistic {
+            self.vehicle.room().map_err(|e| e.to_string())?;
+            let mut arrived = Arrivals::default();
+            let command = Actuators {
+                f_l: v[l.f_l],
+                f_r: v[l.f_l + 1],
+                beta_l: goal.0,
+                beta_r: goal.1,
+            };
+            // the tilt inputs go out on the servo bus at t (held values are sent again: the
+            // servos take the newest command sent at least a bus delay before the step)
+            self.vehicle
+                .command(t, command)
+                .and_then(|()| self.vehicle.step(t, h, &mut arrived))
                 .map_err(|e| e.to_string())?;
-            while let Some(h) = links.lidar_due(te) {
+            self.held = self.vehicle.held();
+            let r = self.vehicle.readings;
+            self.readings = [r.acc, r.gyro, r.mag];
+            let te = t + h;
+            if let Some(&h) = arrived.lidar.last() {
                 self.arrived.lidar_h = h;
                 self.arrived.lidar_time = te;
             }
-            let (newest, count) = links.imu_arrived(te);
-            if let Some(r) = newest {
+            if let Some(r) = arrived.imu {
                 self.arrived.imu = [r.acc, r.gyro, r.mag];
                 self.arrived.imu_time = te;
             }
-            self.arrived.imu_count = count;
+            self.arrived.imu_count = arrived.imu_count;
+            self.record(te);
+            self.sense_flow(te, arrived.flow);
+        } else {
+            let now = self.vehicle.plant.actuators;
+            let servo = self.vehicle.unit.servo;
+            self.held = Actuators {
+                f_l: v[l.f_l],
+                f_r: v[l.f_l + 1],
+                beta_l: servo.target(goal.0, now.beta_l),
+                beta_r: servo.target(goal.1, now.beta_r),
+            };
+            self.vehicle
+                .plant
+                .advance(&Input::Actuators(self.held), h, self.h_max);
+            self.sense(h);
+            self.record(t + h);
+            self.sense_flow(t + h, None);
         }
-        self.sense_flow(t + h);
+        if !self.vehicle.plant.state.is_finite() {
+            return Err("the state became non-finite (inputs too large?)".into());
+        }
         Ok(())
     }
 
     fn save(&self, out: &mut Vec<f64>) {
-        let s = &self.plant.state;
+        let s = &self.vehicle.plant.state;
         out.extend(
             s.xi.iter()
                 .chain(s.v.iter())
                 .chain(s.r.transpose().iter())
                 .chain(s.omega.iter()),
         );
-        let a = self.plant.actuators;
+        let a = self.vehicle.plant.actuators;
         out.extend_from_slice(&[a.f_l, a.f_r, a.beta_l, a.beta_r]);
         let h = self.held;
         out.extend_from_slice(&[h.f_l, h.f_r, h.beta_l, h.beta_r, self.lidar_h]);
-        out.extend(self.sensors.gyro_bias().iter());
+        out.extend(self.vehicle.sensors.gyro_bias().iter());
         for r in &self.readings {
             out.extend(r.iter());
         }
         // the noise stream, bit for bit
-        let rng = self.sensors.rng();
+        let rng = self.vehicle.sensors.rng();
         out.extend(rng.state().iter().map(|w| f64::from_bits(*w)));
         out.push(rng.spare().is_some() as u8 as f64);
         out.push(f64::from_bits(rng.spare().unwrap_or(0)));
@@ -560,7 +555,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             f.valid as u8 as f64,
             f.time,
         ]);
-        match &self.flow {
+        match &self.vehicle.flow {
             None => out.extend_from_slice(&[0.0; 10]),
             Some(sensor) => {
                 out.push(1.0);
@@ -575,16 +570,17 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             }
         }
         // profile 1: what arrived and the links
-        out.push(self.links.is_some() as u8 as f64);
+        out.push(self.realistic as u8 as f64);
         let a = &self.arrived;
         out.push(a.imu_time);
         for r in &a.imu {
             out.extend(r.iter());
         }
         out.extend_from_slice(&[f64::from(a.imu_count), a.lidar_time, a.lidar_h]);
-        match &self.links {
-            Some(links) => links.save(out),
-            None => out.resize(out.len() + vehicle::link::SAVED_LEN, 0.0),
+        if self.realistic {
+            self.vehicle.links.save(out);
+        } else {
+            out.resize(out.len() + vehicle::link::SAVED_LEN, 0.0);
         }
         // the sensor history for the latencies: time now, count, then the samples
         out.push(self.t_now);
@@ -674,9 +670,9 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             lidar_time: k[12],
             lidar_h: k[13],
         };
-        match (&mut self.links, k[0] != 0.0) {
-            (None, false) => {}
-            (Some(links), true) => links.load(&k[14..])?,
+        match (self.realistic, k[0] != 0.0) {
+            (false, false) => {}
+            (true, true) => self.vehicle.links.load(&k[14..])?,
             _ => return Err("plant state: the links flag does not match `profile`".into()),
         }
         let f = &d[BASE_LEN..BASE_LEN + FLOW_LEN];
@@ -688,7 +684,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             valid: f[5] != 0.0,
             time: f[6],
         };
-        match (&mut self.flow, f[7] != 0.0) {
+        match (&mut self.vehicle.flow, f[7] != 0.0) {
             (None, false) => {}
             (Some(sensor), true) => {
                 let words = [

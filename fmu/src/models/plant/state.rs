@@ -98,13 +98,13 @@ impl BicopterPlant {
         }
         let mut v = values.to_vec();
         self.initialize(0.0, &mut v)?;
-        self.plant.state = RigidBodyState {
+        self.vehicle.plant.state = RigidBodyState {
             xi: Vec3::new(d[0], d[1], d[2]),
             v: Vec3::new(d[3], d[4], d[5]),
             r: Mat3::from_row_slice(&d[6..15]),
             omega: Vec3::new(d[15], d[16], d[17]),
         };
-        self.plant.actuators = Actuators {
+        self.vehicle.plant.actuators = Actuators {
             f_l: d[18],
             f_r: d[19],
             beta_l: d[20],
@@ -117,7 +117,9 @@ impl BicopterPlant {
             beta_r: d[25],
         };
         self.lidar_h = d[26];
-        self.sensors.set_gyro_bias(Vec3::new(d[27], d[28], d[29]));
+        self.vehicle
+            .sensors
+            .set_gyro_bias(Vec3::new(d[27], d[28], d[29]));
         for k in 0..3 {
             self.readings[k] = Vec3::new(d[30 + 3 * k], d[31 + 3 * k], d[32 + 3 * k]);
         }
@@ -128,7 +130,8 @@ impl BicopterPlant {
             d[42].to_bits(),
         ];
         let spare = (d[43] != 0.0).then(|| d[44].to_bits());
-        self.sensors
+        self.vehicle
+            .sensors
             .set_rng(vehicle::rng::Rng::from_state(words, spare));
         self.initialized = d[45] != 0.0;
         self.t_now = d[STATE_LEN];
