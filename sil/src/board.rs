@@ -1,12 +1,12 @@
 //! The flight board as the SIL emulates it: status, heartbeat and the pilot's arm switch
-//! out at 50 Hz; actuator commands in, the servo goals applied after the bus delay, the
-//! ESC pulses turned back into thrust through the configuration's ESC table.
+//! out at 50 Hz; actuator commands in, the ESC pulses turned back into thrust through the
+//! configuration's ESC table and the servo goals into angles (the vehicle's servo bus
+//! delays them).
 
 use controller::allocation::Actuators;
 use drone::board::Message;
 use drone::config::Config;
 use vehicle::dynamics::Plant;
-use vehicle::profile::{DelayLine, ServoModel};
 
 /// The board's state.
 pub(crate) struct BoardSide {
@@ -20,15 +20,12 @@ pub(crate) struct BoardSide {
     pub was_armed: bool,
     /// When the board received motors-off after a fault, once armed.
     pub motors_off_at: Option<f64>,
-    servo_line: DelayLine<[u16; 2], 256>,
     servo_goal: [u16; 2],
-    servo: ServoModel,
-    bus_delay_s: f64,
 }
 
 impl BoardSide {
     /// A board with the motors stopped and the servos at zero tilt.
-    pub fn new(cfg: &Config, servo: ServoModel, bus_delay_s: f64) -> Self {
+    pub fn new(cfg: &Config) -> Self {
         Self {
             seq: 0,
             pilot: (false, f64::NEG_INFINITY),
@@ -37,10 +34,7 @@ impl BoardSide {
             armed: false,
             was_armed: false,
             motors_off_at: None,
-            servo_line: DelayLine::default(),
             servo_goal: [cfg.servos.units(0, 0.0), cfg.servos.units(1, 0.0)],
-            servo,
-            bus_delay_s,
         }
     }
 
@@ -87,7 +81,7 @@ impl BoardSide {
             } => {
                 self.esc = esc_us;
                 self.armed = armed;
-                self.servo_line.push(t + self.bus_delay_s, servo);
+                self.servo_goal = servo;
                 if armed {
                     self.was_armed = true;
                 } else if self.was_armed
@@ -101,12 +95,9 @@ impl BoardSide {
         }
     }
 
-    /// The actuator targets at `t`: thrust from the ESC pulses while armed, the servo
-    /// goals that have crossed the bus, through the AX-12A model.
-    pub fn actuators(&mut self, t: f64, cfg: &Config, plant: &Plant) -> Actuators {
-        while let Some(g) = self.servo_line.pop_due(t) {
-            self.servo_goal = g;
-        }
+    /// The actuator targets: thrust from the ESC pulses while armed, the servo goals as
+    /// angles.
+    pub fn actuators(&self, cfg: &Config) -> Actuators {
         let f = |i: usize| {
             if self.armed {
                 cfg.esc.thrust(self.esc[i])
@@ -114,15 +105,11 @@ impl BoardSide {
                 0.0
             }
         };
-        let beta = |i: usize, now: f64| {
-            self.servo
-                .target(cfg.servos.beta(i, self.servo_goal[i]), now)
-        };
         Actuators {
             f_l: f(0),
             f_r: f(1),
-            beta_l: beta(0, plant.actuators.beta_l),
-            beta_r: beta(1, plant.actuators.beta_r),
+            beta_l: cfg.servos.beta(0, self.servo_goal[0]),
+            beta_r: cfg.servos.beta(1, self.servo_goal[1]),
         }
     }
 }

@@ -1,6 +1,8 @@
-//! Software in the loop: the plant (eqs. 6-7, RKMK4, ground contact, motor lag and servo
-//! rate limit) and the sensor models of the `vehicle` crate run on the host, in real time
-//! or in lockstep, behind the real byte protocols on pseudo-terminals. With the realistic
+//! Software in the loop: the simulated vehicle of `vehicle::assembly` (the native realistic
+//! loop's and the plant FMU's: eqs. 6-7, RKMK4, ground contact, motor lag and servo rate
+//! limit, the sensor models and their links), stepped on the IMU's 5 ms grid, runs on the
+//! host, in real time or in lockstep, behind the real byte protocols on pseudo-terminals.
+//! With the realistic
 //! profile the vehicle is one unit drawn from the seed: LSM9DS1 datasheet errors (gyro
 //! turn-on bias up to 30 dps), sensor latency and jitter, rotor drag, motor lag and AX-12A
 //! servos (resolution, deadband, speed, bus delay).
@@ -238,10 +240,10 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
             }
         }
     }
-    // lockstep: one clock message and one command per control tick, on the 1 ms grid
+    // lockstep: one clock message and one command per control tick, on the 5 ms grid
     if r.lockstep && (tick_steps(cfg) as f64 * STEP - cfg.vehicle.control_period()).abs() > 1e-9 {
         bail!(
-            "lockstep needs a control period that is a whole number of ms; control_rate_hz = {} gives {} s",
+            "lockstep needs a control period that is a whole number of 5 ms steps (the IMU period); control_rate_hz = {} gives {} s",
             cfg.vehicle.control_rate_hz,
             cfg.vehicle.control_period()
         );
@@ -270,8 +272,13 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
     Ok((unit, source))
 }
 
-/// The SIL's time step (s): the plant's integration and the sensors' sampling grid.
-const STEP: f64 = 1e-3;
+/// The SIL's time step (s): the IMU period, the vehicle's step (its plant in 1 ms RKMK4
+/// sub-steps), as in the native realistic loop.
+const STEP: f64 = 5e-3;
+/// Steps between the board's 50 Hz frames.
+const BOARD_STEPS: u64 = 4;
+/// Steps between truth rows (100 Hz).
+const TRUTH_STEPS: u64 = 2;
 
 /// Steps of [`STEP`] in a control period (at least one).
 fn tick_steps(cfg: &Config) -> u64 {
@@ -299,7 +306,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     truth.flush()?;
     let mut sim = SimVehicle::new(r, cfg, unit)?;
     let mut wires = Wires::open(r, source)?;
-    let mut board = BoardSide::new(cfg, unit.servo, unit.servo_bus_delay_s);
+    let mut board = BoardSide::new(cfg);
     let start = Instant::now();
     let mut max_tilt = 0.0f64;
     let looped = fly(
@@ -319,8 +326,8 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     truth.flush()?;
     looped?;
     let (flight_exit, flight_stderr) = wires.finish(r.lockstep)?;
-    let s = sim.plant.state;
-    let b = sim.sensors.gyro_bias();
+    let s = sim.vehicle.plant.state;
+    let b = sim.vehicle.sensors.gyro_bias();
     Ok(SilSummary {
         final_z: s.xi.z,
         max_tilt_deg: max_tilt,
@@ -334,10 +341,10 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     })
 }
 
-/// The simulation loop on the 1 ms grid: sensors out (IMU 200 Hz, lidar 100 Hz, the
-/// position source, the board at 50 Hz), in lockstep the clock and a wait for the
-/// command of every tick, the plant stepped under the board's actuators, a truth row at
-/// 100 Hz.
+/// The simulation loop on the 5 ms grid: what arrived during the last step out (IMU,
+/// lidar, the position source), the board's frames at 50 Hz, in lockstep the clock and a
+/// wait for the command of every tick, a truth row at 100 Hz, then the vehicle's step
+/// under the board's actuators.
 fn fly(
     r: &SilRun,
     wires: &mut Wires,
@@ -366,41 +373,30 @@ fn fly(
                 std::thread::sleep(Duration::from_secs_f64(t - el));
             }
         }
-        let s = sim.plant.state;
+        let s = sim.vehicle.plant.state;
         let e = Euler::from_rotation(&s.r);
         if s.xi.z > 0.05 {
             *max_tilt = max_tilt.max(e.phi.abs().max(e.theta.abs()).to_degrees());
         }
-        // IMU at 200 Hz and the lidar at 100 Hz, each delivered after its latency
-        if k % 5 == 0 {
-            sim.sample_imu(t);
-        }
         bytes.clear();
-        sim.imu_due(t, &mut bytes);
+        sim.imu(&mut bytes);
         if !past(r.faults.imu_stop_at, t) {
             wires.imu(&bytes);
         }
-        if k % 10 == 0 {
-            sim.sample_lidar(t, past(r.faults.lidar_invalid_at, t));
-        }
         bytes.clear();
-        sim.lidar_due(t, &mut bytes);
+        sim.lidar(past(r.faults.lidar_invalid_at, t), &mut bytes);
         if !past(r.faults.lidar_stop_at, t) {
             wires.lidar(&bytes);
         }
         // the optical-flow + range module (MSP v2) on its pty
-        if let Some(frames) = sim.flow(t) {
+        if let Some(frames) = sim.flow() {
             if !past(cut_at, t) {
                 wires.flow(&frames);
             }
         }
         // motion capture over loopback UDP, once the flight program runs (it has bound)
-        if sim.has_mocap() {
-            let send = wires.flight_spoke && !past(cut_at, t);
-            for mut pose in sim.mocap(t) {
-                if !send {
-                    continue;
-                }
+        if sim.has_mocap() && wires.flight_spoke && !past(cut_at, t) {
+            for mut pose in sim.mocap() {
                 if past(bad_pose_at, t) && !bad_pose_sent {
                     pose.position.x = f64::NAN;
                     bad_pose_sent = true;
@@ -409,8 +405,8 @@ fn fly(
             }
         }
         // board: status + heartbeat + arm switch at 50 Hz
-        if k % 20 == 0 && !past(r.faults.heartbeat_stop_at, t) {
-            let out = board.frames(t, r.arm_at, cfg, &sim.plant);
+        if k % BOARD_STEPS == 0 && !past(r.faults.heartbeat_stop_at, t) {
+            let out = board.frames(t, r.arm_at, cfg, &sim.vehicle.plant);
             wires.board(&out);
         }
         if k == n_steps {
@@ -430,11 +426,9 @@ fn fly(
         for m in msgs.drain(..) {
             board.receive(&m, t, fault_at);
         }
-        let act = board.actuators(t, cfg, &sim.plant);
-        sim.step(act, STEP);
-        if k % 10 == 0 {
-            let b = sim.sensors.gyro_bias();
-            let a = sim.plant.actuators;
+        if k % TRUTH_STEPS == 0 {
+            let b = sim.vehicle.sensors.gyro_bias();
+            let a = sim.vehicle.plant.actuators;
             truth.serialize(TruthRow {
                 t,
                 x: s.xi.x,
@@ -456,6 +450,7 @@ fn fly(
                 bias_z: b.z,
             })?;
         }
+        sim.step(t, STEP, board.actuators(cfg))?;
         if !r.lockstep {
             wires.exited_early()?;
         }

@@ -44,7 +44,7 @@ fn sil(
 }
 
 /// Take-off to 0.6 m and a 30 s hover, 20 units. Measured here: altitude within 5 mm of
-/// 0.6 m from 10 s on, tilt below 1.3 deg, XY drift 1.7-9.6 m over 40 s, median 7.0 m
+/// 0.6 m from 10 s on, tilt 0.40-1.28 deg, XY drift 1.7-9.6 m over 40 s, median 7.0 m
 /// (position is not controlled).
 /// Asserted: no failsafe, tilt below 3 deg, altitude within 5 cm after settling.
 #[test]
@@ -238,4 +238,68 @@ fn lockstep_at_100_hz_with_a_duration_off_the_tick_grid() {
     let dt = t[2].0 - t[1].0;
     assert!((dt - 0.01).abs() < 1e-9, "tick {dt} s");
     assert!(s.final_z > 0.3, "did not fly: z {}", s.final_z);
+}
+
+/// The SIL's vehicle is the native realistic loop's (`vehicle::assembly`): the same seed
+/// draws the same unit and the same streams, though the two fly different code around it
+/// (the flight binary over its wires; the core in process). Bit for bit at every shared
+/// instant:
+/// - the true gyro bias (the IMU stream's random walk, drawn sample by sample whatever the
+///   motion);
+/// - on the ground, where both rest at z = 0, the lidar reading the flight code holds at
+///   each tick (the links' noise and jitter stream, whole centimetres).
+#[test]
+fn the_sil_flies_the_native_loops_unit_sample_for_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("unit");
+    let seed = 9;
+    sil(seed, 6.0, true, SilFaults::default(), None, &out);
+    let mut scenario = sim::Scenario::preset("hover-drift")
+        .unwrap()
+        .on_realistic(sim::RealisticSetup::new(seed), true);
+    scenario.duration = 2.0;
+    let ms = |t: f64| (t * 1e3).round() as i64;
+    let mut bias = std::collections::BTreeMap::new();
+    let (_, events, ticks) =
+        sim::realistic::record(&controller::params::Params::PAPER, &scenario, |s| {
+            let b = s.estimate.unwrap().gyro_bias;
+            bias.insert(ms(s.t), [b.x, b.y, b.z]);
+        })
+        .unwrap();
+    let tick_times = events.iter().filter_map(|e| match e {
+        controller::flight::Event::Tick(t) => Some(*t),
+        _ => None,
+    });
+    let on_ground: std::collections::BTreeMap<i64, f64> = tick_times
+        .zip(&ticks)
+        .filter(|(_, k)| k.mode == controller::flight::Mode::Disarmed)
+        .map(|(t, k)| (ms(t), k.lidar_h))
+        .collect();
+    let truth = out.join("truth.csv");
+    let columns: Vec<_> = ["bias_x", "bias_y", "bias_z"]
+        .iter()
+        .map(|c| numbers(&truth, c))
+        .collect();
+    let mut shared = 0;
+    for (k, &(t, x)) in columns[0].iter().enumerate() {
+        if let Some(b) = bias.get(&ms(t)) {
+            assert_eq!(
+                [x, columns[1][k].1, columns[2][k].1],
+                *b,
+                "true gyro bias at {t} s"
+            );
+            shared += 1;
+        }
+    }
+    assert!(shared > 200, "{shared} instants shared");
+    let flight = out.join("flight.csv");
+    let mode = numbers(&flight, "mode");
+    let mut compared = 0;
+    for (k, (t, h)) in numbers(&flight, "lidar_h").into_iter().enumerate() {
+        if let (0.0, Some(&native)) = (mode[k].1, on_ground.get(&ms(t))) {
+            assert_eq!(h, native, "lidar reading held at {t} s");
+            compared += 1;
+        }
+    }
+    assert!(compared > 50, "{compared} ground ticks compared");
 }

@@ -158,8 +158,8 @@ fn hold_20_seeds(source: PositionSource, bound: f64, name: &str) -> Vec<f64> {
 /// Optical flow: take-off to 0.6 m, a 60 s hold over the take-off point, landing; 20 seeds.
 /// Measured (native and the aarch64 build under qemu give the same figures: lockstep is
 /// deterministic per seed): largest true horizontal distance from the take-off point over
-/// the hold 0.085-0.225 m, median 0.140 m (the flow's random walk: the position is the
-/// integral of a measured velocity); altitude within 8 mm of 0.6 m. Asserted: 0.3 m.
+/// the hold 0.074-0.212 m, median 0.130 m (the flow's random walk: the position is the
+/// integral of a measured velocity); altitude within 9 mm of 0.6 m. Asserted: 0.3 m.
 #[test]
 fn flow_hold_60_s_20_seeds() {
     hold_20_seeds(PositionSource::Flow, 0.3, "flow");
@@ -167,7 +167,7 @@ fn flow_hold_60_s_20_seeds() {
 
 /// Motion capture over loopback UDP (10 ms latency, 2 ms jitter, 1 % dropouts in bursts):
 /// the same mission, 20 seeds. Measured: largest horizontal distance over the hold
-/// 11-34 mm, median 24 mm (the largest just after the climb, from the take-off transient;
+/// 11-34 mm, median 23 mm (the largest just after the climb, from the take-off transient;
 /// the estimate is within 2 mm of the truth). Asserted: 5 cm.
 #[test]
 fn mocap_hold_60_s_20_seeds() {
@@ -178,8 +178,8 @@ fn mocap_hold_60_s_20_seeds() {
 /// point after a 5 s hold, flown for 4 loops, with the acceleration-compensated attitude
 /// (E7) and the nominal rotor-drag feed-forward (P10b) of flight.toml. Measured RMS of the
 /// true position against the reference over the loops after the ramp (seeds 1-3): flow
-/// 4.3-13.4 cm (worst 21 cm; the flow estimate's drift), motion capture 1.2 cm (worst
-/// 2.6 cm); tilt 5-6.4 deg. Asserted: 25 cm and 3 cm, tilt below 10 deg, no failsafe.
+/// 4.7-16.1 cm (worst 23 cm; the flow estimate's drift), motion capture 1.1-1.2 cm (worst
+/// 2.4 cm); tilt 5.3-6.3 deg. Asserted: 25 cm and 3 cm, tilt below 10 deg, no failsafe.
 #[test]
 fn figure_eight_tracked_with_flow_and_mocap() {
     let dir = tempfile::tempdir().unwrap();
@@ -209,7 +209,7 @@ fn figure_eight_tracked_with_flow_and_mocap() {
 
 /// The flow stops at 20 s in the hold: the failsafe declares the source lost after its
 /// 0.5 s timeout, descends level at 0.3 m/s and stops the motors on the ground, each step
-/// logged. Measured (seed 1): lost at 20.52 s, landed at 22.42 s, tilt below 1 deg.
+/// logged. Measured (seed 1): lost at 20.52 s, landed at 22.44 s, tilt below 1 deg.
 #[test]
 fn flow_lost_mid_flight_descends_level_and_lands() {
     let dir = tempfile::tempdir().unwrap();

@@ -68,6 +68,10 @@ fn takeoff(z_d: f64, name: &str) {
         .map(|(_, v)| v.parse::<f64>().unwrap())
         .collect();
     let worst = settled.iter().map(|v| (v - z_d).abs()).fold(0.0, f64::max);
+    eprintln!(
+        "{name}: altitude within {worst:.4} m from 8 s, tilt {:.2} deg, XY drift {:.2} m",
+        s.max_tilt_deg, s.xy_drift
+    );
     assert!(worst < 0.03, "altitude off by {worst} m after settling");
     assert!(s.max_tilt_deg < 2.0, "tilt {}", s.max_tilt_deg);
     assert!(
@@ -106,6 +110,7 @@ fn failsafe(faults: SilFaults, cause: &str, code: &str, name: &str, period: f64)
     // stale for more than 100 ms after the last message received (sent up to one period
     // before the fault), detected at the next 20 ms tick, then one frame to the board
     let latency = s.motors_off_at.expect("motors commanded off") - s.fault_at.unwrap();
+    eprintln!("{name}: motors off {:.0} ms after the fault", latency * 1e3);
     assert!(
         (0.1 - period - 0.005..0.16).contains(&latency),
         "motors off {latency} s after the fault"

@@ -1,6 +1,7 @@
-//! The realistic vehicle's links between the airframe and the flight computer, one
-//! implementation for the native realistic loop (`bicopter-sim --profile realistic`) and
-//! the plant FMU's `profile = 1`, so that both deliver the same samples at the same instants:
+//! The realistic vehicle's links between the airframe and the flight computer, part of the
+//! one vehicle assembly ([`crate::assembly`]) of the native realistic loop
+//! (`bicopter-sim --profile realistic`), the plant FMU's `profile = 1` and the SIL, so that
+//! each delivers the same samples at the same instants:
 //!
 //! * IMU samples reach the computer `imu_latency_s + U(0, imu_jitter_s)` after they are
 //!   taken (one uniform draw per sample), in order;
