@@ -424,9 +424,10 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
             scenario.duration
         );
     }
-    if !(scenario.h_max.is_finite() && (1e-6..=0.1).contains(&scenario.h_max)) {
+    let (lo, hi) = vehicle::assembly::H_MAX_RANGE;
+    if !(scenario.h_max.is_finite() && (lo..=hi).contains(&scenario.h_max)) {
         bail!(
-            "h_max must be finite and in [1e-6, 0.1] s, got {:?}",
+            "h_max must be finite and in [{lo:e}, {hi}] s, got {:?}",
             scenario.h_max
         );
     }

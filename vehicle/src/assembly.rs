@@ -41,7 +41,7 @@ pub struct Setup {
     pub disturbance: Disturbance,
     /// Ground contact at this height (m), or none (free flight).
     pub ground: Option<f64>,
-    /// Largest RKMK4 sub-step (s).
+    /// Largest RKMK4 sub-step (s), in [`H_MAX_RANGE`].
     pub h_max: f64,
     /// The IMU's position from the centre of mass (m, body axes).
     pub lever_arm: Vec3,
@@ -49,7 +49,8 @@ pub struct Setup {
     pub magnetic: MagneticModel,
     /// The optical-flow + range module, if fitted.
     pub flow: Option<FlowConfig>,
-    /// Height of the flow module above the ground with the vehicle standing on it (m).
+    /// Height of the flow module above the ground with the vehicle standing on it (m), in
+    /// [0, 1].
     pub flow_mount_m: f64,
     /// The motion capture, if there is one.
     pub mocap: Option<MocapConfig>,
@@ -82,9 +83,15 @@ impl Setup {
     }
 }
 
-/// A sensor model's settings were refused.
+/// The range of [`Setup::h_max`] (s): a step of the IMU period then takes at most 5000
+/// sub-steps.
+pub const H_MAX_RANGE: (f64, f64) = (1e-6, 0.1);
+
+/// A setting of the vehicle was refused.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SetupError {
+    /// `h_max` or `flow_mount_m`.
+    Setting(FieldError),
     /// The flow module's.
     Flow(FieldError),
     /// The motion capture's.
@@ -94,6 +101,7 @@ pub enum SetupError {
 impl core::fmt::Display for SetupError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
+            Self::Setting(e) => write!(f, "vehicle: {e}"),
             Self::Flow(e) => write!(f, "flow module: {e}"),
             Self::Mocap(e) => write!(f, "motion capture: {e}"),
         }
@@ -157,6 +165,9 @@ pub struct Vehicle {
 impl Vehicle {
     /// The vehicle of `s`, settled on its ground.
     pub fn new(s: &Setup) -> Result<Self, SetupError> {
+        FieldError::closed("h_max", s.h_max, H_MAX_RANGE.0, H_MAX_RANGE.1)
+            .and_then(|()| FieldError::closed("flow_mount_m", s.flow_mount_m, 0.0, 1.0))
+            .map_err(SetupError::Setting)?;
         let mut plant = Plant::new(s.params, s.initial);
         plant.actuators = s.actuators;
         plant.actuator_model = s.unit.actuators;
@@ -330,6 +341,36 @@ mod tests {
         assert!((195..=201).contains(&count(&|o| o.flow.is_some() as usize)));
         // 100 Hz, 10 ms late, a few dropped
         assert!((170..=199).contains(&count(&|o| o.mocap.len())));
+    }
+
+    #[test]
+    fn a_step_size_or_mount_out_of_range_is_refused_by_name() {
+        for (h_max, mount, name) in [
+            (0.0, 0.0, "h_max"),
+            (f64::NAN, 0.0, "h_max"),
+            (1e-3, -0.1, "flow_mount_m"),
+            (1e-3, f64::INFINITY, "flow_mount_m"),
+        ] {
+            let s = Setup {
+                h_max,
+                flow_mount_m: mount,
+                ..setup(1)
+            };
+            let e = Vehicle::new(&s).unwrap_err().to_string();
+            assert!(e.starts_with("vehicle:") && e.contains(name), "{e}");
+        }
+        let s = Setup {
+            flow: Some(FlowConfig {
+                rate_hz: 0.0,
+                ..FlowConfig::default()
+            }),
+            ..setup(1)
+        };
+        let e = Vehicle::new(&s).unwrap_err().to_string();
+        assert!(
+            e.starts_with("flow module:") && e.contains("rate_hz"),
+            "{e}"
+        );
     }
 
     #[test]

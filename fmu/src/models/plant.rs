@@ -21,8 +21,8 @@ mod variables;
 
 use variables::{lay, realistic_from, table};
 
-/// Range of the parameter `h_max` (s): the largest internal RKMK4 step.
-pub const H_MAX_RANGE: (f64, f64) = (1e-6, 0.1);
+/// Range of the parameter `h_max` (s): the largest internal RKMK4 step (the vehicle's).
+pub use vehicle::assembly::H_MAX_RANGE;
 /// Most RKMK4 sub-steps of one communication step (`ceil(h / h_max)`): a step that needs
 /// more is refused with an error naming this limit, so `fmi2DoStep` always returns (one
 /// million sub-steps take about 0.3 s).
