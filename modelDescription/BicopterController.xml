@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{46a36221-be9d-aded-bd32-fa3607b2ea6a}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{376a91e9-482b-01c3-6b78-0f66f310faaa}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -401,49 +401,49 @@
     <ScalarVariable name="prearm" valueReference="112" description="Estimator mode: 0 calibrated (flying), 1 calibrating, 2 refused: moved, 3 refused: gyro bias out of range, 4 refused: accelerometer norm, 5 refused: magnetic field, 6 degenerate vectors, 7 non-finite sample" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="k_x[1]" valueReference="113" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_x[1]" valueReference="113" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="4.0" unit="1/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="k_x[2]" valueReference="114" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_x[2]" valueReference="114" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="4.0" unit="1/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="k_x[3]" valueReference="115" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_x[3]" valueReference="115" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
       <Real start="2.5" unit="1/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="k_vel[1]" valueReference="116" description="Velocity gain k_v of the position law per world axis, in [1e-3, 100] (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_v[1]" valueReference="116" description="Velocity gain k_v of the position law per world axis (the altitude law&apos;s is k_v), in [1e-3, 100] (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="3.0" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="k_vel[2]" valueReference="117" description="Velocity gain k_v of the position law per world axis, in [1e-3, 100] (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_v[2]" valueReference="117" description="Velocity gain k_v of the position law per world axis (the altitude law&apos;s is k_v), in [1e-3, 100] (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="3.0" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="k_vel[3]" valueReference="118" description="Velocity gain k_v of the position law per world axis, in [1e-3, 100] (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_v[3]" valueReference="118" description="Velocity gain k_v of the position law per world axis (the altitude law&apos;s is k_v), in [1e-3, 100] (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.9" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="k_i[1]" valueReference="119" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_i[1]" valueReference="119" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.4" unit="1/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="k_i[2]" valueReference="120" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_i[2]" valueReference="120" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.4" unit="1/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="k_i[3]" valueReference="121" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.k_i[3]" valueReference="121" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.4" unit="1/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="i_max" valueReference="122" description="Anti-windup clamp |k_i int e_x| &lt;= i_max per axis, in [0, 5] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.i_max" valueReference="122" description="Anti-windup clamp |k_i int e_x| &lt;= i_max per axis, in [0, 5] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="2.0" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="i_zone" valueReference="123" description="The integral grows only on an axis whose velocity error is within i_zone, in [0, 100] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.i_zone" valueReference="123" description="The integral grows only on an axis whose velocity error is within this band, in [0, 100] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tilt_max" valueReference="124" description="Largest tilt of the desired thrust axis, in [1, 60] deg (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.tilt_max" valueReference="124" description="Largest tilt of the desired thrust axis, in [1, 60] deg (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.4363323129985824" unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="min_thrust_to_weight" valueReference="125" description="Smallest vertical force / (m g), in [0, 0.95] and at least 2 f_min / (m g) (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.min_thrust_to_weight" valueReference="125" description="Smallest vertical force / (m g), in [0, 0.95] and at least 2 f_min / (m g) (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.3"/>
     </ScalarVariable>
-    <ScalarVariable name="max_thrust_to_weight" valueReference="126" description="Largest total thrust / (m g): at least 1/cos(tilt_max) and 1.05, at most 0.95 * 2 f_max / (m g) (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.max_thrust_to_weight" valueReference="126" description="Largest total thrust / (m g): at least 1/cos(position.gains.tilt_max) and 1.05, at most 0.95 * 2 f_max / (m g) (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.3"/>
     </ScalarVariable>
-    <ScalarVariable name="fx_feedforward" valueReference="127" description="Subtract the reference&apos;s body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.fx_feedforward" valueReference="127" description="Subtract the reference&apos;s body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="eight_center[1]" valueReference="128" description="Centre of the built-in figure-eight, 2 m x 1 m, period 10 s, 10 s speed ramp, heading 0 (reference 4), component 1" causality="parameter" variability="fixed" initial="exact">
@@ -542,13 +542,13 @@
     <ScalarVariable name="force_limit" valueReference="159" description="Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="drag[1]" valueReference="160" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.drag[1]" valueReference="160" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="drag[2]" valueReference="161" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.drag[2]" valueReference="161" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="drag[3]" valueReference="162" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 3" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.drag[3]" valueReference="162" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 3" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="1/s"/>
     </ScalarVariable>
     <ScalarVariable name="start_x" valueReference="163" description="Estimator mode, references 3 and 4: x where the vehicle stands when the flight core starts its position filter (on the ground, once the estimate is usable), finite within 1e4 m" causality="parameter" variability="fixed" initial="exact">

@@ -14,7 +14,7 @@ STEP = 0.005  # 200 Hz IMU on the communication grid; the flow module samples at
 # the flight binary's filter gains (drone/flight.toml), the 2 s calibration at rest, and the
 # realistic profile's nominal rotor drag fed forward (P10b), as `bicopter-sim --realistic`
 CTRL = {"use_estimator": True, **tuned_gains(), "ground_time": 2.0,
-        "drag[1]": 0.5, "drag[2]": 0.5, "eight_center[3]": 0.6}
+        "position.gains.drag[1]": 0.5, "position.gains.drag[2]": 0.5, "eight_center[3]": 0.6}
 LOG_P = ["xi[1]", "xi[2]", "xi[3]", "phi", "theta"]
 LOG_C = ["xi_d[1]", "xi_d[2]", "xi_d[3]", "xy_hat[1]", "xy_hat[2]", "z_hat", "flow_fix_age", "f_l", "f_r"]
 LOG_CI = ["failsafe", "prearm", "faults"]

@@ -102,7 +102,8 @@ def test_binary_logs_bad_gains_by_name_and_keeps_the_integral_in_its_state(fmus)
         assert d.fmi2EnterInitializationMode(c) == mis.OK
         return c
 
-    for name, bad in [("k_vel[2]", 0.0), ("tilt_max", 2.0), ("max_thrust_to_weight", 9.0)]:
+    for name, bad in [("position.gains.k_v[2]", 0.0), ("position.gains.tilt_max", 2.0),
+                      ("position.gains.max_thrust_to_weight", 9.0)]:
         c = position_instance({name: bad})
         assert d.fmi2ExitInitializationMode(c) == mis.ERROR
         status, _, msg = lib.last()

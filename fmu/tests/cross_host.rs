@@ -224,9 +224,9 @@ fn through_the_fmu(s: &Scenario, events: &[Event]) -> Vec<Vec<f64>> {
         ("use_estimator", 1.0),
         ("sensor_times", 1.0),
         ("reference", 4.0),
-        ("drag[1]", drag[0]),
-        ("drag[2]", drag[1]),
-        ("drag[3]", drag[2]),
+        ("position.gains.drag[1]", drag[0]),
+        ("position.gains.drag[2]", drag[1]),
+        ("position.gains.drag[3]", drag[2]),
         ("flow_rate_hz", r.position.flow.rate_hz),
         ("flow_counts_per_deg", r.position.flow.counts_per_deg),
     ]) {

@@ -177,15 +177,15 @@ fn values(changes: &[(&str, f64)]) -> Vec<f64> {
 #[test]
 fn bad_position_gains_are_refused_with_the_parameter_name() {
     for (name, bad) in [
-        ("k_x[2]", 0.0),
-        ("k_vel[1]", -1.0),
-        ("k_vel[3]", 1e3),
-        ("k_i[3]", 101.0),
-        ("i_max", 6.0),
-        ("i_zone", -0.1),
-        ("tilt_max", 1.2),
-        ("min_thrust_to_weight", 0.99),
-        ("max_thrust_to_weight", 2.0),
+        ("position.gains.k_x[2]", 0.0),
+        ("position.gains.k_v[1]", -1.0),
+        ("position.gains.k_v[3]", 1e3),
+        ("position.gains.k_i[3]", 101.0),
+        ("position.gains.i_max", 6.0),
+        ("position.gains.i_zone", -0.1),
+        ("position.gains.tilt_max", 1.2),
+        ("position.gains.min_thrust_to_weight", 0.99),
+        ("position.gains.max_thrust_to_weight", 2.0),
         ("eight_center[1]", 1e9),
     ] {
         for reference in [3, 4] {
@@ -204,11 +204,15 @@ fn bad_position_gains_are_refused_with_the_parameter_name() {
         }
     }
     // the altitude-law modes do not use them (a campaign varying m keeps working)
-    let mut v = values(&[("reference", 2.0), ("k_x[2]", 0.0)]);
+    let mut v = values(&[("reference", 2.0), ("position.gains.k_x[2]", 0.0)]);
     assert!(C::new().initialize(0.0, &mut v).is_ok());
     // the drag feed-forward, in every position mode
     for reference in [3.0, 4.0] {
-        for (name, bad) in [("drag[1]", -0.1), ("drag[3]", 6.0), ("drag[2]", f64::NAN)] {
+        for (name, bad) in [
+            ("position.gains.drag[1]", -0.1),
+            ("position.gains.drag[3]", 6.0),
+            ("position.gains.drag[2]", f64::NAN),
+        ] {
             let mut v = values(&[("reference", reference), (name, bad)]);
             let err = C::new().initialize(0.0, &mut v).unwrap_err();
             assert!(err.contains(&format!("`{name}`")), "{name}: {err}");

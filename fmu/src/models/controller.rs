@@ -92,14 +92,6 @@ pub const REFERENCE_POSITION_INPUTS: i32 = 3;
 /// `reference` = 4: position control on the built-in figure-eight.
 pub const REFERENCE_FIGURE_EIGHT: i32 = 4;
 
-/// This FMU's name of a `PositionGains` field (`k_v` is taken by the altitude gain).
-fn gain_name(field: &str) -> String {
-    match field.strip_prefix("k_v[") {
-        Some(rest) => format!("k_vel[{rest}"),
-        None => field.to_string(),
-    }
-}
-
 fn cutoff(hz: f64) -> Option<f64> {
     // 0 = off; a negative value is refused by `initialize`
     (hz > 0.0).then_some(hz)
@@ -138,7 +130,7 @@ impl BicopterController {
         let arr = |at: usize| [v[at], v[at + 1], v[at + 2]];
         let g = PositionGains {
             k_x: arr(l.k_x),
-            k_v: arr(l.k_vel),
+            k_v: arr(l.pos_k_v),
             k_i: arr(l.k_i),
             i_max: v[l.i_max],
             i_zone: v[l.i_zone],
@@ -151,7 +143,7 @@ impl BicopterController {
         g.validate(p).map_err(|e| {
             format!(
                 "parameter `{}` = {:?} is invalid: it {}",
-                gain_name(e.field),
+                variables::gain(e.field),
                 e.value,
                 e.range
             )
@@ -179,7 +171,7 @@ impl BicopterController {
         if let Some(k) = (0..3).find(|&k| !(drag[k].is_finite() && (0.0..=5.0).contains(&drag[k])))
         {
             return Err(format!(
-                "parameter `drag[{}]` = {} must be finite and in [0, 5] 1/s",
+                "parameter `position.gains.drag[{}]` = {} must be finite and in [0, 5] 1/s",
                 k + 1,
                 drag[k]
             ));
@@ -426,7 +418,7 @@ The control law runs at control_rate Hz on ticks t0 + k/control_rate. Outputs ar
 
 reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator the law reads the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]).
 
-use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for ground_time seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s, tilt beyond 45 deg, a non-finite estimate; with position control the source's loss: a level descent at descent_rate, motors off below landed_z) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The gains k_x, k_vel, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward and drag are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
+use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for ground_time seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s, tilt beyond 45 deg, a non-finite estimate; with position control the source's loss: a level descent at descent_rate, motors off below landed_z) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The position law's settings position.gains.* (k_x, k_v, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward, drag: the names of the flight configuration's [position.gains]) are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
 
     fn variables() -> &'static [Var] {
         &table().0

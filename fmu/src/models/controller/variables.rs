@@ -74,7 +74,7 @@ pub(super) struct Layout {
     pub(super) prearm: usize,
     // position control (appended, so that the value references above stay as they were)
     pub(super) k_x: usize,
-    pub(super) k_vel: usize,
+    pub(super) pos_k_v: usize,
     pub(super) k_i: usize,
     pub(super) i_max: usize,
     pub(super) i_zone: usize,
@@ -117,6 +117,13 @@ pub(super) struct Layout {
     pub(super) flight_mode: usize,
     pub(super) flow_rate_hz: usize,
     pub(super) flow_counts_per_deg: usize,
+}
+
+/// The FMU's name of a position-law setting (a `PositionGains` field, `k_v[1]` and the
+/// like): `position.gains.` and the field, as in the flight configuration's
+/// `[position.gains]` table.
+pub(super) fn gain(field: &str) -> String {
+    format!("position.gains.{field}")
 }
 
 pub(super) fn table() -> &'static (Vec<Var>, Layout) {
@@ -194,15 +201,15 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             z_hat: t.add(Var::output("z_hat", Some("m"), true, "Altitude used by the law (estimate in estimator mode)")),
             v_z_hat: t.add(Var::output("v_z_hat", Some("m/s"), true, "Vertical velocity used by the law (estimate in estimator mode)")),
             prearm: t.add(Var::int_output("prearm", true, "Estimator mode: 0 calibrated (flying), 1 calibrating, 2 refused: moved, 3 refused: gyro bias out of range, 4 refused: accelerometer norm, 5 refused: magnetic field, 6 degenerate vectors, 7 non-finite sample")),
-            k_x: t.add3_start("k_x", g.k_x, Some("1/s2"), "Position gain k_x per world axis, in [1e-3, 100] (references 3, 4)"),
-            k_vel: t.add3_start("k_vel", g.k_v, Some("1/s"), "Velocity gain k_v of the position law per world axis, in [1e-3, 100] (references 3, 4)"),
-            k_i: t.add3_start("k_i", g.k_i, Some("1/s3"), "Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4)"),
-            i_max: t.add(Var::param("i_max", g.i_max, Some("m/s2"), "Anti-windup clamp |k_i int e_x| <= i_max per axis, in [0, 5] (references 3, 4)")),
-            i_zone: t.add(Var::param("i_zone", g.i_zone, Some("m/s"), "The integral grows only on an axis whose velocity error is within i_zone, in [0, 100] (references 3, 4)")),
-            tilt_max: t.add(Var::param("tilt_max", g.tilt_max, Some("rad"), "Largest tilt of the desired thrust axis, in [1, 60] deg (references 3, 4)")),
-            min_ttw: t.add(Var::param("min_thrust_to_weight", g.min_thrust_to_weight, None, "Smallest vertical force / (m g), in [0, 0.95] and at least 2 f_min / (m g) (references 3, 4)")),
-            max_ttw: t.add(Var::param("max_thrust_to_weight", g.max_thrust_to_weight, None, "Largest total thrust / (m g): at least 1/cos(tilt_max) and 1.05, at most 0.95 * 2 f_max / (m g) (references 3, 4)")),
-            fx_feedforward: t.add(Var::bool_param("fx_feedforward", g.fx_feedforward, "Subtract the reference's body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)")),
+            k_x: t.add3_start(&gain("k_x"), g.k_x, Some("1/s2"), "Position gain k_x per world axis, in [1e-3, 100] (references 3, 4)"),
+            pos_k_v: t.add3_start(&gain("k_v"), g.k_v, Some("1/s"), "Velocity gain k_v of the position law per world axis (the altitude law's is k_v), in [1e-3, 100] (references 3, 4)"),
+            k_i: t.add3_start(&gain("k_i"), g.k_i, Some("1/s3"), "Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4)"),
+            i_max: t.add(Var::param(gain("i_max"), g.i_max, Some("m/s2"), "Anti-windup clamp |k_i int e_x| <= i_max per axis, in [0, 5] (references 3, 4)")),
+            i_zone: t.add(Var::param(gain("i_zone"), g.i_zone, Some("m/s"), "The integral grows only on an axis whose velocity error is within this band, in [0, 100] (references 3, 4)")),
+            tilt_max: t.add(Var::param(gain("tilt_max"), g.tilt_max, Some("rad"), "Largest tilt of the desired thrust axis, in [1, 60] deg (references 3, 4)")),
+            min_ttw: t.add(Var::param(gain("min_thrust_to_weight"), g.min_thrust_to_weight, None, "Smallest vertical force / (m g), in [0, 0.95] and at least 2 f_min / (m g) (references 3, 4)")),
+            max_ttw: t.add(Var::param(gain("max_thrust_to_weight"), g.max_thrust_to_weight, None, "Largest total thrust / (m g): at least 1/cos(position.gains.tilt_max) and 1.05, at most 0.95 * 2 f_max / (m g) (references 3, 4)")),
+            fx_feedforward: t.add(Var::bool_param(gain("fx_feedforward"), g.fx_feedforward, "Subtract the reference's body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)")),
             eight_center: t.add3_start("eight_center", [0.0, 0.0, 0.6], Some("m"), "Centre of the built-in figure-eight, 2 m x 1 m, period 10 s, 10 s speed ramp, heading 0 (reference 4)"),
             xi: t.add3("xi", |n, d| Var::input(n, 0.0, Some("m"), d), "Position xi (NWU), true state (references 3, 4)"),
             vel: t.add3("v", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Velocity (NWU), true state (references 3, 4)"),
@@ -215,7 +222,7 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             xi_d: t.add3("xi_d", |n, d| Var::output(n, Some("m"), true, d), "Reference position the law used (references 3, 4; 0 otherwise)"),
             int_e_x: t.add3("int_e_x", |n, d| Var::output(n, Some("m.s"), true, d), "Position-error integral after this tick's update (references 3, 4)"),
             force_limit: t.add(Var::int_output("force_limit", true, "Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust")),
-            drag: t.add3_start("drag", g.drag, Some("1/s"), "Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile's nominal drag is 0.5, 0.5, 0)"),
+            drag: t.add3_start(&gain("drag"), g.drag, Some("1/s"), "Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile's nominal drag is 0.5, 0.5, 0)"),
             start_xy: {
                 let f = t.add(Var::param("start_x", 0.0, Some("m"), "Estimator mode, references 3 and 4: x where the vehicle stands when the flight core starts its position filter (on the ground, once the estimate is usable), finite within 1e4 m"));
                 t.add(Var::param("start_y", 0.0, Some("m"), "As start_x, for y"));
