@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{81b3c43d-a4b4-4401-b38a-97dd83265086}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{a50f41ce-c92f-2cb8-e0bd-ad551eea347b}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -563,7 +563,7 @@
     <ScalarVariable name="descent_rate" valueReference="166" description="Failsafe descent rate, in [0.05, 2] m/s" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.3" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="landed_z" valueReference="167" description="Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 1] m" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="landed_z" valueReference="167" description="Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 0.1] m (a cut from higher is a drop)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.05" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="flow_rate[1]" valueReference="168" description="Optical flow about body x (FLU), rad/s, not compensated (estimator mode, references 3, 4)" causality="input" variability="continuous">

@@ -9,6 +9,7 @@ use controller::flight::{
     CORE_STATE_LEN,
 };
 use controller::position::PositionGains;
+use controller::reference::Trajectory;
 use controller::so3::Vec3;
 
 fn flow_core() -> FlightCore {
@@ -129,4 +130,75 @@ fn settings_are_checked_before_a_core_exists() {
     let mut cfg = CoreConfig::default();
     cfg.estimator.k_p = f64::NAN;
     assert!(FlightCore::new(cfg).is_err());
+}
+
+/// Settings that are each inside their documented range but not together are refused,
+/// naming the setting: each of these would stop the motors in the air or make every flight
+/// a failsafe.
+#[test]
+fn settings_in_range_that_disagree_are_refused_by_name() {
+    let flow = || CoreConfig {
+        position: Some(PositionConfig {
+            source: Source::Flow {
+                rate_hz: 100.0,
+                counts_per_deg: 10.5,
+            },
+            mission: Mission::from_reference(PositionReference::Hold {
+                x: Vec3::new(0.0, 0.0, 0.6),
+                psi: 0.0,
+            }),
+            filter: Default::default(),
+            gains: PositionGains::DEFAULT,
+            failsafe: Default::default(),
+            acc_compensation: true,
+            start_xy: [0.0, 0.0],
+        }),
+        ..Default::default()
+    };
+    let refused = |c: CoreConfig, field: &str| {
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+        assert!(FlightCore::new(c).is_err());
+    };
+    assert!(flow().validate().is_ok());
+    // the tilt failsafe below what the position law may command (tilt_max 25 deg)
+    let mut c = flow();
+    c.health.max_tilt_deg = 30.0;
+    refused(c, "max_tilt_deg");
+    // ... or below the paper's 30 deg attitude reference, or barely above a hover
+    let mut c = CoreConfig {
+        reference: Trajectory::Paper(Default::default()),
+        ..Default::default()
+    };
+    c.health.max_tilt_deg = 35.0;
+    refused(c, "max_tilt_deg");
+    let mut c = CoreConfig::default();
+    c.health.max_tilt_deg = 3.0;
+    c.health.arm_max_tilt_deg = 3.0;
+    refused(c, "max_tilt_deg");
+    // arming allowed at a tilt that is a failsafe
+    let mut c = CoreConfig::default();
+    c.health.arm_max_tilt_deg = 20.0;
+    c.health.max_tilt_deg = 15.0;
+    refused(c, "arm_max_tilt_deg");
+    // a sensor read once a 20 ms tick would be stale at 30 ms
+    let mut c = CoreConfig::default();
+    c.health.stale_s = 0.03;
+    refused(c, "stale_s");
+    // landing from a metre: inside [0, 1] before, a 4.4 m/s drop; a take-off to 0.6 m
+    // would stop its motors at 0.6 m in the failsafe
+    let mut c = flow();
+    c.position.as_mut().unwrap().failsafe.landed_z = 1.0;
+    refused(c, "landed_z");
+    // a flow module slower than the failsafe's timeout: lost between frames
+    let mut c = flow();
+    c.position.as_mut().unwrap().source = Source::Flow {
+        rate_hz: 4.0,
+        counts_per_deg: 10.5,
+    };
+    refused(c, "timeout_s");
+    // motion capture whose latency alone reaches the timeout
+    let mut c = flow();
+    c.position.as_mut().unwrap().source = Source::Mocap { latency_s: 0.45 };
+    refused(c, "mocap_latency_s");
 }

@@ -157,15 +157,6 @@ impl Position {
         self.failsafe
             .validate()
             .map_err(|e| anyhow::anyhow!("[position.failsafe] {e}"))?;
-        if self.source == PositionSource::Mocap
-            && self.mocap_latency_s >= 0.8 * self.failsafe.timeout_s
-        {
-            bail!(
-                "[position] mocap_latency_s = {} must be below 0.8 x [position.failsafe] timeout_s = {} s: every pose would arrive as good as lost",
-                self.mocap_latency_s,
-                self.failsafe.timeout_s
-            );
-        }
         if self.source != PositionSource::None && self.mission.is_none() {
             bail!(
                 "[position] source = \"{}\" needs a mission file (mission = \"PATH\")",

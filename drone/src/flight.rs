@@ -26,6 +26,42 @@ pub use controller::flight::{
     Cause, Command, Mode, Note, PositionCounters, PositionPhase, PositionTick, Tick,
 };
 
+/// The core's settings, checked together ([`CoreConfig::validate`]: every range, and the
+/// settings that must agree with one another and with the mission, so that none stops the
+/// motors in the air); an error names the setting's section of the flight configuration.
+/// The flight binary calls it before any port opens.
+pub fn checked_core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig> {
+    let c = core_config(cfg, mission)?;
+    c.validate()
+        .map_err(|e| anyhow::anyhow!("{} {e}", section(e.field)))?;
+    Ok(c)
+}
+
+/// Where the flight configuration keeps the setting the core calls `field`.
+fn section(field: &str) -> &'static str {
+    let name = field.split('[').next().unwrap_or(field);
+    match name {
+        "stale_s" => "[failsafe] stale_ms:",
+        "max_tilt_deg" | "arm_max_tilt_deg" => "[failsafe]",
+        "timeout_s" | "descent_rate" | "landed_z" => "[position.failsafe]",
+        "mocap_latency_s" | "flow_rate_hz" | "flow_counts_per_deg" | "start_x" | "start_y" => {
+            "[position]"
+        }
+        "k_x"
+        | "k_v"
+        | "k_i"
+        | "i_max"
+        | "i_zone"
+        | "tilt_max"
+        | "min_thrust_to_weight"
+        | "max_thrust_to_weight"
+        | "drag" => "[position.gains]",
+        "z_d" => "[mission]",
+        "lidar_offset_m" => "[lidar] ground_offset_m:",
+        _ => "flight settings:",
+    }
+}
+
 /// The core's settings from the flight configuration (validated with `Config::validate`)
 /// and, with a position source, the mission.
 pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig> {
@@ -96,7 +132,7 @@ impl FlightCore {
     }
 
     fn build(cfg: &Config, mission: Option<Mission>) -> Result<Self> {
-        let core = flight::FlightCore::new(core_config(cfg, mission)?)
+        let core = flight::FlightCore::new(checked_core_config(cfg, mission)?)
             .map_err(|e| anyhow::anyhow!("flight settings: {e}"))?;
         Ok(Self {
             core,

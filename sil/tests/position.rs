@@ -380,4 +380,27 @@ fn an_infeasible_mission_is_refused_before_anything_moves() {
     assert!(e.contains("[position] mocap_latency_s"), "{e}");
     let e = run_flight("[position]\nsource = \"flow\"\n");
     assert!(e.contains("needs a mission"), "{e}");
+    // settings in range that disagree with the mission or each other, refused before any
+    // port opens: a tilt failsafe at 3 deg on the figure-eight (which may tilt 25 deg)
+    // would stop the motors in the air; so would landing from a metre
+    let eight = common::drone_dir().join("missions/figure-eight.toml");
+    for (extra, says) in [
+        (
+            "[failsafe]\nmax_tilt_deg = 3.0\narm_max_tilt_deg = 3.0\n",
+            "[failsafe]",
+        ),
+        (
+            "[position.failsafe]\nlanded_z = 1.0\n",
+            "[position.failsafe]",
+        ),
+    ] {
+        let e = run_flight(&format!(
+            "[position]\nsource = \"flow\"\nmission = {:?}\n\n{extra}",
+            eight.display().to_string()
+        ));
+        let field = extra.lines().nth(1).unwrap().split(' ').next().unwrap();
+        assert!(e.contains(says) && e.contains(field), "{extra}: {e}");
+        assert!(!e.contains("cannot open"), "opened a port first: {e}");
+        assert!(!dir.path().join("log.csv").exists());
+    }
 }

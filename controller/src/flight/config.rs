@@ -7,9 +7,12 @@ use super::mission::Mission;
 use crate::control::AttitudeLaw;
 use crate::estimation::filter::EstimatorConfig;
 use crate::estimation::position::PositionFilterConfig;
+use crate::math::abs;
 use crate::params::{check, ParamError, Params};
 use crate::position::{FailsafeConfig, PositionGains};
 use crate::reference::Trajectory;
+
+const DEG: f64 = 180.0 / core::f64::consts::PI;
 
 /// Health limits of arming and of the latched failsafes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -119,7 +122,64 @@ fn within(
     check(v.is_finite() && v >= lo && v <= hi, field, v, req)
 }
 
+/// How far the tilt failsafe's limit must stand above the largest tilt the reference or the
+/// position law may command (deg): the tracking error on top of it must not stop the motors.
+pub const TILT_MARGIN_DEG: f64 = 10.0;
+
 impl CoreConfig {
+    /// The largest tilt (deg) the flight may command: the position law's `tilt_max` with a
+    /// position source, else the attitude reference's (the paper's amplitude, a step's
+    /// roll or pitch, 0 for a hover).
+    pub fn commanded_tilt_deg(&self) -> f64 {
+        match (&self.position, self.reference) {
+            (Some(p), _) => p.gains.tilt_max * DEG,
+            (None, Trajectory::Paper(t)) => abs(t.amplitude) * DEG,
+            (None, Trajectory::Step { euler, .. }) => abs(euler.phi).max(abs(euler.theta)) * DEG,
+            (None, Trajectory::Hover { .. }) => 0.0,
+        }
+    }
+
+    /// The settings that are each in range but must also agree, so that no combination
+    /// stops the motors in the air or makes every flight a failsafe.
+    fn validate_together(&self) -> Result<(), ParamError> {
+        let h = &self.health;
+        check(
+            h.stale_s >= 3.0 * self.vehicle.control_period(),
+            "stale_s",
+            h.stale_s,
+            "must be at least 3 control periods: a sensor read once a tick would count as stale and stop the motors",
+        )?;
+        check(
+            h.arm_max_tilt_deg <= h.max_tilt_deg,
+            "arm_max_tilt_deg",
+            h.arm_max_tilt_deg,
+            "must not exceed max_tilt_deg: the vehicle would arm at a tilt that is a failsafe",
+        )?;
+        check(
+            h.max_tilt_deg >= self.commanded_tilt_deg() + TILT_MARGIN_DEG,
+            "max_tilt_deg",
+            h.max_tilt_deg,
+            "must be at least 10 deg above the largest tilt the flight commands (the position law's tilt_max, or the attitude reference's): the tilt failsafe stops the motors",
+        )?;
+        let Some(p) = &self.position else {
+            return Ok(());
+        };
+        match p.source {
+            Source::Flow { rate_hz, .. } => check(
+                p.failsafe.timeout_s * rate_hz >= 3.0,
+                "timeout_s",
+                p.failsafe.timeout_s,
+                "must cover 3 flow frames (3 / flow_rate_hz): the source would be lost between frames",
+            ),
+            Source::Mocap { latency_s } => check(
+                latency_s < 0.8 * p.failsafe.timeout_s,
+                "mocap_latency_s",
+                latency_s,
+                "must be below 0.8 timeout_s: every pose would arrive as good as lost",
+            ),
+        }
+    }
+
     /// Checks every field the core reads, each against its range and against the fields it
     /// interacts with. Errors name the field as the core calls it; hosts map the names to
     /// their own (a TOML section, an FMU variable).
@@ -195,6 +255,6 @@ impl CoreConfig {
                 }
             }
         }
-        Ok(())
+        self.validate_together()
     }
 }

@@ -20,9 +20,14 @@ pub struct FailsafeConfig {
     pub timeout_s: f64,
     /// Descent rate of the landing (m/s).
     pub descent_rate: f64,
-    /// Below this altitude estimate the vehicle has landed: motors off (m).
+    /// Below this altitude estimate the vehicle has landed: motors off (m), at most
+    /// [`SAFE_CUT_HEIGHT_M`].
     pub landed_z: f64,
 }
+
+/// The highest altitude estimate at which a landing may stop the motors (m): a cut from
+/// higher is a drop (a free fall of 0.1 m lands at 1.4 m/s).
+pub const SAFE_CUT_HEIGHT_M: f64 = 0.1;
 
 impl Default for FailsafeConfig {
     fn default() -> Self {
@@ -52,7 +57,13 @@ impl FailsafeConfig {
                 2.0,
                 "must lie in [0.05, 2] m/s",
             ),
-            ("landed_z", self.landed_z, 0.0, 1.0, "must lie in [0, 1] m"),
+            (
+                "landed_z",
+                self.landed_z,
+                0.0,
+                SAFE_CUT_HEIGHT_M,
+                "must lie in [0, 0.1] m: the motors stop below it, and a cut from higher is a drop",
+            ),
         ] {
             check(v.is_finite() && v >= lo && v <= hi, field, v, req)?;
         }

@@ -96,6 +96,8 @@ fn run() -> Result<ExitCode> {
         (_, Some(p)) => Some(drone::mission::load(p, cfg.vehicle.g, &cfg.position.gains)?),
         (s, None) => anyhow::bail!("[position] source = {:?} needs a mission file", s.name()),
     };
+    // every setting together and against the mission, before any port opens
+    drone::flight::checked_core_config(&cfg, mission.clone())?;
     if cli.flow.is_some() && cfg.position.source != PositionSource::Flow {
         anyhow::bail!("--flow needs [position] source = \"flow\"");
     }

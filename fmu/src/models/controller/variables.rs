@@ -230,7 +230,7 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             },
             failsafe_timeout: t.add(Var::param("failsafe_timeout", FailsafeConfig::default().timeout_s, Some("s"), "Estimator mode, references 3 and 4: a flow source without an accepted fix for longer than this (counted from take-off) is lost and the failsafe lands, in [0.02, 10] s")),
             descent_rate: t.add(Var::param("descent_rate", FailsafeConfig::default().descent_rate, Some("m/s"), "Failsafe descent rate, in [0.05, 2] m/s")),
-            landed_z: t.add(Var::param("landed_z", FailsafeConfig::default().landed_z, Some("m"), "Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 1] m")),
+            landed_z: t.add(Var::param("landed_z", FailsafeConfig::default().landed_z, Some("m"), "Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 0.1] m (a cut from higher is a drop)")),
             flow_rate: {
                 let f = t.add(Var::input("flow_rate[1]", 0.0, Some("rad/s"), "Optical flow about body x (FLU), rad/s, not compensated (estimator mode, references 3, 4)"));
                 t.add(Var::input("flow_rate[2]", 0.0, Some("rad/s"), "Optical flow about body y (FLU), rad/s"));
