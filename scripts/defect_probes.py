@@ -1,17 +1,17 @@
 #!/usr/bin/env python3
-"""Replays the defects of the hardening issue (issue 12) on two builds side by side and prints
+"""Replays the defects the hardening work fixed on two builds side by side and prints
 a Markdown table: what each build does with the same bad input.
 
     git worktree add --detach /tmp/old 4a9a7e6 && (cd /tmp/old && cargo build --release --workspace)
     cargo build --release --workspace
     scripts/defect_probes.py --old /tmp/old [--new .]
 
-Each probe is the reproduction of one defect of the issue, run as a user would (the CLI, a
+Each probe is the reproduction of one defect, run as a user would (the CLI, a
 config file, the FMU through ctypes), each in its own process under a timeout and a memory
 limit, in a scratch folder. A probe reports the exit status (or "timeout" / "killed") and the
 first line that matters; the verdict column says whether the build has the defect. The
 regression tests of the classes are in the test suite; this script shows each defect on the
-build before them (4a9a7e6, the main the issue was filed against) and gone on this one.
+build before them (4a9a7e6, main before the hardening) and gone on this one.
 """
 import argparse
 import os
@@ -392,7 +392,7 @@ PROBES = [
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--old", required=True, help="checkout built with `cargo build --release --workspace` (the issue's main)")
+    ap.add_argument("--old", required=True, help="checkout built with `cargo build --release --workspace` (main before the hardening)")
     ap.add_argument("--new", default=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                     help="this checkout, built the same way (default)")
     ap.add_argument("--only", help="run the probes whose description contains this text")

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Plots of position control (issue 10; docs/position-control.md) from `bicopter-sim` logs.
+"""Plots of position control (docs/position-control.md) from `bicopter-sim` logs.
 
   --drift hover-drift.csv --hold position-hold.csv
         -> fig12_position_control.png: the paper's fig. 12 redone, XY position and velocity

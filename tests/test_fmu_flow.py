@@ -1,4 +1,4 @@
-"""Position control in estimator mode through the two FMUs (issue 10): the realistic plant
+"""Position control in estimator mode through the two FMUs: the realistic plant
 (profile = 1) outputs its optical-flow + range module's readings, the controller estimates
 attitude, altitude and (from the flow) horizontal position and velocity, with the pre-arm
 calibration on the ground first. Closed from FMPy: a 60 s hold, the figure-eight, the

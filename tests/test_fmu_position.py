@@ -1,4 +1,4 @@
-"""Position control in the FMUs (issue 10), closed from FMPy: the controller's built-in
+"""Position control in the FMUs, closed from FMPy: the controller's built-in
 figure-eight (reference 4) and a master-fed step (reference 3) against the native
 simulator, every logged column of every sample to 1e-9, and the tracking measured on the
 plant's own position."""

@@ -637,7 +637,7 @@ mod tests {
             assert!((d(p.a, m.a) - a.jerk).norm() < 1e-6);
             assert!((d(p.jerk, m.jerk) - a.snap).norm() < 1e-5);
         }
-        // after the ramp: the 2 m x 1 m, period 10 s
+        // after the ramp: 2 m x 1 m, period 10 s
         let xs: Vec<Vec3> = (0..1000).map(|k| r.at(10.0 + k as f64 * 0.01).x).collect();
         let span = |i: usize| {
             xs.iter().map(|x| x[i]).fold(f64::MIN, f64::max)

@@ -259,6 +259,28 @@ pub enum Clock {
 /// Lockstep: no clock from the simulator for this long (wall time) is an error.
 const LOCKSTEP_TIMEOUT_MS: i32 = 20_000;
 
+/// Lockstep: a port that polls readable this many times in a row without giving a byte
+/// has been hung up (a terminal whose other end closed polls readable for ever).
+const HUNG_UP_POLLS: u32 = 100;
+
+/// Counts readable polls that gave no byte; an error naming `port` once they reach
+/// [`HUNG_UP_POLLS`], so that a hung-up simulator ends the flight program instead of
+/// spinning on its terminal.
+fn no_progress(idle: &mut u32, got: usize, port: &Uart) -> Result<()> {
+    if got > 0 {
+        *idle = 0;
+        return Ok(());
+    }
+    *idle += 1;
+    if *idle >= HUNG_UP_POLLS {
+        bail!(
+            "lockstep: {} hung up (readable {HUNG_UP_POLLS} times without a byte)",
+            port.path()
+        );
+    }
+    Ok(())
+}
+
 /// A lockstep clock message: the time and what the simulator had sent by then.
 #[derive(Clone, Copy, Debug)]
 struct SyncClock {
@@ -285,6 +307,7 @@ fn wait_clock(
     let mut n = 0;
     let mut clock = None;
     let mut pending: Vec<Message> = Vec::new();
+    let mut idle = 0;
     loop {
         pending.append(msgs);
         let mut rest = Vec::new();
@@ -337,7 +360,8 @@ fn wait_clock(
                 );
             }
         }
-        drain(port, buf, |b| parser.feed_into(b, msgs))?;
+        let got = drain(port, buf, |b| parser.feed_into(b, msgs))?;
+        no_progress(&mut idle, got as usize, port)?;
     }
 }
 
@@ -354,7 +378,11 @@ fn read_exactly_to(
     stop: &AtomicBool,
     mut f: impl FnMut(&[u8]),
 ) -> Result<()> {
+    let mut idle = 0;
     while *read < target {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(());
+        }
         let want = ((target - *read) as usize).min(buf.len());
         let mut waited = 0;
         while !port.wait_readable(100)? {
@@ -371,16 +399,19 @@ fn read_exactly_to(
                 );
             }
         }
-        match port.read(&mut buf[..want]) {
-            Ok(n) => {
-                f(&buf[..n]);
-                *read += n as u64;
-            }
+        let got = match port.read(&mut buf[..want]) {
+            Ok(n) => n,
             Err(e)
                 if e.kind() == std::io::ErrorKind::WouldBlock
-                    || e.kind() == std::io::ErrorKind::Interrupted => {}
+                    || e.kind() == std::io::ErrorKind::Interrupted =>
+            {
+                0
+            }
             Err(e) => return Err(e).context("port read"),
-        }
+        };
+        f(&buf[..got]);
+        *read += got as u64;
+        no_progress(&mut idle, got, port)?;
     }
     Ok(())
 }

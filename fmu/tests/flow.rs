@@ -1,4 +1,4 @@
-//! The flow + range module in the FMUs (issue 10): the plant's flow outputs (the noiseless
+//! The flow + range module in the FMUs: the plant's flow outputs (the noiseless
 //! truth in profile 0, `vehicle::flow::FlowSensor` at 100 Hz in profile 1) and their part
 //! of the saved state; the controller's position control in estimator mode, whose FMU
 //! state is copied by fmi2Get/SetFMUstate but has no serialised form yet.

@@ -1,4 +1,4 @@
-//! BicopterController's position modes (issue 10): reference 3 (flat reference from the
+//! BicopterController's position modes: reference 3 (flat reference from the
 //! inputs) and 4 (the built-in figure-eight), through the FMI 2.0 layer the cdylib exports
 //! and through the model directly: zero error at hover gives `m g` and no torque, bad
 //! position gains are refused with the parameter's name, and the position integral is part

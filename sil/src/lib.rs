@@ -89,7 +89,7 @@ pub fn truth_header() -> Vec<String> {
     first.split(',').map(String::from).collect()
 }
 
-/// The position source the SIL emulates (issue 10).
+/// The position source the SIL emulates.
 #[derive(Clone, Debug)]
 pub struct SilPosition {
     /// `Flow`: an MSP v2 optical-flow + range module on a fourth pty; `Mocap`: motion

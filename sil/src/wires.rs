@@ -8,6 +8,7 @@ use drone::board::{self, Message};
 use drone::config::PositionSource;
 use std::io::{Read, Write};
 use std::net::{SocketAddr, UdpSocket};
+use std::os::fd::AsRawFd;
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
@@ -15,9 +16,21 @@ type Pty = serialport::TTYPort;
 
 static PTY_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(()); // TTYPort::pair is not thread-safe
 
+/// A pty pair, both ends closed on exec: the flight program opens its end by name and
+/// inherits neither, so that if the simulator dies its terminals hang up and the flight
+/// program stops, rather than holding them open itself and waiting out its time-out.
 fn pty() -> Result<(Pty, Pty, String)> {
     let _g = PTY_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let (mut m, s) = Pty::pair().context("cannot create a pseudo-terminal")?;
+    for fd in [m.as_raw_fd(), s.as_raw_fd()] {
+        // SAFETY: fcntl on a descriptor this process owns, setting only its close-on-exec flag.
+        if unsafe { libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC) } != 0 {
+            bail!(
+                "cannot set close-on-exec on a pseudo-terminal: {}",
+                std::io::Error::last_os_error()
+            );
+        }
+    }
     serialport::SerialPort::set_timeout(&mut m, Duration::from_millis(0)).ok();
     let name = serialport::SerialPort::name(&s).context("pty without a name")?;
     Ok((m, s, name))

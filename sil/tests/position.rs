@@ -1,4 +1,4 @@
-//! Position control in lockstep SIL with the realistic vehicle profile (issue 10): the flight
+//! Position control in lockstep SIL with the realistic vehicle profile: the flight
 //! binary (the aarch64 build under qemu-aarch64 when `BICOPTER_FLIGHT` / `BICOPTER_QEMU` are
 //! set, as scripts/test.sh does) flies a TOML mission with its position estimated from an
 //! emulated MSP v2 optical-flow + range module on a pty, or from motion capture as MAVLink
@@ -174,7 +174,7 @@ fn mocap_hold_60_s_20_seeds() {
     hold_20_seeds(PositionSource::Mocap, 0.05, "mocap");
 }
 
-/// The issue's figure-eight (2 m x 1 m, period 10 s, one period of ramp) about the take-off
+/// The figure-eight (2 m x 1 m, period 10 s, one period of ramp) about the take-off
 /// point after a 5 s hold, flown for 4 loops, with the acceleration-compensated attitude
 /// (E7) and the nominal rotor-drag feed-forward (P10b) of flight.toml. Measured RMS of the
 /// true position against the reference over the loops after the ramp (seeds 1-3): flow

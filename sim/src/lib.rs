@@ -54,7 +54,7 @@ pub struct Scenario {
     pub disturbance: Disturbance,
     /// The realistic vehicle (None: the paper's ideal one, with the true state fed back).
     pub realistic: Option<RealisticSetup>,
-    /// Position control (issue 10): the position law follows this reference instead of the
+    /// Position control: the position law follows this reference instead of the
     /// attitude and altitude laws following `trajectory`.
     pub position: Option<PositionMode>,
 }

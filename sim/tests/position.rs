@@ -1,4 +1,4 @@
-//! Position control on the truth state in the native simulator (issue 10): the figures the
+//! Position control on the truth state in the native simulator: the figures the
 //! issue asks for, disturbance rejection by the integral, the F_x feed-forward, waypoints.
 
 use controller::flat::PositionReference;

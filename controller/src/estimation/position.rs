@@ -1,4 +1,4 @@
-//! Horizontal position estimation for position control (issue 10; docs/position-control.md
+//! Horizontal position estimation for position control (docs/position-control.md
 //! section "Estimation", eqs. (E1)-(E6)): a small Kalman filter per horizontal world axis
 //! with the state `[p, v, b]` (position, velocity, accelerometer bias along that axis),
 //! predicted with the accelerometer's specific force rotated by the attitude estimate and

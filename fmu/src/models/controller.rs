@@ -2,7 +2,7 @@
 //! (eq. 33) and allocation (eqs. 13-17), from the control crate; the reference from
 //! inputs, the paper's trajectory (eq. 36) or hover; optionally the estimator
 //! (TRIAD + eq. 46 filter + lidar altitude) on raw sensor inputs. Position control on
-//! SE(3) (`controller::position`, issue 10): reference 3 takes the flat outputs from the
+//! SE(3) (`controller::position`): reference 3 takes the flat outputs from the
 //! inputs `x_d`, `v_d`, `a_d`, `psi_ref` (jerk and snap zero), reference 4 flies the
 //! built-in figure-eight (`PositionReference::figure_eight`) about `eight_center`; both
 //! feed back the true position and velocity inputs `xi`, `v`.

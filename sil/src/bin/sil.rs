@@ -60,7 +60,7 @@ struct Cli {
     /// Replace the unit's gyro turn-on bias (dps, per axis): "X,Y,Z".
     #[arg(long, value_name = "X,Y,Z")]
     gyro_bias_dps: Option<String>,
-    /// Position control (issue 10): emulate this position source, `flow` (an MSP v2
+    /// Position control: emulate this position source, `flow` (an MSP v2
     /// optical-flow + range module on a fourth pty) or `mocap` (MAVLink ATT_POS_MOCAP over
     /// loopback UDP), and set the flight configuration's `[position] source` to it.
     #[arg(long, value_parser = ["flow", "mocap"])]
