@@ -6,7 +6,7 @@ use controller::flat::PositionReference;
 use controller::flight::flow::{OpticalFlow, Rangefinder};
 use controller::flight::{
     BoardEvent, CoreConfig, FlightCore, FlowMessage, Mission, Mode, PositionConfig, Source, Tick,
-    CORE_STATE_LEN,
+    CORE_POSITION_AT, CORE_STATE_LEN,
 };
 use controller::position::PositionGains;
 use controller::reference::Trajectory;
@@ -201,4 +201,68 @@ fn settings_in_range_that_disagree_are_refused_by_name() {
     let mut c = flow();
     c.position.as_mut().unwrap().source = Source::Mocap { latency_s: 0.45 };
     refused(c, "mocap_latency_s");
+}
+
+/// A saved state whose numbers are each finite but do not fit together is refused and
+/// changes nothing: a fix dated in the far future (no failsafe would ever see the source
+/// silent), a failsafe descending from 1 km (the vehicle would climb to it), a covariance
+/// that is not positive semi-definite, an arming or failsafe time after the state's clock.
+#[test]
+fn an_inconsistent_state_is_refused_and_changes_nothing() {
+    use controller::estimation::position::POSITION_STATE_LEN;
+    let mut a = flow_core();
+    for k in 1..=150 {
+        period(&mut a, k);
+    }
+    assert!(a.position_counters().unwrap().fixes > 0, "no fix yet");
+    let good = a.state();
+    let (pf, fs) = (CORE_POSITION_AT, CORE_POSITION_AT + POSITION_STATE_LEN + 3);
+    assert_eq!(
+        (good[pf + 24], good[pf + 26]),
+        (1.0, 1.0),
+        "clock and fix saved"
+    );
+    let now = good[pf + 25];
+    let descending = |z0: f64, t0: f64| {
+        move |s: &mut [f64; CORE_STATE_LEN]| {
+            s[fs..fs + 4].copy_from_slice(&[1.0, t0, z0, 0.0]);
+        }
+    };
+    type Corrupt = Box<dyn Fn(&mut [f64; CORE_STATE_LEN])>;
+    let cases: [(&str, Corrupt); 6] = [
+        ("last fix at 1e300", Box::new(move |s| s[pf + 27] = 1e300)),
+        (
+            "last fix 5 s ahead",
+            Box::new(move |s| s[pf + 27] = now + 5.0),
+        ),
+        ("descending from 1 km", Box::new(descending(1e3, now))),
+        (
+            "descending from the future",
+            Box::new(descending(0.6, now + 100.0)),
+        ),
+        (
+            "a covariance with a negative eigenvalue",
+            Box::new(move |s| {
+                // [[1, 2], [2, 1]] on the first axis's position and velocity
+                s[pf + 3] = 1.0;
+                s[pf + 4] = 2.0;
+                s[pf + 6] = 2.0;
+                s[pf + 7] = 1.0;
+            }),
+        ),
+        (
+            "landed in the future",
+            Box::new(move |s| s[fs..fs + 2].copy_from_slice(&[2.0, now + 100.0])),
+        ),
+    ];
+    for (what, corrupt) in &cases {
+        let mut bad = good;
+        corrupt(&mut bad);
+        assert!(a.set_state(&bad).is_err(), "{what}: accepted");
+        assert_eq!(a.state(), good, "{what}: changed the core");
+    }
+    // the same kinds of value, consistent, are taken
+    let mut ok = good;
+    descending(0.6, now)(&mut ok);
+    a.set_state(&ok).unwrap();
 }

@@ -348,12 +348,31 @@ impl PositionFilter {
     }
 
     /// Checks a saved state: every number finite, flags 0 or 1, ring indices in range,
-    /// covariances with a non-negative diagonal and symmetric to rounding.
+    /// covariances symmetric to rounding and positive semi-definite, and the times
+    /// consistent: the last fix and the remembered samples no later than the filter's clock
+    /// (its last prediction) plus [`STATE_TIME_SLACK_S`].
     pub fn validate_state(s: &[f64; POSITION_STATE_LEN]) -> Result<(), &'static str> {
         if !s.iter().all(|v| v.is_finite()) {
             return Err("position filter state: a value is not finite");
         }
+        let (has_t, last_t, has_fix, last_fix) = (s[24] == 1.0, s[25], s[26] == 1.0, s[27]);
+        if has_t && has_fix && last_fix > last_t + STATE_TIME_SLACK_S {
+            return Err("position filter state: the last fix is later than the filter's clock");
+        }
+        let filled = s[30].clamp(0.0, HISTORY as f64) as usize;
+        if has_t
+            && s[31..31 + 3 * filled]
+                .chunks_exact(3)
+                .any(|h| h[0] > last_t + STATE_TIME_SLACK_S)
+        {
+            return Err(
+                "position filter state: a remembered sample is later than the filter's clock",
+            );
+        }
         for a in 0..2 {
+            if !positive_semidefinite(&s[a * 12 + 3..a * 12 + 12]) {
+                return Err("position filter state: a covariance is not positive semi-definite");
+            }
             let p = &s[a * 12 + 3..a * 12 + 12];
             for i in 0..3 {
                 if p[i * 3 + i] < 0.0 {
@@ -594,6 +613,31 @@ impl PositionFix for ZeroVelocity {
         f.update_axis(0, 1, -vx, r)?;
         f.update_axis(1, 1, -vy, r)
     }
+}
+
+/// How much later than the clock it is saved with a time in a saved state may be (s): the
+/// fixes and ticks of a tick come after its last IMU sample, by far less than this.
+pub const STATE_TIME_SLACK_S: f64 = 1.0;
+
+/// Whether the row-major 3x3 `p` (symmetric) is positive semi-definite to rounding: its
+/// Cholesky factorisation, with `1e-12 (1 + trace)` added to the diagonal, has only
+/// positive pivots.
+fn positive_semidefinite(p: &[f64]) -> bool {
+    let m = |i: usize, j: usize| p[i * 3 + j];
+    let eps = 1e-12 * (1.0 + m(0, 0).abs() + m(1, 1).abs() + m(2, 2).abs());
+    let d0 = m(0, 0) + eps;
+    if d0 <= 0.0 {
+        return false;
+    }
+    let l00 = crate::math::sqrt(d0);
+    let (l10, l20) = (m(1, 0) / l00, m(2, 0) / l00);
+    let d1 = m(1, 1) + eps - l10 * l10;
+    if d1 <= 0.0 {
+        return false;
+    }
+    let l11 = crate::math::sqrt(d1);
+    let l21 = (m(2, 1) - l20 * l10) / l11;
+    m(2, 2) + eps - l20 * l20 - l21 * l21 > 0.0
 }
 
 #[cfg(test)]

@@ -33,7 +33,7 @@ mod types;
 
 pub use config::{CoreConfig, HealthConfig, PositionConfig, Source};
 pub use mission::Mission;
-pub use state::CORE_STATE_LEN;
+pub use state::{CORE_POSITION_AT, CORE_STATE_LEN};
 pub use types::{
     Cause, Command, LawOutput, Mode, Note, PositionCounters, PositionLawOutput, PositionPhase,
     PositionTick, Tick,

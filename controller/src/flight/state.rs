@@ -6,7 +6,7 @@
 use super::flow::{FlowRateMeter, FlowWindow, OpticalFlow};
 use super::types::{Cause, Mode, PositionCounters, PositionPhase};
 use super::FlightCore;
-use crate::estimation::position::{PositionFilter, POSITION_STATE_LEN};
+use crate::estimation::position::{PositionFilter, POSITION_STATE_LEN, STATE_TIME_SLACK_S};
 use crate::estimation::state::{StateEstimator, STATE_LEN};
 use crate::position::FailsafeState;
 use crate::so3::Vec3;
@@ -15,6 +15,14 @@ use crate::so3::Vec3;
 const POSITION_LEN: usize = POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 4 + 3 + 1 + 2 + 4 + 2 + 6 + 4;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1;
+/// Where the position block starts in [`FlightCore::state`]: the position filter's
+/// state ([`POSITION_STATE_LEN`] numbers), the law's integral (3), the failsafe (kind 0
+/// tracking, 1 descending, 2 landed, then `t0, z0, psi` or `t`), then the take-off,
+/// phase, flow bookkeeping and counters.
+pub const CORE_POSITION_AT: usize = HEAD_LEN;
+/// The altitudes a failsafe descent may start from (m): the lidar's range, and a little
+/// below the ground for an estimate's noise.
+const DESCENT_FROM_M: (f64, f64) = (-1.0, 12.0);
 /// Length of [`FlightCore::state`].
 pub const CORE_STATE_LEN: usize = HEAD_LEN + POSITION_LEN;
 
@@ -253,10 +261,20 @@ impl FlightCore {
         self.t_arm = r.opt()?;
         self.lidar_invalid = r.count(1e15)? as u64;
         self.notes = [None; 2];
+        // the clock the state was saved at: its newest sensor time; nothing in it is later
+        let now = self.last_imu.max(self.last_lidar).max(self.last_hb);
+        let not_later = |t: f64| t <= now + STATE_TIME_SLACK_S;
+        if self.t_arm.is_some_and(|t| !not_later(t)) {
+            return Err("flight core state: the arming time is later than the state's clock");
+        }
         let Some(pc) = self.position.as_mut() else {
             return Ok(());
         };
         let pf: &[f64; POSITION_STATE_LEN] = r.slice();
+        // the position filter's clock and last fix (see `PositionFilter::state`)
+        if (pf[24] == 1.0 && !not_later(pf[25])) || (pf[26] == 1.0 && !not_later(pf[27])) {
+            return Err("flight core state: a position fix is later than the state's clock");
+        }
         PositionFilter::validate_state(pf)?;
         pc.pf.set_state(pf)?;
         let integral = r.vec3()?;
@@ -265,6 +283,17 @@ impl FlightCore {
             .map_err(|_| "flight core state: the position integral is beyond its clamp")?;
         let kind = r.take();
         let (a, b, c) = (r.finite()?, r.finite()?, r.finite()?);
+        let fs_later = match kind {
+            1.0 => !not_later(a),
+            2.0 => !not_later(a),
+            _ => false,
+        };
+        if fs_later {
+            return Err("flight core state: the failsafe started later than the state's clock");
+        }
+        if kind == 1.0 && !(DESCENT_FROM_M.0..=DESCENT_FROM_M.1).contains(&b) {
+            return Err("flight core state: the failsafe descends from beyond the lidar's 12 m");
+        }
         let fs = match kind {
             0.0 => FailsafeState::Tracking,
             1.0 => FailsafeState::Descending {
@@ -278,6 +307,9 @@ impl FlightCore {
         pc.fs.restore(fs)?;
         let has_takeoff = r.flag()?;
         let takeoff = (r.finite()?, [r.finite()?, r.finite()?], r.finite()?);
+        if has_takeoff && !not_later(takeoff.0) {
+            return Err("flight core state: the take-off is later than the state's clock");
+        }
         pc.takeoff = has_takeoff.then_some(takeoff);
         pc.phase = phase_of(r.take())?;
         pc.gate.set_valid(r.flag()?);
