@@ -75,7 +75,7 @@ impl fmt::Display for FieldError {
         let (field, v) = (self.field, self.value);
         match self.range {
             Range::Rule(r) => write!(f, "parameter `{field}` = {v:?} is invalid: it {r}"),
-            range => write!(f, "`{field}` = {v} {range}"),
+            range => write!(f, "`{field}` = {v:?} {range}"),
         }
     }
 }
@@ -93,9 +93,12 @@ mod tests {
         assert_eq!(e.bounds(), Some((0.0, 100.0)));
         let s = e.to_string();
         assert!(
-            s.starts_with("`k_b` = -1 must be finite and in [0, 100]"),
+            s.starts_with("`k_b` = -1.0 must be finite and in [0, 100]"),
             "{s}"
         );
+        // a value reads as short as it is: 1e-300, not 300 digits
+        let tiny = FieldError::closed("c_t", 1e-300, 1e-9, 1e-3).unwrap_err();
+        assert!(tiny.to_string().starts_with("`c_t` = 1e-300 must"), "{tiny}");
         assert!(FieldError::closed("k_b", f64::NAN, 0.0, 100.0).is_err());
         assert!(FieldError::closed("k_b", 100.0, 0.0, 100.0).is_ok());
         let w = FieldError {
@@ -105,7 +108,7 @@ mod tests {
         };
         assert!(w
             .to_string()
-            .starts_with("`k_p` = 0 must be finite and in (0, 1000] rad/s"));
+            .starts_with("`k_p` = 0.0 must be finite and in (0, 1000] rad/s"));
         let r = FieldError::check(false, "m", 0.0, Range::Rule("must be positive")).unwrap_err();
         assert!(r
             .to_string()

@@ -509,7 +509,7 @@ pub enum ReferenceError {
     },
     /// A waypoint file problem.
     Waypoint {
-        /// Index of the waypoint (0-based).
+        /// Index of the waypoint (0-based; shown 1-based: the first is "waypoint 1").
         index: usize,
         /// What is wrong.
         problem: &'static str,
@@ -537,7 +537,7 @@ impl fmt::Display for ReferenceError {
                 "reference infeasible: it needs {accel:.3} m/s^2 of horizontal acceleration, more than the {limit:.3} m/s^2 the tilt limit of {tilt_max_deg:.1} deg allows; slow it down (longer period or segment times) or shrink it"
             ),
             ReferenceError::Waypoint { index, problem } => {
-                write!(f, "waypoint {index}: {problem}")
+                write!(f, "waypoint {}: {problem}", index + 1)
             }
         }
     }

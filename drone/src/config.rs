@@ -409,11 +409,13 @@ impl Default for Lidar {
 }
 
 /// `Ok` when `v` is finite and in `[lo, hi]`; the error names the field and the range.
-fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+/// Checks `v` finite and in `[lo, hi]`; the error names `field` (a value as short as it
+/// reads: 1e-300, not 300 digits).
+pub(crate) fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        bail!("{field} = {v} must be finite and in [{lo}, {hi}] {unit}")
+        bail!("{field} = {v:?} must be finite and in [{lo}, {hi}] {unit}")
     }
 }
 

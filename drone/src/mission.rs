@@ -17,8 +17,15 @@
 //! limits (horizontal peak acceleration below `g tan(tilt_max)`, vertical within the
 //! thrust limits) before anything moves.
 
+use crate::config::range;
 use anyhow::{bail, Context, Result};
-use controller::flat::{PositionReference, Waypoint, WaypointPath, SMOOTHSTEP9_PEAK_ACCEL};
+use controller::flat::{
+    PositionReference, ReferenceError, Waypoint, WaypointPath, MAX_WAYPOINTS,
+    SMOOTHSTEP9_PEAK_ACCEL,
+};
+
+/// Largest mission file (bytes): 64 waypoints take a few kB.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
 use controller::position::PositionGains;
 use controller::so3::Vec3;
 use serde::Deserialize;
@@ -77,31 +84,55 @@ fn ten() -> f64 {
 
 pub use controller::flight::Mission;
 
-fn check(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        bail!("{field} = {v} must be finite and in [{lo}, {hi}] {unit}")
+/// What a mission file calls point `index` (0-based) of the path it expands to: with a
+/// `[mission]` table the path is the ground, the take-off point, the file's waypoints, then
+/// the landing; without one it is the file's waypoints.
+fn point_name(index: usize, mission: bool, waypoints: usize) -> String {
+    match (mission, index) {
+        (false, i) => format!("[[waypoint]] {}", i + 1),
+        (true, 0) => "the start on the ground".to_string(),
+        (true, 1) => "the take-off point ([mission] takeoff_z, takeoff_time, hold)".to_string(),
+        (true, i) if i < 2 + waypoints => format!("[[waypoint]] {}", i - 1),
+        (true, _) => "the landing ([mission] land_time)".to_string(),
     }
 }
 
 /// Parses and checks a mission against gravity `g` and the position law's limits.
 pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Mission> {
+    if text.len() > MAX_FILE_BYTES {
+        bail!(
+            "{} bytes: a mission file holds at most {MAX_WAYPOINTS} waypoints, far below {MAX_FILE_BYTES} bytes",
+            text.len()
+        );
+    }
     let f: File = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+    // a [mission] table adds the start, the take-off point and the landing to the path
+    let most = MAX_WAYPOINTS - if f.mission.is_some() { 3 } else { 0 };
+    if f.waypoint.len() > most {
+        bail!(
+            "{} [[waypoint]] tables: at most {most}{}",
+            f.waypoint.len(),
+            if f.mission.is_some() {
+                " with a [mission] table (which adds the start, the take-off and the landing)"
+            } else {
+                ""
+            }
+        );
+    }
     let mut points = Vec::new();
     let mut lands = false;
     match &f.mission {
         Some(m) => {
-            check(
+            range(
                 "[mission] takeoff_z",
                 m.takeoff_z,
                 MIN_ALTITUDE_M,
                 MAX_ALTITUDE_M,
                 "m",
             )?;
-            check("[mission] takeoff_time", m.takeoff_time, 0.5, 600.0, "s")?;
-            check("[mission] hold", m.hold, 0.0, 1e4, "s")?;
-            check("[mission] land_time", m.land_time, 0.5, 600.0, "s")?;
+            range("[mission] takeoff_time", m.takeoff_time, 0.5, 600.0, "s")?;
+            range("[mission] hold", m.hold, 0.0, 1e4, "s")?;
+            range("[mission] land_time", m.land_time, 0.5, 600.0, "s")?;
             points.push(Waypoint::default());
             points.push(Waypoint {
                 x: [0.0, 0.0, m.takeoff_z],
@@ -110,7 +141,7 @@ pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Missio
                 hold: m.hold,
             });
             for (i, w) in f.waypoint.iter().enumerate() {
-                check(
+                range(
                     &format!("[[waypoint]] {}: z", i + 1),
                     w.x[2],
                     MIN_ALTITUDE_M,
@@ -144,7 +175,7 @@ pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Missio
                     );
             }
             for (i, w) in f.waypoint.iter().enumerate().skip(1) {
-                check(
+                range(
                     &format!("[[waypoint]] {}: z", i + 1),
                     w.x[2],
                     0.0,
@@ -156,10 +187,16 @@ pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Missio
             points.extend_from_slice(&f.waypoint);
         }
     }
-    let path = WaypointPath::new(&points).map_err(|e| anyhow::anyhow!("[[waypoint]] {e}"))?;
+    // a problem of point `index` of the expanded path, named as the file names it
+    let name = |index: usize| point_name(index, f.mission.is_some(), f.waypoint.len());
+    let named = |e: ReferenceError| match e {
+        ReferenceError::Waypoint { index, problem } => format!("{}: {problem}", name(index)),
+        e => e.to_string(),
+    };
+    let path = WaypointPath::new(&points).map_err(|e| anyhow::anyhow!("{}", named(e)))?;
     PositionReference::Waypoints(path.clone())
         .validate(g, gains.tilt_max)
-        .map_err(|e| anyhow::anyhow!("infeasible path: {e}"))?;
+        .map_err(|e| anyhow::anyhow!("infeasible path: {}", named(e)))?;
     // the vertical acceleration of each segment within the thrust limits of (P12)
     let up = (gains.max_thrust_to_weight - 1.0) * g;
     let down = (1.0 - gains.min_thrust_to_weight) * g;
@@ -168,8 +205,8 @@ pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Missio
         let lim = up.min(down);
         if a > lim {
             bail!(
-                    "infeasible path: segment {} (to z = {} m in {} s) peaks at {a:.2} m/s^2 vertically, beyond the thrust limits' {lim:.2} m/s^2; give it more time",
-                    i + 1,
+                    "infeasible path: the segment to {} (z = {} m in {} s) peaks at {a:.2} m/s^2 vertically, beyond the thrust limits' {lim:.2} m/s^2; give it more time",
+                    name(i + 1),
                     w[1].x[2],
                     w[1].time
                 );
@@ -178,8 +215,8 @@ pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Missio
     let figure = match &f.figure_eight {
         None => None,
         Some(fe) => {
-            check("[figure_eight] a_x", fe.a_x, 0.0, 100.0, "m")?;
-            check("[figure_eight] a_y", fe.a_y, 0.0, 100.0, "m")?;
+            range("[figure_eight] a_x", fe.a_x, 0.0, 100.0, "m")?;
+            range("[figure_eight] a_y", fe.a_y, 0.0, 100.0, "m")?;
             let last = path.points()[path.points().len() - 1];
             if last.x[2] < MIN_ALTITUDE_M {
                 bail!("[figure_eight] needs to start in the air (the path ends on the ground)");
@@ -200,8 +237,18 @@ pub fn from_toml_str(text: &str, g: f64, gains: &PositionGains) -> Result<Missio
     Mission::new(path, figure, lands).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
-/// Reads and checks a mission file; errors name the file and the field.
+/// Reads and checks a mission file; errors name the file and the field. A file larger
+/// than [`MAX_FILE_BYTES`] is refused before it is read.
 pub fn load(path: &Path, g: f64, gains: &PositionGains) -> Result<Mission> {
+    let size = std::fs::metadata(path)
+        .with_context(|| format!("cannot read mission {}", path.display()))?
+        .len();
+    if size > MAX_FILE_BYTES as u64 {
+        bail!(
+            "mission {}: {size} bytes, more than a mission file's {MAX_FILE_BYTES} (at most {MAX_WAYPOINTS} waypoints)",
+            path.display()
+        );
+    }
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read mission {}", path.display()))?;
     from_toml_str(&text, g, gains).with_context(|| format!("in mission {}", path.display()))
@@ -274,6 +321,56 @@ mod tests {
             let e = format!("{:#}", load(text).unwrap_err());
             assert!(e.contains(want), "{text:?}: {e}");
         }
+    }
+
+    #[test]
+    fn problems_name_the_file_s_own_waypoint_and_read_short_numbers() {
+        // the file's first [[waypoint]] is waypoint 1, with or without a [mission] table
+        // (which puts the start and the take-off point before it in the path)
+        let e = format!(
+            "{:#}",
+            load("[mission]\ntakeoff_z = 0.6\n[[waypoint]]\nx = [1.0, 0.0, 0.6]\ntime = 0.01\n")
+                .unwrap_err()
+        );
+        assert!(e.contains("[[waypoint]] 1: time"), "{e}");
+        let e = format!(
+            "{:#}",
+            load("[[waypoint]]\nx = [0.0, 0.0, 0.0]\n[[waypoint]]\nx = [0.0, 0.0, 0.5]\ntime = 0.01\n")
+                .unwrap_err()
+        );
+        assert!(e.contains("[[waypoint]] 2: time"), "{e}");
+        let e = format!(
+            "{:#}",
+            load("[mission]\ntakeoff_z = 0.6\n[[waypoint]]\nx = [3.0, 0.0, 0.6]\ntime = 0.5\n")
+                .unwrap_err()
+        );
+        assert!(e.contains("infeasible"), "{e}");
+        // a tiny value reads as 1e-300, not as 300 digits
+        let e = format!("{:#}", load("[mission]\ntakeoff_z = 1e-300\n").unwrap_err());
+        assert!(e.contains("1e-300") && e.len() < 200, "{e}");
+    }
+
+    #[test]
+    fn a_file_too_large_or_with_too_many_waypoints_is_refused_before_it_is_parsed() {
+        let big = "#".repeat(MAX_FILE_BYTES + 1);
+        let e = format!("{:#}", load(&big).unwrap_err());
+        assert!(e.contains("at most 64 waypoints"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.toml");
+        std::fs::write(&path, &big).unwrap();
+        let e = format!(
+            "{:#}",
+            super::load(&path, G, &PositionGains::default()).unwrap_err()
+        );
+        assert!(e.contains("big.toml") && e.contains("bytes"), "{e}");
+        let many: String = (0..62)
+            .map(|k| format!("[[waypoint]]\nx = [{}.0, 0.0, 0.6]\ntime = 5\n", k % 2))
+            .collect();
+        let e = format!(
+            "{:#}",
+            load(&format!("[mission]\ntakeoff_z = 0.6\n{many}")).unwrap_err()
+        );
+        assert!(e.contains("62 [[waypoint]] tables: at most 61"), "{e}");
     }
 
     #[test]

@@ -206,7 +206,7 @@ fn waypoints_are_reached_in_order_and_bad_files_refused() {
     assert!(e.contains("infeasible") && e.contains("square.toml"), "{e}");
     std::fs::write(&path, "[[waypoint]]\nx = [0, 0, nan]\n").unwrap();
     let e = format!("{:#}", Scenario::waypoints(&path).unwrap_err());
-    assert!(e.contains("waypoint 0"), "{e}");
+    assert!(e.contains("waypoint 1:"), "{e}");
 }
 
 #[test]
