@@ -98,7 +98,10 @@ mod tests {
         );
         // a value reads as short as it is: 1e-300, not 300 digits
         let tiny = FieldError::closed("c_t", 1e-300, 1e-9, 1e-3).unwrap_err();
-        assert!(tiny.to_string().starts_with("`c_t` = 1e-300 must"), "{tiny}");
+        assert!(
+            tiny.to_string().starts_with("`c_t` = 1e-300 must"),
+            "{tiny}"
+        );
         assert!(FieldError::closed("k_b", f64::NAN, 0.0, 100.0).is_err());
         assert!(FieldError::closed("k_b", 100.0, 0.0, 100.0).is_ok());
         let w = FieldError {
