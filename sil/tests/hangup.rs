@@ -47,29 +47,43 @@ fn a_hung_up_simulator_ends_the_lockstep_flight_program_with_an_error() {
         flow_bytes: 0,
         mocap_datagrams: 0,
     };
+    // once the flight program has opened its ports (it says so; under qemu that takes a
+    // while): the clock, then the simulator is gone
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+        {
+            let _ = tx.send(line);
+        }
+    });
+    let mut err = String::new();
+    while !err.contains("disarmed") {
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(line) => err += &(line + "\n"),
+            Err(_) => panic!("the flight program did not start: {err}"),
+        }
+    }
     imu.write_all(&sync.encode()).unwrap();
-    std::thread::sleep(Duration::from_millis(500));
-    drop((imu, lidar, board));
-    let _keep = (imu_s, lidar_s, board_s);
+    std::thread::sleep(Duration::from_millis(300));
+    drop((imu, lidar, board, imu_s, lidar_s, board_s));
     let t0 = Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
         if t0.elapsed() > Duration::from_secs(15) {
-            let stat =
-                std::fs::read_to_string(format!("/proc/{}/stat", child.id())).unwrap_or_default();
-            let wchan =
-                std::fs::read_to_string(format!("/proc/{}/wchan", child.id())).unwrap_or_default();
             child.kill().unwrap();
-            let mut err = String::new();
-            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
-            panic!("the flight program still runs 15 s after the simulator hung up: {stat} {wchan} {err}");
+            panic!("the flight program still runs 15 s after the simulator hung up: {err}");
         }
         std::thread::sleep(Duration::from_millis(50));
     };
-    let mut err = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    while let Ok(line) = rx.recv_timeout(Duration::from_secs(5)) {
+        err += &(line + "\n");
+    }
     assert!(!status.success(), "{err}");
     assert!(err.contains("hung up"), "{err}");
     // every row so far is kept: the log exists with its header
@@ -130,7 +144,15 @@ fn the_flight_program_does_not_outlive_a_killed_sil() {
         );
         std::thread::sleep(Duration::from_millis(20));
     };
-    std::thread::sleep(Duration::from_millis(1000));
+    // kill it in the middle of the flight: once the truth log has a second of rows
+    let truth = dir.path().join("truth.csv");
+    while std::fs::read_to_string(&truth).map_or(0, |t| t.lines().count()) < 100 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the flight did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     assert!(
         alive(flight),
         "the flight program ended before the SIL was killed"
