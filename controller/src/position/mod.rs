@@ -415,7 +415,7 @@ impl PositionLaw {
 
 mod failsafe;
 
-pub use failsafe::{Failsafe, FailsafeConfig, FailsafeState};
+pub use failsafe::{Failsafe, FailsafeConfig, FailsafeState, SAFE_CUT_HEIGHT_M};
 
 #[cfg(test)]
 mod tests {
