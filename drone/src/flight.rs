@@ -39,6 +39,11 @@ pub fn checked_core_config(cfg: &Config, mission: Option<Mission>) -> Result<Cor
 
 /// Where the flight configuration keeps the setting the core calls `field`.
 fn section(field: &str) -> &'static str {
+    // the position law's vector gains carry an axis (`k_v[1]`); the vehicle's `k_v` is the
+    // altitude law's
+    if field == "k_v" {
+        return "[vehicle]";
+    }
     let name = field.split('[').next().unwrap_or(field);
     match name {
         "stale_s" => "[failsafe] stale_ms:",
