@@ -12,8 +12,9 @@ use controller::position::PositionGains;
 use controller::reference::Trajectory;
 use controller::so3::Vec3;
 
-fn flow_core() -> FlightCore {
-    let cfg = CoreConfig {
+/// A flow-position core holding 0.6 m, with default settings.
+fn flow_config() -> CoreConfig {
+    CoreConfig {
         position: Some(PositionConfig {
             source: Source::Flow {
                 rate_hz: 100.0,
@@ -30,8 +31,11 @@ fn flow_core() -> FlightCore {
             start_xy: [0.0, 0.0],
         }),
         ..Default::default()
-    };
-    FlightCore::new(cfg).unwrap()
+    }
+}
+
+fn flow_core() -> FlightCore {
+    FlightCore::new(flow_config()).unwrap()
 }
 
 /// One 20 ms period ending at tick `k`: four IMU samples (a slow wobble so the filters
@@ -137,24 +141,7 @@ fn settings_are_checked_before_a_core_exists() {
 /// a failsafe.
 #[test]
 fn settings_in_range_that_disagree_are_refused_by_name() {
-    let flow = || CoreConfig {
-        position: Some(PositionConfig {
-            source: Source::Flow {
-                rate_hz: 100.0,
-                counts_per_deg: 10.5,
-            },
-            mission: Mission::from_reference(PositionReference::Hold {
-                x: Vec3::new(0.0, 0.0, 0.6),
-                psi: 0.0,
-            }),
-            filter: Default::default(),
-            gains: PositionGains::DEFAULT,
-            failsafe: Default::default(),
-            acc_compensation: true,
-            start_xy: [0.0, 0.0],
-        }),
-        ..Default::default()
-    };
+    let flow = flow_config;
     let refused = |c: CoreConfig, field: &str| {
         let e = c.validate().unwrap_err();
         assert_eq!(e.field, field, "{e}");
