@@ -1,12 +1,11 @@
 //! The flight core as a host sees it: arming on request once calibrated, the command it
 //! gives, and its state saved and restored mid-flight continuing bit for bit.
 
-use controller::estimation::filter::ImuSample;
 use controller::flat::PositionReference;
 use controller::flight::flow::{OpticalFlow, Rangefinder};
 use controller::flight::{
-    BoardEvent, CoreConfig, FlightCore, FlowMessage, Mission, Mode, PositionConfig, Source, Tick,
-    CORE_POSITION_AT, CORE_STATE_LEN,
+    BoardEvent, CoreConfig, FlightCore, FlowMessage, ImuReading, Mission, Mode, PositionConfig,
+    Source, Tick, CORE_INBOX_AT, CORE_POSITION_AT, CORE_STATE_LEN,
 };
 use controller::position::PositionGains;
 use controller::reference::Trajectory;
@@ -38,43 +37,39 @@ fn flow_core() -> FlightCore {
     FlightCore::new(flow_config()).unwrap()
 }
 
-/// One 20 ms period ending at tick `k`: four IMU samples (a slow wobble so the filters
-/// move), a lidar reading and two flow pairs, a heartbeat; then the tick.
-fn period(c: &mut FlightCore, k: usize) -> Tick {
+/// What arrives in the 20 ms period ending at tick `k`: four IMU samples (a slow wobble so
+/// the filters move), a lidar reading and two flow pairs, a heartbeat.
+fn arrivals(c: &mut FlightCore, k: usize) {
     let t = k as f64 * 0.02;
     for i in 0..4 {
         let ti = t - 0.015 + 0.005 * i as f64;
         let w = 0.01 * (3.0 * ti).sin();
-        c.on_imu(&ImuSample {
-            t: ti,
+        c.on_imu(&ImuReading {
             acc: Vec3::new(0.02 * w, -0.01, 9.8),
             gyro: Vec3::new(w, -w, 0.002),
             mag: Vec3::new(0.4, 0.01, -0.1),
         });
     }
-    c.on_lidar(t, Ok(0.3 + 0.1 * (t * 0.5).sin()));
-    for dt in [0.01, 0.0] {
-        c.on_flow(
-            t - dt,
-            FlowMessage::OpticalFlow(OpticalFlow {
-                quality: 200,
-                motion_x: (k % 3) as i32 - 1,
-                motion_y: 1,
-            }),
-        );
-        c.on_flow(
-            t - dt,
-            FlowMessage::Rangefinder(Rangefinder {
-                quality: 255,
-                distance_mm: 300,
-            }),
-        );
+    c.on_lidar(Ok(0.3 + 0.1 * (t * 0.5).sin()));
+    for _ in 0..2 {
+        c.on_flow(FlowMessage::OpticalFlow(OpticalFlow {
+            quality: 200,
+            motion_x: (k % 3) as i32 - 1,
+            motion_y: 1,
+        }));
+        c.on_flow(FlowMessage::Rangefinder(Rangefinder {
+            quality: 255,
+            distance_mm: 300,
+        }));
     }
-    c.on_board(t, BoardEvent::Heartbeat);
-    if c.mode() == Mode::Disarmed && c.ready_to_arm() && !c.arm_refused() {
-        c.request_arm(true);
-    }
-    c.tick(t)
+    c.on_board(BoardEvent::Heartbeat);
+}
+
+/// One 20 ms period ending at tick `k`: its arrivals, then the tick, the host auto-arming.
+fn period(c: &mut FlightCore, k: usize) -> Tick {
+    arrivals(c, k);
+    c.set_auto_arm(true);
+    c.tick(k as f64 * 0.02)
 }
 
 #[test]
@@ -104,6 +99,15 @@ fn arms_after_calibration_and_a_restored_state_continues_bit_for_bit() {
         assert_eq!(ta, tb, "tick {k}");
     }
     assert!(a.position_counters().unwrap().fixes > 0);
+    // saved between two ticks: what has arrived and waits for the tick is part of the state
+    arrivals(&mut a, 261);
+    let mut c = flow_core();
+    c.set_state(&a.state()).unwrap();
+    assert_eq!(c.state(), a.state());
+    assert_eq!(a.tick(261.0 * 0.02), c.tick(261.0 * 0.02));
+    for k in 262..=280 {
+        assert_eq!(period(&mut a, k), period(&mut c, k), "tick {k}");
+    }
 }
 
 #[test]
@@ -114,7 +118,12 @@ fn a_corrupt_state_is_refused_and_changes_nothing() {
     }
     let good = a.state();
     let before = a.state();
-    for (at, x) in [(0, 0.0), (1, f64::NAN), (CORE_STATE_LEN - 4, 2.0)] {
+    for (at, x) in [
+        (0, 0.0),
+        (1, f64::NAN),
+        (CORE_INBOX_AT - 4, 2.0),
+        (CORE_INBOX_AT + 4, 65.0),
+    ] {
         let mut bad = good;
         bad[at] = x;
         assert!(a.set_state(&bad).is_err(), "index {at} = {x} accepted");

@@ -15,22 +15,14 @@ fn bench(c: &mut Criterion) {
     let cycle = |core: &mut FlightCore, t: f64| {
         for k in 0..4 {
             let w = 0.01 * (k as f64 + t).sin();
-            core.on_imu_arrays(
-                [0.05, -0.02, 9.8],
-                [w, -w, 0.5 * w],
-                [0.40, 0.01, -0.10],
-                t - 0.015 + 0.005 * k as f64,
-            );
+            core.on_imu_arrays([0.05, -0.02, 9.8], [w, -w, 0.5 * w], [0.40, 0.01, -0.10]);
         }
-        core.on_lidar(
-            &Frame {
-                dist_cm: 60,
-                strength: 900,
-                temp_raw: 2248,
-            },
-            t,
-        );
-        core.on_board(&Message::Heartbeat { seq: 1 }, t);
+        core.on_lidar(&Frame {
+            dist_cm: 60,
+            strength: 900,
+            temp_raw: 2248,
+        });
+        core.on_board(&Message::Heartbeat { seq: 1 });
         let tick = core.tick(t);
         let mut out = core.message(&tick.command).encode().to_vec();
         out.extend_from_slice(&core.heartbeat().encode());

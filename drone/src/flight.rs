@@ -16,8 +16,8 @@ use crate::config::{Config, Esc, PositionSource, Servos};
 use crate::msp;
 use crate::tfmini;
 use anyhow::{bail, Result};
-use controller::estimation::filter::ImuSample;
 use controller::estimation::state::StateEstimator;
+use controller::flight::ImuReading;
 use controller::flight::{self, BoardEvent, CoreConfig, HealthConfig, Mission, PositionConfig};
 use controller::so3::Vec3;
 
@@ -167,17 +167,17 @@ impl FlightCore {
         self.core.lidar_invalid()
     }
 
-    /// One MSP v2 frame from the flow module, received at `t` (frames that do not decode
-    /// are ignored; the parser has counted them).
-    pub fn on_msp_frame(&mut self, f: &msp::Frame, t: f64) {
+    /// One MSP v2 frame from the flow module arrived (frames that do not decode are
+    /// ignored; the parser has counted them).
+    pub fn on_msp_frame(&mut self, f: &msp::Frame) {
         if let Ok(m) = f.decode() {
-            self.core.on_flow(t, m);
+            self.core.on_flow(m);
         }
     }
 
-    /// A motion-capture position (m, world NWU) received at `t`.
-    pub fn on_mocap(&mut self, position: Vec3, t: f64) {
-        self.core.on_mocap(t, position);
+    /// A motion-capture position (m, world NWU) arrived.
+    pub fn on_mocap(&mut self, position: Vec3) {
+        self.core.on_mocap(position);
     }
 
     /// The estimator.
@@ -190,40 +190,45 @@ impl FlightCore {
         self.core.mode()
     }
 
-    /// An IMU sample (specific force, rate, field; body axes) taken at `s.t`.
-    pub fn on_imu(&mut self, s: &ImuSample) {
+    /// An IMU sample arrived (specific force, rate, field; body axes).
+    pub fn on_imu(&mut self, s: &ImuReading) {
         self.core.on_imu(s);
     }
 
-    /// [`FlightCore::on_imu`] from arrays (body axes), taken at `t`.
-    pub fn on_imu_arrays(&mut self, acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3], t: f64) {
-        self.on_imu(&ImuSample {
-            t,
+    /// [`FlightCore::on_imu`] from arrays (body axes).
+    pub fn on_imu_arrays(&mut self, acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3]) {
+        self.on_imu(&ImuReading {
             acc: acc.into(),
             gyro: gyro.into(),
             mag: mag.into(),
         });
     }
 
-    /// A lidar frame arrived at `t`; invalid readings are counted, not used.
-    pub fn on_lidar(&mut self, f: &tfmini::Frame, t: f64) {
-        self.core.on_lidar(t, tfmini::distance(f));
+    /// A lidar frame arrived; invalid readings are counted, not used.
+    pub fn on_lidar(&mut self, f: &tfmini::Frame) {
+        self.core.on_lidar(tfmini::distance(f));
     }
 
-    /// A board message arrived at `t`.
-    pub fn on_board(&mut self, m: &Message, t: f64) {
+    /// A board message arrived.
+    pub fn on_board(&mut self, m: &Message) {
         match *m {
             Message::Heartbeat { .. } | Message::Status { .. } => {
-                self.core.on_board(t, BoardEvent::Heartbeat)
+                self.core.on_board(BoardEvent::Heartbeat)
             }
-            Message::ArmSwitch { arm } => self.core.on_board(t, BoardEvent::ArmSwitch(arm)),
+            Message::ArmSwitch { arm } => self.core.on_board(BoardEvent::ArmSwitch(arm)),
             _ => {}
         }
     }
 
-    /// An arm (or disarm) command from elsewhere (auto-arm for the SIL, the command line).
+    /// An arm (or disarm) command from elsewhere (the command line).
     pub fn request_arm(&mut self, arm: bool) {
         self.core.request_arm(arm);
+    }
+
+    /// The harness's auto-arm on or off (`--auto-arm-after`, the SIL and bench tests):
+    /// [`flight::FlightCore::set_auto_arm`].
+    pub fn set_auto_arm(&mut self, on: bool) {
+        self.core.set_auto_arm(on);
     }
 
     /// Whether the current arm request was refused (it stays refused until cycled).

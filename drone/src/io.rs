@@ -13,8 +13,6 @@ use crate::msp;
 use crate::tfmini;
 use crate::uart::Uart;
 use anyhow::{bail, Context, Result};
-use controller::estimation::filter::ImuSample;
-use controller::so3::Vec3;
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -90,21 +88,10 @@ fn flat(acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3]) -> [f64; 9] {
     ]
 }
 
-/// Hands `samples` to the core stamped evenly over `(t_prev, t]`, the last one at `t`.
-fn feed_samples(core: &mut FlightCore, samples: &[[f64; 9]], t_prev: f64, t: f64) {
-    let n = samples.len();
-    for (k, s) in samples.iter().enumerate() {
-        let ts = if k + 1 == n {
-            t
-        } else {
-            t_prev + (t - t_prev) * (k + 1) as f64 / n as f64
-        };
-        core.on_imu(&ImuSample {
-            t: ts,
-            acc: Vec3::new(s[0], s[1], s[2]),
-            gyro: Vec3::new(s[3], s[4], s[5]),
-            mag: Vec3::new(s[6], s[7], s[8]),
-        });
+/// Hands `samples` to the core (the tick dates them evenly over its interval).
+fn feed_samples(core: &mut FlightCore, samples: &[[f64; 9]]) {
+    for s in samples {
+        core.on_imu_arrays([s[0], s[1], s[2]], [s[3], s[4], s[5]], [s[6], s[7], s[8]]);
     }
 }
 
@@ -511,40 +498,34 @@ fn read_tick(
     }
 }
 
-/// Hands a tick's readings to the core, in the order every host uses: the lidar, the IMU
-/// samples stamped over `(t_last, t]`, the position source (after the IMU: the flow is
-/// compensated with the body rates of the same interval), the harness's arm switch, the
-/// board's messages.
+/// Hands a tick's readings to the core (it dates them and takes them in its own order at
+/// the tick): the lidar, the IMU samples, the position source, the board's messages; and
+/// the harness's auto-arm once its delay is over.
 fn feed_core(
     core: &mut FlightCore,
     ports: &mut Ports,
     inbox: &mut Inbox,
     samples: &[[f64; 9]],
-    (t_last, t): (f64, f64),
+    t: f64,
     auto_arm_after: Option<f64>,
 ) {
     for fr in inbox.lidar.drain(..) {
-        core.on_lidar(&fr, t);
+        core.on_lidar(&fr);
     }
-    feed_samples(core, samples, t_last, t);
+    feed_samples(core, samples);
     for f in inbox.flow.drain(..) {
-        core.on_msp_frame(&f, t);
+        core.on_msp_frame(&f);
     }
     if let Some(p) = ports.mocap.as_ref().and_then(MocapReceiver::newest) {
         if ports.mocap_last != Some(p.t_usec) {
             ports.mocap_last = Some(p.t_usec);
-            core.on_mocap(p.position, t);
+            core.on_mocap(p.position);
         }
     }
-    if auto_arm_after.is_some_and(|a| t >= a) {
-        // a test harness's pilot: switch on once the vehicle is ready, and off for a tick
-        // after a refusal (the switch must be cycled)
-        let on = (core.ready_to_arm() && !core.arm_refused()) || core.mode() != Mode::Disarmed;
-        core.request_arm(on);
-    }
     for m in inbox.board.drain(..) {
-        core.on_board(&m, t);
+        core.on_board(&m);
     }
+    core.set_auto_arm(auto_arm_after.is_some_and(|a| t >= a));
 }
 
 /// The core for a configuration and its position source, whose port must be open.
@@ -612,7 +593,7 @@ pub fn fly(
                 ports,
                 &mut inbox,
                 &samples[..n_samples],
-                (t_last, t),
+                t,
                 auto_arm_after,
             );
             t_last = t;

@@ -16,22 +16,19 @@ fn quick() -> Config {
 
 fn feed(core: &mut FlightCore, t: f64, imu: bool, lidar: bool, hb: bool) -> drone::flight::Tick {
     if imu {
-        for k in 0..4 {
-            core.on_imu_arrays(LEVEL.0, LEVEL.1, LEVEL.2, t - 0.015 + 0.005 * k as f64);
+        for _ in 0..4 {
+            core.on_imu_arrays(LEVEL.0, LEVEL.1, LEVEL.2);
         }
     }
     if lidar {
-        core.on_lidar(
-            &Frame {
-                dist_cm: 0,
-                strength: 900,
-                temp_raw: 2248,
-            },
-            t,
-        );
+        core.on_lidar(&Frame {
+            dist_cm: 0,
+            strength: 900,
+            temp_raw: 2248,
+        });
     }
     if hb {
-        core.on_board(&Message::Heartbeat { seq: 1 }, t);
+        core.on_board(&Message::Heartbeat { seq: 1 });
     }
     core.tick(t)
 }
@@ -110,17 +107,14 @@ fn a_tilted_vehicle_cannot_arm() {
     for k in 0..100 {
         let t = k as f64 * 0.02;
         for _ in 0..4 {
-            c.on_imu_arrays(tilted, [0.0; 3], [0.4, 0.0, -0.1], t);
+            c.on_imu_arrays(tilted, [0.0; 3], [0.4, 0.0, -0.1]);
         }
-        c.on_lidar(
-            &Frame {
-                dist_cm: 0,
-                strength: 900,
-                temp_raw: 0,
-            },
-            t,
-        );
-        c.on_board(&Message::Heartbeat { seq: 1 }, t);
+        c.on_lidar(&Frame {
+            dist_cm: 0,
+            strength: 900,
+            temp_raw: 0,
+        });
+        c.on_board(&Message::Heartbeat { seq: 1 });
         assert_eq!(c.tick(t).mode, Mode::Disarmed);
     }
 }
@@ -189,17 +183,14 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
     while c.mode() == Mode::Armed && t < t_tip + 3.0 {
         t += 0.02;
         for _ in 0..4 {
-            c.on_imu_arrays(acc, [0.0; 3], mag, t);
+            c.on_imu_arrays(acc, [0.0; 3], mag);
         }
-        c.on_lidar(
-            &Frame {
-                dist_cm: 0,
-                strength: 900,
-                temp_raw: 0,
-            },
-            t,
-        );
-        c.on_board(&Message::Heartbeat { seq: 1 }, t);
+        c.on_lidar(&Frame {
+            dist_cm: 0,
+            strength: 900,
+            temp_raw: 0,
+        });
+        c.on_board(&Message::Heartbeat { seq: 1 });
         c.tick(t);
     }
     assert_eq!(
@@ -250,13 +241,16 @@ fn position_mode_needs_a_fix_to_arm_and_lands_when_the_source_is_lost() {
         "{:?}",
         tk.note
     );
-    // a NaN pose is refused and counted; good poses start the filter
-    c.on_mocap(Vec3::new(f64::NAN, 0.0, 0.0), 0.81);
+    // a NaN pose is refused and counted (by the tick that takes it); good poses start the
+    // filter
+    c.on_mocap(Vec3::new(f64::NAN, 0.0, 0.0));
+    assert_eq!(c.position_counters().unwrap().mocap_invalid, 0);
+    feed(&mut c, 0.81, true, true, true);
     assert_eq!(c.position_counters().unwrap().mocap_invalid, 1);
     let mut t = 0.82;
     let step = |c: &mut FlightCore, t: f64, pose: bool| {
         if pose {
-            c.on_mocap(Vec3::new(0.3, -0.2, 0.0), t);
+            c.on_mocap(Vec3::new(0.3, -0.2, 0.0));
         }
         feed(c, t, true, true, true)
     };
@@ -317,7 +311,7 @@ fn a_position_source_that_stops_on_the_ground_refuses_the_arm() {
     let mut c = mocap_core();
     let mut t = 0.0;
     for _ in 0..40 {
-        c.on_mocap(Vec3::new(0.1, 0.0, 0.0), t);
+        c.on_mocap(Vec3::new(0.1, 0.0, 0.0));
         feed(&mut c, t, true, true, true);
         t += 0.02;
     }
@@ -369,8 +363,8 @@ fn flow_arm_attempt_with_gap(
                 distance_mm: 0,
             };
             if !gap.is_some_and(|(a, b)| next_frame >= a && next_frame < b) {
-                c.on_msp_frame(&of.frame(), t);
-                c.on_msp_frame(&rf.frame(), t);
+                c.on_msp_frame(&of.frame());
+                c.on_msp_frame(&rf.frame());
             }
             next_frame += 1.0 / flow_hz;
         }

@@ -115,10 +115,11 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
     let (mut lidar_wire, mut flow_wire, mut board_wire) = (Wire::new(), Wire::new(), Wire::new());
     let mut ticks = Vec::new();
     let mut seq = 0;
+    let mut mocap_usec = 0;
     for e in events {
         match *e {
             Event::Imu(s) => d.on_imu(&s),
-            Event::Lidar(t, r) => {
+            Event::Lidar(r) => {
                 let h = r.expect("the simulated lidar reads whole centimetres");
                 let frame = drone::tfmini::Frame {
                     dist_cm: (h * 100.0).round() as u16,
@@ -128,9 +129,9 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                 let mut out = Vec::new();
                 lidar.feed_into(&lidar_wire.carry(&frame.encode()), &mut out);
                 assert_eq!(out.len(), 1);
-                d.on_lidar(&out[0], t);
+                d.on_lidar(&out[0]);
             }
-            Event::Flow(t, m) => {
+            Event::Flow(m) => {
                 let bytes = match m {
                     FlowMessage::OpticalFlow(f) => f.frame().encode().unwrap(),
                     FlowMessage::Rangefinder(r) => r.frame().encode().unwrap(),
@@ -138,11 +139,12 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                 let mut out: Vec<drone::msp::Frame> = Vec::new();
                 msp.feed_into(&flow_wire.carry(&bytes), &mut out);
                 assert_eq!(out.len(), 1);
-                d.on_msp_frame(&out[0], t);
+                d.on_msp_frame(&out[0]);
             }
-            Event::Mocap(t, p) => {
+            Event::Mocap(p) => {
+                mocap_usec += 10_000;
                 let pose = drone::mocap::MocapPose {
-                    t_usec: (t * 1e6) as u64,
+                    t_usec: mocap_usec,
                     position: p,
                     attitude: None,
                     source: drone::mocap::MocapSource::AttPosMocap,
@@ -151,17 +153,18 @@ fn through_the_flight_binary(s: &Scenario, events: &[Event]) -> Vec<Tick> {
                 let mut out = Vec::new();
                 drone::mocap::decode_datagram(&bytes, &mut out);
                 let got = out.pop().unwrap().unwrap();
-                d.on_mocap(got.position, t);
+                d.on_mocap(got.position);
             }
-            Event::Board(t, BoardEvent::Heartbeat) => {
+            Event::Board(BoardEvent::Heartbeat) => {
                 seq += 1;
                 let mut out = Vec::new();
                 let bytes = drone::board::Message::Heartbeat { seq }.encode();
                 board.feed_into(&board_wire.carry(&bytes), &mut out);
-                d.on_board(&out[0], t);
+                d.on_board(&out[0]);
             }
             Event::Board(..) => unreachable!("the native loop sends heartbeats only"),
             Event::RequestArm(a) => d.request_arm(a),
+            Event::AutoArm(on) => d.set_auto_arm(on),
             Event::Tick(t) => ticks.push(d.tick(t)),
         }
     }
@@ -213,8 +216,23 @@ fn tick_view(t: &Tick) -> Vec<f64> {
     ]
 }
 
-/// The stream through the controller FMU: the readings of each 5 ms point set as its inputs
-/// (with `sensor_times`), the FMU stepped at 5 ms; its outputs at each tick.
+/// The readings of one control interval as the controller FMU takes them: at most one of
+/// each kind per 5 ms point.
+#[derive(Default)]
+struct Interval {
+    imu: Vec<controller::flight::ImuReading>,
+    lidar: Vec<f64>,
+    flow: Vec<(
+        controller::flight::flow::OpticalFlow,
+        controller::flight::flow::Rangefinder,
+    )>,
+}
+
+/// The stream through the controller FMU: the readings of each control interval set as its
+/// inputs on the interval's 5 ms points (with `sensor_times`; the `j`-th reading of a kind
+/// at the interval's `j`-th point, as the native loop's sub-steps deliver at most one of
+/// each), the FMU stepped at 5 ms; its outputs at each tick. The core dates what arrived at
+/// the tick, so the points the readings are set at within the interval do not matter.
 fn through_the_fmu(s: &Scenario, events: &[Event]) -> Vec<Vec<f64>> {
     let r = s.realistic.unwrap();
     let ix = index::<BicopterController>();
@@ -235,55 +253,63 @@ fn through_the_fmu(s: &Scenario, events: &[Event]) -> Vec<Vec<f64>> {
     let mut c = BicopterController::new();
     c.initialize(0.0, &mut v).unwrap();
     let dt = 0.005;
+    let per_tick = 4;
     // the points of the 5 ms grid: the native loop's sub-step clock, a sum of steps
     let mut point = 0.0;
     let mut out = Vec::new();
-    let mut i = 0;
-    while i < events.len() {
-        // the readings that arrived at this point, then its tick if it has one
-        let mut ticked = false;
-        while i < events.len() {
-            match events[i] {
-                Event::Imu(s) if s.t == point => {
-                    for k in 0..3 {
-                        v[ix[&format!("acc[{}]", k + 1)]] = s.acc[k];
-                        v[ix[&format!("gyro[{}]", k + 1)]] = s.gyro[k];
-                        v[ix[&format!("mag[{}]", k + 1)]] = s.mag[k];
+    let mut interval = Interval::default();
+    let mut first = true;
+    let mut pending: Option<controller::flight::flow::OpticalFlow> = None;
+    for e in events {
+        match *e {
+            Event::Imu(s) => interval.imu.push(s),
+            Event::Lidar(Ok(h)) => interval.lidar.push(h),
+            Event::Flow(FlowMessage::OpticalFlow(f)) => pending = Some(f),
+            Event::Flow(FlowMessage::Rangefinder(r)) => {
+                interval.flow.push((pending.take().unwrap(), r));
+            }
+            Event::Tick(_) => {
+                // the interval's points: only the start for the first tick
+                let points = if first { 1 } else { per_tick };
+                first = false;
+                assert!(interval.imu.len() <= points && interval.lidar.len() <= points);
+                for j in 0..points {
+                    if let Some(s) = interval.imu.get(j) {
+                        for k in 0..3 {
+                            v[ix[&format!("acc[{}]", k + 1)]] = s.acc[k];
+                            v[ix[&format!("gyro[{}]", k + 1)]] = s.gyro[k];
+                            v[ix[&format!("mag[{}]", k + 1)]] = s.mag[k];
+                        }
+                        v[ix["imu_time"]] = point;
                     }
-                    v[ix["imu_time"]] = point;
+                    if let Some(&h) = interval.lidar.get(j) {
+                        v[ix["lidar_h"]] = h;
+                        v[ix["lidar_time"]] = point;
+                    }
+                    if let Some((f, r)) = interval.flow.get(j) {
+                        let rates = flow_rates_body(f, 0.01, INAV_DEFAULT_OPFLOW_SCALE).unwrap();
+                        v[ix["flow_rate[1]"]] = rates[0];
+                        v[ix["flow_rate[2]"]] = rates[1];
+                        v[ix["flow_quality"]] = f.quality as f64;
+                        let range = r.distance_m().ok();
+                        v[ix["flow_range"]] = range.unwrap_or(-1.0);
+                        v[ix["flow_valid"]] =
+                            (range.is_some() && v[ix["flow_quality"]] > 0.0) as u8 as f64;
+                        v[ix["flow_time"]] = point;
+                    }
+                    c.calculate(point, &mut v).unwrap();
+                    if j + 1 == points {
+                        out.push(fmu_view(&v));
+                    }
+                    c.do_step(point, dt, &mut v).unwrap();
+                    point += dt;
                 }
-                Event::Lidar(t, Ok(h)) if t == point => {
-                    v[ix["lidar_h"]] = h;
-                    v[ix["lidar_time"]] = point;
-                }
-                Event::Flow(t, FlowMessage::OpticalFlow(f)) if t == point => {
-                    let rates = flow_rates_body(&f, 0.01, INAV_DEFAULT_OPFLOW_SCALE).unwrap();
-                    v[ix["flow_rate[1]"]] = rates[0];
-                    v[ix["flow_rate[2]"]] = rates[1];
-                    v[ix["flow_quality"]] = f.quality as f64;
-                }
-                Event::Flow(t, FlowMessage::Rangefinder(r)) if t == point => {
-                    let range = r.distance_m().ok();
-                    v[ix["flow_range"]] = range.unwrap_or(-1.0);
-                    v[ix["flow_valid"]] =
-                        (range.is_some() && v[ix["flow_quality"]] > 0.0) as u8 as f64;
-                    v[ix["flow_time"]] = point;
-                }
-                Event::Board(..) | Event::RequestArm(_) => {}
-                Event::Tick(_) => ticked = true,
-                _ => break,
+                interval = Interval::default();
             }
-            i += 1;
-            if ticked {
-                break;
-            }
+            Event::Lidar(Err(_)) => unreachable!("the simulated lidar always reads"),
+            Event::Mocap(_) => unreachable!("the controller FMU has no motion-capture inputs"),
+            Event::Board(..) | Event::RequestArm(_) | Event::AutoArm(_) => {}
         }
-        c.calculate(point, &mut v).unwrap();
-        if ticked {
-            out.push(fmu_view(&v));
-        }
-        c.do_step(point, dt, &mut v).unwrap();
-        point += dt;
     }
     out
 }

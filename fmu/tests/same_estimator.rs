@@ -102,15 +102,13 @@ fn fmu_estimator_mode_equals_the_flight_core_bit_for_bit() {
         fmu.calculate(t, &mut v).unwrap();
         // the flight core: the same events, then a tick every 20 ms
         if let Some(f) = &lidar {
-            core.on_lidar(f, t);
+            core.on_lidar(f);
         }
-        core.on_imu_arrays(rd.acc.into(), rd.gyro.into(), rd.mag.into(), t);
+        core.on_imu_arrays(rd.acc.into(), rd.gyro.into(), rd.mag.into());
         if k % 4 == 0 {
-            core.on_board(&Message::Heartbeat { seq: k as u32 }, t);
-            // the pilot switches on when the vehicle is ready (and leaves it on)
-            if core.ready_to_arm() {
-                core.request_arm(true);
-            }
+            core.on_board(&Message::Heartbeat { seq: k as u32 });
+            // arms once the vehicle is ready, as the FMU's host does
+            core.set_auto_arm(true);
             let tick = core.tick(t);
             let est = core.estimator();
             let out = |n: &str| v[ix[n]];

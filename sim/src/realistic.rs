@@ -9,11 +9,11 @@ use crate::{
 use anyhow::{bail, Result};
 use controller::allocation::Actuators;
 use controller::control::{self, ControlOutput, Measured};
-use controller::estimation::filter::{EstimatorConfig, ImuSample};
+use controller::estimation::filter::EstimatorConfig;
 use controller::flight::flow::{OpticalFlow, Rangefinder};
 use controller::flight::{
-    BoardEvent, CoreConfig, Event, FlightCore, FlowMessage, HealthConfig, Mission, Mode,
-    PositionConfig, Source, Tick,
+    BoardEvent, CoreConfig, Event, FlightCore, FlowMessage, HealthConfig, ImuReading, Mission,
+    Mode, PositionConfig, Source, Tick,
 };
 use controller::params::Params;
 use controller::reference::Desired;
@@ -117,6 +117,7 @@ fn run_with(
 ) -> Result<Summary> {
     let mut host = Host::new(params, scenario, r)?;
     host.recording = recording;
+    host.record(Event::AutoArm(host.core.auto_arm()));
     let period = params.control_period();
     let limit = ground_limit(&r.estimator);
     let mut acc = Accumulator::new(scenario);
@@ -127,10 +128,7 @@ fn run_with(
         if !host.vehicle.plant.state.is_finite() {
             bail!("plant state became non-finite at t = {t} s");
         }
-        host.feed(Event::Board(t, BoardEvent::Heartbeat));
-        if let Some(a) = host.core.auto_arm() {
-            host.record(Event::RequestArm(a));
-        }
+        host.feed(Event::Board(BoardEvent::Heartbeat));
         let tick = host.feed(Event::Tick(t)).expect("a tick");
         if t_start.is_none() && tick.mode == Mode::Armed {
             t_start = Some(t);
@@ -196,11 +194,13 @@ pub fn vehicle_setup(params: &Params, scenario: &Scenario, r: &RealisticSetup) -
 
 impl<'a, 'r> Host<'a, 'r> {
     fn new(params: &'a Params, scenario: &'a Scenario, r: &'a RealisticSetup) -> Result<Self> {
+        let mut core = FlightCore::new(core_config(params, scenario, r))
+            .map_err(|e| anyhow::anyhow!("flight core: {e}"))?;
+        core.set_auto_arm(true);
         Ok(Self {
             vehicle: Vehicle::new(&vehicle_setup(params, scenario, r))?,
             arrivals: Arrivals::default(),
-            core: FlightCore::new(core_config(params, scenario, r))
-                .map_err(|e| anyhow::anyhow!("flight core: {e}"))?,
+            core,
             clock: 0.0,
             recording: None,
             params,
@@ -332,15 +332,15 @@ impl<'a, 'r> Host<'a, 'r> {
         Ok(())
     }
 
-    /// What arrived at `te`, into the core: lidar, IMU (the newest arrival only, as the
-    /// plant FMU's outputs carry it), then the position source until it is cut.
+    /// What arrived at `te`, into the core (which takes it at the next tick): lidar, IMU
+    /// (the newest arrival only, as the plant FMU's outputs carry it), then the position
+    /// source until it is cut.
     fn sense(&mut self, te: f64, arrived: &Arrivals, t_start: Option<f64>) {
         for &h in &arrived.lidar {
-            self.feed(Event::Lidar(te, Ok(h)));
+            self.feed(Event::Lidar(Ok(h)));
         }
         if let Some(rd) = arrived.imu {
-            self.feed(Event::Imu(ImuSample {
-                t: te,
+            self.feed(Event::Imu(ImuReading {
                 acc: rd.acc,
                 gyro: rd.gyro,
                 mag: rd.mag,
@@ -355,26 +355,20 @@ impl<'a, 'r> Host<'a, 'r> {
             return;
         }
         if let Some(rd) = arrived.flow {
-            self.feed(Event::Flow(
-                te,
-                FlowMessage::OpticalFlow(OpticalFlow {
-                    quality: rd.flow_quality,
-                    motion_x: rd.motion_x,
-                    motion_y: rd.motion_y,
-                }),
-            ));
-            self.feed(Event::Flow(
-                te,
-                FlowMessage::Rangefinder(Rangefinder {
-                    quality: rd.range_quality,
-                    distance_mm: rd.distance_mm,
-                }),
-            ));
+            self.feed(Event::Flow(FlowMessage::OpticalFlow(OpticalFlow {
+                quality: rd.flow_quality,
+                motion_x: rd.motion_x,
+                motion_y: rd.motion_y,
+            })));
+            self.feed(Event::Flow(FlowMessage::Rangefinder(Rangefinder {
+                quality: rd.range_quality,
+                distance_mm: rd.distance_mm,
+            })));
         }
         for m in &arrived.mocap {
             // a pose crosses the link as MAVLink's f32 metres
             let p = m.position.map(|c| c as f32 as f64);
-            self.feed(Event::Mocap(te, p));
+            self.feed(Event::Mocap(p));
         }
     }
 }

@@ -5,8 +5,12 @@
 //! flies.
 //!
 //! Events: [`FlightCore::on_imu`], [`FlightCore::on_lidar`], [`FlightCore::on_flow`],
-//! [`FlightCore::on_mocap`], [`FlightCore::on_board`]; then [`FlightCore::tick`] at the
-//! control rate returns the command and what is worth logging ([`Tick`], [`Note`]).
+//! [`FlightCore::on_mocap`], [`FlightCore::on_board`] hand in what arrived; then
+//! [`FlightCore::tick`] at the control rate takes it, dated as the flight binary can date it
+//! (at the tick; the IMU samples evenly over the tick's interval: `inbox`), and returns the
+//! command and what is worth logging ([`Tick`], [`Note`]). Because the core dates the
+//! readings, not the host, a simulator that knows the exact arrival instants feeds the
+//! flight logic exactly what the drone's once-per-tick port reading feeds it.
 //!
 //! Inside: the pre-arm calibration at rest and the attitude estimator
 //! ([`crate::estimation::state::StateEstimator`]: low-pass, TRIAD, eqs. 43-46, the lidar
@@ -26,14 +30,16 @@
 
 mod config;
 pub mod flow;
+mod inbox;
 mod mission;
 mod position;
 mod state;
 mod types;
 
 pub use config::{CoreConfig, HealthConfig, PositionConfig, Source};
+pub use inbox::{imu_time, ImuReading, BOARD_CAP, FLOW_CAP, IMU_CAP, LIDAR_CAP};
 pub use mission::Mission;
-pub use state::{CORE_POSITION_AT, CORE_STATE_LEN};
+pub use state::{CORE_INBOX_AT, CORE_POSITION_AT, CORE_STATE_LEN};
 pub use types::{
     Cause, Command, LawOutput, Mode, Note, PositionCounters, PositionLawOutput, PositionPhase,
     PositionTick, Tick,
@@ -74,21 +80,24 @@ pub enum BoardEvent {
 }
 
 /// One input of the core as a host feeds it, in order: what a recorded sensor stream holds
-/// (replayed with [`FlightCore::apply`] through any host, it gives the same ticks).
+/// (replayed with [`FlightCore::apply`] through any host, it gives the same ticks). The
+/// readings carry no time: the tick that takes them dates them (`inbox`'s rule).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Event {
     /// [`FlightCore::on_imu`].
-    Imu(ImuSample),
-    /// [`FlightCore::on_lidar`] at `t`.
-    Lidar(f64, Result<f64, LidarInvalid>),
-    /// [`FlightCore::on_flow`] at `t`.
-    Flow(f64, FlowMessage),
-    /// [`FlightCore::on_mocap`] at `t`.
-    Mocap(f64, Vec3),
-    /// [`FlightCore::on_board`] at `t`.
-    Board(f64, BoardEvent),
+    Imu(ImuReading),
+    /// [`FlightCore::on_lidar`].
+    Lidar(Result<f64, LidarInvalid>),
+    /// [`FlightCore::on_flow`].
+    Flow(FlowMessage),
+    /// [`FlightCore::on_mocap`].
+    Mocap(Vec3),
+    /// [`FlightCore::on_board`].
+    Board(BoardEvent),
     /// [`FlightCore::request_arm`].
     RequestArm(bool),
+    /// [`FlightCore::set_auto_arm`].
+    AutoArm(bool),
     /// [`FlightCore::tick`] at `t`.
     Tick(f64),
 }
@@ -136,6 +145,12 @@ pub struct FlightCore {
     notes: [Option<Note>; 2],
     lidar_invalid: u64,
     position: Option<PositionControl>,
+    /// What arrived since the last tick.
+    inbox: inbox::Inbox,
+    /// The last tick's time.
+    last_tick: Option<f64>,
+    /// Whether the host's auto-arm is on ([`FlightCore::set_auto_arm`]).
+    auto_arm: bool,
 }
 
 impl FlightCore {
@@ -168,6 +183,9 @@ impl FlightCore {
             notes: [None; 2],
             lidar_invalid: 0,
             position,
+            inbox: inbox::Inbox::default(),
+            last_tick: None,
+            auto_arm: false,
         })
     }
 
@@ -228,11 +246,85 @@ impl FlightCore {
         }
     }
 
-    /// An IMU sample (specific force, rate, field; body axes) taken at `s.t`. A sample the
-    /// estimator rejects (time not advancing, non-finite gyro) is dropped and does not count
-    /// as fresh. Once the estimate is usable it also predicts the position filter, and
-    /// accumulates the bias-corrected rate for the next optical-flow interval.
-    pub fn on_imu(&mut self, s: &ImuSample) {
+    /// An IMU reading arrived (specific force, rate, field; body axes); the next tick takes
+    /// it, dated evenly over its interval.
+    pub fn on_imu(&mut self, s: &ImuReading) {
+        let d = self.inbox.imu.push(*s);
+        self.inbox.count_drop(d);
+    }
+
+    /// A lidar reading arrived (the range along body z, m, or why it is invalid); the next
+    /// tick takes it.
+    pub fn on_lidar(&mut self, reading: Result<f64, LidarInvalid>) {
+        let d = self.inbox.lidar.push(reading);
+        self.inbox.count_drop(d);
+    }
+
+    /// A reading of the flow module arrived; the next tick takes it.
+    pub fn on_flow(&mut self, msg: FlowMessage) {
+        let d = self.inbox.flow.push(msg);
+        self.inbox.count_drop(d);
+    }
+
+    /// A motion-capture position arrived (m, world NWU); the next tick takes the newest.
+    pub fn on_mocap(&mut self, position: Vec3) {
+        let d = self.inbox.mocap.replace(position).is_some();
+        self.inbox.count_drop(d);
+    }
+
+    /// A board event arrived; the next tick takes it.
+    pub fn on_board(&mut self, e: BoardEvent) {
+        let d = self.inbox.board.push(e);
+        self.inbox.count_drop(d);
+    }
+
+    /// Readings dropped because more arrived in one tick than the inbox holds
+    /// ([`IMU_CAP`], [`LIDAR_CAP`], [`FLOW_CAP`], [`BOARD_CAP`]; motion-capture poses but
+    /// the newest).
+    pub fn inbox_dropped(&self) -> u64 {
+        self.inbox.dropped
+    }
+
+    /// Takes what arrived since the last tick, dated for the tick at `t` (see `inbox`).
+    fn take_inbox(&mut self, t: f64) {
+        let t_prev = self
+            .last_tick
+            .filter(|&p| p < t)
+            .unwrap_or(t - self.cfg.vehicle.control_period());
+        // item by item (a copy of each reading, not of the inbox): the takers do not stage
+        for k in 0..self.inbox.lidar.as_slice().len() {
+            let r = self.inbox.lidar.as_slice()[k];
+            self.take_lidar(t, r);
+        }
+        let n = self.inbox.imu.as_slice().len();
+        for k in 0..n {
+            let s = self.inbox.imu.as_slice()[k];
+            self.take_imu(&ImuSample {
+                t: imu_time(k, n, t_prev, t),
+                acc: s.acc,
+                gyro: s.gyro,
+                mag: s.mag,
+            });
+        }
+        for k in 0..self.inbox.flow.as_slice().len() {
+            let m = self.inbox.flow.as_slice()[k];
+            self.take_flow(t, m);
+        }
+        if let Some(p) = self.inbox.mocap {
+            self.take_mocap(t, p);
+        }
+        for k in 0..self.inbox.board.as_slice().len() {
+            let e = self.inbox.board.as_slice()[k];
+            self.take_board(t, e);
+        }
+        self.inbox.clear();
+    }
+
+    /// An IMU sample taken at `s.t`. A sample the estimator rejects (time not advancing,
+    /// non-finite gyro) is dropped and does not count as fresh. Once the estimate is usable
+    /// it also predicts the position filter, and accumulates the bias-corrected rate for
+    /// the next optical-flow interval.
+    fn take_imu(&mut self, s: &ImuSample) {
         let Ok(verdict) = self.est.imu(s) else {
             return;
         };
@@ -254,9 +346,9 @@ impl FlightCore {
         }
     }
 
-    /// A lidar reading that arrived at `t` (the range along body z, m, or why it is
-    /// invalid); invalid readings are counted, not used. The ground offset is subtracted.
-    pub fn on_lidar(&mut self, t: f64, reading: Result<f64, LidarInvalid>) {
+    /// A lidar reading dated `t`; invalid readings are counted, not used. The ground offset
+    /// is subtracted.
+    fn take_lidar(&mut self, t: f64, reading: Result<f64, LidarInvalid>) {
         match reading {
             Ok(h) if h.is_finite() => {
                 let h = (h - self.cfg.lidar_offset_m).max(0.0);
@@ -268,11 +360,11 @@ impl FlightCore {
         }
     }
 
-    /// A reading of the flow module received at `t`: the optical flow is kept until the
-    /// range reading that follows it; the pair, compensated for the bias-corrected body
+    /// A reading of the flow module dated `t`: the optical flow is kept until the range
+    /// reading that follows it; the pair, compensated for the bias-corrected body
     /// rates averaged since the previous pair (E5) and through INAV's quality hysteresis,
     /// corrects the position filter (E6) once the vehicle is armed.
-    pub fn on_flow(&mut self, t: f64, msg: FlowMessage) {
+    fn take_flow(&mut self, t: f64, msg: FlowMessage) {
         let armed = self.mode == Mode::Armed;
         let r_hat = self.est.r_hat();
         let v_z = self.est.vertical().v_z;
@@ -335,9 +427,9 @@ impl FlightCore {
         }
     }
 
-    /// A motion-capture position (m, world NWU) received at `t`: dated the source's latency
-    /// earlier (E4); the first one starts the filter there.
-    pub fn on_mocap(&mut self, t: f64, position: Vec3) {
+    /// A motion-capture position received at `t`: dated the source's latency earlier (E4);
+    /// the first one starts the filter there.
+    fn take_mocap(&mut self, t: f64, position: Vec3) {
         let Some(pc) = self.position.as_mut() else {
             return;
         };
@@ -361,8 +453,8 @@ impl FlightCore {
         }
     }
 
-    /// A board event at `t`.
-    pub fn on_board(&mut self, t: f64, e: BoardEvent) {
+    /// A board event dated `t`.
+    fn take_board(&mut self, t: f64, e: BoardEvent) {
         self.last_hb = t;
         if let BoardEvent::ArmSwitch(arm) = e {
             self.arm_request = arm;
@@ -394,32 +486,40 @@ impl FlightCore {
     pub fn apply(&mut self, e: &Event) -> Option<Tick> {
         match *e {
             Event::Imu(s) => self.on_imu(&s),
-            Event::Lidar(t, r) => self.on_lidar(t, r),
-            Event::Flow(t, m) => self.on_flow(t, m),
-            Event::Mocap(t, p) => self.on_mocap(t, p),
-            Event::Board(t, b) => self.on_board(t, b),
+            Event::Lidar(r) => self.on_lidar(r),
+            Event::Flow(m) => self.on_flow(m),
+            Event::Mocap(p) => self.on_mocap(p),
+            Event::Board(b) => self.on_board(b),
             Event::RequestArm(a) => self.request_arm(a),
+            Event::AutoArm(on) => self.set_auto_arm(on),
             Event::Tick(t) => return Some(self.tick(t)),
         }
         None
     }
 
-    /// The host's auto-arm, as the flight binary's `--auto-arm-after` does it once its
-    /// delay is over: ask to arm once the estimate is usable; a refused request is withdrawn
-    /// and asked again at the next call. Returns the request made, if any.
-    pub fn auto_arm(&mut self) -> Option<bool> {
-        if self.mode != Mode::Disarmed {
-            return None;
+    /// The host's auto-arm (a simulator's, or the flight binary's `--auto-arm-after` once
+    /// its delay is over), on or off: while on, each tick, after taking its readings and
+    /// while disarmed, asks to arm once the estimate is usable; a refused request is
+    /// withdrawn for a tick and then asked again. It overrides the pilot's switch while
+    /// disarmed, never a failsafe or a landing.
+    pub fn set_auto_arm(&mut self, on: bool) {
+        self.auto_arm = on;
+    }
+
+    /// Whether the host's auto-arm is on.
+    pub fn auto_arm(&self) -> bool {
+        self.auto_arm
+    }
+
+    fn auto_arm_request(&mut self) {
+        if !self.auto_arm || self.mode != Mode::Disarmed {
+            return;
         }
-        let request = if self.refused_request {
-            false
+        if self.refused_request {
+            self.request_arm(false);
         } else if self.ready_to_arm() {
-            true
-        } else {
-            return None;
-        };
-        self.request_arm(request);
-        Some(request)
+            self.request_arm(true);
+        }
     }
 
     /// The host is shutting down (SIGINT, SIGTERM): disarm now, latched.
@@ -542,8 +642,12 @@ impl FlightCore {
         step.law
     }
 
-    /// One tick (at the control rate) at time `t`, after the sensor events up to `t`.
+    /// One tick (at the control rate) at time `t`: takes what arrived since the last tick
+    /// (dated as the module's documentation says), the host's auto-arm, the checks, the law.
     pub fn tick(&mut self, t: f64) -> Tick {
+        self.take_inbox(t);
+        self.last_tick = Some(t);
+        self.auto_arm_request();
         let r_hat = self.est.r_hat();
         let measured = self.est.measured();
         let not_ready = self.est.not_ready();

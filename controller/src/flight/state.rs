@@ -3,9 +3,11 @@
 //! The settings are not part of it (the host rebuilds the core from them first), nor the
 //! notes not yet reported by a tick (log lines only).
 
-use super::flow::{FlowRateMeter, FlowWindow, OpticalFlow};
+use super::flow::{FlowRateMeter, FlowWindow, OpticalFlow, Rangefinder};
+use super::inbox::{Inbox, BOARD_CAP, FLOW_CAP, IMU_CAP, LIDAR_CAP};
 use super::types::{Cause, Mode, PositionCounters, PositionPhase};
-use super::FlightCore;
+use super::{BoardEvent, FlightCore, FlowMessage, ImuReading};
+use crate::estimation::lidar::LidarInvalid;
 use crate::estimation::position::{PositionFilter, POSITION_STATE_LEN, STATE_TIME_SLACK_S};
 use crate::estimation::state::{StateEstimator, STATE_LEN};
 use crate::position::FailsafeState;
@@ -23,8 +25,24 @@ pub const CORE_POSITION_AT: usize = HEAD_LEN;
 /// The altitudes a failsafe descent may start from (m): the lidar's range, and a little
 /// below the ground for an estimate's noise.
 const DESCENT_FROM_M: (f64, f64) = (-1.0, 12.0);
+/// Numbers of the inbox block: the last tick, the auto-arm switch, the drop count, then
+/// each queue's length and its readings (IMU 9 numbers each, lidar and board 2, flow 4,
+/// the motion capture's newest pose 4).
+const INBOX_LEN: usize = 2
+    + 1
+    + 1
+    + (1 + IMU_CAP * 9)
+    + (1 + LIDAR_CAP * 2)
+    + (1 + FLOW_CAP * 4)
+    + 4
+    + (1 + BOARD_CAP * 2);
+/// Where the inbox block starts in [`FlightCore::state`] (after the position block, whether
+/// or not it is used): the last tick (flag, time), the auto-arm switch, the drop count, then
+/// what waits for the next tick, each queue as its length and its readings.
+pub const CORE_INBOX_AT: usize = HEAD_LEN + POSITION_LEN;
+const INBOX_AT: usize = CORE_INBOX_AT;
 /// Length of [`FlightCore::state`].
-pub const CORE_STATE_LEN: usize = HEAD_LEN + POSITION_LEN;
+pub const CORE_STATE_LEN: usize = HEAD_LEN + POSITION_LEN + INBOX_LEN;
 
 struct Writer<'a> {
     out: &'a mut [f64; CORE_STATE_LEN],
@@ -225,6 +243,10 @@ impl FlightCore {
             }
             w.opt3(pc.linear_acc);
         }
+        w.at = INBOX_AT;
+        w.opt(self.last_tick);
+        w.put(self.auto_arm as u8 as f64);
+        write_inbox(&mut w, &self.inbox);
         out
     }
 
@@ -261,8 +283,17 @@ impl FlightCore {
         self.t_arm = r.opt()?;
         self.lidar_invalid = r.count(1e15)? as u64;
         self.notes = [None; 2];
-        // the clock the state was saved at: its newest sensor time; nothing in it is later
-        let now = self.last_imu.max(self.last_lidar).max(self.last_hb);
+        let mut ri = Reader { d, at: INBOX_AT };
+        self.last_tick = ri.opt()?;
+        self.auto_arm = ri.flag()?;
+        self.inbox = read_inbox(&mut ri)?;
+        // the clock the state was saved at: its newest sensor time or tick; nothing in it
+        // is later
+        let now = self
+            .last_imu
+            .max(self.last_lidar)
+            .max(self.last_hb)
+            .max(self.last_tick.unwrap_or(f64::NEG_INFINITY));
         let not_later = |t: f64| t <= now + STATE_TIME_SLACK_S;
         if self.t_arm.is_some_and(|t| !not_later(t)) {
             return Err("flight core state: the arming time is later than the state's clock");
@@ -351,4 +382,110 @@ impl FlightCore {
         pc.linear_acc = r.opt3()?;
         Ok(())
     }
+}
+
+fn lidar_code(r: &Result<f64, LidarInvalid>) -> [f64; 2] {
+    match *r {
+        Ok(h) => [0.0, h],
+        Err(LidarInvalid::WeakSignal) => [1.0, 0.0],
+        Err(LidarInvalid::StrengthSaturated) => [2.0, 0.0],
+        Err(LidarInvalid::AmbientSaturated) => [3.0, 0.0],
+        Err(LidarInvalid::OutOfRange(cm)) => [4.0, cm as f64],
+    }
+}
+
+fn write_inbox(w: &mut Writer<'_>, b: &Inbox) {
+    w.put(b.dropped as f64);
+    w.put(b.imu.as_slice().len() as f64);
+    for s in b.imu.as_slice() {
+        w.all(s.acc.as_slice());
+        w.all(s.gyro.as_slice());
+        w.all(s.mag.as_slice());
+    }
+    w.at += (IMU_CAP - b.imu.as_slice().len()) * 9;
+    w.put(b.lidar.as_slice().len() as f64);
+    for r in b.lidar.as_slice() {
+        w.all(&lidar_code(r));
+    }
+    w.at += (LIDAR_CAP - b.lidar.as_slice().len()) * 2;
+    w.put(b.flow.as_slice().len() as f64);
+    for m in b.flow.as_slice() {
+        w.all(&match *m {
+            FlowMessage::Rangefinder(r) => [0.0, r.quality as f64, r.distance_mm as f64, 0.0],
+            FlowMessage::OpticalFlow(f) => {
+                [1.0, f.quality as f64, f.motion_x as f64, f.motion_y as f64]
+            }
+        });
+    }
+    w.at += (FLOW_CAP - b.flow.as_slice().len()) * 4;
+    w.opt3(b.mocap);
+    w.put(b.board.as_slice().len() as f64);
+    for e in b.board.as_slice() {
+        w.all(&match *e {
+            BoardEvent::Heartbeat => [0.0, 0.0],
+            BoardEvent::ArmSwitch(on) => [1.0, on as u8 as f64],
+        });
+    }
+}
+
+fn read_inbox(r: &mut Reader<'_>) -> Check<Inbox> {
+    let mut b = Inbox {
+        dropped: r.count(1e15)? as u64,
+        ..Default::default()
+    };
+    let n = r.count(IMU_CAP as f64)? as usize;
+    for _ in 0..n {
+        let (acc, gyro, mag) = (r.vec3()?, r.vec3()?, r.vec3()?);
+        b.imu.push(ImuReading { acc, gyro, mag });
+    }
+    r.at += (IMU_CAP - n) * 9;
+    let n = r.count(LIDAR_CAP as f64)? as usize;
+    for _ in 0..n {
+        let (kind, x) = (r.take(), r.take());
+        b.lidar.push(match kind {
+            0.0 if x.is_finite() => Ok(x),
+            1.0 => Err(LidarInvalid::WeakSignal),
+            2.0 => Err(LidarInvalid::StrengthSaturated),
+            3.0 => Err(LidarInvalid::AmbientSaturated),
+            4.0 if x >= 0.0 && x <= u16::MAX as f64 && libm::trunc(x) == x => {
+                Err(LidarInvalid::OutOfRange(x as u16))
+            }
+            _ => return Err("flight core state: a waiting lidar reading is not one"),
+        });
+    }
+    r.at += (LIDAR_CAP - n) * 2;
+    let n = r.count(FLOW_CAP as f64)? as usize;
+    let whole = |x: f64| libm::trunc(x) == x && x.abs() <= i32::MAX as f64;
+    for _ in 0..n {
+        let kind = r.take();
+        let quality = r.count(255.0)? as u8;
+        let (a, c) = (r.finite()?, r.finite()?);
+        if !(whole(a) && whole(c)) {
+            return Err("flight core state: a waiting flow reading is not whole counts");
+        }
+        b.flow.push(match kind {
+            0.0 => FlowMessage::Rangefinder(Rangefinder {
+                quality,
+                distance_mm: a as i32,
+            }),
+            1.0 => FlowMessage::OpticalFlow(OpticalFlow {
+                quality,
+                motion_x: a as i32,
+                motion_y: c as i32,
+            }),
+            _ => return Err("flight core state: a waiting flow reading is of no known kind"),
+        });
+    }
+    r.at += (FLOW_CAP - n) * 4;
+    b.mocap = r.opt3()?;
+    let n = r.count(BOARD_CAP as f64)? as usize;
+    for _ in 0..n {
+        let (kind, on) = (r.take(), r.flag()?);
+        b.board.push(match kind {
+            0.0 => BoardEvent::Heartbeat,
+            1.0 => BoardEvent::ArmSwitch(on),
+            _ => return Err("flight core state: a waiting board event is of no known kind"),
+        });
+    }
+    Ok(b)
 }

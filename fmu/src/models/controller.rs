@@ -475,7 +475,10 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
         Self::estimator_config(v)?;
         self.core = if v[l.use_estimator] != 0.0 {
             let cfg = self.core_config(v)?;
-            Some(FlightCore::new(cfg).map_err(core_error)?)
+            let mut core = FlightCore::new(cfg).map_err(core_error)?;
+            // the host arms once the estimate is usable, as the native loop does
+            core.set_auto_arm(true);
+            Some(core)
         } else {
             None
         };

@@ -4,7 +4,7 @@
 
 use super::{lay, BicopterController};
 use crate::vars::get3;
-use controller::estimation::filter::ImuSample;
+use controller::flight::ImuReading;
 
 /// With `sensor_times`, the first IMU sample must arrive within this time of the start (s):
 /// the realistic latencies are at most 0.15 s.
@@ -12,10 +12,9 @@ pub const FIRST_ARRIVAL_S: f64 = 1.0;
 
 impl BicopterController {
     /// The IMU sample of the inputs at `t`.
-    pub(super) fn sample(&self, t: f64, v: &[f64]) -> ImuSample {
+    pub(super) fn sample(&self, v: &[f64]) -> ImuReading {
         let l = lay();
-        ImuSample {
-            t,
+        ImuReading {
             acc: get3(v, l.acc),
             gyro: get3(v, l.gyro),
             mag: get3(v, l.mag),

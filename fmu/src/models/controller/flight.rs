@@ -74,16 +74,16 @@ impl BicopterController {
         let (lidar, imu) = self.new_samples(t, v)?;
         let h = v[l.lidar_h];
         if lidar && h >= 0.0 {
-            core.on_lidar(t, Ok(h));
+            core.on_lidar(Ok(h));
         }
         if imu {
-            core.on_imu(&self.sample(t, v));
+            core.on_imu(&self.sample(v));
         }
         let ft = v[l.flow_time];
         if ft.is_finite() && ft > self.last_flow_t {
             if let Some([a, b]) = self.flow_readings(core, v) {
-                core.on_flow(t, a);
-                core.on_flow(t, b);
+                core.on_flow(a);
+                core.on_flow(b);
             }
         }
         Ok(())
@@ -106,8 +106,7 @@ impl BicopterController {
         let on_tick = tick > self.last_tick;
         if on_tick {
             self.set_external_reference(&mut core, v);
-            core.on_board(t_ref, BoardEvent::Heartbeat);
-            core.auto_arm();
+            core.on_board(BoardEvent::Heartbeat);
             let tk = core.tick(t_ref);
             self.write_tick(&core, &tk, v);
             self.last_eval_t = t;
