@@ -5,6 +5,7 @@ use anyhow::{bail, Context, Result};
 use controller::estimation::calibration::CalibrationConfig;
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
+use controller::flight::board::{self, BoardMap, EscMap, ServoMap};
 use controller::params::Params;
 use controller::position::{FailsafeConfig, PositionGains};
 use serde::{Deserialize, Serialize};
@@ -219,7 +220,8 @@ impl Default for Estimator {
     }
 }
 
-/// ESC calibration: pairs (thrust N, pulse us), thrust increasing; linear in between.
+/// ESC calibration: pairs (thrust N, pulse us), thrust increasing; linear in between
+/// (`controller::flight::board::EscMap`, where the checks and the mapping live).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Esc {
@@ -230,93 +232,21 @@ pub struct Esc {
 }
 
 impl Default for Esc {
-    /// A static-thrust-like curve of the paper's 3.5 kg motor/propeller: 0 N at 1100 us to
-    /// 34.3 N at 1900 us, thrust roughly quadratic in the pulse.
+    /// The paper's motor and propeller (`board::PAPER_ESC_TABLE`).
     fn default() -> Self {
         Self {
-            table: vec![
-                [0.0, 1100.0],
-                [2.0, 1200.0],
-                [6.0, 1330.0],
-                [12.0, 1460.0],
-                [20.0, 1600.0],
-                [28.0, 1750.0],
-                [34.3, 1900.0],
-            ],
-            stop_us: 1000,
+            table: board::PAPER_ESC_TABLE.to_vec(),
+            stop_us: board::PAPER_ESC_STOP_US,
         }
     }
-}
-
-fn interp(table: &[[f64; 2]], x: f64, from: usize) -> f64 {
-    let to = 1 - from;
-    if x <= table[0][from] {
-        return table[0][to];
-    }
-    for w in table.windows(2) {
-        if x <= w[1][from] {
-            let u = (x - w[0][from]) / (w[1][from] - w[0][from]);
-            return w[0][to] + u * (w[1][to] - w[0][to]);
-        }
-    }
-    table[table.len() - 1][to]
 }
 
 impl Esc {
-    /// Checks the table: 2 to 64 rows, thrust in [0, 1000] N and pulse in [500, 2500] us,
-    /// both strictly increasing; `stop_us` in [500, 2500] and below the first pulse.
-    pub fn validate(&self) -> Result<()> {
-        if self.table.len() < 2 || self.table.len() > 64 {
-            bail!("[esc] table needs 2 to 64 [thrust_N, pulse_us] pairs");
-        }
-        for (i, [f, us]) in self.table.iter().enumerate() {
-            if !(f.is_finite() && (0.0..=1000.0).contains(f)) {
-                bail!(
-                    "[esc] table row {}: thrust {f} N must be finite and in [0, 1000]",
-                    i + 1
-                );
-            }
-            if !(us.is_finite() && (500.0..=2500.0).contains(us)) {
-                bail!(
-                    "[esc] table row {}: pulse {us} us must be finite and in [500, 2500]",
-                    i + 1
-                );
-            }
-        }
-        if !(500..=2500).contains(&self.stop_us) {
-            bail!("[esc] stop_us = {} must be in [500, 2500]", self.stop_us);
-        }
-        for (i, w) in self.table.windows(2).enumerate() {
-            if !(w[1][0] > w[0][0] && w[1][1] > w[0][1]) {
-                bail!(
-                    "[esc] table row {}: thrust and pulse must both increase ({:?} -> {:?})",
-                    i + 2,
-                    w[0],
-                    w[1]
-                );
-            }
-        }
-        if self.stop_us as f64 > self.table[0][1] {
-            bail!(
-                "[esc] stop_us {} is above the table's first pulse {}",
-                self.stop_us,
-                self.table[0][1]
-            );
-        }
-        Ok(())
-    }
-
-    /// Pulse (us) for a thrust (N), clamped to the table.
-    pub fn pulse(&self, thrust: f64) -> u16 {
-        interp(&self.table, thrust, 0).round() as u16
-    }
-
-    /// Thrust (N) for a pulse (us), clamped to the table (the SIL's ESC).
-    pub fn thrust(&self, pulse: u16) -> f64 {
-        if pulse < self.table[0][1].round() as u16 {
-            return 0.0;
-        }
-        interp(&self.table, pulse as f64, 1)
+    /// The checked table (`EscMap::new`: 2 to 64 rows, thrust in [0, 1000] N and pulse in
+    /// [500, 2500] us, both strictly increasing; `stop_us` in [500, 2500] and not above
+    /// the first pulse); the error names `[esc]` and the row.
+    pub fn map(&self) -> Result<EscMap> {
+        EscMap::new(&self.table, self.stop_us).map_err(|e| anyhow::anyhow!("[esc] {e}"))
     }
 }
 
@@ -332,27 +262,21 @@ pub struct Servos {
 
 impl Default for Servos {
     fn default() -> Self {
+        let m = ServoMap::default();
         Self {
-            offset: [512.0, 512.0],
-            sign: [1.0, -1.0],
+            offset: m.offset,
+            sign: m.sign,
         }
     }
 }
 
-/// Units per radian of the AX-12A (1023 units over 300 deg).
-pub const UNITS_PER_RAD: f64 = 1023.0 / 300.0 * 180.0 / std::f64::consts::PI;
-
 impl Servos {
-    /// Servo goal (units) for a tilt (rad).
-    pub fn units(&self, i: usize, beta: f64) -> u16 {
-        (self.offset[i] + self.sign[i] * beta * UNITS_PER_RAD)
-            .round()
-            .clamp(0.0, 1023.0) as u16
-    }
-
-    /// Tilt (rad) for a servo position (units).
-    pub fn beta(&self, i: usize, units: u16) -> f64 {
-        (units as f64 - self.offset[i]) / (self.sign[i] * UNITS_PER_RAD)
+    /// The mapping (`controller::flight::board::ServoMap`).
+    pub fn map(&self) -> ServoMap {
+        ServoMap {
+            offset: self.offset,
+            sign: self.sign,
+        }
     }
 }
 
@@ -420,12 +344,20 @@ pub(crate) fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result
 }
 
 impl Config {
+    /// The board's maps of `[esc]` and `[servos]` (the ESC table checked).
+    pub fn board(&self) -> Result<BoardMap> {
+        Ok(BoardMap {
+            esc: self.esc.map()?,
+            servos: self.servos.map(),
+        })
+    }
+
     /// Checks every section: every number finite and in its documented range.
     pub fn validate(&self) -> Result<()> {
         self.vehicle
             .validate()
             .map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
-        self.esc.validate()?;
+        self.esc.map()?;
         for (i, s) in self.servos.sign.iter().enumerate() {
             if s.abs() != 1.0 {
                 bail!("[servos] sign[{i}] = {s}: must be 1 or -1");
@@ -541,16 +473,24 @@ mod tests {
 
     #[test]
     fn esc_table_round_trips_and_servo_mapping_mirrors() {
-        let e = Esc::default();
-        e.validate().unwrap();
+        let e = Esc::default().map().unwrap();
         for f in [0.0, 1.0, 11.5, 23.03, 34.3] {
             assert!((e.thrust(e.pulse(f)) - f).abs() < 0.1, "{f}");
         }
         assert_eq!(e.pulse(100.0), 1900);
-        let s = Servos::default();
+        let s = Servos::default().map();
         assert_eq!(s.units(0, 0.0), 512);
         assert!(s.units(0, 0.2) > 512 && s.units(1, 0.2) < 512);
         assert!((s.beta(1, s.units(1, 0.2)) - 0.2).abs() < 0.005);
+    }
+
+    /// The shipped configuration's board is the one the simulators put between their
+    /// commands and the vehicle (`BoardMap::default`).
+    #[test]
+    fn the_shipped_board_is_the_simulators_board() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("flight.toml");
+        let c = Config::load(&path).unwrap();
+        assert_eq!(c.board().unwrap(), BoardMap::default());
     }
 
     #[test]

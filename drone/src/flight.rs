@@ -12,11 +12,12 @@
 //! No flight decision is made here; `docs/flight-core.md` says what the core decides.
 
 use crate::board::Message;
-use crate::config::{Config, Esc, PositionSource, Servos};
+use crate::config::{Config, PositionSource};
 use crate::msp;
 use crate::tfmini;
 use anyhow::{bail, Result};
 use controller::estimation::state::StateEstimator;
+use controller::flight::board::BoardMap;
 use controller::flight::ImuReading;
 use controller::flight::{self, BoardEvent, CoreConfig, HealthConfig, Mission, PositionConfig};
 use controller::so3::Vec3;
@@ -116,8 +117,7 @@ pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig>
 /// The flight core behind the drone's wire formats.
 pub struct FlightCore {
     core: flight::FlightCore,
-    esc: Esc,
-    servos: Servos,
+    board: BoardMap,
     heartbeat_seq: u32,
 }
 
@@ -141,8 +141,7 @@ impl FlightCore {
             .map_err(|e| anyhow::anyhow!("flight settings: {e}"))?;
         Ok(Self {
             core,
-            esc: cfg.esc.clone(),
-            servos: cfg.servos,
+            board: cfg.board()?,
             heartbeat_seq: 0,
         })
     }
@@ -254,19 +253,10 @@ impl FlightCore {
 
     /// The board message for a command: ESC pulses and servo positions, or the stop.
     pub fn message(&self, c: &Command) -> Message {
-        let s = &self.servos;
-        let a = if c.armed {
-            c.actuators
-        } else {
-            Default::default()
-        };
+        let (esc_us, servo) = self.board.encode(c);
         Message::Actuators {
-            esc_us: if c.armed {
-                [self.esc.pulse(a.f_l), self.esc.pulse(a.f_r)]
-            } else {
-                [self.esc.stop_us; 2]
-            },
-            servo: [s.units(0, a.beta_l), s.units(1, a.beta_r)],
+            esc_us,
+            servo,
             armed: c.armed,
         }
     }

@@ -1,11 +1,11 @@
 //! The flight board as the SIL emulates it: status, heartbeat and the pilot's arm switch
 //! out at 50 Hz; actuator commands in, the ESC pulses turned back into thrust through the
-//! configuration's ESC table and the servo goals into angles (the vehicle's servo bus
-//! delays them).
+//! configuration's ESC table and the servo goals into angles (`BoardMap::decode`; the
+//! vehicle's servo bus delays them).
 
 use controller::allocation::Actuators;
+use controller::flight::board::BoardMap;
 use drone::board::Message;
-use drone::config::Config;
 use vehicle::dynamics::Plant;
 
 /// The board's state.
@@ -21,20 +21,22 @@ pub(crate) struct BoardSide {
     /// When the board received motors-off after a fault, once armed.
     pub motors_off_at: Option<f64>,
     servo_goal: [u16; 2],
+    map: BoardMap,
 }
 
 impl BoardSide {
     /// A board with the motors stopped and the servos at zero tilt.
-    pub fn new(cfg: &Config) -> Self {
+    pub fn new(map: BoardMap) -> Self {
         Self {
             seq: 0,
             pilot: (false, f64::NEG_INFINITY),
             prearm: 1,
-            esc: [cfg.esc.stop_us; 2],
+            esc: [map.esc.stop_us(); 2],
             armed: false,
             was_armed: false,
             motors_off_at: None,
-            servo_goal: [cfg.servos.units(0, 0.0), cfg.servos.units(1, 0.0)],
+            servo_goal: [map.servos.units(0, 0.0), map.servos.units(1, 0.0)],
+            map,
         }
     }
 
@@ -42,10 +44,10 @@ impl BoardSide {
     /// switch. The pilot switches on when the board shows "ready"; after a refusal (still
     /// calibrating, or no arming within 0.5 s) off, and on again once ready. Once the
     /// vehicle has flown the switch stays on (no re-arm after a failsafe).
-    pub fn frames(&mut self, t: f64, arm_at: f64, cfg: &Config, plant: &Plant) -> Vec<u8> {
+    pub fn frames(&mut self, t: f64, arm_at: Option<f64>, plant: &Plant) -> Vec<u8> {
         self.seq += 1;
         let mut out = Message::Heartbeat { seq: self.seq }.encode().to_vec();
-        let pos = |i: usize, b: f64| cfg.servos.units(i, b);
+        let pos = |i: usize, b: f64| self.map.servos.units(i, b);
         let status = Message::Status {
             battery_mv: 22_200,
             servo_pos: [
@@ -56,7 +58,7 @@ impl BoardSide {
             esc_us: self.esc,
         };
         out.extend_from_slice(&status.encode());
-        if t >= arm_at {
+        if arm_at.is_some_and(|a| t >= a) {
             let (on, since) = self.pilot;
             if !self.was_armed {
                 if on && !self.armed && (self.prearm != 0 || t - since > 0.5) {
@@ -97,19 +99,7 @@ impl BoardSide {
 
     /// The actuator targets: thrust from the ESC pulses while armed, the servo goals as
     /// angles.
-    pub fn actuators(&self, cfg: &Config) -> Actuators {
-        let f = |i: usize| {
-            if self.armed {
-                cfg.esc.thrust(self.esc[i])
-            } else {
-                0.0
-            }
-        };
-        Actuators {
-            f_l: f(0),
-            f_r: f(1),
-            beta_l: cfg.servos.beta(0, self.servo_goal[0]),
-            beta_r: cfg.servos.beta(1, self.servo_goal[1]),
-        }
+    pub fn actuators(&self) -> Actuators {
+        self.map.decode(self.esc, self.servo_goal, self.armed)
     }
 }

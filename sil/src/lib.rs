@@ -147,6 +147,10 @@ pub struct SilRun {
     /// The pilot reaches for the arm switch at this time (s) and puts it on once the board
     /// shows "ready" (cycling it after a refusal). The paper's take-off starts at 1.2 s.
     pub arm_at: f64,
+    /// Instead of the pilot, the flight program arms itself from `arm_at` on, once its
+    /// estimate is usable (`--auto-arm-after`: the native simulator's and the FMU's
+    /// arming); the board's switch stays off.
+    pub auto_arm: bool,
     /// Faults.
     pub faults: SilFaults,
     /// Sensor noise (LSM9DS1-like by default, gyro bias zero: see the README on estimator
@@ -306,7 +310,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     truth.flush()?;
     let mut sim = SimVehicle::new(r, cfg, unit)?;
     let mut wires = Wires::open(r, source)?;
-    let mut board = BoardSide::new(cfg);
+    let mut board = BoardSide::new(cfg.board()?);
     let start = Instant::now();
     let mut max_tilt = 0.0f64;
     let looped = fly(
@@ -406,7 +410,8 @@ fn fly(
         }
         // board: status + heartbeat + arm switch at 50 Hz
         if k % BOARD_STEPS == 0 && !past(r.faults.heartbeat_stop_at, t) {
-            let out = board.frames(t, r.arm_at, cfg, &sim.vehicle.plant);
+            let pilot_at = (!r.auto_arm).then_some(r.arm_at);
+            let out = board.frames(t, pilot_at, &sim.vehicle.plant);
             wires.board(&out);
         }
         if k == n_steps {
@@ -450,7 +455,7 @@ fn fly(
                 bias_z: b.z,
             })?;
         }
-        sim.step(t, STEP, board.actuators(cfg))?;
+        sim.step(t, STEP, board.actuators())?;
         if !r.lockstep {
             wires.exited_early()?;
         }

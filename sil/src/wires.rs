@@ -127,6 +127,9 @@ impl Wires {
             cmd.arg("--config").arg(c);
         }
         cmd.args(&extra_args);
+        if r.auto_arm {
+            cmd.arg("--auto-arm-after").arg(format!("{}", r.arm_at));
+        }
         if r.lockstep {
             cmd.arg("--lockstep")
                 .arg("--duration")

@@ -29,6 +29,7 @@ fn sil(
         config: cfg,
         duration,
         arm_at: 1.2,
+        auto_arm: false,
         faults,
         noise: Default::default(),
         profile: Some(Realistic::default()),
@@ -216,6 +217,7 @@ fn lockstep_at_100_hz_with_a_duration_off_the_tick_grid() {
         config: cfg,
         duration: 6.013,
         arm_at: 1.2,
+        auto_arm: false,
         faults: SilFaults::default(),
         noise: Default::default(),
         profile: Some(Realistic::default()),
@@ -302,4 +304,94 @@ fn the_sil_flies_the_native_loops_unit_sample_for_sample() {
         }
     }
     assert!(compared > 50, "{compared} ground ticks compared");
+}
+
+/// The SIL's truth is the native realistic loop's, to rounding: the same seed flies the
+/// same trajectory through the flight binary over its wires (lockstep, arming itself as
+/// the native loop does) and through the core in process. What lies between the two is the
+/// same code: the core dates what arrived at the tick that takes it (as the flight binary
+/// reads its ports), the vehicle passes every command through the board's ESC pulses and
+/// servo units (the SIL's board does it from the wire's frames), and the IMU's readings
+/// are f32 in both (the stream carries them so). The one transport delay, the servo bus,
+/// is the vehicle's in both. Compared at every tick both logged: position, velocity and
+/// attitude through the take-off and the hover.
+#[test]
+fn the_sil_flies_the_native_loops_truth_to_rounding() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("truth");
+    std::fs::create_dir_all(&out).unwrap();
+    let seed = 5;
+    let cfg = Config::load(&common::drone_dir().join("flight.toml")).unwrap();
+    let cfg_path = out.join("config.toml");
+    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
+    // the native loop's hover on the same unit, level on the ground as the SIL starts
+    let mut scenario = sim::Scenario::preset("hover-drift")
+        .unwrap()
+        .on_realistic(sim::RealisticSetup::new(seed), true);
+    scenario.initial = Default::default();
+    scenario.duration = 8.0;
+    let params = controller::params::Params::PAPER;
+    let native_core = sim::realistic::core_config(&params, &scenario, &scenario.realistic.unwrap());
+    assert_eq!(
+        drone::flight::checked_core_config(&cfg, None).unwrap(),
+        native_core,
+        "the flight configuration must be the native loop's settings"
+    );
+    let ms = |t: f64| (t * 1e3).round() as i64;
+    let mut native = std::collections::BTreeMap::new();
+    let mut t_arm = None;
+    sim::run(&params, &scenario, |s| {
+        native.insert(ms(s.t), s.state);
+        if t_arm.is_none() && s.control.allocation.actuators.f_l > 0.0 {
+            t_arm = Some(s.t);
+        }
+    })
+    .unwrap();
+    let t_arm = t_arm.expect("the native loop flew");
+    let r = SilRun {
+        config: cfg,
+        duration: t_arm + 8.0,
+        arm_at: 0.0,
+        auto_arm: true,
+        faults: SilFaults::default(),
+        noise: Default::default(),
+        profile: Some(Realistic::default()),
+        gyro_bias: None,
+        lockstep: true,
+        seed,
+        out: out.clone(),
+        flight: flight_command(&common::native_flight()),
+        config_path: Some(cfg_path),
+        position: None,
+    };
+    let s = run(&r).unwrap();
+    assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
+    let truth = out.join("truth.csv");
+    let cols: Vec<Vec<(f64, f64)>> = ["x", "y", "z", "v_z", "phi", "theta", "psi"]
+        .iter()
+        .map(|c| numbers(&truth, c))
+        .collect();
+    let (mut compared, mut flying, mut worst) = (0, 0, 0.0f64);
+    for (k, &(t, x)) in cols[0].iter().enumerate() {
+        let Some(st) = native.get(&ms(t)) else {
+            continue;
+        };
+        let e = controller::so3::Euler::from_rotation(&st.r);
+        let want = [st.xi.x, st.xi.y, st.xi.z, st.v.z, e.phi, e.theta, e.psi];
+        let got: Vec<f64> = std::iter::once(x)
+            .chain(cols[1..].iter().map(|c| c[k].1))
+            .collect();
+        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+            let d = (g - w).abs();
+            worst = worst.max(d);
+            assert!(d <= 1e-9, "column {i} at {t} s: SIL {g}, native {w}");
+        }
+        compared += 1;
+        flying += (st.xi.z > 0.3) as usize;
+    }
+    assert!(
+        compared > 300 && flying > 200,
+        "{compared} ticks compared, {flying} flying"
+    );
+    println!("{compared} ticks ({flying} flying): largest difference {worst:e}");
 }

@@ -33,6 +33,7 @@ fn sil(seed: u64, duration: f64, pos: SilPosition, mission: &Path, out: &Path) -
         config: cfg,
         duration,
         arm_at: 1.2,
+        auto_arm: false,
         faults: SilFaults::default(),
         noise: Default::default(),
         profile: Some(Realistic::default()),

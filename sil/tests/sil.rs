@@ -25,6 +25,7 @@ fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
         config: cfg,
         duration,
         arm_at: 1.2,
+        auto_arm: false,
         faults,
         noise: vehicle::sensors::SensorNoise {
             gyro_bias: [0.0; 3],

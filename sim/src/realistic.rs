@@ -10,6 +10,7 @@ use anyhow::{bail, Result};
 use controller::allocation::Actuators;
 use controller::control::{self, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
+use controller::flight::board::BoardMap;
 use controller::flight::flow::{OpticalFlow, Rangefinder};
 use controller::flight::{
     BoardEvent, CoreConfig, Event, FlightCore, FlowMessage, HealthConfig, ImuReading, Mission,
@@ -188,6 +189,7 @@ pub fn vehicle_setup(params: &Params, scenario: &Scenario, r: &RealisticSetup) -
         h_max: scenario.h_max,
         flow: (position && pe.source == PositionSource::Flow).then_some(pe.flow),
         mocap: (position && pe.source == PositionSource::Mocap).then_some(pe.mocap),
+        board: Some(BoardMap::default()),
         ..Setup::on_ground(*params, r.profile.unit(params.g, r.seed), r.seed)
     }
 }

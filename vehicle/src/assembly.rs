@@ -22,6 +22,8 @@ use crate::mocap::{MocapConfig, MocapModel, MocapSample};
 use crate::profile::{FieldError, Unit};
 use crate::sensors::{MagneticModel, Readings, SensorModel, Truth};
 use controller::allocation::Actuators;
+use controller::flight::board::BoardMap;
+use controller::flight::Command;
 use controller::params::Params;
 use controller::so3::{rot_x, Vec3};
 
@@ -58,6 +60,10 @@ pub struct Setup {
     pub seed: u64,
     /// The start time (s): the flow module's clock counts from it.
     pub t0: f64,
+    /// The flight board between a host's commands and the actuators (thrust as whole-us ESC
+    /// pulses through its table, tilt as whole AX-12A units), or none: the SIL's board does
+    /// that on its side of the wire, from the flight binary's frames.
+    pub board: Option<BoardMap>,
 }
 
 impl Setup {
@@ -79,6 +85,7 @@ impl Setup {
             mocap: None,
             seed,
             t0: 0.0,
+            board: None,
         }
     }
 }
@@ -160,6 +167,7 @@ pub struct Vehicle {
     h_max: f64,
     flow_mount_m: f64,
     t0: f64,
+    board: Option<BoardMap>,
 }
 
 impl Vehicle {
@@ -205,6 +213,7 @@ impl Vehicle {
             h_max: s.h_max,
             flow_mount_m: s.flow_mount_m,
             t0: s.t0,
+            board: s.board,
         })
     }
 
@@ -225,9 +234,15 @@ impl Vehicle {
         self.links.room()
     }
 
-    /// The command `a` given at `t`: the thrusts are held from now, the tilts go out on the
-    /// servo bus.
+    /// The command `a` given at `t` (through the board, if there is one): the thrusts are
+    /// held from now, the tilts go out on the servo bus.
     pub fn command(&mut self, t: f64, a: Actuators) -> Result<(), LinkFull> {
+        let a = self.board.map_or(a, |b| {
+            b.through(&Command {
+                armed: true,
+                actuators: a,
+            })
+        });
         self.links.send_tilt(t, (a.beta_l, a.beta_r))?;
         self.held.f_l = a.f_l;
         self.held.f_r = a.f_r;
@@ -255,7 +270,16 @@ impl Vehicle {
         while let Some(h) = self.links.lidar_due(te) {
             out.lidar.push(h);
         }
-        (out.imu, out.imu_count) = self.links.imu_arrived(te);
+        let (imu, count) = self.links.imu_arrived(te);
+        // the readings reach the flight code as f32 (the board's stream carries them so; the
+        // Pi's driver reads 16-bit registers)
+        let f32 = |v: Vec3| v.map(|x| x as f32 as f64);
+        out.imu = imu.map(|r| Readings {
+            acc: f32(r.acc),
+            gyro: f32(r.gyro),
+            mag: f32(r.mag),
+        });
+        out.imu_count = count;
         if let Some(flow) = self.flow.as_mut() {
             let truth = FlowTruth {
                 r: st.r,

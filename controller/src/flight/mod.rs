@@ -28,6 +28,7 @@
 //! than `stale_s`, tilt beyond `max_tilt_deg`, or a non-finite estimate; the position
 //! source's loss starts a level descent to a landing. No heap, no I/O.
 
+pub mod board;
 mod config;
 pub mod flow;
 mod inbox;

@@ -8,6 +8,7 @@
 use crate::model::{Model, Var};
 use crate::vars::{put3, put9};
 use controller::allocation::Actuators;
+use controller::flight::board::BoardMap;
 use controller::params::Params;
 use controller::so3::{Euler, Mat3, Vec3};
 use vehicle::assembly::{Arrivals, Setup, Vehicle};
@@ -371,6 +372,9 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             },
             flow: realistic.then(FlowConfig::default),
             t0,
+            // the realistic vehicle's commands pass through its flight board, as the
+            // drone's do
+            board: realistic.then(BoardMap::default),
             ..Setup::on_ground(p, unit, seed)
         };
         self.vehicle = Vehicle::new(&setup).map_err(|e| e.to_string())?;

@@ -27,6 +27,10 @@ struct Cli {
     /// The pilot arms at this time (s).
     #[arg(long, default_value_t = 1.2)]
     arm_at: f64,
+    /// Instead of the pilot, the flight program arms itself from --arm-at on once its
+    /// estimate is usable (its --auto-arm-after), as the native simulator arms.
+    #[arg(long)]
+    auto_arm: bool,
     /// Stop the IMU stream at T s.
     #[arg(long)]
     imu_stop_at: Option<f64>,
@@ -204,6 +208,7 @@ fn run_cli() -> Result<ExitCode> {
         config,
         duration: cli.duration,
         arm_at: cli.arm_at,
+        auto_arm: cli.auto_arm,
         faults: SilFaults {
             imu_stop_at: cli.imu_stop_at,
             lidar_stop_at: cli.lidar_stop_at,
