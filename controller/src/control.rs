@@ -44,6 +44,12 @@ impl Faults {
     pub const ALTITUDE_UNDEFINED: u8 = 1;
     /// LMI law at the ZYX singularity (`|theta| = pi/2`); torque set to 0.
     pub const EULER_SINGULAR: u8 = 2;
+    /// Not a law's: the estimator is not ready yet (the hosts of the flight core report it
+    /// before the first usable estimate; the motors are off).
+    pub const ESTIMATOR_NOT_READY: u8 = 4;
+    /// Not a law's: the flight core stopped the motors after flying (a failsafe, or
+    /// landed). A host reports it while the motors stay off.
+    pub const MOTORS_STOPPED: u8 = 8;
 
     /// No fault.
     pub fn is_none(self) -> bool {

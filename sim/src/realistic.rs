@@ -8,7 +8,7 @@ use crate::{
 };
 use anyhow::{bail, Result};
 use controller::allocation::Actuators;
-use controller::control::{self, ControlOutput, Measured};
+use controller::control::{self, ControlOutput, Faults, Measured};
 use controller::estimation::filter::EstimatorConfig;
 use controller::flight::board::BoardMap;
 use controller::flight::flow::{OpticalFlow, Rangefinder};
@@ -236,7 +236,13 @@ impl<'a, 'r> Host<'a, 'r> {
             Some(l) => (l.desired, l.control),
             None => {
                 let d = self.idle_reference(t_ref, t_start.is_some(), tick.euler[2]);
-                (d, self.motors_off(&d)?)
+                let mut off = self.motors_off(&d)?;
+                if tick.mode != Mode::Disarmed {
+                    // flew, then stopped (a failsafe, or landed): reported as the controller
+                    // FMU reports it, so no campaign counts a vehicle on the ground converged
+                    off.faults = Faults(Faults::MOTORS_STOPPED);
+                }
+                (d, off)
             }
         };
         let position = self.scenario.position.as_ref().map(|mode| {

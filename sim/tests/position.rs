@@ -266,8 +266,8 @@ fn drift(v: &[Sample]) -> (f64, f64) {
     (d, t0)
 }
 
-/// Measured over seeds 1-20: the drift of the 60 s holds is 0.05-0.175 m with optical
-/// flow (the position is the integral of a measured velocity: a random walk), 2.6-4.3 cm
+/// Measured over seeds 1-20: the drift of the 60 s holds is 0.056-0.170 m with optical
+/// flow (the position is the integral of a measured velocity: a random walk), 2.7-4.4 cm
 /// with motion capture (seeds 1-5). Without position control the same vehicle drifts metres
 /// (`sim/tests/realistic.rs`: 5.7 m in 30 s for seed 3; the SIL: 201 m in 90 s).
 #[test]
@@ -298,7 +298,7 @@ fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
     }
 }
 
-/// Measured (seeds 1-5): RMS 3.5-10.9 cm with flow, 1.1-1.3 cm with motion capture, after the ramp
+/// Measured (seeds 1-5): RMS 3.6-11.7 cm with flow, 1.2-1.3 cm with motion capture, after the ramp
 /// (the ideal plant: 0.12 mm). Two things make the difference on the realistic vehicle, each
 /// switched off in turn here:
 /// - the attitude estimator told the reference's acceleration

@@ -12,8 +12,8 @@ fn realistic(name: &str, seed: u64, duration: f64) -> Scenario {
     s
 }
 
-/// Measured (seed 3): altitude within 1 mm of 0.6 m at the end, tilt below 1 deg, XY drift
-/// 5.7 m in 30 s.
+/// Measured (seed 3), from 10 s after arming: altitude within 4.8 mm of 0.6 m (the whole-
+/// microsecond ESC pulses of the board), tilt within 0.62 deg; the XY drift is printed.
 #[test]
 fn realistic_hover_holds_altitude_and_level_on_estimates() {
     let mut samples: Vec<Sample> = Vec::new();
@@ -48,8 +48,9 @@ fn realistic_hover_holds_altitude_and_level_on_estimates() {
         assert!((est.b_hat - est.gyro_bias).norm() < 0.01);
     }
     eprintln!(
-        "realistic hover, seed 3, from 10 s after arming: |z - 0.6| <= {dz:.4} m, tilt <= {:.2} deg",
-        tilt.to_degrees()
+        "realistic hover, seed 3, from 10 s after arming: |z - 0.6| <= {dz:.4} m, tilt <= {:.2} deg; XY drift {:.1} m",
+        tilt.to_degrees(),
+        s.final_xy_drift
     );
     assert!(
         s.final_xy_drift > 0.5,

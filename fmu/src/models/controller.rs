@@ -349,7 +349,7 @@ const CORE_TAIL: usize = 3;
 
 /// Fault bit: estimator mode and no usable estimate yet (calibrating at rest, calibration
 /// refused, or no lidar altitude); the command is motors off.
-pub const FAULT_ESTIMATOR_NOT_READY: u8 = 4;
+pub const FAULT_ESTIMATOR_NOT_READY: u8 = controller::control::Faults::ESTIMATOR_NOT_READY;
 
 /// The flat reference of the inputs (reference 3): `x_d`, `v_d`, `a_d`, `psi_ref`, with zero
 /// jerk, snap and heading rates.

@@ -14,7 +14,7 @@ use controller::reference::Desired;
 use controller::so3::{Euler, Vec3};
 
 /// Fault bit: the flight core stopped the motors after flying (a failsafe, or landed).
-pub const FAULT_MOTORS_STOPPED: u8 = 8;
+pub const FAULT_MOTORS_STOPPED: u8 = controller::control::Faults::MOTORS_STOPPED;
 
 /// A core advanced to a communication point, not yet committed.
 #[derive(Clone, Debug)]
