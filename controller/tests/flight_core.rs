@@ -262,3 +262,88 @@ fn an_inconsistent_state_is_refused_and_changes_nothing() {
     descending(0.6, now)(&mut ok);
     a.set_state(&ok).unwrap();
 }
+
+/// The host's auto-arm never overrides the pilot's switch taken in the same tick: with the
+/// switch off the vehicle never arms, and after a failsafe a switch put off keeps it
+/// disarmed (auto-arm does not re-arm it).
+#[test]
+fn a_pilots_switch_off_has_the_last_word_over_auto_arm() {
+    let mut c = FlightCore::new(CoreConfig::default()).unwrap();
+    c.set_auto_arm(true);
+    let tick = |c: &mut FlightCore, k: usize, switch: bool| {
+        arrivals(c, k);
+        c.on_board(BoardEvent::ArmSwitch(switch));
+        c.tick(k as f64 * 0.02)
+    };
+    for k in 1..=200 {
+        let tk = tick(&mut c, k, false);
+        assert_ne!(
+            tk.mode,
+            Mode::Armed,
+            "armed with the switch off at tick {k}"
+        );
+    }
+    assert!(c.ready_to_arm(), "the estimate is usable");
+    let mut armed = false;
+    for k in 201..=230 {
+        armed |= tick(&mut c, k, true).mode == Mode::Armed;
+    }
+    assert!(armed, "the switch on arms");
+    // a failsafe: the heartbeat and switch go silent (the board is lost)
+    let mut failed = false;
+    for k in 231..=250 {
+        arrivals_without_board(&mut c, k);
+        failed |= matches!(c.tick(k as f64 * 0.02).mode, Mode::Failsafe(_));
+    }
+    assert!(failed, "no failsafe when the board went silent");
+    for k in 251..=400 {
+        let tk = tick(&mut c, k, false);
+        assert_ne!(
+            tk.mode,
+            Mode::Armed,
+            "re-armed after a failsafe at tick {k}"
+        );
+    }
+    assert_eq!(c.mode(), Mode::Disarmed);
+}
+
+/// [`arrivals`] without the board's heartbeat.
+fn arrivals_without_board(c: &mut FlightCore, k: usize) {
+    let t = k as f64 * 0.02;
+    for i in 0..4 {
+        let w = 0.01 * (3.0 * (t - 0.015 + 0.005 * i as f64)).sin();
+        c.on_imu(&ImuReading {
+            acc: Vec3::new(0.02 * w, -0.01, 9.8),
+            gyro: Vec3::new(w, -w, 0.002),
+            mag: Vec3::new(0.4, 0.01, -0.1),
+        });
+    }
+    c.on_lidar(Ok(0.3));
+}
+
+/// A reading staged between two ticks is saved as it arrived, even a non-finite one (the
+/// tick that takes it rejects it): the state restores and continues bit for bit.
+#[test]
+fn a_state_with_a_non_finite_reading_waiting_restores() {
+    let mut a = flow_core();
+    for k in 1..=120 {
+        period(&mut a, k);
+    }
+    a.on_imu(&ImuReading {
+        acc: Vec3::new(f64::NAN, 0.0, 9.8),
+        gyro: Vec3::new(f64::INFINITY, 0.0, 0.0),
+        mag: Vec3::new(0.4, 0.0, -0.1),
+    });
+    a.on_lidar(Ok(f64::INFINITY));
+    let mut b = flow_core();
+    b.set_state(&a.state()).unwrap();
+    let same = a
+        .state()
+        .iter()
+        .zip(b.state())
+        .all(|(x, y)| x.to_bits() == y.to_bits());
+    assert!(same, "the restored state differs");
+    for k in 121..=160 {
+        assert_eq!(period(&mut a, k), period(&mut b, k), "tick {k}");
+    }
+}

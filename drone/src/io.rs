@@ -52,7 +52,7 @@ impl ImuSource {
         bail!("--imu {spec:?}: use i2c:/dev/i2c-N (flight) or stream:/dev/pts/N (SIL)")
     }
 
-    /// Reads the samples waiting (real time), to be stamped by [`feed_samples`].
+    /// Reads the samples waiting (real time; the newest 64), for [`feed_samples`].
     fn poll(&mut self, buf: &mut [u8], msgs: &mut Vec<Message>) -> Result<Samples> {
         let mut samples: [[f64; 9]; 64] = [[0.0; 9]; 64];
         let mut n = 0;
@@ -66,11 +66,14 @@ impl ImuSource {
                 drain(port, buf, |b| parser.feed_into(b, msgs))?;
                 for m in msgs.drain(..) {
                     if let Message::Imu { acc, gyro, mag } = m {
-                        if n < samples.len() {
-                            samples[n] =
-                                flat(acc.map(f64::from), gyro.map(f64::from), mag.map(f64::from));
-                            n += 1;
+                        if n == samples.len() {
+                            // keep the newest, as the core's inbox does
+                            samples.copy_within(1.., 0);
+                            n -= 1;
                         }
+                        samples[n] =
+                            flat(acc.map(f64::from), gyro.map(f64::from), mag.map(f64::from));
+                        n += 1;
                     }
                 }
             }
@@ -79,7 +82,7 @@ impl ImuSource {
     }
 }
 
-/// The IMU samples of one tick, waiting to be stamped and fed (at most 64).
+/// The IMU samples of one tick, waiting to be fed (the newest 64; the core dates them).
 type Samples = ([[f64; 9]; 64], usize);
 
 fn flat(acc: [f64; 3], gyro: [f64; 3], mag: [f64; 3]) -> [f64; 9] {
@@ -568,7 +571,7 @@ pub fn fly(
         .with_context(|| format!("cannot create log {}", log_path.display()))?;
     let mut log = csv::Writer::from_writer(BufWriter::new(f));
     let start = Instant::now();
-    let (mut t_last, mut t_clock, mut last_flush) = (0.0, 0.0, 0.0);
+    let (mut t_clock, mut last_flush) = (0.0, 0.0);
     let mut inbox = Inbox::default();
     let mut buf = [0u8; 512];
     let (mut k, mut overruns) = (0u64, 0u64);
@@ -596,7 +599,6 @@ pub fn fly(
                 t,
                 auto_arm_after,
             );
-            t_last = t;
             // compute and command
             let c0 = Instant::now();
             let tick = core.tick(t);

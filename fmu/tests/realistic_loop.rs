@@ -284,6 +284,23 @@ fn imu_samples_arriving_together_give_the_newest_in_both_loops() {
     assert!(arrivals[0] > 100 && arrivals[2] > 100, "{arrivals:?}");
 }
 
+/// The realistic vehicle's board would make a pulse of any number (a NaN thrust was once
+/// the table's top pulse): a non-finite actuator input is refused by name, nothing moves.
+#[test]
+fn a_non_finite_actuator_input_is_refused_by_name() {
+    let ip = index::<BicopterPlant>();
+    for name in ["f_l", "f_r", "beta_l", "beta_r"] {
+        let mut v = start::<BicopterPlant>();
+        v[ip["profile"]] = 1.0;
+        let mut p = BicopterPlant::new();
+        p.initialize(0.0, &mut v).unwrap();
+        p.do_step(0.0, 0.005, &mut v).unwrap();
+        v[ip[name]] = f64::NAN;
+        let err = p.do_step(0.005, 0.005, &mut v).unwrap_err();
+        assert!(err.contains(&format!("`{name}`")), "{err}");
+    }
+}
+
 #[test]
 fn a_bad_realistic_setting_is_refused_by_name() {
     let ip = index::<BicopterPlant>();

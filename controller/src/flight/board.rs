@@ -191,8 +191,10 @@ impl EscMap {
         self.stop_us
     }
 
-    /// Pulse (us) for a thrust (N), clamped to the table, rounded to a whole microsecond.
+    /// Pulse (us) for a thrust (N), clamped to the table, rounded to a whole microsecond;
+    /// a non-finite thrust gets the table's first pulse (no thrust), never its last.
     pub fn pulse(&self, thrust: f64) -> u16 {
+        let thrust = if thrust.is_finite() { thrust } else { 0.0 };
         libm::round(interp(self.table(), thrust, 0)) as u16
     }
 
@@ -226,8 +228,10 @@ impl Default for ServoMap {
 }
 
 impl ServoMap {
-    /// Servo goal (units) for a tilt (rad), rounded and clamped to 0..=1023.
+    /// Servo goal (units) for a tilt (rad), rounded and clamped to 0..=1023; a non-finite
+    /// tilt gets zero tilt.
     pub fn units(&self, i: usize, beta: f64) -> u16 {
+        let beta = if beta.is_finite() { beta } else { 0.0 };
         libm::round(self.offset[i] + self.sign[i] * beta * UNITS_PER_RAD).clamp(0.0, 1023.0) as u16
     }
 
@@ -307,6 +311,9 @@ mod tests {
         }
         assert_eq!(e.pulse(100.0), 1900);
         assert_eq!(e.thrust(e.stop_us()), 0.0);
+        // garbage is no thrust and no tilt, never full thrust
+        assert_eq!(e.pulse(f64::NAN), 1100);
+        assert_eq!(ServoMap::default().units(1, f64::NAN), 512);
     }
 
     #[test]

@@ -287,11 +287,15 @@ impl FlightCore {
     }
 
     /// Takes what arrived since the last tick, dated for the tick at `t` (see `inbox`).
+    /// The host's auto-arm comes after the sensors (it waits for a usable estimate) and
+    /// before the board (a pilot's switch has the last word).
     fn take_inbox(&mut self, t: f64) {
-        let t_prev = self
-            .last_tick
-            .filter(|&p| p < t)
-            .unwrap_or(t - self.cfg.vehicle.control_period());
+        // after the last tick; the first tick (or a second one at the same time) takes one
+        // period, not reaching back before the newest sample taken
+        let t_prev = match self.last_tick {
+            Some(p) if p < t => p,
+            _ => (t - self.cfg.vehicle.control_period()).max(self.last_imu.min(t)),
+        };
         // item by item (a copy of each reading, not of the inbox): the takers do not stage
         for k in 0..self.inbox.lidar.as_slice().len() {
             let r = self.inbox.lidar.as_slice()[k];
@@ -314,6 +318,7 @@ impl FlightCore {
         if let Some(p) = self.inbox.mocap {
             self.take_mocap(t, p);
         }
+        self.auto_arm_request();
         for k in 0..self.inbox.board.as_slice().len() {
             let e = self.inbox.board.as_slice()[k];
             self.take_board(t, e);
@@ -499,10 +504,10 @@ impl FlightCore {
     }
 
     /// The host's auto-arm (a simulator's, or the flight binary's `--auto-arm-after` once
-    /// its delay is over), on or off: while on, each tick, after taking its readings and
-    /// while disarmed, asks to arm once the estimate is usable; a refused request is
-    /// withdrawn for a tick and then asked again. It overrides the pilot's switch while
-    /// disarmed, never a failsafe or a landing.
+    /// its delay is over), on or off: while on, each tick, after taking its sensor readings
+    /// and while disarmed, asks to arm once the estimate is usable; a refused request is
+    /// withdrawn for a tick and then asked again. A pilot's switch taken in the same tick has
+    /// the last word: switched off, the vehicle does not arm (nor re-arm after a failsafe).
     pub fn set_auto_arm(&mut self, on: bool) {
         self.auto_arm = on;
     }
@@ -648,7 +653,6 @@ impl FlightCore {
     pub fn tick(&mut self, t: f64) -> Tick {
         self.take_inbox(t);
         self.last_tick = Some(t);
-        self.auto_arm_request();
         let r_hat = self.est.r_hat();
         let measured = self.est.measured();
         let not_ready = self.est.not_ready();

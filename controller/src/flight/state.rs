@@ -115,6 +115,10 @@ impl Reader<'_> {
     fn vec3(&mut self) -> Check<Vec3> {
         Ok(Vec3::new(self.finite()?, self.finite()?, self.finite()?))
     }
+    /// Three numbers as they are (a staged reading, checked when it is taken).
+    fn raw3(&mut self) -> Vec3 {
+        Vec3::new(self.take(), self.take(), self.take())
+    }
     fn opt3(&mut self) -> Check<Option<Vec3>> {
         let some = self.flag()?;
         let v = self.vec3()?;
@@ -434,8 +438,10 @@ fn read_inbox(r: &mut Reader<'_>) -> Check<Inbox> {
         ..Default::default()
     };
     let n = r.count(IMU_CAP as f64)? as usize;
+    // staged readings are checked when a tick takes them, as they would have been: a
+    // non-finite one is kept as it is (and rejected or counted then)
     for _ in 0..n {
-        let (acc, gyro, mag) = (r.vec3()?, r.vec3()?, r.vec3()?);
+        let (acc, gyro, mag) = (r.raw3(), r.raw3(), r.raw3());
         b.imu.push(ImuReading { acc, gyro, mag });
     }
     r.at += (IMU_CAP - n) * 9;
@@ -443,7 +449,7 @@ fn read_inbox(r: &mut Reader<'_>) -> Check<Inbox> {
     for _ in 0..n {
         let (kind, x) = (r.take(), r.take());
         b.lidar.push(match kind {
-            0.0 if x.is_finite() => Ok(x),
+            0.0 => Ok(x),
             1.0 => Err(LidarInvalid::WeakSignal),
             2.0 => Err(LidarInvalid::StrengthSaturated),
             3.0 => Err(LidarInvalid::AmbientSaturated),
@@ -477,7 +483,13 @@ fn read_inbox(r: &mut Reader<'_>) -> Check<Inbox> {
         });
     }
     r.at += (FLOW_CAP - n) * 4;
-    b.mocap = r.opt3()?;
+    b.mocap = match r.flag()? {
+        true => Some(r.raw3()),
+        false => {
+            r.at += 3;
+            None
+        }
+    };
     let n = r.count(BOARD_CAP as f64)? as usize;
     for _ in 0..n {
         let (kind, on) = (r.take(), r.flag()?);

@@ -474,6 +474,16 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         }
         let goal = (v[l.f_l + 2], v[l.f_l + 3]);
         if self.realistic {
+            // the board would make something of any number; a non-finite one is the master's
+            // error, refused before anything moves
+            let inputs = ["f_l", "f_r", "beta_l", "beta_r"];
+            if let Some((name, x)) = inputs
+                .iter()
+                .zip(&v[l.f_l..l.f_l + 4])
+                .find(|(_, x)| !x.is_finite())
+            {
+                return Err(format!("input `{name}` = {x:?} is not finite"));
+            }
             self.vehicle.room().map_err(|e| e.to_string())?;
             let mut arrived = Arrivals::default();
             let command = Actuators {
