@@ -82,6 +82,14 @@ pub struct Position {
     /// Motion-capture latency, capture to arrival (s), in [0, 0.5]: subtracted from the
     /// arrival time to date the fix (latency compensation, E4).
     pub mocap_latency_s: f64,
+    /// The motion-capture sender to trust: an IP address or `ip:port` (empty: the sender of
+    /// the first valid pose, latched for the flight). Poses from any other sender are
+    /// rejected and counted.
+    pub mocap_sender: String,
+    /// The sender's MAVLink system id, 1..=255 (0: the first valid pose's, latched).
+    pub mocap_sysid: u8,
+    /// The sender's MAVLink component id, 1..=255 (0: the first valid pose's, latched).
+    pub mocap_compid: u8,
     /// The position law's gains and limits (`tilt_max` in rad).
     pub gains: PositionGains,
     /// The position filter's noise figures.
@@ -105,6 +113,9 @@ impl Default for Position {
             flow_counts_per_deg: crate::msp::INAV_DEFAULT_OPFLOW_SCALE,
             mocap_bind: "0.0.0.0:14550".into(),
             mocap_latency_s: 0.01,
+            mocap_sender: String::new(),
+            mocap_sysid: 0,
+            mocap_compid: 0,
             gains: PositionGains::default(),
             filter: PositionFilterConfig::default(),
             failsafe: FailsafeConfig::default(),
@@ -174,7 +185,32 @@ impl Position {
                     )
                 })?;
         }
+        self.mocap_pin()?;
         Ok(())
+    }
+
+    /// The motion-capture senders trusted: `mocap_sender`, `mocap_sysid`, `mocap_compid`.
+    pub fn mocap_pin(&self) -> Result<crate::mocap::SourcePin> {
+        let s = self.mocap_sender.trim();
+        let (ip, port) = if s.is_empty() {
+            (None, None)
+        } else if let Ok(a) = s.parse::<std::net::SocketAddr>() {
+            (Some(a.ip()), Some(a.port()))
+        } else if let Ok(ip) = s.parse::<std::net::IpAddr>() {
+            (Some(ip), None)
+        } else {
+            bail!(
+                "[position] mocap_sender = {:?}: expected an IP address or ip:port, e.g. 192.168.1.10 or 192.168.1.10:14551 (empty: the first sender)",
+                self.mocap_sender
+            );
+        };
+        let id = |x: u8| (x != 0).then_some(x);
+        Ok(crate::mocap::SourcePin {
+            ip,
+            port,
+            system_id: id(self.mocap_sysid),
+            component_id: id(self.mocap_compid),
+        })
     }
 }
 
@@ -581,6 +617,10 @@ mod tests {
             (
                 "[position]\nmocap_latency_s = 2",
                 "[position] mocap_latency_s",
+            ),
+            (
+                "[position]\nmocap_sender = \"the lab\"",
+                "[position] mocap_sender",
             ),
             (
                 "[position.gains]\nk_x = [4.0, nan, 2.5]",

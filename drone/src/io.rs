@@ -8,7 +8,7 @@ use crate::flight::{Cause, FlightCore, Mode, PositionCounters};
 use crate::log::Track;
 pub use crate::log::{LogRow, LOG_COLUMNS};
 use crate::mission::Mission;
-use crate::mocap::MocapReceiver;
+use crate::mocap::{MocapCounters, MocapReceiver};
 use crate::msp;
 use crate::tfmini;
 use crate::uart::Uart;
@@ -136,7 +136,7 @@ pub struct Ports {
     flow: Option<(Uart, msp::Parser)>,
     flow_read: u64,
     mocap: Option<MocapReceiver>,
-    mocap_last: Option<u64>,
+    mocap_seen: MocapCounters,
 }
 
 impl Ports {
@@ -153,7 +153,7 @@ impl Ports {
             flow: None,
             flow_read: 0,
             mocap: None,
-            mocap_last: None,
+            mocap_seen: MocapCounters::default(),
         })
     }
 
@@ -178,10 +178,12 @@ impl Ports {
             }
             PositionSource::Mocap => {
                 let addr = mocap.unwrap_or(&p.mocap_bind);
-                self.mocap =
-                    Some(MocapReceiver::bind(addr).with_context(|| {
-                        format!("cannot bind the motion-capture socket {addr}")
-                    })?);
+                let socket = std::net::UdpSocket::bind(addr)
+                    .with_context(|| format!("cannot bind the motion-capture socket {addr}"))?;
+                self.mocap = Some(
+                    MocapReceiver::from_socket(socket, p.mocap_pin()?)
+                        .with_context(|| format!("motion-capture socket {addr}"))?,
+                );
             }
         }
         Ok(())
@@ -191,15 +193,15 @@ impl Ports {
 /// Lockstep: polls the motion-capture socket until `target` datagrams in total have arrived.
 fn read_datagrams_to(rx: &mut MocapReceiver, target: u64, stop: &AtomicBool) -> Result<()> {
     let t0 = Instant::now();
-    while rx.datagrams < target {
+    while rx.counters.datagrams < target {
         rx.poll(64).context("motion-capture socket")?;
-        if rx.datagrams >= target || stop.load(Ordering::Relaxed) {
+        if rx.counters.datagrams >= target || stop.load(Ordering::Relaxed) {
             break;
         }
         if t0.elapsed() > Duration::from_millis(LOCKSTEP_TIMEOUT_MS as u64) {
             bail!(
                 "lockstep: the simulator sent {target} motion-capture datagrams, {} arrived",
-                rx.datagrams
+                rx.counters.datagrams
             );
         }
         std::thread::sleep(Duration::from_micros(50));
@@ -226,8 +228,9 @@ pub struct Summary {
     pub compute_us_p50: f64,
     /// Position control: source counters (`None` without a source).
     pub position: Option<PositionCounters>,
-    /// Motion capture: poses rejected by validation (non-finite, out of range), datagrams.
-    pub mocap: Option<(u64, u64)>,
+    /// Motion capture: datagrams, poses accepted, rejected by validation, from other
+    /// senders, repeated, and the sender's clock resets.
+    pub mocap: Option<MocapCounters>,
     /// Flow link: MSP frames with a bad CRC, oversize headers.
     pub flow_errors: Option<(u64, u64)>,
     /// When the position failsafe's descent started.
@@ -519,11 +522,31 @@ fn feed_core(
     for f in inbox.flow.drain(..) {
         core.on_msp_frame(&f);
     }
-    if let Some(p) = ports.mocap.as_ref().and_then(MocapReceiver::newest) {
-        if ports.mocap_last != Some(p.t_usec) {
-            ports.mocap_last = Some(p.t_usec);
-            core.on_mocap(p.position);
+    // a pose that arrived since the last tick (by arrival: the sender's clock is not
+    // trusted), from the trusted sender
+    if let Some(rx) = ports.mocap.as_ref() {
+        let c = rx.counters;
+        if c.accepted > ports.mocap_seen.accepted {
+            if ports.mocap_seen.accepted == 0 {
+                if let Some(s) = rx.trusted() {
+                    eprintln!(
+                        "motion capture: trusting {s}; poses from any other sender are rejected"
+                    );
+                }
+            }
+            if let Some(p) = rx.newest() {
+                core.on_mocap(p.position);
+            }
         }
+        if c.foreign > 0 && ports.mocap_seen.foreign == 0 {
+            if let Some(s) = rx.first_foreign {
+                eprintln!("motion capture: a pose from {s} rejected: not the trusted sender");
+            }
+        }
+        if c.clock_resets > ports.mocap_seen.clock_resets {
+            eprintln!("motion capture: the sender's clock stepped back; its poses are taken in arrival order");
+        }
+        ports.mocap_seen = c;
     }
     for m in inbox.board.drain(..) {
         core.on_board(&m);
@@ -641,7 +664,7 @@ pub fn fly(
         ),
         compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
         position: core.position_counters(),
-        mocap: ports.mocap.as_ref().map(|m| (m.rejected, m.datagrams)),
+        mocap: ports.mocap.as_ref().map(|m| m.counters),
         flow_errors: ports
             .flow
             .as_ref()

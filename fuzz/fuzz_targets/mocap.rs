@@ -1,21 +1,50 @@
-//! Motion-capture datagrams (MAVLink v2): no panic; every accepted pose is finite, within
-//! the position bound, and has a rotation matrix.
+//! Motion-capture datagrams (MAVLink v2) from several senders: no panic; every accepted
+//! pose is finite, within the position bound, and has a rotation matrix; and only one
+//! sender's poses are ever taken (the trusted one), each pose counted exactly once as
+//! taken, foreign or repeated.
 #![no_main]
-use drone::mocap::{decode_datagram, MAX_POSITION_M};
+use drone::mocap::{decode_datagram_ids, MocapTrust, Sender, SourcePin, MAX_POSITION_M};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let mut out = Vec::new();
-    let st = decode_datagram(data, &mut out);
-    assert!(st.frames as usize <= data.len() / 12);
-    for p in out.into_iter().flatten() {
-        assert!(p
-            .position
-            .iter()
-            .all(|v| v.is_finite() && v.abs() <= MAX_POSITION_M));
-        if let Some(r) = p.attitude {
-            let e = (r.transpose() * r - controller::so3::Mat3::identity()).norm();
-            assert!(e < 1e-6, "not a rotation: {e}");
+    // the first byte pins (or not) a system id; then datagrams, each led by a byte that
+    // chooses its sender's port (its system and component ids are the frame's)
+    let Some((&pin, mut rest)) = data.split_first() else {
+        return;
+    };
+    let mut trust = MocapTrust::new(SourcePin {
+        system_id: (pin & 1 == 1).then_some(pin >> 1),
+        ..Default::default()
+    });
+    let (mut valid, mut taken_from) = (0u64, None);
+    while let Some((&who, tail)) = rest.split_first() {
+        let len = tail.len().min(64 + (who as usize & 0x3F) * 4);
+        let (datagram, next) = tail.split_at(len);
+        rest = next;
+        let mut out = Vec::new();
+        let st = decode_datagram_ids(datagram, &mut out);
+        assert!(st.frames as usize <= datagram.len() / 12);
+        for ((system_id, component_id), p) in out {
+            let Ok(p) = p else { continue };
+            assert!(p
+                .position
+                .iter()
+                .all(|v| v.is_finite() && v.abs() <= MAX_POSITION_M));
+            if let Some(r) = p.attitude {
+                let e = (r.transpose() * r - controller::so3::Mat3::identity()).norm();
+                assert!(e < 1e-6, "not a rotation: {e}");
+            }
+            valid += 1;
+            let sender = Sender {
+                addr: ([127, 0, 0, 1], 14550 + (who >> 6) as u16).into(),
+                system_id,
+                component_id,
+            };
+            if trust.offer(sender, p).is_some() {
+                assert_eq!(*taken_from.get_or_insert(sender), sender, "two senders taken");
+            }
         }
     }
+    let c = trust.counters;
+    assert_eq!(c.accepted + c.foreign + c.duplicates, valid);
 });

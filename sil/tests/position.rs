@@ -295,7 +295,14 @@ fn a_non_finite_mocap_pose_is_rejected_and_counted() {
     let s = sil(4, 30.0, pos, &mission("hold.toml"), &out);
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
     assert!(
-        s.flight_stderr.contains("1 poses rejected"),
+        s.flight_stderr
+            .contains("poses accepted, 1 rejected, 0 from other senders"),
+        "{}",
+        s.flight_stderr
+    );
+    assert!(
+        s.flight_stderr
+            .contains("motion capture: trusting 127.0.0.1:"),
         "{}",
         s.flight_stderr
     );

@@ -160,8 +160,11 @@ fn run() -> Result<ExitCode> {
                 .map_or(String::new(), |(c, o)| format!(", {c} bad CRC, {o} oversize")),
         );
     }
-    if let Some((rejected, datagrams)) = sum.mocap {
-        eprintln!("mocap: {datagrams} datagrams, {rejected} poses rejected");
+    if let Some(m) = sum.mocap {
+        eprintln!(
+            "mocap: {} datagrams, {} poses accepted, {} rejected, {} from other senders, {} repeated, {} sender clock resets",
+            m.datagrams, m.accepted, m.rejected, m.foreign, m.duplicates, m.clock_resets
+        );
     }
     if let Some(t) = sum.position_failsafe_at {
         eprintln!("position failsafe at t = {t:.3} s");
