@@ -347,3 +347,54 @@ fn a_state_with_a_non_finite_reading_waiting_restores() {
         assert_eq!(period(&mut a, k), period(&mut b, k), "tick {k}");
     }
 }
+
+/// A flow module whose rangefinder reads 1 mm while the lidar reads 0.3-0.4 m (quality
+/// kept): its fixes are dropped and counted, none reaches the filter, and the source ages
+/// into its failsafe's descent (before, every fix was taken and the vehicle drifted).
+#[test]
+fn a_flow_range_the_lidar_contradicts_is_refused_and_ends_in_the_failsafe() {
+    let mut c = flow_core();
+    let mut k = 1;
+    while c.mode() != Mode::Armed {
+        period(&mut c, k);
+        k += 1;
+        assert!(k < 300, "never armed");
+    }
+    for _ in 0..20 {
+        period(&mut c, k);
+        k += 1;
+    }
+    let before = c.position_counters().unwrap();
+    assert!(before.fixes > 0 && before.range_implausible == 0);
+    let mut descending = false;
+    for _ in 0..100 {
+        let t = k as f64 * 0.02;
+        for _ in 0..4 {
+            c.on_imu(&ImuReading {
+                acc: Vec3::new(0.0, -0.01, 9.8),
+                gyro: Vec3::new(0.0, 0.0, 0.002),
+                mag: Vec3::new(0.4, 0.01, -0.1),
+            });
+        }
+        c.on_lidar(Ok(0.3 + 0.1 * (t * 0.5).sin()));
+        for _ in 0..2 {
+            c.on_flow(FlowMessage::OpticalFlow(OpticalFlow {
+                quality: 255,
+                motion_x: 0,
+                motion_y: 0,
+            }));
+            c.on_flow(FlowMessage::Rangefinder(Rangefinder {
+                quality: 255,
+                distance_mm: 1,
+            }));
+        }
+        c.on_board(BoardEvent::Heartbeat);
+        let tk = c.tick(t);
+        descending |= tk.position.unwrap().phase == controller::flight::PositionPhase::Descending;
+        k += 1;
+    }
+    let after = c.position_counters().unwrap();
+    assert_eq!(after.fixes, before.fixes, "a contradicted range was taken");
+    assert_eq!(after.range_implausible, 200);
+    assert!(descending, "the source never aged into its failsafe");
+}

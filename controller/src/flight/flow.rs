@@ -102,6 +102,28 @@ pub fn flow_counts(rate: [f64; 2], dt_s: f64, counts_per_deg: f64) -> [i32; 2] {
     [-c(rate[0]), c(rate[1])]
 }
 
+/// The shortest range a flow fix is scaled with (m): the module's rangefinder reads no
+/// closer (a VL53L1X-class sensor), and a range near zero turns any flow into no velocity.
+pub const FLOW_MIN_RANGE_M: f64 = 0.02;
+/// How far the flow module's range may lie from the lidar's (both along body z, m): this
+/// much, plus [`FLOW_RANGE_AGREE_REL`] of the lidar's range. It covers the two sensors'
+/// mounting heights (the module a few cm above the ground when landed, the lidar's ground
+/// offset subtracted) and their noise.
+pub const FLOW_RANGE_AGREE_M: f64 = 0.25;
+/// The share of the lidar's range added to [`FLOW_RANGE_AGREE_M`].
+pub const FLOW_RANGE_AGREE_REL: f64 = 0.25;
+
+/// Whether the flow module's `range` (m) is plausible: not below [`FLOW_MIN_RANGE_M`], and,
+/// when the lidar has a reading `lidar_h` (m, along body z), within [`FLOW_RANGE_AGREE_M`] +
+/// [`FLOW_RANGE_AGREE_REL`] `lidar_h` of it. A stuck or spoofed rangefinder (1 mm while the
+/// lidar reads 0.6 m) fails it.
+pub fn range_plausible(range: f64, lidar_h: Option<f64>) -> bool {
+    range >= FLOW_MIN_RANGE_M
+        && lidar_h.is_none_or(|h| {
+            (range - h).abs() <= FLOW_RANGE_AGREE_M + FLOW_RANGE_AGREE_REL * h.abs()
+        })
+}
+
 /// INAV's hysteresis on the flow quality (`sensors/opflow.c`): flow becomes valid when the
 /// quality reaches 35 %, invalid again when it drops to 10 %.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -240,6 +262,20 @@ impl FlowRateMeter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_range_the_lidar_contradicts_is_implausible() {
+        // the module 10 cm above the lidar's zero, hovering at 0.6 m
+        assert!(range_plausible(0.70, Some(0.6)));
+        assert!(range_plausible(0.10, Some(0.0)));
+        // 1 mm while the lidar reads 0.6 m; frozen at the ground's range while climbing
+        assert!(!range_plausible(0.001, Some(0.6)));
+        assert!(!range_plausible(0.10, Some(1.2)));
+        // below the rangefinder's shortest, whatever the lidar says; none: the module alone
+        assert!(!range_plausible(0.01, None));
+        assert!(range_plausible(0.5, None));
+        assert!(!range_plausible(f64::NAN, Some(0.6)));
+    }
 
     #[test]
     fn flow_scaling_follows_inav() {

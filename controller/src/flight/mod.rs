@@ -372,6 +372,7 @@ impl FlightCore {
     /// corrects the position filter (E6) once the vehicle is armed.
     fn take_flow(&mut self, t: f64, msg: FlowMessage) {
         let armed = self.mode == Mode::Armed;
+        let lidar_h = self.lidar_h;
         let r_hat = self.est.r_hat();
         let v_z = self.est.vertical().v_z;
         let last_omega = self.est.measured().map(|m| m.omega);
@@ -418,6 +419,12 @@ impl FlightCore {
             return;
         };
         if !armed || !pc.pf.is_started() {
+            return;
+        }
+        if !flow::range_plausible(range, lidar_h) {
+            // a range the lidar contradicts would scale the flow into a wrong velocity; fixes
+            // that stop coming age the source into its failsafe
+            pc.counters.range_implausible += 1;
             return;
         }
         let fix = FlowFix {

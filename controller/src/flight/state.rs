@@ -14,7 +14,7 @@ use crate::position::FailsafeState;
 use crate::so3::Vec3;
 
 /// Numbers of the position block of [`CORE_STATE_LEN`].
-const POSITION_LEN: usize = POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 4 + 3 + 1 + 2 + 4 + 2 + 6 + 4;
+const POSITION_LEN: usize = POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 4 + 3 + 1 + 2 + 4 + 2 + 7 + 4;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1;
 /// Where the position block starts in [`FlightCore::state`]: the position filter's
@@ -239,6 +239,7 @@ impl FlightCore {
                 c.flow_frames,
                 c.flow_low_quality,
                 c.range_invalid,
+                c.range_implausible,
                 c.mocap_invalid,
                 c.fixes,
                 c.fixes_rejected,
@@ -371,7 +372,7 @@ impl FlightCore {
         };
         let complete = r.opt()?;
         pc.flow_rate = FlowRateMeter::from_parts(has_window.then_some(window), complete);
-        let mut n = [0u64; 6];
+        let mut n = [0u64; 7];
         for x in n.iter_mut() {
             *x = r.count(1e15)? as u64;
         }
@@ -379,9 +380,10 @@ impl FlightCore {
             flow_frames: n[0],
             flow_low_quality: n[1],
             range_invalid: n[2],
-            mocap_invalid: n[3],
-            fixes: n[4],
-            fixes_rejected: n[5],
+            range_implausible: n[3],
+            mocap_invalid: n[4],
+            fixes: n[5],
+            fixes_rejected: n[6],
         };
         pc.linear_acc = r.opt3()?;
         Ok(())

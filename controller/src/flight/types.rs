@@ -219,6 +219,9 @@ pub struct PositionCounters {
     pub flow_low_quality: u64,
     /// Range readings out of range or of zero quality.
     pub range_invalid: u64,
+    /// Flow fixes dropped because their range disagreed with the lidar's or was below the
+    /// rangefinder's shortest ([`crate::flight::flow::range_plausible`]).
+    pub range_implausible: u64,
     /// Motion-capture poses refused by the core (non-finite).
     pub mocap_invalid: u64,
     /// Fixes the filter accepted.
