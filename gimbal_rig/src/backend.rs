@@ -136,6 +136,11 @@ pub fn load_gimbal(path: Option<&PathBuf>) -> Result<Gimbal> {
     Ok(g)
 }
 
+/// How long the real-time simulated rig waits for a servo's reply before a retry: its
+/// servos are a thread behind a pseudo-terminal, which a loaded host may not schedule for
+/// 100 ms and more (the hardware's bus keeps `BusConfig::default`'s 20 ms).
+pub const SIM_PTY_TIMEOUT: Duration = Duration::from_millis(500);
+
 /// Opens the rig the options describe.
 pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
     let imu_cfg = imu::Config {
@@ -219,6 +224,13 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                     .timeout(Duration::from_millis(2))
                     .open()
                     .with_context(|| format!("cannot open the simulated servo pty {path}"))?;
+                // the simulated servos are a thread of this process: on a loaded host it is
+                // late, not gone, so its replies get SIM_PTY_TIMEOUT (late replies show as
+                // overruns); a real servo keeps the bus's default
+                let bus_cfg = BusConfig {
+                    timeout: SIM_PTY_TIMEOUT,
+                    ..bus_cfg
+                };
                 let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
                 Ok(Rig {
                     bus,
