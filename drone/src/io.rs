@@ -193,15 +193,15 @@ impl Ports {
 /// Lockstep: polls the motion-capture socket until `target` datagrams in total have arrived.
 fn read_datagrams_to(rx: &mut MocapReceiver, target: u64, stop: &AtomicBool) -> Result<()> {
     let t0 = Instant::now();
-    while rx.counters.datagrams < target {
+    while rx.counters().datagrams < target {
         rx.poll(64).context("motion-capture socket")?;
-        if rx.counters.datagrams >= target || stop.load(Ordering::Relaxed) {
+        if rx.counters().datagrams >= target || stop.load(Ordering::Relaxed) {
             break;
         }
         if t0.elapsed() > Duration::from_millis(LOCKSTEP_TIMEOUT_MS as u64) {
             bail!(
                 "lockstep: the simulator sent {target} motion-capture datagrams, {} arrived",
-                rx.counters.datagrams
+                rx.counters().datagrams
             );
         }
         std::thread::sleep(Duration::from_micros(50));
@@ -525,7 +525,7 @@ fn feed_core(
     // a pose that arrived since the last tick (by arrival: the sender's clock is not
     // trusted), from the trusted sender
     if let Some(rx) = ports.mocap.as_ref() {
-        let c = rx.counters;
+        let c = rx.counters();
         if c.accepted > ports.mocap_seen.accepted {
             if ports.mocap_seen.accepted == 0 {
                 if let Some(s) = rx.trusted() {
@@ -539,7 +539,7 @@ fn feed_core(
             }
         }
         if c.foreign > 0 && ports.mocap_seen.foreign == 0 {
-            if let Some(s) = rx.first_foreign {
+            if let Some(s) = rx.first_foreign() {
                 eprintln!("motion capture: a pose from {s} rejected: not the trusted sender");
             }
         }
@@ -664,7 +664,7 @@ pub fn fly(
         ),
         compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
         position: core.position_counters(),
-        mocap: ports.mocap.as_ref().map(|m| m.counters),
+        mocap: ports.mocap.as_ref().map(MocapReceiver::counters),
         flow_errors: ports
             .flow
             .as_ref()

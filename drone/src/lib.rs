@@ -7,7 +7,7 @@
 //! | [`tfmini`] | TFmini-S UART frames, resynchronising parser |
 //! | [`board`] | the flight-board link: framed messages with CRC-16 (docs/board-protocol.md) |
 //! | [`msp`] | MSP v2 frames of the optical-flow + range module, resynchronising parser, flow to body velocity |
-//! | [`mocap`] | motion capture over UDP: MAVLink ATT_POS_MOCAP / VISION_POSITION_ESTIMATE, NED to NWU |
+//! | [`mocap`] | motion capture over UDP: MAVLink ATT_POS_MOCAP / VISION_POSITION_ESTIMATE, NED to NWU; the receiver and its trusted sender (`mocap::receiver`) |
 //! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes, position |
 //! | [`mission`] | position-control missions from TOML: take-off, hold, waypoints, land, figure-eight |
 //! | [`flight`] | the adapter around the control crate's flight core: wire formats in, board messages out |
