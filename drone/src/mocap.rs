@@ -290,7 +290,8 @@ mod tests {
         crc
     }
 
-    fn hdr() -> MavHeader {
+    /// The header of the tests' frames (the receiver's tests use it too).
+    pub(super) fn hdr() -> MavHeader {
         MavHeader {
             system_id: 1,
             component_id: 197,

@@ -5,11 +5,10 @@
 //! lag, AX-12A servos.
 
 use drone::config::Config;
-use sil::{flight_command, run, SilFaults, SilRun, SilSummary};
+use sil::{run, SilFaults, SilRun, SilSummary};
 mod common;
 use common::*;
 use std::path::Path;
-use vehicle::profile::Realistic;
 
 fn sil(
     seed: u64,
@@ -22,24 +21,10 @@ fn sil(
     let path = common::drone_dir().join("flight.toml");
     let mut cfg = Config::load(&path).unwrap();
     cfg.calibration.enabled = calibrate;
-    std::fs::create_dir_all(out).unwrap();
-    let cfg_path = out.join("config.toml");
-    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
     let r = SilRun {
-        config: cfg,
-        duration,
-        arm_at: 1.2,
-        auto_arm: false,
         faults,
-        noise: Default::default(),
-        profile: Some(Realistic::default()),
         gyro_bias: bias,
-        lockstep: true,
-        seed,
-        out: out.to_path_buf(),
-        flight: flight_command(&common::native_flight()),
-        config_path: Some(cfg_path),
-        position: None,
+        ..realistic_lockstep(cfg, duration, seed, out, None)
     };
     run(&r).unwrap()
 }
@@ -210,26 +195,7 @@ fn lockstep_at_100_hz_with_a_duration_off_the_tick_grid() {
     let path = common::drone_dir().join("flight.toml");
     let mut cfg = Config::load(&path).unwrap();
     cfg.vehicle.control_rate_hz = 100.0;
-    std::fs::create_dir_all(&out).unwrap();
-    let cfg_path = out.join("config.toml");
-    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
-    let r = SilRun {
-        config: cfg,
-        duration: 6.013,
-        arm_at: 1.2,
-        auto_arm: false,
-        faults: SilFaults::default(),
-        noise: Default::default(),
-        profile: Some(Realistic::default()),
-        gyro_bias: None,
-        lockstep: true,
-        seed: 2,
-        out: out.clone(),
-        flight: flight_command(&common::native_flight()),
-        config_path: Some(cfg_path),
-        position: None,
-    };
-    let s = run(&r).unwrap();
+    let s = run(&realistic_lockstep(cfg, 6.013, 2, &out, None)).unwrap();
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
     assert!(
         s.wall_s < 8.0,
@@ -322,8 +288,6 @@ fn the_sil_flies_the_native_loops_truth_to_rounding() {
     std::fs::create_dir_all(&out).unwrap();
     let seed = 5;
     let cfg = Config::load(&common::drone_dir().join("flight.toml")).unwrap();
-    let cfg_path = out.join("config.toml");
-    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
     // the native loop's hover on the same unit, level on the ground as the SIL starts
     let mut scenario = sim::Scenario::preset("hover-drift")
         .unwrap()
@@ -349,20 +313,9 @@ fn the_sil_flies_the_native_loops_truth_to_rounding() {
     .unwrap();
     let t_arm = t_arm.expect("the native loop flew");
     let r = SilRun {
-        config: cfg,
-        duration: t_arm + 8.0,
         arm_at: 0.0,
         auto_arm: true,
-        faults: SilFaults::default(),
-        noise: Default::default(),
-        profile: Some(Realistic::default()),
-        gyro_bias: None,
-        lockstep: true,
-        seed,
-        out: out.clone(),
-        flight: flight_command(&common::native_flight()),
-        config_path: Some(cfg_path),
-        position: None,
+        ..realistic_lockstep(cfg, t_arm + 8.0, seed, &out, None)
     };
     let s = run(&r).unwrap();
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);

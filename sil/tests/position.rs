@@ -7,11 +7,10 @@
 //! flow / mocap models. Truth comes from the SIL's truth.csv.
 
 use drone::config::{Config, PositionSource};
-use sil::{flight_command, run, SilFaults, SilPosition, SilRun, SilSummary};
+use sil::{flight_command, run, SilPosition, SilSummary};
 mod common;
 use common::*;
 use std::path::{Path, PathBuf};
-use vehicle::profile::Realistic;
 
 fn manifest() -> std::path::PathBuf {
     common::drone_dir()
@@ -26,26 +25,7 @@ fn sil(seed: u64, duration: f64, pos: SilPosition, mission: &Path, out: &Path) -
     cfg.position.source = pos.source;
     cfg.position.mission = Some(mission.to_path_buf());
     cfg.validate().unwrap();
-    std::fs::create_dir_all(out).unwrap();
-    let cfg_path = out.join("config.toml");
-    std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
-    let r = SilRun {
-        config: cfg,
-        duration,
-        arm_at: 1.2,
-        auto_arm: false,
-        faults: SilFaults::default(),
-        noise: Default::default(),
-        profile: Some(Realistic::default()),
-        gyro_bias: None,
-        lockstep: true,
-        seed,
-        out: out.to_path_buf(),
-        flight: flight_command(&common::native_flight()),
-        config_path: Some(cfg_path),
-        position: Some(pos),
-    };
-    run(&r).unwrap()
+    run(&realistic_lockstep(cfg, duration, seed, out, Some(pos))).unwrap()
 }
 
 /// When the vehicle armed (the mission's clock starts there).

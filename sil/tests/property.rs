@@ -7,10 +7,9 @@
 //! flight program. Drawn settings the binary refuses are redrawn: only accepted ones count.
 
 use drone::config::{Config, PositionSource};
-use sil::{flight_command, run, SilFaults, SilPosition, SilRun};
+use sil::{run, SilPosition};
 mod common;
 use common::*;
-use vehicle::profile::Realistic;
 
 /// xorshift64*: the draws are the same on every machine.
 struct Draw(u64);
@@ -73,9 +72,6 @@ fn no_accepted_configuration_cuts_the_motors_in_the_air() {
         let (cfg, _, source) = accepted(&mut d);
         let cut_at = (k % 2 == 1).then(|| d.within(12.0, 30.0));
         let out = dir.path().join(format!("run{k}"));
-        std::fs::create_dir_all(&out).unwrap();
-        let cfg_path = out.join("config.toml");
-        std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
         let what = format!(
             "run {k}: {source:?}, mission {:?}, cut at {cut_at:?}, [failsafe] {:?}, [position.failsafe] {:?}, tilt_max {}",
             cfg.position.mission.as_ref().unwrap().file_name().unwrap(),
@@ -83,25 +79,11 @@ fn no_accepted_configuration_cuts_the_motors_in_the_air() {
             cfg.position.failsafe,
             cfg.position.gains.tilt_max
         );
-        let r = SilRun {
-            config: cfg,
-            duration,
-            arm_at: 1.2,
-            auto_arm: false,
-            faults: SilFaults::default(),
-            noise: Default::default(),
-            profile: Some(Realistic::default()),
-            gyro_bias: None,
-            lockstep: true,
-            seed: 100 + k,
-            out: out.clone(),
-            flight: flight_command(&native_flight()),
-            config_path: Some(cfg_path),
-            position: Some(SilPosition {
-                cut_at,
-                ..SilPosition::new(source)
-            }),
+        let position = SilPosition {
+            cut_at,
+            ..SilPosition::new(source)
         };
+        let r = realistic_lockstep(cfg, duration, 100 + k, &out, Some(position));
         let s = run(&r).unwrap();
         assert!(
             matches!(s.flight_exit, Some(0) | Some(3)),

@@ -242,18 +242,11 @@ impl MocapReceiver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mocap::tests::hdr;
     use crate::mocap::{encode, encode_pose, MocapSource};
     use controller::so3::{rot_z, Mat3, Vec3};
     use mavlink::dialects::common::{MavMessage, ATT_POS_MOCAP_DATA};
     use mavlink::MavHeader;
-
-    fn hdr() -> MavHeader {
-        MavHeader {
-            system_id: 1,
-            component_id: 197,
-            sequence: 7,
-        }
-    }
 
     #[test]
     fn udp_loopback_newest_pose_and_rejections() {

@@ -49,3 +49,35 @@ pub fn native_flight() -> std::path::PathBuf {
     );
     p
 }
+
+/// A lockstep run of the realistic vehicle flying `config` (written to `out/config.toml`
+/// for the flight program): the pilot arms at 1.2 s, no faults, the native flight binary
+/// (or `BICOPTER_FLIGHT`).
+#[allow(dead_code)] // not every test file uses it
+pub fn realistic_lockstep(
+    config: drone::config::Config,
+    duration: f64,
+    seed: u64,
+    out: &Path,
+    position: Option<sil::SilPosition>,
+) -> sil::SilRun {
+    std::fs::create_dir_all(out).unwrap();
+    let cfg_path = out.join("config.toml");
+    std::fs::write(&cfg_path, toml::to_string(&config).unwrap()).unwrap();
+    sil::SilRun {
+        config,
+        duration,
+        arm_at: 1.2,
+        auto_arm: false,
+        faults: sil::SilFaults::default(),
+        noise: Default::default(),
+        profile: Some(vehicle::profile::Realistic::default()),
+        gyro_bias: None,
+        lockstep: true,
+        seed,
+        out: out.to_path_buf(),
+        flight: sil::flight_command(&native_flight()),
+        config_path: Some(cfg_path),
+        position,
+    }
+}
