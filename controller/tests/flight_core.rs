@@ -37,9 +37,9 @@ fn flow_core() -> FlightCore {
     FlightCore::new(flow_config()).unwrap()
 }
 
-/// What arrives in the 20 ms period ending at tick `k`: four IMU samples (a slow wobble so
-/// the filters move), a lidar reading and two flow pairs, a heartbeat.
-fn arrivals(c: &mut FlightCore, k: usize) {
+/// What the IMU and the lidar give in the 20 ms period ending at tick `k`: four IMU samples
+/// (a slow wobble so the filters move) and a lidar reading.
+fn imu_and_lidar(c: &mut FlightCore, k: usize) {
     let t = k as f64 * 0.02;
     for i in 0..4 {
         let ti = t - 0.015 + 0.005 * i as f64;
@@ -51,6 +51,12 @@ fn arrivals(c: &mut FlightCore, k: usize) {
         });
     }
     c.on_lidar(Ok(0.3 + 0.1 * (t * 0.5).sin()));
+}
+
+/// What arrives in the 20 ms period ending at tick `k`: [`imu_and_lidar`], two flow pairs, a
+/// heartbeat.
+fn arrivals(c: &mut FlightCore, k: usize) {
+    imu_and_lidar(c, k);
     for _ in 0..2 {
         c.on_flow(FlowMessage::OpticalFlow(OpticalFlow {
             quality: 200,
@@ -292,7 +298,7 @@ fn a_pilots_switch_off_has_the_last_word_over_auto_arm() {
     // a failsafe: the heartbeat and switch go silent (the board is lost)
     let mut failed = false;
     for k in 231..=250 {
-        arrivals_without_board(&mut c, k);
+        imu_and_lidar(&mut c, k);
         failed |= matches!(c.tick(k as f64 * 0.02).mode, Mode::Failsafe(_));
     }
     assert!(failed, "no failsafe when the board went silent");
@@ -305,20 +311,6 @@ fn a_pilots_switch_off_has_the_last_word_over_auto_arm() {
         );
     }
     assert_eq!(c.mode(), Mode::Disarmed);
-}
-
-/// [`arrivals`] without the board's heartbeat.
-fn arrivals_without_board(c: &mut FlightCore, k: usize) {
-    let t = k as f64 * 0.02;
-    for i in 0..4 {
-        let w = 0.01 * (3.0 * (t - 0.015 + 0.005 * i as f64)).sin();
-        c.on_imu(&ImuReading {
-            acc: Vec3::new(0.02 * w, -0.01, 9.8),
-            gyro: Vec3::new(w, -w, 0.002),
-            mag: Vec3::new(0.4, 0.01, -0.1),
-        });
-    }
-    c.on_lidar(Ok(0.3));
 }
 
 /// A reading staged between two ticks is saved as it arrived, even a non-finite one (the
@@ -369,14 +361,7 @@ fn a_flow_range_the_lidar_contradicts_is_refused_and_ends_in_the_failsafe() {
     let mut descending = false;
     for _ in 0..100 {
         let t = k as f64 * 0.02;
-        for _ in 0..4 {
-            c.on_imu(&ImuReading {
-                acc: Vec3::new(0.0, -0.01, 9.8),
-                gyro: Vec3::new(0.0, 0.0, 0.002),
-                mag: Vec3::new(0.4, 0.01, -0.1),
-            });
-        }
-        c.on_lidar(Ok(0.3 + 0.1 * (t * 0.5).sin()));
+        imu_and_lidar(&mut c, k);
         for _ in 0..2 {
             c.on_flow(FlowMessage::OpticalFlow(OpticalFlow {
                 quality: 255,
