@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{e0248f49-6532-0662-59dd-3de16322df4f}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{571d7b11-96a9-58f8-dcb9-4a96c6b6b7fd}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -62,92 +62,92 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="60.0" stepSize="0.02"/>
   <ModelVariables>
-    <ScalarVariable name="m" valueReference="0" description="Mass (paper: 4.7 kg)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="4.7" unit="kg"/>
+    <ScalarVariable name="m" valueReference="0" description="Mass (paper: 4.7 kg), in (0, 100] kg" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.7" unit="kg" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="1" description="Gravity (paper: 9.8)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="9.8" unit="m/s2"/>
+    <ScalarVariable name="g" valueReference="1" description="Gravity (paper: 9.8), in (0, 100] m/s2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="9.8" unit="m/s2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="J[1]" valueReference="2" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.366" unit="kg.m2"/>
+    <ScalarVariable name="J[1]" valueReference="2" description="Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391), in (0, 100] kg.m2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.366" unit="kg.m2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="J[2]" valueReference="3" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.171" unit="kg.m2"/>
+    <ScalarVariable name="J[2]" valueReference="3" description="Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391), in (0, 100] kg.m2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.171" unit="kg.m2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="J[3]" valueReference="4" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.391" unit="kg.m2"/>
+    <ScalarVariable name="J[3]" valueReference="4" description="Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391), in (0, 100] kg.m2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.391" unit="kg.m2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="l_m" valueReference="5" description="Lateral rotor arm l_m (paper: 0.2539 m)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2539" unit="m"/>
+    <ScalarVariable name="l_m" valueReference="5" description="Lateral rotor arm: rotors at y = +/- l_m (paper: 0.2539 m), in (0, 2] m" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.2539" unit="m" min="0.0" max="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="l_p" valueReference="6" description="Vertical rotor arm l_p (paper: 0.1483 m)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.1483" unit="m"/>
+    <ScalarVariable name="l_p" valueReference="6" description="Vertical rotor arm: rotors l_p above the centre of mass (paper: 0.1483 m), in (0, 2] m" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1483" unit="m" min="0.0" max="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_R[1]" valueReference="7" description="Attitude gain k_R (paper: diag(6, 7, 6)), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="6.0"/>
+    <ScalarVariable name="k_R[1]" valueReference="7" description="Attitude gain k_R, diagonal (paper: 6, 7, 6), in (0, 1000]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="6.0" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_R[2]" valueReference="8" description="Attitude gain k_R (paper: diag(6, 7, 6)), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="7.0"/>
+    <ScalarVariable name="k_R[2]" valueReference="8" description="Attitude gain k_R, diagonal (paper: 6, 7, 6), in (0, 1000]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="7.0" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_R[3]" valueReference="9" description="Attitude gain k_R (paper: diag(6, 7, 6)), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="6.0"/>
+    <ScalarVariable name="k_R[3]" valueReference="9" description="Attitude gain k_R, diagonal (paper: 6, 7, 6), in (0, 1000]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="6.0" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_Omega[1]" valueReference="10" description="Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5)), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="2.5"/>
+    <ScalarVariable name="k_Omega[1]" valueReference="10" description="Angular-rate gain k_Omega, diagonal (paper: 2.5, 2, 2.5), in (0, 1000]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.5" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_Omega[2]" valueReference="11" description="Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5)), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="2.0"/>
+    <ScalarVariable name="k_Omega[2]" valueReference="11" description="Angular-rate gain k_Omega, diagonal (paper: 2.5, 2, 2.5), in (0, 1000]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.0" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_Omega[3]" valueReference="12" description="Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5)), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="2.5"/>
+    <ScalarVariable name="k_Omega[3]" valueReference="12" description="Angular-rate gain k_Omega, diagonal (paper: 2.5, 2, 2.5), in (0, 1000]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.5" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_z" valueReference="13" description="Altitude gain k_z (paper: 2.5)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="2.5" unit="1/s2"/>
+    <ScalarVariable name="k_z" valueReference="13" description="Altitude gain of eq. 33 (paper: 2.5), in (0, 1000] 1/s2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.5" unit="1/s2" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_v" valueReference="14" description="Vertical-velocity gain k_v (paper: 1.9)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.9"/>
+    <ScalarVariable name="k_v" valueReference="14" description="Vertical-velocity gain of eq. 33 (paper: 1.9), in (0, 1000] 1/s" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.9" unit="1/s" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_p" valueReference="15" description="Complementary-filter attitude gain k_p in (0, 1000] (paper: 1.6 pi)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="5.026548245743669" unit="rad/s"/>
+    <ScalarVariable name="k_p" valueReference="15" description="Estimator: Complementary-filter attitude gain of eq. 46 (paper: 1.6 pi), in (0, 1000] rad/s" causality="parameter" variability="fixed" initial="exact">
+      <Real start="5.026548245743669" unit="rad/s" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="k_b" valueReference="16" description="Complementary-filter bias gain k_b in [0, 100] (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.05"/>
+    <ScalarVariable name="k_b" valueReference="16" description="Estimator: Complementary-filter bias gain of eq. 46; 0: no bias estimate (paper: 0.05), in [0, 100]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.05" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="f_min" valueReference="17" description="Minimum thrust per rotor" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="N"/>
+    <ScalarVariable name="f_min" valueReference="17" description="Minimum thrust per rotor; 2 f_min &lt; m g, in [0, 1000] N" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="f_max" valueReference="18" description="Maximum thrust per rotor (paper: 3.5 kgf = 34.3 N)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="34.300000000000004" unit="N"/>
+    <ScalarVariable name="f_max" valueReference="18" description="Maximum thrust per rotor, above f_min; 2 f_max &gt; m g (paper: 3.5 kgf = 34.3 N), in (0, 1000] N" causality="parameter" variability="fixed" initial="exact">
+      <Real start="34.300000000000004" unit="N" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_max" valueReference="19" description="Tilt limit |beta| &lt;= beta_max (default 80 deg)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.3962634015954636" unit="rad"/>
+    <ScalarVariable name="beta_max" valueReference="19" description="Tilt limit |beta| &lt;= beta_max (the paper asks |beta| &lt; 90 deg; default 80 deg), in (0, 1.5708) rad" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.3962634015954636" unit="rad" min="0.0" max="1.5707963267948966"/>
     </ScalarVariable>
-    <ScalarVariable name="c_t" valueReference="20" description="Thrust coefficient c_t in N/rpm^2 (paper: 1.39e-6)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.39e-6"/>
+    <ScalarVariable name="c_t" valueReference="20" description="Propeller thrust coefficient (paper: 1.39e-6), in [1e-9, 0.001] N/rpm^2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.39e-6" min="1e-9" max="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="c_d" valueReference="21" description="Drag coefficient c_d in N m/rpm^2 (paper: 6.567e-8)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="6.567e-8"/>
+    <ScalarVariable name="c_d" valueReference="21" description="Propeller drag coefficient (paper: 6.567e-8), in [1e-12, 0.001] N.m/rpm^2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="6.567e-8" min="1e-12" max="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="control_rate" valueReference="22" description="Control-loop rate in Hz (paper: 50)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="50.0"/>
+    <ScalarVariable name="control_rate_hz" valueReference="22" description="Control-loop rate (paper: 50), in [1, 10000] Hz" causality="parameter" variability="fixed" initial="exact">
+      <Real start="50.0" unit="Hz" min="1.0" max="10000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="min_cos_tilt" valueReference="23" description="Below this e3^T R e3 the altitude law (33) is undefined and F_z = 0" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.05"/>
+    <ScalarVariable name="min_cos_tilt" valueReference="23" description="Below this e3^T R e3 the altitude law (eq. 33) is undefined and F_z = 0, in (0, 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.05" min="0.0" max="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="lowpass_acc" valueReference="24" description="Estimator: accelerometer low-pass cut-off in Hz (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="10.0"/>
+    <ScalarVariable name="acc_cutoff_hz" valueReference="24" description="Estimator: Accelerometer low-pass cut-off (absent: none), in (0, 10000] Hz; 0: none" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.0" unit="Hz" min="0.0" max="10000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="lowpass_gyro" valueReference="25" description="Estimator: gyroscope low-pass cut-off in Hz (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="40.0"/>
+    <ScalarVariable name="gyro_cutoff_hz" valueReference="25" description="Estimator: Gyroscope low-pass cut-off (absent: none), in (0, 10000] Hz; 0: none" causality="parameter" variability="fixed" initial="exact">
+      <Real start="40.0" unit="Hz" min="0.0" max="10000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="lowpass_mag" valueReference="26" description="Estimator: magnetometer low-pass cut-off in Hz (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="10.0"/>
+    <ScalarVariable name="mag_cutoff_hz" valueReference="26" description="Estimator: Magnetometer low-pass cut-off (absent: none), in (0, 10000] Hz; 0: none" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.0" unit="Hz" min="0.0" max="10000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="vertical_omega" valueReference="27" description="Estimator: vertical filter crossover in (0, 50] rad/s" causality="parameter" variability="fixed" initial="exact">
-      <Real start="4.0" unit="rad/s"/>
+    <ScalarVariable name="vertical_omega" valueReference="27" description="Estimator: Vertical filter crossover, in (0, 50] rad/s" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.0" unit="rad/s" min="0.0" max="50.0"/>
     </ScalarVariable>
-    <ScalarVariable name="ground_time" valueReference="28" description="Estimator: pre-arm calibration at rest, in [0.2, 60] s (gyro bias averaged, R_hat by TRIAD; motors off until accepted); 0 = off (filter from the first TRIAD, zero bias)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="2.0" unit="s"/>
+    <ScalarVariable name="calibration.duration_s" valueReference="28" description="Estimator: pre-arm calibration at rest (gyro bias averaged, R_hat by TRIAD; motors off until accepted): Length of the window at rest, in [0.2, 60] s; 0: off (filter from the first TRIAD, zero bias)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.0" unit="s" min="0.0" max="60.0"/>
     </ScalarVariable>
     <ScalarVariable name="controller" valueReference="29" description="Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
@@ -401,47 +401,47 @@
     <ScalarVariable name="prearm" valueReference="112" description="Estimator mode: 0 calibrated (flying), 1 calibrating, 2 refused: moved, 3 refused: gyro bias out of range, 4 refused: accelerometer norm, 5 refused: magnetic field, 6 degenerate vectors, 7 non-finite sample" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_x[1]" valueReference="113" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="4.0" unit="1/s2"/>
+    <ScalarVariable name="position.gains.k_x[1]" valueReference="113" description="Position gain per world axis (P10), in [0.001, 100] 1/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.0" unit="1/s2" min="0.001" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_x[2]" valueReference="114" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="4.0" unit="1/s2"/>
+    <ScalarVariable name="position.gains.k_x[2]" valueReference="114" description="Position gain per world axis (P10), in [0.001, 100] 1/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.0" unit="1/s2" min="0.001" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_x[3]" valueReference="115" description="Position gain k_x per world axis, in [1e-3, 100] (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="2.5" unit="1/s2"/>
+    <ScalarVariable name="position.gains.k_x[3]" valueReference="115" description="Position gain per world axis (P10), in [0.001, 100] 1/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.5" unit="1/s2" min="0.001" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_v[1]" valueReference="116" description="Velocity gain k_v of the position law per world axis (the altitude law&apos;s is k_v), in [1e-3, 100] (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="3.0" unit="1/s"/>
+    <ScalarVariable name="position.gains.k_v[1]" valueReference="116" description="Velocity gain of the position law per world axis (P10); the altitude law&apos;s is the vehicle&apos;s k_v, in [0.001, 100] 1/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.0" unit="1/s" min="0.001" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_v[2]" valueReference="117" description="Velocity gain k_v of the position law per world axis (the altitude law&apos;s is k_v), in [1e-3, 100] (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="3.0" unit="1/s"/>
+    <ScalarVariable name="position.gains.k_v[2]" valueReference="117" description="Velocity gain of the position law per world axis (P10); the altitude law&apos;s is the vehicle&apos;s k_v, in [0.001, 100] 1/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.0" unit="1/s" min="0.001" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_v[3]" valueReference="118" description="Velocity gain k_v of the position law per world axis (the altitude law&apos;s is k_v), in [1e-3, 100] (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.9" unit="1/s"/>
+    <ScalarVariable name="position.gains.k_v[3]" valueReference="118" description="Velocity gain of the position law per world axis (P10); the altitude law&apos;s is the vehicle&apos;s k_v, in [0.001, 100] 1/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.9" unit="1/s" min="0.001" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_i[1]" valueReference="119" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.4" unit="1/s3"/>
+    <ScalarVariable name="position.gains.k_i[1]" valueReference="119" description="Position integral gain per world axis, below k_x k_v (P14); 0: no integral, in [0, 100] 1/s3 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.4" unit="1/s3" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_i[2]" valueReference="120" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.4" unit="1/s3"/>
+    <ScalarVariable name="position.gains.k_i[2]" valueReference="120" description="Position integral gain per world axis, below k_x k_v (P14); 0: no integral, in [0, 100] 1/s3 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.4" unit="1/s3" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.k_i[3]" valueReference="121" description="Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.4" unit="1/s3"/>
+    <ScalarVariable name="position.gains.k_i[3]" valueReference="121" description="Position integral gain per world axis, below k_x k_v (P14); 0: no integral, in [0, 100] 1/s3 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.4" unit="1/s3" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.i_max" valueReference="122" description="Anti-windup clamp |k_i int e_x| &lt;= i_max per axis, in [0, 5] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="2.0" unit="m/s2"/>
+    <ScalarVariable name="position.gains.i_max" valueReference="122" description="Anti-windup clamp |k_i int e_x| &lt;= i_max per axis (P14), in [0, 5] m/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.0" unit="m/s2" min="0.0" max="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.i_zone" valueReference="123" description="The integral grows only on an axis whose velocity error is within this band, in [0, 100] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.1" unit="m/s"/>
+    <ScalarVariable name="position.gains.i_zone" valueReference="123" description="The integral grows only on an axis whose velocity error is within this band (P14), in [0, 100] m/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" unit="m/s" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.tilt_max" valueReference="124" description="Largest tilt of the desired thrust axis, in [1, 60] deg (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.4363323129985824" unit="rad"/>
+    <ScalarVariable name="position.gains.tilt_max" valueReference="124" description="Largest tilt of the desired thrust axis, 1 to 60 deg (P12), in [0.0174533, 1.0472] rad (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.4363323129985824" unit="rad" min="0.017453292519943295" max="1.0471975511965976"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.min_thrust_to_weight" valueReference="125" description="Smallest vertical force / (m g), in [0, 0.95] and at least 2 f_min / (m g) (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.3"/>
+    <ScalarVariable name="position.gains.min_thrust_to_weight" valueReference="125" description="Smallest vertical force / (m g), at least 2 f_min / (m g) (P12), in [0, 0.95] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.3" min="0.0" max="0.95"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.max_thrust_to_weight" valueReference="126" description="Largest total thrust / (m g): at least 1/cos(position.gains.tilt_max) and 1.05, at most 0.95 * 2 f_max / (m g) (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.3"/>
+    <ScalarVariable name="position.gains.max_thrust_to_weight" valueReference="126" description="Largest total thrust / (m g): at least 1/cos(tilt_max), at most 0.95 * 2 f_max / (m g) (P12), in [1.05, 100] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.3" min="1.05" max="100.0"/>
     </ScalarVariable>
     <ScalarVariable name="position.gains.fx_feedforward" valueReference="127" description="Subtract the reference&apos;s body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
@@ -542,14 +542,14 @@
     <ScalarVariable name="force_limit" valueReference="159" description="Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.drag[1]" valueReference="160" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="1/s"/>
+    <ScalarVariable name="position.gains.drag[1]" valueReference="160" description="Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none, in [0, 5] 1/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="1/s" min="0.0" max="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.drag[2]" valueReference="161" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="1/s"/>
+    <ScalarVariable name="position.gains.drag[2]" valueReference="161" description="Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none, in [0, 5] 1/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="1/s" min="0.0" max="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.drag[3]" valueReference="162" description="Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile&apos;s nominal drag is 0.5, 0.5, 0), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="1/s"/>
+    <ScalarVariable name="position.gains.drag[3]" valueReference="162" description="Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none, in [0, 5] 1/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="1/s" min="0.0" max="5.0"/>
     </ScalarVariable>
     <ScalarVariable name="start_x" valueReference="163" description="Estimator mode, references 3 and 4: x where the vehicle stands when the flight core starts its position filter (on the ground, once the estimate is usable), finite within 1e4 m" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="m"/>
@@ -557,14 +557,14 @@
     <ScalarVariable name="start_y" valueReference="164" description="As start_x, for y" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="failsafe_timeout" valueReference="165" description="Estimator mode, references 3 and 4: a flow source without an accepted fix for longer than this (counted from take-off) is lost and the failsafe lands, in [0.02, 10] s" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="s"/>
+    <ScalarVariable name="position.failsafe.timeout_s" valueReference="165" description="Estimator mode, references 3 and 4: A position source without an accepted fix for longer than this is lost: the failsafe lands, in [0.02, 10] s" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="s" min="0.02" max="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="descent_rate" valueReference="166" description="Failsafe descent rate, in [0.05, 2] m/s" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.3" unit="m/s"/>
+    <ScalarVariable name="position.failsafe.descent_rate" valueReference="166" description="Estimator mode, references 3 and 4: Descent rate of the failsafe landing, in [0.05, 2] m/s" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.3" unit="m/s" min="0.05" max="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="landed_z" valueReference="167" description="Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 0.1] m (a cut from higher is a drop)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.05" unit="m"/>
+    <ScalarVariable name="position.failsafe.landed_z" valueReference="167" description="Estimator mode, references 3 and 4: Below this altitude estimate the failsafe has landed: motors off (a cut from higher is a drop), in [0, 0.1] m" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.05" unit="m" min="0.0" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="flow_rate[1]" valueReference="168" description="Optical flow about body x (FLU), rad/s, not compensated (estimator mode, references 3, 4)" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
@@ -584,7 +584,7 @@
     <ScalarVariable name="flow_time" valueReference="173" description="Time of the flow sample: a sample enters the flight core once, when this advances" causality="input" variability="continuous">
       <Real start="-1.0" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="failsafe" valueReference="174" description="Position-source failsafe (estimator mode, references 3, 4): 0 tracking (or on the ground), 1 descending (no accepted flow fix for failsafe_timeout), 2 landed, motors off" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="failsafe" valueReference="174" description="Position-source failsafe (estimator mode, references 3, 4): 0 tracking (or on the ground), 1 descending (no accepted flow fix for position.failsafe.timeout_s), 2 landed, motors off" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="xy_hat[1]" valueReference="175" description="Position filter: x estimate (estimator mode, references 3, 4; 0 otherwise)" causality="output" variability="continuous" initial="calculated">
@@ -614,11 +614,11 @@
     <ScalarVariable name="flight_mode" valueReference="183" description="Estimator mode: the flight core&apos;s mode, 0 disarmed (calibrating, or not yet armed), 1 armed (flying), 2 failsafe (motors stopped: a sensor stale, tilt beyond 45 deg, a non-finite estimate), 3 landed (motors stopped)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="flow_rate_hz" valueReference="184" description="Estimator mode, references 3 and 4: the flow module&apos;s output rate, in [1, 400] Hz; flow_rate is turned back into the module&apos;s raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="100.0" unit="Hz"/>
+    <ScalarVariable name="flow_rate_hz" valueReference="184" description="Estimator mode, references 3 and 4: The flow module&apos;s output rate: the interval its raw motion is accumulated over, in [1, 400] Hz; flow_rate is turned back into the module&apos;s raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="100.0" unit="Hz" min="1.0" max="400.0"/>
     </ScalarVariable>
-    <ScalarVariable name="flow_counts_per_deg" valueReference="185" description="Estimator mode, references 3 and 4: the flow module&apos;s raw counts per degree of flow (INAV&apos;s opflow_scale), in [0.1, 1000]" causality="parameter" variability="fixed" initial="exact">
-      <Real start="10.5"/>
+    <ScalarVariable name="flow_counts_per_deg" valueReference="185" description="Estimator mode, references 3 and 4: The flow module&apos;s raw motion counts per degree of flow (INAV&apos;s opflow_scale), in [0.1, 1000]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.5" min="0.1" max="1000.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

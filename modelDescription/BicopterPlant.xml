@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{d0ab3487-2cbb-bdab-2f95-1f6f4baa0e72}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{312c8f96-0e04-92e7-367c-70bb8f6591fe}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -41,26 +41,26 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="60.0" stepSize="0.02"/>
   <ModelVariables>
-    <ScalarVariable name="m" valueReference="0" description="Mass (paper: 4.7 kg)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="4.7" unit="kg"/>
+    <ScalarVariable name="m" valueReference="0" description="Mass (paper: 4.7 kg), in (0, 100] kg" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.7" unit="kg" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="1" description="Gravity (paper: 9.8)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="9.8" unit="m/s2"/>
+    <ScalarVariable name="g" valueReference="1" description="Gravity (paper: 9.8), in (0, 100] m/s2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="9.8" unit="m/s2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="J[1]" valueReference="2" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.366" unit="kg.m2"/>
+    <ScalarVariable name="J[1]" valueReference="2" description="Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391), in (0, 100] kg.m2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.366" unit="kg.m2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="J[2]" valueReference="3" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.171" unit="kg.m2"/>
+    <ScalarVariable name="J[2]" valueReference="3" description="Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391), in (0, 100] kg.m2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.171" unit="kg.m2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="J[3]" valueReference="4" description="Principal inertia J = diag(0.366, 0.171, 0.391), component 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.391" unit="kg.m2"/>
+    <ScalarVariable name="J[3]" valueReference="4" description="Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391), in (0, 100] kg.m2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.391" unit="kg.m2" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="l_m" valueReference="5" description="Lateral rotor arm l_m (paper: 0.2539 m)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2539" unit="m"/>
+    <ScalarVariable name="l_m" valueReference="5" description="Lateral rotor arm: rotors at y = +/- l_m (paper: 0.2539 m), in (0, 2] m" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.2539" unit="m" min="0.0" max="2.0"/>
     </ScalarVariable>
-    <ScalarVariable name="l_p" valueReference="6" description="Vertical rotor arm l_p (paper: 0.1483 m)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.1483" unit="m"/>
+    <ScalarVariable name="l_p" valueReference="6" description="Vertical rotor arm: rotors l_p above the centre of mass (paper: 0.1483 m), in (0, 2] m" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1483" unit="m" min="0.0" max="2.0"/>
     </ScalarVariable>
     <ScalarVariable name="xi0[1]" valueReference="7" description="Initial position, NWU, component 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="m"/>
@@ -314,59 +314,59 @@
     <ScalarVariable name="flow_time" valueReference="90" description="Time of the last flow sample (100 Hz on the communication grid in profile 1, every communication point in profile 0); a consumer takes a sample once when this advances" causality="output" variability="continuous" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.gyro_turn_on_dps" valueReference="91" description="Profile 1: Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30), in [0, 100] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="30.0"/>
+    <ScalarVariable name="realistic.gyro_turn_on_dps" valueReference="91" description="Profile 1: Gyro zero-rate level at turn-on, per axis uniform in +/- this (LSM9DS1: 30), in [0, 100] deg/s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="30.0" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.gyro_sigma" valueReference="92" description="Profile 1: Gyro white noise per sample, in [0, 1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.01" unit="rad/s"/>
+    <ScalarVariable name="realistic.gyro_sigma" valueReference="92" description="Profile 1: Gyro white noise per sample, in [0, 1] rad/s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.01" unit="rad/s" min="0.0" max="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.gyro_bias_walk" valueReference="93" description="Profile 1: Gyro bias random walk, rad/s per sqrt(s), in [0, 0.1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0001"/>
+    <ScalarVariable name="realistic.gyro_bias_walk" valueReference="93" description="Profile 1: Gyro bias random walk, in [0, 0.1] rad/s/sqrt(s) (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0001" min="0.0" max="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.acc_sigma" valueReference="94" description="Profile 1: Accelerometer white noise per sample, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.02" unit="m/s2"/>
+    <ScalarVariable name="realistic.acc_sigma" valueReference="94" description="Profile 1: Accelerometer white noise per sample, in [0, 5] m/s2 (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.02" unit="m/s2" min="0.0" max="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.acc_offset_mg" valueReference="95" description="Profile 1: Accelerometer offset after bench calibration, per axis uniform in +/- this, mg, in [0, 200] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="10.0"/>
+    <ScalarVariable name="realistic.acc_offset_mg" valueReference="95" description="Profile 1: Accelerometer offset after bench calibration, per axis uniform in +/- this, in [0, 200] mg (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.0" min="0.0" max="200.0"/>
     </ScalarVariable>
     <ScalarVariable name="realistic.acc_scale_error" valueReference="96" description="Profile 1: Accelerometer scale error, per axis uniform in +/- this (fraction), in [0, 0.2] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.01"/>
+      <Real start="0.01" min="0.0" max="0.2"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.mag_sigma" valueReference="97" description="Profile 1: Magnetometer white noise per sample, gauss, in [0, 0.5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.003"/>
+    <ScalarVariable name="realistic.mag_sigma" valueReference="97" description="Profile 1: Magnetometer white noise per sample, in [0, 0.5] gauss (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.003" min="0.0" max="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.imu_latency_s" valueReference="98" description="Profile 1: IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter, in [0, 0.1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.003" unit="s"/>
+    <ScalarVariable name="realistic.imu_latency_s" valueReference="98" description="Profile 1: IMU latency: a sample of the motion at t arrives at t + this, plus the jitter, in [0, 0.1] s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.003" unit="s" min="0.0" max="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.imu_jitter_s" valueReference="99" description="Profile 1: Extra IMU delivery delay, uniform in [0, this] per sample, in [0, 0.05] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.001" unit="s"/>
+    <ScalarVariable name="realistic.imu_jitter_s" valueReference="99" description="Profile 1: Extra IMU delivery delay, uniform in [0, this] per sample, in [0, 0.05] s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="s" min="0.0" max="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.lidar_latency_s" valueReference="100" description="Profile 1: Lidar latency, in [0, 0.2] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.01" unit="s"/>
+    <ScalarVariable name="realistic.lidar_latency_s" valueReference="100" description="Profile 1: Lidar latency, in [0, 0.2] s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.01" unit="s" min="0.0" max="0.2"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.drag[1]" valueReference="101" description="Profile 1: Rotor drag along body x, mass-normalised, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="1/s"/>
+    <ScalarVariable name="realistic.drag[1]" valueReference="101" description="Profile 1: Rotor drag along body x, mass-normalised, in [0, 5] 1/s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="1/s" min="0.0" max="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.drag[2]" valueReference="102" description="Profile 1: Rotor drag along body y, mass-normalised, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="1/s"/>
+    <ScalarVariable name="realistic.drag[2]" valueReference="102" description="Profile 1: Rotor drag along body y, mass-normalised, in [0, 5] 1/s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="1/s" min="0.0" max="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.drag[3]" valueReference="103" description="Profile 1: Rotor drag along body z, mass-normalised, in [0, 5] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="1/s"/>
+    <ScalarVariable name="realistic.drag[3]" valueReference="103" description="Profile 1: Rotor drag along body z, mass-normalised, in [0, 5] 1/s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="1/s" min="0.0" max="5.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.motor_tau" valueReference="104" description="Profile 1: Motor / ESC thrust time constant, in [0, 1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.05" unit="s"/>
+    <ScalarVariable name="realistic.motor_tau" valueReference="104" description="Profile 1: Motor / ESC thrust time constant, in [0, 1] s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.05" unit="s" min="0.0" max="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_tau" valueReference="105" description="Profile 1: Servo first-order time constant, in [0, 1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.02" unit="s"/>
+    <ScalarVariable name="realistic.servo_tau" valueReference="105" description="Profile 1: Servo first-order time constant, in [0, 1] s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.02" unit="s" min="0.0" max="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_rate_max" valueReference="106" description="Profile 1: Servo speed limit (AX-12A no-load: 6.18), in [0, 100] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="6.178465552059927" unit="rad/s"/>
+    <ScalarVariable name="realistic.servo_rate_max" valueReference="106" description="Profile 1: Servo speed limit (AX-12A no-load: 6.18), in [0, 100] rad/s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="6.178465552059927" unit="rad/s" min="0.0" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_deadband_units" valueReference="107" description="Profile 1: Servo deadband, in units of 0.29 deg, in [0, 20] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+    <ScalarVariable name="realistic.servo_deadband_units" valueReference="107" description="Profile 1: Servo deadband, in AX-12A units of 0.29 deg, in [0, 20] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0" min="0.0" max="20.0"/>
     </ScalarVariable>
-    <ScalarVariable name="realistic.servo_bus_delay_s" valueReference="108" description="Profile 1: Servo bus round trip: a tilt command takes effect at the first communication point at least this long after it is sent, in [0, 0.1] (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.002" unit="s"/>
+    <ScalarVariable name="realistic.servo_bus_delay_s" valueReference="108" description="Profile 1: Servo bus round trip: a tilt command takes effect this long after it is sent, in [0, 0.1] s (docs/realistic-profile.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.002" unit="s" min="0.0" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="seed_hi" valueReference="109" description="High 32 bits of the 64-bit seed of the noise and the unit: (seed_hi mod 2^32) * 2^32 + (seed mod 2^32)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>

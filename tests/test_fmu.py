@@ -179,7 +179,7 @@ def test_realistic_profile_hover_in_estimator_mode_with_the_ground_phase(fmus, s
     # on the ground, then takes off and hovers 30 s. (Before the calibration existed, a
     # constant bias tilted the vehicle about 20 deg and it landed.)
     real = {"profile": 1, "seed": seed, "phi0": 0.0, "theta0": 0.0}
-    ctrl = {"use_estimator": True, **tuned_gains(), "ground_time": 2.0}
+    ctrl = {"use_estimator": True, **tuned_gains(), "calibration.duration_s": 2.0}
     rows = closed_loop.run("hover-drift", fmus["controller"], fmus["plant"], 0.005, duration=40.0, progress=False,
                            extra_plant=real, extra_ctrl=ctrl)
     a = np.array(rows, dtype=float)
@@ -193,7 +193,7 @@ def test_realistic_profile_hover_in_estimator_mode_with_the_ground_phase(fmus, s
     assert tilt.max() < 3.0, tilt.max()
     # without the ground phase the same unit tilts by the bias over 2 k_p
     rows = closed_loop.run("hover-drift", fmus["controller"], fmus["plant"], 0.005, duration=20.0, progress=False,
-                           extra_plant=real, extra_ctrl={**ctrl, "ground_time": 0.0})
+                           extra_plant=real, extra_ctrl={**ctrl, "calibration.duration_s": 0.0})
     b = np.array(rows, dtype=float)
     tilt_nc = np.degrees(np.abs(b[b[:, 0] > 3][:, [h.index("phi"), h.index("theta")]])).max()
     print(f"seed {seed}: tilt {tilt.max():.2f} deg with the ground phase, {tilt_nc:.1f} deg without")

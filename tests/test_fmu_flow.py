@@ -13,7 +13,7 @@ from bicopter_tools.fmu import Fmu
 STEP = 0.005  # 200 Hz IMU on the communication grid; the flow module samples at 100 Hz
 # the flight binary's filter gains (drone/flight.toml), the 2 s calibration at rest, and the
 # realistic profile's nominal rotor drag fed forward (P10b), as `bicopter-sim --realistic`
-CTRL = {"use_estimator": True, **tuned_gains(), "ground_time": 2.0,
+CTRL = {"use_estimator": True, **tuned_gains(), "calibration.duration_s": 2.0,
         "position.gains.drag[1]": 0.5, "position.gains.drag[2]": 0.5, "eight_center[3]": 0.6}
 LOG_P = ["xi[1]", "xi[2]", "xi[3]", "phi", "theta"]
 LOG_C = ["xi_d[1]", "xi_d[2]", "xi_d[3]", "xy_hat[1]", "xy_hat[2]", "z_hat", "flow_fix_age", "f_l", "f_r"]
@@ -141,7 +141,7 @@ def test_flow_lost_mid_flight_lands_with_the_failsafe(fmus):
     fs = a[:, col("failsafe")]
     assert (fs[t < 12.0] == 0).all()
     t_desc = t[fs == 1][0]
-    # the fix age passes failsafe_timeout (0.5 s) after the last sample
+    # the fix age passes position.failsafe.timeout_s (0.5 s) after the last sample
     assert 12.4 < t_desc < 12.6, t_desc
     t_land = t[fs == 2][0]
     # 0.6 m at 0.3 m/s, landed below 5 cm

@@ -5,6 +5,7 @@
 //! feature, [`Params::from_toml_str`] and [`Params::from_json_str`] parse a configuration;
 //! a missing field keeps its default, an unknown field is an error.
 
+use crate::field::Field;
 use core::f64::consts::PI;
 
 /// Everything the model, the controllers and the allocator need.
@@ -96,49 +97,94 @@ impl Params {
         min_cos_tilt: 0.05,
     };
 
-    /// Checks every field; the first violation is returned, named as in files.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        const POS: &str = "must be finite and positive";
-        fn pos(field: &'static str, v: f64) -> Result<(), ParamError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ParamError {
-                    field,
-                    value: v,
-                    range: crate::field::Range::Rule(POS),
-                })
-            }
-        }
-        pos("m", self.m)?;
-        pos("g", self.g)?;
-        for (name, v) in ["J[1]", "J[2]", "J[3]"].into_iter().zip(self.inertia) {
-            pos(name, v)?;
-        }
-        pos("l_m", self.l_m)?;
-        pos("l_p", self.l_p)?;
-        for (name, v) in ["k_R[1]", "k_R[2]", "k_R[3]"].into_iter().zip(self.k_r) {
-            pos(name, v)?;
-        }
-        for (name, v) in ["k_Omega[1]", "k_Omega[2]", "k_Omega[3]"]
-            .into_iter()
-            .zip(self.k_omega)
-        {
-            pos(name, v)?;
-        }
-        pos("k_z", self.k_z)?;
-        pos("k_v", self.k_v)?;
-        check(
-            self.f_min.is_finite() && self.f_min >= 0.0,
-            "f_min",
+    /// The schema: every field's name as in files, range, unit and meaning, in
+    /// [`Params::values`] order.
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 22] = [
+        Field::above("m", 0.0, 100.0, "kg", "Mass (paper: 4.7 kg)"),
+        Field::above("g", 0.0, 100.0, "m/s2", "Gravity (paper: 9.8)"),
+        Field::above("J[1]", 0.0, 100.0, "kg.m2", "Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391)"),
+        Field::above("J[2]", 0.0, 100.0, "kg.m2", "Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391)"),
+        Field::above("J[3]", 0.0, 100.0, "kg.m2", "Principal inertia J = diag(J_x, J_y, J_z) (paper: 0.366, 0.171, 0.391)"),
+        Field::above("l_m", 0.0, 2.0, "m", "Lateral rotor arm: rotors at y = +/- l_m (paper: 0.2539 m)"),
+        Field::above("l_p", 0.0, 2.0, "m", "Vertical rotor arm: rotors l_p above the centre of mass (paper: 0.1483 m)"),
+        Field::above("k_R[1]", 0.0, 1000.0, "", "Attitude gain k_R, diagonal (paper: 6, 7, 6)"),
+        Field::above("k_R[2]", 0.0, 1000.0, "", "Attitude gain k_R, diagonal (paper: 6, 7, 6)"),
+        Field::above("k_R[3]", 0.0, 1000.0, "", "Attitude gain k_R, diagonal (paper: 6, 7, 6)"),
+        Field::above("k_Omega[1]", 0.0, 1000.0, "", "Angular-rate gain k_Omega, diagonal (paper: 2.5, 2, 2.5)"),
+        Field::above("k_Omega[2]", 0.0, 1000.0, "", "Angular-rate gain k_Omega, diagonal (paper: 2.5, 2, 2.5)"),
+        Field::above("k_Omega[3]", 0.0, 1000.0, "", "Angular-rate gain k_Omega, diagonal (paper: 2.5, 2, 2.5)"),
+        Field::above("k_z", 0.0, 1000.0, "1/s2", "Altitude gain of eq. 33 (paper: 2.5)"),
+        Field::above("k_v", 0.0, 1000.0, "1/s", "Vertical-velocity gain of eq. 33 (paper: 1.9)"),
+        Field::closed("f_min", 0.0, 1000.0, "N", "Minimum thrust per rotor; 2 f_min < m g"),
+        Field::above("f_max", 0.0, 1000.0, "N", "Maximum thrust per rotor, above f_min; 2 f_max > m g (paper: 3.5 kgf = 34.3 N)"),
+        Field::open("beta_max", 0.0, PI / 2.0, "rad", "Tilt limit |beta| <= beta_max (the paper asks |beta| < 90 deg; default 80 deg)"),
+        Field::closed("c_t", 1e-9, 1e-3, "N/rpm^2", "Propeller thrust coefficient (paper: 1.39e-6)"),
+        Field::closed("c_d", 1e-12, 1e-3, "N.m/rpm^2", "Propeller drag coefficient (paper: 6.567e-8)"),
+        Field::closed("control_rate_hz", 1.0, 10_000.0, "Hz", "Control-loop rate (paper: 50)"),
+        Field::open("min_cos_tilt", 0.0, 1.0, "", "Below this e3^T R e3 the altitude law (eq. 33) is undefined and F_z = 0"),
+    ];
+
+    /// The values in [`Params::FIELDS`] order.
+    pub fn values(&self) -> [f64; 22] {
+        let (j, r, w) = (self.inertia, self.k_r, self.k_omega);
+        [
+            self.m,
+            self.g,
+            j[0],
+            j[1],
+            j[2],
+            self.l_m,
+            self.l_p,
+            r[0],
+            r[1],
+            r[2],
+            w[0],
+            w[1],
+            w[2],
+            self.k_z,
+            self.k_v,
             self.f_min,
-            "must be finite and non-negative",
-        )?;
+            self.f_max,
+            self.beta_max,
+            self.c_t,
+            self.c_d,
+            self.control_rate_hz,
+            self.min_cos_tilt,
+        ]
+    }
+
+    /// The parameters of `x`, in [`Params::FIELDS`] order (unchecked).
+    pub fn from_values(x: [f64; 22]) -> Self {
+        Self {
+            m: x[0],
+            g: x[1],
+            inertia: [x[2], x[3], x[4]],
+            l_m: x[5],
+            l_p: x[6],
+            k_r: [x[7], x[8], x[9]],
+            k_omega: [x[10], x[11], x[12]],
+            k_z: x[13],
+            k_v: x[14],
+            f_min: x[15],
+            f_max: x[16],
+            beta_max: x[17],
+            c_t: x[18],
+            c_d: x[19],
+            control_rate_hz: x[20],
+            min_cos_tilt: x[21],
+        }
+    }
+
+    /// Checks every field against [`Params::FIELDS`], then the thrust limits against the
+    /// weight; the first violation is returned, named as in files.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        crate::field::check_all(&Self::FIELDS, &self.values())?;
         check(
-            self.f_max.is_finite() && self.f_max > self.f_min,
+            self.f_max > self.f_min,
             "f_max",
             self.f_max,
-            "must be finite and greater than f_min",
+            "must be greater than f_min",
         )?;
         check(
             2.0 * self.f_max > self.m * self.g,
@@ -151,39 +197,7 @@ impl Params {
             "f_min",
             self.f_min,
             "must let the vehicle descend (2 f_min < m g)",
-        )?;
-        check(
-            self.beta_max.is_finite() && self.beta_max > 0.0 && self.beta_max < PI / 2.0,
-            "beta_max",
-            self.beta_max,
-            "must lie in (0, pi/2) rad",
-        )?;
-        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
-        check(
-            within(self.c_t, 1e-9, 1e-3),
-            "c_t",
-            self.c_t,
-            "must lie in [1e-9, 1e-3] N/rpm^2 (paper: 1.39e-6)",
-        )?;
-        check(
-            within(self.c_d, 1e-12, 1e-3),
-            "c_d",
-            self.c_d,
-            "must lie in [1e-12, 1e-3] N m/rpm^2 (paper: 6.567e-8)",
-        )?;
-        check(
-            within(self.control_rate_hz, 1.0, 10_000.0),
-            "control_rate_hz",
-            self.control_rate_hz,
-            "must lie in [1, 10000] Hz (paper: 50)",
-        )?;
-        check(
-            self.min_cos_tilt.is_finite() && self.min_cos_tilt > 0.0 && self.min_cos_tilt < 1.0,
-            "min_cos_tilt",
-            self.min_cos_tilt,
-            "must lie in (0, 1)",
-        )?;
-        Ok(())
+        )
     }
 
     /// The control period `1 / control_rate_hz` (s).
@@ -253,6 +267,17 @@ mod tests {
     fn paper_defaults_validate() {
         Params::PAPER.validate().unwrap();
         assert!((Params::PAPER.f_max - 34.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_values_are_the_tables_rows_and_come_back() {
+        let p = Params::PAPER;
+        assert_eq!(Params::from_values(p.values()), p);
+        let mut x = p.values();
+        x[20] = 0.5;
+        let e = Params::from_values(x).validate().unwrap_err();
+        assert_eq!(e.field, Params::FIELDS[20].name);
+        assert_eq!(e.field, "control_rate_hz");
     }
 
     #[test]

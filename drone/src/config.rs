@@ -5,7 +5,9 @@ use anyhow::{bail, Context, Result};
 use controller::estimation::calibration::CalibrationConfig;
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
+use controller::field;
 use controller::flight::board::{self, BoardMap, EscMap, ServoMap};
+use controller::flight::CoreConfig;
 use controller::params::Params;
 use controller::position::{FailsafeConfig, PositionGains};
 use serde::{Deserialize, Serialize};
@@ -134,38 +136,19 @@ impl Position {
                 self.flow_baud
             );
         }
-        range(
-            "[position] flow_rate_hz",
-            self.flow_rate_hz,
-            1.0,
-            400.0,
-            "Hz",
-        )?;
-        range(
-            "[position] flow_counts_per_deg",
+        core_row("[position]", "flow_rate_hz", self.flow_rate_hz)?;
+        core_row(
+            "[position]",
+            "flow_counts_per_deg",
             self.flow_counts_per_deg,
-            0.1,
-            1000.0,
-            "counts/deg",
         )?;
-        range(
-            "[position] mocap_latency_s",
-            self.mocap_latency_s,
-            0.0,
-            0.5,
-            "s",
-        )?;
+        core_row("[position]", "mocap_latency_s", self.mocap_latency_s)?;
         self.gains
             .validate(p)
             .map_err(|e| anyhow::anyhow!("[position.gains] {e}"))?;
-        self.filter.validate().map_err(|e| {
-            let (lo, hi) = e.bounds().unwrap_or((f64::NAN, f64::NAN));
-            anyhow::anyhow!(
-                "[position.filter] {} = {} must be finite and in [{lo}, {hi}]",
-                e.field,
-                e.value,
-            )
-        })?;
+        self.filter
+            .validate()
+            .map_err(|e| anyhow::anyhow!("[position.filter] {e}"))?;
         self.failsafe
             .validate()
             .map_err(|e| anyhow::anyhow!("[position.failsafe] {e}"))?;
@@ -371,6 +354,14 @@ impl Default for Lidar {
 /// `Ok` when `v` is finite and in `[lo, hi]`; the error names the field and the range.
 /// Checks `v` finite and in `[lo, hi]`; the error names `field` (a value as short as it
 /// reads: 1e-300, not 300 digits).
+/// Checks `v` against the flight core's table row `name` ([`CoreConfig::FIELDS`]); the
+/// error names the row in `section`.
+fn core_row(section: &str, name: &str, v: f64) -> Result<()> {
+    field::row(&CoreConfig::FIELDS, name)
+        .check(v)
+        .map_err(|e| anyhow::anyhow!("{section} {e}"))
+}
+
 pub(crate) fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
@@ -433,21 +424,16 @@ impl Config {
             })?;
         let f = &self.failsafe;
         range("[failsafe] stale_ms", f.stale_ms, 10.0, 1000.0, "ms")?;
-        range("[failsafe] max_tilt_deg", f.max_tilt_deg, 1.0, 90.0, "deg")?;
-        range(
-            "[failsafe] arm_max_tilt_deg",
-            f.arm_max_tilt_deg,
-            1.0,
-            45.0,
-            "deg",
-        )?;
-        range(
-            "[lidar] ground_offset_m",
-            self.lidar.ground_offset_m,
-            0.0,
-            1.0,
-            "m",
-        )?;
+        core_row("[failsafe]", "max_tilt_deg", f.max_tilt_deg)?;
+        core_row("[failsafe]", "arm_max_tilt_deg", f.arm_max_tilt_deg)?;
+        // the core's lidar_offset_m
+        let offset = field::row(&CoreConfig::FIELDS, "lidar_offset_m");
+        field::Field {
+            name: "ground_offset_m",
+            ..*offset
+        }
+        .check(self.lidar.ground_offset_m)
+        .map_err(|e| anyhow::anyhow!("[lidar] {e}"))?;
         range(
             "[vehicle] control_rate_hz",
             self.vehicle.control_rate_hz,
@@ -455,12 +441,7 @@ impl Config {
             1000.0,
             "Hz",
         )?;
-        if !(self.mission.z_d >= 0.0 && self.mission.z_d < 12.0) {
-            bail!(
-                "[mission] z_d = {} m: must be in [0, 12) (the lidar's range)",
-                self.mission.z_d
-            );
-        }
+        core_row("[mission]", "z_d", self.mission.z_d)?;
         self.position.validate(&self.vehicle)?;
         Ok(())
     }
@@ -586,7 +567,7 @@ mod tests {
     #[test]
     fn every_unsafe_value_is_refused_with_its_field_and_range() {
         for (text, field) in [
-            ("[lidar]\nground_offset_m = 5", "[lidar] ground_offset_m"),
+            ("[lidar]\nground_offset_m = 5", "[lidar] `ground_offset_m`"),
             (
                 "[estimator]\nvertical_omega = -4",
                 "[estimator] `vertical_omega`",
@@ -609,14 +590,17 @@ mod tests {
             ("[vehicle]\ncontrol_rate_hz = 1e-300", "control_rate_hz"),
             ("[esc]\nstop_us = 0", "[esc] stop_us"),
             ("[position]\nflow_baud = 0", "[position] flow_baud"),
-            ("[position]\nflow_rate_hz = inf", "[position] flow_rate_hz"),
+            (
+                "[position]\nflow_rate_hz = inf",
+                "[position] `flow_rate_hz`",
+            ),
             (
                 "[position]\nflow_counts_per_deg = 0",
-                "[position] flow_counts_per_deg",
+                "[position] `flow_counts_per_deg`",
             ),
             (
                 "[position]\nmocap_latency_s = 2",
-                "[position] mocap_latency_s",
+                "[position] `mocap_latency_s`",
             ),
             (
                 "[position]\nmocap_sender = \"the lab\"",
@@ -629,7 +613,7 @@ mod tests {
             ("[position.gains]\ntilt_max = 2.0", "tilt_max"),
             (
                 "[position.filter]\nacc_sigma = -1",
-                "[position.filter] acc_sigma",
+                "[position.filter] `acc_sigma`",
             ),
             (
                 "[position.failsafe]\ndescent_rate = 9",

@@ -58,6 +58,9 @@ pub struct Var {
     pub description: String,
     /// For outputs: whether the value depends directly on inputs (feedthrough).
     pub feedthrough: bool,
+    /// Real parameters of a schema: the `min` and `max` attributes (the model's own check
+    /// may also exclude an end).
+    pub bounds: Option<(f64, f64)>,
 }
 
 /// The units used by the models: `(name, kg, m, s, rad)` exponents.
@@ -101,6 +104,7 @@ impl Var {
             unit,
             description: d.into(),
             feedthrough: false,
+            bounds: None,
         }
     }
     /// A fixed Real parameter.

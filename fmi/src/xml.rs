@@ -136,6 +136,13 @@ fn variables(w: &mut XmlWriter, vars: &[Var]) {
         if let Some(u) = v.unit {
             ta.push(("unit", u));
         }
+        let bounds = v
+            .bounds
+            .map(|(lo, hi)| (format!("{lo:?}"), format!("{hi:?}")));
+        if let Some((lo, hi)) = &bounds {
+            ta.push(("min", lo.as_str()));
+            ta.push(("max", hi.as_str()));
+        }
         ok(w.write_event(Event::Empty(elem(tag, &ta))));
         ok(w.write_event(Event::End(BytesEnd::new("ScalarVariable"))));
     }

@@ -1,8 +1,32 @@
 //! The bicopter's helpers over the FMI layer's variable table: the vehicle parameters both
 //! models share, and vectors and matrices in consecutive values.
 
-use crate::model::{Table, Var};
+use crate::model::{Table, Var, UNITS};
+use controller::field::{Field, Interval};
+use controller::params::Params;
 use controller::so3::{Mat3, Vec3};
+
+/// A fixed Real parameter `name` from a schema row: its start value `start`, its unit (when
+/// the FMI layer defines it), `min` and `max`, and a description of `prefix`, the row's
+/// meaning, its range and `suffix`.
+pub fn schema_param(name: &str, f: &Field, start: f64, prefix: &str, suffix: &str) -> Var {
+    let unit = UNITS.iter().map(|u| u.0).find(|u| *u == f.unit);
+    let d = format!("{prefix}{}, in {}{suffix}", f.doc, Interval(&f.range()));
+    Var {
+        bounds: Some((f.lo, f.hi)),
+        ..Var::param(name, start, unit, d)
+    }
+}
+
+/// Adds the parameters of schema rows `fields` with start values `starts`, each named as
+/// the row with `prefix` before it; returns the first value reference.
+pub fn add_schema(t: &mut Table, fields: &[Field], starts: &[f64], prefix: &str) -> usize {
+    let first = t.vars.len();
+    for (f, x) in fields.iter().zip(starts) {
+        t.add(schema_param(&format!("{prefix}{}", f.name), f, *x, "", ""));
+    }
+    first
+}
 
 /// Value references of the shared vehicle parameters.
 #[derive(Clone, Copy, Debug)]
@@ -19,31 +43,16 @@ pub struct VehicleVars {
     pub l_p: usize,
 }
 
-/// Adds the vehicle parameters both models share: `m`, `g`, `J[1..3]`, `l_m`, `l_p`,
-/// with the paper's values (section 6) as start values.
+/// Adds the vehicle parameters both models share: `m`, `g`, `J[1..3]`, `l_m`, `l_p`, the
+/// first rows of [`Params::FIELDS`], with the paper's values (section 6) as start values.
 pub fn add_vehicle(t: &mut Table) -> VehicleVars {
-    let p = controller::params::Params::PAPER;
+    let m = add_schema(t, &Params::FIELDS[..7], &Params::PAPER.values()[..7], "");
     VehicleVars {
-        m: t.add(Var::param("m", p.m, Some("kg"), "Mass (paper: 4.7 kg)")),
-        g: t.add(Var::param("g", p.g, Some("m/s2"), "Gravity (paper: 9.8)")),
-        j: t.add3_start(
-            "J",
-            p.inertia,
-            Some("kg.m2"),
-            "Principal inertia J = diag(0.366, 0.171, 0.391)",
-        ),
-        l_m: t.add(Var::param(
-            "l_m",
-            p.l_m,
-            Some("m"),
-            "Lateral rotor arm l_m (paper: 0.2539 m)",
-        )),
-        l_p: t.add(Var::param(
-            "l_p",
-            p.l_p,
-            Some("m"),
-            "Vertical rotor arm l_p (paper: 0.1483 m)",
-        )),
+        m,
+        g: m + 1,
+        j: m + 2,
+        l_m: m + 5,
+        l_p: m + 6,
     }
 }
 

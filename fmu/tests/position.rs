@@ -224,9 +224,9 @@ fn bad_position_gains_are_refused_with_the_parameter_name() {
     for (name, bad) in [
         ("start_x", f64::NAN),
         ("start_y", 1e5),
-        ("failsafe_timeout", 0.0),
-        ("descent_rate", 5.0),
-        ("landed_z", -1.0),
+        ("position.failsafe.timeout_s", 0.0),
+        ("position.failsafe.descent_rate", 5.0),
+        ("position.failsafe.landed_z", -1.0),
         ("flow_rate_hz", 0.5),
         ("flow_counts_per_deg", f64::INFINITY),
     ] {

@@ -365,7 +365,7 @@ fn an_infeasible_mission_is_refused_before_anything_moves() {
     let e = run_flight(
         "[position]\nsource = \"flow\"\nmission = \"hold.toml\"\nmocap_latency_s = nan\n",
     );
-    assert!(e.contains("[position] mocap_latency_s"), "{e}");
+    assert!(e.contains("[position] `mocap_latency_s`"), "{e}");
     let e = run_flight("[position]\nsource = \"flow\"\n");
     assert!(e.contains("needs a mission"), "{e}");
     // settings in range that disagree with the mission or each other, refused before any

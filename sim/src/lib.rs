@@ -11,6 +11,7 @@ pub mod realistic;
 
 pub mod campaign;
 pub mod log;
+pub mod parameters;
 mod summary;
 use summary::Accumulator;
 pub use summary::{Summary, TAIL};

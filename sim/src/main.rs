@@ -36,6 +36,8 @@ SCENARIOS:
   all                  every scenario above but waypoints
   campaign SPEC        a Monte Carlo campaign / gain sweep from a TOML spec (docs/campaigns.md);
                        `bicopter-sim campaign --help` for its options
+  parameters           prints every parameter set's table (name, default, range, unit, meaning)
+                       as markdown: docs/parameters.md
 
 Each run writes OUT_DIR/<scenario>.csv (SI units, radians; columns t, x..z, v_*, R[i,j], Omega[i],
 phi/theta/psi and their desired values, e_R, e_Omega, Psi, att_err, tau, F_z, f_l, f_r, beta_l,
@@ -358,6 +360,10 @@ fn main() -> Result<()> {
         let mut rest = vec![std::ffi::OsString::from("bicopter-sim campaign")];
         rest.extend(args.into_iter().skip(2));
         return campaign_main(rest);
+    }
+    if args.get(1).is_some_and(|a| a == "parameters") && args.len() == 2 {
+        print!("{}", sim::parameters::markdown());
+        return Ok(());
     }
     let cli = Cli::parse();
     let mut params = match &cli.params {

@@ -390,15 +390,50 @@ fn realistic_campaigns_sweep_estimator_gains_and_draw_sensor_errors() {
     .contains("imu_latency_s"));
 }
 
-/// Every realistic column's range is one the models accept at both ends: a spec that passes
-/// the campaign's check cannot then fail in every run (the unit's profile and the
-/// estimator validate the same numbers).
+/// Every column's range is one the models accept at both ends: a spec that passes the
+/// campaign's check cannot then fail in every run (the vehicle, the estimator and the unit's
+/// profile validate the same numbers, from the same tables).
 #[test]
-fn realistic_column_ranges_are_the_models_ranges() {
+fn column_ranges_are_the_models_ranges() {
+    use controller::field::Field;
     let ranges = sim::campaign::ranges();
+    for (i, name) in sim::campaign::COLUMNS.iter().enumerate() {
+        assert_eq!(ranges[i].name, *name, "column {i}");
+    }
+    // an end the model excludes is tried just inside it
+    let ends = |f: &Field| {
+        let inside = |x: f64, toward: f64| x + (toward - x) * 1e-9;
+        [
+            if f.lo_open { inside(f.lo, f.hi) } else { f.lo },
+            if f.hi_open { inside(f.hi, f.lo) } else { f.hi },
+        ]
+    };
+    let model = |name: &str| -> Option<&'static Field> {
+        let tables: [&'static [Field]; 3] = [
+            &controller::params::Params::FIELDS,
+            &controller::estimation::filter::EstimatorConfig::FIELDS,
+            &vehicle::profile::Realistic::FIELDS,
+        ];
+        let name = if name == "drag" { "drag[1]" } else { name };
+        tables.into_iter().flatten().find(|f| f.name == name)
+    };
+    let mut from_models = 0;
+    for f in &ranges {
+        let Some(m) = model(f.name) else { continue };
+        from_models += 1;
+        assert_eq!(
+            (f.lo, f.hi, f.lo_open, f.hi_open),
+            (m.lo, m.hi, m.lo_open, m.hi_open),
+            "{}",
+            f.name
+        );
+    }
+    // m, J, l_m, l_p, c_t, c_d, k_R, k_Omega, k_z, k_v, the tilt servos' and motors' lags,
+    // and the eight realistic columns
+    assert_eq!(from_models, 26);
     for name in sim::campaign::COLUMNS[sim::campaign::REALISTIC_COLUMNS].iter() {
-        let (_, lo, hi, _) = ranges.iter().find(|r| r.0 == *name).copied().unwrap();
-        for x in [lo, hi] {
+        let f = ranges.iter().find(|r| r.name == *name).unwrap();
+        for x in ends(f) {
             let mut r = sim::RealisticSetup::new(1);
             match *name {
                 "k_p" => r.estimator.k_p = x,
@@ -419,16 +454,23 @@ fn realistic_column_ranges_are_the_models_ranges() {
                 .unwrap_or_else(|e| panic!("{name} = {x}: the profile refuses it: {e}"));
         }
     }
-    // the profile's names are the columns'
-    let f = vehicle::profile::Realistic::FIELDS;
-    for (i, n) in [
-        (0, "gyro_turn_on_dps"),
-        (1, "gyro_sigma"),
-        (3, "acc_sigma"),
-        (4, "acc_offset_mg"),
-        (7, "imu_latency_s"),
-        (10, "drag[1]"),
-    ] {
-        assert_eq!(f[i].0, n);
+    // the vehicle's columns at either end of their range are parameters the controller takes
+    for (i, name) in sim::campaign::COLUMNS[..16].iter().enumerate() {
+        for x in ends(&ranges[i]) {
+            let mut v = controller::params::Params::PAPER;
+            let k = controller::params::Params::FIELDS
+                .iter()
+                .position(|f| f.name == *name)
+                .unwrap();
+            let mut all = v.values();
+            all[k] = x;
+            v = controller::params::Params::from_values(all);
+            // the thrust limits against the weight are rules of their own
+            let e = v.validate().err();
+            assert!(
+                e.is_none() || matches!(e.unwrap().range, controller::field::Range::Rule(_)),
+                "{name} = {x}: {e:?}"
+            );
+        }
     }
 }

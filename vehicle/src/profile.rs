@@ -17,6 +17,7 @@
 use crate::dynamics::ActuatorModel;
 use crate::rng::Rng;
 use crate::sensors::SensorNoise;
+use controller::field::Field;
 use core::f64::consts::PI;
 
 /// AX-12A position resolution: 300 deg over 1023 units (rad per unit).
@@ -98,27 +99,29 @@ pub fn check_range(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<
 }
 
 impl Realistic {
-    /// The fields' names and documented ranges, in [`Realistic::values`] order (drag as
-    /// three entries): what [`Realistic::validate`] checks.
-    pub const FIELDS: [(&'static str, f64, f64); 18] = [
-        ("gyro_turn_on_dps", 0.0, 100.0),
-        ("gyro_sigma", 0.0, 1.0),
-        ("gyro_bias_walk", 0.0, 0.1),
-        ("acc_sigma", 0.0, 5.0),
-        ("acc_offset_mg", 0.0, 200.0),
-        ("acc_scale_error", 0.0, 0.2),
-        ("mag_sigma", 0.0, 0.5),
-        ("imu_latency_s", 0.0, 0.1),
-        ("imu_jitter_s", 0.0, 0.05),
-        ("lidar_latency_s", 0.0, 0.2),
-        ("drag[1]", 0.0, 5.0),
-        ("drag[2]", 0.0, 5.0),
-        ("drag[3]", 0.0, 5.0),
-        ("motor_tau", 0.0, 1.0),
-        ("servo_tau", 0.0, 1.0),
-        ("servo_rate_max", 0.0, 100.0),
-        ("servo_deadband_units", 0.0, 20.0),
-        ("servo_bus_delay_s", 0.0, 0.1),
+    /// The schema: name, range, unit and meaning of every field, in
+    /// [`Realistic::values`] order (drag as three entries); the sources are in
+    /// `docs/realistic-profile.md`.
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 18] = [
+        Field::closed("gyro_turn_on_dps", 0.0, 100.0, "deg/s", "Gyro zero-rate level at turn-on, per axis uniform in +/- this (LSM9DS1: 30)"),
+        Field::closed("gyro_sigma", 0.0, 1.0, "rad/s", "Gyro white noise per sample"),
+        Field::closed("gyro_bias_walk", 0.0, 0.1, "rad/s/sqrt(s)", "Gyro bias random walk"),
+        Field::closed("acc_sigma", 0.0, 5.0, "m/s2", "Accelerometer white noise per sample"),
+        Field::closed("acc_offset_mg", 0.0, 200.0, "mg", "Accelerometer offset after bench calibration, per axis uniform in +/- this"),
+        Field::closed("acc_scale_error", 0.0, 0.2, "", "Accelerometer scale error, per axis uniform in +/- this (fraction)"),
+        Field::closed("mag_sigma", 0.0, 0.5, "gauss", "Magnetometer white noise per sample"),
+        Field::closed("imu_latency_s", 0.0, 0.1, "s", "IMU latency: a sample of the motion at t arrives at t + this, plus the jitter"),
+        Field::closed("imu_jitter_s", 0.0, 0.05, "s", "Extra IMU delivery delay, uniform in [0, this] per sample"),
+        Field::closed("lidar_latency_s", 0.0, 0.2, "s", "Lidar latency"),
+        Field::closed("drag[1]", 0.0, 5.0, "1/s", "Rotor drag along body x, mass-normalised"),
+        Field::closed("drag[2]", 0.0, 5.0, "1/s", "Rotor drag along body y, mass-normalised"),
+        Field::closed("drag[3]", 0.0, 5.0, "1/s", "Rotor drag along body z, mass-normalised"),
+        Field::closed("motor_tau", 0.0, 1.0, "s", "Motor / ESC thrust time constant"),
+        Field::closed("servo_tau", 0.0, 1.0, "s", "Servo first-order time constant"),
+        Field::closed("servo_rate_max", 0.0, 100.0, "rad/s", "Servo speed limit (AX-12A no-load: 6.18)"),
+        Field::closed("servo_deadband_units", 0.0, 20.0, "", "Servo deadband, in AX-12A units of 0.29 deg"),
+        Field::closed("servo_bus_delay_s", 0.0, 0.1, "s", "Servo bus round trip: a tilt command takes effect this long after it is sent"),
     ];
 
     /// The fields' values in [`Realistic::FIELDS`] order.
@@ -169,10 +172,7 @@ impl Realistic {
 
     /// Checks every field against its documented range ([`Realistic::FIELDS`]).
     pub fn validate(&self) -> Result<(), FieldError> {
-        for ((name, lo, hi), x) in Self::FIELDS.into_iter().zip(self.values()) {
-            check_range(name, x, lo, hi)?;
-        }
-        Ok(())
+        controller::field::check_all(&Self::FIELDS, &self.values())
     }
 
     /// One physical unit of this profile, drawn from `seed`: its turn-on gyro bias and

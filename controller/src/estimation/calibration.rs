@@ -13,8 +13,9 @@
 //! Otherwise the window is refused with the first failing reason and a new one starts, so a
 //! vehicle that was moved calibrates once it is set down.
 
-use super::filter::{in_range, ConfigError, ImuSample};
+use super::filter::{ConfigError, ImuSample};
 use super::triad::triad;
+use crate::field::{Field, FieldError, Range};
 use crate::math::sqrt;
 use crate::so3::{Mat3, Vec3};
 use core::fmt;
@@ -60,66 +61,43 @@ impl Default for CalibrationConfig {
 }
 
 impl CalibrationConfig {
-    /// Checks every field; the error names it and its range.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    /// The schema: name as in files, range, unit and meaning, in
+    /// [`CalibrationConfig::values`] order.
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 7] = [
+        Field::closed("calibration.duration_s", 0.2, 60.0, "s", "Length of the window at rest"),
+        Field::above("calibration.max_gyro_std", 0.0, 1.0, "rad/s", "Stillness: largest standard deviation of a gyro axis over the window"),
+        Field::above("calibration.max_acc_std", 0.0, 5.0, "m/s2", "Stillness: largest standard deviation of an accelerometer axis"),
+        Field::above("calibration.max_bias_dps", 0.0, 100.0, "deg/s", "Largest gyro bias accepted per axis (LSM9DS1 zero-rate level: +/-30 dps)"),
+        Field::above("calibration.acc_norm_tol", 0.0, 5.0, "m/s2", "Largest | |acc| - g |"),
+        Field::closed("calibration.mag_range[1]", 0.05, 2.0, "gauss", "Plausible magnetic field strength, lowest (the Earth's: 0.25-0.65)"),
+        Field::closed("calibration.mag_range[2]", 0.05, 2.0, "gauss", "Plausible magnetic field strength, highest, above the lowest"),
+    ];
+
+    /// The values in [`CalibrationConfig::FIELDS`] order.
+    pub fn values(&self) -> [f64; 7] {
         let c = self;
-        in_range(
-            "calibration.duration_s",
+        [
             c.duration_s,
-            0.2,
-            60.0,
-            false,
-            "[0.2, 60] s",
-        )?;
-        in_range(
-            "calibration.max_gyro_std",
             c.max_gyro_std,
-            0.0,
-            1.0,
-            true,
-            "(0, 1] rad/s",
-        )?;
-        in_range(
-            "calibration.max_acc_std",
             c.max_acc_std,
-            0.0,
-            5.0,
-            true,
-            "(0, 5] m/s^2",
-        )?;
-        in_range(
-            "calibration.max_bias_dps",
             c.max_bias_dps,
-            0.0,
-            100.0,
-            true,
-            "(0, 100] dps",
-        )?;
-        in_range(
-            "calibration.acc_norm_tol",
             c.acc_norm_tol,
-            0.0,
-            5.0,
-            true,
-            "(0, 5] m/s^2",
-        )?;
-        in_range(
-            "calibration.mag_range[1]",
             c.mag_range[0],
-            0.05,
-            2.0,
-            false,
-            "[0.05, 2] gauss",
-        )?;
-        in_range(
-            "calibration.mag_range[2]",
             c.mag_range[1],
-            c.mag_range[0],
-            2.0,
-            true,
-            "(mag_range[1], 2] gauss",
-        )?;
-        Ok(())
+        ]
+    }
+
+    /// Checks every field against [`CalibrationConfig::FIELDS`], and the field strength's
+    /// range; the error names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        crate::field::check_all(&Self::FIELDS, &self.values())?;
+        FieldError::check(
+            self.mag_range[1] > self.mag_range[0],
+            "calibration.mag_range[2]",
+            self.mag_range[1],
+            Range::Rule("must be above mag_range[1]"),
+        )
     }
 }
 

@@ -20,7 +20,7 @@
 
 use super::lowpass::LowPass3;
 use super::triad::{triad, TriadError};
-use crate::field::{FieldError, Range};
+use crate::field::{Field, FieldError};
 use crate::so3::{exp, hat, project, vee_antisym, Mat3, Vec3};
 use core::fmt;
 
@@ -205,27 +205,6 @@ impl Default for EstimatorConfig {
 /// A configuration value outside its documented range: the crate's [`FieldError`].
 pub type ConfigError = FieldError;
 
-/// `Ok` when `v` is finite and `lo < v <= hi` (`open_lo`) or `lo <= v <= hi`.
-pub(crate) fn in_range(
-    field: &'static str,
-    v: f64,
-    lo: f64,
-    hi: f64,
-    open_lo: bool,
-    range: &'static str,
-) -> Result<(), ConfigError> {
-    let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
-    if ok {
-        Ok(())
-    } else {
-        Err(FieldError {
-            field,
-            value: v,
-            range: Range::Words(range),
-        })
-    }
-}
-
 impl EstimatorConfig {
     /// No low-pass filtering, the given gains.
     pub fn unfiltered(gains: FilterGains) -> Self {
@@ -239,45 +218,43 @@ impl EstimatorConfig {
         }
     }
 
-    /// Checks every field against its documented range ([`K_P_MAX`], [`K_B_MAX`]); the
+    /// The schema: name as in files, range, unit and meaning of every number, in
+    /// [`EstimatorConfig::values`] order (a cut-off only when set).
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 8] = [
+        Field::above("k_p", 0.0, K_P_MAX, "rad/s", "Complementary-filter attitude gain of eq. 46 (paper: 1.6 pi)"),
+        Field::closed("k_b", 0.0, K_B_MAX, "", "Complementary-filter bias gain of eq. 46; 0: no bias estimate (paper: 0.05)"),
+        Field::above("acc_cutoff_hz", 0.0, 10_000.0, "Hz", "Accelerometer low-pass cut-off (absent: none)"),
+        Field::above("gyro_cutoff_hz", 0.0, 10_000.0, "Hz", "Gyroscope low-pass cut-off (absent: none)"),
+        Field::above("mag_cutoff_hz", 0.0, 10_000.0, "Hz", "Magnetometer low-pass cut-off (absent: none)"),
+        Field::above("vertical_omega", 0.0, 50.0, "rad/s", "Vertical filter crossover"),
+        // the bias state (k3 = 0.1 w^3) needs k1 k2 > k3, i.e. zeta > 0.05
+        Field::closed("vertical_zeta", 0.1, 5.0, "", "Vertical filter damping"),
+        Field::above("lidar_hold_s", 0.0, 1.0, "s", "A lidar altitude corrects the vertical filter this long after it arrived"),
+    ];
+
+    /// The values in [`EstimatorConfig::FIELDS`] order; an absent cut-off is `None`.
+    pub fn values(&self) -> [Option<f64>; 8] {
+        [
+            Some(self.k_p),
+            Some(self.k_b),
+            self.acc_cutoff_hz,
+            self.gyro_cutoff_hz,
+            self.mag_cutoff_hz,
+            Some(self.vertical_omega),
+            Some(self.vertical_zeta),
+            Some(self.lidar_hold_s),
+        ]
+    }
+
+    /// Checks every field against [`EstimatorConfig::FIELDS`] and the calibration's; the
     /// error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        in_range("k_p", self.k_p, 0.0, K_P_MAX, true, "(0, 1000] rad/s")?;
-        in_range("k_b", self.k_b, 0.0, K_B_MAX, false, "[0, 100]")?;
-        for (name, c) in [
-            ("acc_cutoff_hz", self.acc_cutoff_hz),
-            ("gyro_cutoff_hz", self.gyro_cutoff_hz),
-            ("mag_cutoff_hz", self.mag_cutoff_hz),
-        ] {
-            if let Some(hz) = c {
-                in_range(name, hz, 0.0, 10_000.0, true, "(0, 10000] Hz (or off)")?;
+        for (f, v) in Self::FIELDS.iter().zip(self.values()) {
+            if let Some(v) = v {
+                f.check(v)?;
             }
         }
-        in_range(
-            "vertical_omega",
-            self.vertical_omega,
-            0.0,
-            50.0,
-            true,
-            "(0, 50] rad/s",
-        )?;
-        // the bias state (k3 = 0.1 w^3) needs k1 k2 > k3, i.e. zeta > 0.05
-        in_range(
-            "vertical_zeta",
-            self.vertical_zeta,
-            0.1,
-            5.0,
-            false,
-            "[0.1, 5]",
-        )?;
-        in_range(
-            "lidar_hold_s",
-            self.lidar_hold_s,
-            0.0,
-            1.0,
-            true,
-            "(0, 1] s",
-        )?;
         self.calibration.validate()
     }
 

@@ -11,6 +11,7 @@
 //!
 //! The altitude stays with the lidar's vertical filter ([`super::vertical`]). No heap.
 
+use crate::field::Field;
 use crate::so3::{Mat3, Vec3};
 use core::fmt;
 
@@ -54,19 +55,33 @@ impl Default for PositionFilterConfig {
 pub type PositionConfigError = crate::FieldError;
 
 impl PositionFilterConfig {
-    /// Checks every field against its range.
+    /// The schema: name as in files, range, unit and meaning, in
+    /// [`PositionFilterConfig::values`] order.
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 6] = [
+        Field::closed("acc_sigma", 1e-4, 10.0, "m/s2", "Accelerometer white noise of the prediction"),
+        Field::closed("bias_walk", 0.0, 1.0, "m/s2", "Random walk of the accelerometer bias state, per sqrt(s)"),
+        Field::closed("bias_sigma0", 0.0, 5.0, "m/s2", "Initial standard deviation of the accelerometer bias state"),
+        Field::closed("flow_sigma_rad_s", 1e-4, 10.0, "rad/s", "Noise of a compensated flow sample (PX4's EKF2_OF_N_MIN)"),
+        Field::closed("mocap_sigma", 1e-5, 10.0, "m", "Noise of a motion-capture position"),
+        Field::closed("gate_sigmas", 1.0, 1e3, "", "A fix whose innovation is beyond this many standard deviations is rejected"),
+    ];
+
+    /// The values in [`PositionFilterConfig::FIELDS`] order.
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.acc_sigma,
+            self.bias_walk,
+            self.bias_sigma0,
+            self.flow_sigma_rad_s,
+            self.mocap_sigma,
+            self.gate_sigmas,
+        ]
+    }
+
+    /// Checks every field against [`PositionFilterConfig::FIELDS`].
     pub fn validate(&self) -> Result<(), PositionConfigError> {
-        for (field, value, lo, hi) in [
-            ("acc_sigma", self.acc_sigma, 1e-4, 10.0),
-            ("bias_walk", self.bias_walk, 0.0, 1.0),
-            ("bias_sigma0", self.bias_sigma0, 0.0, 5.0),
-            ("flow_sigma_rad_s", self.flow_sigma_rad_s, 1e-4, 10.0),
-            ("mocap_sigma", self.mocap_sigma, 1e-5, 10.0),
-            ("gate_sigmas", self.gate_sigmas, 1.0, 1e3),
-        ] {
-            crate::FieldError::closed(field, value, lo, hi)?;
-        }
-        Ok(())
+        crate::field::check_all(&Self::FIELDS, &self.values())
     }
 }
 

@@ -55,13 +55,7 @@ impl StateEstimator {
     /// A validated estimator for gravity `g`.
     pub fn new(config: EstimatorConfig, g: f64) -> Result<Self, ConfigError> {
         config.validate()?;
-        if !(g.is_finite() && g > 0.0) {
-            return Err(ConfigError {
-                field: "g",
-                value: g,
-                range: crate::field::Range::Words("(0, inf) m/s^2"),
-            });
-        }
+        crate::field::row(&crate::params::Params::FIELDS, "g").check(g)?;
         Ok(Self {
             config,
             g,

@@ -7,6 +7,7 @@ use super::mission::Mission;
 use crate::control::AttitudeLaw;
 use crate::estimation::filter::EstimatorConfig;
 use crate::estimation::position::PositionFilterConfig;
+use crate::field::Field;
 use crate::math::abs;
 use crate::params::{check, ParamError, Params};
 use crate::position::{FailsafeConfig, PositionGains};
@@ -112,16 +113,6 @@ impl Default for CoreConfig {
     }
 }
 
-fn within(
-    field: &'static str,
-    v: f64,
-    lo: f64,
-    hi: f64,
-    req: &'static str,
-) -> Result<(), ParamError> {
-    check(v.is_finite() && v >= lo && v <= hi, field, v, req)
-}
-
 /// How far the tilt failsafe's limit must stand above the largest tilt the reference or the
 /// position law may command (deg): the tracking error on top of it must not stop the motors.
 pub const TILT_MARGIN_DEG: f64 = 10.0;
@@ -180,48 +171,42 @@ impl CoreConfig {
         }
     }
 
-    /// Checks every field the core reads, each against its range and against the fields it
+    /// The schema of the core's own settings (the health limits, the reference's
+    /// altitude, the lidar and the position source): name, range, unit and meaning. The
+    /// sets inside it have their own tables.
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 10] = [
+        Field::closed("stale_s", 0.01, 1.0, "s", "A sensor or the board heartbeat older than this is stale: no arming, or the failsafe"),
+        Field::closed("max_tilt_deg", 1.0, 90.0, "deg", "The failsafe stops the motors when roll or pitch exceeds this; at least 10 deg above the largest commanded tilt"),
+        Field::closed("arm_max_tilt_deg", 1.0, 45.0, "deg", "Arming needs roll and pitch within this, at most max_tilt_deg"),
+        Field { hi_open: true, ..Field::closed("z_d", 0.0, 12.0, "m", "Altitude of the attitude reference (the lidar's range)") },
+        Field::closed("lidar_offset_m", 0.0, 1.0, "m", "Range the lidar reads on the ground, subtracted"),
+        Field::closed("start_x", -1e4, 1e4, "m", "x where the vehicle stands when the flow module's filter starts"),
+        Field::closed("start_y", -1e4, 1e4, "m", "y where the vehicle stands when the flow module's filter starts"),
+        Field::closed("flow_rate_hz", 1.0, 400.0, "Hz", "The flow module's output rate: the interval its raw motion is accumulated over"),
+        Field::closed("flow_counts_per_deg", 0.1, 1000.0, "", "The flow module's raw motion counts per degree of flow (INAV's opflow_scale)"),
+        Field::closed("mocap_latency_s", 0.0, 0.5, "s", "Capture-to-arrival latency: a pose is dated this much before its arrival"),
+    ];
+
+    /// Checks every field the core reads, each against its table and against the fields it
     /// interacts with. Errors name the field as the core calls it; hosts map the names to
     /// their own (a TOML section, an FMU variable).
     pub fn validate(&self) -> Result<(), ParamError> {
+        let at = |name: &str, v: f64| crate::field::row(&Self::FIELDS, name).check(v);
         self.vehicle.validate()?;
         let h = &self.health;
-        within("stale_s", h.stale_s, 0.01, 1.0, "must lie in [0.01, 1] s")?;
-        within(
-            "max_tilt_deg",
-            h.max_tilt_deg,
-            1.0,
-            90.0,
-            "must lie in [1, 90] deg",
-        )?;
-        within(
-            "arm_max_tilt_deg",
-            h.arm_max_tilt_deg,
-            1.0,
-            45.0,
-            "must lie in [1, 45] deg",
-        )?;
+        at("stale_s", h.stale_s)?;
+        at("max_tilt_deg", h.max_tilt_deg)?;
+        at("arm_max_tilt_deg", h.arm_max_tilt_deg)?;
         let z_d = match self.reference {
             Trajectory::Paper(p) => p.z_d,
             Trajectory::Hover { z_d, .. } | Trajectory::Step { z_d, .. } => z_d,
         };
-        check(
-            z_d.is_finite() && (0.0..12.0).contains(&z_d),
-            "z_d",
-            z_d,
-            "must lie in [0, 12) m (the lidar's range)",
-        )?;
-        within(
-            "lidar_offset_m",
-            self.lidar_offset_m,
-            0.0,
-            1.0,
-            "must lie in [0, 1] m",
-        )?;
+        at("z_d", z_d)?;
+        at("lidar_offset_m", self.lidar_offset_m)?;
         if let Some(p) = &self.position {
-            for (field, c) in [("start_x", p.start_xy[0]), ("start_y", p.start_xy[1])] {
-                within(field, c, -1e4, 1e4, "must lie in [-1e4, 1e4] m")?;
-            }
+            at("start_x", p.start_xy[0])?;
+            at("start_y", p.start_xy[1])?;
             p.gains.validate(&self.vehicle)?;
             p.failsafe.validate()?;
             match p.source {
@@ -229,30 +214,10 @@ impl CoreConfig {
                     rate_hz,
                     counts_per_deg,
                 } => {
-                    within(
-                        "flow_rate_hz",
-                        rate_hz,
-                        1.0,
-                        400.0,
-                        "must lie in [1, 400] Hz",
-                    )?;
-                    within(
-                        "flow_counts_per_deg",
-                        counts_per_deg,
-                        0.1,
-                        1000.0,
-                        "must lie in [0.1, 1000] counts/deg",
-                    )?;
+                    at("flow_rate_hz", rate_hz)?;
+                    at("flow_counts_per_deg", counts_per_deg)?;
                 }
-                Source::Mocap { latency_s } => {
-                    within(
-                        "mocap_latency_s",
-                        latency_s,
-                        0.0,
-                        0.5,
-                        "must lie in [0, 0.5] s",
-                    )?;
-                }
+                Source::Mocap { latency_s } => at("mocap_latency_s", latency_s)?,
             }
         }
         self.validate_together()

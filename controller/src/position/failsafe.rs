@@ -2,7 +2,8 @@
 //! silent, a level descent on the paper's laws (eqs. 27 and 33), then motors off; latched.
 
 use crate::altitude::AltitudeReference;
-use crate::params::{check, ParamError};
+use crate::field::Field;
+use crate::params::ParamError;
 use crate::reference::Desired;
 use crate::so3::{Euler, Vec3};
 
@@ -40,34 +41,23 @@ impl Default for FailsafeConfig {
 }
 
 impl FailsafeConfig {
-    /// Checks each field against its range.
+    /// The schema: name as in files, range, unit and meaning, in
+    /// [`FailsafeConfig::values`] order.
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 3] = [
+        Field::closed("timeout_s", 0.02, 10.0, "s", "A position source without an accepted fix for longer than this is lost: the failsafe lands"),
+        Field::closed("descent_rate", 0.05, 2.0, "m/s", "Descent rate of the failsafe landing"),
+        Field::closed("landed_z", 0.0, SAFE_CUT_HEIGHT_M, "m", "Below this altitude estimate the failsafe has landed: motors off (a cut from higher is a drop)"),
+    ];
+
+    /// The values in [`FailsafeConfig::FIELDS`] order.
+    pub fn values(&self) -> [f64; 3] {
+        [self.timeout_s, self.descent_rate, self.landed_z]
+    }
+
+    /// Checks each field against [`FailsafeConfig::FIELDS`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        for (field, v, lo, hi, req) in [
-            (
-                "timeout_s",
-                self.timeout_s,
-                0.02,
-                10.0,
-                "must lie in [0.02, 10] s",
-            ),
-            (
-                "descent_rate",
-                self.descent_rate,
-                0.05,
-                2.0,
-                "must lie in [0.05, 2] m/s",
-            ),
-            (
-                "landed_z",
-                self.landed_z,
-                0.0,
-                SAFE_CUT_HEIGHT_M,
-                "must lie in [0, 0.1] m: the motors stop below it, and a cut from higher is a drop",
-            ),
-        ] {
-            check(v.is_finite() && v >= lo && v <= hi, field, v, req)?;
-        }
-        Ok(())
+        crate::field::check_all(&Self::FIELDS, &self.values())
     }
 }
 

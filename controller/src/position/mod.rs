@@ -18,6 +18,7 @@
 use crate::altitude::AltitudeReference;
 use crate::attitude::AttitudeReference;
 use crate::control::{allocate, attitude_torque, AttitudeLaw, ControlOutput, Faults, Measured};
+use crate::field::Field;
 use crate::flat::{attitude_of, rotation_from_axis, FlatError, FlatOutput};
 use crate::math::{abs, clamp, sqrt, tan};
 use crate::params::{check, ParamError, Params};
@@ -84,44 +85,57 @@ impl PositionGains {
         drag: [0.0; 3],
     };
 
-    /// Checks every field against its documented range and against `p` (the thrust limit
-    /// must let the vehicle hover at full tilt and leave room below `2 f_max`).
+    /// The schema: name as in files, range, unit and meaning of every number, in
+    /// [`PositionGains::values`] order (`fx_feedforward` is a switch).
+    #[rustfmt::skip]
+    pub const FIELDS: [Field; 17] = [
+        Field::closed("k_x[1]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
+        Field::closed("k_x[2]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
+        Field::closed("k_x[3]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
+        Field::closed("k_v[1]", 1e-3, 100.0, "1/s", "Velocity gain of the position law per world axis (P10); the altitude law's is the vehicle's k_v"),
+        Field::closed("k_v[2]", 1e-3, 100.0, "1/s", "Velocity gain of the position law per world axis (P10); the altitude law's is the vehicle's k_v"),
+        Field::closed("k_v[3]", 1e-3, 100.0, "1/s", "Velocity gain of the position law per world axis (P10); the altitude law's is the vehicle's k_v"),
+        Field::closed("k_i[1]", 0.0, 100.0, "1/s3", "Position integral gain per world axis, below k_x k_v (P14); 0: no integral"),
+        Field::closed("k_i[2]", 0.0, 100.0, "1/s3", "Position integral gain per world axis, below k_x k_v (P14); 0: no integral"),
+        Field::closed("k_i[3]", 0.0, 100.0, "1/s3", "Position integral gain per world axis, below k_x k_v (P14); 0: no integral"),
+        Field::closed("i_max", 0.0, 5.0, "m/s2", "Anti-windup clamp |k_i int e_x| <= i_max per axis (P14)"),
+        Field::closed("i_zone", 0.0, 100.0, "m/s", "The integral grows only on an axis whose velocity error is within this band (P14)"),
+        Field::closed("tilt_max", PI / 180.0, PI / 3.0, "rad", "Largest tilt of the desired thrust axis, 1 to 60 deg (P12)"),
+        Field::closed("min_thrust_to_weight", 0.0, 0.95, "", "Smallest vertical force / (m g), at least 2 f_min / (m g) (P12)"),
+        Field::closed("max_thrust_to_weight", 1.05, 100.0, "", "Largest total thrust / (m g): at least 1/cos(tilt_max), at most 0.95 * 2 f_max / (m g) (P12)"),
+        Field::closed("drag[1]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
+        Field::closed("drag[2]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
+        Field::closed("drag[3]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
+    ];
+
+    /// The values in [`PositionGains::FIELDS`] order.
+    pub fn values(&self) -> [f64; 17] {
+        let (x, v, i, d) = (self.k_x, self.k_v, self.k_i, self.drag);
+        [
+            x[0],
+            x[1],
+            x[2],
+            v[0],
+            v[1],
+            v[2],
+            i[0],
+            i[1],
+            i[2],
+            self.i_max,
+            self.i_zone,
+            self.tilt_max,
+            self.min_thrust_to_weight,
+            self.max_thrust_to_weight,
+            d[0],
+            d[1],
+            d[2],
+        ]
+    }
+
+    /// Checks every field against [`PositionGains::FIELDS`] and against `p` (the thrust
+    /// limit must let the vehicle hover at full tilt and leave room below `2 f_max`).
     pub fn validate(&self, p: &Params) -> Result<(), ParamError> {
-        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
-        for (names, vals, lo, hi, req) in [
-            (
-                ["k_x[1]", "k_x[2]", "k_x[3]"],
-                self.k_x,
-                1e-3,
-                100.0,
-                "must lie in [1e-3, 100] 1/s^2",
-            ),
-            (
-                ["k_v[1]", "k_v[2]", "k_v[3]"],
-                self.k_v,
-                1e-3,
-                100.0,
-                "must lie in [1e-3, 100] 1/s",
-            ),
-            (
-                ["drag[1]", "drag[2]", "drag[3]"],
-                self.drag,
-                0.0,
-                5.0,
-                "must lie in [0, 5] 1/s",
-            ),
-            (
-                ["k_i[1]", "k_i[2]", "k_i[3]"],
-                self.k_i,
-                0.0,
-                100.0,
-                "must lie in [0, 100] 1/s^3",
-            ),
-        ] {
-            for (n, v) in names.into_iter().zip(vals) {
-                check(within(v, lo, hi), n, v, req)?;
-            }
-        }
+        crate::field::check_all(&Self::FIELDS, &self.values())?;
         for k in 0..3 {
             // Routh-Hurwitz of s^3 + k_v s^2 + k_x s + k_i (docs/position-control.md, section 4)
             check(
@@ -132,40 +146,19 @@ impl PositionGains {
             )?;
         }
         check(
-            within(self.i_max, 0.0, 5.0),
-            "i_max",
-            self.i_max,
-            "must lie in [0, 5] m/s^2",
-        )?;
-        check(
-            within(self.i_zone, 0.0, 100.0),
-            "i_zone",
-            self.i_zone,
-            "must lie in [0, 100] m/s",
-        )?;
-        check(
-            within(self.tilt_max, 1.0 * PI / 180.0, 60.0 * PI / 180.0),
-            "tilt_max",
-            self.tilt_max,
-            "must lie in [1, 60] deg (given in rad)",
-        )?;
-        check(
-            within(self.min_thrust_to_weight, 0.0, 0.95)
-                && self.min_thrust_to_weight * p.m * p.g >= 2.0 * p.f_min,
+            self.min_thrust_to_weight * p.m * p.g >= 2.0 * p.f_min,
             "min_thrust_to_weight",
             self.min_thrust_to_weight,
-            "must lie in [0, 0.95] and ask at least the rotors' 2 f_min",
+            "must ask at least the rotors' 2 f_min",
         )?;
         let hover_at_tilt = 1.0 / crate::math::cos(self.tilt_max);
         check(
-            self.max_thrust_to_weight.is_finite()
-                && self.max_thrust_to_weight >= hover_at_tilt.max(1.05)
+            self.max_thrust_to_weight >= hover_at_tilt
                 && self.max_thrust_to_weight * p.m * p.g <= 0.95 * 2.0 * p.f_max,
             "max_thrust_to_weight",
             self.max_thrust_to_weight,
-            "must be at least 1/cos(tilt_max) (and 1.05) and at most 0.95 * 2 f_max / (m g)",
-        )?;
-        Ok(())
+            "must be at least 1/cos(tilt_max) and at most 0.95 * 2 f_max / (m g)",
+        )
     }
 }
 

@@ -7,7 +7,7 @@
 //! built-in figure-eight (`PositionReference::figure_eight`) about `eight_center`; both
 //! feed back the true position and velocity inputs `xi`, `v`.
 //!
-//! Timing: the control law runs at `control_rate` (50 Hz) on ticks `t0 + k T`. At a
+//! Timing: the control law runs at `control_rate_hz` (50 Hz) on ticks `t0 + k T`. At a
 //! communication point on or after a new tick the outputs are recomputed from the current
 //! inputs (direct feedthrough, declared in ModelStructure); between ticks they are held.
 //! A master stepping at `T` therefore sees the native simulator's sample-and-hold loop.
@@ -118,8 +118,7 @@ impl BicopterController {
             control_rate_hz: v[l.control_rate],
             min_cos_tilt: v[l.min_cos_tilt],
         };
-        p.validate()
-            .map_err(|e| e.to_string().replace("control_rate_hz", "control_rate"))?;
+        p.validate().map_err(|e| e.to_string())?;
         Ok(p)
     }
 
@@ -309,13 +308,13 @@ impl BicopterController {
     /// The estimator's settings from the parameters.
     fn estimator_config(v: &[f64]) -> Result<EstimatorConfig, String> {
         let l = lay();
-        for (k, name) in ["lowpass_acc", "lowpass_gyro", "lowpass_mag"]
+        for (k, name) in ["acc_cutoff_hz", "gyro_cutoff_hz", "mag_cutoff_hz"]
             .iter()
             .enumerate()
         {
             if v[l.lowpass + k] < 0.0 {
                 return Err(format!(
-                    "parameter `{name}` = {} must be >= 0 (0 = off)",
+                    "parameter `{name}` = {} must be >= 0 (0: none)",
                     v[l.lowpass + k]
                 ));
             }
@@ -334,11 +333,7 @@ impl BicopterController {
         if cfg.calibration.enabled {
             cfg.calibration.duration_s = ground;
         }
-        cfg.validate().map_err(|e| {
-            let e = e.to_string();
-            let e = e.replace("calibration.duration_s", "ground_time");
-            format!("parameter {e}")
-        })?;
+        cfg.validate().map_err(|e| format!("parameter {e}"))?;
         Ok(cfg)
     }
 }
@@ -370,7 +365,19 @@ fn flat_from_inputs(v: &[f64]) -> FlatOutput {
 /// A flight core's refusal of its settings, named as the FMU names them.
 fn core_error(e: CoreError) -> String {
     match e {
-        CoreError::Param(p) => p.to_string().replace("`timeout_s`", "`failsafe_timeout`"),
+        CoreError::Param(p) => {
+            // the core names a failsafe setting as in its table; the FMU, as the flight
+            // configuration's [position.failsafe]
+            let s = p.to_string();
+            match FailsafeConfig::FIELDS.iter().find(|f| f.name == p.field) {
+                Some(f) => s.replacen(
+                    &format!("`{}`", f.name),
+                    &format!("`{}`", variables::failsafe_name(f.name)),
+                    1,
+                ),
+                None => s,
+            }
+        }
         other => format!("parameter {other}"),
     }
 }
@@ -414,11 +421,11 @@ impl Model for BicopterController {
         "Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela & Muralidharan 2024)";
     const NOTES: &'static str = "Inputs R[i,j] (row-major), Omega, z and v_z come from the plant; outputs f_l, f_r, beta_l and beta_r drive it. The output names of BicopterPlant equal these input names, so a master can connect by name.
 
-The control law runs at control_rate Hz on ticks t0 + k/control_rate. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate reproduces the native simulator exactly.
+The control law runs at control_rate_hz Hz on ticks t0 + k/control_rate_hz. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate reproduces the native simulator exactly.
 
 reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator the law reads the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]).
 
-use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for ground_time seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s, tilt beyond 45 deg, a non-finite estimate; with position control the source's loss: a level descent at descent_rate, motors off below landed_z) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The position law's settings position.gains.* (k_x, k_v, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward, drag: the names of the flight configuration's [position.gains]) are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
+use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for calibration.duration_s seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s, tilt beyond 45 deg, a non-finite estimate; with position control the source's loss: a level descent at position.failsafe.descent_rate, motors off below position.failsafe.landed_z) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The position law's settings position.gains.* (k_x, k_v, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward, drag: the names of the flight configuration's [position.gains]) are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
 
     fn variables() -> &'static [Var] {
         &table().0

@@ -8,10 +8,10 @@ pub fn estimator_values(est: &EstimatorConfig) -> [(&'static str, f64); 7] {
     [
         ("k_p", est.k_p),
         ("k_b", est.k_b),
-        ("lowpass_acc", est.acc_cutoff_hz.unwrap_or(0.0)),
-        ("lowpass_gyro", est.gyro_cutoff_hz.unwrap_or(0.0)),
-        ("lowpass_mag", est.mag_cutoff_hz.unwrap_or(0.0)),
+        ("acc_cutoff_hz", est.acc_cutoff_hz.unwrap_or(0.0)),
+        ("gyro_cutoff_hz", est.gyro_cutoff_hz.unwrap_or(0.0)),
+        ("mag_cutoff_hz", est.mag_cutoff_hz.unwrap_or(0.0)),
         ("vertical_omega", est.vertical_omega),
-        ("ground_time", est.calibration.duration_s),
+        ("calibration.duration_s", est.calibration.duration_s),
     ]
 }

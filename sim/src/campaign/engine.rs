@@ -145,11 +145,11 @@ pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
             "imu_samples_per_tick": n_imu,
             "ground_limit": crate::realistic::ground_limit(&est),
             "estimator": {
-                "lowpass_acc": est.acc_cutoff_hz.unwrap_or(0.0),
-                "lowpass_gyro": est.gyro_cutoff_hz.unwrap_or(0.0),
-                "lowpass_mag": est.mag_cutoff_hz.unwrap_or(0.0),
+                "acc_cutoff_hz": est.acc_cutoff_hz.unwrap_or(0.0),
+                "gyro_cutoff_hz": est.gyro_cutoff_hz.unwrap_or(0.0),
+                "mag_cutoff_hz": est.mag_cutoff_hz.unwrap_or(0.0),
                 "vertical_omega": est.vertical_omega,
-                "ground_time": est.calibration.duration_s,
+                "calibration.duration_s": est.calibration.duration_s,
             },
         });
     }

@@ -15,7 +15,8 @@
 
 use crate::{Sample, Scenario};
 use anyhow::{bail, Context, Result};
-use controller::estimation::filter::{K_B_MAX, K_P_MAX};
+use controller::estimation::filter::EstimatorConfig;
+use controller::field::Field;
 use controller::params::Params;
 use controller::so3::{Euler, Vec3};
 use serde::{Deserialize, Serialize};
@@ -82,61 +83,34 @@ pub const FIRST_REALISTIC: usize = 25;
 /// The realistic-only columns: [`COLUMNS`]`[FIRST_REALISTIC..]`.
 pub const REALISTIC_COLUMNS: std::ops::Range<usize> = FIRST_REALISTIC..N_COLUMNS;
 
-/// The range every value of a parameter (fixed, drawn, listed or on the grid) must lie in,
-/// with its unit, for each column of [`COLUMNS`] (in order), and `J_scale` last.
-const RANGES: [(&str, f64, f64, &str); N_COLUMNS + 1] = [
-    ("m", 0.1, 100.0, "kg"),
-    ("J[1]", 1e-4, 100.0, "kg m^2"),
-    ("J[2]", 1e-4, 100.0, "kg m^2"),
-    ("J[3]", 1e-4, 100.0, "kg m^2"),
-    ("l_m", 1e-3, 2.0, "m"),
-    ("l_p", 0.0, 2.0, "m"),
-    ("c_t", 1e-9, 1e-3, "N/rpm^2"),
-    ("c_d", 1e-12, 1e-3, "N m/rpm^2"),
-    ("k_R[1]", 0.0, 1000.0, ""),
-    ("k_R[2]", 0.0, 1000.0, ""),
-    ("k_R[3]", 0.0, 1000.0, ""),
-    ("k_Omega[1]", 0.0, 1000.0, ""),
-    ("k_Omega[2]", 0.0, 1000.0, ""),
-    ("k_Omega[3]", 0.0, 1000.0, ""),
-    ("k_z", 0.0, 1000.0, ""),
-    ("k_v", 0.0, 1000.0, ""),
-    ("initial_euler_deg[1]", -180.0, 180.0, "deg"),
-    ("initial_euler_deg[2]", -90.0, 90.0, "deg"),
-    ("initial_euler_deg[3]", -180.0, 180.0, "deg"),
-    ("Omega0[1]", -50.0, 50.0, "rad/s"),
-    ("Omega0[2]", -50.0, 50.0, "rad/s"),
-    ("Omega0[3]", -50.0, 50.0, "rad/s"),
-    ("servo_rate_deg", 0.0, 5000.0, "deg/s (0: no limit)"),
-    ("servo_tau", 0.0, 1.0, "s (0: none)"),
-    ("motor_tau", 0.0, 1.0, "s (0: none)"),
-    // the realistic unit's columns take the models' own ranges, so that a spec that passes
-    // here cannot fail in every run (k_p must be positive: the campaign starts at 1e-3)
-    ("k_p", 1e-3, K_P_MAX, "rad/s (eq. 46)"),
-    ("k_b", 0.0, K_B_MAX, "1/s (eq. 46)"),
-    profile_range(1, "gyro_sigma", "rad/s per sample"),
-    profile_range(
-        0,
-        "gyro_turn_on_dps",
-        "dps (bias, per axis uniform in +/- this)",
-    ),
-    profile_range(3, "acc_sigma", "m/s^2 per sample"),
-    profile_range(4, "acc_offset_mg", "mg (per axis uniform in +/- this)"),
-    profile_range(7, "imu_latency_s", "s"),
-    profile_range(10, "drag", "1/s (rotor drag, body x and y)"),
-    ("J_scale", 0.1, 10.0, "x nominal J"),
-];
-
-/// The range of field `i` of `vehicle::profile::Realistic::FIELDS` (named `name` there, but
-/// for `drag`, its `drag[1]`) as a column of [`RANGES`].
-const fn profile_range(
-    i: usize,
-    name: &'static str,
-    unit: &'static str,
-) -> (&'static str, f64, f64, &'static str) {
-    let (_, lo, hi) = Realistic::FIELDS[i];
-    (name, lo, hi, unit)
+/// The row of a model's table as a column named `name` (the profile's `drag[1]` is the
+/// column `drag`).
+const fn col(f: Field, name: &'static str) -> Field {
+    Field { name, ..f }
 }
+
+const P: [Field; 22] = Params::FIELDS;
+const R: [Field; 18] = Realistic::FIELDS;
+const E: [Field; 8] = EstimatorConfig::FIELDS;
+
+/// The range every value of a parameter (fixed, drawn, listed or on the grid) must lie in,
+/// with its unit, for each column of [`COLUMNS`] (in order), and `J_scale` last. The
+/// vehicle's, the estimator's and the unit's columns are rows of the models' own tables, so
+/// that a spec that passes here cannot fail in every run.
+#[rustfmt::skip]
+const RANGES: [Field; N_COLUMNS + 1] = [
+    P[0], P[2], P[3], P[4], P[5], P[6], P[18], P[19], P[7], P[8], P[9], P[10], P[11], P[12],
+    P[13], P[14],
+    Field::closed("initial_euler_deg[1]", -180.0, 180.0, "deg", "Initial roll"),
+    Field::closed("initial_euler_deg[2]", -90.0, 90.0, "deg", "Initial pitch"),
+    Field::closed("initial_euler_deg[3]", -180.0, 180.0, "deg", "Initial yaw"),
+    Field::closed("Omega0[1]", -50.0, 50.0, "rad/s", "Initial body rate"),
+    Field::closed("Omega0[2]", -50.0, 50.0, "rad/s", "Initial body rate"),
+    Field::closed("Omega0[3]", -50.0, 50.0, "rad/s", "Initial body rate"),
+    Field::closed("servo_rate_deg", 0.0, 5000.0, "deg/s", "Servo speed limit; 0: no limit"),
+    R[14], R[13], E[0], E[1], R[1], R[0], R[3], R[4], R[7], col(R[10], "drag"),
+    Field::closed("J_scale", 0.1, 10.0, "", "Multiplier of the three inertia components"),
+];
 
 /// Index of `J_scale` in [`RANGES`]: a multiplier of the three inertia components, applied
 /// after them.
@@ -175,10 +149,10 @@ pub enum Dist {
 }
 
 impl Dist {
-    fn check(&self, key: &str, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    fn check(&self, key: &str, f: &Field) -> Result<()> {
         let within = |what: &str, v: f64| -> Result<()> {
-            if !v.is_finite() || v < lo || v > hi {
-                bail!("[params.{key}] {what} = {v}: must be finite and in [{lo}, {hi}] {unit}");
+            if !f.contains(v) {
+                bail!("[params.{key}] {what} = {v}: {}", f.range());
             }
             Ok(())
         };
@@ -316,7 +290,7 @@ pub struct Spec {
 }
 
 fn range_index(key: &str) -> Option<usize> {
-    RANGES.iter().position(|r| r.0 == key)
+    RANGES.iter().position(|r| r.name == key)
 }
 
 impl Spec {
@@ -560,14 +534,13 @@ fn params_of(
         let Some(i) = range_index(&key) else {
             bail!(
                 "[params.{key}]: unknown parameter; known: {}",
-                RANGES.map(|r| r.0).join(", ")
+                RANGES.map(|r| r.name).join(", ")
             );
         };
         let dist: Dist = value
             .try_into()
             .map_err(|e: toml::de::Error| anyhow::anyhow!("[params.{key}] {}", e.message()))?;
-        let (_, lo, hi, unit) = RANGES[i];
-        dist.check(&key, lo, hi, unit)?;
+        dist.check(&key, &RANGES[i])?;
         params.push((key, i, dist));
     }
     if !realistic {
@@ -637,9 +610,9 @@ fn grid_axis(
             )
         })?;
         for (c, x) in columns.iter().zip(&row) {
-            let (name, lo, hi, _) = RANGES[*c];
-            if !x.is_finite() || *x < lo || *x > hi {
-                bail!("[grid] {key} = {x} ({name}): must be finite and in [{lo}, {hi}]");
+            let f = &RANGES[*c];
+            if !f.contains(*x) {
+                bail!("[grid] {key} = {x} ({}): {}", f.name, f.range());
             }
         }
         values.push(row);

@@ -63,7 +63,7 @@ pub fn varied_columns(spec: &Spec) -> Vec<String> {
 }
 
 /// The parameter ranges, for the docs and the error messages' users.
-pub fn ranges() -> Vec<(&'static str, f64, f64, &'static str)> {
+pub fn ranges() -> Vec<controller::field::Field> {
     RANGES.to_vec()
 }
 

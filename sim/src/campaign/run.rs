@@ -164,9 +164,9 @@ impl Base {
     /// The plant's truth, the controller's parameters and the scenario of a run.
     pub fn configure(&self, v: &[f64; N_COLUMNS]) -> Result<(Params, Params, Scenario)> {
         for (i, x) in v.iter().enumerate() {
-            let (name, lo, hi, unit) = RANGES[i];
-            if !x.is_finite() || *x < lo || *x > hi {
-                bail!("sampled {name} = {x}: outside [{lo}, {hi}] {unit}");
+            let f = &RANGES[i];
+            if !f.contains(*x) {
+                bail!("sampled {} = {x}: {}", f.name, f.range());
             }
         }
         // a first-order lag faster than the integrator resolves diverges: RK4's real-axis

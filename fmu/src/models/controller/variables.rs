@@ -2,9 +2,12 @@
 //! value, unit and description, and the value references of the groups (`Layout`).
 
 use crate::model::{Table, Var};
-use crate::vars::{add_vehicle, VehicleVars};
-use controller::estimation::filter::FilterGains;
+use crate::vars::{add_vehicle, schema_param, VehicleVars};
+use controller::estimation::calibration::CalibrationConfig;
+use controller::estimation::filter::EstimatorConfig;
+use controller::field::{self, Field};
 use controller::flight::flow::INAV_DEFAULT_OPFLOW_SCALE;
+use controller::flight::CoreConfig;
 use controller::params::Params;
 use controller::position::{FailsafeConfig, PositionGains};
 use std::sync::OnceLock;
@@ -126,35 +129,90 @@ pub(super) fn gain(field: &str) -> String {
     format!("position.gains.{field}")
 }
 
+/// The FMU's name of a position-source failsafe setting (a `FailsafeConfig` field):
+/// `position.failsafe.` and the field, as in the flight configuration's
+/// `[position.failsafe]` table.
+pub(super) fn failsafe_name(field: &str) -> String {
+    format!("position.failsafe.{field}")
+}
+
+/// Adds the rows of `table` whose name or base name is `base` (one, or a vector's three),
+/// named `prefix` and the row's name, with start values from `starts` and `pre` and `post`
+/// around the row's meaning; returns the first value reference.
+#[rustfmt::skip]
+fn rows(t: &mut Table, (table, starts): (&[Field], &[f64]), base: &str, (prefix, pre, post): (&str, &str, &str)) -> usize {
+    let first = t.vars.len();
+    for (f, x) in table.iter().zip(starts).filter(|(f, _)| f.name == base || f.base() == base) {
+        t.add(schema_param(&format!("{prefix}{}", f.name), f, *x, pre, post));
+    }
+    assert!(t.vars.len() > first, "no schema row {base}");
+    first
+}
+
+const IN_ESTIMATOR_MODE: &str = "Estimator mode, references 3 and 4: ";
+
+#[rustfmt::skip]
+fn vehicle(t: &mut Table, base: &str) -> usize {
+    rows(t, (&Params::FIELDS, &Params::PAPER.values()), base, ("", "", ""))
+}
+
+#[rustfmt::skip]
+fn estimator(t: &mut Table, base: &str, post: &str) -> usize {
+    let starts = EstimatorConfig::default().values().map(|v| v.unwrap_or(0.0));
+    rows(t, (&EstimatorConfig::FIELDS, &starts), base, ("", "Estimator: ", post))
+}
+
+#[rustfmt::skip]
+fn gains(t: &mut Table, base: &str) -> usize {
+    let starts = PositionGains::DEFAULT.values();
+    rows(t, (&PositionGains::FIELDS, &starts), base, ("position.gains.", "", " (references 3, 4)"))
+}
+
+#[rustfmt::skip]
+fn failsafe(t: &mut Table, base: &str) -> usize {
+    let starts = FailsafeConfig::default().values();
+    rows(t, (&FailsafeConfig::FIELDS, &starts), base, ("position.failsafe.", IN_ESTIMATOR_MODE, ""))
+}
+
+fn core(t: &mut Table, name: &str, start: f64, post: &str) -> usize {
+    let f = field::row(&CoreConfig::FIELDS, name);
+    t.add(schema_param(name, f, start, IN_ESTIMATOR_MODE, post))
+}
+
 pub(super) fn table() -> &'static (Vec<Var>, Layout) {
     static T: OnceLock<(Vec<Var>, Layout)> = OnceLock::new();
     T.get_or_init(|| {
-        let p = Params::PAPER;
         let g = PositionGains::DEFAULT;
         let mut t = Table::default();
         let l = Layout {
             vehicle: add_vehicle(&mut t),
-            k_r: t.add3_start("k_R", p.k_r, None, "Attitude gain k_R (paper: diag(6, 7, 6))"),
-            k_omega: t.add3_start("k_Omega", p.k_omega, None, "Angular-rate gain k_Omega (paper: diag(2.5, 2, 2.5))"),
-            k_z: t.add(Var::param("k_z", p.k_z, Some("1/s2"), "Altitude gain k_z (paper: 2.5)")),
-            k_v: t.add(Var::param("k_v", p.k_v, None, "Vertical-velocity gain k_v (paper: 1.9)")),
-            k_p: t.add(Var::param("k_p", FilterGains::default().k_p, Some("rad/s"), "Complementary-filter attitude gain k_p in (0, 1000] (paper: 1.6 pi)")),
-            k_b: t.add(Var::param("k_b", FilterGains::default().k_b, None, "Complementary-filter bias gain k_b in [0, 100] (paper: 0.05)")),
-            f_min: t.add(Var::param("f_min", p.f_min, Some("N"), "Minimum thrust per rotor")),
-            f_max: t.add(Var::param("f_max", p.f_max, Some("N"), "Maximum thrust per rotor (paper: 3.5 kgf = 34.3 N)")),
-            beta_max: t.add(Var::param("beta_max", p.beta_max, Some("rad"), "Tilt limit |beta| <= beta_max (default 80 deg)")),
-            c_t: t.add(Var::param("c_t", p.c_t, None, "Thrust coefficient c_t in N/rpm^2 (paper: 1.39e-6)")),
-            c_d: t.add(Var::param("c_d", p.c_d, None, "Drag coefficient c_d in N m/rpm^2 (paper: 6.567e-8)")),
-            control_rate: t.add(Var::param("control_rate", p.control_rate_hz, None, "Control-loop rate in Hz (paper: 50)")),
-            min_cos_tilt: t.add(Var::param("min_cos_tilt", p.min_cos_tilt, None, "Below this e3^T R e3 the altitude law (33) is undefined and F_z = 0")),
+            k_r: vehicle(&mut t, "k_R"),
+            k_omega: vehicle(&mut t, "k_Omega"),
+            k_z: vehicle(&mut t, "k_z"),
+            k_v: vehicle(&mut t, "k_v"),
+            k_p: estimator(&mut t, "k_p", ""),
+            k_b: estimator(&mut t, "k_b", ""),
+            f_min: vehicle(&mut t, "f_min"),
+            f_max: vehicle(&mut t, "f_max"),
+            beta_max: vehicle(&mut t, "beta_max"),
+            c_t: vehicle(&mut t, "c_t"),
+            c_d: vehicle(&mut t, "c_d"),
+            control_rate: vehicle(&mut t, "control_rate_hz"),
+            min_cos_tilt: vehicle(&mut t, "min_cos_tilt"),
             lowpass: {
-                let first = t.add(Var::param("lowpass_acc", 10.0, None, "Estimator: accelerometer low-pass cut-off in Hz (0 = off)"));
-                t.add(Var::param("lowpass_gyro", 40.0, None, "Estimator: gyroscope low-pass cut-off in Hz (0 = off)"));
-                t.add(Var::param("lowpass_mag", 10.0, None, "Estimator: magnetometer low-pass cut-off in Hz (0 = off)"));
+                let first = estimator(&mut t, "acc_cutoff_hz", "; 0: none");
+                estimator(&mut t, "gyro_cutoff_hz", "; 0: none");
+                estimator(&mut t, "mag_cutoff_hz", "; 0: none");
                 first
             },
-            vertical_omega: t.add(Var::param("vertical_omega", 4.0, Some("rad/s"), "Estimator: vertical filter crossover in (0, 50] rad/s")),
-            ground_time: t.add(Var::param("ground_time", 2.0, Some("s"), "Estimator: pre-arm calibration at rest, in [0.2, 60] s (gyro bias averaged, R_hat by TRIAD; motors off until accepted); 0 = off (filter from the first TRIAD, zero bias)")),
+            vertical_omega: estimator(&mut t, "vertical_omega", ""),
+            ground_time: {
+                let c = CalibrationConfig::default();
+                let f = field::row(&CalibrationConfig::FIELDS, "calibration.duration_s");
+                let mut v = schema_param(f.name, f, c.duration_s, "Estimator: pre-arm calibration at rest (gyro bias averaged, R_hat by TRIAD; motors off until accepted): ", "; 0: off (filter from the first TRIAD, zero bias)");
+                v.bounds = Some((0.0, f.hi));
+                t.add(v)
+            },
             law: t.add(Var::int_param("controller", 0, "Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)")),
             reference: t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, psi_ref (inputs), 4 position control on the built-in figure-eight about eight_center")),
             use_estimator: t.add(Var::bool_param("use_estimator", false, "Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z")),
@@ -201,14 +259,14 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             z_hat: t.add(Var::output("z_hat", Some("m"), true, "Altitude used by the law (estimate in estimator mode)")),
             v_z_hat: t.add(Var::output("v_z_hat", Some("m/s"), true, "Vertical velocity used by the law (estimate in estimator mode)")),
             prearm: t.add(Var::int_output("prearm", true, "Estimator mode: 0 calibrated (flying), 1 calibrating, 2 refused: moved, 3 refused: gyro bias out of range, 4 refused: accelerometer norm, 5 refused: magnetic field, 6 degenerate vectors, 7 non-finite sample")),
-            k_x: t.add3_start(&gain("k_x"), g.k_x, Some("1/s2"), "Position gain k_x per world axis, in [1e-3, 100] (references 3, 4)"),
-            pos_k_v: t.add3_start(&gain("k_v"), g.k_v, Some("1/s"), "Velocity gain k_v of the position law per world axis (the altitude law's is k_v), in [1e-3, 100] (references 3, 4)"),
-            k_i: t.add3_start(&gain("k_i"), g.k_i, Some("1/s3"), "Position integral gain k_i per world axis, in [0, 100]; 0 = no integral (references 3, 4)"),
-            i_max: t.add(Var::param(gain("i_max"), g.i_max, Some("m/s2"), "Anti-windup clamp |k_i int e_x| <= i_max per axis, in [0, 5] (references 3, 4)")),
-            i_zone: t.add(Var::param(gain("i_zone"), g.i_zone, Some("m/s"), "The integral grows only on an axis whose velocity error is within this band, in [0, 100] (references 3, 4)")),
-            tilt_max: t.add(Var::param(gain("tilt_max"), g.tilt_max, Some("rad"), "Largest tilt of the desired thrust axis, in [1, 60] deg (references 3, 4)")),
-            min_ttw: t.add(Var::param(gain("min_thrust_to_weight"), g.min_thrust_to_weight, None, "Smallest vertical force / (m g), in [0, 0.95] and at least 2 f_min / (m g) (references 3, 4)")),
-            max_ttw: t.add(Var::param(gain("max_thrust_to_weight"), g.max_thrust_to_weight, None, "Largest total thrust / (m g): at least 1/cos(position.gains.tilt_max) and 1.05, at most 0.95 * 2 f_max / (m g) (references 3, 4)")),
+            k_x: gains(&mut t, "k_x"),
+            pos_k_v: gains(&mut t, "k_v"),
+            k_i: gains(&mut t, "k_i"),
+            i_max: gains(&mut t, "i_max"),
+            i_zone: gains(&mut t, "i_zone"),
+            tilt_max: gains(&mut t, "tilt_max"),
+            min_ttw: gains(&mut t, "min_thrust_to_weight"),
+            max_ttw: gains(&mut t, "max_thrust_to_weight"),
             fx_feedforward: t.add(Var::bool_param(gain("fx_feedforward"), g.fx_feedforward, "Subtract the reference's body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)")),
             eight_center: t.add3_start("eight_center", [0.0, 0.0, 0.6], Some("m"), "Centre of the built-in figure-eight, 2 m x 1 m, period 10 s, 10 s speed ramp, heading 0 (reference 4)"),
             xi: t.add3("xi", |n, d| Var::input(n, 0.0, Some("m"), d), "Position xi (NWU), true state (references 3, 4)"),
@@ -222,15 +280,15 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             xi_d: t.add3("xi_d", |n, d| Var::output(n, Some("m"), true, d), "Reference position the law used (references 3, 4; 0 otherwise)"),
             int_e_x: t.add3("int_e_x", |n, d| Var::output(n, Some("m.s"), true, d), "Position-error integral after this tick's update (references 3, 4)"),
             force_limit: t.add(Var::int_output("force_limit", true, "Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust")),
-            drag: t.add3_start(&gain("drag"), g.drag, Some("1/s"), "Rotor-drag feed-forward D = diag(drag) of the force -m R D R^T v on the reference velocity (P10b), in [0, 5] each; 0 = none (references 3, 4; the realistic profile's nominal drag is 0.5, 0.5, 0)"),
+            drag: gains(&mut t, "drag"),
             start_xy: {
                 let f = t.add(Var::param("start_x", 0.0, Some("m"), "Estimator mode, references 3 and 4: x where the vehicle stands when the flight core starts its position filter (on the ground, once the estimate is usable), finite within 1e4 m"));
                 t.add(Var::param("start_y", 0.0, Some("m"), "As start_x, for y"));
                 f
             },
-            failsafe_timeout: t.add(Var::param("failsafe_timeout", FailsafeConfig::default().timeout_s, Some("s"), "Estimator mode, references 3 and 4: a flow source without an accepted fix for longer than this (counted from take-off) is lost and the failsafe lands, in [0.02, 10] s")),
-            descent_rate: t.add(Var::param("descent_rate", FailsafeConfig::default().descent_rate, Some("m/s"), "Failsafe descent rate, in [0.05, 2] m/s")),
-            landed_z: t.add(Var::param("landed_z", FailsafeConfig::default().landed_z, Some("m"), "Failsafe: below this altitude estimate the vehicle has landed (motors off), in [0, 0.1] m (a cut from higher is a drop)")),
+            failsafe_timeout: failsafe(&mut t, "timeout_s"),
+            descent_rate: failsafe(&mut t, "descent_rate"),
+            landed_z: failsafe(&mut t, "landed_z"),
             flow_rate: {
                 let f = t.add(Var::input("flow_rate[1]", 0.0, Some("rad/s"), "Optical flow about body x (FLU), rad/s, not compensated (estimator mode, references 3, 4)"));
                 t.add(Var::input("flow_rate[2]", 0.0, Some("rad/s"), "Optical flow about body y (FLU), rad/s"));
@@ -240,7 +298,7 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             flow_range: t.add(Var::input("flow_range", -1.0, Some("m"), "Range along the flow module's axis (m); negative means invalid")),
             flow_valid: t.add(Var::bool_input("flow_valid", false, "The flow sample has a flow and a valid range")),
             flow_time: t.add(Var::input("flow_time", -1.0, Some("s"), "Time of the flow sample: a sample enters the flight core once, when this advances")),
-            failsafe: t.add(Var::int_output("failsafe", true, "Position-source failsafe (estimator mode, references 3, 4): 0 tracking (or on the ground), 1 descending (no accepted flow fix for failsafe_timeout), 2 landed, motors off")),
+            failsafe: t.add(Var::int_output("failsafe", true, "Position-source failsafe (estimator mode, references 3, 4): 0 tracking (or on the ground), 1 descending (no accepted flow fix for position.failsafe.timeout_s), 2 landed, motors off")),
             xy_hat: {
                 let f = t.add(Var::output("xy_hat[1]", Some("m"), true, "Position filter: x estimate (estimator mode, references 3, 4; 0 otherwise)"));
                 t.add(Var::output("xy_hat[2]", Some("m"), true, "Position filter: y estimate"));
@@ -256,8 +314,8 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             imu_time: t.add(Var::input("imu_time", -1.0, Some("s"), "Arrival time of the IMU sample in acc, gyro, mag (with sensor_times; connect the plant's output of this name): at most the communication point, before the start time while none has arrived; the first must arrive within 1 s")),
             lidar_time: t.add(Var::input("lidar_time", -1.0, Some("s"), "Arrival time of the lidar reading lidar_h (with sensor_times; connect the plant's output of this name): at most the communication point, before the start time while none has arrived")),
             flight_mode: t.add(Var::int_output("flight_mode", true, "Estimator mode: the flight core's mode, 0 disarmed (calibrating, or not yet armed), 1 armed (flying), 2 failsafe (motors stopped: a sensor stale, tilt beyond 45 deg, a non-finite estimate), 3 landed (motors stopped)")),
-            flow_rate_hz: t.add(Var::param("flow_rate_hz", 100.0, Some("Hz"), "Estimator mode, references 3 and 4: the flow module's output rate, in [1, 400] Hz; flow_rate is turned back into the module's raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)")),
-            flow_counts_per_deg: t.add(Var::param("flow_counts_per_deg", INAV_DEFAULT_OPFLOW_SCALE, None, "Estimator mode, references 3 and 4: the flow module's raw counts per degree of flow (INAV's opflow_scale), in [0.1, 1000]")),
+            flow_rate_hz: core(&mut t, "flow_rate_hz", 100.0, "; flow_rate is turned back into the module's raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)"),
+            flow_counts_per_deg: core(&mut t, "flow_counts_per_deg", INAV_DEFAULT_OPFLOW_SCALE, ""),
         };
         (t.vars, l)
     })

@@ -2,7 +2,7 @@
 //! unit and description, and the value references of the groups (`Layout`).
 
 use crate::model::{Table, Var};
-use crate::vars::{add_vehicle, VehicleVars};
+use crate::vars::{add_vehicle, schema_param, VehicleVars};
 use std::sync::OnceLock;
 use vehicle::profile::Realistic;
 use vehicle::sensors::MagneticModel;
@@ -62,40 +62,15 @@ pub(super) struct Layout {
     pub(super) lidar_time: usize,
 }
 
-/// The units and descriptions of the `realistic.*` parameters (profile 1), in the order of
-/// `Realistic::FIELDS`, which gives their names and ranges.
-#[rustfmt::skip]
-const REALISTIC_DOCS: [(Option<&str>, &str); 18] = [
-    (None, "Gyro zero-rate level at turn-on, per axis uniform in +/- this, dps (LSM9DS1: 30)"),
-    (Some("rad/s"), "Gyro white noise per sample"),
-    (None, "Gyro bias random walk, rad/s per sqrt(s)"),
-    (Some("m/s2"), "Accelerometer white noise per sample"),
-    (None, "Accelerometer offset after bench calibration, per axis uniform in +/- this, mg"),
-    (None, "Accelerometer scale error, per axis uniform in +/- this (fraction)"),
-    (None, "Magnetometer white noise per sample, gauss"),
-    (Some("s"), "IMU latency: a sample reaches the outputs this long after it is taken, plus the jitter"),
-    (Some("s"), "Extra IMU delivery delay, uniform in [0, this] per sample"),
-    (Some("s"), "Lidar latency"),
-    (Some("1/s"), "Rotor drag along body x, mass-normalised"),
-    (Some("1/s"), "Rotor drag along body y, mass-normalised"),
-    (Some("1/s"), "Rotor drag along body z, mass-normalised"),
-    (Some("s"), "Motor / ESC thrust time constant"),
-    (Some("s"), "Servo first-order time constant"),
-    (Some("rad/s"), "Servo speed limit (AX-12A no-load: 6.18)"),
-    (None, "Servo deadband, in units of 0.29 deg"),
-    (Some("s"), "Servo bus round trip: a tilt command takes effect at the first communication point at least this long after it is sent"),
-];
-
 /// The profile the `realistic.*` parameters set, checked (the error names the parameter).
 pub(super) fn realistic_from(v: &[f64]) -> Result<Realistic, String> {
     let at = lay().realistic;
     let x: [f64; 18] = v[at..at + 18].try_into().expect("18 parameters");
     let r = Realistic::from_values(x);
     r.validate().map_err(|e| {
-        let (lo, hi) = e.bounds().unwrap_or((f64::NAN, f64::NAN));
         format!(
-            "parameter `realistic.{}` = {} must be finite and in [{lo}, {hi}]",
-            e.field, e.value
+            "parameter `realistic.{}` = {} {}",
+            e.field, e.value, e.range
         )
     })?;
     Ok(r)
@@ -279,23 +254,9 @@ pub(super) fn table() -> &'static (Vec<Var>, Layout) {
             flow_valid: t.add(Var::bool_output("flow_valid", false, "The last flow sample has a flow (quality > 0) and a valid range")),
             flow_time: t.add(Var::output("flow_time", Some("s"), false, "Time of the last flow sample (100 Hz on the communication grid in profile 1, every communication point in profile 0); a consumer takes a sample once when this advances")),
             realistic: {
-                let defaults = Realistic::default().values();
-                let mut first = 0;
-                for (k, (((name, lo, hi), (unit, desc)), x)) in Realistic::FIELDS
-                    .iter()
-                    .zip(&REALISTIC_DOCS)
-                    .zip(defaults)
-                    .enumerate()
-                {
-                    let at = t.add(Var::param(
-                        format!("realistic.{name}"),
-                        x,
-                        *unit,
-                        format!("Profile 1: {desc}, in [{lo}, {hi}] (docs/realistic-profile.md)"),
-                    ));
-                    if k == 0 {
-                        first = at;
-                    }
+                let first = t.vars.len();
+                for (f, x) in Realistic::FIELDS.iter().zip(Realistic::default().values()) {
+                    t.add(schema_param(&format!("realistic.{}", f.name), f, x, "Profile 1: ", " (docs/realistic-profile.md)"));
                 }
                 first
             },
