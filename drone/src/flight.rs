@@ -166,6 +166,11 @@ impl FlightCore {
         self.core.lidar_invalid()
     }
 
+    /// Readings the core's inbox dropped: more arrived in one tick than it holds.
+    pub fn inbox_dropped(&self) -> u64 {
+        self.core.inbox_dropped()
+    }
+
     /// One MSP v2 frame from the flow module arrived (frames that do not decode are
     /// ignored; the parser has counted them).
     pub fn on_msp_frame(&mut self, f: &msp::Frame) {

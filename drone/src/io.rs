@@ -226,6 +226,8 @@ pub struct Summary {
     pub lidar_errors: (u64, u64),
     /// Median compute time of a cycle (us): estimator + control + allocation + encoding.
     pub compute_us_p50: f64,
+    /// Readings the core's inbox dropped (more in one tick than it holds).
+    pub inbox_dropped: u64,
     /// Position control: source counters (`None` without a source).
     pub position: Option<PositionCounters>,
     /// Motion capture: datagrams, poses accepted, rejected by validation, from other
@@ -663,6 +665,7 @@ pub fn fly(
             core.lidar_invalid(),
         ),
         compute_us_p50: compute.get(compute.len() / 2).copied().unwrap_or(0.0),
+        inbox_dropped: core.inbox_dropped(),
         position: core.position_counters(),
         mocap: ports.mocap.as_ref().map(MocapReceiver::counters),
         flow_errors: ports

@@ -50,6 +50,12 @@ fn realistic_hover_20_seeds() {
             s.flight_stderr.contains("calibrated: gyro bias"),
             "seed {seed}"
         );
+        // at the supported rates no tick brings more readings than the core's inbox holds
+        assert!(
+            s.flight_stderr.contains("; 0 readings dropped"),
+            "seed {seed}: {}",
+            s.flight_stderr
+        );
         assert!(
             s.max_tilt_deg < 3.0,
             "seed {seed}: tilt {} deg",

@@ -142,8 +142,8 @@ fn run() -> Result<ExitCode> {
         },
     )?;
     eprintln!(
-        "{} cycles, {} overruns, compute p50 {:.1} us, board link: {} messages, {} CRC errors, {} malformed; lidar: {} bad frames, {} invalid readings; motors stopped",
-        sum.cycles, sum.overruns, sum.compute_us_p50, sum.board.frames, sum.board.bad_checksum, sum.board.malformed + sum.board.oversize, sum.lidar_errors.0, sum.lidar_errors.1
+        "{} cycles, {} overruns, compute p50 {:.1} us, board link: {} messages, {} CRC errors, {} malformed; lidar: {} bad frames, {} invalid readings; {} readings dropped (more in a tick than the core holds); motors stopped",
+        sum.cycles, sum.overruns, sum.compute_us_p50, sum.board.frames, sum.board.bad_checksum, sum.board.malformed + sum.board.oversize, sum.lidar_errors.0, sum.lidar_errors.1, sum.inbox_dropped
     );
     for (t, c) in &sum.failsafes {
         eprintln!("failsafe at t = {t:.3} s: {}", c.name());
