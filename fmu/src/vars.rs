@@ -28,32 +28,11 @@ pub fn add_schema(t: &mut Table, fields: &[Field], starts: &[f64], prefix: &str)
     first
 }
 
-/// Value references of the shared vehicle parameters.
-#[derive(Clone, Copy, Debug)]
-pub struct VehicleVars {
-    /// `m`.
-    pub m: usize,
-    /// `g`.
-    pub g: usize,
-    /// `J[1]` (then `J[2]`, `J[3]`).
-    pub j: usize,
-    /// `l_m`.
-    pub l_m: usize,
-    /// `l_p`.
-    pub l_p: usize,
-}
-
 /// Adds the vehicle parameters both models share: `m`, `g`, `J[1..3]`, `l_m`, `l_p`, the
-/// first rows of [`Params::FIELDS`], with the paper's values (section 6) as start values.
-pub fn add_vehicle(t: &mut Table) -> VehicleVars {
-    let m = add_schema(t, &Params::FIELDS[..7], &Params::PAPER.values()[..7], "");
-    VehicleVars {
-        m,
-        g: m + 1,
-        j: m + 2,
-        l_m: m + 5,
-        l_p: m + 6,
-    }
+/// first rows of [`Params::FIELDS`], with the paper's values (section 6) as start values;
+/// returns the value reference of `m` (the others follow in that order).
+pub fn add_vehicle(t: &mut Table) -> usize {
+    add_schema(t, &Params::FIELDS[..7], &Params::PAPER.values()[..7], "")
 }
 
 /// Reads three consecutive values as a vector.

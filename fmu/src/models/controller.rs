@@ -35,7 +35,7 @@ mod variables;
 pub use arrivals::FIRST_ARRIVAL_S;
 use flight::Pending;
 pub use flight::FAULT_MOTORS_STOPPED;
-use variables::{lay, table};
+use variables::{table, vr};
 
 /// The controller FMU's internal state.
 #[derive(Clone, Debug)]
@@ -99,24 +99,23 @@ fn cutoff(hz: f64) -> Option<f64> {
 
 impl BicopterController {
     fn params_from(v: &[f64]) -> Result<Params, String> {
-        let l = lay();
         let p = Params {
-            m: v[l.vehicle.m],
-            g: v[l.vehicle.g],
-            inertia: [v[l.vehicle.j], v[l.vehicle.j + 1], v[l.vehicle.j + 2]],
-            l_m: v[l.vehicle.l_m],
-            l_p: v[l.vehicle.l_p],
-            k_r: [v[l.k_r], v[l.k_r + 1], v[l.k_r + 2]],
-            k_omega: [v[l.k_omega], v[l.k_omega + 1], v[l.k_omega + 2]],
-            k_z: v[l.k_z],
-            k_v: v[l.k_v],
-            f_min: v[l.f_min],
-            f_max: v[l.f_max],
-            beta_max: v[l.beta_max],
-            c_t: v[l.c_t],
-            c_d: v[l.c_d],
-            control_rate_hz: v[l.control_rate],
-            min_cos_tilt: v[l.min_cos_tilt],
+            m: v[vr::M],
+            g: v[vr::G],
+            inertia: [v[vr::J], v[vr::J + 1], v[vr::J + 2]],
+            l_m: v[vr::L_M],
+            l_p: v[vr::L_P],
+            k_r: [v[vr::K_R], v[vr::K_R + 1], v[vr::K_R + 2]],
+            k_omega: [v[vr::K_OMEGA], v[vr::K_OMEGA + 1], v[vr::K_OMEGA + 2]],
+            k_z: v[vr::K_Z],
+            k_v: v[vr::K_V],
+            f_min: v[vr::F_MIN],
+            f_max: v[vr::F_MAX],
+            beta_max: v[vr::BETA_MAX],
+            c_t: v[vr::C_T],
+            c_d: v[vr::C_D],
+            control_rate_hz: v[vr::CONTROL_RATE_HZ],
+            min_cos_tilt: v[vr::MIN_COS_TILT],
         };
         p.validate().map_err(|e| e.to_string())?;
         Ok(p)
@@ -125,19 +124,18 @@ impl BicopterController {
     /// The position gains from the parameters, validated against `p`; an error names the
     /// FMU parameter.
     fn gains_from(v: &[f64], p: &Params) -> Result<PositionGains, String> {
-        let l = lay();
         let arr = |at: usize| [v[at], v[at + 1], v[at + 2]];
         let g = PositionGains {
-            k_x: arr(l.k_x),
-            k_v: arr(l.pos_k_v),
-            k_i: arr(l.k_i),
-            i_max: v[l.i_max],
-            i_zone: v[l.i_zone],
-            tilt_max: v[l.tilt_max],
-            min_thrust_to_weight: v[l.min_ttw],
-            max_thrust_to_weight: v[l.max_ttw],
-            fx_feedforward: v[l.fx_feedforward] != 0.0,
-            drag: arr(l.drag),
+            k_x: arr(vr::K_X),
+            k_v: arr(vr::POS_K_V),
+            k_i: arr(vr::K_I),
+            i_max: v[vr::I_MAX],
+            i_zone: v[vr::I_ZONE],
+            tilt_max: v[vr::TILT_MAX],
+            min_thrust_to_weight: v[vr::MIN_TTW],
+            max_thrust_to_weight: v[vr::MAX_TTW],
+            fx_feedforward: v[vr::FX_FEEDFORWARD] != 0.0,
+            drag: arr(vr::DRAG),
         };
         g.validate(p).map_err(|e| {
             format!(
@@ -153,11 +151,10 @@ impl BicopterController {
     /// Position mode for reference `reference` (3 or 4), validated: gains, and for the
     /// figure-eight its centre and peak acceleration against the tilt limit.
     fn position_mode(v: &[f64], p: &Params, reference: i32) -> Result<PositionMode, String> {
-        let l = lay();
         let gains = Self::gains_from(v, p)?;
         if reference == REFERENCE_FIGURE_EIGHT {
             for k in 0..3 {
-                let c = v[l.eight_center + k];
+                let c = v[vr::EIGHT_CENTER + k];
                 if !(c.is_finite() && c.abs() <= MAX_COORD) {
                     return Err(format!(
                         "parameter `eight_center[{}]` = {c} must be finite and in [-{MAX_COORD}, {MAX_COORD}] m",
@@ -166,7 +163,7 @@ impl BicopterController {
                 }
             }
         }
-        let drag = get3(v, l.drag);
+        let drag = get3(v, vr::DRAG);
         if let Some(k) = (0..3).find(|&k| !(drag[k].is_finite() && (0.0..=5.0).contains(&drag[k])))
         {
             return Err(format!(
@@ -176,7 +173,7 @@ impl BicopterController {
             ));
         }
         let reference = (reference == REFERENCE_FIGURE_EIGHT)
-            .then(|| PositionReference::figure_eight(get3(v, l.eight_center)));
+            .then(|| PositionReference::figure_eight(get3(v, vr::EIGHT_CENTER)));
         if let Some(r) = &reference {
             r.validate(p.g, gains.tilt_max)
                 .map_err(|e| format!("parameter `eight_center` (reference 4): {e}"))?;
@@ -222,7 +219,7 @@ impl BicopterController {
 
     /// The attitude and altitude reference on the true state at `t`.
     fn desired(&self, t: f64, v: &[f64]) -> Desired {
-        let z_d = v[lay().z_d];
+        let z_d = v[vr::Z_D];
         match self.reference {
             1 => PaperTrajectory {
                 phase_continuous: self.phase_continuous,
@@ -238,9 +235,8 @@ impl BicopterController {
     /// The flight core's settings for estimator mode, validated; an error names the FMU
     /// parameter.
     fn core_config(&self, v: &[f64]) -> Result<CoreConfig, String> {
-        let l = lay();
         let est = Self::estimator_config(v)?;
-        let z_d = v[l.z_d];
+        let z_d = v[vr::Z_D];
         let reference = match self.reference {
             1 => Trajectory::Paper(PaperTrajectory {
                 phase_continuous: self.phase_continuous,
@@ -270,8 +266,7 @@ impl BicopterController {
     /// figure-eight flown from arming relative to the take-off point, or the inputs'
     /// reference), the failsafe.
     fn core_position(v: &[f64], pm: &PositionMode) -> Result<PositionConfig, String> {
-        let l = lay();
-        let start_xy = [v[l.start_xy], v[l.start_xy + 1]];
+        let start_xy = [v[vr::START_XY], v[vr::START_XY + 1]];
         for (name, c) in [("start_x", start_xy[0]), ("start_y", start_xy[1])] {
             if !(c.is_finite() && c.abs() <= MAX_COORD) {
                 return Err(format!(
@@ -280,9 +275,9 @@ impl BicopterController {
             }
         }
         let failsafe = FailsafeConfig {
-            timeout_s: v[l.failsafe_timeout],
-            descent_rate: v[l.descent_rate],
-            landed_z: v[l.landed_z],
+            timeout_s: v[vr::FAILSAFE_TIMEOUT],
+            descent_rate: v[vr::DESCENT_RATE],
+            landed_z: v[vr::LANDED_Z],
         };
         let mission = match &pm.reference {
             Some(r) => Mission::from_reference(r.clone()),
@@ -293,8 +288,8 @@ impl BicopterController {
         };
         Ok(PositionConfig {
             source: Source::Flow {
-                rate_hz: v[l.flow_rate_hz],
-                counts_per_deg: v[l.flow_counts_per_deg],
+                rate_hz: v[vr::FLOW_RATE_HZ],
+                counts_per_deg: v[vr::FLOW_COUNTS_PER_DEG],
             },
             mission,
             filter: PositionFilterConfig::default(),
@@ -307,28 +302,27 @@ impl BicopterController {
 
     /// The estimator's settings from the parameters.
     fn estimator_config(v: &[f64]) -> Result<EstimatorConfig, String> {
-        let l = lay();
         for (k, name) in ["acc_cutoff_hz", "gyro_cutoff_hz", "mag_cutoff_hz"]
             .iter()
             .enumerate()
         {
-            if v[l.lowpass + k] < 0.0 {
+            if v[vr::CUTOFF_HZ + k] < 0.0 {
                 return Err(format!(
                     "parameter `{name}` = {} must be >= 0 (0: none)",
-                    v[l.lowpass + k]
+                    v[vr::CUTOFF_HZ + k]
                 ));
             }
         }
         let mut cfg = EstimatorConfig {
-            k_p: v[l.k_p],
-            k_b: v[l.k_b],
-            acc_cutoff_hz: cutoff(v[l.lowpass]),
-            gyro_cutoff_hz: cutoff(v[l.lowpass + 1]),
-            mag_cutoff_hz: cutoff(v[l.lowpass + 2]),
-            vertical_omega: v[l.vertical_omega],
+            k_p: v[vr::K_P],
+            k_b: v[vr::K_B],
+            acc_cutoff_hz: cutoff(v[vr::CUTOFF_HZ]),
+            gyro_cutoff_hz: cutoff(v[vr::CUTOFF_HZ + 1]),
+            mag_cutoff_hz: cutoff(v[vr::CUTOFF_HZ + 2]),
+            vertical_omega: v[vr::VERTICAL_OMEGA],
             ..Default::default()
         };
-        let ground = v[l.ground_time];
+        let ground = v[vr::CALIBRATION_DURATION_S];
         cfg.calibration.enabled = ground != 0.0;
         if cfg.calibration.enabled {
             cfg.calibration.duration_s = ground;
@@ -349,14 +343,13 @@ pub const FAULT_ESTIMATOR_NOT_READY: u8 = controller::control::Faults::ESTIMATOR
 /// The flat reference of the inputs (reference 3): `x_d`, `v_d`, `a_d`, `psi_ref`, with zero
 /// jerk, snap and heading rates.
 fn flat_from_inputs(v: &[f64]) -> FlatOutput {
-    let l = lay();
     FlatOutput {
-        x: get3(v, l.x_d),
-        v: get3(v, l.v_d),
-        a: get3(v, l.a_d),
+        x: get3(v, vr::X_D),
+        v: get3(v, vr::V_D),
+        a: get3(v, vr::A_D),
         jerk: Vec3::zeros(),
         snap: Vec3::zeros(),
-        psi: v[l.psi_ref],
+        psi: v[vr::PSI_REF],
         psi_dot: 0.0,
         psi_ddot: 0.0,
     }
@@ -384,36 +377,34 @@ fn core_error(e: CoreError) -> String {
 
 /// Writes the command, the errors and the state the law used into the outputs.
 fn write_control(v: &mut [f64], m: &Measured, d: &Desired, out: &ControlOutput, b_hat: &Vec3) {
-    let l = lay();
     let a = out.allocation.actuators;
-    v[l.f_l] = a.f_l;
-    v[l.f_r] = a.f_r;
-    v[l.beta_l] = a.beta_l;
-    v[l.beta_r] = a.beta_r;
-    put3(v, l.tau, &out.tau);
-    v[l.f_z] = out.f_z;
-    put3(v, l.e_r, &out.errors.e_r);
-    put3(v, l.e_omega, &out.errors.e_omega);
-    v[l.psi_err] = out.errors.psi;
-    v[l.phi_d] = d.euler.phi;
-    v[l.theta_d] = d.euler.theta;
-    v[l.psi_d] = d.euler.psi;
-    v[l.p_l] = out.power_l.power;
-    v[l.p_r] = out.power_r.power;
-    v[l.saturated] = (!out.allocation.saturation.is_none()) as u8 as f64;
-    v[l.saturation_bits] = out.allocation.saturation.0 as f64;
-    v[l.faults] = out.faults.0 as f64;
+    v[vr::F_L] = a.f_l;
+    v[vr::F_R] = a.f_r;
+    v[vr::BETA_L] = a.beta_l;
+    v[vr::BETA_R] = a.beta_r;
+    put3(v, vr::TAU, &out.tau);
+    v[vr::F_Z] = out.f_z;
+    put3(v, vr::E_R, &out.errors.e_r);
+    put3(v, vr::E_OMEGA, &out.errors.e_omega);
+    v[vr::PSI_ERR] = out.errors.psi;
+    v[vr::PHI_D] = d.euler.phi;
+    v[vr::THETA_D] = d.euler.theta;
+    v[vr::PSI_D] = d.euler.psi;
+    v[vr::P_L] = out.power_l.power;
+    v[vr::P_R] = out.power_r.power;
+    v[vr::SATURATED] = (!out.allocation.saturation.is_none()) as u8 as f64;
+    v[vr::SATURATION_BITS] = out.allocation.saturation.0 as f64;
+    v[vr::FAULTS] = out.faults.0 as f64;
     write_estimate(v, m, b_hat);
-    v[l.prearm] = 0.0;
+    v[vr::PREARM] = 0.0;
 }
 
 /// Writes the state the law used (or would use, while the motors are off).
 fn write_estimate(v: &mut [f64], m: &Measured, b_hat: &Vec3) {
-    let l = lay();
-    put9(v, l.r_hat, &m.r);
-    put3(v, l.b_hat, b_hat);
-    v[l.z_hat] = m.z;
-    v[l.v_z_hat] = m.v_z;
+    put9(v, vr::R_HAT, &m.r);
+    put3(v, vr::B_HAT, b_hat);
+    v[vr::Z_HAT] = m.z;
+    v[vr::V_Z_HAT] = m.v_z;
 }
 impl Model for BicopterController {
     const IDENTIFIER: &'static str = "BicopterController";
@@ -428,7 +419,7 @@ reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the input
 use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for calibration.duration_s seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s, tilt beyond 45 deg, a non-finite estimate; with position control the source's loss: a level descent at position.failsafe.descent_rate, motors off below position.failsafe.landed_z) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The position law's settings position.gains.* (k_x, k_v, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward, drag: the names of the flight configuration's [position.gains]) are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
 
     fn variables() -> &'static [Var] {
-        &table().0
+        table()
     }
 
     fn new() -> Self {
@@ -454,9 +445,8 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
     }
 
     fn initialize(&mut self, t0: f64, v: &mut [f64]) -> Result<(), String> {
-        let l = lay();
         self.params = Self::params_from(v)?;
-        self.law = match v[l.law] as i32 {
+        self.law = match v[vr::LAW] as i32 {
             0 => AttitudeLaw::Geometric,
             1 => AttitudeLaw::Lmi,
             k => {
@@ -465,7 +455,7 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
                 ))
             }
         };
-        self.reference = v[l.reference] as i32;
+        self.reference = v[vr::REFERENCE] as i32;
         if !(0..=4).contains(&self.reference) {
             return Err(format!(
                 "parameter `reference` = {}: use 0 (inputs), 1 (paper eq. 36), 2 (hover), 3 (position, flat reference from inputs) or 4 (position, figure-eight)",
@@ -477,10 +467,10 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
         } else {
             None
         };
-        self.phase_continuous = v[l.phase_continuous] != 0.0;
+        self.phase_continuous = v[vr::PHASE_CONTINUOUS] != 0.0;
         // the estimator's settings are checked whatever the mode, so a file is valid or not
         Self::estimator_config(v)?;
-        self.core = if v[l.use_estimator] != 0.0 {
+        self.core = if v[vr::USE_ESTIMATOR] != 0.0 {
             let cfg = self.core_config(v)?;
             let mut core = FlightCore::new(cfg).map_err(core_error)?;
             // the host arms once the estimate is usable, as the native loop does
@@ -490,7 +480,7 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
             None
         };
         self.pending = None;
-        self.sensor_times = v[l.sensor_times] != 0.0;
+        self.sensor_times = v[vr::SENSOR_TIMES] != 0.0;
         self.last_imu_t = f64::NEG_INFINITY;
         self.last_lidar_t = f64::NEG_INFINITY;
         self.last_flow_t = f64::NEG_INFINITY;
@@ -511,7 +501,6 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
             trial.initialize(t, &mut v.to_vec())?;
             return trial.calculate(t, v);
         }
-        let l = lay();
         let tick = ((t - self.t0) / self.period + 1e-9).floor() as i64;
         // on a tick, evaluate the reference at t0 + k T exactly (not at an accumulated sum
         // of steps), so that jumps of eq. (36) fall on the same samples as the native loop
@@ -529,17 +518,17 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
             return Ok(()); // between ticks: hold
         }
         let m = Measured {
-            r: get9(v, l.r),
-            omega: get3(v, l.omega),
-            z: v[l.z],
-            v_z: v[l.v_z],
+            r: get9(v, vr::R),
+            omega: get3(v, vr::OMEGA),
+            z: v[vr::Z],
+            v_z: v[vr::V_Z],
         };
         if self.position.is_some() {
             let full = FullState {
                 r: m.r,
                 omega: m.omega,
-                xi: get3(v, l.xi),
-                v: get3(v, l.vel),
+                xi: get3(v, vr::XI),
+                v: get3(v, vr::VEL),
             };
             let (_, flat, o) = self.position_step(t_ref, tick > self.last_tick, v, full)?;
             let m = Measured {
@@ -548,12 +537,12 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
                 ..m
             };
             write_control(v, &m, &o.desired, &o.control, &Vec3::zeros());
-            put3(v, l.e_x, &o.e_x);
-            put3(v, l.e_v, &o.e_v);
-            put3(v, l.xi_d, &flat.x);
+            put3(v, vr::E_X, &o.e_x);
+            put3(v, vr::E_V, &o.e_v);
+            put3(v, vr::XI_D, &flat.x);
             let integral = self.position.as_ref().map(|p| p.after.integral());
-            put3(v, l.int_e_x, &integral.unwrap_or_default());
-            v[l.force_limit] = o.limit.0 as f64;
+            put3(v, vr::INT_E_X, &integral.unwrap_or_default());
+            v[vr::FORCE_LIMIT] = o.limit.0 as f64;
         } else {
             let d = self.desired(t_ref, v);
             let out = control::step(&self.params, self.law, &m, &d).map_err(|e| e.to_string())?;

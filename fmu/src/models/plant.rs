@@ -20,7 +20,7 @@ use vehicle::sensors::{MagneticModel, SensorNoise};
 mod state;
 mod variables;
 
-use variables::{lay, realistic_from, table};
+use variables::{realistic_from, table, vr};
 
 /// Range of the parameter `h_max` (s): the largest internal RKMK4 step (the vehicle's).
 pub use vehicle::assembly::H_MAX_RANGE;
@@ -123,8 +123,7 @@ pub const HISTORY: usize = 128;
 
 /// The 64-bit seed of the noise and the unit: `(seed_hi mod 2^32) * 2^32 + (seed mod 2^32)`.
 fn full_seed(v: &[f64]) -> u64 {
-    let l = lay();
-    let (hi, lo) = (v[l.seed_hi] as i64 as u32, v[l.seed] as i64 as u32);
+    let (hi, lo) = (v[vr::SEED_HI] as i64 as u32, v[vr::SEED] as i64 as u32);
     (u64::from(hi) << 32) | u64::from(lo)
 }
 
@@ -223,7 +222,7 @@ impl Model for BicopterPlant {
 Outputs depend on the state only, not directly on the inputs. acc is the specific force at the IMU (lever_arm from the centre of mass) at the end of the last step, under the input held during it. Sensor noise is seeded (seed) and off by default. With ground = false (default) there is no ground and the vehicle falls freely without thrust; with ground = true it rests on z = 0 until the thrust lifts it. Position is not controlled, so XY drifts (paper fig. 12). profile = 1 switches on the realistic vehicle (docs/realistic-profile.md), a unit drawn from the 64-bit seed ((seed_hi mod 2^32) * 2^32 + (seed mod 2^32)) with the settings realistic.*, and its links (vehicle::link, the native realistic loop's): an IMU sample is taken at the end of every communication step and arrives imu_latency_s + U(0, imu_jitter_s) later, the lidar (TFmini-S: whole cm, 5 mm noise, R[3,3] > 0.5) is read at every second step and arrives lidar_latency_s later, and the tilt inputs reach the servos at the first communication point at least servo_bus_delay_s after they are set; acc, gyro, mag and lidar_h show the newest arrival, imu_time and lidar_time its arrival time, imu_count the IMU samples that arrived at this point (of samples arriving together the newest is shown and read, the others overwritten, as in the native loop). Stepped at 5 ms with BicopterController (use_estimator, sensor_times, reference_at_ready) this is bicopter-sim --profile realistic. In profile 0, imu_latency and lidar_latency delay the sensor outputs on the communication grid (the newest sample at least that old). The flow outputs (flow_rate, flow_quality, flow_range, flow_valid, flow_time) are the optical-flow + range module of vehicle::flow: in profile 1 sampled at 100 Hz on the communication grid (seeded, held between samples), in profile 0 the noiseless truth at every communication point.";
 
     fn variables() -> &'static [Var] {
-        &table().0
+        table()
     }
 
     fn new() -> Self {
@@ -250,13 +249,12 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     }
 
     fn initialize(&mut self, t0: f64, v: &mut [f64]) -> Result<(), String> {
-        let l = lay();
         let mut p = Params::PAPER;
-        p.m = v[l.vehicle.m];
-        p.g = v[l.vehicle.g];
-        p.inertia = p3(v, l.vehicle.j);
-        p.l_m = v[l.vehicle.l_m];
-        p.l_p = v[l.vehicle.l_p];
+        p.m = v[vr::M];
+        p.g = v[vr::G];
+        p.inertia = p3(v, vr::J);
+        p.l_m = v[vr::L_M];
+        p.l_p = v[vr::L_P];
         for (name, x) in [
             ("m", p.m),
             ("g", p.g),
@@ -270,7 +268,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 return Err(format!("parameter `{name}` = {x} must be positive"));
             }
         }
-        let h_max = v[l.h_max];
+        let h_max = v[vr::H_MAX];
         if !(h_max.is_finite() && (H_MAX_RANGE.0..=H_MAX_RANGE.1).contains(&h_max)) {
             return Err(format!(
                 "parameter `h_max` = {h_max} s is out of range: must be finite in [{}, {}] s",
@@ -278,20 +276,20 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             ));
         }
         for (name, at) in [
-            ("servo_tau", l.servo_tau),
-            ("servo_rate_max", l.servo_rate_max),
-            ("motor_tau", l.motor_tau),
-            ("acc_sigma", l.acc_sigma),
-            ("gyro_sigma", l.gyro_sigma),
-            ("mag_sigma", l.mag_sigma),
-            ("gyro_bias_walk", l.gyro_bias_walk),
-            ("lidar_sigma", l.lidar_sigma),
+            ("servo_tau", vr::SERVO_TAU),
+            ("servo_rate_max", vr::SERVO_RATE_MAX),
+            ("motor_tau", vr::MOTOR_TAU),
+            ("acc_sigma", vr::ACC_SIGMA),
+            ("gyro_sigma", vr::GYRO_SIGMA),
+            ("mag_sigma", vr::MAG_SIGMA),
+            ("gyro_bias_walk", vr::GYRO_BIAS_WALK),
+            ("lidar_sigma", vr::LIDAR_SIGMA),
         ] {
             if v[at] < 0.0 {
                 return Err(format!("parameter `{name}` = {} must be >= 0", v[at]));
             }
         }
-        for (k, d) in p3(v, l.drag).into_iter().enumerate() {
+        for (k, d) in p3(v, vr::DRAG).into_iter().enumerate() {
             if !(d.is_finite() && (0.0..=5.0).contains(&d)) {
                 return Err(format!(
                     "parameter `drag[{}]` = {d} must be finite and in [0, 5] 1/s",
@@ -299,7 +297,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 ));
             }
         }
-        let latency = (v[l.imu_latency], v[l.lidar_latency]);
+        let latency = (v[vr::IMU_LATENCY], v[vr::LIDAR_LATENCY]);
         for (name, x, hi) in [
             ("imu_latency", latency.0, 0.1),
             ("lidar_latency", latency.1, 0.2),
@@ -311,7 +309,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             }
         }
         let seed = full_seed(v);
-        let realistic = match v[l.profile] as i32 {
+        let realistic = match v[vr::PROFILE] as i32 {
             0 => false,
             1 => true,
             k => {
@@ -327,47 +325,47 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         } else {
             Unit {
                 noise: SensorNoise {
-                    acc_sigma: v[l.acc_sigma],
-                    gyro_sigma: v[l.gyro_sigma],
-                    mag_sigma: v[l.mag_sigma],
-                    gyro_bias: p3(v, l.gyro_bias),
-                    gyro_bias_walk: v[l.gyro_bias_walk],
+                    acc_sigma: v[vr::ACC_SIGMA],
+                    gyro_sigma: v[vr::GYRO_SIGMA],
+                    mag_sigma: v[vr::MAG_SIGMA],
+                    gyro_bias: p3(v, vr::GYRO_BIAS),
+                    gyro_bias_walk: v[vr::GYRO_BIAS_WALK],
                     acc_offset: [0.0; 3],
                     acc_scale_error: [0.0; 3],
                 },
                 actuators: ActuatorModel {
-                    servo_tau: v[l.servo_tau],
-                    servo_rate_max: v[l.servo_rate_max],
-                    motor_tau: v[l.motor_tau],
+                    servo_tau: v[vr::SERVO_TAU],
+                    servo_rate_max: v[vr::SERVO_RATE_MAX],
+                    motor_tau: v[vr::MOTOR_TAU],
                 },
-                drag: p3(v, l.drag),
+                drag: p3(v, vr::DRAG),
                 ..Unit::ideal()
             }
         };
         self.held = Actuators {
-            f_l: v[l.f_l],
-            f_r: v[l.f_l + 1],
-            beta_l: v[l.f_l + 2],
-            beta_r: v[l.f_l + 3],
+            f_l: v[vr::F_L],
+            f_r: v[vr::F_L + 1],
+            beta_l: v[vr::F_L + 2],
+            beta_r: v[vr::F_L + 3],
         };
         let setup = Setup {
             initial: RigidBodyState {
-                xi: Vec3::from(p3(v, l.xi0)),
-                v: Vec3::from(p3(v, l.v0)),
-                r: Euler::new(v[l.euler0], v[l.euler0 + 1], v[l.euler0 + 2]).to_rotation(),
-                omega: Vec3::from(p3(v, l.omega0)),
+                xi: Vec3::from(p3(v, vr::XI0)),
+                v: Vec3::from(p3(v, vr::V0)),
+                r: Euler::new(v[vr::EULER0], v[vr::EULER0 + 1], v[vr::EULER0 + 2]).to_rotation(),
+                omega: Vec3::from(p3(v, vr::OMEGA0)),
             },
             actuators: if unit.actuators.is_active() {
                 Actuators::default()
             } else {
                 self.held
             },
-            ground: (realistic || v[l.ground] != 0.0).then_some(0.0),
+            ground: (realistic || v[vr::GROUND] != 0.0).then_some(0.0),
             h_max,
-            lever_arm: Vec3::from(p3(v, l.lever_arm)),
+            lever_arm: Vec3::from(p3(v, vr::LEVER_ARM)),
             magnetic: MagneticModel {
-                field_nwu: p3(v, l.field),
-                hard_iron: p3(v, l.hard_iron),
+                field_nwu: p3(v, vr::FIELD),
+                hard_iron: p3(v, vr::HARD_IRON),
                 ..MagneticModel::default()
             },
             flow: realistic.then(FlowConfig::default),
@@ -380,7 +378,7 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         self.vehicle = Vehicle::new(&setup).map_err(|e| e.to_string())?;
         self.realistic = realistic;
         self.h_max = h_max;
-        self.lidar_sigma = v[l.lidar_sigma];
+        self.lidar_sigma = v[vr::LIDAR_SIGMA];
         self.latency = if realistic { (0.0, 0.0) } else { latency };
         if realistic {
             // profile 1 takes its first sample at the end of the first step (as the
@@ -403,7 +401,6 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     }
 
     fn calculate(&mut self, t: f64, v: &mut [f64]) -> Result<(), String> {
-        let l = lay();
         if !self.initialized {
             // Initialization Mode (a master such as libcosim reads outputs there): the
             // outputs of the initial state the parameters set so far define
@@ -413,25 +410,25 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             return trial.calculate(t, v);
         }
         let s = self.vehicle.plant.state;
-        put3(v, l.xi, &s.xi);
-        put3(v, l.v, &s.v);
-        v[l.z] = s.xi.z;
-        v[l.v_z] = s.v.z;
-        put9(v, l.r, &s.r);
-        put3(v, l.omega, &s.omega);
+        put3(v, vr::XI, &s.xi);
+        put3(v, vr::V, &s.v);
+        v[vr::Z] = s.xi.z;
+        v[vr::V_Z] = s.v.z;
+        put9(v, vr::R, &s.r);
+        put3(v, vr::OMEGA, &s.omega);
         let e = Euler::from_rotation(&s.r);
-        v[l.euler] = e.phi;
-        v[l.euler + 1] = e.theta;
-        v[l.euler + 2] = e.psi;
+        v[vr::EULER] = e.phi;
+        v[vr::EULER + 1] = e.theta;
+        v[vr::EULER + 2] = e.psi;
         if self.realistic {
             let a = &self.arrived;
-            put3(v, l.acc, &a.imu[0]);
-            put3(v, l.gyro, &a.imu[1]);
-            put3(v, l.mag, &a.imu[2]);
-            v[l.imu_time] = a.imu_time;
-            v[l.imu_count] = f64::from(a.imu_count);
-            v[l.lidar_h] = a.lidar_h;
-            v[l.lidar_time] = a.lidar_time;
+            put3(v, vr::ACC, &a.imu[0]);
+            put3(v, vr::GYRO, &a.imu[1]);
+            put3(v, vr::MAG, &a.imu[2]);
+            v[vr::IMU_TIME] = a.imu_time;
+            v[vr::IMU_COUNT] = f64::from(a.imu_count);
+            v[vr::LIDAR_H] = a.lidar_h;
+            v[vr::LIDAR_TIME] = a.lidar_time;
         } else {
             let (mut acc, mut gyro, mut mag) =
                 (self.readings[0], self.readings[1], self.readings[2]);
@@ -442,27 +439,26 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 mag = Vec3::new(e[7], e[8], e[9]);
                 imu_time = e[0];
             }
-            put3(v, l.acc, &acc);
-            put3(v, l.gyro, &gyro);
-            put3(v, l.mag, &mag);
-            v[l.imu_time] = imu_time;
-            v[l.imu_count] = 1.0;
+            put3(v, vr::ACC, &acc);
+            put3(v, vr::GYRO, &gyro);
+            put3(v, vr::MAG, &mag);
+            v[vr::IMU_TIME] = imu_time;
+            v[vr::IMU_COUNT] = 1.0;
             let lidar = self.delayed(self.latency.1);
-            v[l.lidar_h] = lidar.map_or(self.lidar_h, |e| e[10]);
-            v[l.lidar_time] = lidar.map_or(self.t_now, |e| e[0]);
+            v[vr::LIDAR_H] = lidar.map_or(self.lidar_h, |e| e[10]);
+            v[vr::LIDAR_TIME] = lidar.map_or(self.t_now, |e| e[0]);
         }
         let f = self.flow_out;
-        v[l.flow_rate] = f.rate[0];
-        v[l.flow_rate + 1] = f.rate[1];
-        v[l.flow_quality] = f64::from(f.quality);
-        v[l.flow_range] = f.range;
-        v[l.flow_valid] = f.valid as u8 as f64;
-        v[l.flow_time] = f.time;
+        v[vr::FLOW_RATE] = f.rate[0];
+        v[vr::FLOW_RATE + 1] = f.rate[1];
+        v[vr::FLOW_QUALITY] = f64::from(f.quality);
+        v[vr::FLOW_RANGE] = f.range;
+        v[vr::FLOW_VALID] = f.valid as u8 as f64;
+        v[vr::FLOW_TIME] = f.time;
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64, v: &mut [f64]) -> Result<(), String> {
-        let l = lay();
         // every check before anything changes: a refused step leaves the state at t
         let substeps = (h / self.h_max).ceil();
         if !(substeps.is_finite() && substeps <= MAX_SUBSTEPS) {
@@ -472,14 +468,14 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 MAX_SUBSTEPS * self.h_max
             ));
         }
-        let goal = (v[l.f_l + 2], v[l.f_l + 3]);
+        let goal = (v[vr::F_L + 2], v[vr::F_L + 3]);
         if self.realistic {
             // the board would make something of any number; a non-finite one is the master's
             // error, refused before anything moves
             let inputs = ["f_l", "f_r", "beta_l", "beta_r"];
             if let Some((name, x)) = inputs
                 .iter()
-                .zip(&v[l.f_l..l.f_l + 4])
+                .zip(&v[vr::F_L..vr::F_L + 4])
                 .find(|(_, x)| !x.is_finite())
             {
                 return Err(format!("input `{name}` = {x:?} is not finite"));
@@ -487,8 +483,8 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             self.vehicle.room().map_err(|e| e.to_string())?;
             let mut arrived = Arrivals::default();
             let command = Actuators {
-                f_l: v[l.f_l],
-                f_r: v[l.f_l + 1],
+                f_l: v[vr::F_L],
+                f_r: v[vr::F_L + 1],
                 beta_l: goal.0,
                 beta_r: goal.1,
             };
@@ -517,8 +513,8 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
             let now = self.vehicle.plant.actuators;
             let servo = self.vehicle.unit.servo;
             self.held = Actuators {
-                f_l: v[l.f_l],
-                f_r: v[l.f_l + 1],
+                f_l: v[vr::F_L],
+                f_r: v[vr::F_L + 1],
                 beta_l: servo.target(goal.0, now.beta_l),
                 beta_r: servo.target(goal.1, now.beta_r),
             };

@@ -2,7 +2,7 @@
 //! with `sensor_times` those whose arrival time advanced, checked), and recording them as
 //! taken in `fmi2DoStep`.
 
-use super::{lay, BicopterController};
+use super::{vr, BicopterController};
 use crate::vars::get3;
 use controller::flight::ImuReading;
 
@@ -13,11 +13,10 @@ pub const FIRST_ARRIVAL_S: f64 = 1.0;
 impl BicopterController {
     /// The IMU sample of the inputs at `t`.
     pub(super) fn sample(&self, v: &[f64]) -> ImuReading {
-        let l = lay();
         ImuReading {
-            acc: get3(v, l.acc),
-            gyro: get3(v, l.gyro),
-            mag: get3(v, l.mag),
+            acc: get3(v, vr::ACC),
+            gyro: get3(v, vr::GYRO),
+            mag: get3(v, vr::MAG),
         }
     }
 
@@ -34,11 +33,10 @@ impl BicopterController {
     }
 
     fn arrived(&self, v: &[f64]) -> (bool, bool) {
-        let l = lay();
         let new = |t: f64, last: f64| t >= self.t0 && t > last;
         (
-            new(v[l.lidar_time], self.last_lidar_t),
-            new(v[l.imu_time], self.last_imu_t),
+            new(v[vr::LIDAR_TIME], self.last_lidar_t),
+            new(v[vr::IMU_TIME], self.last_imu_t),
         )
     }
 
@@ -47,9 +45,8 @@ impl BicopterController {
     /// inputs are likely not connected, and the estimator would wait for ever); `imu`: a new
     /// IMU sample is at the inputs.
     fn check_arrivals(&self, t: f64, v: &[f64], imu: bool) -> Result<(), String> {
-        let l = lay();
         let tol = 1e-9 * t.abs().max(1.0);
-        for (name, at) in [("imu_time", l.imu_time), ("lidar_time", l.lidar_time)] {
+        for (name, at) in [("imu_time", vr::IMU_TIME), ("lidar_time", vr::LIDAR_TIME)] {
             if v[at] > t + tol {
                 return Err(format!(
                     "input `{name}` = {} s is later than the communication point {t} s: with sensor_times it must be an arrival time at or before it (before the start time: none yet)",
@@ -60,7 +57,7 @@ impl BicopterController {
         if !imu && self.last_imu_t == f64::NEG_INFINITY && t - self.t0 > FIRST_ARRIVAL_S {
             return Err(format!(
                 "sensor_times is on but no IMU sample has arrived in the first {FIRST_ARRIVAL_S} s (imu_time = {} s): connect the plant's imu_time and lidar_time outputs to these inputs, or turn sensor_times off",
-                v[l.imu_time]
+                v[vr::IMU_TIME]
             ));
         }
         Ok(())
@@ -72,13 +69,12 @@ impl BicopterController {
         if !(self.sensor_times && t > self.last_sensor_t) {
             return;
         }
-        let l = lay();
         let (lidar, imu) = self.arrived(v);
         if lidar {
-            self.last_lidar_t = v[l.lidar_time];
+            self.last_lidar_t = v[vr::LIDAR_TIME];
         }
         if imu {
-            self.last_imu_t = v[l.imu_time];
+            self.last_imu_t = v[vr::IMU_TIME];
         }
     }
 }

@@ -6,7 +6,7 @@
 //! that copy, so a master that sets inputs again at the same instant re-evaluates from the
 //! committed state.
 
-use super::{lay, write_control, write_estimate, BicopterController, FAULT_ESTIMATOR_NOT_READY};
+use super::{vr, write_control, write_estimate, BicopterController, FAULT_ESTIMATOR_NOT_READY};
 use crate::vars::{get3, get9, put3};
 use controller::flight::flow::{flow_counts, OpticalFlow, Rangefinder};
 use controller::flight::{BoardEvent, FlightCore, FlowMessage, Mode, Source, Tick};
@@ -33,7 +33,6 @@ impl BicopterController {
     /// the plant's profile 1, whose rates are counts scaled by the same numbers), the range
     /// in whole millimetres.
     fn flow_readings(&self, core: &FlightCore, v: &[f64]) -> Option<[FlowMessage; 2]> {
-        let l = lay();
         let Source::Flow {
             rate_hz,
             counts_per_deg,
@@ -41,18 +40,18 @@ impl BicopterController {
         else {
             return None;
         };
-        let rates = [v[l.flow_rate], v[l.flow_rate + 1]];
+        let rates = [v[vr::FLOW_RATE], v[vr::FLOW_RATE + 1]];
         let finite = rates.iter().all(|x| x.is_finite());
-        let [motion_x, motion_y] = if finite && v[l.flow_valid] != 0.0 {
+        let [motion_x, motion_y] = if finite && v[vr::FLOW_VALID] != 0.0 {
             flow_counts(rates, 1.0 / rate_hz, counts_per_deg)
         } else {
             [0, 0]
         };
-        let range = v[l.flow_range];
+        let range = v[vr::FLOW_RANGE];
         let valid_range = range.is_finite() && range > 0.0 && range < 1e3;
         Some([
             FlowMessage::OpticalFlow(OpticalFlow {
-                quality: v[l.flow_quality].clamp(0.0, 255.0) as u8,
+                quality: v[vr::FLOW_QUALITY].clamp(0.0, 255.0) as u8,
                 motion_x,
                 motion_y,
             }),
@@ -70,16 +69,15 @@ impl BicopterController {
     /// Feeds the new sensor samples of communication point `t` to `core`: the lidar reading
     /// (when valid), the IMU sample, then a new flow sample (`flow_time` advanced).
     fn feed(&self, core: &mut FlightCore, t: f64, v: &[f64]) -> Result<(), String> {
-        let l = lay();
         let (lidar, imu) = self.new_samples(t, v)?;
-        let h = v[l.lidar_h];
+        let h = v[vr::LIDAR_H];
         if lidar && h >= 0.0 {
             core.on_lidar(Ok(h));
         }
         if imu {
             core.on_imu(&self.sample(v));
         }
-        let ft = v[l.flow_time];
+        let ft = v[vr::FLOW_TIME];
         if ft.is_finite() && ft > self.last_flow_t {
             if let Some([a, b]) = self.flow_readings(core, v) {
                 core.on_flow(a);
@@ -132,46 +130,44 @@ impl BicopterController {
 
     /// The attitude and altitude reference of the inputs (reference 0).
     pub(super) fn desired_from_inputs(&self, v: &[f64]) -> Desired {
-        let l = lay();
-        let r_d = get9(v, l.r_d);
+        let r_d = get9(v, vr::R_D);
         let mut d = Desired {
             euler: Euler::from_rotation(&r_d),
             ..Default::default()
         };
         d.attitude.r_d = r_d;
-        d.attitude.omega_d = get3(v, l.omega_d);
-        d.attitude.omega_d_dot = get3(v, l.omega_d_dot);
+        d.attitude.omega_d = get3(v, vr::OMEGA_D);
+        d.attitude.omega_d_dot = get3(v, vr::OMEGA_D_DOT);
         d.euler_rate =
             controller::so3::body_to_euler_rates(d.euler, &d.attitude.omega_d).unwrap_or_default();
-        d.altitude.z_d = v[l.z_d];
-        d.altitude.v_zd = v[l.v_zd];
-        d.altitude.a_zd = v[l.a_zd];
+        d.altitude.z_d = v[vr::Z_D];
+        d.altitude.v_zd = v[vr::V_ZD];
+        d.altitude.a_zd = v[vr::A_ZD];
         d
     }
 
     /// The outputs of a tick.
     fn write_tick(&self, core: &FlightCore, tk: &Tick, v: &mut [f64]) {
-        let l = lay();
         let est = core.estimator();
-        v[l.flight_mode] = tk.mode.code() as f64;
+        v[vr::FLIGHT_MODE] = tk.mode.code() as f64;
         match (tk.law, est.measured()) {
             (Some(law), Some(m)) => {
                 write_control(v, &m, &law.desired, &law.control, &est.b_hat());
                 if let Some(p) = law.position {
-                    put3(v, l.e_x, &p.e_x);
-                    put3(v, l.e_v, &p.e_v);
-                    put3(v, l.xi_d, &p.x_d);
-                    put3(v, l.int_e_x, &p.integral);
-                    v[l.force_limit] = p.force_limit as f64;
+                    put3(v, vr::E_X, &p.e_x);
+                    put3(v, vr::E_V, &p.e_v);
+                    put3(v, vr::XI_D, &p.x_d);
+                    put3(v, vr::INT_E_X, &p.integral);
+                    v[vr::FORCE_LIMIT] = p.force_limit as f64;
                 } else {
-                    v[l.force_limit] = 0.0;
+                    v[vr::FORCE_LIMIT] = 0.0;
                 }
             }
             (_, m) => {
                 motors_off(v, est.not_ready());
                 if tk.mode != Mode::Disarmed {
                     // flew, then stopped: a failsafe or landed, not a calibration
-                    v[l.faults] = FAULT_MOTORS_STOPPED as f64;
+                    v[vr::FAULTS] = FAULT_MOTORS_STOPPED as f64;
                 }
                 if let Some(m) = m {
                     write_estimate(v, &m, &est.b_hat());
@@ -179,12 +175,12 @@ impl BicopterController {
             }
         }
         if let Some(p) = tk.position {
-            v[l.xy_hat] = p.xy[0];
-            v[l.xy_hat + 1] = p.xy[1];
-            v[l.v_xy_hat] = p.v_xy[0];
-            v[l.v_xy_hat + 1] = p.v_xy[1];
-            v[l.flow_fix_age] = p.fix_age.unwrap_or(-1.0);
-            v[l.failsafe] = p.phase.failsafe_code() as f64;
+            v[vr::XY_HAT] = p.xy[0];
+            v[vr::XY_HAT + 1] = p.xy[1];
+            v[vr::V_XY_HAT] = p.v_xy[0];
+            v[vr::V_XY_HAT + 1] = p.v_xy[1];
+            v[vr::FLOW_FIX_AGE] = p.fix_age.unwrap_or(-1.0);
+            v[vr::FAILSAFE] = p.phase.failsafe_code() as f64;
         }
     }
 
@@ -209,7 +205,7 @@ impl BicopterController {
         };
         self.commit_samples(t, v);
         if t > self.last_sensor_t {
-            let ft = v[lay().flow_time];
+            let ft = v[vr::FLOW_TIME];
             if ft.is_finite() && ft > self.last_flow_t {
                 self.last_flow_t = ft;
             }
@@ -225,27 +221,26 @@ impl BicopterController {
 
 /// Motors off, servos centred, flagged: what the outputs say while the core does not fly.
 pub(super) fn motors_off(v: &mut [f64], why: Option<controller::estimation::calibration::Refusal>) {
-    let l = lay();
     for at in [
-        l.f_l,
-        l.f_r,
-        l.beta_l,
-        l.beta_r,
-        l.f_z,
-        l.psi_err,
-        l.p_l,
-        l.p_r,
-        l.saturated,
-        l.saturation_bits,
-        l.z_hat,
-        l.v_z_hat,
+        vr::F_L,
+        vr::F_R,
+        vr::BETA_L,
+        vr::BETA_R,
+        vr::F_Z,
+        vr::PSI_ERR,
+        vr::P_L,
+        vr::P_R,
+        vr::SATURATED,
+        vr::SATURATION_BITS,
+        vr::Z_HAT,
+        vr::V_Z_HAT,
     ] {
         v[at] = 0.0;
     }
-    for at in [l.tau, l.e_r, l.e_omega, l.b_hat] {
+    for at in [vr::TAU, vr::E_R, vr::E_OMEGA, vr::B_HAT] {
         put3(v, at, &Vec3::zeros());
     }
-    v[l.faults] = FAULT_ESTIMATOR_NOT_READY as f64;
+    v[vr::FAULTS] = FAULT_ESTIMATOR_NOT_READY as f64;
     // the calibration's state, as the flight binary reports it to its board
-    v[l.prearm] = why.map_or(0.0, |r| r.code() as f64);
+    v[vr::PREARM] = why.map_or(0.0, |r| r.code() as f64);
 }

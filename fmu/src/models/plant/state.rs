@@ -1,7 +1,7 @@
 //! Checks and restores of the plant FMU's saved state (`fmi2DeSerializeFMUstate`): the
 //! flow block, the links block and the base numbers (see `BicopterPlant::save`).
 
-use super::{lay, BicopterPlant, HISTORY, MAX_FLOW_US, STATE_LEN};
+use super::{vr, BicopterPlant, HISTORY, MAX_FLOW_US, STATE_LEN};
 use crate::model::Model;
 use controller::allocation::Actuators;
 use controller::so3::{Mat3, Vec3};
@@ -40,7 +40,7 @@ impl BicopterPlant {
                 f[13]
             ));
         }
-        let profile = values.get(lay().profile).copied().unwrap_or(0.0);
+        let profile = values.get(vr::PROFILE).copied().unwrap_or(0.0);
         if (f[7] == 1.0) != (profile == 1.0) {
             return Err(format!(
                 "plant state: flow module flag {} does not match profile = {profile}",
@@ -60,7 +60,7 @@ impl BicopterPlant {
     /// arrived finite (the count a whole number below 2^32, lidar_h -1 or >= 0), and in
     /// profile 1 the links as `Links::load` checks them.
     pub(super) fn validate_links(values: &[f64], k: &[f64]) -> Result<(), String> {
-        let profile = values.get(lay().profile).copied().unwrap_or(0.0);
+        let profile = values.get(vr::PROFILE).copied().unwrap_or(0.0);
         if !((k[0] == 1.0) == (profile == 1.0) && (k[0] == 0.0 || k[0] == 1.0)) {
             return Err(format!(
                 "plant state: links flag {} does not match profile = {profile}",
