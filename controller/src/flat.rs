@@ -723,27 +723,31 @@ mod tests {
         assert!(WaypointPath::new(&[]).is_err());
     }
 
-    #[cfg(feature = "std")]
     #[test]
-    fn waypoint_file_parses_and_infeasible_files_are_refused() {
-        let ok =
-            "[[waypoint]]\nx = [0, 0, 0.6]\n[[waypoint]]\nx = [2, 0, 0.6]\ntime = 4\nhold = 1\n";
-        let p = WaypointPath::from_toml_str(ok, G, 0.4).unwrap();
+    fn waypoint_paths_check_their_feasibility_against_the_tilt_limit() {
+        let w = |x: [f64; 3], time: f64, hold: f64| Waypoint {
+            x,
+            time,
+            hold,
+            ..Default::default()
+        };
+        let feasible = |pts: &[Waypoint], tilt: f64| {
+            PositionReference::Waypoints(WaypointPath::new(pts).unwrap()).validate(G, tilt)
+        };
+        let p = WaypointPath::new(&[w([0.0, 0.0, 0.6], 0.0, 0.0), w([2.0, 0.0, 0.6], 4.0, 1.0)])
+            .unwrap();
         assert_eq!(p.points().len(), 2);
         assert_eq!(p.duration(), 5.0);
         assert_eq!(p.at(100.0).x, Vec3::new(2.0, 0.0, 0.6));
         // horizontally feasible alone (2 m in 2.2 s: 3.87 m/s^2 against 4.57), but not while
         // descending 3 m in the same segment (the downward 5.8 m/s^2 leaves 1.9 m/s^2)
-        let slanted = "[[waypoint]]\nx = [0, 0, 4]\n[[waypoint]]\nx = [2, 0, 1]\ntime = 2.2\n";
-        let level = "[[waypoint]]\nx = [0, 0, 4]\n[[waypoint]]\nx = [2, 0, 4]\ntime = 2.2\n";
-        assert!(WaypointPath::from_toml_str(level, G, 25f64.to_radians()).is_ok());
-        let e = WaypointPath::from_toml_str(slanted, G, 25f64.to_radians()).unwrap_err();
-        assert!(e.contains("infeasible"), "{e}");
-        let fast = "[[waypoint]]\nx = [0, 0, 0.6]\n[[waypoint]]\nx = [20, 0, 0.6]\ntime = 1\n";
-        let e = WaypointPath::from_toml_str(fast, G, 0.4).unwrap_err();
-        assert!(e.contains("infeasible"), "{e}");
-        let e = WaypointPath::from_toml_str("[[waypoint]]\nx = [0, 0]\nspeed = 3\n", G, 0.4)
-            .unwrap_err();
-        assert!(e.contains("waypoint file"), "{e}");
+        let tilt = 25f64.to_radians();
+        let level = [w([0.0, 0.0, 4.0], 0.0, 0.0), w([2.0, 0.0, 4.0], 2.2, 0.0)];
+        let slanted = [w([0.0, 0.0, 4.0], 0.0, 0.0), w([2.0, 0.0, 1.0], 2.2, 0.0)];
+        assert!(feasible(&level, tilt).is_ok());
+        let e = feasible(&slanted, tilt).unwrap_err();
+        assert!(matches!(e, ReferenceError::Infeasible { .. }), "{e}");
+        let fast = [w([0.0, 0.0, 0.6], 0.0, 0.0), w([20.0, 0.0, 0.6], 1.0, 0.0)];
+        assert!(feasible(&fast, 0.4).is_err());
     }
 }

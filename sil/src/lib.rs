@@ -115,7 +115,7 @@ impl SilPosition {
             source,
             flow: FlowConfig::default(),
             mocap: MocapConfig::default(),
-            flow_mount_m: 0.10,
+            flow_mount_m: vehicle::assembly::FLOW_MOUNT_M,
             cut_at: None,
             bad_pose_at: None,
         }

@@ -21,7 +21,8 @@ use controller::allocation::Wrench;
 use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
-use controller::flat::{PositionReference, WaypointPath};
+use controller::flat::PositionReference;
+use controller::flight::Mission;
 use controller::params::Params;
 use controller::position::{FailsafeConfig, FullState, PositionGains, PositionLaw};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
@@ -60,20 +61,21 @@ pub struct Scenario {
     pub position: Option<PositionMode>,
 }
 
-/// Position control in the loop: a reference of flat outputs and the law's gains.
+/// Position control in the loop: a mission (the flight binary's: a reference of flat
+/// outputs, relative to the take-off point and heading, from arming) and the law's gains.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PositionMode {
-    /// The position reference.
-    pub reference: PositionReference,
+    /// What to fly.
+    pub mission: Mission,
     /// Gains and limits of the position law.
     pub gains: PositionGains,
 }
 
 impl PositionMode {
-    /// `reference` with the default gains.
+    /// `reference` flown from the start, with the default gains.
     pub fn new(reference: PositionReference) -> Self {
         Self {
-            reference,
+            mission: Mission::from_reference(reference),
             gains: PositionGains::DEFAULT,
         }
     }
@@ -336,29 +338,35 @@ impl Scenario {
         self
     }
 
-    /// Position control along the waypoints of `path` (a `[[waypoint]]` TOML file, see
-    /// `controller::flat::WaypointPath::from_toml_str`), starting at rest at the first one
-    /// and running until 3 s after the last hold ends.
+    /// Position control on the mission file `path` (the flight binary's format,
+    /// `controller::flight::mission_file`): from the ground at the origin, level, heading
+    /// 0, until 3 s after the path ends (a figure-eight after it: two of its periods). A
+    /// file larger than a mission file's limit is refused before it is read.
     pub fn waypoints(path: &Path) -> Result<Scenario> {
+        use controller::flight::mission_file::{from_toml_str, MAX_FILE_BYTES};
+        let size = std::fs::metadata(path)
+            .with_context(|| format!("cannot read mission {}", path.display()))?
+            .len();
+        if size > MAX_FILE_BYTES as u64 {
+            bail!(
+                "mission {}: {size} bytes, more than a mission file's {MAX_FILE_BYTES}",
+                path.display()
+            );
+        }
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read waypoint file {}", path.display()))?;
+            .with_context(|| format!("cannot read mission {}", path.display()))?;
         let gains = PositionGains::DEFAULT;
-        let wp = WaypointPath::from_toml_str(&text, Params::PAPER.g, gains.tilt_max)
-            .map_err(|e| anyhow::anyhow!(e))
-            .with_context(|| format!("in waypoint file {}", path.display()))?;
-        let first = wp.points()[0];
+        let mission = from_toml_str(&text, Params::PAPER.g, &gains)
+            .with_context(|| format!("in mission {}", path.display()))?;
         let mut s = Scenario::preset("hover-drift")?;
         s.name = "waypoints".into();
-        s.initial = RigidBodyState {
-            xi: Vec3::from(first.x),
-            r: controller::so3::rot_z(first.psi_deg.to_radians()),
-            ..Default::default()
-        };
-        s.duration = wp.duration() + 3.0;
-        s.position = Some(PositionMode {
-            reference: PositionReference::Waypoints(wp),
-            gains,
-        });
+        s.initial = RigidBodyState::default();
+        s.duration = mission.path_duration()
+            + match mission.figure() {
+                Some(PositionReference::FigureEight { period, .. }) => 2.0 * period,
+                _ => 3.0,
+            };
+        s.position = Some(PositionMode { mission, gains });
         Ok(s)
     }
 }
@@ -457,9 +465,10 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
         m.gains
             .validate(params)
             .map_err(|e| anyhow::anyhow!("position gains: {e}"))?;
-        m.reference
-            .validate(params.g, m.gains.tilt_max)
-            .map_err(|e| anyhow::anyhow!("position reference: {e}"))?;
+        for r in core::iter::once(m.mission.first()).chain(m.mission.figure()) {
+            r.validate(params.g, m.gains.tilt_max)
+                .map_err(|e| anyhow::anyhow!("position reference: {e}"))?;
+        }
         if scenario.direct_wrench {
             bail!("position control drives the actuators; it cannot run with --direct-wrench");
         }
@@ -549,7 +558,7 @@ pub fn run_ideal(
         }
         let (desired, out, position) = match (&scenario.position, pos_law.as_mut()) {
             (Some(mode), Some(law)) => {
-                let flat = mode.reference.at(t);
+                let flat = mode.mission.at(t);
                 let full = FullState {
                     r: s.r,
                     omega: s.omega,

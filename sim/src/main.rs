@@ -30,9 +30,10 @@ SCENARIOS:
                        and hold (0, 0, 0.6) m for 120 s
   position-step        position control: a 1 m step in x at t = 2 s from a hover at 0.6 m, 10 s
   figure-eight         position control: the 2 m x 1 m figure-eight, period 10 s, at 0.6 m, 40 s
-  waypoints FILE       position control along a [[waypoint]] TOML file (x = [x, y, z] m,
-                       psi_deg, time = s of the segment from the previous one, hold = s);
-                       segments are rest-to-rest polynomials continuous up to snap
+  waypoints FILE       position control on a mission file, the flight binary's format
+                       (docs/position-flight.md: take-off, hold, [[waypoint]]s, landing or a
+                       figure-eight, relative to the take-off point), from the ground at the
+                       origin; e.g. drone/missions/square.toml
   all                  every scenario above but waypoints
   campaign SPEC        a Monte Carlo campaign / gain sweep from a TOML spec (docs/campaigns.md);
                        `bicopter-sim campaign --help` for its options
@@ -53,7 +54,8 @@ EXAMPLES:
   bicopter-sim position-hold --profile realistic --duration 60 --seed 4
   bicopter-sim figure-eight --profile realistic --position-source mocap
   bicopter-sim position-hold --profile realistic --source-lost-at 20
-  bicopter-sim waypoints missions/square.toml";
+  bicopter-sim waypoints drone/missions/square.toml
+  bicopter-sim waypoints drone/missions/square.toml --profile realistic";
 
 /// Native closed-loop simulation of the tilt-rotor bicopter (Vundela & Muralidharan 2024).
 #[derive(Parser, Debug)]

@@ -13,8 +13,8 @@ use controller::estimation::filter::EstimatorConfig;
 use controller::flight::board::BoardMap;
 use controller::flight::flow::{OpticalFlow, Rangefinder};
 use controller::flight::{
-    BoardEvent, CoreConfig, Event, FlightCore, FlowMessage, HealthConfig, ImuReading, Mission,
-    Mode, PositionConfig, Source, Tick,
+    BoardEvent, CoreConfig, Event, FlightCore, FlowMessage, HealthConfig, ImuReading, Mode,
+    PositionConfig, Source, Tick,
 };
 use controller::params::Params;
 use controller::reference::Desired;
@@ -49,7 +49,7 @@ pub fn core_config(params: &Params, scenario: &Scenario, r: &RealisticSetup) -> 
                 latency_s: pe.mocap.latency_s,
             },
         },
-        mission: Mission::from_reference(m.reference.clone()),
+        mission: m.mission.clone(),
         filter: pe.filter,
         gains: m.gains,
         failsafe: pe.failsafe,
@@ -247,7 +247,7 @@ impl<'a, 'r> Host<'a, 'r> {
         };
         let position = self.scenario.position.as_ref().map(|mode| {
             let pl = tick.law.and_then(|l| l.position);
-            let x_d = pl.map_or_else(|| mode.reference.at(t_ref).x, |p| p.x_d);
+            let x_d = pl.map_or_else(|| mode.mission.at(t_ref).x, |p| p.x_d);
             let pt = tick.position.expect("position control");
             let [x, y] = pt.xy;
             let [vx, vy] = pt.v_xy;
@@ -296,7 +296,7 @@ impl<'a, 'r> Host<'a, 'r> {
         match (&self.scenario.position, armed_once) {
             (_, true) => level(psi, 0.0),
             (Some(mode), false) => {
-                let f = mode.reference.at(0.0);
+                let f = mode.mission.at(0.0);
                 level(f.psi, f.x.z)
             }
             (None, false) => self.scenario.trajectory.at(t_ref),

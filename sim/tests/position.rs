@@ -206,7 +206,7 @@ fn waypoints_are_reached_in_order_and_bad_files_refused() {
     assert!(e.contains("infeasible") && e.contains("square.toml"), "{e}");
     std::fs::write(&path, "[[waypoint]]\nx = [0, 0, nan]\n").unwrap();
     let e = format!("{:#}", Scenario::waypoints(&path).unwrap_err());
-    assert!(e.contains("waypoint 1:"), "{e}");
+    assert!(e.contains("[[waypoint]] 1:"), "{e}");
 }
 
 #[test]
@@ -266,7 +266,7 @@ fn drift(v: &[Sample]) -> (f64, f64) {
     (d, t0)
 }
 
-/// Measured over seeds 1-20: the drift of the 60 s holds is 0.056-0.170 m with optical
+/// Measured over seeds 1-20: the drift of the 60 s holds is 0.071-0.187 m with optical
 /// flow (the position is the integral of a measured velocity: a random walk), 2.7-4.4 cm
 /// with motion capture (seeds 1-5). Without position control the same vehicle drifts metres
 /// (`sim/tests/realistic.rs`: 5.7 m in 30 s for seed 3; the SIL: 201 m in 90 s).
@@ -298,7 +298,7 @@ fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
     }
 }
 
-/// Measured (seeds 1-5): RMS 3.6-11.7 cm with flow, 1.2-1.3 cm with motion capture, after the ramp
+/// Measured (seeds 1-5): RMS 4.2-9.9 cm with flow, 1.2-1.3 cm with motion capture, after the ramp
 /// (the ideal plant: 0.12 mm). Two things make the difference on the realistic vehicle, each
 /// switched off in turn here:
 /// - the attitude estimator told the reference's acceleration
@@ -378,9 +378,42 @@ fn flow_lost_mid_flight_leads_to_a_controlled_descent_and_a_landing() {
     }
 }
 
+/// The flight binary's mission file on the realistic vehicle with the flow module: the
+/// slow take-off (0.8 m in 4 s) has flow fixes from the ground, because the module sits on
+/// the vehicle's legs (`FLOW_MOUNT_M`; with no mount the failsafe landed it 0.5 s after
+/// arming, 0.9 mm up); the square is flown and the mission, not the failsafe, lands it.
+#[test]
+fn the_shipped_mission_file_flies_on_the_realistic_vehicle_with_flow() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../drone/missions/square.toml");
+    let mut r = RealisticSetup::new(1);
+    r.position.source = PositionSource::Flow;
+    let s = Scenario::waypoints(&path).unwrap().on_realistic(r, true);
+    let mut v = Vec::new();
+    run(&Params::PAPER, &s, |x| v.push(*x)).unwrap();
+    let z_max = v.iter().map(|x| x.state.xi.z).fold(0.0, f64::max);
+    assert!((z_max - 0.8).abs() < 0.05, "climbed to {z_max} m");
+    // the corners are reached: within 0.3 m of (1, 1) at some point
+    let corner = v
+        .iter()
+        .map(|x| (x.state.xi.x - 1.0).hypot(x.state.xi.y - 1.0))
+        .fold(f64::INFINITY, f64::min);
+    assert!(corner < 0.3, "closest to the corner (1, 1): {corner} m");
+    // no source failsafe: the phase goes from tracking to landed only at the path's end
+    let first_landed = v
+        .iter()
+        .find(|x| x.position.unwrap().failsafe != 0)
+        .unwrap();
+    assert!(first_landed.t > 30.0, "landed at {} s", first_landed.t);
+    assert!(first_landed.state.xi.z < 0.06);
+    let last = v.last().unwrap();
+    assert!(last.state.xi.z < 0.01 && last.control.allocation.actuators.f_l == 0.0);
+}
+
 #[test]
 fn the_shipped_mission_file_flies() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/square.toml");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../drone/missions/square.toml");
     let s = Scenario::waypoints(&path).unwrap();
     let v = samples(&s);
     assert!(

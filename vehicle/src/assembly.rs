@@ -66,9 +66,15 @@ pub struct Setup {
     pub board: Option<BoardMap>,
 }
 
+/// Height of the flow module above the ground with the vehicle standing on its legs (m):
+/// the range it reads on the ground, above the module's minimum, so that a slow take-off
+/// has fixes from the start (every host's vehicle: the native loop, the plant FMU, the SIL).
+pub const FLOW_MOUNT_M: f64 = 0.10;
+
 impl Setup {
-    /// `unit` with `params` at rest on the ground at the origin, no position sensor, the
-    /// IMU at the centre of mass, the default field, 1 ms sub-steps, starting at 0.
+    /// `unit` with `params` at rest on the ground at the origin, no position sensor (a flow
+    /// module fitted later sits [`FLOW_MOUNT_M`] up), the IMU at the centre of mass, the
+    /// default field, 1 ms sub-steps, starting at 0.
     pub fn on_ground(params: Params, unit: Unit, seed: u64) -> Self {
         Self {
             params,
@@ -81,7 +87,7 @@ impl Setup {
             lever_arm: Vec3::zeros(),
             magnetic: MagneticModel::default(),
             flow: None,
-            flow_mount_m: 0.0,
+            flow_mount_m: FLOW_MOUNT_M,
             mocap: None,
             seed,
             t0: 0.0,

@@ -190,29 +190,3 @@ impl WaypointPath {
         rest(&pts[pts.len() - 1])
     }
 }
-
-#[cfg(feature = "std")]
-mod file {
-    use super::{ReferenceError, Waypoint, WaypointPath};
-
-    #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct File {
-        waypoint: Vec<Waypoint>,
-    }
-
-    impl WaypointPath {
-        /// Parses a waypoint file: a TOML list of `[[waypoint]]` tables with `x = [x, y, z]`
-        /// (m, NWU), and optional `psi_deg`, `time` (s, of the segment from the previous
-        /// waypoint) and `hold` (s); then checks it ([`WaypointPath::new`]) and its
-        /// feasibility against the tilt limit (`g tan(tilt_max)`).
-        pub fn from_toml_str(text: &str, g: f64, tilt_max: f64) -> Result<Self, String> {
-            let f: File = toml::from_str(text).map_err(|e| format!("waypoint file: {e}"))?;
-            let path = WaypointPath::new(&f.waypoint).map_err(|e| e.to_string())?;
-            super::PositionReference::Waypoints(path.clone())
-                .validate(g, tilt_max)
-                .map_err(|e: ReferenceError| e.to_string())?;
-            Ok(path)
-        }
-    }
-}

@@ -1,7 +1,7 @@
 //! What position control flies: a waypoint path from the take-off point, then optionally a
 //! figure-eight. Coordinates are relative to the take-off point and heading; the flight
-//! binary reads a mission from TOML (`drone::mission`), the simulator and the FMU build one
-//! from their scenario.
+//! binary and the simulator read a mission file ([`file`], the one format), the simulator's
+//! presets and the FMU build one from a reference.
 
 use crate::flat::{FlatOutput, PositionReference, ReferenceError, Waypoint, WaypointPath};
 
@@ -86,3 +86,6 @@ impl Mission {
         self.then.as_ref()
     }
 }
+
+#[cfg(feature = "std")]
+pub mod file;

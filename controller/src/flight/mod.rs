@@ -39,6 +39,8 @@ mod types;
 
 pub use config::{CoreConfig, HealthConfig, PositionConfig, Source};
 pub use inbox::{imu_time, ImuReading, BOARD_CAP, FLOW_CAP, IMU_CAP, LIDAR_CAP};
+#[cfg(feature = "std")]
+pub use mission::file as mission_file;
 pub use mission::Mission;
 pub use state::{CORE_INBOX_AT, CORE_POSITION_AT, CORE_STATE_LEN};
 pub use types::{
