@@ -83,7 +83,9 @@ fn realistic_plant_samples_the_flow_module_at_100_hz_and_saves_it() {
         a.calculate((k + 1) as f64 * h, &mut va).unwrap();
         let f = flow(&va);
         assert_eq!(f[4], 1.0, "valid at about 1 m: {f:?}");
-        assert!(f[2] == 255.0 && (f[3] - 1.0).abs() < 0.1, "{f:?}");
+        // the module's range: the height and its mount on the legs
+        let range = 1.0 + vehicle::assembly::FLOW_MOUNT_M;
+        assert!(f[2] == 255.0 && (f[3] - range).abs() < 0.1, "{f:?}");
         times.push(f[5]);
     }
     // held between samples: a new one every other 5 ms step
