@@ -326,7 +326,14 @@ fn wait_clock(
                     let t = t_us as f64 * 1e-6;
                     if t + 1e-9 >= deadline {
                         clock = Some(SyncClock {
-                            t,
+                            // the simulator's clock at this tick, in whole microseconds: the
+                            // tick's own time `k T`, as every host computes it, when it is
+                            // that (not its microsecond rounding, an ulp off)
+                            t: if (t - deadline).abs() <= 1e-6 {
+                                deadline
+                            } else {
+                                t
+                            },
                             lidar_bytes,
                             board_bytes,
                             flow_bytes,

@@ -307,7 +307,6 @@ fn the_sil_flies_the_native_loops_truth_to_rounding() {
         native_core,
         "the flight configuration must be the native loop's settings"
     );
-    let ms = |t: f64| (t * 1e3).round() as i64;
     let mut native = std::collections::BTreeMap::new();
     let mut t_arm = None;
     sim::run(&params, &scenario, |s| {
@@ -325,57 +324,52 @@ fn the_sil_flies_the_native_loops_truth_to_rounding() {
     };
     let s = run(&r).unwrap();
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
-    let truth = out.join("truth.csv");
-    let cols: Vec<Vec<(f64, f64)>> = ["x", "y", "z", "v_z", "phi", "theta", "psi"]
-        .iter()
-        .map(|c| numbers(&truth, c))
-        .collect();
-    let (mut compared, mut flying, mut worst) = (0, 0, 0.0f64);
-    for (k, &(t, x)) in cols[0].iter().enumerate() {
-        let Some(st) = native.get(&ms(t)) else {
-            continue;
-        };
-        let e = controller::so3::Euler::from_rotation(&st.r);
-        let want = [st.xi.x, st.xi.y, st.xi.z, st.v.z, e.phi, e.theta, e.psi];
-        let got: Vec<f64> = std::iter::once(x)
-            .chain(cols[1..].iter().map(|c| c[k].1))
-            .collect();
-        for (i, (g, w)) in got.iter().zip(want).enumerate() {
-            let d = (g - w).abs();
-            worst = worst.max(d);
-            assert!(d <= 1e-9, "column {i} at {t} s: SIL {g}, native {w}");
-        }
-        compared += 1;
-        flying += (st.xi.z > 0.3) as usize;
-    }
+    let (compared, flying) = same_truth(&out.join("truth.csv"), &native, f64::INFINITY);
     assert!(
         compared > 300 && flying > 200,
         "{compared} ticks compared, {flying} flying"
     );
-    println!("{compared} ticks ({flying} flying): largest difference {worst:e}");
 }
 
-/// The same mission file, unit and seed flown with the optical-flow module by the flight
-/// binary over its wires (lockstep, auto-armed as the native loop arms) and by the native
-/// realistic loop (`bicopter-sim waypoints FILE --profile realistic`): the truth trajectories
-/// agree to rounding through the take-off, the square and the landing, until the landing
-/// stops the motors (measured: bit for bit). Beyond the hover's, the flow module's frames cross an MSP v2 pty and are decoded by
-/// the flight binary's parser; the native loop hands the same raw counts in.
+/// The optical-flow module's frames cross an MSP v2 pty and are decoded by the flight
+/// binary's parser; the native loop hands the same raw counts in.
 #[test]
 fn the_sil_flies_the_native_loops_flow_mission_truth_to_rounding() {
+    mission_truth(drone::config::PositionSource::Flow);
+}
+
+/// The motion capture's poses cross loopback UDP as MAVLink ATT_POS_MOCAP datagrams and
+/// pass the flight binary's trust rule; the native loop hands the same f32 positions in.
+/// (It matched once the motion-capture model kept its clock in whole microseconds: a
+/// capture due exactly at a step fell on either side of it, the native loop's clock being
+/// a sum of steps and the SIL's `k h`.)
+#[test]
+fn the_sil_flies_the_native_loops_mocap_mission_truth_to_rounding() {
+    mission_truth(drone::config::PositionSource::Mocap);
+}
+
+/// The same mission file, unit and seed flown with a position source by the flight binary
+/// over its wires (lockstep, auto-armed as the native loop arms) and by the native
+/// realistic loop (`bicopter-sim waypoints FILE --profile realistic`): the truth
+/// trajectories agree to rounding through the take-off, the square and the landing, until
+/// the landing stops the motors (measured: bit for bit).
+fn mission_truth(source: drone::config::PositionSource) {
     use sim::{PositionSource as SimSource, RealisticSetup, Scenario};
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("flow-truth");
+    let out = dir.path().join("mission-truth");
     std::fs::create_dir_all(&out).unwrap();
     let seed = 3;
     let mission = common::drone_dir().join("missions/square.toml");
     let mut r = RealisticSetup::new(seed);
-    r.position.source = SimSource::Flow;
+    r.position.source = match source {
+        drone::config::PositionSource::Mocap => SimSource::Mocap,
+        _ => SimSource::Flow,
+    };
     let scenario = Scenario::waypoints(&mission).unwrap().on_realistic(r, true);
     let params = controller::params::Params::PAPER;
     let native_core = sim::realistic::core_config(&params, &scenario, &r);
     let mut cfg = Config::load(&common::drone_dir().join("flight.toml")).unwrap();
-    cfg.position.source = drone::config::PositionSource::Flow;
+    cfg.position.source = source;
     cfg.position.mission = Some(mission.clone());
     cfg.validate().unwrap();
     let flight_mission = drone::mission::load(&mission, params.g, &cfg.position.gains).unwrap();
@@ -384,7 +378,6 @@ fn the_sil_flies_the_native_loops_flow_mission_truth_to_rounding() {
         native_core,
         "the flight configuration must be the native loop's settings"
     );
-    let ms = |t: f64| (t * 1e3).round() as i64;
     let mut native = std::collections::BTreeMap::new();
     let (mut t_arm, mut t_landed) = (None, None);
     sim::run(&params, &scenario, |s| {
@@ -401,8 +394,9 @@ fn the_sil_flies_the_native_loops_flow_mission_truth_to_rounding() {
     // the comparison ends where the mission's landing stops the motors: then the flight
     // binary ends its flight, and the SIL's board, not the core, holds the actuators
     let t_landed = t_landed.expect("the mission landed");
-    let mut pos = sil::SilPosition::new(drone::config::PositionSource::Flow);
+    let mut pos = sil::SilPosition::new(source);
     pos.flow = r.position.flow;
+    pos.mocap = r.position.mocap;
     let run_cfg = sil::SilRun {
         arm_at: 0.0,
         auto_arm: true,
@@ -411,36 +405,47 @@ fn the_sil_flies_the_native_loops_flow_mission_truth_to_rounding() {
     };
     let s = run(&run_cfg).unwrap();
     assert_eq!(s.flight_exit, Some(0), "{}", s.flight_stderr);
-    let truth = out.join("truth.csv");
+    let (compared, flying) = same_truth(&out.join("truth.csv"), &native, t_landed);
+    assert!(
+        compared > 1800 && flying > 1400,
+        "{compared} ticks compared, {flying} flying"
+    );
+}
+
+/// A simulation time as the key of a tick (ms).
+fn ms(t: f64) -> i64 {
+    (t * 1e3).round() as i64
+}
+
+/// Compares the SIL's `truth.csv` with the native loop's states (by [`ms`]) up to `until`
+/// (s): position, vertical velocity and attitude within 1e-9 at every tick both have;
+/// returns the ticks compared and those flying (above 0.3 m), and prints the largest
+/// difference.
+fn same_truth(
+    truth: &Path,
+    native: &std::collections::BTreeMap<i64, vehicle::dynamics::RigidBodyState>,
+    until: f64,
+) -> (usize, usize) {
     let cols: Vec<Vec<(f64, f64)>> = ["x", "y", "z", "v_z", "phi", "theta", "psi"]
         .iter()
-        .map(|c| numbers(&truth, c))
+        .map(|c| numbers(truth, c))
         .collect();
     let (mut compared, mut flying, mut worst) = (0, 0, 0.0f64);
-    let mut first_bad = None;
     for (k, &(t, x)) in cols[0].iter().enumerate() {
-        let Some(st) = native.get(&ms(t)).filter(|_| t <= t_landed) else {
+        let Some(st) = native.get(&ms(t)).filter(|_| t <= until) else {
             continue;
         };
         let e = controller::so3::Euler::from_rotation(&st.r);
         let want = [st.xi.x, st.xi.y, st.xi.z, st.v.z, e.phi, e.theta, e.psi];
-        let got: Vec<f64> = std::iter::once(x)
-            .chain(cols[1..].iter().map(|c| c[k].1))
-            .collect();
-        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        let got = std::iter::once(x).chain(cols[1..].iter().map(|c| c[k].1));
+        for (i, (g, w)) in got.zip(want).enumerate() {
             let d = (g - w).abs();
             worst = worst.max(d);
-            if d > 1e-9 && first_bad.is_none() {
-                first_bad = Some(format!("column {i} at {t} s: SIL {g}, native {w}"));
-            }
+            assert!(d <= 1e-9, "column {i} at {t} s: SIL {g}, native {w}");
         }
         compared += 1;
         flying += (st.xi.z > 0.3) as usize;
     }
     println!("{compared} ticks ({flying} flying): largest difference {worst:e}");
-    assert!(first_bad.is_none(), "{}", first_bad.unwrap());
-    assert!(
-        compared > 1800 && flying > 1400,
-        "{compared} ticks compared, {flying} flying"
-    );
+    (compared, flying)
 }

@@ -267,7 +267,7 @@ fn drift(v: &[Sample]) -> (f64, f64) {
 }
 
 /// Measured over seeds 1-20: the drift of the 60 s holds is 0.071-0.187 m with optical
-/// flow (the position is the integral of a measured velocity: a random walk), 2.7-4.4 cm
+/// flow (the position is the integral of a measured velocity: a random walk), 2.8-4.4 cm
 /// with motion capture (seeds 1-5). Without position control the same vehicle drifts metres
 /// (`sim/tests/realistic.rs`: 5.7 m in 30 s for seed 3; the SIL: 201 m in 90 s).
 #[test]
@@ -304,7 +304,7 @@ fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
 /// - the attitude estimator told the reference's acceleration
 ///   (`StateEstimator::set_linear_acceleration`): without it TRIAD reads the thrust axis as
 ///   vertical while the vehicle accelerates, the estimate shows half the true tilt, and the
-///   vehicle over-tilts: 18 cm RMS with motion capture (seed 1);
+///   vehicle over-tilts: 20 cm RMS with motion capture (seed 1);
 /// - the drag feed-forward (P10b) with the profile's nominal drag: 7 cm without.
 #[test]
 fn realistic_figure_eight_is_tracked_with_flow_and_with_mocap() {

@@ -95,10 +95,14 @@ pub struct MocapSample {
 pub struct MocapModel {
     cfg: MocapConfig,
     rng: Rng,
-    period: f64,
-    next_capture: f64,
+    /// The capture period and the next capture (us): the model keeps its clock in whole
+    /// microseconds, as the flow module does, so that a host's step times an ulp apart
+    /// (a sum of steps, or `k h`) capture and deliver the same samples.
+    period_us: i64,
+    next_capture_us: i64,
     burst_left: u64,
-    in_flight: Vec<MocapSample>,
+    /// Samples in flight, with their arrival time (us).
+    in_flight: Vec<(i64, MocapSample)>,
     /// Samples dropped so far.
     pub dropped: u64,
     /// Samples captured (delivered or in flight) so far.
@@ -112,8 +116,8 @@ impl MocapModel {
         Ok(Self {
             cfg,
             rng: Rng::new(seed),
-            period: 1.0 / cfg.rate_hz,
-            next_capture: 0.0,
+            period_us: (1e6 / cfg.rate_hz).round() as i64,
+            next_capture_us: 0,
             burst_left: 0,
             in_flight: Vec::new(),
             dropped: 0,
@@ -131,9 +135,11 @@ impl MocapModel {
     /// order. Call it at least at the capture rate; at most one capture happens per call.
     /// What is in flight is bounded by `(latency + jitter) * rate + 2` samples.
     pub fn step(&mut self, t: f64, position: Vec3, r: Mat3, out: &mut Vec<MocapSample>) {
-        if t >= self.next_capture {
-            self.next_capture +=
-                self.period * ((t - self.next_capture) / self.period + 1.0).floor();
+        let us = |s: f64| (s * 1e6).round() as i64;
+        let t_us = us(t);
+        if t_us >= self.next_capture_us {
+            self.next_capture_us +=
+                self.period_us * ((t_us - self.next_capture_us) / self.period_us + 1);
             if self.drop_this() {
                 self.dropped += 1;
             } else {
@@ -145,18 +151,21 @@ impl MocapModel {
                 let p = position + n(&mut self.rng, c.pos_sigma_m);
                 let dr = exp(&n(&mut self.rng, c.att_sigma_rad));
                 let lat = c.latency_s + c.jitter_s * self.rng.uniform();
-                self.in_flight.push(MocapSample {
-                    t_capture: t,
-                    t_arrival: t + lat,
-                    position: p,
-                    r: r * dr,
-                });
+                let arrival_us = t_us + us(lat);
+                self.in_flight.push((
+                    arrival_us,
+                    MocapSample {
+                        t_capture: t_us as f64 * 1e-6,
+                        t_arrival: arrival_us as f64 * 1e-6,
+                        position: p,
+                        r: r * dr,
+                    },
+                ));
             }
         }
-        self.in_flight
-            .sort_by(|a, b| a.t_arrival.total_cmp(&b.t_arrival));
-        let due = self.in_flight.partition_point(|s| s.t_arrival <= t);
-        out.extend(self.in_flight.drain(..due));
+        self.in_flight.sort_by_key(|(a, _)| *a);
+        let due = self.in_flight.partition_point(|(a, _)| *a <= t_us);
+        out.extend(self.in_flight.drain(..due).map(|(_, s)| s));
     }
 
     fn drop_this(&mut self) -> bool {
@@ -199,9 +208,41 @@ mod tests {
         assert_eq!(out.len(), 100);
         for s in &out {
             assert_eq!(s.t_arrival, s.t_capture);
-            assert_eq!(s.position, Vec3::new(s.t_capture, 0.0, 1.0));
-            assert!((s.r - rot_z(s.t_capture)).norm() < 1e-15);
+            // captured at the step's time, stamped in whole microseconds
+            assert!((s.position - Vec3::new(s.t_capture, 0.0, 1.0)).norm() < 1e-12);
+            assert!((s.r - rot_z(s.t_capture)).norm() < 1e-12);
         }
+    }
+
+    /// Step times an ulp apart (a sum of 5 ms steps, as the native loop's clock, or `k h`,
+    /// as the SIL's) capture and deliver the same samples: the model's clock is in whole
+    /// microseconds (with a float clock, a capture due exactly at a step fell on either side).
+    #[test]
+    fn step_times_an_ulp_apart_deliver_the_same_samples() {
+        let cfg = MocapConfig {
+            jitter_s: 0.0,
+            ..MocapConfig::default()
+        };
+        let (mut a, mut b) = (
+            MocapModel::new(cfg, 7).unwrap(),
+            MocapModel::new(cfg, 7).unwrap(),
+        );
+        let (mut oa, mut ob) = (Vec::new(), Vec::new());
+        let (mut sum, mut ulp_apart) = (0.0, 0);
+        for k in 0..20_000 {
+            let kh = k as f64 * 0.005;
+            ulp_apart += (sum != kh) as u32;
+            a.step(sum, Vec3::zeros(), Mat3::identity(), &mut oa);
+            b.step(kh, Vec3::zeros(), Mat3::identity(), &mut ob);
+            assert_eq!(oa.len(), ob.len(), "step {k}");
+            sum += 0.005;
+        }
+        assert!(
+            ulp_apart > 1000,
+            "the two clocks differ at {ulp_apart} steps"
+        );
+        assert_eq!(oa, ob);
+        assert!(oa.len() > 9_000);
     }
 
     #[test]
@@ -227,7 +268,10 @@ mod tests {
         let lat: Vec<f64> = out.iter().map(|s| s.t_arrival - s.t_capture).collect();
         let mean_lat = lat.iter().sum::<f64>() / lat.len() as f64;
         assert!((mean_lat - 0.011).abs() < 1e-4, "{mean_lat}");
-        assert!(lat.iter().all(|&l| (0.01..0.012).contains(&l)));
+        // in whole microseconds
+        assert!(lat
+            .iter()
+            .all(|&l| (0.01 - 1e-9..=0.012 + 1e-9).contains(&l)));
         let var_x = out
             .iter()
             .map(|s| (s.position[0] - 1.0).powi(2))
