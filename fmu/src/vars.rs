@@ -28,6 +28,21 @@ pub fn add_schema(t: &mut Table, fields: &[Field], starts: &[f64], prefix: &str)
     first
 }
 
+/// The value references of the vehicle parameters both models share, first in each table
+/// ([`add_vehicle`]): each model's `vr` module takes them in.
+pub mod vehicle_vr {
+    /// `m`
+    pub const M: usize = 0;
+    /// `g`
+    pub const G: usize = 1;
+    /// `J[1]` .. `J[3]`
+    pub const J: usize = 2;
+    /// `l_m`
+    pub const L_M: usize = 5;
+    /// `l_p`
+    pub const L_P: usize = 6;
+}
+
 /// Adds the vehicle parameters both models share: `m`, `g`, `J[1..3]`, `l_m`, `l_p`, the
 /// first rows of [`Params::FIELDS`], with the paper's values (section 6) as start values;
 /// returns the value reference of `m` (the others follow in that order).
@@ -56,5 +71,28 @@ pub fn put9(v: &mut [f64], at: usize, m: &Mat3) {
         for j in 0..3 {
             v[at + 3 * i + j] = m[(i, j)];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{add_vehicle, vehicle_vr as vr, Table};
+
+    /// The shared vehicle parameters sit where [`vehicle_vr`](super::vehicle_vr) says.
+    #[test]
+    fn the_vehicle_parameters_are_at_their_value_references() {
+        let mut t = Table::default();
+        assert_eq!(add_vehicle(&mut t), vr::M);
+        for (at, name) in [
+            (vr::M, "m"),
+            (vr::G, "g"),
+            (vr::J, "J[1]"),
+            (vr::J + 2, "J[3]"),
+            (vr::L_M, "l_m"),
+            (vr::L_P, "l_p"),
+        ] {
+            assert_eq!(t.vars[at].name, name);
+        }
+        assert_eq!(t.vars.len(), vr::L_P + 1);
     }
 }

@@ -15,11 +15,7 @@ use std::sync::OnceLock;
 /// The value references: the first of each group of variables, in table order (a group
 /// of a vector or matrix is consecutive). `table` checks that each group lands here.
 pub(crate) mod vr {
-    pub(crate) const M: usize = 0; // `m`
-    pub(crate) const G: usize = 1; // `g`
-    pub(crate) const J: usize = 2; // `J[1]` .. `J[3]`
-    pub(crate) const L_M: usize = 5; // `l_m`
-    pub(crate) const L_P: usize = 6; // `l_p`
+    pub(crate) use crate::vars::vehicle_vr::*;
     pub(crate) const K_R: usize = 7; // `k_R[1]` .. `k_R[3]`
     pub(crate) const K_OMEGA: usize = 10; // `k_Omega[1]` .. `k_Omega[3]`
     pub(crate) const K_Z: usize = 13; // `k_z`
@@ -322,26 +318,4 @@ fn identity_start(t: &mut Table, first: usize) -> usize {
         t.vars[first + k].start = Some(1.0);
     }
     first
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{table, vr};
-
-    /// Every group sits at its value reference (`table` asserts each group's first), and
-    /// the shared vehicle parameters after `m` are where `vr` says.
-    #[test]
-    fn the_value_references_are_the_tables() {
-        let t = table();
-        for (at, name) in [
-            (vr::M, "m"),
-            (vr::G, "g"),
-            (vr::J, "J[1]"),
-            (vr::L_M, "l_m"),
-            (vr::L_P, "l_p"),
-        ] {
-            assert_eq!(t[at].name, name);
-        }
-        assert_eq!(t[vr::J + 2].name, "J[3]");
-    }
 }

@@ -10,11 +10,7 @@ use vehicle::sensors::MagneticModel;
 /// The value references: the first of each group of variables, in table order (a group
 /// of a vector or matrix is consecutive). `table` checks that each group lands here.
 pub(crate) mod vr {
-    pub(crate) const M: usize = 0; // `m`
-    pub(crate) const G: usize = 1; // `g`
-    pub(crate) const J: usize = 2; // `J[1]` .. `J[3]`
-    pub(crate) const L_M: usize = 5; // `l_m`
-    pub(crate) const L_P: usize = 6; // `l_p`
+    pub(crate) use crate::vars::vehicle_vr::*;
     pub(crate) const XI0: usize = 7; // `xi0[1]` .. `xi0[3]`
     pub(crate) const V0: usize = 10; // `v0[1]` .. `v0[3]`
     pub(crate) const EULER0: usize = 13; // `phi0` .. `psi0`
@@ -266,26 +262,4 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::LIDAR_TIME, t.add(Var::output("lidar_time", Some("s"), false, "Arrival time of the lidar reading lidar_h (profile 1: 100 Hz at a 5 ms step, after its latency; the start time - 1 before the first; profile 0: the sample's time)")));
         t.vars
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{table, vr};
-
-    /// Every group sits at its value reference (`table` asserts each group's first), and
-    /// the shared vehicle parameters after `m` are where `vr` says.
-    #[test]
-    fn the_value_references_are_the_tables() {
-        let t = table();
-        for (at, name) in [
-            (vr::M, "m"),
-            (vr::G, "g"),
-            (vr::J, "J[1]"),
-            (vr::L_M, "l_m"),
-            (vr::L_P, "l_p"),
-        ] {
-            assert_eq!(t[at].name, name);
-        }
-        assert_eq!(t[vr::J + 2].name, "J[3]");
-    }
 }
