@@ -412,7 +412,7 @@ impl Model for BicopterController {
         "Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela & Muralidharan 2024)";
     const NOTES: &'static str = "Inputs R[i,j] (row-major), Omega, z and v_z come from the plant; outputs f_l, f_r, beta_l and beta_r drive it. The output names of BicopterPlant equal these input names, so a master can connect by name.
 
-The control law runs at control_rate_hz Hz on ticks t0 + k/control_rate_hz. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate reproduces the native simulator exactly.
+The control law runs at control_rate_hz Hz on ticks t0 + k/control_rate_hz. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate_hz reproduces the native simulator exactly.
 
 reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator the law reads the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]).
 
