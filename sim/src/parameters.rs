@@ -8,7 +8,10 @@ use controller::field::{Field, Interval, Num};
 use controller::flight::{CoreConfig, HealthConfig};
 use controller::params::Params;
 use controller::position::{FailsafeConfig, PositionGains};
+use controller::reference::Trajectory;
 use std::fmt::Write;
+use vehicle::flow::FlowConfig;
+use vehicle::mocap::MocapConfig;
 use vehicle::profile::Realistic;
 
 /// One parameter set: its title, where it is set, its rows and their defaults.
@@ -23,17 +26,24 @@ fn sets() -> Vec<Set> {
     let some = |v: &[f64]| v.iter().map(|x| Some(*x)).collect::<Vec<_>>();
     let h = HealthConfig::default();
     let core = CoreConfig::default();
+    let z_d = match core.reference {
+        Trajectory::Paper(p) => p.z_d,
+        Trajectory::Hover { z_d, .. } | Trajectory::Step { z_d, .. } => z_d,
+    };
+    // the source's settings as the simulated vehicle's modules have them (the flight
+    // configuration's defaults are the same, `drone/flight.toml`)
+    let (flow, mocap) = (FlowConfig::default(), MocapConfig::default());
     let core_defaults = vec![
         Some(h.stale_s),
         Some(h.max_tilt_deg),
         Some(h.arm_max_tilt_deg),
-        Some(0.6),
+        Some(z_d),
         Some(core.lidar_offset_m),
         Some(0.0),
         Some(0.0),
-        Some(100.0),
-        Some(controller::flight::flow::INAV_DEFAULT_OPFLOW_SCALE),
-        Some(0.01),
+        Some(flow.rate_hz),
+        Some(flow.counts_per_deg),
+        Some(mocap.latency_s),
     ];
     vec![
         Set {
