@@ -99,12 +99,36 @@ z_d = 0.6
 """
 
 
+# The flight configuration's keys the build under test may spell the core's way (`stale_s`
+# in s, one key per low-pass cut-off, `lidar_offset_m`): (regular expression, replacement).
+RENAMED = [
+    (r"stale_ms = ([0-9.e+-]+|inf|nan)",
+     lambda m: f"stale_s = {float(m.group(1)) / 1000.0}"),
+    (r"lowpass_hz = \[([^,]+), ([^,]+), ([^\]]+)\]",
+     lambda m: f"acc_cutoff_hz = {m.group(1)}\ngyro_cutoff_hz = {m.group(2)}\nmag_cutoff_hz = {m.group(3)}"),
+    (r"ground_offset_m", lambda m: "lidar_offset_m"),
+]
+
+
+def in_dialect(b, text):
+    """`text` in the build's spelling of the flight configuration."""
+    with open(os.path.join(b.root, "drone", "flight.toml")) as f:
+        if "stale_ms" in f.read():
+            return text
+    for pattern, repl in RENAMED:
+        text = re.sub(pattern, repl, text)
+    return text
+
+
 def flight_config(b, d, edit, field):
     """bicopter-flight on a config with one field changed. Fixed: the error names the field
     before any device is opened (the devices do not exist here)."""
     text = FLIGHT_TOML
     for old, new in edit:
         text = text.replace(old, new) if old in text else text + new
+    text = in_dialect(b, text)
+    if in_dialect(b, "stale_ms = 1") != "stale_ms = 1":
+        field = {"stale_ms": "stale_s", "ground_offset_m": "lidar_offset_m"}.get(field, field)
     path = os.path.join(d, "flight.toml")
     with open(path, "w") as f:
         f.write(text)
@@ -353,11 +377,15 @@ def probe_lowpass(b, d):
             text = f.read()
         with open(path, "w") as f:
             text = re.sub(r"lowpass_hz\s*=\s*\[[^\]]*\]", "lowpass_hz = [-5.0, 0.0, 1e308]", text)
-            f.write(re.sub(r'"lowpass_hz":\[[^\]]*\]', '"lowpass_hz":[-5.0,0.0,1e308]', text))
+            text = re.sub(r'"lowpass_hz":\[[^\]]*\]', '"lowpass_hz":[-5.0,0.0,1e308]', text)
+            # a version 2 log names the three cut-offs
+            text = re.sub(r"acc_cutoff_hz\s*=\s*[0-9.]+", "acc_cutoff_hz = -5.0", text)
+            f.write(re.sub(r'"acc_cutoff_hz":[0-9.]+', '"acc_cutoff_hz":-5.0', text))
     st, out = run([b.exe("gimbal_rig"), "tune", log, "--out", os.path.join(d, "g.toml")], d,
                   timeout=120)
-    named = st not in (0, 101) and "lowpass" in out
-    return not named, f"exit {st}: {gist(out, 'lowpass' if named else None)}"
+    word = "lowpass|cutoff"
+    named = st not in (0, 101) and re.search(word, out) is not None
+    return not named, f"exit {st}: {gist(out, word if named else None)}"
 
 
 PROBES = [
@@ -379,7 +407,7 @@ PROBES = [
      lambda b, d: flight_config(b, d, [("offset = [512.0, 512.0]", "offset = [2000.0, 512.0]")], "offset")),
     ("3 validation", "params `c_t = 1e-300`", probe_params("c_t", "1e-300")),
     ("3 validation", "`--motor-tau inf`", probe_motor_tau_inf),
-    ("3 validation", "log `lowpass_hz = [-5, 0, 1e308]`", probe_lowpass),
+    ("3 validation", "log cut-offs `[-5, 0, 1e308]` Hz", probe_lowpass),
     ("4 write before validate", "`bicopter-sim track` then `--duration 0`", probe_truncate),
     ("5 exit 0 with garbage", "`bicopter-sil`, flight program exits 5 after the run", probe_sil_killed),
     ("7 FMU", "stale handle after free + instantiate",

@@ -7,7 +7,7 @@ use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
 use controller::field;
 use controller::flight::board::{self, BoardMap, EscMap, ServoMap};
-use controller::flight::CoreConfig;
+use controller::flight::{CoreConfig, HealthConfig};
 use controller::params::Params;
 use controller::position::{FailsafeConfig, PositionGains};
 use serde::{Deserialize, Serialize};
@@ -25,8 +25,8 @@ pub struct Config {
     pub esc: Esc,
     /// Tilt -> servo position mapping.
     pub servos: Servos,
-    /// Failsafe thresholds.
-    pub failsafe: Failsafe,
+    /// Failsafe thresholds (the core's names: `stale_s`, `max_tilt_deg`, `arm_max_tilt_deg`).
+    pub failsafe: HealthConfig,
     /// What to fly.
     pub mission: Mission,
     /// Lidar mounting.
@@ -205,8 +205,12 @@ pub struct Estimator {
     pub k_p: f64,
     /// k_b.
     pub k_b: f64,
-    /// Low-pass cut-offs (Hz, 0 = off): accelerometer, gyroscope, magnetometer.
-    pub lowpass_hz: [f64; 3],
+    /// Accelerometer low-pass cut-off (Hz, 0 = none).
+    pub acc_cutoff_hz: f64,
+    /// Gyroscope low-pass cut-off (Hz, 0 = none).
+    pub gyro_cutoff_hz: f64,
+    /// Magnetometer low-pass cut-off (Hz, 0 = none).
+    pub mag_cutoff_hz: f64,
     /// Vertical filter crossover (rad/s), in (0, 50].
     pub vertical_omega: f64,
 }
@@ -218,9 +222,9 @@ impl Estimator {
         EstimatorConfig {
             k_p: self.k_p,
             k_b: self.k_b,
-            acc_cutoff_hz: cut(self.lowpass_hz[0]),
-            gyro_cutoff_hz: cut(self.lowpass_hz[1]),
-            mag_cutoff_hz: cut(self.lowpass_hz[2]),
+            acc_cutoff_hz: cut(self.acc_cutoff_hz),
+            gyro_cutoff_hz: cut(self.gyro_cutoff_hz),
+            mag_cutoff_hz: cut(self.mag_cutoff_hz),
             vertical_omega: self.vertical_omega,
             calibration,
             ..Default::default()
@@ -229,12 +233,17 @@ impl Estimator {
 }
 
 impl Default for Estimator {
+    /// The paper's gains; the core's cut-offs and crossover.
     fn default() -> Self {
+        let d = EstimatorConfig::default();
+        let hz = |c: Option<f64>| c.unwrap_or(0.0);
         Self {
             k_p: FilterGains::PAPER.k_p,
             k_b: FilterGains::PAPER.k_b,
-            lowpass_hz: [10.0, 40.0, 10.0],
-            vertical_omega: 4.0,
+            acc_cutoff_hz: hz(d.acc_cutoff_hz),
+            gyro_cutoff_hz: hz(d.gyro_cutoff_hz),
+            mag_cutoff_hz: hz(d.mag_cutoff_hz),
+            vertical_omega: d.vertical_omega,
         }
     }
 }
@@ -299,28 +308,6 @@ impl Servos {
     }
 }
 
-/// Failsafe thresholds.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Failsafe {
-    /// A sensor or the board heartbeat older than this is stale (ms).
-    pub stale_ms: f64,
-    /// Failsafe when roll or pitch exceeds this (deg).
-    pub max_tilt_deg: f64,
-    /// Arming needs roll and pitch within this (deg).
-    pub arm_max_tilt_deg: f64,
-}
-
-impl Default for Failsafe {
-    fn default() -> Self {
-        Self {
-            stale_ms: 100.0,
-            max_tilt_deg: 45.0,
-            arm_max_tilt_deg: 10.0,
-        }
-    }
-}
-
 /// The mission: hover at an altitude holding `R_d = I` (the paper's experiments).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -340,13 +327,13 @@ impl Default for Mission {
 #[serde(default, deny_unknown_fields)]
 pub struct Lidar {
     /// Range the lidar reads with the vehicle on the ground, subtracted (m).
-    pub ground_offset_m: f64,
+    pub lidar_offset_m: f64,
 }
 
 impl Default for Lidar {
     fn default() -> Self {
         Self {
-            ground_offset_m: 0.0,
+            lidar_offset_m: 0.0,
         }
     }
 }
@@ -368,6 +355,37 @@ pub(crate) fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result
     } else {
         bail!("{field} = {v:?} must be finite and in [{lo}, {hi}] {unit}")
     }
+}
+
+/// Settings the flight configuration once spelled otherwise: (section, old key, the hint).
+const RENAMED: [(&str, &str, &str); 3] = [
+    (
+        "failsafe",
+        "stale_ms",
+        "`stale_s`, in seconds (stale_ms = 100 is stale_s = 0.1)",
+    ),
+    (
+        "estimator",
+        "lowpass_hz",
+        "`acc_cutoff_hz`, `gyro_cutoff_hz` and `mag_cutoff_hz` (Hz, 0 = none)",
+    ),
+    ("lidar", "ground_offset_m", "`lidar_offset_m`"),
+];
+
+/// What an unknown key of `text` is now called, if it is one of [`RENAMED`].
+fn renamed_hint(text: &str) -> String {
+    let Ok(t) = text.parse::<toml::Table>() else {
+        return String::new();
+    };
+    RENAMED
+        .iter()
+        .filter(|(sect, key, _)| {
+            t.get(*sect)
+                .and_then(|v| v.as_table())
+                .is_some_and(|s| s.contains_key(*key))
+        })
+        .map(|(sect, key, now)| format!("\n[{sect}] `{key}` is now {now}"))
+        .collect()
 }
 
 impl Config {
@@ -399,14 +417,15 @@ impl Config {
                 "units",
             )?;
         }
-        for (i, hz) in self.estimator.lowpass_hz.iter().enumerate() {
-            range(
-                &format!("[estimator] lowpass_hz[{}]", i + 1),
-                *hz,
-                0.0,
-                1000.0,
-                "Hz (0 = off)",
-            )?;
+        for (name, hz) in [
+            ("acc_cutoff_hz", self.estimator.acc_cutoff_hz),
+            ("gyro_cutoff_hz", self.estimator.gyro_cutoff_hz),
+            ("mag_cutoff_hz", self.estimator.mag_cutoff_hz),
+        ] {
+            // 0 is none; the core's row checks the rest
+            if hz.is_nan() || hz < 0.0 {
+                bail!("[estimator] `{name}` = {hz:?} must be 0 (none) or in (0, 10000] Hz");
+            }
         }
         self.estimator
             .config(self.calibration)
@@ -423,17 +442,10 @@ impl Config {
                 )
             })?;
         let f = &self.failsafe;
-        range("[failsafe] stale_ms", f.stale_ms, 10.0, 1000.0, "ms")?;
+        core_row("[failsafe]", "stale_s", f.stale_s)?;
         core_row("[failsafe]", "max_tilt_deg", f.max_tilt_deg)?;
         core_row("[failsafe]", "arm_max_tilt_deg", f.arm_max_tilt_deg)?;
-        // the core's lidar_offset_m
-        let offset = field::row(&CoreConfig::FIELDS, "lidar_offset_m");
-        field::Field {
-            name: "ground_offset_m",
-            ..*offset
-        }
-        .check(self.lidar.ground_offset_m)
-        .map_err(|e| anyhow::anyhow!("[lidar] {e}"))?;
+        core_row("[lidar]", "lidar_offset_m", self.lidar.lidar_offset_m)?;
         range(
             "[vehicle] control_rate_hz",
             self.vehicle.control_rate_hz,
@@ -450,8 +462,9 @@ impl Config {
     pub fn load(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read config {}", path.display()))?;
-        let mut c: Config =
-            toml::from_str(&text).with_context(|| format!("in config {}", path.display()))?;
+        let mut c: Config = toml::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("{e}{}", renamed_hint(&text)))
+            .with_context(|| format!("in config {}", path.display()))?;
         if let Some(m) = &c.position.mission {
             if m.is_relative() {
                 let dir = path.parent().unwrap_or(Path::new("."));
@@ -565,19 +578,37 @@ mod tests {
     }
 
     #[test]
+    fn a_renamed_setting_is_named_with_its_new_name() {
+        let dir = std::env::temp_dir().join(format!("renamed-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("flight.toml");
+        std::fs::write(&p, "[failsafe]\nstale_ms = 100.0\n").unwrap();
+        let e = format!("{:#}", Config::load(&p).unwrap_err());
+        assert!(e.contains("stale_s = 0.1"), "{e}");
+        std::fs::write(&p, "[estimator]\nlowpass_hz = [10.0, 40.0, 10.0]\n").unwrap();
+        let e = format!("{:#}", Config::load(&p).unwrap_err());
+        assert!(e.contains("gyro_cutoff_hz"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn every_unsafe_value_is_refused_with_its_field_and_range() {
         for (text, field) in [
-            ("[lidar]\nground_offset_m = 5", "[lidar] `ground_offset_m`"),
+            ("[lidar]\nlidar_offset_m = 5", "[lidar] `lidar_offset_m`"),
             (
                 "[estimator]\nvertical_omega = -4",
                 "[estimator] `vertical_omega`",
             ),
-            ("[failsafe]\nstale_ms = inf", "[failsafe] stale_ms"),
+            ("[failsafe]\nstale_s = inf", "[failsafe] `stale_s`"),
             ("[servos]\noffset = [1100.0, 512.0]", "[servos] offset[1]"),
             ("[estimator]\nk_p = nan", "[estimator] `k_p`"),
             (
-                "[estimator]\nlowpass_hz = [-5.0, 0.0, 1e308]",
-                "[estimator] lowpass_hz[1]",
+                "[estimator]\nacc_cutoff_hz = -5.0",
+                "[estimator] `acc_cutoff_hz`",
+            ),
+            (
+                "[estimator]\ngyro_cutoff_hz = 1e308",
+                "[estimator] `gyro_cutoff_hz`",
             ),
             (
                 "[calibration]\nduration_s = 0.0",

@@ -19,7 +19,7 @@ use anyhow::{bail, Result};
 use controller::estimation::state::StateEstimator;
 use controller::flight::board::BoardMap;
 use controller::flight::ImuReading;
-use controller::flight::{self, BoardEvent, CoreConfig, HealthConfig, Mission, PositionConfig};
+use controller::flight::{self, BoardEvent, CoreConfig, Mission, PositionConfig};
 use controller::so3::Vec3;
 
 pub use controller::flight::flow::{FLOW_RATE_TOLERANCE, FLOW_RATE_WINDOW_S};
@@ -47,8 +47,7 @@ fn section(field: &str) -> &'static str {
     }
     let name = field.split('[').next().unwrap_or(field);
     match name {
-        "stale_s" => "[failsafe] stale_ms:",
-        "max_tilt_deg" | "arm_max_tilt_deg" => "[failsafe]",
+        "stale_s" | "max_tilt_deg" | "arm_max_tilt_deg" => "[failsafe]",
         "timeout_s" | "descent_rate" | "landed_z" => "[position.failsafe]",
         "mocap_latency_s" | "flow_rate_hz" | "flow_counts_per_deg" | "start_x" | "start_y" => {
             "[position]"
@@ -63,7 +62,7 @@ fn section(field: &str) -> &'static str {
         | "max_thrust_to_weight"
         | "drag" => "[position.gains]",
         "z_d" => "[mission]",
-        "lidar_offset_m" => "[lidar] ground_offset_m:",
+        "lidar_offset_m" => "[lidar]",
         _ => "flight settings:",
     }
 }
@@ -99,17 +98,13 @@ pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig>
     Ok(CoreConfig {
         vehicle: cfg.vehicle,
         estimator: cfg.estimator.config(cfg.calibration),
-        health: HealthConfig {
-            stale_s: cfg.failsafe.stale_ms / 1000.0,
-            max_tilt_deg: cfg.failsafe.max_tilt_deg,
-            arm_max_tilt_deg: cfg.failsafe.arm_max_tilt_deg,
-        },
+        health: cfg.failsafe,
         law: controller::control::AttitudeLaw::Geometric,
         reference: controller::reference::Trajectory::Hover {
             z_d: cfg.mission.z_d,
             psi_d: 0.0,
         },
-        lidar_offset_m: cfg.lidar.ground_offset_m,
+        lidar_offset_m: cfg.lidar.lidar_offset_m,
         position,
     })
 }

@@ -69,11 +69,9 @@ fn drone_config(s: &Scenario) -> Config {
     cfg.estimator.k_p = r.estimator.k_p;
     cfg.estimator.k_b = r.estimator.k_b;
     let cut = |c: Option<f64>| c.unwrap_or(0.0);
-    cfg.estimator.lowpass_hz = [
-        cut(r.estimator.acc_cutoff_hz),
-        cut(r.estimator.gyro_cutoff_hz),
-        cut(r.estimator.mag_cutoff_hz),
-    ];
+    cfg.estimator.acc_cutoff_hz = cut(r.estimator.acc_cutoff_hz);
+    cfg.estimator.gyro_cutoff_hz = cut(r.estimator.gyro_cutoff_hz);
+    cfg.estimator.mag_cutoff_hz = cut(r.estimator.mag_cutoff_hz);
     cfg.estimator.vertical_omega = r.estimator.vertical_omega;
     cfg.calibration = r.estimator.calibration;
     let p = &r.position;

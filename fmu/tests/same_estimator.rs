@@ -35,9 +35,9 @@ fn fmu_estimator_mode_equals_the_flight_core_bit_for_bit() {
     let set = |v: &mut Vec<f64>, name: &str, x: f64| v[ix[name]] = x;
     set(&mut v, "k_p", cfg.estimator.k_p);
     set(&mut v, "k_b", cfg.estimator.k_b);
-    set(&mut v, "acc_cutoff_hz", cfg.estimator.lowpass_hz[0]);
-    set(&mut v, "gyro_cutoff_hz", cfg.estimator.lowpass_hz[1]);
-    set(&mut v, "mag_cutoff_hz", cfg.estimator.lowpass_hz[2]);
+    set(&mut v, "acc_cutoff_hz", cfg.estimator.acc_cutoff_hz);
+    set(&mut v, "gyro_cutoff_hz", cfg.estimator.gyro_cutoff_hz);
+    set(&mut v, "mag_cutoff_hz", cfg.estimator.mag_cutoff_hz);
     set(&mut v, "vertical_omega", cfg.estimator.vertical_omega);
     set(&mut v, "calibration.duration_s", cfg.calibration.duration_s);
     set(&mut v, "use_estimator", 1.0);

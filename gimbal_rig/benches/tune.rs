@@ -1,6 +1,7 @@
 //! Tuning cost: one (k_p, k_b) evaluation over 60 s of 200 Hz gimbal data, and a 10 x 10
 //! grid on all cores (the 50 x 50 figure is in scripts/bench_rig.py).
 
+use controller::estimation::filter::FilterGains;
 use criterion::{criterion_group, criterion_main, Criterion};
 use gimbal_rig::backend::{open_rig, BackendOptions, Rig};
 use gimbal_rig::gimbal::Gimbal;
@@ -25,9 +26,11 @@ fn make_log(path: &std::path::Path) {
         duration_s: 60.0,
         axes: "both".into(),
         rate_hz: 200.0,
-        k_p: 1.6 * std::f64::consts::PI,
-        k_b: 0.05,
-        lowpass_hz: [Some(10.0), Some(40.0), Some(10.0)],
+        k_p: FilterGains::PAPER.k_p,
+        k_b: FilterGains::PAPER.k_b,
+        acc_cutoff_hz: Some(10.0),
+        gyro_cutoff_hz: Some(40.0),
+        mag_cutoff_hz: Some(10.0),
         gimbal: g,
         backend: rig.backend.clone(),
         port: rig.port.clone(),

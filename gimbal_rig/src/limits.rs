@@ -13,7 +13,7 @@
 //! | `duration_s x len(frequencies_hz) x rate_hz` | at most [`MAX_ROWS`] cycles | a run's cycles, its period statistics, the log it writes |
 //! | `k_p` / `--kp` | (0, 1000] rad/s | |
 //! | `k_b` / `--kb` | [0, 100] | |
-//! | `lowpass_hz[i]` | absent (off) or [0.01, 10000] Hz | |
+//! | `acc_cutoff_hz`, `gyro_cutoff_hz`, `mag_cutoff_hz` | absent (none) or (0, 10000] Hz (the estimator's rows) | |
 //! | `--grid` | [2, [`MAX_GRID`]] points per axis | tune: grid^2 evaluations + at most [`MAX_REFINE`] |
 //! | `--kp-range` | 0 < LO < HI <= 1000 | |
 //! | `--kb-range` | 0 < LO < HI <= 100 | |
@@ -42,12 +42,10 @@ pub const FREQ_HZ: (f64, f64) = (0.01, 50.0);
 pub const DURATION_S: (f64, f64) = (0.0, 3600.0);
 /// Loop rate (Hz).
 pub const RATE_HZ: (f64, f64) = (1.0, 1000.0);
-/// `k_p` (rad/s), lower bound exclusive.
-pub const K_P: (f64, f64) = (0.0, 1000.0);
-/// `k_b`.
-pub const K_B: (f64, f64) = (0.0, 100.0);
-/// Low-pass cut-off (Hz).
-pub const LOWPASS_HZ: (f64, f64) = (0.01, 10_000.0);
+/// `k_p` (rad/s), lower bound exclusive: the estimator's range.
+pub const K_P: (f64, f64) = (0.0, controller::estimation::filter::K_P_MAX);
+/// `k_b`: the estimator's range.
+pub const K_B: (f64, f64) = (0.0, controller::estimation::filter::K_B_MAX);
 /// Warm-up left out of the scores (s).
 pub const WARMUP_S: (f64, f64) = (0.0, 3600.0);
 /// `freq_hz` column of a log (Hz); 0 marks a static segment.

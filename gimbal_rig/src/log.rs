@@ -15,7 +15,7 @@ use crate::gimbal::Gimbal;
 use crate::limits::{self, closed, open_closed};
 use crate::simrig::SimConfig;
 use anyhow::{bail, Context, Result};
-use controller::estimation::filter::ImuSample;
+use controller::estimation::filter::{EstimatorConfig, ImuSample};
 use controller::estimation::magcal::MagCalibration;
 use controller::so3::Vec3;
 use serde::{Deserialize, Serialize};
@@ -69,8 +69,15 @@ pub struct RunSettings {
     pub k_p: f64,
     /// See `k_p`.
     pub k_b: f64,
-    /// Estimator low-pass cut-offs (Hz; None = off): accelerometer, gyroscope, magnetometer.
-    pub lowpass_hz: [Option<f64>; 3],
+    /// Accelerometer low-pass cut-off (Hz; absent: none), as the estimator's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acc_cutoff_hz: Option<f64>,
+    /// Gyroscope low-pass cut-off (Hz; absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gyro_cutoff_hz: Option<f64>,
+    /// Magnetometer low-pass cut-off (Hz; absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mag_cutoff_hz: Option<f64>,
     /// The gimbal geometry.
     pub gimbal: Gimbal,
     /// "sim", "sim-fast" or "hardware".
@@ -136,16 +143,18 @@ impl RunSettings {
     /// `k_p = 1.6 pi`, `k_b = 0.05` (the paper's), the estimator's default low-pass
     /// cut-offs, the default gimbal, no magnetometer calibration, backend "unknown".
     pub fn fallback(frequencies_hz: Vec<f64>, duration_s: f64, rate_hz: f64) -> Self {
-        let d = controller::estimation::filter::EstimatorConfig::default();
+        let d = EstimatorConfig::default();
         Self {
             amplitude_deg: 20.0,
             frequencies_hz,
             duration_s,
             axes: "both".into(),
             rate_hz,
-            k_p: 1.6 * std::f64::consts::PI,
-            k_b: 0.05,
-            lowpass_hz: [d.acc_cutoff_hz, d.gyro_cutoff_hz, d.mag_cutoff_hz],
+            k_p: d.k_p,
+            k_b: d.k_b,
+            acc_cutoff_hz: d.acc_cutoff_hz,
+            gyro_cutoff_hz: d.gyro_cutoff_hz,
+            mag_cutoff_hz: d.mag_cutoff_hz,
             gimbal: Gimbal::default(),
             backend: "unknown".into(),
             port: "unknown".into(),
@@ -166,13 +175,10 @@ impl RunSettings {
         limits::frequencies("frequencies_hz", &self.frequencies_hz)?;
         open_closed("duration_s", self.duration_s, limits::DURATION_S)?;
         closed("rate_hz", self.rate_hz, limits::RATE_HZ)?;
-        open_closed("k_p", self.k_p, limits::K_P)?;
-        closed("k_b", self.k_b, limits::K_B)?;
-        for (i, c) in self.lowpass_hz.iter().enumerate() {
-            if let Some(c) = c {
-                closed(&format!("lowpass_hz[{i}]"), *c, limits::LOWPASS_HZ)?;
-            }
-        }
+        // the estimator's own rows: k_p, k_b and the cut-offs
+        self.estimator_config(self.k_p, self.k_b)
+            .validate()
+            .map_err(anyhow::Error::msg)?;
         let cycles = self.duration_s * self.frequencies_hz.len() as f64 * self.rate_hz;
         if cycles > limits::MAX_ROWS as f64 {
             bail!(
@@ -214,17 +220,13 @@ impl RunSettings {
 
     /// The estimator configuration of this run with gains `(k_p, k_b)`: the run's
     /// low-pass cut-offs, eq. (46) as written.
-    pub fn estimator_config(
-        &self,
-        k_p: f64,
-        k_b: f64,
-    ) -> controller::estimation::filter::EstimatorConfig {
-        controller::estimation::filter::EstimatorConfig {
+    pub fn estimator_config(&self, k_p: f64, k_b: f64) -> EstimatorConfig {
+        EstimatorConfig {
             k_p,
             k_b,
-            acc_cutoff_hz: self.lowpass_hz[0],
-            gyro_cutoff_hz: self.lowpass_hz[1],
-            mag_cutoff_hz: self.lowpass_hz[2],
+            acc_cutoff_hz: self.acc_cutoff_hz,
+            gyro_cutoff_hz: self.gyro_cutoff_hz,
+            mag_cutoff_hz: self.mag_cutoff_hz,
             ..Default::default()
         }
     }
@@ -279,7 +281,7 @@ impl LogWriter {
         let mut f = std::fs::File::create(path)
             .with_context(|| format!("cannot create log {}", path.display()))?;
         let comments = format!(
-            "# gimbal_rig log v1\n# settings: {}\n",
+            "# gimbal_rig log v2\n# settings: {}\n",
             serde_json::to_string(settings)?
         );
         f.write_all(comments.as_bytes())
@@ -446,6 +448,27 @@ impl Record {
     }
 }
 
+/// Run settings from a log's settings comment or sidecar. A version 1 log spelled the
+/// cut-offs `lowpass_hz = [acc, gyro, mag]`; they are read as the estimator's three names.
+fn settings_from(mut v: serde_json::Value) -> serde_json::Result<RunSettings> {
+    if let Some(o) = v.as_object_mut() {
+        if let Some(serde_json::Value::Array(c)) = o.get("lowpass_hz").cloned() {
+            if c.len() == 3 {
+                o.remove("lowpass_hz");
+                for (name, x) in ["acc_cutoff_hz", "gyro_cutoff_hz", "mag_cutoff_hz"]
+                    .iter()
+                    .zip(c)
+                {
+                    if !x.is_null() {
+                        o.insert(name.to_string(), x);
+                    }
+                }
+            }
+        }
+    }
+    serde_json::from_value(v)
+}
+
 /// Reads a log from a file; any problem is reported as `FILE:LINE: what`.
 pub fn read(path: &Path) -> Result<Log> {
     let f =
@@ -456,6 +479,8 @@ pub fn read(path: &Path) -> Result<Log> {
         match std::fs::read_to_string(&side) {
             Ok(text) => Ok(Some((
                 toml::from_str(&text)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|v| settings_from(v).map_err(anyhow::Error::from))
                     .with_context(|| format!("{}: invalid settings", side.display()))?,
                 side.display().to_string(),
             ))),
@@ -500,6 +525,7 @@ fn read_preamble<R: BufRead>(
         if let Some(rest) = l.strip_prefix("# settings: ") {
             settings = Some((
                 serde_json::from_str(rest)
+                    .and_then(settings_from)
                     .with_context(|| format!("{name}:{line_no}: settings comment is not valid"))?,
                 format!("{name}:{line_no}"),
             ));

@@ -10,7 +10,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
-use controller::estimation::filter::{replay, Estimate, EstimatorConfig};
+use controller::estimation::filter::{replay, Estimate, EstimatorConfig, FilterGains};
 use controller::estimation::magcal::{fit, MagCalibration};
 use controller::so3::{Euler, Vec3};
 use gimbal_rig::backend::{open_rig, BackendOptions};
@@ -112,10 +112,10 @@ struct RunArgs {
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
     /// Live filter gain k_p (rad/s); paper: 1.6 pi.
-    #[arg(long, default_value_t = 1.6 * std::f64::consts::PI)]
+    #[arg(long, default_value_t = FilterGains::PAPER.k_p)]
     kp: f64,
     /// Live filter gain k_b; paper: 0.05.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = FilterGains::PAPER.k_b)]
     kb: f64,
     /// Magnetometer calibration (from calibrate-mag) applied before the filter.
     #[arg(long)]
@@ -336,11 +336,9 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         rate_hz: a.rate,
         k_p: a.kp,
         k_b: a.kb,
-        lowpass_hz: [
-            defaults.acc_cutoff_hz,
-            defaults.gyro_cutoff_hz,
-            defaults.mag_cutoff_hz,
-        ],
+        acc_cutoff_hz: defaults.acc_cutoff_hz,
+        gyro_cutoff_hz: defaults.gyro_cutoff_hz,
+        mag_cutoff_hz: defaults.mag_cutoff_hz,
         gimbal,
         backend: String::new(),
         port: String::new(),

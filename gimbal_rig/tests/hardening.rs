@@ -343,16 +343,18 @@ fn a_huge_grid_is_refused_with_its_range() {
 fn every_numeric_setting_and_flag_is_checked_with_its_range() {
     let d = tempfile::tempdir().unwrap();
     let good = good_log(d.path());
-    // the settings block of a log: lowpass_hz = [-5, 0, 1e308]
+    // the settings block of a log: cut-offs -5, 0, 1e308 Hz
     let mut lg = log::read(&good).unwrap();
     for (i, bad) in [-5.0, 0.0, 1e308].iter().enumerate() {
         let mut s = lg.settings.clone();
-        s.lowpass_hz[i] = Some(*bad);
+        let name = ["acc_cutoff_hz", "gyro_cutoff_hz", "mag_cutoff_hz"][i];
+        *[
+            &mut s.acc_cutoff_hz,
+            &mut s.gyro_cutoff_hz,
+            &mut s.mag_cutoff_hz,
+        ][i] = Some(*bad);
         let e = s.validate().err().unwrap().to_string();
-        assert!(
-            e.contains(&format!("lowpass_hz[{i}]")) && e.contains("[0.01, 10000]"),
-            "{e}"
-        );
+        assert!(e.contains(name) && e.contains("(0, 10000]"), "{e}");
     }
     lg.settings.k_b = f64::NAN;
     assert!(lg.settings.validate().is_err());
@@ -361,7 +363,7 @@ fn every_numeric_setting_and_flag_is_checked_with_its_range() {
     let bad = d.path().join("lp.csv");
     std::fs::write(
         &bad,
-        text.replacen("\"lowpass_hz\":[10.0,", "\"lowpass_hz\":[-5.0,", 1),
+        text.replacen("\"acc_cutoff_hz\":10.0", "\"acc_cutoff_hz\":-5.0", 1),
     )
     .unwrap();
     let e = run_err(
@@ -371,7 +373,21 @@ fn every_numeric_setting_and_flag_is_checked_with_its_range() {
             .arg("--out")
             .arg(d.path().join("g.toml")),
     );
-    assert!(e.contains("lowpass_hz[0]"), "{e}");
+    assert!(e.contains("acc_cutoff_hz"), "{e}");
+    // a version 1 log's `lowpass_hz` is read as the three cut-offs
+    let v1 = d.path().join("v1.csv");
+    let old = text.replacen(
+        "\"acc_cutoff_hz\":10.0,\"gyro_cutoff_hz\":40.0,\"mag_cutoff_hz\":10.0",
+        "\"lowpass_hz\":[10.0,40.0,5.0]",
+        1,
+    );
+    assert!(old.contains("lowpass_hz"), "{text}");
+    std::fs::write(&v1, old).unwrap();
+    let s = log::read(&v1).unwrap().settings;
+    assert_eq!(
+        (s.acc_cutoff_hz, s.gyro_cutoff_hz, s.mag_cutoff_hz),
+        (Some(10.0), Some(40.0), Some(5.0))
+    );
     // CLI flags
     let out = d.path().join("r.csv");
     for (args, needle) in [

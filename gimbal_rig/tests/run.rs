@@ -1,6 +1,7 @@
 //! Runs on the simulated rig (simulated time): completion, faults, interruption, bias
 //! convergence, tuning, and the log as written.
 
+use controller::estimation::filter::FilterGains;
 use gimbal_rig::backend::{open_rig, BackendOptions, Rig};
 use gimbal_rig::gimbal::Gimbal;
 use gimbal_rig::log::{self, LogWriter, RunSettings};
@@ -33,9 +34,11 @@ fn settings(
         duration_s: duration,
         axes: "both".into(),
         rate_hz: 100.0,
-        k_p: 1.6 * std::f64::consts::PI,
-        k_b: 0.05,
-        lowpass_hz: [Some(10.0), Some(40.0), Some(10.0)],
+        k_p: FilterGains::PAPER.k_p,
+        k_b: FilterGains::PAPER.k_b,
+        acc_cutoff_hz: Some(10.0),
+        gyro_cutoff_hz: Some(40.0),
+        mag_cutoff_hz: Some(10.0),
         gimbal: g,
         backend: rig.backend.clone(),
         port: rig.port.clone(),

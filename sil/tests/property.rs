@@ -42,7 +42,7 @@ fn accepted(d: &mut Draw) -> (Config, std::path::PathBuf, PositionSource) {
             .join(missions[(d.unit() * 3.0) as usize % 3]);
         cfg.position.source = source;
         cfg.position.mission = Some(mission.clone());
-        cfg.failsafe.stale_ms = d.within(10.0, 1000.0);
+        cfg.failsafe.stale_s = d.within(0.01, 1.0);
         cfg.failsafe.max_tilt_deg = d.within(0.0, 90.0);
         cfg.failsafe.arm_max_tilt_deg = d.within(0.0, 45.0);
         cfg.position.failsafe.timeout_s = d.within(0.05, 3.0);

@@ -54,7 +54,7 @@ fn sets() -> Vec<Set> {
         },
         Set {
             title: "Attitude estimator (`EstimatorConfig`)",
-            set_in: "flight configuration `[estimator]` (the cut-offs as `lowpass_hz`); FMU parameters of the same names (0: no low-pass); campaign columns `k_p`, `k_b`",
+            set_in: "flight configuration `[estimator]` and FMU parameters of the same names (a cut-off of 0: no low-pass); campaign columns `k_p`, `k_b`",
             rows: &EstimatorConfig::FIELDS,
             defaults: EstimatorConfig::default().values().to_vec(),
         },
@@ -66,7 +66,7 @@ fn sets() -> Vec<Set> {
         },
         Set {
             title: "Flight core (`CoreConfig`, `HealthConfig`)",
-            set_in: "flight configuration `[failsafe]` (`stale_ms` in ms), `[mission] z_d`, `[lidar] ground_offset_m`, `[position]`; FMU `z_d`, `start_x`, `start_y`, `flow_rate_hz`, `flow_counts_per_deg`",
+            set_in: "flight configuration `[failsafe]`, `[mission] z_d`, `[lidar] lidar_offset_m`, `[position]`; FMU `z_d`, `start_x`, `start_y`, `flow_rate_hz`, `flow_counts_per_deg`",
             rows: &CoreConfig::FIELDS,
             defaults: core_defaults,
         },

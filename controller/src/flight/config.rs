@@ -15,8 +15,14 @@ use crate::reference::Trajectory;
 
 const DEG: f64 = 180.0 / core::f64::consts::PI;
 
-/// Health limits of arming and of the latched failsafes.
+/// Health limits of arming and of the latched failsafes (the flight configuration's
+/// `[failsafe]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 pub struct HealthConfig {
     /// A sensor or the board heartbeat older than this is stale (s), in [0.01, 1].
     pub stale_s: f64,
