@@ -383,3 +383,82 @@ fn a_flow_range_the_lidar_contradicts_is_refused_and_ends_in_the_failsafe() {
     assert_eq!(after.range_implausible, 200);
     assert!(descending, "the source never aged into its failsafe");
 }
+
+/// The paper's ideal loop is the core with estimation off: armed at the first tick with a
+/// state, the law of `control::step` on the true state (no heading hold: the reference's
+/// own heading), the position law on the true position and velocity, and a state that is
+/// not finite latches the failsafe.
+#[test]
+fn the_ideal_core_is_the_law_on_the_true_state() {
+    use controller::control::{self, AttitudeLaw, Measured};
+    use controller::params::Params;
+    use controller::position::FullState;
+    use controller::so3::Euler;
+    let hover = Trajectory::Hover {
+        z_d: 0.6,
+        psi_d: 0.0,
+    };
+    let cfg = CoreConfig {
+        reference: hover,
+        ..Default::default()
+    };
+    let mut c = FlightCore::ideal(cfg).unwrap();
+    assert!(c.is_ideal());
+    // without a state it does not arm
+    assert_eq!(c.tick(0.0).mode, Mode::Disarmed);
+    // yawed 30 deg, tilted, below the reference
+    let s = FullState {
+        r: Euler::new(0.1, -0.05, 0.5).to_rotation(),
+        omega: Vec3::new(0.1, 0.0, -0.2),
+        xi: Vec3::new(0.0, 0.0, 0.4),
+        v: Vec3::new(0.0, 0.0, 0.1),
+    };
+    let m = Measured {
+        r: s.r,
+        omega: s.omega,
+        z: s.xi.z,
+        v_z: s.v.z,
+    };
+    for k in 1..4 {
+        let t = k as f64 * 0.02;
+        c.on_state(&s);
+        let tick = c.tick(t);
+        assert_eq!(tick.mode, Mode::Armed);
+        let law = tick.law.unwrap();
+        // the reference's clock from arming, its heading as given
+        let want = control::step(
+            &Params::PAPER,
+            AttitudeLaw::Geometric,
+            &m,
+            &hover.at(t - 0.02),
+        )
+        .unwrap();
+        assert_eq!(law.control, want);
+        assert_eq!(law.desired.euler.psi, 0.0);
+        assert_eq!(tick.command.actuators, want.allocation.actuators);
+        assert_eq!(c.measured(), Some(m));
+    }
+    // a non-finite state: the failsafe, latched, motors off
+    let mut bad = s;
+    bad.omega.x = f64::NAN;
+    c.on_state(&bad);
+    let tick = c.tick(0.1);
+    assert!(matches!(tick.mode, Mode::Failsafe(_)) && !tick.command.armed);
+    c.on_state(&s);
+    assert!(matches!(c.tick(0.12).mode, Mode::Failsafe(_)));
+    // position control: the law on the true position, from the world's origin
+    let mut cfg = flow_config();
+    cfg.health.max_tilt_deg = 20.0; // not read by an ideal core (no sensors, no checks)
+    assert!(FlightCore::new(cfg.clone()).is_err());
+    let mut c = FlightCore::ideal(cfg).unwrap();
+    let off = FullState {
+        xi: Vec3::new(0.05, -0.02, 0.6),
+        ..s
+    };
+    c.on_state(&off);
+    let p = c.tick(0.0).law.unwrap().position.unwrap();
+    assert_eq!(p.x_d, Vec3::new(0.0, 0.0, 0.6));
+    assert_eq!(p.e_x, off.xi - p.x_d);
+    let xy = c.tick(0.02).position.unwrap().xy;
+    assert_eq!(xy, [0.05, -0.02]);
+}

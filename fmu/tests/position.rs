@@ -4,6 +4,8 @@
 //! position gains are refused with the parameter's name, and the position integral is part
 //! of the FMU state, validated when a state is restored.
 
+use controller::estimation::position::POSITION_STATE_LEN;
+use controller::flight::CORE_POSITION_AT;
 use controller::params::Params;
 use fmu::fmi2::*;
 use fmu::model::Model;
@@ -277,16 +279,24 @@ fn the_position_integral_is_saved_restored_and_validated() {
     }
     assert_eq!(v, w);
     // an integral beyond the anti-windup clamp (k_i i <= i_max: |i| <= 5 m s) or not
-    // finite is refused, by validation and by load
-    let n = data.len();
-    for (at, bad) in [(n - 1, 10.0), (n - 6, -6.0), (n - 3, f64::NAN)] {
+    // finite is refused, by validation and by load: the law's integral in the flight core's
+    // state, after the FMU's six numbers and the position filter's state
+    let at = 6 + CORE_POSITION_AT + POSITION_STATE_LEN;
+    assert_eq!(data[at], i, "the integral's place in the state");
+    for (k, bad, why) in [
+        (0, 10.0, "position integral"),
+        (1, -6.0, "position integral"),
+        (2, f64::NAN, "not finite"),
+    ] {
         let mut d = data.clone();
-        d[at] = bad;
+        d[at + k] = bad;
         let err = C::validate_state(&v, &d).unwrap_err();
-        assert!(err.contains("position integral"), "{err}");
+        assert!(err.contains(why), "{err}");
         assert!(C::new().load(&v, &d).is_err());
     }
-    // a state without the integral is refused in position mode
-    let err = C::validate_state(&v, &data[..6]).unwrap_err();
-    assert!(err.contains("position"), "{err}");
+    // a state without the flight core is refused once initialised
+    for n in [6, 7, data.len() - 1] {
+        let err = C::validate_state(&v, &data[..n]).unwrap_err();
+        assert!(err.contains("does not match"), "{n}: {err}");
+    }
 }

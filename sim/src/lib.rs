@@ -2,9 +2,11 @@
 //! RKMK4, the control step of fig. 2 sampled at the control rate and held in between.
 //!
 //! The loop, shared in spirit with the FMU master (`scripts/closed_loop.py`): at
-//! `t_k = k T` (`T = 1 / control_rate_hz`, never accumulated) read the state, compute the
-//! reference and the control, log a [`Sample`], then advance the plant by `T` in
-//! `ceil(T / h_max)` equal RKMK4 sub-steps under the held command.
+//! `t_k = k T` (`T = 1 / control_rate_hz`, never accumulated) read the state, hand it to
+//! the flight core with estimation off (`FlightCore::ideal`: the reference, the laws and the
+//! allocation the drone flies), log a [`Sample`], then advance the plant by `T` in
+//! `ceil(T / h_max)` equal RKMK4 sub-steps under the held command. The realistic profile
+//! ([`realistic`]) runs the same core on simulated sensors.
 #![forbid(unsafe_code)]
 
 pub mod realistic;
@@ -17,14 +19,17 @@ use summary::Accumulator;
 pub use summary::{Summary, TAIL};
 
 use anyhow::{bail, Context, Result};
+use controller::allocation::Actuators;
 use controller::allocation::Wrench;
-use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
+use controller::control::{AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
 use controller::flat::PositionReference;
-use controller::flight::Mission;
+use controller::flight::{
+    CoreConfig, FlightCore, LawOutput, Mission, Mode, PositionConfig, Source,
+};
 use controller::params::Params;
-use controller::position::{FailsafeConfig, FullState, PositionGains, PositionLaw};
+use controller::position::{FailsafeConfig, FullState, PositionGains};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{log, Euler, Vec3};
 use std::f64::consts::PI;
@@ -529,12 +534,35 @@ pub fn run(
     Ok(acc.finish(scenario, steps as f64 * params.control_period()))
 }
 
+/// The flight core's settings for the ideal loop of `scenario` with the law's parameters
+/// `ctrl`: its law and reference, and its mission and gains with position control (the
+/// estimator, health and source settings are the defaults, which an ideal core does not
+/// read).
+pub fn ideal_core_config(ctrl: &Params, scenario: &Scenario) -> CoreConfig {
+    CoreConfig {
+        vehicle: *ctrl,
+        law: scenario.law,
+        reference: scenario.trajectory,
+        position: scenario.position.as_ref().map(|m| PositionConfig {
+            source: Source::Mocap { latency_s: 0.0 },
+            mission: m.mission.clone(),
+            filter: PositionFilterConfig::default(),
+            gains: m.gains,
+            failsafe: FailsafeConfig::default(),
+            acc_compensation: false,
+            start_xy: [0.0, 0.0],
+        }),
+        ..CoreConfig::default()
+    }
+}
+
 /// The ideal closed loop (the true state fed back), for a plant with `truth` and a law with
-/// `ctrl` (the same in [`run`]; a campaign's model error makes them differ): at
-/// `t_k = k T`, `T` the controller's period, read the state, compute the reference and the
-/// control, hand the sample to `on_sample` (with `true` at the last instant), then advance
-/// the plant by `T` under the held command. Returns the number of periods simulated. The
-/// caller validates `scenario` first ([`validate`]).
+/// `ctrl` (the same in [`run`]; a campaign's model error makes them differ): the flight
+/// core with estimation off ([`FlightCore::ideal`]). At `t_k = k T`, `T` the controller's
+/// period, hand the core the plant's state and tick it, hand the sample to `on_sample`
+/// (with `true` at the last instant), then advance the plant by `T` under the held
+/// command. A mission that lands has a ground at `z = 0`: the core stops the motors there. Returns the number of periods simulated. The caller validates `scenario`
+/// first ([`validate`]).
 pub fn run_ideal(
     truth: &Params,
     ctrl: &Params,
@@ -546,70 +574,69 @@ pub fn run_ideal(
     let mut plant = Plant::new(*truth, scenario.initial);
     plant.actuator_model = scenario.actuator_model;
     plant.disturbance = scenario.disturbance;
-    let mut pos_law = scenario
+    if scenario
         .position
         .as_ref()
-        .map(|m| PositionLaw::new(m.gains));
+        .is_some_and(|m| m.mission.lands())
+    {
+        // the core stops the motors on the ground after the mission's landing
+        plant.ground = Some(0.0);
+    }
+    let mut core = FlightCore::ideal(ideal_core_config(ctrl, scenario))
+        .map_err(|e| anyhow::anyhow!("scenario `{}`: {e}", scenario.name))?;
+    // the law's last output: what the log shows, motors off, once a mission has landed
+    let mut last: Option<LawOutput> = None;
     for k in 0..=steps {
         let t = k as f64 * period;
         let s = plant.state;
         if !s.is_finite() {
             bail!("plant state became non-finite at t = {t} s");
         }
-        let (desired, out, position) = match (&scenario.position, pos_law.as_mut()) {
-            (Some(mode), Some(law)) => {
-                let flat = mode.mission.at(t);
-                let full = FullState {
-                    r: s.r,
-                    omega: s.omega,
-                    xi: s.xi,
-                    v: s.v,
-                };
-                let o = law
-                    .step(ctrl, scenario.law, &full, &flat, period)
-                    .with_context(|| format!("position control step at t = {t} s"))?;
-                let ps = PositionSample {
-                    x_d: flat.x,
-                    e_x: o.e_x,
-                    integral: law.integral(),
-                    limit: o.limit.0,
-                    estimate: None,
-                    failsafe: 0,
-                };
-                (o.desired, o.control, Some(ps))
+        core.on_state(&FullState {
+            r: s.r,
+            omega: s.omega,
+            xi: s.xi,
+            v: s.v,
+        });
+        let tick = core.tick(t);
+        let out = match (tick.law, tick.mode, last) {
+            (Some(l), _, _) => l,
+            (None, Mode::Landed, Some(mut l)) => {
+                l.control.allocation.actuators = Actuators::default();
+                l
             }
-            _ => {
-                let desired = scenario.trajectory.at(t);
-                let measured = Measured {
-                    r: s.r,
-                    omega: s.omega,
-                    z: s.xi.z,
-                    v_z: s.v.z,
-                };
-                let out = control::step(ctrl, scenario.law, &measured, &desired)
-                    .with_context(|| format!("control step at t = {t} s"))?;
-                (desired, out, None)
-            }
+            (None, mode, _) => bail!(
+                "control step at t = {t} s failed: the law's input or output is not finite (flight core: {mode:?})"
+            ),
         };
+        last = Some(out);
         let sample = Sample {
             t,
             state: s,
-            desired,
-            control: out,
+            desired: out.desired,
+            control: out.control,
             estimate: None,
-            position,
+            position: out.position.map(|p| PositionSample {
+                x_d: p.x_d,
+                e_x: p.e_x,
+                integral: p.integral,
+                limit: p.force_limit,
+                estimate: None,
+                failsafe: 0,
+            }),
         };
         on_sample(&sample, k == steps);
         if k == steps {
             break;
         }
+        let c = out.control;
         let input = if scenario.direct_wrench {
             Input::Wrench(Wrench {
-                force: Vec3::new(out.tau.y / ctrl.l_p, 0.0, out.f_z),
-                torque: out.tau,
+                force: Vec3::new(c.tau.y / ctrl.l_p, 0.0, c.f_z),
+                torque: c.tau,
             })
         } else {
-            Input::Actuators(out.allocation.actuators)
+            Input::Actuators(c.allocation.actuators)
         };
         plant.advance(&input, period, scenario.h_max);
     }

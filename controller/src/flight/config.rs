@@ -198,6 +198,13 @@ impl CoreConfig {
     /// interacts with. Errors name the field as the core calls it; hosts map the names to
     /// their own (a TOML section, an FMU variable).
     pub fn validate(&self) -> Result<(), ParamError> {
+        self.validate_ranges()?;
+        self.validate_together()
+    }
+
+    /// Each field against its table only (the ideal core's check: without sensors its
+    /// health limits and source settings are not read, so they need not agree).
+    pub(super) fn validate_ranges(&self) -> Result<(), ParamError> {
         let at = |name: &str, v: f64| crate::field::row(&Self::FIELDS, name).check(v);
         self.vehicle.validate()?;
         let h = &self.health;
@@ -226,6 +233,6 @@ impl CoreConfig {
                 Source::Mocap { latency_s } => at("mocap_latency_s", latency_s)?,
             }
         }
-        self.validate_together()
+        Ok(())
     }
 }

@@ -27,6 +27,10 @@
 //! the arming instant. Failsafes latch and stop the motors: IMU, lidar or heartbeat older
 //! than `stale_s`, tilt beyond `max_tilt_deg`, or a non-finite estimate; the position
 //! source's loss starts a level descent to a landing. No heap, no I/O.
+//!
+//! The paper's ideal loop is this core with estimation off ([`FlightCore::ideal`]): the
+//! host hands in the true state ([`FlightCore::on_state`]) and the same reference, laws,
+//! position control and allocation run on it.
 
 pub mod board;
 mod config;
@@ -58,8 +62,9 @@ use crate::estimation::position::{
 use crate::estimation::state::StateEstimator;
 use crate::flat::FlatOutput;
 use crate::params::ParamError;
+use crate::position::FullState;
 use crate::reference::{Desired, Trajectory};
-use crate::so3::{Euler, Vec3};
+use crate::so3::{Euler, Mat3, Vec3};
 use core::fmt;
 use flow::{flow_rates_body, OpticalFlow, Rangefinder};
 use position::PositionControl;
@@ -154,6 +159,10 @@ pub struct FlightCore {
     last_tick: Option<f64>,
     /// Whether the host's auto-arm is on ([`FlightCore::set_auto_arm`]).
     auto_arm: bool,
+    /// Estimation off ([`FlightCore::ideal`]).
+    ideal: bool,
+    /// An ideal core: the true state for the next tick.
+    truth: Option<FullState>,
 }
 
 impl FlightCore {
@@ -161,6 +170,50 @@ impl FlightCore {
     /// estimator's and the position filter's own checks.
     pub fn new(cfg: CoreConfig) -> Result<Self, CoreError> {
         cfg.validate().map_err(CoreError::Param)?;
+        Self::build(cfg, false)
+    }
+
+    /// The paper's ideal loop: this core with estimation off. Before each tick the host
+    /// hands in the true state ([`FlightCore::on_state`]); the laws take it in place of the
+    /// estimate, the position law its position and velocity too. The vehicle arms at the
+    /// first tick with a state and flies the reference as given: its clock from that tick,
+    /// a hover at its own `psi_d` (no heading hold), a mission from the world's origin at
+    /// heading 0. Without sensors there is no calibration, no arming or health check and no
+    /// source failsafe, so `cfg.health` and the position source are not read (each setting
+    /// is checked against its range only); a law that fails (a non-finite state) latches
+    /// the failsafe, motors off.
+    pub fn ideal(cfg: CoreConfig) -> Result<Self, CoreError> {
+        cfg.validate_ranges().map_err(CoreError::Param)?;
+        Self::build(cfg, true)
+    }
+
+    /// Whether estimation is off ([`FlightCore::ideal`]).
+    pub fn is_ideal(&self) -> bool {
+        self.ideal
+    }
+
+    /// An ideal core: the true state for the next tick (ignored otherwise).
+    pub fn on_state(&mut self, s: &FullState) {
+        if self.ideal {
+            self.truth = Some(*s);
+        }
+    }
+
+    /// The state the law takes: the estimate once usable, or an ideal core's true state.
+    pub fn measured(&self) -> Option<Measured> {
+        match (self.ideal, self.truth) {
+            (true, Some(s)) => Some(Measured {
+                r: s.r,
+                omega: s.omega,
+                z: s.xi.z,
+                v_z: s.v.z,
+            }),
+            (true, None) => None,
+            (false, _) => self.est.measured(),
+        }
+    }
+
+    fn build(cfg: CoreConfig, ideal: bool) -> Result<Self, CoreError> {
         let est =
             StateEstimator::new(cfg.estimator, cfg.vehicle.g).map_err(CoreError::Estimator)?;
         let position = match &cfg.position {
@@ -189,6 +242,8 @@ impl FlightCore {
             inbox: inbox::Inbox::default(),
             last_tick: None,
             auto_arm: false,
+            ideal,
+            truth: None,
         })
     }
 
@@ -560,6 +615,9 @@ impl FlightCore {
 
     /// The mode after this tick's checks, before the law runs.
     fn next_mode(&mut self, t: f64, h: &Health, position_unready: Option<Note>) -> Mode {
+        if self.ideal {
+            return self.next_ideal_mode(t, h);
+        }
         let stale = self.cfg.health.stale_s;
         match self.mode {
             Mode::Disarmed => {
@@ -620,6 +678,27 @@ impl FlightCore {
         }
     }
 
+    /// An ideal core's mode: armed at the first tick with a state, at the reference's own
+    /// heading and (with position control) from the world's origin; the failsafe only for
+    /// a state that is not finite.
+    fn next_ideal_mode(&mut self, t: f64, h: &Health) -> Mode {
+        match self.mode {
+            Mode::Disarmed if h.measured => {
+                self.psi_hold = match self.cfg.reference {
+                    Trajectory::Hover { psi_d, .. } => psi_d,
+                    _ => 0.0,
+                };
+                self.t_arm = Some(t);
+                if let Some(pc) = self.position.as_mut() {
+                    pc.take_off_at(t, [0.0, 0.0], 0.0);
+                }
+                Mode::Armed
+            }
+            Mode::Armed if !h.finite => Mode::Failsafe(Cause::NonFiniteEstimate),
+            m => m,
+        }
+    }
+
     /// The armed law on `m`: the attitude reference, or position control. `Ok(None)`:
     /// landed, motors off.
     fn armed_law(&mut self, t: f64, m: &Measured, psi: f64) -> Result<Option<LawOutput>, ()> {
@@ -647,7 +726,7 @@ impl FlightCore {
                 })
                 .map_err(|_| ());
         };
-        let step = pc.step(&self.cfg.vehicle, law, t, m, psi);
+        let step = pc.step(&self.cfg.vehicle, law, t, m, psi, self.truth.as_ref());
         if pc.config.acc_compensation {
             self.est.set_linear_acceleration(pc.linear_acc);
         }
@@ -662,13 +741,24 @@ impl FlightCore {
     pub fn tick(&mut self, t: f64) -> Tick {
         self.take_inbox(t);
         self.last_tick = Some(t);
-        let r_hat = self.est.r_hat();
-        let measured = self.est.measured();
-        let not_ready = self.est.not_ready();
+        let measured = self.measured();
+        let (r_hat, not_ready, (vz, vvz), ages) = match (self.ideal, measured) {
+            (true, m) => (
+                m.map_or_else(Mat3::identity, |m| m.r),
+                None,
+                m.map_or((0.0, 0.0), |m| (m.z, m.v_z)),
+                [0.0; 3],
+            ),
+            (false, _) => (
+                self.est.r_hat(),
+                self.est.not_ready(),
+                (self.est.vertical().z, self.est.vertical().v_z),
+                [t - self.last_imu, t - self.last_lidar, t - self.last_hb],
+            ),
+        };
         let euler = Euler::from_rotation(&r_hat);
-        let (vz, vvz) = (self.est.vertical().z, self.est.vertical().v_z);
         let health = Health {
-            ages: [t - self.last_imu, t - self.last_lidar, t - self.last_hb],
+            ages,
             finite: r_hat.iter().all(|x| x.is_finite()) && vz.is_finite() && vvz.is_finite(),
             measured: measured.is_some(),
             tilt_deg: euler.phi.abs().max(euler.theta.abs()).to_degrees(),
@@ -713,9 +803,10 @@ impl FlightCore {
         self.notes = [self.notes[1].take(), None];
         let b = self.est.b_hat();
         let a = command.actuators;
+        let truth = self.truth.filter(|_| self.ideal);
         let position = self.position.as_ref().map(|pc| PositionTick {
-            xy: pc.pf.xy(),
-            v_xy: pc.pf.v_xy(),
+            xy: truth.map_or_else(|| pc.pf.xy(), |s| [s.xi.x, s.xi.y]),
+            v_xy: truth.map_or_else(|| pc.pf.v_xy(), |s| [s.v.x, s.v.y]),
             reference: reference.map(|(x, _)| x.into()),
             error: reference.map(|(_, e)| e.into()),
             phase: pc.phase,

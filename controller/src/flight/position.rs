@@ -97,7 +97,12 @@ impl PositionControl {
     /// Take-off at `t` at heading `psi`: the mission's origin, a zero integral, a fresh
     /// failsafe.
     pub(super) fn take_off(&mut self, t: f64, psi: f64) {
-        self.takeoff = Some((t, self.pf.xy(), psi));
+        self.take_off_at(t, self.pf.xy(), psi);
+    }
+
+    /// Take-off at `t` from `origin` at heading `psi`.
+    pub(super) fn take_off_at(&mut self, t: f64, origin: [f64; 2], psi: f64) {
+        self.takeoff = Some((t, origin, psi));
         self.law.reset();
         self.fs = Failsafe::new(self.config.failsafe);
         self.phase = PositionPhase::Tracking;
@@ -105,7 +110,8 @@ impl PositionControl {
 
     /// One armed tick: the source failsafe (P15), then the position law on the mission, the
     /// failsafe's level descent (attitude + altitude laws, eqs. 27 and 33) or motors off
-    /// once landed.
+    /// once landed. With `truth` (an ideal core) the law takes its position and velocity,
+    /// a fix that is always fresh.
     pub(super) fn step(
         &mut self,
         p: &Params,
@@ -113,14 +119,18 @@ impl PositionControl {
         t: f64,
         m: &Measured,
         psi: f64,
+        truth: Option<&FullState>,
     ) -> Step {
         let (t0, origin, psi0) = self.takeoff.unwrap_or((t, self.pf.xy(), psi));
         // the source has timeout_s from take-off to deliver (the flow starts in the air)
-        let fix_age = self.pf.fix_age(t).map(|a| a.min(t - t0));
+        let fix_age = match truth {
+            Some(_) => Some(0.0),
+            None => self.pf.fix_age(t).map(|a| a.min(t - t0)),
+        };
         let before = self.fs.state();
         self.linear_acc = None;
         match self.fs.update(t, fix_age, m.z, psi) {
-            FailsafeState::Tracking => self.track(p, law, t - t0, origin, psi0, m),
+            FailsafeState::Tracking => self.track(p, law, t - t0, (origin, psi0), m, truth),
             FailsafeState::Descending { .. } => {
                 let note = matches!(before, FailsafeState::Tracking)
                     .then_some(Note::PositionLost { fix_age, z: m.z });
@@ -157,9 +167,9 @@ impl PositionControl {
         p: &Params,
         law: AttitudeLaw,
         tm: f64,
-        origin: [f64; 2],
-        psi0: f64,
+        (origin, psi0): ([f64; 2], f64),
         m: &Measured,
+        truth: Option<&FullState>,
     ) -> Step {
         let mission = &self.config.mission;
         if mission.lands() && tm >= mission.path_duration() && m.z <= self.fs.config.landed_z {
@@ -178,13 +188,18 @@ impl PositionControl {
                 f
             }
         };
-        let [x, y] = self.pf.xy();
-        let [vx, vy] = self.pf.v_xy();
-        let s = FullState {
-            r: m.r,
-            omega: m.omega,
-            xi: Vec3::new(x, y, m.z),
-            v: Vec3::new(vx, vy, m.v_z),
+        let s = match truth {
+            Some(s) => *s,
+            None => {
+                let [x, y] = self.pf.xy();
+                let [vx, vy] = self.pf.v_xy();
+                FullState {
+                    r: m.r,
+                    omega: m.omega,
+                    xi: Vec3::new(x, y, m.z),
+                    v: Vec3::new(vx, vy, m.v_z),
+                }
+            }
         };
         self.phase = PositionPhase::Tracking;
         let dt = p.control_period();

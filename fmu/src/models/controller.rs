@@ -15,8 +15,8 @@
 //! filter state advances in `fmi2DoStep`.
 
 use crate::model::{Model, Var};
-use crate::vars::{get3, get9, put3, put9};
-use controller::control::{self, AttitudeLaw, ControlOutput, Measured};
+use crate::vars::{get3, put3, put9};
+use controller::control::{AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
 use controller::estimation::position::PositionFilterConfig;
 use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
@@ -25,7 +25,7 @@ use controller::flight::{
     CORE_STATE_LEN,
 };
 use controller::params::Params;
-use controller::position::{FailsafeConfig, FullState, PositionGains, PositionLaw, PositionOutput};
+use controller::position::{FailsafeConfig, PositionGains};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::Vec3;
 
@@ -44,9 +44,10 @@ pub struct BicopterController {
     law: AttitudeLaw,
     reference: i32,
     phase_continuous: bool,
-    /// Estimator mode: the flight core, as committed by the last `fmi2DoStep`.
+    /// The flight core (estimation off without the estimator: the paper's ideal loop on
+    /// the true state inputs), as committed by the last `fmi2DoStep`.
     core: Option<FlightCore>,
-    /// Estimator mode: the core advanced to the last evaluated communication point.
+    /// The core advanced to the last evaluated communication point.
     pending: Option<Pending>,
     /// `sensor_times`: sensor samples are taken when their arrival times advance.
     sensor_times: bool,
@@ -55,7 +56,7 @@ pub struct BicopterController {
     last_imu_t: f64,
     last_lidar_t: f64,
     last_flow_t: f64,
-    /// References 3 and 4 on the true state: the position law.
+    /// References 3 and 4: the position law's settings.
     position: Option<PositionMode>,
     t0: f64,
     period: f64,
@@ -72,11 +73,8 @@ pub struct BicopterController {
 struct PositionMode {
     /// The built-in reference (4), or `None`: the flat output from the inputs (3).
     reference: Option<PositionReference>,
-    /// The law as it was before the last evaluated tick: a second evaluation at the same
-    /// instant (the master changed inputs) starts again from it.
-    before: PositionLaw,
-    /// The law after the last evaluated tick's integral update: the next tick starts from it.
-    after: PositionLaw,
+    /// The law's gains and limits.
+    gains: PositionGains,
 }
 
 /// The reference modes that run the position law.
@@ -178,62 +176,10 @@ impl BicopterController {
             r.validate(p.g, gains.tilt_max)
                 .map_err(|e| format!("parameter `eight_center` (reference 4): {e}"))?;
         }
-        let law = PositionLaw::new(gains);
-        Ok(PositionMode {
-            reference,
-            before: law,
-            after: law,
-        })
+        Ok(PositionMode { reference, gains })
     }
 
-    /// The flat output at `t` (absolute time): the built-in reference, or the inputs with
-    /// zero jerk, snap and heading rates.
-    fn flat_at(&self, t: f64, v: &[f64], reference: Option<&PositionReference>) -> FlatOutput {
-        match reference {
-            Some(r) => r.at(t - self.t0),
-            None => flat_from_inputs(v),
-        }
-    }
-
-    /// One tick of the position law at `t_ref`; `new_tick` when it is not a re-evaluation
-    /// of the last tick. The law's integral is committed only on success.
-    fn position_step(
-        &mut self,
-        t_ref: f64,
-        new_tick: bool,
-        v: &[f64],
-        full: FullState,
-    ) -> Result<(FullState, FlatOutput, PositionOutput), String> {
-        let pm = self.position.as_ref().expect("position mode");
-        let before = if new_tick { pm.after } else { pm.before };
-        let flat = self.flat_at(t_ref, v, pm.reference.as_ref());
-        let mut after = before;
-        let out = after
-            .step(&self.params, self.law, &full, &flat, self.period)
-            .map_err(|e| e.to_string())?;
-        let pm = self.position.as_mut().expect("position mode");
-        pm.before = before;
-        pm.after = after;
-        Ok((full, flat, out))
-    }
-
-    /// The attitude and altitude reference on the true state at `t`.
-    fn desired(&self, t: f64, v: &[f64]) -> Desired {
-        let z_d = v[vr::Z_D];
-        match self.reference {
-            1 => PaperTrajectory {
-                phase_continuous: self.phase_continuous,
-                z_d,
-                ..Default::default()
-            }
-            .at(t - self.t0),
-            2 => Trajectory::Hover { z_d, psi_d: 0.0 }.at(t - self.t0),
-            _ => self.desired_from_inputs(v),
-        }
-    }
-
-    /// The flight core's settings for estimator mode, validated; an error names the FMU
-    /// parameter.
+    /// The flight core's settings; an error names the FMU parameter.
     fn core_config(&self, v: &[f64]) -> Result<CoreConfig, String> {
         let est = Self::estimator_config(v)?;
         let z_d = v[vr::Z_D];
@@ -258,14 +204,32 @@ impl BicopterController {
             lidar_offset_m: 0.0,
             position,
         };
-        FlightCore::new(cfg.clone()).map_err(core_error)?;
         Ok(cfg)
     }
 
-    /// Position control in estimator mode: the flow module, the mission (the built-in
-    /// figure-eight flown from arming relative to the take-off point, or the inputs'
-    /// reference), the failsafe.
+    /// Position control: the mission (the built-in figure-eight flown from arming relative
+    /// to the take-off point, or the inputs' reference) and the law; in estimator mode the
+    /// flow module, the filter's start and the failsafe (the ideal core reads none of
+    /// them, so they keep their defaults there).
     fn core_position(v: &[f64], pm: &PositionMode) -> Result<PositionConfig, String> {
+        let mission = match &pm.reference {
+            Some(r) => Mission::from_reference(r.clone()),
+            None => Mission::from_reference(PositionReference::Hold {
+                x: Vec3::zeros(),
+                psi: 0.0,
+            }),
+        };
+        if v[vr::USE_ESTIMATOR] == 0.0 {
+            return Ok(PositionConfig {
+                source: Source::Mocap { latency_s: 0.0 },
+                mission,
+                filter: PositionFilterConfig::default(),
+                gains: pm.gains,
+                failsafe: FailsafeConfig::default(),
+                acc_compensation: false,
+                start_xy: [0.0, 0.0],
+            });
+        }
         let start_xy = [v[vr::START_XY], v[vr::START_XY + 1]];
         for (name, c) in [("start_x", start_xy[0]), ("start_y", start_xy[1])] {
             if !(c.is_finite() && c.abs() <= MAX_COORD) {
@@ -279,13 +243,6 @@ impl BicopterController {
             descent_rate: v[vr::DESCENT_RATE],
             landed_z: v[vr::LANDED_Z],
         };
-        let mission = match &pm.reference {
-            Some(r) => Mission::from_reference(r.clone()),
-            None => Mission::from_reference(PositionReference::Hold {
-                x: Vec3::zeros(),
-                psi: 0.0,
-            }),
-        };
         Ok(PositionConfig {
             source: Source::Flow {
                 rate_hz: v[vr::FLOW_RATE_HZ],
@@ -293,7 +250,7 @@ impl BicopterController {
             },
             mission,
             filter: PositionFilterConfig::default(),
-            gains: pm.after.gains,
+            gains: pm.gains,
             failsafe,
             acc_compensation: true,
             start_xy,
@@ -414,7 +371,7 @@ impl Model for BicopterController {
 
 The control law runs at control_rate_hz Hz on ticks t0 + k/control_rate_hz. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate_hz reproduces the native simulator exactly.
 
-reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator the law reads the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]).
+reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator the flight core runs with estimation off (the paper's ideal loop): it arms at the first tick and its laws read the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]) in place of the estimate; references 1 and 2 take the input z_d at every tick; the output flight_mode is 1 (armed); a law that fails (a non-finite state input) is an error.
 
 use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for calibration.duration_s seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s, tilt beyond 45 deg, a non-finite estimate; with position control the source's loss: a level descent at position.failsafe.descent_rate, motors off below position.failsafe.landed_z) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The position law's settings position.gains.* (k_x, k_v, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward, drag: the names of the flight configuration's [position.gains]) are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
 
@@ -470,15 +427,16 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
         self.phase_continuous = v[vr::PHASE_CONTINUOUS] != 0.0;
         // the estimator's settings are checked whatever the mode, so a file is valid or not
         Self::estimator_config(v)?;
-        self.core = if v[vr::USE_ESTIMATOR] != 0.0 {
-            let cfg = self.core_config(v)?;
+        let cfg = self.core_config(v)?;
+        self.core = Some(if v[vr::USE_ESTIMATOR] != 0.0 {
             let mut core = FlightCore::new(cfg).map_err(core_error)?;
             // the host arms once the estimate is usable, as the native loop does
             core.set_auto_arm(true);
-            Some(core)
+            core
         } else {
-            None
-        };
+            // the paper's ideal loop: the same core, estimation off, on the true state
+            FlightCore::ideal(cfg).map_err(core_error)?
+        });
         self.pending = None;
         self.sensor_times = v[vr::SENSOR_TIMES] != 0.0;
         self.last_imu_t = f64::NEG_INFINITY;
@@ -510,54 +468,11 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
         } else {
             t
         };
-        if self.core.is_some() {
-            return self.calculate_core(t, t_ref, tick, v);
-        }
-        let same_instant = (t - self.last_eval_t).abs() <= 1e-12 * t.abs().max(1.0);
-        if tick <= self.last_tick && !same_instant {
-            return Ok(()); // between ticks: hold
-        }
-        let m = Measured {
-            r: get9(v, vr::R),
-            omega: get3(v, vr::OMEGA),
-            z: v[vr::Z],
-            v_z: v[vr::V_Z],
-        };
-        if self.position.is_some() {
-            let full = FullState {
-                r: m.r,
-                omega: m.omega,
-                xi: get3(v, vr::XI),
-                v: get3(v, vr::VEL),
-            };
-            let (_, flat, o) = self.position_step(t_ref, tick > self.last_tick, v, full)?;
-            let m = Measured {
-                z: full.xi.z,
-                v_z: full.v.z,
-                ..m
-            };
-            write_control(v, &m, &o.desired, &o.control, &Vec3::zeros());
-            put3(v, vr::E_X, &o.e_x);
-            put3(v, vr::E_V, &o.e_v);
-            put3(v, vr::XI_D, &flat.x);
-            let integral = self.position.as_ref().map(|p| p.after.integral());
-            put3(v, vr::INT_E_X, &integral.unwrap_or_default());
-            v[vr::FORCE_LIMIT] = o.limit.0 as f64;
-        } else {
-            let d = self.desired(t_ref, v);
-            let out = control::step(&self.params, self.law, &m, &d).map_err(|e| e.to_string())?;
-            write_control(v, &m, &d, &out, &Vec3::zeros());
-        }
-        self.last_tick = tick.max(self.last_tick);
-        self.last_eval_t = t;
-        Ok(())
+        self.calculate_core(t, t_ref, tick, v)
     }
 
     fn do_step(&mut self, t: f64, _h: f64, v: &mut [f64]) -> Result<(), String> {
-        if self.core.is_some() {
-            return self.commit_core(t, v);
-        }
-        Ok(())
+        self.commit_core(t, v)
     }
 
     fn save(&self, out: &mut Vec<f64>) {
@@ -568,18 +483,13 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
             self.last_eval_t,
             self.last_sensor_t,
         ]);
-        match &self.core {
-            None => out.push(0.0),
-            Some(core) => {
-                out.push(1.0);
-                out.extend_from_slice(&core.state());
-                out.extend_from_slice(&[self.last_imu_t, self.last_lidar_t, self.last_flow_t]);
-            }
-        }
-        // position mode on the true state: the integral before and after the last tick
-        if let (Some(p), None) = (&self.position, &self.core) {
-            out.extend(p.before.integral().iter());
-            out.extend(p.after.integral().iter());
+        // the flight core once initialised (before, nothing but the variables)
+        if let Some(core) = &self.core {
+            out.push(1.0);
+            out.extend_from_slice(&core.state());
+            out.extend_from_slice(&[self.last_imu_t, self.last_lidar_t, self.last_flow_t]);
+        } else {
+            out.push(0.0);
         }
     }
 
@@ -595,13 +505,19 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
 
     fn load(&mut self, values: &[f64], d: &[f64]) -> Result<(), String> {
         let bad = || "controller state: truncated or malformed".to_string();
-        // rebuild parameters and mode from the restored values, then the dynamic state
-        let mut v = values.to_vec();
-        let mut next = self.clone();
-        next.initialize(d.first().copied().ok_or_else(bad)?, &mut v)?;
         let head = d.get(..6).ok_or_else(bad)?;
         let [t0, period, last_tick, last_eval_t, last_sensor_t, flag] =
             <[f64; 6]>::try_from(head).expect("length checked");
+        let rest = &d[6..];
+        if flag == 0.0 && rest.is_empty() {
+            // saved before initialisation: nothing but the variables
+            *self = Self::new();
+            return Ok(());
+        }
+        // rebuild parameters and mode from the restored values, then the dynamic state
+        let mut v = values.to_vec();
+        let mut next = self.clone();
+        next.initialize(t0, &mut v)?;
         if !(t0.is_finite() && period.is_finite() && period > 0.0) {
             return Err(format!(
                 "controller state: t0 = {t0}, period = {period} (finite, period > 0)"
@@ -617,27 +533,7 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
         {
             return Err("controller state: evaluation or sensor time not finite".into());
         }
-        let rest = &d[6..];
         match (flag, next.core.as_mut()) {
-            (0.0, None) => match &mut next.position {
-                Some(p) if rest.len() == 6 => {
-                    for (which, law, i) in [
-                        ("before", &mut p.before, &rest[..3]),
-                        ("after", &mut p.after, &rest[3..]),
-                    ] {
-                        law.set_integral(Vec3::from_column_slice(i)).map_err(|e| {
-                            format!("controller state: position integral ({which} the last tick): {e}")
-                        })?;
-                    }
-                }
-                None if rest.is_empty() => {}
-                Some(_) => {
-                    return Err(
-                        "controller state: position mode, but no position integral".into()
-                    )
-                }
-                None => return Err(bad()),
-            },
             (1.0, Some(core)) if rest.len() == CORE_STATE_LEN + CORE_TAIL => {
                 let s: &[f64; CORE_STATE_LEN] =
                     rest[..CORE_STATE_LEN].try_into().expect("length checked");
@@ -656,7 +552,7 @@ use_estimator = true runs the flight core of the drone's flight binary (controll
             }
             _ => {
                 return Err(format!(
-                    "controller state: estimator flag {flag} with {} numbers does not match this instance's mode",
+                    "controller state: flag {flag} with {} numbers does not match this instance",
                     rest.len()
                 ))
             }

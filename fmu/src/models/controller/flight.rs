@@ -1,16 +1,18 @@
-//! Estimator mode of `BicopterController`: the flight core (`controller::flight::FlightCore`,
-//! what the drone flies) behind the FMU's variables. At each communication point the sensor
-//! inputs that are new enter a copy of the committed core (lidar, IMU, then the flow
-//! module, the order of the realistic loop); on a control tick the host gives the core a
-//! heartbeat, asks it to arm once its estimate is usable, and ticks it. `fmi2DoStep` commits
-//! that copy, so a master that sets inputs again at the same instant re-evaluates from the
-//! committed state.
+//! `BicopterController` as a host of the flight core (`controller::flight::FlightCore`, what
+//! the drone flies) behind the FMU's variables. In estimator mode, at each communication
+//! point the sensor inputs that are new enter a copy of the committed core (lidar, IMU, then
+//! the flow module, the order of the realistic loop); on a control tick the host gives the
+//! core a heartbeat, asks it to arm once its estimate is usable, and ticks it. Without the
+//! estimator the core is the ideal one (estimation off): on a tick it takes the true state
+//! inputs. `fmi2DoStep` commits that copy, so a master that sets inputs again at the same
+//! instant re-evaluates from the committed state.
 
 use super::{vr, write_control, write_estimate, BicopterController, FAULT_ESTIMATOR_NOT_READY};
 use crate::vars::{get3, get9, put3};
 use controller::flight::flow::{flow_counts, OpticalFlow, Rangefinder};
 use controller::flight::{BoardEvent, FlightCore, FlowMessage, Mode, Source, Tick};
-use controller::reference::Desired;
+use controller::position::FullState;
+use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{Euler, Vec3};
 
 /// Fault bit: the flight core stopped the motors after flying (a failsafe, or landed).
@@ -97,15 +99,40 @@ impl BicopterController {
         tick: i64,
         v: &mut [f64],
     ) -> Result<(), String> {
-        let mut core = self.core.clone().expect("estimator mode");
-        if t > self.last_sensor_t {
+        let mut core = self.core.clone().expect("initialised");
+        let ideal = core.is_ideal();
+        if t > self.last_sensor_t && !ideal {
             self.feed(&mut core, t, v)?;
         }
         let on_tick = tick > self.last_tick;
         if on_tick {
-            self.set_external_reference(&mut core, v);
-            core.on_board(BoardEvent::Heartbeat);
+            self.set_external_reference(&mut core, v, t_ref);
+            if ideal {
+                // position control reads xi and v; the attitude and altitude laws z, v_z
+                let (xi, vel) = if self.position.is_some() {
+                    (get3(v, vr::XI), get3(v, vr::VEL))
+                } else {
+                    (
+                        Vec3::new(0.0, 0.0, v[vr::Z]),
+                        Vec3::new(0.0, 0.0, v[vr::V_Z]),
+                    )
+                };
+                core.on_state(&FullState {
+                    r: get9(v, vr::R),
+                    omega: get3(v, vr::OMEGA),
+                    xi,
+                    v: vel,
+                });
+            } else {
+                core.on_board(BoardEvent::Heartbeat);
+            }
             let tk = core.tick(t_ref);
+            if ideal && tk.law.is_none() && tk.mode != Mode::Landed {
+                return Err(format!(
+                    "control step at t = {t} s failed: the state inputs are not finite, or the law's output is not (flight mode {:?})",
+                    tk.mode
+                ));
+            }
             self.write_tick(&core, &tk, v);
             self.last_eval_t = t;
         }
@@ -118,9 +145,21 @@ impl BicopterController {
     }
 
     /// References 0 and 3 take their reference from the inputs at every tick.
-    fn set_external_reference(&self, core: &mut FlightCore, v: &[f64]) {
+    /// Without the estimator, references 1 and 2 take the input `z_d` at every tick (with
+    /// it, the core's reference keeps the `z_d` of initialisation): the core's reference
+    /// at that altitude, on the core's clock.
+    fn set_external_reference(&self, core: &mut FlightCore, v: &[f64], t: f64) {
         match self.reference {
             0 => core.set_external_reference(Some(self.desired_from_inputs(v))),
+            1 | 2 if core.is_ideal() => {
+                let z_d = v[vr::Z_D];
+                let at = match core.config().reference {
+                    Trajectory::Paper(p) => Trajectory::Paper(PaperTrajectory { z_d, ..p }),
+                    Trajectory::Hover { psi_d, .. } => Trajectory::Hover { z_d, psi_d },
+                    r => r,
+                };
+                core.set_external_reference(Some(at.at(t - self.t0)));
+            }
             super::REFERENCE_POSITION_INPUTS => {
                 core.set_external_position_reference(Some(super::flat_from_inputs(v)))
             }
@@ -150,7 +189,7 @@ impl BicopterController {
     fn write_tick(&self, core: &FlightCore, tk: &Tick, v: &mut [f64]) {
         let est = core.estimator();
         v[vr::FLIGHT_MODE] = tk.mode.code() as f64;
-        match (tk.law, est.measured()) {
+        match (tk.law, core.measured()) {
             (Some(law), Some(m)) => {
                 write_control(v, &m, &law.desired, &law.control, &est.b_hat());
                 if let Some(p) = law.position {
@@ -192,8 +231,8 @@ impl BicopterController {
             _ => {
                 // no evaluation at this point (cannot happen: fmi2DoStep computes the
                 // outputs first); take the samples only
-                let mut core = self.core.clone().expect("estimator mode");
-                if t > self.last_sensor_t {
+                let mut core = self.core.clone().expect("initialised");
+                if t > self.last_sensor_t && !core.is_ideal() {
                     self.feed(&mut core, t, v)?;
                 }
                 Pending {
