@@ -462,3 +462,78 @@ fn the_ideal_core_is_the_law_on_the_true_state() {
     let xy = c.tick(0.02).position.unwrap().xy;
     assert_eq!(xy, [0.05, -0.02]);
 }
+
+/// A flow module that keeps reporting the same motion (zero counts at full quality, at a
+/// range the lidar agrees with) while the gyro says the vehicle rolls back and forth is
+/// judged stuck against the IMU: its fixes are dropped and counted, the log says so once, and
+/// the source ages into its failsafe. A module whose counts follow the same roll is not.
+#[test]
+fn a_stuck_flow_module_is_judged_against_the_gyro_and_ends_in_the_failsafe() {
+    use controller::flight::flow::{flow_counts, STUCK_FRAMES};
+    use controller::flight::{Note, PositionPhase};
+    for stuck in [true, false] {
+        let mut c = flow_core();
+        let mut k = 1;
+        while c.mode() != Mode::Armed {
+            period(&mut c, k);
+            k += 1;
+            assert!(k < 300, "never armed");
+        }
+        for _ in 0..20 {
+            period(&mut c, k);
+            k += 1;
+        }
+        let before = c.position_counters().unwrap();
+        let (mut notes, mut descending) = (0, false);
+        // a roll rate of 0.6 rad/s at 2 Hz: up to 4.5 counts of change a tenth of a second
+        let roll = |t: f64| 0.6 * (4.0 * std::f64::consts::PI * t).sin();
+        for _ in 0..100 {
+            let t = k as f64 * 0.02;
+            for i in 0..4 {
+                let ti = t - 0.015 + 0.005 * i as f64;
+                c.on_imu(&ImuReading {
+                    acc: Vec3::new(0.0, -0.01, 9.8),
+                    gyro: Vec3::new(roll(ti), 0.0, 0.002),
+                    mag: Vec3::new(0.4, 0.01, -0.1),
+                });
+            }
+            c.on_lidar(Ok(0.3));
+            for j in 0..2 {
+                let tf = t - 0.01 + 0.01 * j as f64;
+                let [motion_x, motion_y] = if stuck {
+                    [0, 0]
+                } else {
+                    flow_counts([roll(tf - 0.005), 0.0], 0.01, 10.5)
+                };
+                c.on_flow(FlowMessage::OpticalFlow(OpticalFlow {
+                    quality: 255,
+                    motion_x,
+                    motion_y,
+                }));
+                c.on_flow(FlowMessage::Rangefinder(Rangefinder {
+                    quality: 255,
+                    distance_mm: 300,
+                }));
+            }
+            c.on_board(BoardEvent::Heartbeat);
+            let tk = c.tick(t);
+            notes += matches!(tk.note, Some(Note::FlowStuck { .. })) as u32;
+            descending |= tk.position.unwrap().phase == PositionPhase::Descending;
+            k += 1;
+        }
+        let after = c.position_counters().unwrap();
+        if stuck {
+            assert!(after.flow_stuck >= 150, "{after:?}");
+            assert!(
+                after.fixes - before.fixes < 2 * STUCK_FRAMES as u64,
+                "the stuck module's fixes were taken: {after:?}"
+            );
+            assert!(notes >= 1, "the log never said so");
+            assert!(descending, "the source never aged into its failsafe");
+        } else {
+            assert_eq!(after.flow_stuck, 0, "{after:?}");
+            assert!(after.fixes - before.fixes > 150, "{after:?}");
+            assert!(!descending);
+        }
+    }
+}

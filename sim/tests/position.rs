@@ -422,3 +422,28 @@ fn the_shipped_mission_file_flies() {
     );
     assert!(rms(&v, 0.0) < 0.01);
 }
+
+/// The stuck-module check does not fire on a working module: the native loop's flow flights
+/// (a hold and the figure-eight, whose legs roll and pitch the vehicle; seeds 1 to 3),
+/// replayed through a flight core, count no frame of a stuck module.
+#[test]
+fn a_working_flow_module_is_never_judged_stuck() {
+    use controller::flight::FlightCore;
+    for seed in 1..=3 {
+        for (name, duration) in [("position-hold", 30.0), ("figure-eight", 40.0)] {
+            let s = realistic(name, seed, duration, PositionSource::Flow);
+            let (_, events, _) = sim::realistic::record(&Params::PAPER, &s, |_| {}).unwrap();
+            let cfg = sim::realistic::core_config(&Params::PAPER, &s, &s.realistic.unwrap());
+            let mut core = FlightCore::new(cfg).unwrap();
+            for e in &events {
+                core.apply(e);
+            }
+            let c = core.position_counters().unwrap();
+            assert!(
+                c.flow_frames > 2000 && c.fixes > 1000,
+                "{name} {seed}: {c:?}"
+            );
+            assert_eq!(c.flow_stuck, 0, "{name} {seed}: {c:?}");
+        }
+    }
+}

@@ -5,6 +5,7 @@
 //! simulated module (`vehicle::flow`) and the FMUs all use these (`docs/position-sensors.md`).
 
 use super::types::Note;
+use crate::so3::Vec3;
 
 /// INAV's default `opflow_scale` (raw motion counts per degree of flow), `sensors/opflow.c`.
 pub const INAV_DEFAULT_OPFLOW_SCALE: f64 = 10.5;
@@ -122,6 +123,117 @@ pub fn range_plausible(range: f64, lidar_h: Option<f64>) -> bool {
         && lidar_h.is_none_or(|h| {
             (range - h).abs() <= FLOW_RANGE_AGREE_M + FLOW_RANGE_AGREE_REL * h.abs()
         })
+}
+
+/// Frames of identical raw motion after which the module may be judged stuck
+/// ([`FlowStuckDetector`]): 0.1 s at 100 Hz.
+pub const STUCK_FRAMES: u32 = 10;
+/// How far the rotation the gyro predicts must spread over such a run (raw counts, on
+/// either axis) to judge the module stuck: a working module would have reported that
+/// change of its image.
+pub const STUCK_SPREAD_COUNTS: f64 = 3.0;
+
+/// A flow module that keeps reporting the same raw motion while the gyro says its view
+/// turned (a frozen chip, a link that repeats its last frame), judged against the IMU.
+///
+/// A body rotation moves the image by the rotation itself (`flow_rates_body`: a rotation at
+/// `(p, q)` reads as the rate `(p, q)`), so over a run of frames with identical raw motion
+/// the rotational counts the gyro predicts for each frame must stay within a count or two
+/// for the module to be believed: its translation flow would have to cancel every change of
+/// the rotation exactly. The detector is judged stuck after [`STUCK_FRAMES`] identical
+/// frames over which the predicted counts spread by [`STUCK_SPREAD_COUNTS`] or more, and
+/// stays stuck until the motion changes. Identical frames in a calm hover (no rotation) are
+/// what a working module reports too, and are not evidence: a module that sticks then is
+/// caught at the vehicle's next rotation (a gust, a leg of the mission).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlowStuckDetector {
+    /// The raw motion of the current run of identical frames, and the run's length.
+    run: Option<([i32; 2], u32)>,
+    /// The least and the largest rotational counts predicted over the run, per axis.
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+impl FlowStuckDetector {
+    /// One frame `of`, with the bias-corrected body rate averaged over its interval
+    /// (`omega`, rad/s) and the module's interval and scale: whether the module is stuck.
+    pub fn update(
+        &mut self,
+        of: &OpticalFlow,
+        omega: &Vec3,
+        dt_s: f64,
+        counts_per_deg: f64,
+    ) -> bool {
+        let m = [of.motion_x, of.motion_y];
+        // the raw counts of a pure rotation (`flow_counts`, unrounded)
+        let k = dt_s * counts_per_deg;
+        let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+        let rot = [
+            finite(-omega.x.to_degrees() * k),
+            finite(omega.y.to_degrees() * k),
+        ];
+        match &mut self.run {
+            Some((last, n)) if *last == m => {
+                *n = n.saturating_add(1);
+                for (i, r) in rot.iter().enumerate() {
+                    self.lo[i] = self.lo[i].min(*r);
+                    self.hi[i] = self.hi[i].max(*r);
+                }
+            }
+            _ => {
+                self.run = Some((m, 1));
+                self.lo = rot;
+                self.hi = rot;
+            }
+        }
+        self.is_stuck()
+    }
+
+    /// Whether the current run says stuck.
+    pub fn is_stuck(&self) -> bool {
+        matches!(self.run, Some((_, n)) if n >= STUCK_FRAMES)
+            && (0..2).any(|i| self.hi[i] - self.lo[i] >= STUCK_SPREAD_COUNTS)
+    }
+
+    /// The identical frames of the current run, and the spread of the rotation the gyro
+    /// predicted over it (counts, the larger axis).
+    pub fn run(&self) -> (u32, f64) {
+        let n = self.run.map_or(0, |(_, n)| n);
+        (n, (self.hi[0] - self.lo[0]).max(self.hi[1] - self.lo[1]))
+    }
+
+    /// The state as numbers: flag, motion x, y, run length, lo x, y, hi x, y.
+    pub fn parts(&self) -> [f64; 8] {
+        let (m, n) = self.run.unwrap_or(([0, 0], 0));
+        [
+            self.run.is_some() as u8 as f64,
+            m[0] as f64,
+            m[1] as f64,
+            n as f64,
+            self.lo[0],
+            self.lo[1],
+            self.hi[0],
+            self.hi[1],
+        ]
+    }
+
+    /// From [`FlowStuckDetector::parts`], checked: whole counts, finite spreads, `lo <= hi`.
+    pub fn from_parts(p: &[f64; 8]) -> Option<Self> {
+        let whole = |x: f64, max: f64| libm::trunc(x) == x && x.abs() <= max;
+        let ok = (p[0] == 0.0 || p[0] == 1.0)
+            && whole(p[1], i32::MAX as f64)
+            && whole(p[2], i32::MAX as f64)
+            && whole(p[3], u32::MAX as f64)
+            && p[3] >= 0.0
+            && p[4..].iter().all(|x| x.is_finite())
+            && p[4] <= p[6]
+            && p[5] <= p[7];
+        ok.then(|| Self {
+            run: (p[0] == 1.0).then_some(([p[1] as i32, p[2] as i32], p[3] as u32)),
+            lo: [p[4], p[5]],
+            hi: [p[6], p[7]],
+        })
+    }
 }
 
 /// INAV's hysteresis on the flow quality (`sensors/opflow.c`): flow becomes valid when the

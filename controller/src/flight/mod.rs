@@ -484,6 +484,20 @@ impl FlightCore {
             pc.counters.range_implausible += 1;
             return;
         }
+        let was_stuck = pc.stuck.is_stuck();
+        if pc.stuck.update(&of, &omega, 1.0 / rate_hz, counts_per_deg) {
+            // a frozen module reads as no motion: its fixes would hold the estimate still
+            // while the vehicle drifts; without them the source ages into its failsafe
+            pc.counters.flow_stuck += 1;
+            let (frames, spread_counts) = pc.stuck.run();
+            if !was_stuck {
+                self.note(Note::FlowStuck {
+                    frames,
+                    spread_counts,
+                });
+            }
+            return;
+        }
         let fix = FlowFix {
             t,
             v_body: flow_body_velocity(rate, &omega, range),

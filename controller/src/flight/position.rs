@@ -3,7 +3,7 @@
 //! frame, the gyro averaged over its interval, the frame-rate meter).
 
 use super::config::{PositionConfig, Source};
-use super::flow::{FlowQualityGate, FlowRateMeter, OpticalFlow};
+use super::flow::{FlowQualityGate, FlowRateMeter, FlowStuckDetector, OpticalFlow};
 use super::types::{LawOutput, Note, PositionCounters, PositionLawOutput, PositionPhase};
 use crate::control::{self, AttitudeLaw, Measured};
 use crate::estimation::position::PositionFilter;
@@ -31,6 +31,8 @@ pub(super) struct PositionControl {
     pub(super) takeoff: Option<(f64, [f64; 2], f64)>,
     pub(super) phase: PositionPhase,
     pub(super) gate: FlowQualityGate,
+    /// Whether the module repeats its motion while the gyro says its view turns.
+    pub(super) stuck: FlowStuckDetector,
     pub(super) pending_flow: Option<OpticalFlow>,
     pub(super) gyro_sum: Vec3,
     pub(super) gyro_n: u32,
@@ -57,6 +59,7 @@ impl PositionControl {
             takeoff: None,
             phase: PositionPhase::Ground,
             gate: FlowQualityGate::default(),
+            stuck: FlowStuckDetector::default(),
             pending_flow: None,
             gyro_sum: Vec3::zeros(),
             gyro_n: 0,

@@ -3,7 +3,7 @@
 //! The settings are not part of it (the host rebuilds the core from them first), nor the
 //! notes not yet reported by a tick (log lines only).
 
-use super::flow::{FlowRateMeter, FlowWindow, OpticalFlow, Rangefinder};
+use super::flow::{FlowRateMeter, FlowStuckDetector, FlowWindow, OpticalFlow, Rangefinder};
 use super::inbox::{Inbox, BOARD_CAP, FLOW_CAP, IMU_CAP, LIDAR_CAP};
 use super::types::{Cause, Mode, PositionCounters, PositionPhase};
 use super::{BoardEvent, FlightCore, FlowMessage, ImuReading};
@@ -14,7 +14,8 @@ use crate::position::FailsafeState;
 use crate::so3::Vec3;
 
 /// Numbers of the position block of [`CORE_STATE_LEN`].
-const POSITION_LEN: usize = POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 4 + 3 + 1 + 2 + 4 + 2 + 7 + 4;
+const POSITION_LEN: usize =
+    POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 8 + 4 + 3 + 1 + 2 + 4 + 2 + 8 + 4;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1;
 /// Where the position block starts in [`FlightCore::state`]: the position filter's
@@ -207,6 +208,7 @@ impl FlightCore {
             w.all(&[pc.takeoff.is_some() as u8 as f64, t0, xy[0], xy[1], psi]);
             w.put(pc.phase as u8 as f64);
             w.put(pc.gate.is_valid() as u8 as f64);
+            w.all(&pc.stuck.parts());
             let f = pc.pending_flow.unwrap_or(OpticalFlow {
                 quality: 0,
                 motion_x: 0,
@@ -240,6 +242,7 @@ impl FlightCore {
                 c.flow_low_quality,
                 c.range_invalid,
                 c.range_implausible,
+                c.flow_stuck,
                 c.mocap_invalid,
                 c.fixes,
                 c.fixes_rejected,
@@ -349,6 +352,8 @@ impl FlightCore {
         pc.takeoff = has_takeoff.then_some(takeoff);
         pc.phase = phase_of(r.take())?;
         pc.gate.set_valid(r.flag()?);
+        pc.stuck = FlowStuckDetector::from_parts(r.slice::<8>())
+            .ok_or("flight core state: the flow module's stuck detector is not valid")?;
         let has_flow = r.flag()?;
         let quality = r.count(255.0)? as u8;
         let (mx, my) = (r.finite()?, r.finite()?);
@@ -372,7 +377,7 @@ impl FlightCore {
         };
         let complete = r.opt()?;
         pc.flow_rate = FlowRateMeter::from_parts(has_window.then_some(window), complete);
-        let mut n = [0u64; 7];
+        let mut n = [0u64; 8];
         for x in n.iter_mut() {
             *x = r.count(1e15)? as u64;
         }
@@ -381,9 +386,10 @@ impl FlightCore {
             flow_low_quality: n[1],
             range_invalid: n[2],
             range_implausible: n[3],
-            mocap_invalid: n[4],
-            fixes: n[5],
-            fixes_rejected: n[6],
+            flow_stuck: n[4],
+            mocap_invalid: n[5],
+            fixes: n[6],
+            fixes_rejected: n[7],
         };
         pc.linear_acc = r.opt3()?;
         Ok(())

@@ -94,6 +94,14 @@ pub enum Note {
         /// The configured rate.
         configured_hz: f64,
     },
+    /// Position control with optical flow: the module repeats its motion while the gyro
+    /// says its view turns; its fixes are dropped until the motion changes.
+    FlowStuck {
+        /// Identical frames so far.
+        frames: u32,
+        /// How far the rotation the gyro predicted spread over them (raw counts).
+        spread_counts: f64,
+    },
     /// Position control: landed, motors stopped (after the mission's landing, or after the
     /// failsafe's descent).
     Landed {
@@ -122,6 +130,10 @@ impl fmt::Display for Note {
                 Some(a) => write!(f, "POSITION FAILSAFE: no position fix for {a:.2} s; level descent from z = {z:.2} m"),
                 None => write!(f, "POSITION FAILSAFE: no position fix; level descent from z = {z:.2} m"),
             },
+            Note::FlowStuck { frames, spread_counts } => write!(
+                f,
+                "FLOW MODULE STUCK: the same motion for {frames} frames while the gyro saw its view turn by {spread_counts:.1} counts; its fixes are dropped (the position failsafe follows if it stays stuck)"
+            ),
             Note::Landed { failsafe: true } => write!(f, "LANDED after the position failsafe's descent; motors stopped"),
             Note::Landed { failsafe: false } => write!(f, "LANDED: mission complete; motors stopped"),
         }
@@ -224,6 +236,9 @@ pub struct PositionCounters {
     pub range_implausible: u64,
     /// Motion-capture poses refused by the core (non-finite).
     pub mocap_invalid: u64,
+    /// Flow fixes dropped because the module repeated its motion while the gyro said its
+    /// view turned ([`crate::flight::flow::FlowStuckDetector`]).
+    pub flow_stuck: u64,
     /// Fixes the filter accepted.
     pub fixes: u64,
     /// Fixes the filter rejected (outlier, too old, invalid).

@@ -150,13 +150,14 @@ fn run() -> Result<ExitCode> {
     }
     if let Some(p) = &sum.position {
         eprintln!(
-            "position: {} fixes accepted, {} rejected; flow: {} frames, {} below the quality gate, {} invalid ranges, {} ranges the lidar contradicts{}",
+            "position: {} fixes accepted, {} rejected; flow: {} frames, {} below the quality gate, {} invalid ranges, {} ranges the lidar contradicts, {} frames of a stuck module{}",
             p.fixes,
             p.fixes_rejected,
             p.flow_frames,
             p.flow_low_quality,
             p.range_invalid,
             p.range_implausible,
+            p.flow_stuck,
             sum.flow_errors
                 .map_or(String::new(), |(c, o)| format!(", {c} bad CRC, {o} oversize")),
         );
