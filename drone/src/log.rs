@@ -109,6 +109,8 @@ impl Track {
             eprintln!("t = {t:7.3} s: {event}");
             match n {
                 Note::PositionLost { .. } => self.position_failsafe_at = Some(t),
+                // the soft limit's descent: a failsafe, though the motors stay on
+                Note::TiltLimit { .. } => self.failsafes.push((t, Cause::TiltLimit)),
                 Note::Landed { .. } => self.landed_at = Some(t),
                 _ => {}
             }

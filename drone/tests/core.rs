@@ -1,8 +1,9 @@
 //! The flight logic without I/O: arming rules and failsafe latching.
 
+use controller::flight::tilt::TILT_HARD_S;
 use drone::board::Message;
 use drone::config::Config;
-use drone::flight::{Cause, FlightCore, Mode};
+use drone::flight::{Cause, FlightCore, Mode, Note};
 use drone::tfmini::Frame;
 
 const LEVEL: ([f64; 3], [f64; 3], [f64; 3]) = ([0.0, 0.0, 9.8], [0.0; 3], [0.40, 0.0, -0.10]);
@@ -180,25 +181,102 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
         [0.40, -0.10 * a.sin(), -0.10 * a.cos()],
     );
     let t_tip = t;
+    let mut descent_at = None;
     while c.mode() == Mode::Armed && t < t_tip + 3.0 {
         t += 0.02;
         for _ in 0..4 {
             c.on_imu_arrays(acc, [0.0; 3], mag);
         }
+        // in the air: half a metre up
         c.on_lidar(&Frame {
-            dist_cm: 0,
+            dist_cm: 50,
             strength: 900,
             temp_raw: 0,
         });
         c.on_board(&Message::Heartbeat { seq: 1 });
-        c.tick(t);
+        let tk = c.tick(t);
+        if matches!(tk.note, Some(Note::TiltLimit { .. })) {
+            descent_at = Some(t);
+            assert!(tk.command.armed, "the soft limit stopped the motors");
+        }
     }
+    // the soft limit first (a level descent, motors on), then the hard one: beyond the
+    // limit for 1 s
+    let d = descent_at.expect("no tilt descent");
     assert_eq!(
         c.mode(),
         Mode::Failsafe(Cause::TiltLimit),
         "after {} s",
         t - t_tip
     );
+    assert!(
+        (t - d - TILT_HARD_S).abs() < 0.03,
+        "motors off {} s after",
+        t - d
+    );
+}
+
+/// A tilt beyond the limit that does not last (a gust, a knock) keeps the motors on: the
+/// tilt failsafe flies a level descent and stops them only on the ground.
+#[test]
+fn a_short_tilt_beyond_the_limit_descends_and_lands_with_the_motors_on() {
+    let mut c = FlightCore::new(quick()).unwrap();
+    let mut t = 0.0;
+    for _ in 0..40 {
+        t += 0.02;
+        feed(&mut c, t, true, true, true);
+    }
+    c.request_arm(true);
+    let level = LEVEL;
+    let a = 60f64.to_radians();
+    let tipped = (
+        [0.0, 9.8 * a.sin(), 9.8 * a.cos()],
+        [0.0; 3],
+        [0.40, -0.10 * a.sin(), -0.10 * a.cos()],
+    );
+    let (mut notes, mut stopped_in_air) = (0, false);
+    let t0 = t;
+    let mut landed_at = None;
+    while t < t0 + 12.0 && landed_at.is_none() {
+        t += 0.02;
+        let s = t - t0;
+        // 2 s at 0.6 m, tipped over for 0.4 s, then level while the lidar sinks to the ground
+        let imu = if (2.0..2.4).contains(&s) {
+            tipped
+        } else {
+            level
+        };
+        let h = if s < 2.0 {
+            0.6
+        } else {
+            (0.6 - 0.2 * (s - 2.0)).max(0.0)
+        };
+        for _ in 0..4 {
+            c.on_imu_arrays(imu.0, imu.1, imu.2);
+        }
+        c.on_lidar(&Frame {
+            dist_cm: (h * 100.0).round() as u16,
+            strength: 900,
+            temp_raw: 0,
+        });
+        c.on_board(&Message::Heartbeat { seq: 1 });
+        let tk = c.tick(t);
+        notes += matches!(tk.note, Some(Note::TiltLimit { .. })) as u32;
+        assert!(
+            !matches!(tk.mode, Mode::Failsafe(_)),
+            "{:?} at {s} s",
+            tk.mode
+        );
+        if tk.mode == Mode::Landed {
+            landed_at = Some(s);
+        } else if s > 0.1 && !tk.command.armed {
+            stopped_in_air = true;
+        }
+    }
+    assert_eq!(notes, 1, "the tilt failsafe started {notes} times");
+    assert!(!stopped_in_air, "the motors stopped before the landing");
+    let landed = landed_at.expect("never landed");
+    assert!(landed > 3.0, "landed at {landed} s");
 }
 
 /// Position control with motion capture: arming is refused until a fix arrives; a

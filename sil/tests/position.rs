@@ -212,7 +212,7 @@ fn flow_lost_mid_flight_descends_level_and_lands() {
             .0;
         let landed = events
             .iter()
-            .find(|(_, e)| e.contains("LANDED after the position failsafe"))
+            .find(|(_, e)| e.contains("LANDED after the failsafe's descent"))
             .expect("no landing logged")
             .0;
         assert!((20.4..21.0).contains(&lost), "lost at {lost}");

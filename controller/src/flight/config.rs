@@ -26,7 +26,8 @@ const DEG: f64 = 180.0 / core::f64::consts::PI;
 pub struct HealthConfig {
     /// A sensor or the board heartbeat older than this is stale (s), in [0.01, 1].
     pub stale_s: f64,
-    /// Failsafe when roll or pitch exceeds this (deg), in [1, 90].
+    /// Roll or pitch beyond this starts the tilt failsafe's level descent (deg), in [1, 90];
+    /// beyond it for 1 s, the motors stop ([`super::tilt`]).
     pub max_tilt_deg: f64,
     /// Arming needs roll and pitch within this (deg), in [1, 45].
     pub arm_max_tilt_deg: f64,
@@ -156,7 +157,7 @@ impl CoreConfig {
             h.max_tilt_deg >= self.commanded_tilt_deg() + TILT_MARGIN_DEG,
             "max_tilt_deg",
             h.max_tilt_deg,
-            "must be at least 10 deg above the largest tilt the flight commands (the position law's tilt_max, or the attitude reference's): the tilt failsafe stops the motors",
+            "must be at least 10 deg above the largest tilt the flight commands (the position law's tilt_max, or the attitude reference's): every flight would end in the tilt failsafe",
         )?;
         let Some(p) = &self.position else {
             return Ok(());
@@ -183,7 +184,7 @@ impl CoreConfig {
     #[rustfmt::skip]
     pub const FIELDS: [Field; 10] = [
         Field::closed("stale_s", 0.01, 1.0, "s", "A sensor or the board heartbeat older than this is stale: no arming, or the failsafe"),
-        Field::closed("max_tilt_deg", 1.0, 90.0, "deg", "The failsafe stops the motors when roll or pitch exceeds this; at least 10 deg above the largest commanded tilt"),
+        Field::closed("max_tilt_deg", 1.0, 90.0, "deg", "Beyond this roll or pitch the tilt failsafe flies a level descent to a landing (motors off if the tilt stays beyond it for 1 s, or passes 90 deg); at least 10 deg above the largest commanded tilt"),
         Field::closed("arm_max_tilt_deg", 1.0, 45.0, "deg", "Arming needs roll and pitch within this, at most max_tilt_deg"),
         Field { hi_open: true, ..Field::closed("z_d", 0.0, 12.0, "m", "Altitude of the attitude reference (the lidar's range)") },
         Field::closed("lidar_offset_m", 0.0, 1.0, "m", "Range the lidar reads on the ground, subtracted"),

@@ -25,8 +25,9 @@
 //! heartbeat, a finite estimate, a near-level attitude and, with position control, a healthy
 //! source. A refused request stays refused until it is withdrawn. Hover holds the heading of
 //! the arming instant. Failsafes latch and stop the motors: IMU, lidar or heartbeat older
-//! than `stale_s`, tilt beyond `max_tilt_deg`, or a non-finite estimate; the position
-//! source's loss starts a level descent to a landing. No heap, no I/O.
+//! than `stale_s`, or a non-finite estimate. The position source's loss, and a tilt beyond
+//! `max_tilt_deg`, start a level descent to a landing with the motors on; a tilt that stays
+//! beyond the limit for 1 s or passes 90 deg stops them ([`tilt`]). No heap, no I/O.
 //!
 //! The paper's ideal loop is this core with estimation off ([`FlightCore::ideal`]): the
 //! host hands in the true state ([`FlightCore::on_state`]) and the same reference, laws,
@@ -39,6 +40,7 @@ mod inbox;
 mod mission;
 mod position;
 mod state;
+pub mod tilt;
 mod types;
 
 pub use config::{CoreConfig, HealthConfig, PositionConfig, Source};
@@ -68,6 +70,7 @@ use crate::so3::{Euler, Mat3, Vec3};
 use core::fmt;
 use flow::{flow_rates_body, OpticalFlow, Rangefinder};
 use position::PositionControl;
+use tilt::{TiltGuard, TiltVerdict};
 
 /// One reading of the optical-flow + range module (what its MSP v2 frames carry).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -163,6 +166,8 @@ pub struct FlightCore {
     ideal: bool,
     /// An ideal core: the true state for the next tick.
     truth: Option<FullState>,
+    /// The tilt limit: its level descent.
+    tilt: TiltGuard,
 }
 
 impl FlightCore {
@@ -214,6 +219,12 @@ impl FlightCore {
     }
 
     fn build(cfg: CoreConfig, ideal: bool) -> Result<Self, CoreError> {
+        // the tilt limit's descent: the position failsafe's rate and landed altitude
+        let tilt = TiltGuard::new(
+            cfg.position
+                .as_ref()
+                .map_or_else(Default::default, |p| p.failsafe),
+        );
         let est =
             StateEstimator::new(cfg.estimator, cfg.vehicle.g).map_err(CoreError::Estimator)?;
         let position = match &cfg.position {
@@ -244,6 +255,7 @@ impl FlightCore {
             auto_arm: false,
             ideal,
             truth: None,
+            tilt,
         })
     }
 
@@ -656,6 +668,7 @@ impl FlightCore {
                     (true, None) => {
                         self.psi_hold = h.psi;
                         self.t_arm = Some(t);
+                        self.tilt.reset();
                         if let Some(pc) = self.position.as_mut() {
                             pc.take_off(t, h.psi);
                         }
@@ -680,10 +693,19 @@ impl FlightCore {
                     Mode::Failsafe(Cause::LidarStale)
                 } else if h.ages[2] > stale {
                     Mode::Failsafe(Cause::HeartbeatLost)
-                } else if h.tilt_deg > self.cfg.health.max_tilt_deg {
-                    Mode::Failsafe(Cause::TiltLimit)
                 } else {
-                    Mode::Armed
+                    let max = self.cfg.health.max_tilt_deg;
+                    match self.tilt.check(t, h.tilt_deg, max, h.z, h.psi) {
+                        TiltVerdict::Hard => Mode::Failsafe(Cause::TiltLimit),
+                        TiltVerdict::DescentStarted => {
+                            self.note(Note::TiltLimit {
+                                tilt_deg: h.tilt_deg,
+                                z: h.z,
+                            });
+                            Mode::Armed
+                        }
+                        TiltVerdict::Fly => Mode::Armed,
+                    }
                 }
             }
             Mode::Failsafe(c) if !self.arm_request && c != Cause::Signal => Mode::Disarmed,
@@ -717,6 +739,9 @@ impl FlightCore {
     /// landed, motors off.
     fn armed_law(&mut self, t: f64, m: &Measured, psi: f64) -> Result<Option<LawOutput>, ()> {
         let law = self.cfg.law;
+        if self.tilt.descending() {
+            return self.tilt_descent(t, m, psi);
+        }
         let Some(pc) = self.position.as_mut() else {
             let t_ref = t - self.t_arm.unwrap_or(t);
             let desired = match (self.external_desired, self.cfg.reference) {
@@ -750,6 +775,37 @@ impl FlightCore {
         step.law
     }
 
+    /// The tilt limit's level descent (eqs. 27 and 33 on the failsafe's reference, in place
+    /// of position control), and its landing: motors off (`Ok(None)`).
+    fn tilt_descent(&mut self, t: f64, m: &Measured, psi: f64) -> Result<Option<LawOutput>, ()> {
+        self.est.set_linear_acceleration(None);
+        let landed = matches!(
+            self.tilt.fs.update(t, None, m.z, psi),
+            crate::position::FailsafeState::Landed { .. }
+        );
+        if let Some(pc) = self.position.as_mut() {
+            pc.phase = if landed {
+                PositionPhase::FailsafeLanded
+            } else {
+                PositionPhase::Descending
+            };
+        }
+        if landed {
+            self.note(Note::Landed { failsafe: true });
+            return Ok(None);
+        }
+        let d = self.tilt.fs.descent_reference(t).ok_or(())?;
+        control::step(&self.cfg.vehicle, self.cfg.law, m, &d)
+            .map(|control| {
+                Some(LawOutput {
+                    desired: d,
+                    control,
+                    position: None,
+                })
+            })
+            .map_err(|_| ())
+    }
+
     /// One tick (at the control rate) at time `t`: takes what arrived since the last tick
     /// (dated as the module's documentation says), the host's auto-arm, the checks, the law.
     pub fn tick(&mut self, t: f64) -> Tick {
@@ -777,6 +833,7 @@ impl FlightCore {
             measured: measured.is_some(),
             tilt_deg: euler.phi.abs().max(euler.theta.abs()).to_degrees(),
             psi: euler.psi,
+            z: vz,
         };
         let before = self.mode;
         if !self.arm_request {
@@ -855,4 +912,5 @@ struct Health {
     measured: bool,
     tilt_deg: f64,
     psi: f64,
+    z: f64,
 }

@@ -17,7 +17,7 @@ use crate::so3::Vec3;
 const POSITION_LEN: usize =
     POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 8 + 4 + 3 + 1 + 2 + 4 + 2 + 8 + 4;
 /// Numbers before the position block.
-const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1;
+const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1 + 4 + 2;
 /// Where the position block starts in [`FlightCore::state`]: the position filter's
 /// state ([`POSITION_STATE_LEN`] numbers), the law's integral (3), the failsafe (kind 0
 /// tracking, 1 descending, 2 landed, then `t0, z0, psi` or `t`), then the take-off,
@@ -162,6 +162,40 @@ fn mode_of(code: f64, cause: f64) -> Check<Mode> {
     })
 }
 
+/// A failsafe's state as numbers: kind (0 tracking, 1 descending, 2 landed), then
+/// `t0, z0, psi` or `t`.
+fn failsafe_parts(s: FailsafeState) -> [f64; 4] {
+    match s {
+        FailsafeState::Tracking => [0.0; 4],
+        FailsafeState::Descending { t0, z0, psi } => [1.0, t0, z0, psi],
+        FailsafeState::Landed { t } => [2.0, t, 0.0, 0.0],
+    }
+}
+
+/// [`failsafe_parts`] back, checked: a known kind, not later than the state's clock, a
+/// descent from within the lidar's range.
+fn failsafe_of(
+    [kind, a, b, c]: [f64; 4],
+    not_later: &impl Fn(f64) -> bool,
+) -> Check<FailsafeState> {
+    if (kind == 1.0 || kind == 2.0) && !not_later(a) {
+        return Err("flight core state: the failsafe started later than the state's clock");
+    }
+    if kind == 1.0 && !(DESCENT_FROM_M.0..=DESCENT_FROM_M.1).contains(&b) {
+        return Err("flight core state: the failsafe descends from beyond the lidar's 12 m");
+    }
+    Ok(match kind {
+        0.0 => FailsafeState::Tracking,
+        1.0 => FailsafeState::Descending {
+            t0: a,
+            z0: b,
+            psi: c,
+        },
+        2.0 => FailsafeState::Landed { t: a },
+        _ => return Err("flight core state: unknown failsafe state"),
+    })
+}
+
 fn phase_of(x: f64) -> Check<PositionPhase> {
     Ok(match x {
         0.0 => PositionPhase::Ground,
@@ -196,14 +230,12 @@ impl FlightCore {
         w.put(self.psi_hold);
         w.opt(self.t_arm);
         w.put(self.lidar_invalid as f64);
+        w.all(&failsafe_parts(self.tilt.fs.state()));
+        w.opt(self.tilt.over_since);
         if let Some(pc) = &self.position {
             w.all(&pc.pf.state());
             w.all(pc.law.integral().as_slice());
-            w.all(&match pc.fs.state() {
-                FailsafeState::Tracking => [0.0; 4],
-                FailsafeState::Descending { t0, z0, psi } => [1.0, t0, z0, psi],
-                FailsafeState::Landed { t } => [2.0, t, 0.0, 0.0],
-            });
+            w.all(&failsafe_parts(pc.fs.state()));
             let (t0, xy, psi) = pc.takeoff.unwrap_or_default();
             w.all(&[pc.takeoff.is_some() as u8 as f64, t0, xy[0], xy[1], psi]);
             w.put(pc.phase as u8 as f64);
@@ -290,6 +322,9 @@ impl FlightCore {
         self.psi_hold = r.finite()?;
         self.t_arm = r.opt()?;
         self.lidar_invalid = r.count(1e15)? as u64;
+        let tilt_fs = [r.take(), r.finite()?, r.finite()?, r.finite()?];
+        // (restored below, once the state's clock is known)
+        let over_since = r.opt()?;
         self.notes = [None; 2];
         let mut ri = Reader { d, at: INBOX_AT };
         self.last_tick = ri.opt()?;
@@ -306,6 +341,11 @@ impl FlightCore {
         if self.t_arm.is_some_and(|t| !not_later(t)) {
             return Err("flight core state: the arming time is later than the state's clock");
         }
+        self.tilt.fs.restore(failsafe_of(tilt_fs, &not_later)?)?;
+        if over_since.is_some_and(|t| !not_later(t)) {
+            return Err("flight core state: the tilt excursion is later than the state's clock");
+        }
+        self.tilt.over_since = over_since;
         let Some(pc) = self.position.as_mut() else {
             return Ok(());
         };
@@ -320,29 +360,10 @@ impl FlightCore {
         pc.law
             .set_integral(integral)
             .map_err(|_| "flight core state: the position integral is beyond its clamp")?;
-        let kind = r.take();
-        let (a, b, c) = (r.finite()?, r.finite()?, r.finite()?);
-        let fs_later = match kind {
-            1.0 => !not_later(a),
-            2.0 => !not_later(a),
-            _ => false,
-        };
-        if fs_later {
-            return Err("flight core state: the failsafe started later than the state's clock");
-        }
-        if kind == 1.0 && !(DESCENT_FROM_M.0..=DESCENT_FROM_M.1).contains(&b) {
-            return Err("flight core state: the failsafe descends from beyond the lidar's 12 m");
-        }
-        let fs = match kind {
-            0.0 => FailsafeState::Tracking,
-            1.0 => FailsafeState::Descending {
-                t0: a,
-                z0: b,
-                psi: c,
-            },
-            2.0 => FailsafeState::Landed { t: a },
-            _ => return Err("flight core state: unknown failsafe state"),
-        };
+        let fs = failsafe_of(
+            [r.take(), r.finite()?, r.finite()?, r.finite()?],
+            &not_later,
+        )?;
         pc.fs.restore(fs)?;
         let has_takeoff = r.flag()?;
         let takeoff = (r.finite()?, [r.finite()?, r.finite()?], r.finite()?);

@@ -17,7 +17,8 @@ pub enum Cause {
     LidarStale = 2,
     /// No board heartbeat for longer than `stale_s`.
     HeartbeatLost = 3,
-    /// Roll or pitch beyond `max_tilt_deg`.
+    /// Roll or pitch beyond `max_tilt_deg` for 1 s, or beyond 90 deg (the tilt limit's hard
+    /// fault, `flight::tilt`).
     TiltLimit = 4,
     /// The attitude or altitude estimate is not finite.
     NonFiniteEstimate = 5,
@@ -48,8 +49,8 @@ pub enum Mode {
     Armed,
     /// Motors stopped, latched until disarmed.
     Failsafe(Cause),
-    /// Position control only: on the ground after the mission's landing or the position
-    /// failsafe's descent; motors stopped, latched until disarmed.
+    /// On the ground after a mission's landing, or after the descent of the position
+    /// failsafe or of the tilt limit; motors stopped, latched until disarmed.
     Landed,
 }
 
@@ -94,6 +95,16 @@ pub enum Note {
         /// The configured rate.
         configured_hz: f64,
     },
+    /// Roll or pitch beyond `max_tilt_deg`: the tilt failsafe's level descent starts (the
+    /// motors stop only if the tilt stays beyond the limit for
+    /// [`TILT_HARD_S`](super::tilt::TILT_HARD_S) or passes
+    /// [`TILT_HARD_DEG`](super::tilt::TILT_HARD_DEG)).
+    TiltLimit {
+        /// The tilt (deg).
+        tilt_deg: f64,
+        /// Altitude estimate at the start of the descent (m).
+        z: f64,
+    },
     /// Position control with optical flow: the module repeats its motion while the gyro
     /// says its view turns; its fixes are dropped until the motion changes.
     FlowStuck {
@@ -134,7 +145,8 @@ impl fmt::Display for Note {
                 f,
                 "FLOW MODULE STUCK: the same motion for {frames} frames while the gyro saw its view turn by {spread_counts:.1} counts; its fixes are dropped (the position failsafe follows if it stays stuck)"
             ),
-            Note::Landed { failsafe: true } => write!(f, "LANDED after the position failsafe's descent; motors stopped"),
+            Note::TiltLimit { tilt_deg, z } => write!(f, "TILT FAILSAFE: tilt {tilt_deg:.1} deg beyond max_tilt_deg; level descent from z = {z:.2} m (motors off if it stays beyond for 1 s)"),
+            Note::Landed { failsafe: true } => write!(f, "LANDED after the failsafe's descent; motors stopped"),
             Note::Landed { failsafe: false } => write!(f, "LANDED: mission complete; motors stopped"),
         }
     }
