@@ -92,6 +92,11 @@ pub struct Position {
     pub mocap_sysid: u8,
     /// The sender's MAVLink component id, 1..=255 (0: the first valid pose's, latched).
     pub mocap_compid: u8,
+    /// MAVLink 2 message signing: a file holding the 32-byte secret key shared with the
+    /// sender, as 64 hexadecimal digits (relative to the configuration file). With it only
+    /// frames signed with the key are taken, each once; unsigned, wrongly signed and
+    /// replayed frames are dropped and counted. Absent: unsigned frames are taken.
+    pub mocap_signing_key: Option<PathBuf>,
     /// The position law's gains and limits (`tilt_max` in rad).
     pub gains: PositionGains,
     /// The position filter's noise figures.
@@ -118,6 +123,7 @@ impl Default for Position {
             mocap_sender: String::new(),
             mocap_sysid: 0,
             mocap_compid: 0,
+            mocap_signing_key: None,
             gains: PositionGains::default(),
             filter: PositionFilterConfig::default(),
             failsafe: FailsafeConfig::default(),
@@ -465,10 +471,10 @@ impl Config {
         let mut c: Config = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("{e}{}", renamed_hint(&text)))
             .with_context(|| format!("in config {}", path.display()))?;
-        if let Some(m) = &c.position.mission {
-            if m.is_relative() {
-                let dir = path.parent().unwrap_or(Path::new("."));
-                c.position.mission = Some(dir.join(m));
+        let dir = path.parent().unwrap_or(Path::new("."));
+        for p in [&mut c.position.mission, &mut c.position.mocap_signing_key] {
+            if let Some(m) = p.as_mut().filter(|m| m.is_relative()) {
+                *m = dir.join(&*m);
             }
         }
         c.validate()
@@ -575,6 +581,25 @@ mod tests {
         c.validate().unwrap();
         let back: Config = toml::from_str(&toml::to_string(&c).unwrap()).unwrap();
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn the_signing_key_is_found_beside_the_configuration() {
+        let dir = std::env::temp_dir().join(format!("signing-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("flight.toml");
+        std::fs::write(&p, "[position]\nmocap_signing_key = \"mocap.key\"\n").unwrap();
+        let c = Config::load(&p).unwrap();
+        let key = c.position.mocap_signing_key.unwrap();
+        assert_eq!(key, dir.join("mocap.key"));
+        // not there yet: the error names the file
+        let e = crate::mocap::SigningKey::load(&key)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("mocap.key"), "{e}");
+        std::fs::write(&key, "00".repeat(32)).unwrap();
+        crate::mocap::SigningKey::load(&key).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

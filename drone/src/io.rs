@@ -180,10 +180,15 @@ impl Ports {
                 let addr = mocap.unwrap_or(&p.mocap_bind);
                 let socket = std::net::UdpSocket::bind(addr)
                     .with_context(|| format!("cannot bind the motion-capture socket {addr}"))?;
-                self.mocap = Some(
-                    MocapReceiver::from_socket(socket, p.mocap_pin()?)
-                        .with_context(|| format!("motion-capture socket {addr}"))?,
-                );
+                let mut rx = MocapReceiver::from_socket(socket, p.mocap_pin()?)
+                    .with_context(|| format!("motion-capture socket {addr}"))?;
+                if let Some(key) = &p.mocap_signing_key {
+                    rx = rx.with_signing(
+                        crate::mocap::SigningKey::load(key)
+                            .context("[position] mocap_signing_key")?,
+                    );
+                }
+                self.mocap = Some(rx);
             }
         }
         Ok(())

@@ -248,12 +248,27 @@ pub type PoseFrom = ((u8, u8), Result<MocapPose, MocapError>);
 
 /// [`decode_datagram`], each pose with its frame's MAVLink system and component ids.
 pub fn decode_datagram_ids(bytes: &[u8], out: &mut Vec<PoseFrom>) -> DatagramStats {
+    decode_datagram_signed(bytes, out, None)
+}
+
+/// [`decode_datagram_ids`], taking with a `verifier` only the frames signed with its key
+/// (the others dropped and counted in it).
+pub fn decode_datagram_signed(
+    bytes: &[u8],
+    out: &mut Vec<PoseFrom>,
+    mut verifier: Option<&mut Verifier>,
+) -> DatagramStats {
     let mut c = links::Counters::default();
     let mut ignored = 0;
     links::scan_slice(&MAVLINK2, bytes, &mut c, |found| {
         let links::Found::Frame(f) = found else {
             return;
         };
+        if let Some(v) = verifier.as_deref_mut() {
+            if v.check(&f) != Verdict::Accepted {
+                return;
+            }
+        }
         let ids = (f.system_id, f.component_id);
         match MavMessage::parse(mavlink::MavlinkVersion::V2, f.msgid, f.payload) {
             Ok(MavMessage::ATT_POS_MOCAP(m)) => out.push((ids, pose_from_att_pos_mocap(&m))),
@@ -270,7 +285,9 @@ pub fn decode_datagram_ids(bytes: &[u8], out: &mut Vec<PoseFrom>) -> DatagramSta
 }
 
 mod receiver;
+mod signing;
 pub use receiver::{MocapCounters, MocapReceiver, MocapTrust, Sender, SourcePin};
+pub use signing::{KeyError, SigningCounters, SigningKey, Verdict, Verifier, MAX_STREAMS};
 
 #[cfg(test)]
 mod tests {

@@ -32,6 +32,11 @@ pub struct Frame<'a> {
     pub msgid: u32,
     /// Payload (trailing zeros may be cut, as MAVLink 2 senders do).
     pub payload: &'a [u8],
+    /// The frame from its start byte to its CRC: what a signature signs.
+    pub signed: &'a [u8],
+    /// The signature ([`SIGNATURE`] bytes: link id, 48-bit timestamp, 48-bit value), when
+    /// `incompat` bit 0 announces one.
+    pub signature: Option<&'a [u8]>,
 }
 
 /// The MAVLink v2 codec over a dialect's CRC_EXTRA table (`None`: a message the dialect
@@ -73,6 +78,8 @@ impl Codec for Mavlink2 {
                 component_id: b[6],
                 msgid,
                 payload: &b[HEADER..HEADER + len],
+                signed: &b[..HEADER + len + 2],
+                signature: signed.then(|| &b[HEADER + len + 2..total]),
             },
         )
     }

@@ -164,8 +164,8 @@ fn run() -> Result<ExitCode> {
     }
     if let Some(m) = sum.mocap {
         eprintln!(
-            "mocap: {} datagrams, {} poses accepted, {} rejected, {} from other senders, {} repeated, {} sender clock resets",
-            m.datagrams, m.accepted, m.rejected, m.foreign, m.duplicates, m.clock_resets
+            "mocap: {} datagrams, {} poses accepted, {} rejected, {} from other senders, {} repeated, {} sender clock resets; signing: {} unsigned, {} bad signatures, {} replayed frames dropped",
+            m.datagrams, m.accepted, m.rejected, m.foreign, m.duplicates, m.clock_resets, m.unsigned, m.bad_signature, m.replayed
         );
     }
     if let Some(t) = sum.position_failsafe_at {

@@ -2,7 +2,7 @@
 //! rule apart from the socket) and the nonblocking socket that drains datagrams into it
 //! ([`MocapReceiver`]).
 
-use super::{decode_datagram_ids, DatagramStats, MocapError, MocapPose};
+use super::{decode_datagram_signed, DatagramStats, MocapError, MocapPose, SigningKey, Verifier};
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 
 /// Who may send poses: an address (an IP, or an IP and port) and MAVLink ids, each
@@ -67,6 +67,13 @@ pub struct MocapCounters {
     /// Poses whose timestamp stepped back (the sender's clock was reset): accepted, since
     /// poses are ordered by arrival.
     pub clock_resets: u64,
+    /// With a signing key: frames dropped unsigned, with a signature not the key's, and
+    /// replayed (`Verifier`).
+    pub unsigned: u64,
+    /// See `unsigned`.
+    pub bad_signature: u64,
+    /// See `unsigned`.
+    pub replayed: u64,
 }
 
 /// Which poses are taken, apart from the socket: one trusted sender ([`SourcePin`], the rest
@@ -143,6 +150,8 @@ pub struct MocapReceiver {
     pub last_error: Option<MocapError>,
     /// Totals over every datagram.
     pub stats: DatagramStats,
+    /// With a signing key: the verifier every frame passes first.
+    verifier: Option<Verifier>,
 }
 
 impl MocapReceiver {
@@ -164,7 +173,14 @@ impl MocapReceiver {
             rejected: 0,
             last_error: None,
             stats: DatagramStats::default(),
+            verifier: None,
         })
+    }
+
+    /// Takes only frames signed with `key` (MAVLink 2 message signing), each once.
+    pub fn with_signing(mut self, key: SigningKey) -> Self {
+        self.verifier = Some(Verifier::new(key));
+        self
     }
 
     /// The last valid pose from the trusted sender (what the last [`MocapReceiver::poll`]
@@ -181,9 +197,17 @@ impl MocapReceiver {
     /// The counters: the datagrams read and the poses rejected by validation here, the rest
     /// the trust rule's.
     pub fn counters(&self) -> MocapCounters {
+        let s = self
+            .verifier
+            .as_ref()
+            .map(|v| v.counters)
+            .unwrap_or_default();
         MocapCounters {
             datagrams: self.datagrams,
             rejected: self.rejected,
+            unsigned: s.unsigned,
+            bad_signature: s.bad_signature,
+            replayed: s.replayed,
             ..self.trust.counters
         }
     }
@@ -211,7 +235,7 @@ impl MocapReceiver {
             };
             self.datagrams += 1;
             poses.clear();
-            let st = decode_datagram_ids(&self.buf[..n], &mut poses);
+            let st = decode_datagram_signed(&self.buf[..n], &mut poses, self.verifier.as_mut());
             self.stats.frames += st.frames;
             self.stats.bad_crc += st.bad_crc;
             self.stats.ignored += st.ignored;
@@ -247,6 +271,50 @@ mod tests {
     use controller::so3::{rot_z, Mat3, Vec3};
     use mavlink::dialects::common::{MavMessage, ATT_POS_MOCAP_DATA};
     use mavlink::MavHeader;
+
+    /// With a signing key, over a real socket: the signed frames are taken, the unsigned
+    /// and replayed ones dropped and counted.
+    #[test]
+    fn with_a_signing_key_only_signed_frames_are_taken() {
+        use crate::mocap::signing::tests::{signed_by, signer};
+        let key = [0x5a; 32];
+        let mut rx = MocapReceiver::bind("127.0.0.1:0")
+            .unwrap()
+            .with_signing(SigningKey::new(key));
+        let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let to = rx.local_addr().unwrap();
+        let s = signer(key, 1);
+        let first = signed_by(&s, 0.5);
+        tx.send_to(&first, to).unwrap();
+        let unsigned = encode_pose(
+            &MocapPose {
+                t_usec: 9,
+                position: Vec3::new(3.0, 0.0, 1.0),
+                attitude: Some(Mat3::identity()),
+                source: MocapSource::AttPosMocap,
+            },
+            hdr(),
+        );
+        tx.send_to(&unsigned, to).unwrap();
+        tx.send_to(&first, to).unwrap();
+        tx.send_to(&signed_by(&s, 0.7), to).unwrap();
+        let mut newest = None;
+        for _ in 0..200 {
+            newest = rx.poll(16).unwrap();
+            if rx.counters().datagrams == 4 {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let c = rx.counters();
+        assert_eq!((c.datagrams, c.accepted), (4, 2), "{c:?}");
+        assert_eq!(
+            (c.unsigned, c.replayed, c.bad_signature),
+            (1, 1, 0),
+            "{c:?}"
+        );
+        assert!((newest.unwrap().position.x - 0.7).abs() < 1e-6);
+    }
 
     #[test]
     fn udp_loopback_newest_pose_and_rejections() {
