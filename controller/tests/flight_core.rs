@@ -71,6 +71,22 @@ fn arrivals(c: &mut FlightCore, k: usize) {
     c.on_board(BoardEvent::Heartbeat);
 }
 
+/// A flow core armed and flying 20 ticks, and its next tick's number.
+fn flying_flow_core() -> (FlightCore, usize) {
+    let mut c = flow_core();
+    let mut k = 1;
+    while c.mode() != Mode::Armed {
+        period(&mut c, k);
+        k += 1;
+        assert!(k < 300, "never armed");
+    }
+    for _ in 0..20 {
+        period(&mut c, k);
+        k += 1;
+    }
+    (c, k)
+}
+
 /// One 20 ms period ending at tick `k`: its arrivals, then the tick, the host auto-arming.
 fn period(c: &mut FlightCore, k: usize) -> Tick {
     arrivals(c, k);
@@ -345,17 +361,7 @@ fn a_state_with_a_non_finite_reading_waiting_restores() {
 /// into its failsafe's descent (before, every fix was taken and the vehicle drifted).
 #[test]
 fn a_flow_range_the_lidar_contradicts_is_refused_and_ends_in_the_failsafe() {
-    let mut c = flow_core();
-    let mut k = 1;
-    while c.mode() != Mode::Armed {
-        period(&mut c, k);
-        k += 1;
-        assert!(k < 300, "never armed");
-    }
-    for _ in 0..20 {
-        period(&mut c, k);
-        k += 1;
-    }
+    let (mut c, mut k) = flying_flow_core();
     let before = c.position_counters().unwrap();
     assert!(before.fixes > 0 && before.range_implausible == 0);
     let mut descending = false;
@@ -472,17 +478,7 @@ fn a_stuck_flow_module_is_judged_against_the_gyro_and_ends_in_the_failsafe() {
     use controller::flight::flow::{flow_counts, STUCK_FRAMES};
     use controller::flight::{Note, PositionPhase};
     for stuck in [true, false] {
-        let mut c = flow_core();
-        let mut k = 1;
-        while c.mode() != Mode::Armed {
-            period(&mut c, k);
-            k += 1;
-            assert!(k < 300, "never armed");
-        }
-        for _ in 0..20 {
-            period(&mut c, k);
-            k += 1;
-        }
+        let (mut c, mut k) = flying_flow_core();
         let before = c.position_counters().unwrap();
         let (mut notes, mut descending) = (0, false);
         // a roll rate of 0.6 rad/s at 2 Hz: up to 4.5 counts of change a tenth of a second

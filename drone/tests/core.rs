@@ -162,8 +162,9 @@ fn failsafe_latches_until_disarmed_and_a_signal_stops_everything() {
     );
 }
 
-#[test]
-fn tilt_beyond_the_limit_is_a_failsafe() {
+/// A core 0.8 s into a fresh flight (calibrated at rest), the pilot's arm request just
+/// given, and the time of its last tick.
+fn calibrated_with_arm_requested() -> (FlightCore, f64) {
     let mut c = FlightCore::new(quick()).unwrap();
     let mut t = 0.0;
     for _ in 0..40 {
@@ -171,6 +172,12 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
         feed(&mut c, t, true, true, true);
     }
     c.request_arm(true);
+    (c, t)
+}
+
+#[test]
+fn tilt_beyond_the_limit_is_a_failsafe() {
+    let (mut c, mut t) = calibrated_with_arm_requested();
     t += 0.02;
     feed(&mut c, t, true, true, true);
     assert_eq!(c.mode(), Mode::Armed);
@@ -220,13 +227,7 @@ fn tilt_beyond_the_limit_is_a_failsafe() {
 /// tilt failsafe flies a level descent and stops them only on the ground.
 #[test]
 fn a_short_tilt_beyond_the_limit_descends_and_lands_with_the_motors_on() {
-    let mut c = FlightCore::new(quick()).unwrap();
-    let mut t = 0.0;
-    for _ in 0..40 {
-        t += 0.02;
-        feed(&mut c, t, true, true, true);
-    }
-    c.request_arm(true);
+    let (mut c, mut t) = calibrated_with_arm_requested();
     let level = LEVEL;
     let a = 60f64.to_radians();
     let tipped = (
