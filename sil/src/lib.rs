@@ -106,6 +106,25 @@ pub struct SilPosition {
     pub cut_at: Option<f64>,
     /// Motion capture sends one pose with a NaN position at this time (s).
     pub bad_pose_at: Option<f64>,
+    /// An attacker on the position link from this time (s) on: a relay between the
+    /// simulated module or motion capture and the flight program that replaces each frame
+    /// or datagram one for one (so that lockstep's byte and datagram counts stay right).
+    pub attack: Option<(f64, Attack)>,
+}
+
+/// What the relay of [`SilPosition::attack`] puts on the link in place of the real thing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Attack {
+    /// Motion capture: a second sender (MAVLink system 2) in place of the real one, its
+    /// poses the real ones shifted in x by a ramp of this many m/s.
+    MocapSpoof(f64),
+    /// Motion capture: the first datagram stamped `u64::MAX` (the sender's clock far
+    /// ahead), the stream as it was after it.
+    MocapFarFuture,
+    /// Flow module: the range reads this many millimetres at full quality.
+    FlowRangeMm(i32),
+    /// Flow module: zero motion at full quality (a stuck module).
+    FlowStuck,
 }
 
 impl SilPosition {
@@ -118,6 +137,7 @@ impl SilPosition {
             flow_mount_m: vehicle::assembly::FLOW_MOUNT_M,
             cut_at: None,
             bad_pose_at: None,
+            attack: None,
         }
     }
 }
@@ -361,6 +381,8 @@ fn fly(
     let cfg = &r.config;
     let cut_at = r.position.as_ref().and_then(|p| p.cut_at);
     let bad_pose_at = r.position.as_ref().and_then(|p| p.bad_pose_at);
+    let attack = r.position.as_ref().and_then(|p| p.attack);
+    let mut far_future_sent = false;
     let fault_at = first_fault(&r.faults, cut_at);
     let tick_steps = tick_steps(cfg);
     let mut n_steps = (r.duration / STEP).round() as u64;
@@ -393,9 +415,20 @@ fn fly(
             wires.lidar(&bytes);
         }
         // the optical-flow + range module (MSP v2) on its pty
-        if let Some(frames) = sim.flow() {
+        if let Some(mut reading) = sim.flow_reading() {
             if !past(cut_at, t) {
-                wires.flow(&frames);
+                match attack.filter(|(at, _)| t >= *at).map(|a| a.1) {
+                    Some(Attack::FlowRangeMm(mm)) => {
+                        reading.distance_mm = mm;
+                        reading.range_quality = 255;
+                    }
+                    Some(Attack::FlowStuck) => {
+                        (reading.motion_x, reading.motion_y) = (0, 0);
+                        reading.flow_quality = 255;
+                    }
+                    _ => {}
+                }
+                wires.flow(&msp_frames(&reading));
             }
         }
         // motion capture over loopback UDP, once the flight program runs (it has bound)
@@ -405,7 +438,19 @@ fn fly(
                     pose.position.x = f64::NAN;
                     bad_pose_sent = true;
                 }
-                wires.mocap(&pose);
+                let mut system_id = 1;
+                match attack.filter(|(at, _)| t >= *at) {
+                    Some((at, Attack::MocapSpoof(ramp))) => {
+                        pose.position.x += ramp * (t - at);
+                        system_id = 2;
+                    }
+                    Some((_, Attack::MocapFarFuture)) if !far_future_sent => {
+                        pose.t_usec = u64::MAX;
+                        far_future_sent = true;
+                    }
+                    _ => {}
+                }
+                wires.mocap(&pose, system_id);
             }
         }
         // board: status + heartbeat + arm switch at 50 Hz

@@ -80,9 +80,10 @@ impl SimVehicle {
         }
     }
 
-    /// The flow module's frames (MSP v2), if it read at the end of the last step.
-    pub fn flow(&self) -> Option<Vec<u8>> {
-        self.arrived.flow.as_ref().map(crate::msp_frames)
+    /// The flow module's reading of the last step, if it sent one (its MSP v2 frames:
+    /// `msp_frames`).
+    pub fn flow_reading(&self) -> Option<vehicle::flow::FlowReading> {
+        self.arrived.flow
     }
 
     /// The motion-capture poses delivered in the last step.
@@ -101,10 +102,11 @@ impl SimVehicle {
     }
 }
 
-/// A pose as its ATT_POS_MOCAP datagram (system 1, component 197: MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY).
-pub(crate) fn mocap_datagram(pose: &MocapPose, seq: u8) -> Vec<u8> {
+/// A pose as its ATT_POS_MOCAP datagram from `system_id` (the motion capture is system 1;
+/// component 197: MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY).
+pub(crate) fn mocap_datagram(pose: &MocapPose, system_id: u8, seq: u8) -> Vec<u8> {
     let header = mavlink::MavHeader {
-        system_id: 1,
+        system_id,
         component_id: 197,
         sequence: seq,
     };

@@ -177,12 +177,15 @@ impl Wires {
         }
     }
 
-    /// Sends a motion-capture datagram (numbered in turn).
-    pub fn mocap(&mut self, pose: &drone::mocap::MocapPose) {
+    /// Sends a motion-capture datagram from MAVLink system `system_id` (numbered in turn).
+    pub fn mocap(&mut self, pose: &drone::mocap::MocapPose, system_id: u8) {
         if let Some((tx, to)) = self.mocap.as_ref() {
             self.mocap_seq = self.mocap_seq.wrapping_add(1);
             if tx
-                .send_to(&crate::sim::mocap_datagram(pose, self.mocap_seq), to)
+                .send_to(
+                    &crate::sim::mocap_datagram(pose, system_id, self.mocap_seq),
+                    to,
+                )
                 .is_ok()
             {
                 self.mocap_datagrams += 1;

@@ -392,3 +392,85 @@ fn an_infeasible_mission_is_refused_before_anything_moves() {
         assert!(!dir.path().join("log.csv").exists());
     }
 }
+
+/// The flight program's summary number before `what` (e.g. "from other senders").
+fn summary_count(stderr: &str, what: &str) -> u64 {
+    let at = stderr
+        .find(what)
+        .unwrap_or_else(|| panic!("no `{what}` in {stderr}"));
+    stderr[..at]
+        .split_whitespace()
+        .last()
+        .and_then(|n| n.trim_end_matches(',').parse().ok())
+        .unwrap_or_else(|| panic!("no count before `{what}` in {stderr}"))
+}
+
+/// Attacks through a relay between the SIL and the flight program, which replaces each
+/// datagram or frame one for one from 12 s on, in the hold: the vehicle is neither steered
+/// nor left to drift in silence. A second motion-capture sender ramping the pose away is
+/// rejected as foreign and the real stream's loss lands the vehicle where it was; one
+/// datagram stamped `u64::MAX` does not shut the real stream out; a flow range of 1 mm, and a
+/// flow module stuck at zero motion, are refused and counted and the source's failsafe lands
+/// the vehicle.
+#[test]
+fn attacks_on_the_position_link_neither_steer_nor_drift_the_vehicle() {
+    use sil::Attack;
+    let dir = tempfile::tempdir().unwrap();
+    for (name, source, attack) in [
+        ("spoof", PositionSource::Mocap, Attack::MocapSpoof(0.5)),
+        ("future", PositionSource::Mocap, Attack::MocapFarFuture),
+        ("range", PositionSource::Flow, Attack::FlowRangeMm(1)),
+        ("stuck", PositionSource::Flow, Attack::FlowStuck),
+    ] {
+        let out = dir.path().join(name);
+        let pos = SilPosition {
+            attack: Some((12.0, attack)),
+            ..SilPosition::new(source)
+        };
+        let file = if attack == Attack::FlowStuck {
+            // its legs roll and pitch the vehicle: what judges the module against the gyro
+            "square.toml"
+        } else {
+            "hold.toml"
+        };
+        let s = sil(5, 30.0, pos, &mission(file), &out);
+        let err = &s.flight_stderr;
+        let (drift, _, _) = hold_figures(&out, 8.0, 30.0);
+        eprintln!("{name}: exit {:?}, drift {drift:.3} m", s.flight_exit);
+        for l in err
+            .lines()
+            .filter(|l| l.contains("STUCK") || l.contains("FAILSAFE"))
+        {
+            eprintln!("  {l}");
+        }
+        match attack {
+            Attack::MocapFarFuture => {
+                assert_eq!(s.flight_exit, Some(0), "{err}");
+                assert!(drift < 0.05, "{name}: drift {drift}");
+            }
+            _ => {
+                // the source's failsafe: a level descent and a landing, exit code 3
+                assert_eq!(s.flight_exit, Some(3), "{name}: {err}");
+                assert!(err.contains("POSITION FAILSAFE"), "{name}: {err}");
+                assert!(s.final_z < 0.1, "{name}: final z {}", s.final_z);
+                // the hold's own drift and the descent's (level, without position
+                // control): 0.19 m and 0.32 m for seed 5; steered by the ramp it would be
+                // 9 m, left to the 1 mm range 4.1 m (before)
+                if attack != Attack::FlowStuck {
+                    assert!(drift < 0.5, "{name}: drift {drift}");
+                }
+            }
+        }
+        match attack {
+            Attack::MocapSpoof(_) => assert!(summary_count(err, "from other senders") > 100),
+            Attack::FlowRangeMm(_) => {
+                assert!(summary_count(err, "ranges the lidar contradicts") > 100)
+            }
+            Attack::FlowStuck => {
+                assert!(summary_count(err, "frames of a stuck module") > 0, "{err}");
+                assert!(err.contains("FLOW MODULE STUCK"), "{err}");
+            }
+            Attack::MocapFarFuture => {}
+        }
+    }
+}

@@ -130,16 +130,18 @@ pub fn range_plausible(range: f64, lidar_h: Option<f64>) -> bool {
 pub const STUCK_FRAMES: u32 = 10;
 /// How far the rotation the gyro predicts must spread over such a run (raw counts, on
 /// either axis) to judge the module stuck: a working module would have reported that
-/// change of its image.
-pub const STUCK_SPREAD_COUNTS: f64 = 3.0;
+/// change of its image. One count is a body rate change of 0.17 rad/s at 100 Hz and INAV's
+/// scale; 3 counts let a stuck module on a mission's legs fly the SIL's vehicle 105 m
+/// away before anything changed that much.
+pub const STUCK_SPREAD_COUNTS: f64 = 1.0;
 
 /// A flow module that keeps reporting the same raw motion while the gyro says its view
 /// turned (a frozen chip, a link that repeats its last frame), judged against the IMU.
 ///
 /// A body rotation moves the image by the rotation itself (`flow_rates_body`: a rotation at
 /// `(p, q)` reads as the rate `(p, q)`), so over a run of frames with identical raw motion
-/// the rotational counts the gyro predicts for each frame must stay within a count or two
-/// for the module to be believed: its translation flow would have to cancel every change of
+/// the rotational counts the gyro predicts for each frame must stay within a count for the
+/// module to be believed: its translation flow would have to cancel every change of
 /// the rotation exactly. The detector is judged stuck after [`STUCK_FRAMES`] identical
 /// frames over which the predicted counts spread by [`STUCK_SPREAD_COUNTS`] or more, and
 /// stays stuck until the motion changes. Identical frames in a calm hover (no rotation) are
