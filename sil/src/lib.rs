@@ -17,10 +17,18 @@
 //! native or the aarch64 build under qemu-aarch64.
 
 mod board;
+mod error;
 mod sim;
 mod wires;
+pub use error::{Result, SilError};
 
-use anyhow::{bail, Context, Result};
+/// Refuses a run setting: `return Err(SilError::Setting(format!(..)))`.
+macro_rules! refuse {
+    ($($t:tt)*) => {
+        return Err(SilError::Setting(format!($($t)*)))
+    };
+}
+
 use board::BoardSide;
 use controller::so3::Euler;
 use drone::config::{Config, PositionSource};
@@ -222,14 +230,14 @@ pub struct SilSummary {
 /// its position source.
 fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
     if !(r.duration.is_finite() && r.duration > 0.0 && r.duration <= 3600.0) {
-        bail!("duration {} s: must be finite and in (0, 3600]", r.duration);
+        refuse!("duration {} s: must be finite and in (0, 3600]", r.duration);
     }
     if !(r.arm_at.is_finite() && r.arm_at >= 0.0) {
-        bail!("arm_at {} s: must be finite and >= 0", r.arm_at);
+        refuse!("arm_at {} s: must be finite and >= 0", r.arm_at);
     }
     if let Some(p) = &r.profile {
         p.validate()
-            .map_err(|e| anyhow::anyhow!("realistic profile: {e}"))?;
+            .map_err(|e| SilError::Setting(format!("realistic profile: {e}")))?;
     }
     let cfg = &r.config;
     let source = r
@@ -237,7 +245,7 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
         .as_ref()
         .map_or(PositionSource::None, |p| p.source);
     if source != cfg.position.source {
-        bail!(
+        refuse!(
             "the SIL emulates position source {:?} but the flight configuration has [position] source = {:?}",
             source.name(),
             cfg.position.source.name()
@@ -246,12 +254,12 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
     if let Some(p) = &r.position {
         p.flow
             .validate()
-            .map_err(|e| anyhow::anyhow!("flow model: {e}"))?;
+            .map_err(|e| SilError::Setting(format!("flow model: {e}")))?;
         p.mocap
             .validate()
-            .map_err(|e| anyhow::anyhow!("mocap model: {e}"))?;
+            .map_err(|e| SilError::Setting(format!("mocap model: {e}")))?;
         if !(p.flow_mount_m.is_finite() && (0.0..=1.0).contains(&p.flow_mount_m)) {
-            bail!(
+            refuse!(
                 "flow_mount_m {} m: must be finite and in [0, 1]",
                 p.flow_mount_m
             );
@@ -259,14 +267,14 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
         for (n, v) in [("cut_at", p.cut_at), ("bad_pose_at", p.bad_pose_at)] {
             if let Some(x) = v {
                 if !(x.is_finite() && x >= 0.0) {
-                    bail!("{n} {x} s: must be finite and >= 0");
+                    refuse!("{n} {x} s: must be finite and >= 0");
                 }
             }
         }
     }
     // lockstep: one clock message and one command per control tick, on the 5 ms grid
     if r.lockstep && (tick_steps(cfg) as f64 * STEP - cfg.vehicle.control_period()).abs() > 1e-9 {
-        bail!(
+        refuse!(
             "lockstep needs a control period that is a whole number of 5 ms steps (the IMU period); control_rate_hz = {} gives {} s",
             cfg.vehicle.control_rate_hz,
             cfg.vehicle.control_period()
@@ -314,8 +322,10 @@ fn tick_steps(cfg: &Config) -> u64 {
 /// flushed whatever ends the run, so a stopped run keeps every row so far).
 pub fn run(r: &SilRun) -> Result<SilSummary> {
     let (unit, source) = validate(r)?;
-    std::fs::create_dir_all(&r.out)
-        .with_context(|| format!("cannot create {}", r.out.display()))?;
+    std::fs::create_dir_all(&r.out).map_err(|source| SilError::Output {
+        path: r.out.clone(),
+        source,
+    })?;
     let cfg = &r.config;
     let truth_path = r.out.join("truth.csv");
     // the header first, so a run that fails before its first row still leaves one
@@ -323,14 +333,19 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         csv::WriterBuilder::new()
             .has_headers(false)
             .from_writer(std::io::BufWriter::new(
-                std::fs::File::create(&truth_path)
-                    .with_context(|| format!("cannot create {}", truth_path.display()))?,
+                std::fs::File::create(&truth_path).map_err(|source| SilError::Output {
+                    path: truth_path.clone(),
+                    source,
+                })?,
             ));
     truth.write_record(truth_header())?;
-    truth.flush()?;
+    truth.flush().map_err(csv::Error::from)?;
     let mut sim = SimVehicle::new(r, cfg, unit)?;
     let mut wires = Wires::open(r, source)?;
-    let mut board = BoardSide::new(cfg.board()?);
+    let mut board = BoardSide::new(
+        cfg.board()
+            .map_err(|e| SilError::Config(format!("{e:#}")))?,
+    );
     let start = Instant::now();
     let mut max_tilt = 0.0f64;
     let looped = fly(
@@ -347,7 +362,7 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         let _ = wires.child.kill();
         let _ = wires.child.wait();
     }
-    truth.flush()?;
+    truth.flush().map_err(csv::Error::from)?;
     looped?;
     let (flight_exit, flight_stderr) = wires.finish(r.lockstep)?;
     let s = sim.vehicle.plant.state;

@@ -2,8 +2,8 @@
 //! the native realistic loop's and the plant FMU's), stepped on the IMU's 5 ms grid, and
 //! what reaches the flight computer as bytes of the flight's wire formats.
 
+use crate::Result;
 use crate::{SilFaults, SilRun};
-use anyhow::Result;
 use controller::allocation::Actuators;
 use drone::board::Message;
 use drone::config::{Config, PositionSource};

@@ -3,7 +3,7 @@
 //! lockstep clock carries, and the flight program as a child process.
 
 use crate::SilRun;
-use anyhow::{bail, Context, Result};
+use crate::{Result, SilError};
 use drone::board::{self, Message};
 use drone::config::PositionSource;
 use std::io::{Read, Write};
@@ -21,18 +21,22 @@ static PTY_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(()); // TTYPort::p
 /// program stops, rather than holding them open itself and waiting out its time-out.
 fn pty() -> Result<(Pty, Pty, String)> {
     let _g = PTY_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let (mut m, s) = Pty::pair().context("cannot create a pseudo-terminal")?;
+    let wire = |what| move |source| SilError::Wire { what, source };
+    let (mut m, s) = Pty::pair()
+        .map_err(std::io::Error::from)
+        .map_err(wire("cannot create a pseudo-terminal"))?;
     for fd in [m.as_raw_fd(), s.as_raw_fd()] {
         // SAFETY: fcntl on a descriptor this process owns, setting only its close-on-exec flag.
         if unsafe { libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC) } != 0 {
-            bail!(
-                "cannot set close-on-exec on a pseudo-terminal: {}",
-                std::io::Error::last_os_error()
-            );
+            return Err(wire("cannot set close-on-exec on a pseudo-terminal")(
+                std::io::Error::last_os_error(),
+            ));
         }
     }
     serialport::SerialPort::set_timeout(&mut m, Duration::from_millis(0)).ok();
-    let name = serialport::SerialPort::name(&s).context("pty without a name")?;
+    let name = serialport::SerialPort::name(&s).ok_or_else(|| {
+        wire("a pseudo-terminal without a name")(std::io::ErrorKind::NotFound.into())
+    })?;
     Ok((m, s, name))
 }
 
@@ -99,18 +103,22 @@ impl Wires {
                 slaves.push(s);
             }
             PositionSource::Mocap => {
+                let wire = |what| move |source| SilError::Wire { what, source };
                 let port = UdpSocket::bind("127.0.0.1:0")
                     .and_then(|s| s.local_addr())
-                    .context("cannot pick a loopback UDP port")?
+                    .map_err(wire("cannot pick a loopback UDP port"))?
                     .port();
                 let tx = UdpSocket::bind("127.0.0.1:0")
-                    .context("cannot bind the motion-capture sender")?;
+                    .map_err(wire("cannot bind the motion-capture sender"))?;
                 let to: SocketAddr = ([127, 0, 0, 1], port).into();
                 extra_args.extend(["--mocap".to_string(), to.to_string()]);
                 mocap = Some((tx, to));
             }
         }
-        let (prog, lead) = r.flight.split_first().context("no flight program given")?;
+        let (prog, lead) = r.flight.split_first().ok_or_else(|| SilError::Spawn {
+            program: String::new(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no program given"),
+        })?;
         let mut cmd = Command::new(prog);
         cmd.args(lead)
             .args([
@@ -138,7 +146,10 @@ impl Wires {
         let child = cmd
             .stderr(std::process::Stdio::piped())
             .spawn()
-            .with_context(|| format!("cannot start the flight program {prog}"))?;
+            .map_err(|source| SilError::Spawn {
+                program: prog.clone(),
+                source,
+            })?;
         Ok(Self {
             imu,
             lidar,
@@ -204,7 +215,10 @@ impl Wires {
         };
         self.imu
             .write_all(&sync.encode())
-            .context("IMU stream write")
+            .map_err(|source| SilError::Wire {
+                what: "the IMU stream (its clock message)",
+                source,
+            })
     }
 
     /// Reads what the flight program sent to the board into `msgs`.
@@ -227,7 +241,7 @@ impl Wires {
             self.exited_early()?;
             if t_wait.elapsed() > Duration::from_secs(20) {
                 let _ = self.child.kill();
-                bail!("lockstep: no command from the flight program for 20 s at t = {t} s");
+                return Err(SilError::NoCommand { t });
             }
         }
     }
@@ -235,10 +249,10 @@ impl Wires {
     /// An error if the flight program has exited, with its stderr.
     pub fn exited_early(&mut self) -> Result<()> {
         if let Ok(Some(status)) = self.child.try_wait() {
-            bail!(
-                "the flight program exited early ({status}): {}",
-                self.stderr()
-            );
+            return Err(SilError::ExitedEarly {
+                status,
+                stderr: self.stderr(),
+            });
         }
         Ok(())
     }
@@ -260,7 +274,10 @@ impl Wires {
         }
         let t_wait = Instant::now();
         let status = loop {
-            if let Some(s) = self.child.try_wait()? {
+            if let Some(s) = self.child.try_wait().map_err(|source| SilError::Wire {
+                what: "waiting for the flight program",
+                source,
+            })? {
                 break Some(s);
             }
             let _ = self.board.read(&mut self.buf);
