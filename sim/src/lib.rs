@@ -348,21 +348,8 @@ impl Scenario {
     /// 0, until 3 s after the path ends (a figure-eight after it: two of its periods). A
     /// file larger than a mission file's limit is refused before it is read.
     pub fn waypoints(path: &Path) -> Result<Scenario> {
-        use controller::flight::mission_file::{from_toml_str, MAX_FILE_BYTES};
-        let size = std::fs::metadata(path)
-            .with_context(|| format!("cannot read mission {}", path.display()))?
-            .len();
-        if size > MAX_FILE_BYTES as u64 {
-            bail!(
-                "mission {}: {size} bytes, more than a mission file's {MAX_FILE_BYTES}",
-                path.display()
-            );
-        }
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read mission {}", path.display()))?;
         let gains = PositionGains::DEFAULT;
-        let mission = from_toml_str(&text, Params::PAPER.g, &gains)
-            .with_context(|| format!("in mission {}", path.display()))?;
+        let mission = controller::flight::mission_file::load(path, Params::PAPER.g, &gains)?;
         let mut s = Scenario::preset("hover-drift")?;
         s.name = "waypoints".into();
         s.initial = RigidBodyState::default();

@@ -274,6 +274,76 @@ pub fn from_toml_str(
     Mission::new(path, figure, lands).map_err(|e| MissionFileError(e.to_string()))
 }
 
+/// Why a mission file cannot be read.
+#[derive(Debug)]
+pub enum LoadError {
+    /// The file cannot be read.
+    Read {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is larger than a mission file can be ([`MAX_FILE_BYTES`]): refused before it
+    /// is read.
+    TooLarge {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Its size.
+        bytes: u64,
+    },
+    /// The file's mission is refused; the error names the field or the waypoint.
+    Invalid {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: MissionFileError,
+    },
+}
+
+impl core::fmt::Display for LoadError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LoadError::Read { path, source } => {
+                write!(f, "cannot read mission {}: {source}", path.display())
+            }
+            LoadError::TooLarge { path, bytes } => write!(
+                f,
+                "mission {}: {bytes} bytes, more than a mission file's {MAX_FILE_BYTES} (at most {MAX_WAYPOINTS} waypoints)",
+                path.display()
+            ),
+            LoadError::Invalid { path, source } => {
+                write!(f, "in mission {}: {source}", path.display())
+            }
+        }
+    }
+}
+
+/// The message names the cause itself (no `source()`, so that a chain prints it once).
+impl core::error::Error for LoadError {}
+
+/// Reads and checks the mission file `path` against gravity `g` and the position law's
+/// limits (the flight binary's, the SIL's and the simulator's one reader). A file larger
+/// than [`MAX_FILE_BYTES`] is refused before it is read.
+pub fn load(path: &std::path::Path, g: f64, gains: &PositionGains) -> Result<Mission, LoadError> {
+    let read = |source| LoadError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let bytes = std::fs::metadata(path).map_err(read)?.len();
+    if bytes > MAX_FILE_BYTES as u64 {
+        return Err(LoadError::TooLarge {
+            path: path.to_path_buf(),
+            bytes,
+        });
+    }
+    let text = std::fs::read_to_string(path).map_err(read)?;
+    from_toml_str(&text, g, gains).map_err(|source| LoadError::Invalid {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
