@@ -205,16 +205,15 @@ impl FlightCore {
 
     /// The state the law takes: the estimate once usable, or an ideal core's true state.
     pub fn measured(&self) -> Option<Measured> {
-        match (self.ideal, self.truth) {
-            (true, Some(s)) => Some(Measured {
-                r: s.r,
-                omega: s.omega,
-                z: s.xi.z,
-                v_z: s.v.z,
-            }),
-            (true, None) => None,
-            (false, _) => self.est.measured(),
+        if !self.ideal {
+            return self.est.measured();
         }
+        self.truth.map(|s| Measured {
+            r: s.r,
+            omega: s.omega,
+            z: s.xi.z,
+            v_z: s.v.z,
+        })
     }
 
     fn build(cfg: CoreConfig, ideal: bool) -> Result<Self, CoreError> {
@@ -671,7 +670,8 @@ impl FlightCore {
         self.notes = [self.notes[1].take(), None];
         let b = self.est.b_hat();
         let a = command.actuators;
-        let truth = self.truth.filter(|_| self.ideal);
+        // only an ideal core has a true state (`on_state`)
+        let truth = self.truth;
         let position = self.position.as_ref().map(|pc| PositionTick {
             xy: truth.map_or_else(|| pc.pf.xy(), |s| [s.xi.x, s.xi.y]),
             v_xy: truth.map_or_else(|| pc.pf.v_xy(), |s| [s.v.x, s.v.y]),
