@@ -1,7 +1,7 @@
 //! The flight configuration (TOML). Every section has defaults (the paper's vehicle), so
 //! an empty file is a valid configuration; unknown keys are errors.
 
-use anyhow::{bail, Context, Result};
+use crate::error::{refuse, Error, Result};
 use controller::estimation::calibration::CalibrationConfig;
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
@@ -137,7 +137,7 @@ impl Position {
     /// valid or not).
     pub fn validate(&self, p: &Params) -> Result<()> {
         if !(9600..=3_000_000).contains(&self.flow_baud) {
-            bail!(
+            refuse!(
                 "[position] flow_baud = {} must be in [9600, 3000000]",
                 self.flow_baud
             );
@@ -151,15 +151,15 @@ impl Position {
         core_row("[position]", "mocap_latency_s", self.mocap_latency_s)?;
         self.gains
             .validate(p)
-            .map_err(|e| anyhow::anyhow!("[position.gains] {e}"))?;
+            .map_err(Error::field("[position.gains]"))?;
         self.filter
             .validate()
-            .map_err(|e| anyhow::anyhow!("[position.filter] {e}"))?;
+            .map_err(Error::field("[position.filter]"))?;
         self.failsafe
             .validate()
-            .map_err(|e| anyhow::anyhow!("[position.failsafe] {e}"))?;
+            .map_err(Error::field("[position.failsafe]"))?;
         if self.source != PositionSource::None && self.mission.is_none() {
-            bail!(
+            refuse!(
                 "[position] source = \"{}\" needs a mission file (mission = \"PATH\")",
                 self.source.name()
             );
@@ -168,10 +168,10 @@ impl Position {
             self.mocap_bind
                 .parse::<std::net::SocketAddr>()
                 .map_err(|_| {
-                    anyhow::anyhow!(
+                    Error::Setting(format!(
                         "[position] mocap_bind = {:?}: expected host:port, e.g. 0.0.0.0:14550",
                         self.mocap_bind
-                    )
+                    ))
                 })?;
         }
         self.mocap_pin()?;
@@ -188,7 +188,7 @@ impl Position {
         } else if let Ok(ip) = s.parse::<std::net::IpAddr>() {
             (Some(ip), None)
         } else {
-            bail!(
+            refuse!(
                 "[position] mocap_sender = {:?}: expected an IP address or ip:port, e.g. 192.168.1.10 or 192.168.1.10:14551 (empty: the first sender)",
                 self.mocap_sender
             );
@@ -280,7 +280,7 @@ impl Esc {
     /// [500, 2500] us, both strictly increasing; `stop_us` in [500, 2500] and not above
     /// the first pulse); the error names `[esc]` and the row.
     pub fn map(&self) -> Result<EscMap> {
-        EscMap::new(&self.table, self.stop_us).map_err(|e| anyhow::anyhow!("[esc] {e}"))
+        EscMap::new(&self.table, self.stop_us).map_err(Error::Esc)
     }
 }
 
@@ -349,17 +349,17 @@ impl Default for Lidar {
 /// reads: 1e-300, not 300 digits).
 /// Checks `v` against the flight core's table row `name` ([`CoreConfig::FIELDS`]); the
 /// error names the row in `section`.
-fn core_row(section: &str, name: &str, v: f64) -> Result<()> {
+fn core_row(section: &'static str, name: &str, v: f64) -> Result<()> {
     field::row(&CoreConfig::FIELDS, name)
         .check(v)
-        .map_err(|e| anyhow::anyhow!("{section} {e}"))
+        .map_err(Error::field(section))
 }
 
 pub(crate) fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        bail!("{field} = {v:?} must be finite and in [{lo}, {hi}] {unit}")
+        refuse!("{field} = {v:?} must be finite and in [{lo}, {hi}] {unit}")
     }
 }
 
@@ -405,13 +405,11 @@ impl Config {
 
     /// Checks every section: every number finite and in its documented range.
     pub fn validate(&self) -> Result<()> {
-        self.vehicle
-            .validate()
-            .map_err(|e| anyhow::anyhow!("[vehicle] {e}"))?;
+        self.vehicle.validate().map_err(Error::field("[vehicle]"))?;
         self.esc.map()?;
         for (i, s) in self.servos.sign.iter().enumerate() {
             if s.abs() != 1.0 {
-                bail!("[servos] sign[{i}] = {s}: must be 1 or -1");
+                refuse!("[servos] sign[{i}] = {s}: must be 1 or -1");
             }
         }
         for (i, o) in self.servos.offset.iter().enumerate() {
@@ -430,7 +428,7 @@ impl Config {
         ] {
             // 0 is none; the core's row checks the rest
             if hz.is_nan() || hz < 0.0 {
-                bail!("[estimator] `{name}` = {hz:?} must be 0 (none) or in (0, 10000] Hz");
+                refuse!("[estimator] `{name}` = {hz:?} must be 0 (none) or in (0, 10000] Hz");
             }
         }
         self.estimator
@@ -442,10 +440,10 @@ impl Config {
                 } else {
                     "[estimator] "
                 };
-                anyhow::anyhow!(
+                Error::Setting(format!(
                     "{sect}{}",
                     e.to_string().replace("calibration.", "[calibration] ")
-                )
+                ))
             })?;
         let f = &self.failsafe;
         core_row("[failsafe]", "stale_s", f.stale_s)?;
@@ -466,41 +464,46 @@ impl Config {
 
     /// Reads and validates a file.
     pub fn load(path: &Path) -> Result<Config> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read config {}", path.display()))?;
-        let mut c: Config = toml::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{e}{}", renamed_hint(&text)))
-            .with_context(|| format!("in config {}", path.display()))?;
+        let text = read("config", path)?;
+        let mut c: Config = toml::from_str(&text).map_err(|e| {
+            Error::Setting(format!("{e}{}", renamed_hint(&text))).in_file("config", path)
+        })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         for p in [&mut c.position.mission, &mut c.position.mocap_signing_key] {
             if let Some(m) = p.as_mut().filter(|m| m.is_relative()) {
                 *m = dir.join(&*m);
             }
         }
-        c.validate()
-            .with_context(|| format!("in config {}", path.display()))?;
+        c.validate().map_err(|e| e.in_file("config", path))?;
         Ok(c)
     }
 
     /// Takes `k_p` and `k_b` from the output of `gimbal_rig tune` (top-level keys).
     pub fn apply_gains(&mut self, path: &Path) -> Result<()> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read gains {}", path.display()))?;
-        let t: toml::Table =
-            toml::from_str(&text).with_context(|| format!("in gains {}", path.display()))?;
+        let text = read("gains", path)?;
+        let t: toml::Table = toml::from_str(&text)
+            .map_err(|e| Error::Setting(e.to_string()).in_file("gains", path))?;
         let get = |k: &str| {
-            t.get(k).and_then(|v| v.as_float()).with_context(|| {
-                format!(
+            t.get(k).and_then(|v| v.as_float()).ok_or_else(|| {
+                Error::Setting(format!(
                     "{}: no number `{k}` (expected the output of gimbal_rig tune)",
                     path.display()
-                )
+                ))
             })
         };
         self.estimator.k_p = get("k_p")?;
         self.estimator.k_b = get("k_b")?;
-        self.validate()
-            .with_context(|| format!("with gains {}", path.display()))
+        self.validate().map_err(|e| e.in_file("gains", path))
     }
+}
+
+/// The text of the `what` file `path`.
+fn read(what: &'static str, path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|error| Error::Read {
+        what,
+        path: path.to_path_buf(),
+        error,
+    })
 }
 
 #[cfg(test)]
@@ -599,6 +602,34 @@ mod tests {
         assert!(e.contains("mocap.key"), "{e}");
         std::fs::write(&key, "00".repeat(32)).unwrap();
         crate::mocap::SigningKey::load(&key).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_refused_file_is_a_typed_error_that_names_the_file_the_section_and_the_setting() {
+        use crate::error::Error;
+        let dir = std::env::temp_dir().join(format!("typed-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("flight.toml");
+        std::fs::write(&p, "[vehicle]\nm = -2.0\n").unwrap();
+        let e = Config::load(&p).unwrap_err();
+        let Error::In { what, path, error } = &e else {
+            panic!("{e:?}")
+        };
+        assert_eq!((*what, path.as_path()), ("config", p.as_path()));
+        assert!(
+            matches!(**error, Error::Field { section: "[vehicle]", error: ref f } if f.field == "m" && f.value == -2.0),
+            "{error:?}"
+        );
+        // the message is whole, and anyhow's chain does not print it twice
+        let chained = format!("{:#}", anyhow::Error::from(e));
+        assert!(
+            chained.contains("flight.toml") && chained.contains("`m`"),
+            "{chained}"
+        );
+        assert_eq!(chained.matches("`m`").count(), 1, "{chained}");
+        let e = Config::load(&dir.join("absent.toml")).unwrap_err();
+        assert!(matches!(e, Error::Read { what: "config", .. }), "{e:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -13,9 +13,9 @@
 
 use crate::board::Message;
 use crate::config::{Config, PositionSource};
+use crate::error::{refuse, Error, Result};
 use crate::msp;
 use crate::tfmini;
-use anyhow::{bail, Result};
 use controller::estimation::state::StateEstimator;
 use controller::flight::board::BoardMap;
 use controller::flight::ImuReading;
@@ -33,8 +33,10 @@ pub use controller::flight::{
 /// The flight binary calls it before any port opens.
 pub fn checked_core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig> {
     let c = core_config(cfg, mission)?;
-    c.validate()
-        .map_err(|e| anyhow::anyhow!("{} {e}", section(e.field)))?;
+    c.validate().map_err(|e| Error::Field {
+        section: section(e.field),
+        error: e,
+    })?;
     Ok(c)
 }
 
@@ -73,7 +75,7 @@ pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig>
     let p = &cfg.position;
     let position = match (p.source, mission) {
         (PositionSource::None, _) => None,
-        (_, None) => bail!(
+        (_, None) => refuse!(
             "[position] source = \"{}\" needs a mission ([position] mission)",
             p.source.name()
         ),
@@ -126,14 +128,14 @@ impl FlightCore {
     /// (checked with [`crate::mission::load`]); `cfg.position.source` must not be `none`.
     pub fn with_position(cfg: Config, mission: Mission) -> Result<Self> {
         if cfg.position.source == PositionSource::None {
-            bail!("[position] source = \"none\": no position control to set up");
+            refuse!("[position] source = \"none\": no position control to set up");
         }
         Self::build(&cfg, Some(mission))
     }
 
     fn build(cfg: &Config, mission: Option<Mission>) -> Result<Self> {
-        let core = flight::FlightCore::new(checked_core_config(cfg, mission)?)
-            .map_err(|e| anyhow::anyhow!("flight settings: {e}"))?;
+        let core =
+            flight::FlightCore::new(checked_core_config(cfg, mission)?).map_err(Error::Core)?;
         Ok(Self {
             core,
             board: cfg.board()?,

@@ -4,6 +4,7 @@
 
 use crate::board::{self, Message};
 use crate::config::{Config, PositionSource};
+use crate::error::{refuse, Error, Result};
 use crate::flight::{Cause, FlightCore, Mode, PositionCounters};
 use crate::log::Track;
 pub use crate::log::{LogRow, LOG_COLUMNS};
@@ -12,7 +13,6 @@ use crate::mocap::{MocapCounters, MocapReceiver};
 use crate::msp;
 use crate::tfmini;
 use crate::uart::Uart;
-use anyhow::{bail, Context, Result};
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -28,20 +28,19 @@ pub enum ImuSource {
 }
 
 fn open_uart(path: &str, baud: u32, what: &str) -> Result<Uart> {
-    Uart::open(path, baud).with_context(|| {
-        format!("cannot open the {what} port {path} (connected? permission: dialout group?)")
-    })
+    Uart::open(path, baud).map_err(Error::port(format!(
+        "cannot open the {what} port {path} (connected? permission: dialout group?)"
+    )))
 }
 
 impl ImuSource {
     /// `i2c:/dev/i2c-1` or `stream:/dev/pts/N`.
     pub fn open(spec: &str) -> Result<Self> {
         if let Some(path) = spec.strip_prefix("i2c:") {
-            let bus = imu::linux::LinuxI2c::open(path)?;
-            return Ok(ImuSource::I2c(Box::new(imu::Lsm9ds1::new(
-                bus,
-                imu::Config::default(),
-            )?)));
+            let bus = imu::linux::LinuxI2c::open(path).map_err(Error::Imu)?;
+            return Ok(ImuSource::I2c(Box::new(
+                imu::Lsm9ds1::new(bus, imu::Config::default()).map_err(Error::Imu)?,
+            )));
         }
         if let Some(path) = spec.strip_prefix("stream:") {
             return Ok(ImuSource::Stream(
@@ -49,7 +48,7 @@ impl ImuSource {
                 Box::default(),
             ));
         }
-        bail!("--imu {spec:?}: use i2c:/dev/i2c-N (flight) or stream:/dev/pts/N (SIL)")
+        refuse!("--imu {spec:?}: use i2c:/dev/i2c-N (flight) or stream:/dev/pts/N (SIL)")
     }
 
     /// Reads the samples waiting (real time; the newest 64), for [`feed_samples`].
@@ -58,7 +57,7 @@ impl ImuSource {
         let mut n = 0;
         match self {
             ImuSource::I2c(dev) => {
-                let r = dev.read()?;
+                let r = dev.read().map_err(Error::Imu)?;
                 samples[0] = flat(r.acc, r.gyro, r.mag);
                 n = 1;
             }
@@ -118,7 +117,7 @@ fn drain(port: &mut Uart, buf: &mut [u8], mut f: impl FnMut(&[u8])) -> Result<u6
             {
                 return Ok(total)
             }
-            Err(e) => return Err(e).context("port read"),
+            Err(e) => return Err(Error::port("port read")(e)),
         }
     }
 }
@@ -178,14 +177,14 @@ impl Ports {
             }
             PositionSource::Mocap => {
                 let addr = mocap.unwrap_or(&p.mocap_bind);
-                let socket = std::net::UdpSocket::bind(addr)
-                    .with_context(|| format!("cannot bind the motion-capture socket {addr}"))?;
+                let socket = std::net::UdpSocket::bind(addr).map_err(Error::port(format!(
+                    "cannot bind the motion-capture socket {addr}"
+                )))?;
                 let mut rx = MocapReceiver::from_socket(socket, p.mocap_pin()?)
-                    .with_context(|| format!("motion-capture socket {addr}"))?;
+                    .map_err(Error::port(format!("motion-capture socket {addr}")))?;
                 if let Some(key) = &p.mocap_signing_key {
                     rx = rx.with_signing(
-                        crate::mocap::SigningKey::load(key)
-                            .context("[position] mocap_signing_key")?,
+                        crate::mocap::SigningKey::load(key).map_err(Error::SigningKey)?,
                     );
                 }
                 self.mocap = Some(rx);
@@ -199,15 +198,15 @@ impl Ports {
 fn read_datagrams_to(rx: &mut MocapReceiver, target: u64, stop: &AtomicBool) -> Result<()> {
     let t0 = Instant::now();
     while rx.counters().datagrams < target {
-        rx.poll(64).context("motion-capture socket")?;
+        rx.poll(64).map_err(Error::port("motion-capture socket"))?;
         if rx.counters().datagrams >= target || stop.load(Ordering::Relaxed) {
             break;
         }
         if t0.elapsed() > Duration::from_millis(LOCKSTEP_TIMEOUT_MS as u64) {
-            bail!(
-                "lockstep: the simulator sent {target} motion-capture datagrams, {} arrived",
+            return Err(Error::Lockstep(format!(
+                "the simulator sent {target} motion-capture datagrams, {} arrived",
                 rx.counters().datagrams
-            );
+            )));
         }
         std::thread::sleep(Duration::from_micros(50));
     }
@@ -273,10 +272,10 @@ fn no_progress(idle: &mut u32, got: usize, port: &Uart) -> Result<()> {
     }
     *idle += 1;
     if *idle >= HUNG_UP_POLLS {
-        bail!(
-            "lockstep: {} hung up (readable {HUNG_UP_POLLS} times without a byte)",
+        return Err(Error::Lockstep(format!(
+            "{} hung up (readable {HUNG_UP_POLLS} times without a byte)",
             port.path()
-        );
+        )));
     }
     Ok(())
 }
@@ -301,7 +300,7 @@ fn wait_clock(
     stop: &AtomicBool,
 ) -> Result<Option<(SyncClock, Samples)>> {
     let ImuSource::Stream(port, parser) = &mut ports.imu else {
-        bail!("lockstep needs the SIL's IMU stream (--imu stream:PATH)");
+        refuse!("lockstep needs the SIL's IMU stream (--imu stream:PATH)");
     };
     let mut samples: [[f64; 9]; 64] = [[0.0; 9]; 64];
     let mut n = 0;
@@ -355,16 +354,19 @@ fn wait_clock(
             return Ok(Some((c, (samples, n))));
         }
         let mut waited = 0;
-        while !port.wait_readable(100)? {
+        while !port
+            .wait_readable(100)
+            .map_err(Error::port(format!("{} wait", port.path())))?
+        {
             if stop.load(Ordering::Relaxed) {
                 return Ok(None);
             }
             waited += 100;
             if waited >= LOCKSTEP_TIMEOUT_MS {
-                bail!(
-                    "lockstep: no clock from the simulator for {} s",
+                return Err(Error::Lockstep(format!(
+                    "no clock from the simulator for {} s",
                     LOCKSTEP_TIMEOUT_MS / 1000
-                );
+                )));
             }
         }
         let got = drain(port, buf, |b| parser.feed_into(b, msgs))?;
@@ -392,18 +394,21 @@ fn read_exactly_to(
         }
         let want = ((target - *read) as usize).min(buf.len());
         let mut waited = 0;
-        while !port.wait_readable(100)? {
+        while !port
+            .wait_readable(100)
+            .map_err(Error::port(format!("{} wait", port.path())))?
+        {
             if stop.load(Ordering::Relaxed) {
                 return Ok(());
             }
             waited += 100;
             if waited >= LOCKSTEP_TIMEOUT_MS {
-                bail!(
-                    "lockstep: {} sent {} bytes, {} arrived",
+                return Err(Error::Lockstep(format!(
+                    "{} sent {} bytes, {} arrived",
                     port.path(),
                     target,
                     *read
-                );
+                )));
             }
         }
         let got = match port.read(&mut buf[..want]) {
@@ -414,7 +419,7 @@ fn read_exactly_to(
             {
                 0
             }
-            Err(e) => return Err(e).context("port read"),
+            Err(e) => return Err(Error::port("port read")(e)),
         };
         f(&buf[..got]);
         *read += got as u64;
@@ -572,15 +577,15 @@ fn feed_core(
 fn core_for(cfg: Config, mission: Option<Mission>, ports: &Ports) -> Result<FlightCore> {
     let source = cfg.position.source;
     if source == PositionSource::Flow && ports.flow.is_none() {
-        bail!("[position] source = \"flow\": the flow port is not open");
+        refuse!("[position] source = \"flow\": the flow port is not open");
     }
     if source == PositionSource::Mocap && ports.mocap.is_none() {
-        bail!("[position] source = \"mocap\": the motion-capture socket is not open");
+        refuse!("[position] source = \"mocap\": the motion-capture socket is not open");
     }
     Ok(match (source, mission) {
         (PositionSource::None, _) => FlightCore::new(cfg)?,
         (_, Some(m)) => FlightCore::with_position(cfg, m)?,
-        (s, None) => bail!("[position] source = \"{}\" needs a mission", s.name()),
+        (s, None) => refuse!("[position] source = \"{}\" needs a mission", s.name()),
     })
 }
 
@@ -604,8 +609,10 @@ pub fn fly(
 ) -> Result<Summary> {
     let period = cfg.vehicle.control_period();
     let mut core = core_for(cfg, mission, ports)?;
-    let f = std::fs::File::create(log_path)
-        .with_context(|| format!("cannot create log {}", log_path.display()))?;
+    let f = std::fs::File::create(log_path).map_err(Error::port(format!(
+        "cannot create log {}",
+        log_path.display()
+    )))?;
     let mut log = csv::Writer::from_writer(BufWriter::new(f));
     let start = Instant::now();
     let (mut t_clock, mut last_flush) = (0.0, 0.0);
@@ -645,13 +652,16 @@ pub fn fly(
             out.extend_from_slice(&core.prearm_message().encode());
             let compute_us = c0.elapsed().as_secs_f64() * 1e6;
             compute.push(compute_us);
-            ports.board.write_all(&out).context("flight board write")?;
+            ports
+                .board
+                .write_all(&out)
+                .map_err(Error::port("flight board write"))?;
             final_mode = tick.mode;
             let mut row = LogRow::of_tick(t, &tick, &command, overrun, compute_us);
             row.event = track.events(&tick, t);
             log.serialize(row)?;
             if t - last_flush > 1.0 {
-                log.flush()?;
+                log.flush().map_err(Error::port("flight log flush"))?;
                 last_flush = t;
             }
             k += 1;
@@ -711,6 +721,6 @@ fn stop_motors(
         event: "signal or end: motors stopped".into(),
         ..Default::default()
     });
-    log.flush()?;
+    log.flush().map_err(Error::port("flight log flush"))?;
     Ok(())
 }

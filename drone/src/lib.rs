@@ -8,6 +8,7 @@
 //! | [`board`] | the flight-board link: framed messages with CRC-16 (docs/board-protocol.md) |
 //! | [`msp`] | MSP v2 frames of the optical-flow + range module, resynchronising parser, flow to body velocity |
 //! | [`mocap`] | motion capture over UDP: MAVLink ATT_POS_MOCAP / VISION_POSITION_ESTIMATE, NED to NWU; the receiver and its trusted sender (`mocap::receiver`) |
+//! | [`error`] | what can stop the flight program, typed ([`error::Error`]) |
 //! | [`config`] | the TOML configuration: vehicle, estimator, ESC table, servos, failsafes, position |
 //! | [`mission`] | position-control missions from TOML: take-off, hold, waypoints, land, figure-eight |
 //! | [`flight`] | the adapter around the control crate's flight core: wire formats in, board messages out |
@@ -17,6 +18,7 @@
 
 pub use links::board;
 pub mod config;
+pub mod error;
 pub mod flight;
 pub mod io;
 pub mod log;

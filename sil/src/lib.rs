@@ -322,9 +322,9 @@ fn tick_steps(cfg: &Config) -> u64 {
 /// flushed whatever ends the run, so a stopped run keeps every row so far).
 pub fn run(r: &SilRun) -> Result<SilSummary> {
     let (unit, source) = validate(r)?;
-    std::fs::create_dir_all(&r.out).map_err(|source| SilError::Output {
+    std::fs::create_dir_all(&r.out).map_err(|error| SilError::Output {
         path: r.out.clone(),
-        source,
+        error,
     })?;
     let cfg = &r.config;
     let truth_path = r.out.join("truth.csv");
@@ -333,19 +333,16 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         csv::WriterBuilder::new()
             .has_headers(false)
             .from_writer(std::io::BufWriter::new(
-                std::fs::File::create(&truth_path).map_err(|source| SilError::Output {
+                std::fs::File::create(&truth_path).map_err(|error| SilError::Output {
                     path: truth_path.clone(),
-                    source,
+                    error,
                 })?,
             ));
     truth.write_record(truth_header())?;
     truth.flush().map_err(csv::Error::from)?;
     let mut sim = SimVehicle::new(r, cfg, unit)?;
     let mut wires = Wires::open(r, source)?;
-    let mut board = BoardSide::new(
-        cfg.board()
-            .map_err(|e| SilError::Config(format!("{e:#}")))?,
-    );
+    let mut board = BoardSide::new(cfg.board().map_err(SilError::Config)?);
     let start = Instant::now();
     let mut max_tilt = 0.0f64;
     let looped = fly(

@@ -21,7 +21,7 @@ static PTY_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(()); // TTYPort::p
 /// program stops, rather than holding them open itself and waiting out its time-out.
 fn pty() -> Result<(Pty, Pty, String)> {
     let _g = PTY_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let wire = |what| move |source| SilError::Wire { what, source };
+    let wire = |what| move |error| SilError::Wire { what, error };
     let (mut m, s) = Pty::pair()
         .map_err(std::io::Error::from)
         .map_err(wire("cannot create a pseudo-terminal"))?;
@@ -103,7 +103,7 @@ impl Wires {
                 slaves.push(s);
             }
             PositionSource::Mocap => {
-                let wire = |what| move |source| SilError::Wire { what, source };
+                let wire = |what| move |error| SilError::Wire { what, error };
                 let port = UdpSocket::bind("127.0.0.1:0")
                     .and_then(|s| s.local_addr())
                     .map_err(wire("cannot pick a loopback UDP port"))?
@@ -117,7 +117,7 @@ impl Wires {
         }
         let (prog, lead) = r.flight.split_first().ok_or_else(|| SilError::Spawn {
             program: String::new(),
-            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no program given"),
+            error: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no program given"),
         })?;
         let mut cmd = Command::new(prog);
         cmd.args(lead)
@@ -146,9 +146,9 @@ impl Wires {
         let child = cmd
             .stderr(std::process::Stdio::piped())
             .spawn()
-            .map_err(|source| SilError::Spawn {
+            .map_err(|error| SilError::Spawn {
                 program: prog.clone(),
-                source,
+                error,
             })?;
         Ok(Self {
             imu,
@@ -215,9 +215,9 @@ impl Wires {
         };
         self.imu
             .write_all(&sync.encode())
-            .map_err(|source| SilError::Wire {
+            .map_err(|error| SilError::Wire {
                 what: "the IMU stream (its clock message)",
-                source,
+                error,
             })
     }
 
@@ -274,9 +274,9 @@ impl Wires {
         }
         let t_wait = Instant::now();
         let status = loop {
-            if let Some(s) = self.child.try_wait().map_err(|source| SilError::Wire {
+            if let Some(s) = self.child.try_wait().map_err(|error| SilError::Wire {
                 what: "waiting for the flight program",
-                source,
+                error,
             })? {
                 break Some(s);
             }
