@@ -2,10 +2,10 @@
 //! a pseudo-terminal, or in process in simulated time), with fault injection.
 
 use crate::bus::{Bus, BusConfig, Port};
+use crate::error::{refuse, Result, RigError};
 use crate::gimbal::Gimbal;
 use crate::simrig::{SimConfig, SimRig};
 use crate::simservo::{self, Faults, LoopbackPort};
-use anyhow::{bail, Context, Result};
 use imu::{AxisMap, I2cBus, Lsm9ds1};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -46,16 +46,18 @@ pub type FaultSetter = Box<dyn Fn(&mut Faults)>;
 /// spec and the range; a fault never silently does nothing.
 pub fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
     let bad = || {
-        anyhow::anyhow!(
+        RigError::Setting(format!(
             "--fault {s:?}: expected silent:ID@T, garbage:ID@T, overload:ID@T or noise:ID/N"
-        )
+        ))
     };
     let id_of = |id: &str| -> Result<u8> {
         let id: u8 = id.trim().parse().map_err(|_| {
-            anyhow::anyhow!("--fault {s:?}: servo ID {id:?} must be an integer in [0, 253]")
+            RigError::Setting(format!(
+                "--fault {s:?}: servo ID {id:?} must be an integer in [0, 253]"
+            ))
         })?;
         if id > 253 {
-            bail!("--fault {s:?}: servo ID {id} must be an integer in [0, 253]");
+            refuse!("--fault {s:?}: servo ID {id} must be an integer in [0, 253]");
         }
         Ok(id)
     };
@@ -64,10 +66,12 @@ pub fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
         let (id, n) = rest.split_once('/').ok_or_else(bad)?;
         let id = id_of(id)?;
         let n: u32 = n.trim().parse().map_err(|_| {
-            anyhow::anyhow!("--fault {s:?}: N = {n:?} must be an integer in [1, 1000000]")
+            RigError::Setting(format!(
+                "--fault {s:?}: N = {n:?} must be an integer in [1, 1000000]"
+            ))
         })?;
         if !(1..=1_000_000).contains(&n) {
-            bail!("--fault {s:?}: N = {n} must be an integer in [1, 1000000]");
+            refuse!("--fault {s:?}: N = {n} must be an integer in [1, 1000000]");
         }
         return Ok((id, Box::new(move |f| f.noise_every = Some(n))));
     }
@@ -79,7 +83,7 @@ pub fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
     let t: f64 = t
         .trim()
         .parse()
-        .map_err(|_| anyhow::anyhow!("--fault {s:?}: T = {t:?} is not a number"))?;
+        .map_err(|_| RigError::Setting(format!("--fault {s:?}: T = {t:?} is not a number")))?;
     let t = crate::limits::closed(&format!("--fault {s:?}: T"), t, crate::limits::FAULT_T)?;
     Ok((
         id,
@@ -122,8 +126,9 @@ impl Drop for Rig {
 /// Reads a TOML file into `T`, naming the file on errors.
 pub fn load_toml<T: serde::de::DeserializeOwned>(path: &PathBuf, what: &str) -> Result<T> {
     let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read {what} file {}", path.display()))?;
-    toml::from_str(&text).with_context(|| format!("in {what} file {}", path.display()))
+        .map_err(|e| RigError::file(format!("cannot read {what} file {}", path.display()), e))?;
+    toml::from_str(&text)
+        .map_err(|e| RigError::file(format!("in {what} file {}", path.display()), e))
 }
 
 /// The gimbal geometry from a TOML file, or the default.
@@ -132,7 +137,7 @@ pub fn load_gimbal(path: Option<&PathBuf>) -> Result<Gimbal> {
         Some(p) => load_toml(p, "gimbal")?,
         None => Gimbal::default(),
     };
-    g.validate().map_err(anyhow::Error::msg)?;
+    g.validate().map_err(RigError::Setting)?;
     Ok(g)
 }
 
@@ -144,8 +149,8 @@ pub const SIM_PTY_TIMEOUT: Duration = Duration::from_millis(500);
 /// Opens the rig the options describe.
 pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
     let imu_cfg = imu::Config {
-        mag_axes: AxisMap::parse(&b.mag_axes).context("--mag-axes")?,
-        body_axes: AxisMap::parse(&b.imu_axes).context("--imu-axes")?,
+        mag_axes: AxisMap::parse(&b.mag_axes).map_err(|e| RigError::file("--mag-axes", e))?,
+        body_axes: AxisMap::parse(&b.imu_axes).map_err(|e| RigError::file("--imu-axes", e))?,
         ..imu::Config::default()
     };
     let bus_cfg = BusConfig {
@@ -155,14 +160,17 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
     match (&b.port, &b.i2c) {
         (Some(port), Some(i2c)) => {
             if b.fast || !b.faults.is_empty() || b.sim.is_some() {
-                bail!("--fast, --fault and --sim apply to the simulated rig, not to --port/--i2c hardware");
+                refuse!("--fast, --fault and --sim apply to the simulated rig, not to --port/--i2c hardware");
             }
             let sp = serialport::new(port, b.baud)
                 .timeout(Duration::from_millis(2))
                 .open()
-                .with_context(|| {
-                    format!(
+                .map_err(|e| {
+                    RigError::file(
+                        format!(
                         "cannot open servo port {port} (plugged in? permission: dialout group?)"
+                    ),
+                        e,
                     )
                 })?;
             let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
@@ -194,9 +202,9 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                 let mut bus = rig.bus.lock().unwrap_or_else(|e| e.into_inner());
                 for f in &b.faults {
                     let (id, apply) = parse_fault(f)?;
-                    let s = bus
-                        .servo_mut(id)
-                        .with_context(|| format!("--fault {f:?}: no simulated servo {id}"))?;
+                    let s = bus.servo_mut(id).ok_or_else(|| {
+                        RigError::Setting(format!("--fault {f:?}: no simulated servo {id}"))
+                    })?;
                     apply(&mut s.faults);
                 }
             }
@@ -218,12 +226,19 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                     sim_cfg: Some(cfg),
                 })
             } else {
-                let (path, slave, stop, _h) = simservo::spawn_pty(rig.bus.clone())
-                    .context("cannot create a pseudo-terminal for the simulated servos")?;
+                let (path, slave, stop, _h) =
+                    simservo::spawn_pty(rig.bus.clone()).map_err(|e| {
+                        RigError::file(
+                            "cannot create a pseudo-terminal for the simulated servos",
+                            e,
+                        )
+                    })?;
                 let sp = serialport::new(&path, b.baud)
                     .timeout(Duration::from_millis(2))
                     .open()
-                    .with_context(|| format!("cannot open the simulated servo pty {path}"))?;
+                    .map_err(|e| {
+                        RigError::file(format!("cannot open the simulated servo pty {path}"), e)
+                    })?;
                 // the simulated servos are a thread of this process: on a loaded host it is
                 // late, not gone, so its replies get SIM_PTY_TIMEOUT (late replies show as
                 // overruns); a real servo keeps the bus's default
@@ -245,7 +260,7 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                 })
             }
         }
-        _ => bail!("give both --port and --i2c for hardware, or neither for the simulated rig"),
+        _ => refuse!("give both --port and --i2c for hardware, or neither for the simulated rig"),
     }
 }
 

@@ -8,6 +8,7 @@
 //! | [`ax12`] | AX-12A control table, unit conversions |
 //! | [`backend`] | opening the hardware or the simulated rig |
 //! | [`simservo`] | simulated AX-12A servos on a pty (or in process), with fault injection |
+//! | [`error`] | what can stop a run, a tuning or a report, typed ([`error::RigError`]) |
 //! | [`gimbal`] | geometry: servo angles to ground-truth attitude and rates |
 //! | [`limits`] | the documented range of every numeric input, and the checks |
 //! | [`simrig`] | simulated rig: servos + simulated LSM9DS1 fed by the sensor models |
@@ -22,6 +23,7 @@ pub mod ax12;
 pub mod backend;
 pub mod bus;
 pub mod dynamixel;
+pub mod error;
 pub mod gimbal;
 pub mod limits;
 pub mod log;

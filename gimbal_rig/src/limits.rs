@@ -23,7 +23,7 @@
 //! | log `freq_hz` | finite, [0, 50] Hz, at most [`MAX_FREQUENCIES`] distinct values | report charts |
 //! | other required log columns | finite | |
 
-use anyhow::{bail, Result};
+use crate::error::{refuse, Result};
 
 /// Most frequency segments in a run or distinct `freq_hz` values in a log.
 pub const MAX_FREQUENCIES: usize = 64;
@@ -58,7 +58,7 @@ pub const FAULT_T: (f64, f64) = (0.0, 1e6);
 /// `lo <= x <= hi`, finite.
 pub fn closed(field: &str, x: f64, (lo, hi): (f64, f64)) -> Result<f64> {
     if !x.is_finite() || x < lo || x > hi {
-        bail!("{field} = {x} is out of range: must be finite in [{lo}, {hi}]");
+        refuse!("{field} = {x} is out of range: must be finite in [{lo}, {hi}]");
     }
     Ok(x)
 }
@@ -66,7 +66,7 @@ pub fn closed(field: &str, x: f64, (lo, hi): (f64, f64)) -> Result<f64> {
 /// `lo < x <= hi`, finite.
 pub fn open_closed(field: &str, x: f64, (lo, hi): (f64, f64)) -> Result<f64> {
     if !x.is_finite() || x <= lo || x > hi {
-        bail!("{field} = {x} is out of range: must be finite in ({lo}, {hi}]");
+        refuse!("{field} = {x} is out of range: must be finite in ({lo}, {hi}]");
     }
     Ok(x)
 }
@@ -77,14 +77,14 @@ pub fn search_range(field: &str, v: &[f64], max: f64) -> Result<(f64, f64)> {
         [lo, hi] if lo.is_finite() && hi.is_finite() && *lo > 0.0 && hi > lo && *hi <= max => {
             Ok((*lo, *hi))
         }
-        _ => bail!("{field} {v:?}: give two finite numbers LO,HI with 0 < LO < HI <= {max}"),
+        _ => refuse!("{field} {v:?}: give two finite numbers LO,HI with 0 < LO < HI <= {max}"),
     }
 }
 
 /// The grid size per axis.
 pub fn grid(field: &str, n: usize) -> Result<usize> {
     if !(2..=MAX_GRID).contains(&n) {
-        bail!("{field} = {n} is out of range: must be in [2, {MAX_GRID}] points per axis");
+        refuse!("{field} = {n} is out of range: must be in [2, {MAX_GRID}] points per axis");
     }
     Ok(n)
 }
@@ -92,7 +92,7 @@ pub fn grid(field: &str, n: usize) -> Result<usize> {
 /// The sinusoid frequencies of a run.
 pub fn frequencies(field: &str, f: &[f64]) -> Result<()> {
     if f.is_empty() || f.len() > MAX_FREQUENCIES {
-        bail!(
+        refuse!(
             "{field}: {} values: give 1 to {MAX_FREQUENCIES} frequencies, e.g. 0.5,1,2",
             f.len()
         );

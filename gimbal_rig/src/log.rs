@@ -11,10 +11,10 @@
 //! back to [`RunSettings::fallback`] (the paper's gains, the estimator's default low-pass
 //! cut-offs, the default gimbal, the log's frequencies) and says so in [`Log::warnings`].
 
+use crate::error::{bad_log, refuse, Result, RigError};
 use crate::gimbal::Gimbal;
 use crate::limits::{self, closed, open_closed};
 use crate::simrig::SimConfig;
-use anyhow::{bail, Context, Result};
 use controller::estimation::filter::{EstimatorConfig, ImuSample};
 use controller::estimation::magcal::MagCalibration;
 use controller::so3::Vec3;
@@ -115,7 +115,7 @@ pub const REQUIRED_COLUMNS: [&str; 13] = [
 fn all_finite(path: &str, v: &toml::Value) -> Result<()> {
     match v {
         toml::Value::Float(x) if !x.is_finite() => {
-            bail!("{path} = {x} is out of range: must be finite")
+            refuse!("{path} = {x} is out of range: must be finite")
         }
         toml::Value::Array(a) => {
             for (i, x) in a.iter().enumerate() {
@@ -178,19 +178,19 @@ impl RunSettings {
         // the estimator's own rows: k_p, k_b and the cut-offs
         self.estimator_config(self.k_p, self.k_b)
             .validate()
-            .map_err(anyhow::Error::msg)?;
+            .map_err(|e| RigError::Setting(e.to_string()))?;
         let cycles = self.duration_s * self.frequencies_hz.len() as f64 * self.rate_hz;
         if cycles > limits::MAX_ROWS as f64 {
-            bail!(
+            refuse!(
                 "duration_s x {} frequencies x rate_hz = {cycles} cycles: at most {} (the most a log may hold)",
                 self.frequencies_hz.len(),
                 limits::MAX_ROWS
             );
         }
         if !matches!(self.axes.as_str(), "both" | "outer" | "inner") {
-            bail!("axes = {:?}: must be both, outer or inner", self.axes);
+            refuse!("axes = {:?}: must be both, outer or inner", self.axes);
         }
-        self.gimbal.validate().map_err(anyhow::Error::msg)?;
+        self.gimbal.validate().map_err(RigError::Setting)?;
         if let Some(s) = &self.sim {
             s.validate()?;
         }
@@ -273,28 +273,28 @@ pub struct LogWriter {
 impl LogWriter {
     /// Creates the log and its sidecar, writing the header.
     pub fn create(path: &Path, settings: &RunSettings) -> Result<Self> {
-        settings.validate().context("run settings")?;
+        settings.validate().map_err(|e| e.within("run settings"))?;
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)
-                .with_context(|| format!("cannot create {}", dir.display()))?;
+                .map_err(|e| RigError::file(format!("cannot create {}", dir.display()), e))?;
         }
         let mut f = std::fs::File::create(path)
-            .with_context(|| format!("cannot create log {}", path.display()))?;
+            .map_err(|e| RigError::file(format!("cannot create log {}", path.display()), e))?;
         let comments = format!(
             "# gimbal_rig log v2\n# settings: {}\n",
-            serde_json::to_string(settings)?
+            serde_json::to_string(settings).map_err(|e| RigError::file("settings as JSON", e))?
         );
         f.write_all(comments.as_bytes())
-            .with_context(|| format!("cannot write {}", path.display()))?;
+            .map_err(|e| RigError::file(format!("cannot write {}", path.display()), e))?;
         let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(f);
         w.write_record(COLUMNS)
             .and_then(|_| w.flush().map_err(csv::Error::from))
-            .with_context(|| format!("cannot write {}", path.display()))?;
+            .map_err(|e| RigError::file(format!("cannot write {}", path.display()), e))?;
         let sidecar = sidecar_path(path);
         write_atomic(
             &sidecar,
             toml::to_string(settings)
-                .context("settings as TOML")?
+                .map_err(|e| RigError::file("settings as TOML", e))?
                 .as_bytes(),
         )?;
         Ok(Self {
@@ -308,7 +308,7 @@ impl LogWriter {
     pub fn push(&mut self, row: &Row) -> Result<()> {
         self.w
             .write_record(row.v.iter().map(|x| x.to_string()))
-            .with_context(|| format!("cannot write {}", self.path.display()))?;
+            .map_err(|e| RigError::file(format!("cannot write {}", self.path.display()), e))?;
         self.rows += 1;
         Ok(())
     }
@@ -317,7 +317,7 @@ impl LogWriter {
     pub fn flush(&mut self) -> Result<()> {
         self.w
             .flush()
-            .with_context(|| format!("cannot write {}", self.path.display()))
+            .map_err(|e| RigError::file(format!("cannot write {}", self.path.display()), e))
     }
 
     /// Rows written.
@@ -341,19 +341,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .unwrap_or(Path::new("."));
     let name = path
         .file_name()
-        .with_context(|| format!("{}: not a file name", path.display()))?;
+        .ok_or_else(|| RigError::Setting(format!("{}: not a file name", path.display())))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".tmp{}", std::process::id()));
     let tmp = dir.join(tmp_name);
     let res = (|| -> Result<()> {
         let mut f = std::fs::File::create(&tmp)
-            .with_context(|| format!("cannot create {}", tmp.display()))?;
+            .map_err(|e| RigError::file(format!("cannot create {}", tmp.display()), e))?;
         f.write_all(bytes)
             .and_then(|_| f.sync_all())
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
-        std::fs::rename(&tmp, path)
-            .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+            .map_err(|e| RigError::file(format!("cannot write {}", tmp.display()), e))?;
+        std::fs::rename(&tmp, path).map_err(|e| {
+            RigError::file(
+                format!("cannot rename {} to {}", tmp.display(), path.display()),
+                e,
+            )
+        })
     })();
     if res.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -471,21 +475,24 @@ fn settings_from(mut v: serde_json::Value) -> serde_json::Result<RunSettings> {
 
 /// Reads a log from a file; any problem is reported as `FILE:LINE: what`.
 pub fn read(path: &Path) -> Result<Log> {
-    let f =
-        std::fs::File::open(path).with_context(|| format!("cannot open log {}", path.display()))?;
+    let f = std::fs::File::open(path)
+        .map_err(|e| RigError::file(format!("cannot open log {}", path.display()), e))?;
     let name = path.display().to_string();
     let mut log = read_from(BufReader::new(f), &name, || {
         let side = sidecar_path(path);
         match std::fs::read_to_string(&side) {
             Ok(text) => Ok(Some((
                 toml::from_str(&text)
-                    .map_err(anyhow::Error::from)
-                    .and_then(|v| settings_from(v).map_err(anyhow::Error::from))
-                    .with_context(|| format!("{}: invalid settings", side.display()))?,
+                    .map_err(|e| RigError::file(format!("{}: invalid settings", side.display()), e))
+                    .and_then(|v| {
+                        settings_from(v).map_err(|e| {
+                            RigError::file(format!("{}: invalid settings", side.display()), e)
+                        })
+                    })?,
                 side.display().to_string(),
             ))),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(e).with_context(|| format!("cannot read {}", side.display())),
+            Err(e) => Err(RigError::file(format!("cannot read {}", side.display()), e)),
         }
     })?;
     log.path = path.to_path_buf();
@@ -513,20 +520,30 @@ fn read_preamble<R: BufRead>(
         let got = (&mut input)
             .take(1 << 20)
             .read_line(&mut line)
-            .with_context(|| format!("{name}:{}: cannot read (not UTF-8?)", line_no + 1))?;
+            .map_err(|e| {
+                RigError::file(
+                    format!("{name}:{}: cannot read (not UTF-8?)", line_no + 1),
+                    e,
+                )
+            })?;
         if got == 0 {
-            bail!("{name}: no header row: not a gimbal_rig log");
+            bad_log!("{name}: no header row: not a gimbal_rig log");
         }
         line_no += 1;
         if !line.ends_with('\n') && got >= 1 << 20 {
-            bail!("{name}:{line_no}: line longer than 1 MiB: not a gimbal_rig log");
+            bad_log!("{name}:{line_no}: line longer than 1 MiB: not a gimbal_rig log");
         }
         let l = line.trim_end_matches(['\n', '\r']);
         if let Some(rest) = l.strip_prefix("# settings: ") {
             settings = Some((
                 serde_json::from_str(rest)
                     .and_then(settings_from)
-                    .with_context(|| format!("{name}:{line_no}: settings comment is not valid"))?,
+                    .map_err(|e| {
+                        RigError::file(
+                            format!("{name}:{line_no}: settings comment is not valid"),
+                            e,
+                        )
+                    })?,
                 format!("{name}:{line_no}"),
             ));
             continue;
@@ -568,7 +585,12 @@ fn read_from<R: BufRead>(
         .from_reader(std::io::Cursor::new(header.into_bytes()).chain(input));
     let headers = rdr
         .headers()
-        .with_context(|| format!("{name}:{header_line}: cannot read the header row"))?
+        .map_err(|e| {
+            RigError::file(
+                format!("{name}:{header_line}: cannot read the header row"),
+                e,
+            )
+        })?
         .clone();
     let missing: Vec<&str> = REQUIRED_COLUMNS
         .iter()
@@ -576,7 +598,7 @@ fn read_from<R: BufRead>(
         .copied()
         .collect();
     if !missing.is_empty() {
-        bail!(
+        bad_log!(
             "{name}:{header_line}: not a gimbal_rig log header (missing columns: {}; a log needs at least {})",
             missing.join(", "),
             REQUIRED_COLUMNS.join(", ")
@@ -587,21 +609,21 @@ fn read_from<R: BufRead>(
     loop {
         let more = rdr.read_record(&mut rec).map_err(|e| {
             let n = e.position().map_or(0, |p| p.line() as usize) + header_line - 1;
-            anyhow::anyhow!("{name}:{n}: {e}")
+            RigError::Log(format!("{name}:{n}: {e}"))
         })?;
         if !more {
             break;
         }
         let n = rec.position().map_or(0, |p| p.line() as usize) + header_line - 1;
         if rec.len() != headers.len() {
-            bail!(
+            bad_log!(
                 "{name}:{n}: {} fields, expected {} (truncated or malformed line)",
                 rec.len(),
                 headers.len()
             );
         }
         if rows.len() >= limits::MAX_ROWS {
-            bail!(
+            bad_log!(
                 "{name}:{n}: more than {} rows (the most a log may hold)",
                 limits::MAX_ROWS
             );
@@ -615,13 +637,13 @@ fn read_from<R: BufRead>(
                     .unwrap_or_default(),
                 _ => String::new(),
             };
-            anyhow::anyhow!("{name}:{n}: {col}not a number ({e})")
+            RigError::Log(format!("{name}:{n}: {col}not a number ({e})"))
         })?;
         let row = r.row();
         for c in REQUIRED_COLUMNS {
             let x = row.get(c);
             if !x.is_finite() {
-                bail!("{name}:{n}: column `{c}` = {x} is out of range: must be finite");
+                bad_log!("{name}:{n}: column `{c}` = {x} is out of range: must be finite");
             }
         }
         closed(
@@ -631,7 +653,7 @@ fn read_from<R: BufRead>(
         )?;
         if let Some(prev) = rows.last() {
             if row.v[0] <= prev.v[0] {
-                bail!(
+                bad_log!(
                     "{name}:{n}: time {} does not increase (previous {})",
                     row.v[0],
                     prev.v[0]
@@ -641,13 +663,13 @@ fn read_from<R: BufRead>(
         rows.push(row);
     }
     if rows.is_empty() {
-        bail!("{name}: the log has no samples");
+        bad_log!("{name}: the log has no samples");
     }
     let mut freqs: Vec<f64> = Vec::new();
     for r in &rows {
         if !freqs.contains(&r.v[1]) {
             if freqs.len() == limits::MAX_FREQUENCIES {
-                bail!(
+                bad_log!(
                     "{name}: more than {} distinct freq_hz values",
                     limits::MAX_FREQUENCIES
                 );
@@ -670,7 +692,7 @@ fn read_from<R: BufRead>(
     };
     settings
         .validate()
-        .with_context(|| format!("{from}: invalid settings"))?;
+        .map_err(|e| e.within(format!("{from}: invalid settings")))?;
     Ok(Log {
         path: PathBuf::from(name),
         settings,

@@ -210,7 +210,7 @@ struct ServeArgs {
 }
 
 fn gimbal_of(b: &Backend) -> Result<Gimbal> {
-    gimbal_rig::backend::load_gimbal(b.gimbal.as_ref())
+    Ok(gimbal_rig::backend::load_gimbal(b.gimbal.as_ref())?)
 }
 
 impl Backend {
@@ -503,9 +503,12 @@ fn cmd_tune(a: TuneArgs) -> Result<ExitCode> {
         .logs
         .iter()
         .map(|p| rlog::read(p))
-        .collect::<Result<_>>()?;
+        .collect::<gimbal_rig::error::Result<_>>()?;
     logs.iter().for_each(log_warnings);
-    let prepared: Vec<_> = logs.iter().map(tune::prepare).collect::<Result<_>>()?;
+    let prepared: Vec<_> = logs
+        .iter()
+        .map(tune::prepare)
+        .collect::<gimbal_rig::error::Result<_>>()?;
     let pb = bar((a.grid * a.grid) as u64, "tune");
     let t0 = std::time::Instant::now();
     let t = tune::tune(&prepared, grid, a.warmup, &|done, _| {

@@ -7,10 +7,10 @@
 //! on success (or, if the folder exists, each file is renamed into it). A failure leaves
 //! no folder and no partial file behind. Replay errors are errors, never blank charts.
 
+use crate::error::{refuse, Result, RigError};
 use crate::log::Log;
 use crate::svg::{heat_map, line_chart};
 use crate::tune::{self, Grid, Tuning};
-use anyhow::{bail, Context, Result};
 use controller::estimation::filter::{replay, Estimate};
 use controller::so3::Euler;
 use std::fmt::Write as _;
@@ -37,11 +37,11 @@ fn estimates(log: &Log, k_p: f64, k_b: f64) -> Result<Vec<Est>> {
         .collect();
     let mut out = vec![Estimate::default(); samples.len()];
     replay(&cfg, &samples, &mut out).map_err(|(i, e)| {
-        anyhow::anyhow!(
+        RigError::Tune(format!(
             "{}: sample {}: replay with k_p = {k_p}, k_b = {k_b} failed: {e}",
             log.path.display(),
             i + 1
-        )
+        ))
     })?;
     Ok(out
         .iter()
@@ -62,29 +62,35 @@ fn publish(dir: &Path, files: &[(&str, String)]) -> Result<()> {
         return Ok(());
     }
     if dir.exists() {
-        bail!("{} exists and is not a folder", dir.display());
+        refuse!("{} exists and is not a folder", dir.display());
     }
     let parent = dir
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent)
-        .with_context(|| format!("cannot create {}", parent.display()))?;
+        .map_err(|e| RigError::file(format!("cannot create {}", parent.display()), e))?;
     let base = dir
         .file_name()
-        .with_context(|| format!("{}: not a folder name", dir.display()))?;
+        .ok_or_else(|| RigError::Setting(format!("{}: not a folder name", dir.display())))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(base);
     tmp_name.push(format!(".tmp{}", std::process::id()));
     let tmp = parent.join(tmp_name);
     let res = (|| -> Result<()> {
-        std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        std::fs::create_dir(&tmp)
+            .map_err(|e| RigError::file(format!("cannot create {}", tmp.display()), e))?;
         for (name, text) in files {
             let p = tmp.join(name);
-            std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+            std::fs::write(&p, text)
+                .map_err(|e| RigError::file(format!("cannot write {}", p.display()), e))?;
         }
-        std::fs::rename(&tmp, dir)
-            .with_context(|| format!("cannot rename {} to {}", tmp.display(), dir.display()))
+        std::fs::rename(&tmp, dir).map_err(|e| {
+            RigError::file(
+                format!("cannot rename {} to {}", tmp.display(), dir.display()),
+                e,
+            )
+        })
     })();
     if res.is_err() {
         let _ = std::fs::remove_dir_all(&tmp);
@@ -155,7 +161,11 @@ pub fn write(
         dir,
         &[
             ("index.html", h),
-            ("summary.json", serde_json::to_string_pretty(&summary)?),
+            (
+                "summary.json",
+                serde_json::to_string_pretty(&summary)
+                    .map_err(|e| RigError::file("summary.json", e))?,
+            ),
         ],
     )?;
     Ok(tuning)

@@ -7,9 +7,9 @@
 
 use crate::ax12::{self, Ax12};
 use crate::bus::{Bus, BusStats, DxlError, Port};
+use crate::error::{refuse, Result};
 use crate::gimbal::Gimbal;
 use crate::log::{LogWriter, Row, RunSettings};
-use anyhow::Result;
 use controller::estimation::filter::{ConfigError, Estimate, EstimatorError, ImuSample};
 use controller::estimation::state::StateEstimator;
 use controller::so3::Euler;
@@ -75,7 +75,7 @@ pub fn start<P: Port>(
     let log = LogWriter::create(out, settings)?;
     if let Err(e) = prepare(bus, &settings.gimbal, settings.amplitude_deg) {
         let off = torque_off(bus);
-        anyhow::bail!(
+        refuse!(
             "preparing the servos: {e}; torque {}",
             if off {
                 "switched off"

@@ -2,6 +2,7 @@
 //! LSM9DS1 whose samples come from the gimbal's true motion through the sensor models of
 //! the control crate (noise, gyro bias, hard/soft iron, lever-arm acceleration).
 
+use crate::error::Result;
 use crate::gimbal::Gimbal;
 use crate::simservo::SimBus;
 use controller::so3::Vec3;
@@ -91,7 +92,7 @@ impl SimConfig {
     /// Every number finite and in range: noise sigmas and the bias walk in [0, 10] (SI),
     /// gyro bias components in [-1, 1] rad/s, field, hard iron and soft iron entries in
     /// [-10, 10] (gauss, dimensionless). The error names the field and the range.
-    pub fn validate(&self) -> anyhow::Result<()> {
+    pub fn validate(&self) -> Result<()> {
         use crate::limits::closed;
         let n = &self.noise;
         closed("sim noise.acc_sigma", n.acc_sigma, (0.0, 10.0))?;

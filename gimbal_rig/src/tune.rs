@@ -10,9 +10,9 @@
 //! (a replay error, no sample after the warm-up, a non-finite score) is an error, never a
 //! gains file with `inf` or `NaN`.
 
+use crate::error::{bad_log, no_score, Result, RigError};
 use crate::limits::{self, MAX_REFINE};
 use crate::log::Log;
-use anyhow::{bail, Result};
 use controller::estimation::filter::{replay_with, EstimatorConfig, ImuSample};
 use controller::so3::Euler;
 use rayon::prelude::*;
@@ -62,11 +62,9 @@ pub struct Prepared {
 /// time increasing), so a log built in code gets the reader's guarantees.
 pub fn prepare(log: &Log) -> Result<Prepared> {
     let name = log.path.display().to_string();
-    log.settings
-        .validate()
-        .map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
+    log.settings.validate().map_err(|e| e.within(&name))?;
     if log.rows.is_empty() || log.rows.len() > limits::MAX_ROWS {
-        bail!(
+        bad_log!(
             "{name}: {} rows: a log needs 1 to {} rows",
             log.rows.len(),
             limits::MAX_ROWS
@@ -78,14 +76,14 @@ pub fn prepare(log: &Log) -> Result<Prepared> {
         for c in crate::log::REQUIRED_COLUMNS {
             let x = r.get(c);
             if !x.is_finite() {
-                bail!(
+                bad_log!(
                     "{name}: row {}: column `{c}` = {x} is out of range: must be finite",
                     i + 1
                 );
             }
         }
         if r.v[0] <= prev {
-            bail!(
+            bad_log!(
                 "{name}: row {}: time {} does not increase (previous {prev})",
                 i + 1,
                 r.v[0]
@@ -94,7 +92,7 @@ pub fn prepare(log: &Log) -> Result<Prepared> {
         prev = r.v[0];
         if !freqs.contains(&r.v[1]) {
             if freqs.len() == limits::MAX_FREQUENCIES {
-                bail!(
+                bad_log!(
                     "{name}: more than {} distinct freq_hz values",
                     limits::MAX_FREQUENCIES
                 );
@@ -154,12 +152,12 @@ pub fn evaluate(logs: &[Prepared], k_p: f64, k_b: f64, warmup: f64) -> Result<Sc
             }
         })
         .map_err(|(i, e)| {
-            anyhow::anyhow!(
+            RigError::Tune(format!(
                 "{}: sample {} (t = {} s): replay with k_p = {k_p}, k_b = {k_b} failed: {e}",
                 lg.name,
                 i + 1,
                 lg.samples[i].t
-            )
+            ))
         })?;
     }
     if n == 0 {
@@ -167,7 +165,7 @@ pub fn evaluate(logs: &[Prepared], k_p: f64, k_b: f64, warmup: f64) -> Result<Sc
             .iter()
             .map(|l| l.samples.last().map_or(0.0, |s| s.t) - l.samples.first().map_or(0.0, |s| s.t))
             .fold(0.0, f64::max);
-        bail!("no sample after the warm-up of {warmup} s (the longest log spans {span} s): lower --warmup or record longer");
+        no_score!("no sample after the warm-up of {warmup} s (the longest log spans {span} s): lower --warmup or record longer");
     }
     let nf = n as f64;
     per.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -185,7 +183,7 @@ pub fn evaluate(logs: &[Prepared], k_p: f64, k_b: f64, warmup: f64) -> Result<Sc
         samples: n,
     };
     if !(score.objective().is_finite() && pr.is_finite() && pp.is_finite()) {
-        bail!("k_p = {k_p}, k_b = {k_b}: the estimate diverged (non-finite error)");
+        no_score!("k_p = {k_p}, k_b = {k_b}: the estimate diverged (non-finite error)");
     }
     Ok(score)
 }
@@ -245,7 +243,7 @@ pub fn tune(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Tuning> {
     if logs.is_empty() {
-        bail!("no log to tune on");
+        no_score!("no log to tune on");
     }
     limits::grid("grid", grid.n)?;
     limits::search_range("k_p range", &[grid.k_p.0, grid.k_p.1], limits::K_P.1)?;
@@ -275,7 +273,7 @@ pub fn tune(
         .iter()
         .min_by(|a, b| a.objective().total_cmp(&b.objective()))
         .cloned()
-        .ok_or_else(|| anyhow::anyhow!("empty grid"))?;
+        .ok_or_else(|| RigError::Tune("empty grid".into()))?;
     // pattern search in (ln k_p, ln k_b), starting at half a grid step; the four trial
     // points of a step are evaluated in parallel; at most MAX_REFINE evaluations, and the
     // step halves on every non-improving round, so it also ends by the step size
@@ -361,7 +359,7 @@ pub fn gains_toml(t: &Tuning, logs: &[String]) -> Result<String> {
         ]);
     }
     if let Some((name, x)) = nums.iter().find(|(_, x)| !x.is_finite()) {
-        bail!("the tuning produced {name} = {x}: no gains file written");
+        no_score!("the tuning produced {name} = {x}: no gains file written");
     }
     let mut s = String::new();
     s.push_str(&format!("# gimbal_rig tune on {}\n", logs.join(", ")));

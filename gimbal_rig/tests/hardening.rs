@@ -12,6 +12,7 @@
 //! | unbounded allocation | `a_huge_grid_is_refused_with_its_range` |
 //! | validation gaps | `every_numeric_setting_and_flag_is_checked_with_its_range` |
 //! | logs from another logger | `columns_in_any_order_extra_columns_and_no_settings_tune_the_same` |
+//! | errors only as text (anyhow in the library) | `errors_are_typed_and_each_message_is_whole` |
 //! | unbounded tick loop | `svg::tests` (unit) and `a_report_of_a_late_single_sample_segment_completes` |
 
 use gimbal_rig::backend::{open_rig, BackendOptions, Rig};
@@ -519,4 +520,44 @@ fn a_report_of_a_late_single_sample_segment_completes() {
     assert!(std::fs::read_to_string(rep.join("index.html"))
         .unwrap()
         .contains("at 0.5 Hz"));
+}
+
+#[test]
+fn errors_are_typed_and_each_message_is_whole() {
+    use gimbal_rig::error::RigError;
+    // a header from another logger: a log error naming the file and line
+    let e = log::read_bytes(b"t,freq_hz\n0.0,1.0\n", "other.csv").unwrap_err();
+    assert!(matches!(e, RigError::Log(_)), "{e:?}");
+    assert!(
+        e.to_string()
+            .starts_with("other.csv:1: not a gimbal_rig log header"),
+        "{e}"
+    );
+    // settings refused before the log is created: a setting, in the run settings
+    let d = tempfile::tempdir().unwrap();
+    let mut s = RunSettings::fallback(vec![1.0], 2.0, 100.0);
+    s.axes = "sideways".into();
+    let p = d.path().join("never.csv");
+    let e = log::LogWriter::create(&p, &s).err().unwrap();
+    match &e {
+        RigError::In { place, error } => {
+            assert_eq!(place, "run settings");
+            assert!(matches!(**error, RigError::Setting(_)), "{error:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        e.to_string(),
+        "run settings: axes = \"sideways\": must be both, outer or inner"
+    );
+    assert!(!p.exists(), "a refused log was created");
+    // an unopenable file: the file, what was done, and the OS's reason, once
+    let e = log::read(&d.path().join("absent.csv")).unwrap_err();
+    assert!(matches!(e, RigError::File { .. }), "{e:?}");
+    let m = e.to_string();
+    assert!(
+        m.contains("cannot open log") && m.contains("absent.csv"),
+        "{m}"
+    );
+    assert_eq!(m.matches("No such file").count(), 1, "{m}");
 }
