@@ -12,13 +12,13 @@
 pub mod realistic;
 
 pub mod campaign;
+pub mod error;
 pub mod log;
 pub mod parameters;
 mod summary;
 use summary::Accumulator;
 pub use summary::{Summary, TAIL};
 
-use anyhow::{bail, Context, Result};
 use controller::allocation::Actuators;
 use controller::allocation::Wrench;
 use controller::control::{AttitudeLaw, ControlOutput, Measured};
@@ -32,6 +32,7 @@ use controller::params::Params;
 use controller::position::{FailsafeConfig, FullState, PositionGains};
 use controller::reference::{Desired, PaperTrajectory, Trajectory};
 use controller::so3::{log, Euler, Vec3};
+use error::{fail, refuse, Context, Result, SimError};
 use std::f64::consts::PI;
 use std::path::Path;
 use vehicle::dynamics::{ActuatorModel, Disturbance, Input, Plant, RigidBodyState};
@@ -316,10 +317,10 @@ impl Scenario {
                 duration: 20.0,
                 ..base
             },
-            "waypoints" => bail!(
+            "waypoints" => refuse!(
                 "scenario `waypoints` needs a waypoint file: `bicopter-sim waypoints FILE` (Scenario::waypoints)"
             ),
-            other => bail!(
+            other => refuse!(
                 "unknown scenario `{other}`; choose one of: {}, waypoints FILE",
                 SCENARIOS.map(|s| s.0).join(", ")
             ),
@@ -418,16 +419,16 @@ impl Sample {
 /// Checks a scenario against `params` before anything runs: duration, step, and the
 /// number of samples bounded by [`MAX_SAMPLES`].
 pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
-    params.validate().context("invalid parameters")?;
+    params.validate().map_err(SimError::Params)?;
     if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
-        bail!(
+        refuse!(
             "duration must be finite and positive, got {:?}",
             scenario.duration
         );
     }
     let (lo, hi) = vehicle::assembly::H_MAX_RANGE;
     if !(scenario.h_max.is_finite() && (lo..=hi).contains(&scenario.h_max)) {
-        bail!(
+        refuse!(
             "h_max must be finite and in [{lo:e}, {hi}] s, got {:?}",
             scenario.h_max
         );
@@ -437,7 +438,7 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
         .map_or(0.0, |r| r.estimator.calibration.duration_s * 3.0 + 1.0);
     let samples = (scenario.duration + ground) * params.control_rate_hz;
     if samples > MAX_SAMPLES {
-        bail!(
+        refuse!(
             "duration {:?} s at {:?} Hz is {samples:e} samples, more than the {MAX_SAMPLES:e} a run may log",
             scenario.duration,
             params.control_rate_hz
@@ -450,51 +451,51 @@ pub fn validate(params: &Params, scenario: &Scenario) -> Result<()> {
         ("motor_tau", m.motor_tau, 1.0),
     ] {
         if !(v.is_finite() && (0.0..=hi).contains(&v)) {
-            bail!("{name} = {v} must be finite and in [0, {hi}]");
+            refuse!("{name} = {v} must be finite and in [0, {hi}]");
         }
     }
     if let Some(m) = &scenario.position {
         m.gains
             .validate(params)
-            .map_err(|e| anyhow::anyhow!("position gains: {e}"))?;
+            .map_err(|e| SimError::Setting(format!("position gains: {e}")))?;
         for r in core::iter::once(m.mission.first()).chain(m.mission.figure()) {
             r.validate(params.g, m.gains.tilt_max)
-                .map_err(|e| anyhow::anyhow!("position reference: {e}"))?;
+                .map_err(|e| SimError::Setting(format!("position reference: {e}")))?;
         }
         if scenario.direct_wrench {
-            bail!("position control drives the actuators; it cannot run with --direct-wrench");
+            refuse!("position control drives the actuators; it cannot run with --direct-wrench");
         }
     }
     if let Some(r) = &scenario.realistic {
         r.profile
             .validate()
-            .map_err(|e| anyhow::anyhow!("realistic profile: {e}"))?;
+            .map_err(|e| SimError::Setting(format!("realistic profile: {e}")))?;
         r.estimator
             .validate()
-            .map_err(|e| anyhow::anyhow!("estimator: {e}"))?;
+            .map_err(|e| SimError::Setting(format!("estimator: {e}")))?;
         if scenario.position.is_some() {
             let p = &r.position;
             p.flow
                 .validate()
-                .map_err(|e| anyhow::anyhow!("flow sensor: {e}"))?;
+                .map_err(|e| SimError::Setting(format!("flow sensor: {e}")))?;
             p.mocap
                 .validate()
-                .map_err(|e| anyhow::anyhow!("motion capture: {e}"))?;
+                .map_err(|e| SimError::Setting(format!("motion capture: {e}")))?;
             p.filter
                 .validate()
-                .map_err(|e| anyhow::anyhow!("position filter: {e}"))?;
+                .map_err(|e| SimError::Setting(format!("position filter: {e}")))?;
             p.failsafe
                 .validate()
-                .map_err(|e| anyhow::anyhow!("failsafe: {e}"))?;
+                .map_err(|e| SimError::Setting(format!("failsafe: {e}")))?;
             if let Some(t) = p.source_lost_at {
                 if !(t.is_finite() && t >= 0.0) {
-                    bail!("source_lost_at = {t} must be finite and non-negative");
+                    refuse!("source_lost_at = {t} must be finite and non-negative");
                 }
             }
         }
         let tilt = scenario.initial.r[(2, 2)].clamp(-1.0, 1.0).acos();
         if scenario.initial.xi.z > 0.0 || scenario.direct_wrench || tilt > 10f64.to_radians() {
-            bail!(
+            refuse!(
                 "scenario `{}` starts in the air or bypasses the actuators: the realistic profile needs a vehicle that calibrates at rest on the ground, tilted 10 deg at most (track, hover-drift)",
                 scenario.name
             );
@@ -570,14 +571,14 @@ pub fn run_ideal(
         plant.ground = Some(0.0);
     }
     let mut core = FlightCore::ideal(ideal_core_config(ctrl, scenario))
-        .map_err(|e| anyhow::anyhow!("scenario `{}`: {e}", scenario.name))?;
+        .map_err(|e| SimError::Setting(format!("scenario `{}`: {e}", scenario.name)))?;
     // the law's last output: what the log shows, motors off, once a mission has landed
     let mut last: Option<LawOutput> = None;
     for k in 0..=steps {
         let t = k as f64 * period;
         let s = plant.state;
         if !s.is_finite() {
-            bail!("plant state became non-finite at t = {t} s");
+            fail!("plant state became non-finite at t = {t} s");
         }
         core.on_state(&FullState {
             r: s.r,
@@ -592,7 +593,7 @@ pub fn run_ideal(
                 l.control.allocation.actuators = Actuators::default();
                 l
             }
-            (None, mode, _) => bail!(
+            (None, mode, _) => fail!(
                 "control step at t = {t} s failed: the law's input or output is not finite (flight core: {mode:?})"
             ),
         };
@@ -679,7 +680,8 @@ pub fn run_to_csv(
     w.write_record(csv_header_with(
         scenario.realistic.is_some(),
         scenario.position.is_some(),
-    ))?;
+    ))
+    .with_context(|| format!("cannot write {}", partial.display()))?;
     let mut err = None;
     let summary = run(params, scenario, |s| {
         if err.is_none() {

@@ -5,8 +5,8 @@
 //! [`PositionEstimateCols`] last. SI units, radians. [`read_log`] finds the columns by name
 //! in any order and ignores extra ones; only [`LogRow`]'s are required.
 
+use crate::error::{refuse, Context, Result};
 use crate::Sample;
-use anyhow::{bail, Context, Result};
 use controller::so3::Euler;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -353,7 +353,7 @@ pub fn read_log(path: &Path) -> Result<Vec<Record>> {
         .with_context(|| format!("{}: unreadable row", path.display()))?
     {
         if out.len() >= MAX_ROWS {
-            bail!(
+            refuse!(
                 "{}: more than {MAX_ROWS} rows, the most a run logs",
                 path.display()
             );

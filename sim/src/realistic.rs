@@ -2,11 +2,11 @@
 //! the code that flies) on a unit of the realistic vehicle profile. This host only moves the
 //! unit's sensor readings into the core and the core's command into the plant.
 
+use crate::error::{fail, refuse, Result, SimError};
 use crate::{
     Accumulator, Estimated, PositionSample, PositionSource, RealisticSetup, Sample, Scenario,
     Summary,
 };
-use anyhow::{bail, Result};
 use controller::allocation::Actuators;
 use controller::control::{self, ControlOutput, Faults, Measured};
 use controller::estimation::filter::EstimatorConfig;
@@ -92,7 +92,7 @@ pub fn record(
 ) -> Result<(Summary, Vec<Event>, Vec<Tick>)> {
     crate::validate(params, scenario)?;
     let Some(r) = scenario.realistic else {
-        bail!(
+        refuse!(
             "scenario `{}` is not on the realistic vehicle: nothing to record",
             scenario.name
         );
@@ -127,7 +127,7 @@ fn run_with(
     loop {
         let t = k as f64 * period;
         if !host.vehicle.plant.state.is_finite() {
-            bail!("plant state became non-finite at t = {t} s");
+            fail!("plant state became non-finite at t = {t} s");
         }
         host.feed(Event::Board(BoardEvent::Heartbeat));
         let tick = host.feed(Event::Tick(t)).expect("a tick");
@@ -135,7 +135,7 @@ fn run_with(
             t_start = Some(t);
         }
         if t_start.is_none() && t > limit {
-            bail!(
+            fail!(
                 "the vehicle did not arm on the ground within {limit} s: {}",
                 host.core
                     .estimator()
@@ -197,7 +197,7 @@ pub fn vehicle_setup(params: &Params, scenario: &Scenario, r: &RealisticSetup) -
 impl<'a, 'r> Host<'a, 'r> {
     fn new(params: &'a Params, scenario: &'a Scenario, r: &'a RealisticSetup) -> Result<Self> {
         let mut core = FlightCore::new(core_config(params, scenario, r))
-            .map_err(|e| anyhow::anyhow!("flight core: {e}"))?;
+            .map_err(|e| SimError::Setting(format!("flight core: {e}")))?;
         core.set_auto_arm(true);
         Ok(Self {
             vehicle: Vehicle::new(&vehicle_setup(params, scenario, r))?,
@@ -316,7 +316,8 @@ impl<'a, 'r> Host<'a, 'r> {
                 v_z: 0.0,
             },
             desired,
-        )?;
+        )
+        .map_err(|e| SimError::Run(format!("control step: {e}")))?;
         o.allocation.actuators = Actuators::default();
         Ok(o)
     }

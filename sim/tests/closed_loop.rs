@@ -182,6 +182,53 @@ fn bad_inputs_are_named() {
     assert!(e.contains("p.toml") && e.contains("k_R"), "{e}");
 }
 
+/// The library's errors are typed (binaries match nothing, tests do) and each message is
+/// whole: no error declares a source, so anyhow's `{:#}` in the binaries prints the same line
+/// as `{}`.
+#[test]
+fn errors_are_typed_and_each_message_is_whole() {
+    use sim::error::SimError;
+    fn whole(e: SimError) -> String {
+        assert!(std::error::Error::source(&e).is_none(), "{e:?}");
+        let text = e.to_string();
+        assert_eq!(format!("{:#}", anyhow::Error::from(e)), text);
+        text
+    }
+    let e = Scenario::preset("loop-the-loop").unwrap_err();
+    assert!(matches!(e, SimError::Setting(_)), "{e:?}");
+    whole(e);
+    let mut p = Params::PAPER;
+    p.m = -1.0;
+    let e = run(&p, &Scenario::preset("track").unwrap(), |_| {}).unwrap_err();
+    assert!(matches!(e, SimError::Params(_)), "{e:?}");
+    assert!(whole(e).starts_with("invalid parameters: `m`"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("log.csv");
+    let e = sim::run_to_csv(&p, &Scenario::preset("track").unwrap(), &out, |_| {}).unwrap_err();
+    // placed: the file it did not write, then why
+    assert!(matches!(e.innermost(), SimError::Params(_)), "{e:?}");
+    let text = whole(e);
+    assert!(
+        text.starts_with("nothing written to ") && text.contains(": invalid parameters: `m`"),
+        "{text}"
+    );
+    assert!(!out.exists() && std::fs::read_dir(dir.path()).unwrap().next().is_none());
+    let bad = dir.path().join("p.json");
+    std::fs::write(&bad, "{").unwrap();
+    let e = sim::load_params(&bad).unwrap_err();
+    assert!(matches!(e, SimError::File { .. }), "{e:?}");
+    assert!(whole(e).starts_with("in parameter file "));
+    let mission = dir.path().join("far.toml");
+    std::fs::write(
+        &mission,
+        "[[waypoint]]\nx = [0, 0, 0]\n[[waypoint]]\nx = [20, 0, 1]\ntime = 1\n",
+    )
+    .unwrap();
+    let e = Scenario::waypoints(&mission).unwrap_err();
+    assert!(matches!(e, SimError::Mission(_)), "{e:?}");
+    assert!(whole(e).contains("far.toml"));
+}
+
 /// The run log goes through serde structs: a realistic position run (all four column
 /// groups) reads back into exactly the rows of its samples, and the reader finds the columns
 /// by name in any order and ignores extra ones.

@@ -1,7 +1,7 @@
 //! The native engine: the out directory, resume, the plan, running a campaign.
 
 use super::*;
-use anyhow::{bail, Context, Result};
+use crate::error::{refuse, Context, Result, SimError};
 use controller::params::Params;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -67,7 +67,7 @@ pub fn scan_results(
             Ok(false) => break,
             Ok(true) if rec.len() == header.len() && rec[0].parse::<u64>().is_ok() => {
                 if cut.is_some() {
-                    bail!(
+                    refuse!(
                         "{}: a malformed record before byte {}: not a file this engine wrote",
                         path.display(),
                         rd.position().byte()
@@ -78,7 +78,7 @@ pub fn scan_results(
             }
             _ => {
                 if cut.is_some() {
-                    bail!("{}: more than one malformed record", path.display());
+                    refuse!("{}: more than one malformed record", path.display());
                 }
                 cut = Some(good_end);
             }
@@ -113,11 +113,15 @@ pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let base = spec.base(&Params::PAPER)?;
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(plan_header())?;
+    let plan_csv = "cannot write the plan (plan.csv)";
+    w.write_record(plan_header()).context(plan_csv)?;
     for id in 0..spec.total_runs() {
-        w.write_record(plan_row(&spec.resolve(&base, id)))?;
+        w.write_record(plan_row(&spec.resolve(&base, id)))
+            .context(plan_csv)?;
     }
-    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let bytes = w
+        .into_inner()
+        .map_err(|e| SimError::file(plan_csv, e.into_error()))?;
     write_atomic(&dir.join("plan.csv"), &bytes)?;
     let meta = serde_json::json!({
         "scenario": spec.scenario,
@@ -155,7 +159,9 @@ pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
     }
     write_atomic(
         &dir.join("plan.json"),
-        serde_json::to_string_pretty(&meta)?.as_bytes(),
+        serde_json::to_string_pretty(&meta)
+            .context("cannot write plan.json")?
+            .as_bytes(),
     )
 }
 
@@ -173,7 +179,7 @@ pub fn run_campaign(
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let spec_path = dir.join("spec.toml");
     match std::fs::read_to_string(&spec_path) {
-        Ok(old) if old != spec_text => bail!(
+        Ok(old) if old != spec_text => refuse!(
             "{} holds a campaign of another spec ({} differs): choose another --out or remove it",
             dir.display(),
             spec_path.display()
@@ -199,13 +205,13 @@ pub fn run_campaign(
             }
         })?;
         if h != header {
-            bail!(
+            refuse!(
                 "{}: its columns differ from this spec's results: choose another --out",
                 results.display()
             );
         }
         if let Some(id) = outside {
-            bail!("{}: run id {id} is not in this campaign", results.display());
+            refuse!("{}: run id {id} is not in this campaign", results.display());
         }
     }
     let file = std::fs::OpenOptions::new()
@@ -213,11 +219,16 @@ pub fn run_campaign(
         .append(true)
         .open(&results)
         .with_context(|| format!("cannot open {}", results.display()))?;
-    let fresh = file.metadata()?.len() == 0;
+    let fresh = file
+        .metadata()
+        .with_context(|| format!("cannot read {}", results.display()))?
+        .len()
+        == 0;
     let mut w = csv::Writer::from_writer(file);
     if fresh {
-        w.write_record(&header)?;
-        w.flush()?;
+        let what = || format!("cannot write {}", results.display());
+        w.write_record(&header).with_context(what)?;
+        w.flush().with_context(what)?;
     }
     let writer = Mutex::new(w);
     let mut pending: Vec<u64> = (0..total).filter(|i| !done[*i as usize]).collect();
@@ -244,7 +255,7 @@ pub fn run_campaign(
         .build()
         .context("thread pool")?;
     let completed = AtomicU64::new(0);
-    let write_err: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let write_err: Mutex<Option<SimError>> = Mutex::new(None);
     pool.install(|| {
         pending.par_iter().with_max_len(1).for_each(|id| {
             if stop.load(Ordering::Relaxed) {
@@ -262,7 +273,10 @@ pub fn run_campaign(
                 write_err
                     .lock()
                     .unwrap_or_else(|e| e.into_inner())
-                    .get_or_insert(anyhow::Error::new(e).context("cannot append to results.csv"));
+                    .get_or_insert(SimError::file(
+                        format!("cannot append to {}", results.display()),
+                        e,
+                    ));
                 return;
             }
             drop(w);
@@ -278,7 +292,9 @@ pub fn run_campaign(
     let summary = summarise_file(spec, &results)?;
     write_atomic(
         &dir.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
+        serde_json::to_string_pretty(&summary)
+            .context("cannot write summary.json")?
+            .as_bytes(),
     )?;
     let completed = completed.into_inner();
     Ok(EngineReport {

@@ -13,8 +13,8 @@
 //! the native engine runs it here, and the distributed engine (`scripts/campaign.py`) reads
 //! the same rows from `bicopter-sim campaign SPEC --plan FILE` and runs them through the FMUs.
 
+use crate::error::{refuse, Context, Result, SimError};
 use crate::{Sample, Scenario};
-use anyhow::{bail, Context, Result};
 use controller::estimation::filter::EstimatorConfig;
 use controller::field::Field;
 use controller::params::Params;
@@ -152,7 +152,7 @@ impl Dist {
     fn check(&self, key: &str, f: &Field) -> Result<()> {
         let within = |what: &str, v: f64| -> Result<()> {
             if !f.contains(v) {
-                bail!("[params.{key}] {what} = {v}: {}", f.range());
+                refuse!("[params.{key}] {what} = {v}: {}", f.range());
             }
             Ok(())
         };
@@ -162,23 +162,23 @@ impl Dist {
                 within("lo", *a)?;
                 within("hi", *b)?;
                 if a > b {
-                    bail!("[params.{key}] lo = {a} > hi = {b}: must be lo <= hi");
+                    refuse!("[params.{key}] lo = {a} > hi = {b}: must be lo <= hi");
                 }
                 if matches!(self, Dist::LogUniform { .. }) && *a <= 0.0 {
-                    bail!("[params.{key}] lo = {a}: a log-uniform needs lo > 0");
+                    refuse!("[params.{key}] lo = {a}: a log-uniform needs lo > 0");
                 }
                 Ok(())
             }
             Dist::Normal { mean, std } => {
                 within("mean", *mean)?;
                 if !std.is_finite() || *std < 0.0 {
-                    bail!("[params.{key}] std = {std}: must be finite and >= 0");
+                    refuse!("[params.{key}] std = {std}: must be finite and >= 0");
                 }
                 Ok(())
             }
             Dist::List { values } => {
                 if values.is_empty() || values.len() > MAX_LIST {
-                    bail!(
+                    refuse!(
                         "[params.{key}] values: {} values, must be 1 to {MAX_LIST}",
                         values.len()
                     );
@@ -299,37 +299,37 @@ impl Spec {
         let raw: RawSpec = toml::from_str(text).context("campaign spec")?;
         crate::Scenario::preset(&raw.scenario).context("scenario")?;
         if raw.runs < 1 || raw.runs as u64 > MAX_RUNS {
-            bail!("runs = {}: must be in [1, {MAX_RUNS}]", raw.runs);
+            refuse!("runs = {}: must be in [1, {MAX_RUNS}]", raw.runs);
         }
         if raw.seed < 0 {
-            bail!("seed = {}: must be >= 0", raw.seed);
+            refuse!("seed = {}: must be >= 0", raw.seed);
         }
         if let Some(d) = raw.duration {
             if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION) {
-                bail!("duration = {d}: must be finite and in (0, {MAX_DURATION}] s");
+                refuse!("duration = {d}: must be finite and in (0, {MAX_DURATION}] s");
             }
         }
         if let Some(h) = raw.h_max {
             if !(h.is_finite() && (1e-6..=0.02).contains(&h)) {
-                bail!("h_max = {h}: must be finite and in [1e-6, 0.02] s");
+                refuse!("h_max = {h}: must be finite and in [1e-6, 0.02] s");
             }
         }
         let controller_model = match raw.controller_model.as_deref() {
             None | Some("nominal") => ControllerModel::Nominal,
             Some("matched") => ControllerModel::Matched,
-            Some(o) => bail!("controller_model = \"{o}\": must be \"nominal\" or \"matched\""),
+            Some(o) => refuse!("controller_model = \"{o}\": must be \"nominal\" or \"matched\""),
         };
         let realistic = match raw.profile.as_deref() {
             None | Some("paper") => false,
             Some("realistic") => true,
-            Some(o) => bail!("profile = \"{o}\": must be \"paper\" or \"realistic\""),
+            Some(o) => refuse!("profile = \"{o}\": must be \"paper\" or \"realistic\""),
         };
         if realistic && controller_model != ControllerModel::Matched {
-            bail!("profile = \"realistic\" needs controller_model = \"matched\": the realistic loop gives the controller the plant's parameters (its errors are the unit's sensors and actuators)");
+            refuse!("profile = \"realistic\" needs controller_model = \"matched\": the realistic loop gives the controller the plant's parameters (its errors are the unit's sensors and actuators)");
         }
         let success_threshold = raw.success_threshold.unwrap_or(1e-2);
         if !(success_threshold.is_finite() && success_threshold > 0.0 && success_threshold <= 3.2) {
-            bail!("success_threshold = {success_threshold}: must be finite and in (0, 3.2] rad");
+            refuse!("success_threshold = {success_threshold}: must be finite and in (0, 3.2] rad");
         }
         let metrics = metrics_of(raw.metrics)?;
         let params = params_of(raw.params.unwrap_or_default(), realistic)?;
@@ -342,13 +342,13 @@ impl Spec {
         }
         let total = points.saturating_mul(raw.runs as u64);
         if total > MAX_RUNS {
-            bail!("runs x grid points = {total}: more than the {MAX_RUNS} a campaign may run");
+            refuse!("runs x grid points = {total}: more than the {MAX_RUNS} a campaign may run");
         }
         let plot = raw.plot.unwrap_or_default();
         if let Some(axes) = &plot.success_map {
             for a in axes {
                 if !COLUMNS.contains(&a.as_str()) {
-                    bail!("[plot] success_map: `{a}` is not a parameter column");
+                    refuse!("[plot] success_map: `{a}` is not a parameter column");
                 }
             }
         }
@@ -503,11 +503,11 @@ fn metrics_of(m: Option<Vec<String>>) -> Result<Vec<String>> {
         None => METRICS.iter().map(|s| s.to_string()).collect(),
         Some(m) => {
             if m.is_empty() {
-                bail!("metrics: empty list (omit the key for all metrics)");
+                refuse!("metrics: empty list (omit the key for all metrics)");
             }
             for x in &m {
                 if !METRICS.contains(&x.as_str()) {
-                    bail!(
+                    refuse!(
                         "metrics: unknown metric `{x}`; known: {}",
                         METRICS.join(", ")
                     );
@@ -532,28 +532,28 @@ fn params_of(
     let mut params = Vec::new();
     for (key, value) in raw {
         let Some(i) = range_index(&key) else {
-            bail!(
+            refuse!(
                 "[params.{key}]: unknown parameter; known: {}",
                 RANGES.map(|r| r.name).join(", ")
             );
         };
-        let dist: Dist = value
-            .try_into()
-            .map_err(|e: toml::de::Error| anyhow::anyhow!("[params.{key}] {}", e.message()))?;
+        let dist: Dist = value.try_into().map_err(|e: toml::de::Error| {
+            SimError::Setting(format!("[params.{key}] {}", e.message()))
+        })?;
         dist.check(&key, &RANGES[i])?;
         params.push((key, i, dist));
     }
     if !realistic {
         for (k, i, _) in &params {
             if REALISTIC_COLUMNS.contains(i) {
-                bail!("[params.{k}]: the estimator's gains and the unit's sensors and drag exist on the realistic vehicle only: add profile = \"realistic\"");
+                refuse!("[params.{k}]: the estimator's gains and the unit's sensors and drag exist on the realistic vehicle only: add profile = \"realistic\"");
             }
         }
     }
     if realistic {
         for (k, i, _) in &params {
             if (22..25).contains(i) {
-                bail!("[params.{k}]: with profile = \"realistic\" the unit's AX-12A servo and motor models apply (docs/realistic-profile.md); drop this key or use the paper profile");
+                refuse!("[params.{k}]: with profile = \"realistic\" the unit's AX-12A servo and motor models apply (docs/realistic-profile.md); drop this key or use the paper profile");
             }
         }
     }
@@ -574,16 +574,16 @@ fn grid_axis(
         "k_v" => vec![15],
         "k_p" => vec![25],
         "k_b" => vec![26],
-        _ => bail!("[grid] {key}: unknown gain; known: k_R, k_Omega, k_z, k_v, k_p, k_b"),
+        _ => refuse!("[grid] {key}: unknown gain; known: k_R, k_Omega, k_z, k_v, k_p, k_b"),
     };
     if !realistic && columns.iter().any(|c| REALISTIC_COLUMNS.contains(c)) {
-        bail!("[grid] {key}: the estimator's gains exist on the realistic vehicle only: add profile = \"realistic\"");
+        refuse!("[grid] {key}: the estimator's gains exist on the realistic vehicle only: add profile = \"realistic\"");
     }
     let toml::Value::Array(list) = value else {
-        bail!("[grid] {key}: must be a list of values");
+        refuse!("[grid] {key}: must be a list of values");
     };
     if list.is_empty() || list.len() > MAX_LIST {
-        bail!(
+        refuse!(
             "[grid] {key}: {} values, must be 1 to {MAX_LIST} (an empty grid runs nothing)",
             list.len()
         );
@@ -599,27 +599,27 @@ fn grid_axis(
             }
             other => num(other).map(|x| vec![x; columns.len()]),
         }
-        .with_context(|| {
-            format!(
+        .ok_or_else(|| {
+            SimError::Setting(format!(
                 "[grid] {key}: `{v}` must be a number{}",
                 if columns.len() == 3 {
                     " or a list of 3 numbers"
                 } else {
                     ""
                 }
-            )
+            ))
         })?;
         for (c, x) in columns.iter().zip(&row) {
             let f = &RANGES[*c];
             if !f.contains(*x) {
-                bail!("[grid] {key} = {x} ({}): {}", f.name, f.range());
+                refuse!("[grid] {key} = {x} ({}): {}", f.name, f.range());
             }
         }
         values.push(row);
     }
     for c in &columns {
         if let Some((k, _, _)) = params.iter().find(|p| p.1 == *c) {
-            bail!("[grid] {key} and [params.{k}] both set {}", COLUMNS[*c]);
+            refuse!("[grid] {key} and [params.{k}] both set {}", COLUMNS[*c]);
         }
     }
     Ok(GridAxis {

@@ -1,7 +1,7 @@
 //! The plan and results files: their columns, rows and the summary.
 
 use super::*;
-use anyhow::{bail, Result};
+use crate::error::{refuse, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -225,7 +225,7 @@ pub fn summarise_file(spec: &Spec, path: &Path) -> Result<serde_json::Value> {
     let mut s = Summariser::new(spec, &header);
     let h = scan_results(path, |r| s.add(&r.iter().collect::<Vec<_>>()))?;
     if h != header {
-        bail!(
+        refuse!(
             "{}: its columns differ from this spec's results",
             path.display()
         );

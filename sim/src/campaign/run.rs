@@ -2,7 +2,7 @@
 //! (native engine).
 
 use super::*;
-use anyhow::{bail, Context, Result};
+use crate::error::{refuse, Context, Result, SimError};
 use controller::params::Params;
 
 /// The seed of draw `d`: SplitMix64's finaliser of `seed` xor that of `d + 1`, so draws of
@@ -166,7 +166,7 @@ impl Base {
         for (i, x) in v.iter().enumerate() {
             let f = &RANGES[i];
             if !f.contains(*x) {
-                bail!("sampled {} = {x}: {}", f.name, f.range());
+                refuse!("sampled {} = {x}: {}", f.name, f.range());
             }
         }
         // a first-order lag faster than the integrator resolves diverges: RK4's real-axis
@@ -174,7 +174,7 @@ impl Base {
         for (name, tau) in [("servo_tau", v[23]), ("motor_tau", v[24])] {
             let floor = self.scenario.h_max / 2.5;
             if tau > 0.0 && tau < floor {
-                bail!(
+                refuse!(
                     "sampled {name} = {tau}: below h_max / 2.5 = {floor} s, where the plant's RK4 integration diverges (use 0 for no lag)"
                 );
             }
@@ -200,7 +200,9 @@ impl Base {
         truth.k_omega = ctrl.k_omega;
         truth.k_z = ctrl.k_z;
         truth.k_v = ctrl.k_v;
-        truth.validate().context("plant parameters")?;
+        truth
+            .validate()
+            .map_err(|e| SimError::Params(e).within("plant"))?;
         let mut s = self.scenario.clone();
         s.initial.r =
             Euler::new(v[16].to_radians(), v[17].to_radians(), v[18].to_radians()).to_rotation();
@@ -259,7 +261,7 @@ impl Base {
                     energy: f64::NAN,
                 },
                 success: false,
-                error: format!("{e:#}"),
+                error: e.to_string(),
             },
         }
     }
