@@ -241,75 +241,13 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
     }
 
     fn initialize(&mut self, t0: f64, v: &mut [f64]) -> Result<(), String> {
-        let mut p = Params::PAPER;
-        p.m = v[vr::M];
-        p.g = v[vr::G];
-        p.inertia = p3(v, vr::J);
-        p.l_m = v[vr::L_M];
-        p.l_p = v[vr::L_P];
-        for (name, x) in [
-            ("m", p.m),
-            ("g", p.g),
-            ("J[1]", p.inertia[0]),
-            ("J[2]", p.inertia[1]),
-            ("J[3]", p.inertia[2]),
-            ("l_m", p.l_m),
-            ("l_p", p.l_p),
-        ] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(format!("parameter `{name}` = {x} must be positive"));
-            }
-        }
-        let h_max = v[vr::H_MAX];
-        if !(h_max.is_finite() && (H_MAX_RANGE.0..=H_MAX_RANGE.1).contains(&h_max)) {
-            return Err(format!(
-                "parameter `h_max` = {h_max} s is out of range: must be finite in [{}, {}] s",
-                H_MAX_RANGE.0, H_MAX_RANGE.1
-            ));
-        }
-        for (name, at) in [
-            ("servo_tau", vr::SERVO_TAU),
-            ("servo_rate_max", vr::SERVO_RATE_MAX),
-            ("motor_tau", vr::MOTOR_TAU),
-            ("acc_sigma", vr::ACC_SIGMA),
-            ("gyro_sigma", vr::GYRO_SIGMA),
-            ("mag_sigma", vr::MAG_SIGMA),
-            ("gyro_bias_walk", vr::GYRO_BIAS_WALK),
-            ("lidar_sigma", vr::LIDAR_SIGMA),
-        ] {
-            if v[at] < 0.0 {
-                return Err(format!("parameter `{name}` = {} must be >= 0", v[at]));
-            }
-        }
-        for (k, d) in p3(v, vr::DRAG).into_iter().enumerate() {
-            if !(d.is_finite() && (0.0..=5.0).contains(&d)) {
-                return Err(format!(
-                    "parameter `drag[{}]` = {d} must be finite and in [0, 5] 1/s",
-                    k + 1
-                ));
-            }
-        }
-        let latency = (v[vr::IMU_LATENCY], v[vr::LIDAR_LATENCY]);
-        for (name, x, hi) in [
-            ("imu_latency", latency.0, 0.1),
-            ("lidar_latency", latency.1, 0.2),
-        ] {
-            if !(x.is_finite() && (0.0..=hi).contains(&x)) {
-                return Err(format!(
-                    "parameter `{name}` = {x} must be finite and in [0, {hi}] s"
-                ));
-            }
-        }
+        let Checked {
+            p,
+            h_max,
+            latency,
+            realistic,
+        } = checked(v)?;
         let seed = full_seed(v);
-        let realistic = match v[vr::PROFILE] as i32 {
-            0 => false,
-            1 => true,
-            k => {
-                return Err(format!(
-                    "parameter `profile` = {k}: use 0 (ideal) or 1 (realistic)"
-                ))
-            }
-        };
         // profile 0: the parameters' vehicle, its latencies on the communication grid;
         // profile 1: a unit drawn from the seed, on the ground, its latencies in its links
         let unit = if realistic {
@@ -707,4 +645,94 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
         }
         Ok(())
     }
+}
+
+/// The plant's parameters, checked before `initialize` builds anything.
+struct Checked {
+    /// The vehicle.
+    p: Params,
+    /// The largest RKMK4 step (s).
+    h_max: f64,
+    /// The IMU's and the lidar's latencies of profile 0 (s).
+    latency: (f64, f64),
+    /// Profile 1 (a realistic unit drawn from the seed).
+    realistic: bool,
+}
+
+/// Checks the parameters `v`: each finite and in its range, the profile 0 or 1.
+fn checked(v: &[f64]) -> Result<Checked, String> {
+    let mut p = Params::PAPER;
+    p.m = v[vr::M];
+    p.g = v[vr::G];
+    p.inertia = p3(v, vr::J);
+    p.l_m = v[vr::L_M];
+    p.l_p = v[vr::L_P];
+    for (name, x) in [
+        ("m", p.m),
+        ("g", p.g),
+        ("J[1]", p.inertia[0]),
+        ("J[2]", p.inertia[1]),
+        ("J[3]", p.inertia[2]),
+        ("l_m", p.l_m),
+        ("l_p", p.l_p),
+    ] {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(format!("parameter `{name}` = {x} must be positive"));
+        }
+    }
+    let h_max = v[vr::H_MAX];
+    if !(h_max.is_finite() && (H_MAX_RANGE.0..=H_MAX_RANGE.1).contains(&h_max)) {
+        return Err(format!(
+            "parameter `h_max` = {h_max} s is out of range: must be finite in [{}, {}] s",
+            H_MAX_RANGE.0, H_MAX_RANGE.1
+        ));
+    }
+    for (name, at) in [
+        ("servo_tau", vr::SERVO_TAU),
+        ("servo_rate_max", vr::SERVO_RATE_MAX),
+        ("motor_tau", vr::MOTOR_TAU),
+        ("acc_sigma", vr::ACC_SIGMA),
+        ("gyro_sigma", vr::GYRO_SIGMA),
+        ("mag_sigma", vr::MAG_SIGMA),
+        ("gyro_bias_walk", vr::GYRO_BIAS_WALK),
+        ("lidar_sigma", vr::LIDAR_SIGMA),
+    ] {
+        if v[at] < 0.0 {
+            return Err(format!("parameter `{name}` = {} must be >= 0", v[at]));
+        }
+    }
+    for (k, d) in p3(v, vr::DRAG).into_iter().enumerate() {
+        if !(d.is_finite() && (0.0..=5.0).contains(&d)) {
+            return Err(format!(
+                "parameter `drag[{}]` = {d} must be finite and in [0, 5] 1/s",
+                k + 1
+            ));
+        }
+    }
+    let latency = (v[vr::IMU_LATENCY], v[vr::LIDAR_LATENCY]);
+    for (name, x, hi) in [
+        ("imu_latency", latency.0, 0.1),
+        ("lidar_latency", latency.1, 0.2),
+    ] {
+        if !(x.is_finite() && (0.0..=hi).contains(&x)) {
+            return Err(format!(
+                "parameter `{name}` = {x} must be finite and in [0, {hi}] s"
+            ));
+        }
+    }
+    let realistic = match v[vr::PROFILE] as i32 {
+        0 => false,
+        1 => true,
+        k => {
+            return Err(format!(
+                "parameter `profile` = {k}: use 0 (ideal) or 1 (realistic)"
+            ))
+        }
+    };
+    Ok(Checked {
+        p,
+        h_max,
+        latency,
+        realistic,
+    })
 }
