@@ -81,7 +81,10 @@ impl FlightCore {
     fn take_lidar(&mut self, t: f64, reading: Result<f64, LidarInvalid>) {
         match reading {
             Ok(h) if h.is_finite() => {
-                let h = (h - self.cfg.lidar_offset_m).max(0.0);
+                // not `max(0.0)`: it may return either zero for -0.0, and does differ
+                // between builds, so the tick would not be the same on every host
+                let h = h - self.cfg.lidar_offset_m;
+                let h = if h > 0.0 { h } else { 0.0 };
                 self.lidar_h = Some(h);
                 self.est.lidar(t, h);
                 self.last_lidar = t;
