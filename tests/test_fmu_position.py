@@ -1,7 +1,8 @@
 """Position control in the FMUs, closed from FMPy: the controller's built-in
 figure-eight (reference 4) and a master-fed step (reference 3) against the native
 simulator, every logged column of every sample to 1e-9, and the tracking measured on the
-plant's own position."""
+plant's own position; the figure-eights sent by the master through reference 3 with every
+flat derivative (computed in Python) against the built-in ones, at 10 s and 5 s periods."""
 import math
 import os
 import subprocess
@@ -12,6 +13,7 @@ import pytest
 from bicopter_tools import ROOT
 from bicopter_tools import closed_loop
 from bicopter_tools import numpy_filter as nf
+from bicopter_tools import scenarios
 
 SCENARIOS = ["figure-eight", "position-step"]
 
@@ -79,6 +81,91 @@ def test_fmu_step_settles_within_5_cm_in_4_s(runs):
     late = t >= 6.0
     assert e[late].max() < 0.05, e[late].max()
     assert not a["saturated"].any()
+
+
+FED = {10.0: ("figure-eight", "figure-eight-master"), 5.0: ("figure-eight-5s", "figure-eight-master-5s")}
+
+
+def rms_after(rows, name, t0):
+    a = np.array(rows, dtype=float)
+    h = closed_loop.header_for(name)
+    e = a[:, [h.index(f"e_x[{i}]") for i in (1, 2, 3)]]
+    late = a[:, h.index("t")] >= t0
+    return math.sqrt(np.mean(np.sum(e[late] ** 2, axis=1))), a, h
+
+
+@pytest.fixture(scope="module")
+def fed(fmus):
+    """Per period: the built-in figure-eight, the master's with every derivative, and the
+    master's without jerk and snap (what reference 3 could take before they were inputs)."""
+    out = {}
+    for period, (built_in, master) in FED.items():
+        runs = {k: closed_loop.run(n, fmus["controller"], fmus["plant"], 0.02, progress=False)
+                for k, n in [("built-in", built_in), ("master", master)]}
+        scenarios.SCENARIOS["_no_jerk"] = dict(
+            scenarios.SCENARIOS[master],
+            inputs_at=lambda t, p=period: scenarios.figure_eight_flat(t, p, derivatives=False))
+        try:
+            runs["no-jerk"] = closed_loop.run("_no_jerk", fmus["controller"], fmus["plant"], 0.02, progress=False)
+        finally:
+            del scenarios.SCENARIOS["_no_jerk"]
+        out[period] = runs
+    return out
+
+
+@pytest.mark.parametrize("period", sorted(FED))
+def test_a_master_sending_every_flat_derivative_flies_the_built_in_figure_eight(fed, period):
+    built_in, master = FED[period]
+    _, a, h = rms_after(fed[period]["built-in"], built_in, period)
+    _, b, _ = rms_after(fed[period]["master"], master, period)
+    assert a.shape == b.shape
+    worst = np.max(np.abs(a - b))
+    print(f"period {period} s: master-fed (reference 3) - built-in (reference 4), every column: {worst:.1e}")
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("period,floor", [(10.0, 1e-3), (5.0, 5e-3)])
+def test_master_fed_figure_eight_tracking_floors(fed, period, floor):
+    _, master = FED[period]
+    rms, a, h = rms_after(fed[period]["master"], master, period)
+    rms_no_jerk, _, _ = rms_after(fed[period]["no-jerk"], "figure-eight-master", period)
+    print(f"period {period} s through reference 3: RMS |e_x| after the ramp {rms * 1e3:.3f} mm with jerk and snap, "
+          f"{rms_no_jerk * 1e3:.1f} mm without ({rms_no_jerk / rms:.0f}x)")
+    assert rms <= floor
+    assert rms_no_jerk > 10 * rms
+    assert not a[:, h.index("saturated")].any() and not a[:, h.index("force_limit")].any()
+    # it flies the whole 2 m x 1 m figure
+    late = a[:, h.index("t")] >= period
+    assert abs(np.ptp(a[late, h.index("x")]) - 2.0) < 0.02 and abs(np.ptp(a[late, h.index("y")]) - 1.0) < 0.02
+
+
+def test_a_figure_eight_period_out_of_range_or_beyond_the_tilt_limit_is_refused_by_name(fmus):
+    from fmpy import simulate_fmu
+
+    for period in (0.1, 2.0, float("nan")):
+        with pytest.raises(Exception) as e:
+            simulate_fmu(fmus["controller"], stop_time=0.1, output_interval=0.02,
+                         start_values={"reference": 4, "eight_period": period})
+        print(f"eight_period = {period}: {e.value}")
+    # the master's logger carries the message naming the parameter
+    import ctypes as C
+
+    import test_fmu_misuse as mis
+
+    ident = "BicopterController"
+    lib = mis.Lib(os.path.join(ROOT, "target", "release", "libbicopter_controller_fmu.so"), mis.guid_of(ident))
+    d = lib.dll
+    for period, why in [(0.1, "period"), (2.0, "tilt")]:
+        c = lib.instantiate()
+        assert d.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == mis.OK
+        ref = C.c_int(4)
+        assert d.fmi2SetInteger(c, mis.vrs(mis.vr_of(ident, "reference")), 1, C.byref(ref)) == mis.OK
+        assert d.fmi2SetReal(c, mis.vrs(mis.vr_of(ident, "eight_period")), 1, mis.reals(period)) == mis.OK
+        assert d.fmi2EnterInitializationMode(c) == mis.OK
+        assert d.fmi2ExitInitializationMode(c) == mis.ERROR
+        status, _, msg = lib.last()
+        assert status == mis.ERROR and "`eight_period`" in msg and why in msg, msg
+        d.fmi2FreeInstance(c)
 
 
 def test_binary_logs_bad_gains_by_name_and_keeps_the_integral_in_its_state(fmus):

@@ -298,12 +298,17 @@ pub enum PositionReference {
 impl PositionReference {
     /// The project's standard figure-eight: 2 m x 1 m, period 10 s, at `center`, with a one-period ramp.
     pub fn figure_eight(center: Vec3) -> Self {
+        Self::figure_eight_with_period(center, 10.0)
+    }
+
+    /// The standard figure-eight flown in `period` seconds, with a ramp of one period.
+    pub fn figure_eight_with_period(center: Vec3, period: f64) -> Self {
         PositionReference::FigureEight {
             center,
             a_x: 1.0,
             a_y: 0.5,
-            period: 10.0,
-            ramp: 10.0,
+            period,
+            ramp: period,
             psi: 0.0,
         }
     }

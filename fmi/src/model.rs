@@ -64,13 +64,15 @@ pub struct Var {
 }
 
 /// The units used by the models: `(name, kg, m, s, rad)` exponents.
-pub const UNITS: [(&str, [i32; 4]); 17] = [
+pub const UNITS: [(&str, [i32; 4]); 19] = [
     ("kg", [1, 0, 0, 0]),
     ("m", [0, 1, 0, 0]),
     ("s", [0, 0, 1, 0]),
     ("rad", [0, 0, 0, 1]),
     ("m/s", [0, 1, -1, 0]),
     ("m/s2", [0, 1, -2, 0]),
+    ("m/s3", [0, 1, -3, 0]),
+    ("m/s4", [0, 1, -4, 0]),
     ("rad/s", [0, 0, -1, 1]),
     ("rad/s2", [0, 0, -2, 1]),
     ("N", [1, 1, -2, 0]),

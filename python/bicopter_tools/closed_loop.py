@@ -12,9 +12,12 @@ Scenarios (the paper's, as in `bicopter-sim`):
   hover-drift  figs. 11-12: take-off to 0.6 m holding R_d = I from a 2 deg tilt, 12 s
   figure-eight position control: the controller's built-in figure-eight
                (reference 4: 2 m x 1 m, period 10 s, about (0, 0, 0.6)) from a hover at
-               (0, 0, 0.6), the plant's true xi and v fed back, 40 s
+               (0, 0, 0.6), the plant's true xi and v fed back, 40 s; and in 5 s
+               (eight_period = 5), 25 s
   position-step position control on a reference the master feeds (reference 3, inputs
                x_d, v_d, a_d, psi_ref): a 1 m step in x at t = 2 s from a hover at 0.6 m, 10 s
+  master-fed   the same figure-eights sent by this master through reference 3 with every
+               flat derivative (x_d, v_d, a_d, jerk_d, snap_d), computed here
   all          every scenario above
 
 Writes OUT_DIR/<run>.csv (the columns of `bicopter-sim`, with its position columns for the

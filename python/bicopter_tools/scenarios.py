@@ -8,6 +8,45 @@ communication point.
 """
 import math
 
+from numpy.polynomial import Polynomial
+
+# the speed ramp of the periodic references: the phase rate rises as omega * sigma(t / ramp),
+# sigma(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 (docs/position-control.md)
+_SIGMA = Polynomial([0, 0, 0, 0, 35, -84, 70, -20])
+_SIGMA_D = [_SIGMA.integ()] + [_SIGMA.deriv(k) for k in range(4)]
+
+
+def figure_eight_flat(t, period, center=(0.0, 0.0, 0.6), a=(1.0, 0.5), derivatives=True):
+    """The project's figure-eight (x = a_x sin th, y = a_y sin 2 th about `center`, a speed ramp
+    of one period) at `t` as the controller FMU's reference-3 inputs: position, velocity,
+    acceleration and, with `derivatives`, jerk and snap (else left at 0, as a master that
+    sends no more than the acceleration). Written here from the formulas, apart from the
+    control crate's `PositionReference`, which the built-in reference 4 evaluates."""
+    w, ramp = 2.0 * math.pi / period, period
+    if t <= 0.0:
+        th = [0.0] * 5
+    elif t >= ramp:
+        th = [w * (t - 0.5 * ramp), w, 0.0, 0.0, 0.0]
+    else:
+        u = t / ramp
+        th = [w * ramp * _SIGMA_D[0](u)] + [w * _SIGMA_D[k](u) / ramp ** (k - 1) for k in range(1, 5)]
+    _, t1, t2, t3, t4 = th
+    out = {}
+    for i, (amp, k) in enumerate([(a[0], 1.0), (a[1], 2.0)]):
+        # d^n/dth^n amp sin(k th) = amp k^n sin(k th + n pi / 2), composed with th(t)
+        f = [amp * k ** n * math.sin(k * th[0] + n * math.pi / 2) for n in range(5)]
+        d = [f[0], f[1] * t1, f[2] * t1 ** 2 + f[1] * t2,
+             f[3] * t1 ** 3 + 3 * f[2] * t1 * t2 + f[1] * t3,
+             f[4] * t1 ** 4 + 6 * f[3] * t1 ** 2 * t2 + f[2] * (3 * t2 ** 2 + 4 * t1 * t3) + f[1] * t4]
+        for name, x in zip(["x_d", "v_d", "a_d", "jerk_d", "snap_d"], d):
+            out[f"{name}[{i + 1}]"] = x + (center[i] if name == "x_d" else 0.0)
+    out["x_d[3]"] = center[2]
+    if not derivatives:
+        for i in (1, 2):
+            out[f"jerk_d[{i}]"] = out[f"snap_d[{i}]"] = 0.0
+    return out
+
+
 SCENARIOS = {
     "track": dict(duration=60.0, controller=dict(reference=1), inputs=dict(z_d=0.6), plant={}),
     "stabilise-geometric": dict(duration=15.0, controller=dict(reference=2, controller=0), inputs=dict(z_d=0.0),
@@ -23,9 +62,18 @@ SCENARIOS = {
     "position-step": dict(duration=10.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
                           position=True,
                           inputs_at=lambda t: {"x_d[1]": 1.0 if t >= 2.0 else 0.0, "x_d[2]": 0.0, "x_d[3]": 0.6}),
+    # the built-in figure-eight in half the time (eight_period)
+    "figure-eight-5s": dict(duration=25.0, controller={"reference": 4, "eight_center[3]": 0.6, "eight_period": 5.0},
+                            inputs={}, plant={"xi0[3]": 0.6}, position=True),
+    # the same figures sent by the master through reference 3 with every flat derivative
+    "figure-eight-master": dict(duration=40.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
+                                position=True, inputs_at=lambda t: figure_eight_flat(t, 10.0)),
+    "figure-eight-master-5s": dict(duration=25.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
+                                   position=True, inputs_at=lambda t: figure_eight_flat(t, 5.0)),
 }
 GROUPS = {"track": ["track"], "stabilise": ["stabilise-geometric", "stabilise-lmi"],
-          "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight"], "position-step": ["position-step"]}
+          "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight", "figure-eight-5s"],
+          "position-step": ["position-step"], "master-fed": ["figure-eight-master", "figure-eight-master-5s"]}
 GROUPS["all"] = (GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"] + GROUPS["figure-eight"]
-                 + GROUPS["position-step"])
+                 + GROUPS["position-step"] + GROUPS["master-fed"])
 

@@ -149,14 +149,14 @@ fn integral_rejects_mass_error_and_wind() {
 fn fx_feedforward_reduces_the_tracking_error() {
     let mut s = Scenario::preset("figure-eight").unwrap();
     s.position = Some(PositionMode::new(PositionReference::FigureEight {
-        center: Vec3::new(0.0, 0.0, 1.0),
+        center: Vec3::new(0.0, 0.0, sim::HOVER_Z),
         a_x: 1.0,
         a_y: 0.5,
         period: 5.0,
         ramp: 5.0,
         psi: 0.0,
     }));
-    s.duration = 20.0;
+    s.duration = 25.0;
     let with = rms(&samples(&s), 5.0);
     s.position.as_mut().unwrap().gains.fx_feedforward = false;
     let without = rms(&samples(&s), 5.0);

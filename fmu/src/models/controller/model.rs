@@ -152,11 +152,21 @@ impl BicopterController {
                 drag[k]
             ));
         }
-        let reference = (reference == REFERENCE_FIGURE_EIGHT)
-            .then(|| PositionReference::figure_eight(get3(v, vr::EIGHT_CENTER)));
+        let period = v[vr::EIGHT_PERIOD];
+        if reference == REFERENCE_FIGURE_EIGHT
+            && !(period.is_finite() && (0.5..=1e4).contains(&period))
+        {
+            return Err(format!(
+                "parameter `eight_period` = {period} s must be finite and in [0.5, 1e4] s"
+            ));
+        }
+        let reference = (reference == REFERENCE_FIGURE_EIGHT).then(|| {
+            PositionReference::figure_eight_with_period(get3(v, vr::EIGHT_CENTER), period)
+        });
         if let Some(r) = &reference {
-            r.validate(p.g, gains.tilt_max)
-                .map_err(|e| format!("parameter `eight_center` (reference 4): {e}"))?;
+            r.validate(p.g, gains.tilt_max).map_err(|e| {
+                format!("parameters `eight_center`, `eight_period` = {period} s (reference 4): {e}")
+            })?;
         }
         Ok(PositionMode { reference, gains })
     }
@@ -286,11 +296,11 @@ pub(super) fn flat_from_inputs(v: &[f64]) -> FlatOutput {
         x: get3(v, vr::X_D),
         v: get3(v, vr::V_D),
         a: get3(v, vr::A_D),
-        jerk: Vec3::zeros(),
-        snap: Vec3::zeros(),
+        jerk: get3(v, vr::JERK_D),
+        snap: get3(v, vr::SNAP_D),
         psi: v[vr::PSI_REF],
-        psi_dot: 0.0,
-        psi_ddot: 0.0,
+        psi_dot: v[vr::PSI_RATE],
+        psi_ddot: v[vr::PSI_ACCEL],
     }
 }
 
@@ -359,7 +369,7 @@ impl Model for BicopterController {
 
 The control law runs at control_rate_hz Hz on ticks t0 + k/control_rate_hz. Outputs are recomputed from the inputs at a communication point on or after a new tick (direct feedthrough) and held in between. A master stepping at 1/control_rate_hz reproduces the native simulator exactly.
 
-reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d and psi_ref from the inputs (jerk, snap and heading rates zero), 4 flies the built-in figure-eight (2 m x 1 m, period 10 s, 10 s ramp) about eight_center. Without the estimator the flight core runs with estimation off (the paper's ideal loop): it arms at the first tick and its laws read the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]) in place of the estimate; references 1 and 2 take the input z_d at every tick; the output flight_mode is 1 (armed); a law that fails (a non-finite state input) is an error.
+reference = 0 takes R_d, Omega_d, Omega_d_dot, z_d, v_zd and a_zd from the inputs; 1 is the paper's trajectory (eq. 36) at altitude z_d; 2 is hover at z_d. reference = 3 and 4 are position control on SE(3) (the control crate's PositionLaw, in place of eq. 33): 3 takes the flat reference x_d, v_d, a_d, jerk_d, snap_d, psi_ref, psi_rate and psi_accel from the inputs (the derivatives zero when unconnected), 4 flies the built-in figure-eight (2 m x 1 m, period eight_period, a speed ramp of one period) about eight_center. Without the estimator the flight core runs with estimation off (the paper's ideal loop): it arms at the first tick and its laws read the true state (R, Omega, z, v_z, and for references 3 and 4 xi[1..3], v[1..3]) in place of the estimate; references 1 and 2 take the input z_d at every tick; the output flight_mode is 1 (armed); a law that fails (a non-finite state input) is an error.
 
 use_estimator = true runs the flight core of the drone's flight binary (controller::flight::FlightCore, docs/flight-core.md) on the raw sensor inputs acc, gyro, mag, lidar_h and, for references 3 and 4, the flow module's flow_rate, flow_quality, flow_range, flow_valid and flow_time: the pre-arm calibration at rest for calibration.duration_s seconds (output prearm says why not yet), TRIAD + the complementary filter of eq. 46 and the lidar altitude; the FMU asks the core to arm once the estimate is usable (the host's auto-arm) and gives it a board heartbeat at every tick; arming checks, the failsafes (a sensor older than 0.1 s or a non-finite estimate: motors off; a tilt beyond 45 deg and, with position control, the source's loss: a level descent at position.failsafe.descent_rate, motors off below position.failsafe.landed_z, or in the air if the tilt stays beyond 45 deg for 1 s) and the laws are the core's. The reference's clock starts at arming; hover holds the heading of the arming instant; z_d is read at initialisation; the built-in figure-eight is flown relative to the take-off point and heading. The position filter starts at start_x, start_y. Output flight_mode is the core's mode. The core's state advances in fmi2DoStep and is part of the FMU state, serialised too. The position law's settings position.gains.* (k_x, k_v, k_i, i_max, i_zone, tilt_max, min_thrust_to_weight, max_thrust_to_weight, fx_feedforward, drag: the names of the flight configuration's [position.gains]) are validated at fmi2ExitInitializationMode in the position modes. Outputs e_x, e_v, xi_d, int_e_x and force_limit report the position law; its integral advances once per tick and is part of the FMU state.";
 

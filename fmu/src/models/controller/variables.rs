@@ -113,6 +113,11 @@ pub(crate) mod vr {
     pub(crate) const FLIGHT_MODE: usize = 183; // `flight_mode`
     pub(crate) const FLOW_RATE_HZ: usize = 184; // `flow_rate_hz`
     pub(crate) const FLOW_COUNTS_PER_DEG: usize = 185; // `flow_counts_per_deg`
+    pub(crate) const EIGHT_PERIOD: usize = 186; // `eight_period`
+    pub(crate) const JERK_D: usize = 187; // `jerk_d[1]` .. `jerk_d[3]`
+    pub(crate) const SNAP_D: usize = 190; // `snap_d[1]` .. `snap_d[3]`
+    pub(crate) const PSI_RATE: usize = 193; // `psi_rate`
+    pub(crate) const PSI_ACCEL: usize = 194; // `psi_accel`
 }
 
 /// The FMU's name of a position-law setting (a `PositionGains` field, `k_v[1]` and the
@@ -207,7 +212,7 @@ pub(super) fn table() -> &'static Vec<Var> {
                 t.add(v)
             });
         at(vr::LAW, t.add(Var::int_param("controller", 0, "Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)")));
-        at(vr::REFERENCE, t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, psi_ref (inputs), 4 position control on the built-in figure-eight about eight_center")));
+        at(vr::REFERENCE, t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, jerk_d, snap_d, psi_ref, psi_rate, psi_accel (inputs), 4 position control on the built-in figure-eight about eight_center")));
         at(vr::USE_ESTIMATOR, t.add(Var::bool_param("use_estimator", false, "Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z")));
         at(vr::PHASE_CONTINUOUS, t.add(Var::bool_param("phase_continuous", false, "Reference 1: sin(omega (t - t_segment)) instead of the paper's absolute-time form")));
         at(vr::R, {
@@ -261,13 +266,13 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::MIN_TTW, gains(&mut t, "min_thrust_to_weight"));
         at(vr::MAX_TTW, gains(&mut t, "max_thrust_to_weight"));
         at(vr::FX_FEEDFORWARD, t.add(Var::bool_param(gain("fx_feedforward"), g.fx_feedforward, "Subtract the reference's body-x force F_x = tau_2 / l_p (eq. 12) from the desired force (references 3, 4)")));
-        at(vr::EIGHT_CENTER, t.add3_start("eight_center", [0.0, 0.0, 0.6], Some("m"), "Centre of the built-in figure-eight, 2 m x 1 m, period 10 s, 10 s speed ramp, heading 0 (reference 4)"));
+        at(vr::EIGHT_CENTER, t.add3_start("eight_center", [0.0, 0.0, 0.6], Some("m"), "Centre of the built-in figure-eight, 2 m x 1 m, period eight_period with a speed ramp of one period, heading 0 (reference 4)"));
         at(vr::XI, t.add3("xi", |n, d| Var::input(n, 0.0, Some("m"), d), "Position xi (NWU), true state (references 3, 4)"));
         at(vr::VEL, t.add3("v", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Velocity (NWU), true state (references 3, 4)"));
         at(vr::X_D, t.add3("x_d", |n, d| Var::input(n, 0.0, Some("m"), d), "Reference position of the flat output (reference 3)"));
         at(vr::V_D, t.add3("v_d", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Reference velocity (reference 3)"));
-        at(vr::A_D, t.add3("a_d", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Reference acceleration (reference 3; jerk and snap are taken as zero)"));
-        at(vr::PSI_REF, t.add(Var::input("psi_ref", 0.0, Some("rad"), "Reference heading of the flat output (reference 3; its rates are taken as zero). Not psi_d: that is the desired-yaw output")));
+        at(vr::A_D, t.add3("a_d", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Reference acceleration (reference 3)"));
+        at(vr::PSI_REF, t.add(Var::input("psi_ref", 0.0, Some("rad"), "Reference heading of the flat output (reference 3; its rates are psi_rate and psi_accel). Not psi_d: that is the desired-yaw output")));
         at(vr::E_X, t.add3("e_x", |n, d| Var::output(n, Some("m"), true, d), "Position error e_x = xi - x_d (references 3, 4; 0 otherwise)"));
         at(vr::E_V, t.add3("e_v", |n, d| Var::output(n, Some("m/s"), true, d), "Velocity error e_v = v - v_d (references 3, 4; 0 otherwise)"));
         at(vr::XI_D, t.add3("xi_d", |n, d| Var::output(n, Some("m"), true, d), "Reference position the law used (references 3, 4; 0 otherwise)"));
@@ -309,6 +314,11 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::FLIGHT_MODE, t.add(Var::int_output("flight_mode", true, "Estimator mode: the flight core's mode, 0 disarmed (calibrating, or not yet armed), 1 armed (flying), 2 failsafe (motors stopped: a sensor stale, tilt beyond 45 deg, a non-finite estimate), 3 landed (motors stopped)")));
         at(vr::FLOW_RATE_HZ, core(&mut t, "flow_rate_hz", 100.0, "; flow_rate is turned back into the module's raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)"));
         at(vr::FLOW_COUNTS_PER_DEG, core(&mut t, "flow_counts_per_deg", INAV_DEFAULT_OPFLOW_SCALE, ""));
+        at(vr::EIGHT_PERIOD, t.add(Var::param("eight_period", 10.0, Some("s"), "Period of the built-in figure-eight, with a speed ramp of one period (reference 4), finite in [0.5, 1e4] s; its peak acceleration must keep the tilt within position.gains.tilt_max")));
+        at(vr::JERK_D, t.add3("jerk_d", |n, d| Var::input(n, 0.0, Some("m/s3"), d), "Reference jerk (reference 3; 0 when unconnected): with snap_d it gives the commanded attitude's rate and acceleration"));
+        at(vr::SNAP_D, t.add3("snap_d", |n, d| Var::input(n, 0.0, Some("m/s4"), d), "Reference snap (reference 3; 0 when unconnected)"));
+        at(vr::PSI_RATE, t.add(Var::input("psi_rate", 0.0, Some("rad/s"), "Rate of the reference heading psi_ref (reference 3; 0 when unconnected)")));
+        at(vr::PSI_ACCEL, t.add(Var::input("psi_accel", 0.0, Some("rad/s2"), "Acceleration of the reference heading psi_ref (reference 3; 0 when unconnected)")));
         t.vars
     })
 }
