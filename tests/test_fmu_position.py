@@ -2,7 +2,8 @@
 figure-eight (reference 4) and a master-fed step (reference 3) against the native
 simulator, every logged column of every sample to 1e-9, and the tracking measured on the
 plant's own position; the figure-eights sent by the master through reference 3 with every
-flat derivative (computed in Python) against the built-in ones, at 10 s and 5 s periods."""
+flat derivative (computed in Python) against the built-in ones, at 10 s and 5 s periods, and
+a heading turn sent with its rates."""
 import math
 import os
 import subprocess
@@ -137,6 +138,38 @@ def test_master_fed_figure_eight_tracking_floors(fed, period, floor):
     # it flies the whole 2 m x 1 m figure
     late = a[:, h.index("t")] >= period
     assert abs(np.ptp(a[late, h.index("x")]) - 2.0) < 0.02 and abs(np.ptp(a[late, h.index("y")]) - 1.0) < 0.02
+
+
+def test_a_master_turning_the_heading_with_its_rates_is_followed_closely(fmus):
+    """A 180 deg heading turn in a hold at 0.6 m, sent through reference 3 as a degree-7 smooth
+    step over 3 s: with psi_rate and psi_accel the attitude follows within a few mrad; with
+    the heading alone (rates 0) the law lags the turn by tens of degrees."""
+    sigma = scenarios._SIGMA
+
+    def turn(t, rates, t0=2.0, span=3.0, d=math.pi):
+        u = min(max((t - t0) / span, 0.0), 1.0)
+        inner = rates and 0.0 < u < 1.0
+        return {"x_d[1]": 0.0, "x_d[2]": 0.0, "x_d[3]": 0.6, "psi_ref": d * sigma(u),
+                "psi_rate": d * sigma.deriv(1)(u) / span if inner else 0.0,
+                "psi_accel": d * sigma.deriv(2)(u) / span ** 2 if inner else 0.0}
+
+    worst = {}
+    for rates in (True, False):
+        scenarios.SCENARIOS["_turn"] = dict(duration=8.0, controller={"reference": 3}, inputs={},
+                                            plant={"xi0[3]": 0.6}, position=True,
+                                            inputs_at=lambda t, r=rates: turn(t, r))
+        try:
+            rows = closed_loop.run("_turn", fmus["controller"], fmus["plant"], 0.02, progress=False)
+            h = closed_loop.header_for("_turn")
+        finally:
+            del scenarios.SCENARIOS["_turn"]
+        a = np.array(rows, dtype=float)
+        worst[rates] = a[:, h.index("att_err")].max()
+        assert abs(abs(a[-1, h.index("psi")]) - math.pi) < 1e-3
+        assert np.max(np.abs(a[:, [h.index(f"e_x[{i}]") for i in (1, 2, 3)]])) < 1e-3
+    print(f"180 deg heading turn in 3 s: largest attitude error {worst[True]:.1e} rad with psi_rate and psi_accel, "
+          f"{worst[False]:.2f} rad without")
+    assert worst[True] < 5e-3 and worst[False] > 100 * worst[True]
 
 
 def test_a_figure_eight_period_out_of_range_or_beyond_the_tilt_limit_is_refused_by_name(fmus):
