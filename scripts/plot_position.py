@@ -60,7 +60,7 @@ def eight(runs, out):
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    ax.set_title("Figure-eight, 2 m x 1 m, period 10 s: XY tracking")
+    ax.set_title("Figure-eight, 2 m x 1 m: XY tracking")
     fig.tight_layout()
     p1 = os.path.join(out, "figure_eight_xy.png")
     fig.savefig(p1, dpi=110)

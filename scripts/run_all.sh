@@ -38,6 +38,10 @@ log "FMUs -> dist/"
 scripts/build_fmus.sh
 log "FMPy closed loop (BicopterController + BicopterPlant) -> $OUT/fmu"
 .venv/bin/python scripts/closed_loop.py all --out-dir "$OUT/fmu"
+.venv/bin/python scripts/plot_position.py --out "$OUT/fmu/plots/figure-eight-5s" \
+  --eight "built-in (reference 4, eight_period 5 s)=$OUT/fmu/figure-eight-5s.csv" \
+  --eight "sent by the master with jerk and snap (reference 3)=$OUT/fmu/figure-eight-master-5s.csv" \
+  --eight "sent by the master without jerk and snap=$OUT/fmu/figure-eight-master-5s-no-jerk.csv"
 log "gimbal rig (simulated): calibrate-mag, run, tune, report -> $OUT/rig"
 RIG=./target/release/gimbal_rig
 $RIG calibrate-mag --fast --out "$OUT/rig/mag.toml"

@@ -84,7 +84,8 @@ def test_fmu_step_settles_within_5_cm_in_4_s(runs):
     assert not a["saturated"].any()
 
 
-FED = {10.0: ("figure-eight", "figure-eight-master"), 5.0: ("figure-eight-5s", "figure-eight-master-5s")}
+FED = {10.0: ("figure-eight", "figure-eight-master", "figure-eight-master-no-jerk"),
+       5.0: ("figure-eight-5s", "figure-eight-master-5s", "figure-eight-master-5s-no-jerk")}
 
 
 def rms_after(rows, name, t0):
@@ -99,24 +100,14 @@ def rms_after(rows, name, t0):
 def fed(fmus):
     """Per period: the built-in figure-eight, the master's with every derivative, and the
     master's without jerk and snap (what reference 3 could take before they were inputs)."""
-    out = {}
-    for period, (built_in, master) in FED.items():
-        runs = {k: closed_loop.run(n, fmus["controller"], fmus["plant"], 0.02, progress=False)
-                for k, n in [("built-in", built_in), ("master", master)]}
-        scenarios.SCENARIOS["_no_jerk"] = dict(
-            scenarios.SCENARIOS[master],
-            inputs_at=lambda t, p=period: scenarios.figure_eight_flat(t, p, derivatives=False))
-        try:
-            runs["no-jerk"] = closed_loop.run("_no_jerk", fmus["controller"], fmus["plant"], 0.02, progress=False)
-        finally:
-            del scenarios.SCENARIOS["_no_jerk"]
-        out[period] = runs
-    return out
+    return {period: {kind: closed_loop.run(name, fmus["controller"], fmus["plant"], 0.02, progress=False)
+                     for kind, name in zip(["built-in", "master", "no-jerk"], names)}
+            for period, names in FED.items()}
 
 
 @pytest.mark.parametrize("period", sorted(FED))
 def test_a_master_sending_every_flat_derivative_flies_the_built_in_figure_eight(fed, period):
-    built_in, master = FED[period]
+    built_in, master, _ = FED[period]
     _, a, h = rms_after(fed[period]["built-in"], built_in, period)
     _, b, _ = rms_after(fed[period]["master"], master, period)
     assert a.shape == b.shape
@@ -127,9 +118,9 @@ def test_a_master_sending_every_flat_derivative_flies_the_built_in_figure_eight(
 
 @pytest.mark.parametrize("period,floor", [(10.0, 1e-3), (5.0, 5e-3)])
 def test_master_fed_figure_eight_tracking_floors(fed, period, floor):
-    _, master = FED[period]
+    _, master, no_jerk = FED[period]
     rms, a, h = rms_after(fed[period]["master"], master, period)
-    rms_no_jerk, _, _ = rms_after(fed[period]["no-jerk"], "figure-eight-master", period)
+    rms_no_jerk, _, _ = rms_after(fed[period]["no-jerk"], no_jerk, period)
     print(f"period {period} s through reference 3: RMS |e_x| after the ramp {rms * 1e3:.3f} mm with jerk and snap, "
           f"{rms_no_jerk * 1e3:.1f} mm without ({rms_no_jerk / rms:.0f}x)")
     assert rms <= floor

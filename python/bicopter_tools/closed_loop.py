@@ -17,7 +17,8 @@ Scenarios (the paper's, as in `bicopter-sim`):
   position-step position control on a reference the master feeds (reference 3, inputs
                x_d, v_d, a_d, psi_ref): a 1 m step in x at t = 2 s from a hover at 0.6 m, 10 s
   master-fed   the same figure-eights sent by this master through reference 3 with every
-               flat derivative (x_d, v_d, a_d, jerk_d, snap_d), computed here
+               flat derivative (x_d, v_d, a_d, jerk_d, snap_d), computed here; and
+               without jerk and snap (*-no-jerk), to compare
   all          every scenario above
 
 Writes OUT_DIR/<run>.csv (the columns of `bicopter-sim`, with its position columns for the

@@ -70,10 +70,18 @@ SCENARIOS = {
                                 position=True, inputs_at=lambda t: figure_eight_flat(t, 10.0)),
     "figure-eight-master-5s": dict(duration=25.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
                                    position=True, inputs_at=lambda t: figure_eight_flat(t, 5.0)),
+    # and without jerk and snap, as a master that sends no more than the acceleration
+    "figure-eight-master-no-jerk": dict(duration=40.0, controller={"reference": 3}, inputs={},
+                                        plant={"xi0[3]": 0.6}, position=True,
+                                        inputs_at=lambda t: figure_eight_flat(t, 10.0, derivatives=False)),
+    "figure-eight-master-5s-no-jerk": dict(duration=25.0, controller={"reference": 3}, inputs={},
+                                           plant={"xi0[3]": 0.6}, position=True,
+                                           inputs_at=lambda t: figure_eight_flat(t, 5.0, derivatives=False)),
 }
 GROUPS = {"track": ["track"], "stabilise": ["stabilise-geometric", "stabilise-lmi"],
           "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight", "figure-eight-5s"],
-          "position-step": ["position-step"], "master-fed": ["figure-eight-master", "figure-eight-master-5s"]}
+          "position-step": ["position-step"], "master-fed": ["figure-eight-master", "figure-eight-master-5s", "figure-eight-master-no-jerk",
+                                                 "figure-eight-master-5s-no-jerk"]}
 GROUPS["all"] = (GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"] + GROUPS["figure-eight"]
                  + GROUPS["position-step"] + GROUPS["master-fed"])
 
