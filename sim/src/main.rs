@@ -4,6 +4,8 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};
 use controller::control::AttitudeLaw;
+use controller::flat::PositionReference;
+use controller::flight::Mission;
 use controller::params::Params;
 use controller::reference::{PaperTrajectory, Trajectory};
 use controller::so3::Euler;
@@ -127,6 +129,11 @@ struct Cli {
     /// acceleration (it then reads the thrust axis as vertical while accelerating).
     #[arg(long)]
     no_acc_compensation: bool,
+    /// Period of the `figure-eight` scenario in seconds, with a speed ramp of one period
+    /// (default 10; the controller FMU's `eight_period`). A period whose peak acceleration
+    /// needs more tilt than the position law allows is refused.
+    #[arg(long, value_name = "SECONDS")]
+    eight_period: Option<f64>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -202,6 +209,21 @@ fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
     }
     s.actuator_model.servo_rate_max = cli.servo_rate_deg.to_radians();
     s.actuator_model.motor_tau = cli.motor_tau;
+    if let Some(period) = cli.eight_period {
+        if name != "figure-eight" {
+            bail!("--eight-period applies to the `figure-eight` scenario only, not to `{name}`");
+        }
+        if !(period.is_finite() && (0.5..=1e4).contains(&period)) {
+            bail!("--eight-period {period}: must be finite and in [0.5, 1e4] s");
+        }
+        let center = s.initial.xi;
+        let m = s
+            .position
+            .as_mut()
+            .expect("figure-eight is a position scenario");
+        m.mission =
+            Mission::from_reference(PositionReference::figure_eight_with_period(center, period));
+    }
     if cli.profile == Profile::Realistic {
         let mut r = RealisticSetup::new(cli.seed);
         r.position.source = match cli.position_source {

@@ -1,5 +1,5 @@
-//! Position control on the truth state in the native simulator: the figures the
-//! issue asks for, disturbance rejection by the integral, the F_x feed-forward, waypoints.
+//! Position control on the truth state in the native simulator: the figures the README
+//! states, disturbance rejection by the integral, the F_x feed-forward, waypoints.
 
 use controller::flat::PositionReference;
 use controller::params::Params;
@@ -164,6 +164,63 @@ fn fx_feedforward_reduces_the_tracking_error() {
         "figure-eight 2 m x 1 m, 5 s: RMS {with} m with F_x feed-forward, {without} m without"
     );
     assert!(without > 2.0 * with, "{with} vs {without}");
+}
+
+/// `bicopter-sim figure-eight --eight-period` flies the figure in that period (the
+/// controller FMU's `eight_period`), and refuses a period its tilt limit cannot fly, or on
+/// another scenario, before anything is written.
+#[test]
+fn the_figure_eight_period_is_an_option_checked_before_running() {
+    let dir = tempfile::tempdir().unwrap();
+    let refused = dir.path().join("refused");
+    let sim = |args: &[&str], out: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_bicopter-sim"))
+            .args(args)
+            .arg("--out-dir")
+            .arg(out)
+            .arg("-q")
+            .env_remove("RUST_BACKTRACE")
+            .output()
+            .unwrap()
+    };
+    let out = sim(
+        &["figure-eight", "--eight-period", "5", "--duration", "7.5"],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let want = PositionReference::figure_eight_with_period(Vec3::new(0.0, 0.0, sim::HOVER_Z), 5.0);
+    let mut rd = csv::Reader::from_path(dir.path().join("figure-eight.csv")).unwrap();
+    let h = rd.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (t, x_d, y_d) = (col("t"), col("x_d"), col("y_d"));
+    let mut rows = 0;
+    for r in rd.records() {
+        let r = r.unwrap();
+        let f = want.at(r[t].parse().unwrap());
+        assert_eq!(r[x_d].parse::<f64>().unwrap(), f.x.x);
+        assert_eq!(r[y_d].parse::<f64>().unwrap(), f.x.y);
+        rows += 1;
+    }
+    assert_eq!(rows, 376);
+    for (args, why) in [
+        (&["figure-eight", "--eight-period", "2"][..], "infeasible"),
+        (&["figure-eight", "--eight-period", "0.1"][..], "[0.5, 1e4]"),
+        (&["figure-eight", "--eight-period", "nan"][..], "finite"),
+        (
+            &["track", "--eight-period", "5"][..],
+            "`figure-eight` scenario only",
+        ),
+    ] {
+        let out = sim(args, &refused);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {e}");
+        assert!(e.contains(why), "{args:?}: {e}");
+    }
+    assert!(!refused.exists());
 }
 
 #[test]
