@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{aa24a225-68c2-a553-f004-9932a7dca444}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{76ef0cc6-453e-371c-be1b-51ebb7b7dfd9}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -158,7 +158,7 @@
     <ScalarVariable name="controller" valueReference="29" description="Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="reference" valueReference="30" description="Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, jerk_d, snap_d, psi_ref, psi_rate, psi_accel (inputs), 4 position control on the built-in figure-eight about eight_center" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reference" valueReference="30" description="Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, jerk_d, snap_d, psi_ref, psi_rate, psi_accel (inputs), 4 position control on the built-in figure-eight about eight_center in eight_period" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
     <ScalarVariable name="use_estimator" valueReference="31" description="Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z" causality="parameter" variability="fixed" initial="exact">
@@ -626,31 +626,31 @@
     <ScalarVariable name="flow_counts_per_deg" valueReference="185" description="Estimator mode, references 3 and 4: The flow module&apos;s raw motion counts per degree of flow (INAV&apos;s opflow_scale), in [0.1, 1000]" causality="parameter" variability="fixed" initial="exact">
       <Real start="10.5" min="0.1" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="eight_period" valueReference="186" description="Period of the built-in figure-eight, with a speed ramp of one period (reference 4), finite in [0.5, 1e4] s; its peak acceleration must keep the tilt within position.gains.tilt_max" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="eight_period" valueReference="186" description="Period of the built-in figure-eight, with a speed ramp of one period (reference 4), finite in [0.5, 1e4] s; its peak acceleration must keep the tilt within position.gains.tilt_max (with the default 25 deg, periods from about 4.9 s)" causality="parameter" variability="fixed" initial="exact">
       <Real start="10.0" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="jerk_d[1]" valueReference="187" description="Reference jerk (reference 3; 0 when unconnected): with snap_d it gives the commanded attitude&apos;s rate and acceleration, component 1" causality="input" variability="continuous">
+    <ScalarVariable name="jerk_d[1]" valueReference="187" description="Reference jerk (reference 3; 0 unless set, and an input keeps the last value set): with snap_d it gives the commanded attitude&apos;s rate and acceleration, component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="jerk_d[2]" valueReference="188" description="Reference jerk (reference 3; 0 when unconnected): with snap_d it gives the commanded attitude&apos;s rate and acceleration, component 2" causality="input" variability="continuous">
+    <ScalarVariable name="jerk_d[2]" valueReference="188" description="Reference jerk (reference 3; 0 unless set, and an input keeps the last value set): with snap_d it gives the commanded attitude&apos;s rate and acceleration, component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="jerk_d[3]" valueReference="189" description="Reference jerk (reference 3; 0 when unconnected): with snap_d it gives the commanded attitude&apos;s rate and acceleration, component 3" causality="input" variability="continuous">
+    <ScalarVariable name="jerk_d[3]" valueReference="189" description="Reference jerk (reference 3; 0 unless set, and an input keeps the last value set): with snap_d it gives the commanded attitude&apos;s rate and acceleration, component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="snap_d[1]" valueReference="190" description="Reference snap (reference 3; 0 when unconnected), component 1" causality="input" variability="continuous">
+    <ScalarVariable name="snap_d[1]" valueReference="190" description="Reference snap (reference 3; 0 unless set), component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s4"/>
     </ScalarVariable>
-    <ScalarVariable name="snap_d[2]" valueReference="191" description="Reference snap (reference 3; 0 when unconnected), component 2" causality="input" variability="continuous">
+    <ScalarVariable name="snap_d[2]" valueReference="191" description="Reference snap (reference 3; 0 unless set), component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s4"/>
     </ScalarVariable>
-    <ScalarVariable name="snap_d[3]" valueReference="192" description="Reference snap (reference 3; 0 when unconnected), component 3" causality="input" variability="continuous">
+    <ScalarVariable name="snap_d[3]" valueReference="192" description="Reference snap (reference 3; 0 unless set), component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s4"/>
     </ScalarVariable>
-    <ScalarVariable name="psi_rate" valueReference="193" description="Rate of the reference heading psi_ref (reference 3; 0 when unconnected)" causality="input" variability="continuous">
+    <ScalarVariable name="psi_rate" valueReference="193" description="Rate of the reference heading psi_ref (reference 3; 0 unless set)" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="psi_accel" valueReference="194" description="Acceleration of the reference heading psi_ref (reference 3; 0 when unconnected)" causality="input" variability="continuous">
+    <ScalarVariable name="psi_accel" valueReference="194" description="Acceleration of the reference heading psi_ref (reference 3; 0 unless set)" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s2"/>
     </ScalarVariable>
   </ModelVariables>

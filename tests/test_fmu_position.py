@@ -131,6 +131,28 @@ def test_master_fed_figure_eight_tracking_floors(fed, period, floor):
     assert abs(np.ptp(a[late, h.index("x")]) - 2.0) < 0.02 and abs(np.ptp(a[late, h.index("y")]) - 1.0) < 0.02
 
 
+def test_the_5_s_figure_eight_is_the_native_one_and_needs_the_fx_feedforward(fed, fmus, native, tmp_path):
+    """`bicopter-sim figure-eight --eight-period 5` and the FMUs with `eight_period = 5` fly the
+    same run; through the FMU, without the F_x feed-forward (P11) the error is several times
+    larger."""
+    subprocess.run([os.path.join(ROOT, "target", "release", "bicopter-sim"), "figure-eight", "--eight-period", "5",
+                    "--duration", "25", "--out-dir", str(tmp_path), "-q"], check=True, capture_output=True)
+    b = nf.read_csv(tmp_path / "figure-eight.csv")
+    name = "figure-eight-5s"
+    h = closed_loop.header_for(name)
+    a = np.array(fed[5.0]["built-in"], dtype=float)
+    assert list(b) == h and len(b["t"]) == len(a)
+    for i, c in enumerate(h):
+        np.testing.assert_allclose(a[:, i], b[c], rtol=0, atol=1e-9, err_msg=c)
+    with_ff, _, _ = rms_after(fed[5.0]["built-in"], name, 5.0)
+    rows = closed_loop.run(name, fmus["controller"], fmus["plant"], 0.02, progress=False,
+                           extra_ctrl={"position.gains.fx_feedforward": False})
+    without, _, _ = rms_after(rows, name, 5.0)
+    print(f"5 s figure-eight: RMS |e_x| after the ramp {with_ff * 1e3:.2f} mm with the F_x feed-forward, "
+          f"{without * 1e3:.2f} mm without (native = FMU)")
+    assert without > 3 * with_ff
+
+
 def test_a_master_turning_the_heading_with_its_rates_is_followed_closely(fmus):
     """A 180 deg heading turn in a hold at 0.6 m, sent through reference 3 as a degree-7 smooth
     step over 3 s: with psi_rate and psi_accel the attitude follows within a few mrad; with
@@ -179,7 +201,7 @@ def test_a_figure_eight_period_out_of_range_or_beyond_the_tilt_limit_is_refused_
     ident = "BicopterController"
     lib = mis.Lib(os.path.join(ROOT, "target", "release", "libbicopter_controller_fmu.so"), mis.guid_of(ident))
     d = lib.dll
-    for period, why in [(0.1, "period"), (2.0, "tilt")]:
+    for period, why in [(0.1, "[0.5, 1e4]"), (2.0, "`position.gains.tilt_max` = 25.0 deg")]:
         c = lib.instantiate()
         assert d.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == mis.OK
         ref = C.c_int(4)

@@ -49,9 +49,6 @@ pub enum Error {
     /// The flight core refused its settings as a whole.
     #[error("flight settings: {0}")]
     Core(controller::flight::CoreError),
-    /// The mission file.
-    #[error("{0}")]
-    Mission(controller::flight::mission_file::LoadError),
     /// The motion-capture signing key (`[position] mocap_signing_key`).
     #[error("[position] mocap_signing_key: {0}")]
     SigningKey(crate::mocap::KeyError),

@@ -149,8 +149,10 @@ pub const SIM_PTY_TIMEOUT: Duration = Duration::from_millis(500);
 /// Opens the rig the options describe.
 pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
     let imu_cfg = imu::Config {
-        mag_axes: AxisMap::parse(&b.mag_axes).map_err(|e| RigError::file("--mag-axes", e))?,
-        body_axes: AxisMap::parse(&b.imu_axes).map_err(|e| RigError::file("--imu-axes", e))?,
+        mag_axes: AxisMap::parse(&b.mag_axes)
+            .map_err(|e| RigError::Setting(format!("--mag-axes: {e}")))?,
+        body_axes: AxisMap::parse(&b.imu_axes)
+            .map_err(|e| RigError::Setting(format!("--imu-axes: {e}")))?,
         ..imu::Config::default()
     };
     let bus_cfg = BusConfig {

@@ -38,6 +38,15 @@ pub enum RigError {
     /// The servo bus.
     #[error("servo bus: {0}")]
     Bus(DxlError),
+    /// The servo bus failed while the servos were being prepared (limits, speed, torque on);
+    /// the rig then switched their torque off, or could not confirm it.
+    #[error("preparing the servos: {error}; torque {}", if *torque_off { "switched off" } else { "NOT confirmed off: check the servos" })]
+    Prepare {
+        /// Why.
+        error: DxlError,
+        /// The torque-off command was acknowledged.
+        torque_off: bool,
+    },
     /// The IMU.
     #[error("IMU: {0}")]
     Imu(imu::ImuError),

@@ -7,7 +7,7 @@
 
 use crate::ax12::{self, Ax12};
 use crate::bus::{Bus, BusStats, DxlError, Port};
-use crate::error::{refuse, Result};
+use crate::error::{Result, RigError};
 use crate::gimbal::Gimbal;
 use crate::log::{LogWriter, Row, RunSettings};
 use controller::estimation::filter::{ConfigError, Estimate, EstimatorError, ImuSample};
@@ -73,16 +73,9 @@ pub fn start<P: Port>(
 ) -> Result<LogWriter> {
     settings.validate()?;
     let log = LogWriter::create(out, settings)?;
-    if let Err(e) = prepare(bus, &settings.gimbal, settings.amplitude_deg) {
-        let off = torque_off(bus);
-        refuse!(
-            "preparing the servos: {e}; torque {}",
-            if off {
-                "switched off"
-            } else {
-                "NOT confirmed off: check the servos"
-            }
-        );
+    if let Err(error) = prepare(bus, &settings.gimbal, settings.amplitude_deg) {
+        let torque_off = torque_off(bus);
+        return Err(RigError::Prepare { error, torque_off });
     }
     Ok(log)
 }

@@ -31,7 +31,8 @@ SCENARIOS:
   position-hold        position control (docs/position-control.md): take off from a 2 deg tilt
                        and hold (0, 0, 0.6) m for 120 s
   position-step        position control: a 1 m step in x at t = 2 s from a hover at 0.6 m, 10 s
-  figure-eight         position control: the 2 m x 1 m figure-eight, period 10 s, at 0.6 m, 40 s
+  figure-eight         position control: the 2 m x 1 m figure-eight, period 10 s (or
+                       --eight-period), at 0.6 m, 40 s
   waypoints FILE       position control on a mission file, the flight binary's format
                        (docs/position-flight.md: take-off, hold, [[waypoint]]s, landing or a
                        figure-eight, relative to the take-off point), from the ground at the
@@ -131,7 +132,8 @@ struct Cli {
     no_acc_compensation: bool,
     /// Period of the `figure-eight` scenario in seconds, with a speed ramp of one period
     /// (default 10; the controller FMU's `eight_period`). A period whose peak acceleration
-    /// needs more tilt than the position law allows is refused.
+    /// needs more tilt than the position law allows is refused (with the default 25 deg
+    /// limit, periods under about 4.9 s). The run's duration stays 40 s unless --duration.
     #[arg(long, value_name = "SECONDS")]
     eight_period: Option<f64>,
     /// No progress bar.

@@ -36,13 +36,12 @@ impl std::fmt::Debug for SigningKey {
 #[derive(Debug, thiserror::Error)]
 pub enum KeyError {
     /// The file cannot be read.
-    #[error("cannot read the signing key {path}: {source}")]
+    #[error("cannot read the signing key {path}: {error}")]
     Read {
         /// The file.
         path: String,
-        /// Why.
-        #[source]
-        source: std::io::Error,
+        /// Why (in the message: no error here declares a `source`).
+        error: std::io::Error,
     },
     /// The file does not hold 64 hexadecimal digits.
     #[error("the signing key {path} must hold the 32-byte key as 64 hexadecimal digits (found {found} characters{what})")]
@@ -92,9 +91,9 @@ impl SigningKey {
         let mut text = String::new();
         std::fs::File::open(path)
             .and_then(|f| f.take(4096).read_to_string(&mut text))
-            .map_err(|source| KeyError::Read {
+            .map_err(|error| KeyError::Read {
                 path: name.clone(),
-                source,
+                error,
             })?;
         Self::from_hex(&text, &name)
     }

@@ -3,9 +3,10 @@
 //! inputs, the paper's trajectory (eq. 36) or hover; optionally the estimator
 //! (TRIAD + eq. 46 filter + lidar altitude) on raw sensor inputs. Position control on
 //! SE(3) (`controller::position`): reference 3 takes the flat outputs from the
-//! inputs `x_d`, `v_d`, `a_d`, `psi_ref` (jerk and snap zero), reference 4 flies the
-//! built-in figure-eight (`PositionReference::figure_eight`) about `eight_center`; both
-//! feed back the true position and velocity inputs `xi`, `v`.
+//! inputs `x_d`, `v_d`, `a_d`, `jerk_d`, `snap_d`, `psi_ref`, `psi_rate`, `psi_accel`,
+//! reference 4 flies the built-in figure-eight
+//! (`PositionReference::figure_eight_with_period`) about `eight_center` in `eight_period`;
+//! both feed back the true position and velocity inputs `xi`, `v`.
 //!
 //! Timing: the control law runs at `control_rate_hz` (50 Hz) on ticks `t0 + k T`. At a
 //! communication point on or after a new tick the outputs are recomputed from the current

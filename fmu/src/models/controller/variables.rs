@@ -212,7 +212,7 @@ pub(super) fn table() -> &'static Vec<Var> {
                 t.add(v)
             });
         at(vr::LAW, t.add(Var::int_param("controller", 0, "Attitude law: 0 geometric (eq. 27), 1 LMI baseline (eq. 42)")));
-        at(vr::REFERENCE, t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, jerk_d, snap_d, psi_ref, psi_rate, psi_accel (inputs), 4 position control on the built-in figure-eight about eight_center")));
+        at(vr::REFERENCE, t.add(Var::int_param("reference", 0, "Reference: 0 external inputs, 1 paper trajectory (eq. 36) at altitude z_d, 2 hover at z_d, 3 position control on the flat reference x_d, v_d, a_d, jerk_d, snap_d, psi_ref, psi_rate, psi_accel (inputs), 4 position control on the built-in figure-eight about eight_center in eight_period")));
         at(vr::USE_ESTIMATOR, t.add(Var::bool_param("use_estimator", false, "Estimate R, Omega, z, v_z from acc, gyro, mag, lidar_h instead of using R, Omega, z, v_z")));
         at(vr::PHASE_CONTINUOUS, t.add(Var::bool_param("phase_continuous", false, "Reference 1: sin(omega (t - t_segment)) instead of the paper's absolute-time form")));
         at(vr::R, {
@@ -314,11 +314,11 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::FLIGHT_MODE, t.add(Var::int_output("flight_mode", true, "Estimator mode: the flight core's mode, 0 disarmed (calibrating, or not yet armed), 1 armed (flying), 2 failsafe (motors stopped: a sensor stale, tilt beyond 45 deg, a non-finite estimate), 3 landed (motors stopped)")));
         at(vr::FLOW_RATE_HZ, core(&mut t, "flow_rate_hz", 100.0, "; flow_rate is turned back into the module's raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)"));
         at(vr::FLOW_COUNTS_PER_DEG, core(&mut t, "flow_counts_per_deg", INAV_DEFAULT_OPFLOW_SCALE, ""));
-        at(vr::EIGHT_PERIOD, t.add(Var::param("eight_period", 10.0, Some("s"), "Period of the built-in figure-eight, with a speed ramp of one period (reference 4), finite in [0.5, 1e4] s; its peak acceleration must keep the tilt within position.gains.tilt_max")));
-        at(vr::JERK_D, t.add3("jerk_d", |n, d| Var::input(n, 0.0, Some("m/s3"), d), "Reference jerk (reference 3; 0 when unconnected): with snap_d it gives the commanded attitude's rate and acceleration"));
-        at(vr::SNAP_D, t.add3("snap_d", |n, d| Var::input(n, 0.0, Some("m/s4"), d), "Reference snap (reference 3; 0 when unconnected)"));
-        at(vr::PSI_RATE, t.add(Var::input("psi_rate", 0.0, Some("rad/s"), "Rate of the reference heading psi_ref (reference 3; 0 when unconnected)")));
-        at(vr::PSI_ACCEL, t.add(Var::input("psi_accel", 0.0, Some("rad/s2"), "Acceleration of the reference heading psi_ref (reference 3; 0 when unconnected)")));
+        at(vr::EIGHT_PERIOD, t.add(Var::param("eight_period", 10.0, Some("s"), "Period of the built-in figure-eight, with a speed ramp of one period (reference 4), finite in [0.5, 1e4] s; its peak acceleration must keep the tilt within position.gains.tilt_max (with the default 25 deg, periods from about 4.9 s)")));
+        at(vr::JERK_D, t.add3("jerk_d", |n, d| Var::input(n, 0.0, Some("m/s3"), d), "Reference jerk (reference 3; 0 unless set, and an input keeps the last value set): with snap_d it gives the commanded attitude's rate and acceleration"));
+        at(vr::SNAP_D, t.add3("snap_d", |n, d| Var::input(n, 0.0, Some("m/s4"), d), "Reference snap (reference 3; 0 unless set)"));
+        at(vr::PSI_RATE, t.add(Var::input("psi_rate", 0.0, Some("rad/s"), "Rate of the reference heading psi_ref (reference 3; 0 unless set)")));
+        at(vr::PSI_ACCEL, t.add(Var::input("psi_accel", 0.0, Some("rad/s2"), "Acceleration of the reference heading psi_ref (reference 3; 0 unless set)")));
         t.vars
     })
 }
