@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{312c8f96-0e04-92e7-367c-70bb8f6591fe}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterPlant" guid="{a71bf85e-14f1-5e00-fdd5-15e97bf96cd7}" description="Rigid-body dynamics of a tilt-rotor bicopter on SE(3) (eqs. 6-7), RKMK4 Lie-group integrator, with sensor outputs" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -25,6 +25,9 @@
     </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
     <Unit name="kg.m2">
       <BaseUnit kg="1" m="2"/>
@@ -379,6 +382,24 @@
     </ScalarVariable>
     <ScalarVariable name="lidar_time" valueReference="112" description="Arrival time of the lidar reading lidar_h (profile 1: 100 Hz at a 5 ms step, after its latency; the start time - 1 before the first; profile 0: the sample&apos;s time)" causality="output" variability="continuous" initial="calculated">
       <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_ext[1]" valueReference="113" description="External force on the centre of mass, inertial NWU, held over the step (wind, a push; the accelerometer senses it), each within +/-100 N, component 1" causality="input" variability="continuous">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_ext[2]" valueReference="114" description="External force on the centre of mass, inertial NWU, held over the step (wind, a push; the accelerometer senses it), each within +/-100 N, component 2" causality="input" variability="continuous">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="f_ext[3]" valueReference="115" description="External force on the centre of mass, inertial NWU, held over the step (wind, a push; the accelerometer senses it), each within +/-100 N, component 3" causality="input" variability="continuous">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_ext[1]" valueReference="116" description="External torque, body axes, held over the step, each within +/-10 N m, component 1" causality="input" variability="continuous">
+      <Real start="0.0" unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_ext[2]" valueReference="117" description="External torque, body axes, held over the step, each within +/-10 N m, component 2" causality="input" variability="continuous">
+      <Real start="0.0" unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_ext[3]" valueReference="118" description="External torque, body axes, held over the step, each within +/-10 N m, component 3" causality="input" variability="continuous">
+      <Real start="0.0" unit="N.m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -86,6 +86,46 @@ def test_plant_tilted_rotors_give_the_eq11_body_force(fmus):
     assert abs(r["Omega[2]"][-1] - tau2 / 0.171 * 0.01) < 1e-6
 
 
+def test_plant_external_wrench_is_newtons_and_eulers_law(fmus):
+    from fmpy import simulate_fmu
+
+    # rotors off: the body falls under g and the master's inertial force; the body torque
+    # about y spins it up at tau / J_2 (no other rate, so no gyroscopic term)
+    fx, fy, tau2 = 2.0, -1.0, 0.05
+    r = simulate_fmu(fmus["plant"], stop_time=1.0, output_interval=0.01, output=["xi[1]", "xi[2]", "z", "Omega[2]", "acc[1]"],
+                     start_values={"f_ext[1]": fx, "f_ext[2]": fy, "tau_ext[2]": tau2})
+    t = r["time"]
+    np.testing.assert_allclose(r["xi[1]"], fx / M * t * t / 2, atol=1e-9)
+    np.testing.assert_allclose(r["xi[2]"], fy / M * t * t / 2, atol=1e-9)
+    np.testing.assert_allclose(r["z"], -G * t * t / 2, atol=1e-9)
+    np.testing.assert_allclose(r["Omega[2]"], tau2 / 0.171 * t, atol=1e-9)
+    # the accelerometer senses the push (a non-gravitational force), in body axes
+    np.testing.assert_allclose(r["acc[1]"][1], fx / M, atol=1e-4)
+
+
+def test_plant_refuses_an_external_wrench_beyond_its_range_by_name(fmus):
+    # over ctypes on the built cdylib, as tests/test_fmu_misuse.py: the step is refused
+    # (fmi2Discard, logged as a warning, as any step the plant cannot take) and the state
+    # stays at t
+    import test_fmu_misuse as mis
+
+    ident = "BicopterPlant"
+    lib = mis.Lib(os.path.join(ROOT, "target", "release", "libbicopter_plant_fmu.so"), mis.guid_of(ident))
+    d = lib.dll
+    for name, x in [("f_ext[3]", 101.0), ("tau_ext[1]", -10.5)]:
+        c = lib.instantiate()
+        assert d.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == mis.OK
+        assert d.fmi2EnterInitializationMode(c) == mis.OK
+        assert d.fmi2ExitInitializationMode(c) == mis.OK
+        assert d.fmi2SetReal(c, mis.vrs(mis.vr_of(ident, name)), 1, mis.reals(x)) == mis.OK
+        assert d.fmi2DoStep(c, 0.0, 0.02, 1) == mis.DISCARD
+        status, _, msg = lib.last()
+        assert status == mis.WARNING and f"`{name}`" in msg and "within +/-" in msg, msg
+        z = mis.reals(1.0)
+        assert d.fmi2GetReal(c, mis.vrs(mis.vr_of(ident, "v_z")), 1, z) == mis.OK and z[0] == 0.0
+        d.fmi2FreeInstance(c)
+
+
 def test_controller_alone_at_hover_outputs_half_weight_and_no_tilt(fmus):
     from fmpy import simulate_fmu
 

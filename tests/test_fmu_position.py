@@ -16,6 +16,7 @@ from bicopter_tools import closed_loop
 from bicopter_tools import numpy_filter as nf
 from bicopter_tools import scenarios
 
+M = 4.7  # the paper's mass (kg), the plant's default
 SCENARIOS = ["figure-eight", "position-step"]
 
 
@@ -151,6 +152,34 @@ def test_the_5_s_figure_eight_is_the_native_one_and_needs_the_fx_feedforward(fed
     print(f"5 s figure-eight: RMS |e_x| after the ramp {with_ff * 1e3:.2f} mm with the F_x feed-forward, "
           f"{without * 1e3:.2f} mm without (native = FMU)")
     assert without > 3 * with_ff
+
+
+def test_a_side_force_from_the_master_is_rejected_by_the_integral(fmus):
+    """The plant's f_ext input pushes a hold at 0.6 m with 4.7 N along y from t = 5 s. Without
+    the integral the law settles where its spring balances the push, e = F / (m k_x); with it
+    the error returns to zero."""
+    from fmpy import read_model_description
+
+    md = {v.name: v for v in read_model_description(fmus["controller"]).modelVariables}
+    k_x = float(md["position.gains.k_x[2]"].start)
+    name = "position-hold-side-force"
+    h = closed_loop.header_for(name)
+    out = {}
+    for integral in (True, False):
+        extra = {} if integral else {f"position.gains.k_i[{i}]": 0.0 for i in (1, 2, 3)}
+        a = np.array(closed_loop.run(name, fmus["controller"], fmus["plant"], 0.02, progress=False, extra_ctrl=extra),
+                     dtype=float)
+        t, e = a[:, 0], a[:, [h.index(f"e_x[{i}]") for i in (1, 2, 3)]]
+        assert np.all(e[t <= 5.0] == 0.0)
+        out[integral] = (t, e)
+    t, e = out[False]
+    np.testing.assert_allclose(e[-1, 1], 4.7 / (M * k_x), rtol=1e-3)
+    t, e = out[True]
+    norm = np.linalg.norm(e, axis=1)
+    print(f"4.7 N side force from 5 s: peak {norm.max() * 100:.1f} cm, {norm[t >= 35.0].max() * 1000:.1f} mm at most "
+          f"30 s after, {norm[-1] * 1000:.2f} mm at 60 s; without the integral {out[False][1][-1, 1] * 100:.1f} cm "
+          f"(F / (m k_x))")
+    assert norm[-1] < 2e-3 and norm[t >= 35.0].max() < 0.02
 
 
 def test_a_master_turning_the_heading_with_its_rates_is_followed_closely(fmus):

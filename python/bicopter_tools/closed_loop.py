@@ -19,6 +19,8 @@ Scenarios (the paper's, as in `bicopter-sim`):
   master-fed   the same figure-eights sent by this master through reference 3 with every
                flat derivative (x_d, v_d, a_d, jerk_d, snap_d), computed here; and
                without jerk and snap (*-no-jerk), to compare
+  disturbance  a hold at 0.6 m pushed sideways by 4.7 N from t = 5 s through the plant's
+               external-force input f_ext, 60 s
   all          every scenario above
 
 Writes OUT_DIR/<run>.csv (the columns of `bicopter-sim`, with its position columns for the
@@ -86,7 +88,7 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
         if progress:
             from tqdm import tqdm
             bar = tqdm(total=n, desc=f"{name:>20}", unit="step", leave=False, file=sys.stderr)
-        inputs_at = sc.get("inputs_at")
+        inputs_at, plant_at = sc.get("inputs_at"), sc.get("plant_at")
         for k in range(n + 1):
             t = k * step
             if inputs_at is not None:
@@ -101,6 +103,8 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
                         + (pos[:2] + pos[3:] + [ctrl.fmu.getInteger(vr_limit)[0]] if position else []))
             if k == n:
                 break
+            if plant_at is not None:
+                plant.set(plant_at(t))
             fm.step(u, t, step)
             if bar is not None and k % 50 == 0:
                 bar.update(min(50, n - k))

@@ -3,8 +3,9 @@ and the tests read (the same scenarios as `bicopter-sim`).
 
 Each entry: `duration` (s), the controller's start values (`controller`), its inputs set
 once (`inputs`), the plant's start values (`plant`), `position` for the position scenarios
-(their logs have the position columns) and `inputs_at(t)` for inputs the master sets at every
-communication point.
+(their logs have the position columns), `inputs_at(t)` for controller inputs the master sets at
+every communication point and `plant_at(t)` for plant inputs (the external wrench `f_ext`,
+`tau_ext`) it sets before every step.
 """
 import math
 
@@ -70,6 +71,11 @@ SCENARIOS = {
                                 position=True, inputs_at=lambda t: figure_eight_flat(t, 10.0)),
     "figure-eight-master-5s": dict(duration=25.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
                                    position=True, inputs_at=lambda t: figure_eight_flat(t, 5.0)),
+    # a hold at 0.6 m pushed sideways by the master through the plant's f_ext input: 4.7 N
+    # (a tenth of the weight) along y from t = 5 s (`plant_at(t)`: plant inputs at every step)
+    "position-hold-side-force": dict(duration=60.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
+                                     position=True, inputs_at=lambda t: {"x_d[3]": 0.6},
+                                     plant_at=lambda t: {"f_ext[2]": 4.7 if t >= 5.0 else 0.0}),
     # and without jerk and snap, as a master that sends no more than the acceleration
     "figure-eight-master-no-jerk": dict(duration=40.0, controller={"reference": 3}, inputs={},
                                         plant={"xi0[3]": 0.6}, position=True,
@@ -82,6 +88,7 @@ GROUPS = {"track": ["track"], "stabilise": ["stabilise-geometric", "stabilise-lm
           "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight", "figure-eight-5s"],
           "position-step": ["position-step"], "master-fed": ["figure-eight-master", "figure-eight-master-5s", "figure-eight-master-no-jerk",
                                                  "figure-eight-master-5s-no-jerk"]}
+GROUPS["disturbance"] = ["position-hold-side-force"]
 GROUPS["all"] = (GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"] + GROUPS["figure-eight"]
-                 + GROUPS["position-step"] + GROUPS["master-fed"])
+                 + GROUPS["position-step"] + GROUPS["master-fed"] + GROUPS["disturbance"])
 

@@ -12,7 +12,7 @@ use vehicle::flow::{FlowConfig, FlowReading, FlowTruth};
 use vehicle::profile::Unit;
 use vehicle::sensors::{MagneticModel, SensorNoise};
 
-use super::variables::{realistic_from, table, vr};
+use super::variables::{realistic_from, table, vr, F_EXT_MAX, TAU_EXT_MAX};
 
 /// Range of the parameter `h_max` (s): the largest internal RKMK4 step (the vehicle's).
 pub use vehicle::assembly::H_MAX_RANGE;
@@ -398,6 +398,20 @@ Outputs depend on the state only, not directly on the inputs. acc is the specifi
                 MAX_SUBSTEPS * self.h_max
             ));
         }
+        let (f_ext, tau_ext) = (p3(v, vr::F_EXT), p3(v, vr::TAU_EXT));
+        for (name, x, hi) in (0..3)
+            .map(|k| ("f_ext", k, f_ext[k], F_EXT_MAX))
+            .chain((0..3).map(|k| ("tau_ext", k, tau_ext[k], TAU_EXT_MAX)))
+            .map(|(n, k, x, hi)| (format!("{n}[{}]", k + 1), x, hi))
+        {
+            if !(x.is_finite() && x.abs() <= hi) {
+                return Err(format!(
+                    "input `{name}` = {x:?} must be finite and within +/-{hi}"
+                ));
+            }
+        }
+        self.vehicle.plant.disturbance.force_inertial = Vec3::from(f_ext);
+        self.vehicle.plant.disturbance.torque_body = Vec3::from(tau_ext);
         let goal = (v[vr::F_L + 2], v[vr::F_L + 3]);
         if self.realistic {
             // the board would make something of any number; a non-finite one is the master's

@@ -56,7 +56,15 @@ pub(crate) mod vr {
     pub(crate) const IMU_TIME: usize = 110; // `imu_time`
     pub(crate) const IMU_COUNT: usize = 111; // `imu_count`
     pub(crate) const LIDAR_TIME: usize = 112; // `lidar_time`
+    pub(crate) const F_EXT: usize = 113; // `f_ext[1]` .. `f_ext[3]`
+    pub(crate) const TAU_EXT: usize = 116; // `tau_ext[1]` .. `tau_ext[3]`
 }
+
+/// The largest external force component a master may apply (N): 10 times the paper
+/// vehicle's weight.
+pub(crate) const F_EXT_MAX: f64 = 100.0;
+/// The largest external torque component a master may apply (N m).
+pub(crate) const TAU_EXT_MAX: f64 = 10.0;
 
 /// The profile the `realistic.*` parameters set, checked (the error names the parameter).
 pub(super) fn realistic_from(v: &[f64]) -> Result<Realistic, String> {
@@ -82,6 +90,7 @@ pub(super) fn table() -> &'static Vec<Var> {
         add_sensors(&mut t);
         add_commands_and_outputs(&mut t);
         add_profile_and_arrivals(&mut t);
+        add_disturbance(&mut t);
         t.vars
     })
 }
@@ -415,4 +424,26 @@ fn add_profile_and_arrivals(t: &mut Table) {
     at(vr::IMU_TIME, t.add(Var::output("imu_time", Some("s"), false, "Arrival time of the IMU sample that acc, gyro and mag show (profile 1: after latency and jitter; before the first arrival, the start time - 1 with the readings at the start; profile 0: the sample's time); a consumer takes a sample once when this advances")));
     at(vr::IMU_COUNT, t.add(Var::int_output("imu_count", false, "IMU samples that arrived at this communication point (profile 1; the outputs show the newest, an older one arriving with it is overwritten, as the native realistic loop reads them; profile 0: 1)")));
     at(vr::LIDAR_TIME, t.add(Var::output("lidar_time", Some("s"), false, "Arrival time of the lidar reading lidar_h (profile 1: 100 Hz at a 5 ms step, after its latency; the start time - 1 before the first; profile 0: the sample's time)")));
+}
+
+/// The external wrench a master applies (a wind gust, a tether, a push), held over each step.
+fn add_disturbance(t: &mut Table) {
+    at(
+        vr::F_EXT,
+        t.add3(
+            "f_ext",
+            |n, d| Var::input(n, 0.0, Some("N"), d),
+            &format!("External force on the centre of mass, inertial NWU, held over the step (wind, a push; the accelerometer senses it), each within +/-{F_EXT_MAX} N"),
+        ),
+    );
+    at(
+        vr::TAU_EXT,
+        t.add3(
+            "tau_ext",
+            |n, d| Var::input(n, 0.0, Some("N.m"), d),
+            &format!(
+                "External torque, body axes, held over the step, each within +/-{TAU_EXT_MAX} N m"
+            ),
+        ),
+    );
 }
