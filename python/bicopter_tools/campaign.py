@@ -9,8 +9,12 @@ to rounding). A bad spec fails there, before any worker starts.
 
   * A LocalCluster (--workers N processes, one thread each) is started by default; pass
     --scheduler ADDRESS to use an existing cluster.
-  * The FMU archives are sent once to every worker (scattered, broadcast); each worker
-    process extracts each FMU once (cached by content hash) and instantiates it per run.
+  * The FMU archives are scattered once (unique keys, no broadcast: a broadcast scatter can
+    hang forever, dask/distributed#4907, and did here when a second campaign scattered the
+    same archives on the same client); a worker fetches them with its first task. A batch
+    whose archives were lost (with a worker) is sent again with a fresh scatter, up to 3
+    times. Each worker process extracts each FMU once (cached by content hash) and
+    instantiates it per run.
   * A task is a batch of --batch runs. An FMU error fails its run only (success = false, the
     message in `error`). A task whose worker is lost is retried by the scheduler (Dask's
     allowed-failures) and, if it keeps failing, every run of the batch is recorded as failed
@@ -405,6 +409,10 @@ def check_spec_copy(args):
         os.replace(tmp, path)
 
 
+# how many times a batch whose FMU archives were lost is sent again before its runs fail
+MAX_RESUBMIT = 3
+
+
 def run_campaign(client, args, meta, rows, on_result=None):
     """Submits the pending runs as batches, appends every result row as it arrives.
     Returns (completed now, runs recorded as failed because their task failed)."""
@@ -429,16 +437,37 @@ def run_campaign(client, args, meta, rows, on_result=None):
         bar = tqdm(total=len(rows), initial=len(done), unit="run", desc=meta["scenario"], file=sys.stderr)
     completed = lost = 0
     futures = []
+    with open(args.controller, "rb") as fc, open(args.plant, "rb") as fp:
+        archives = {"controller": fc.read(), "plant": fp.read()}
+
+    def scatter():
+        # unique keys (hash=False): a second campaign on the same client must not meet the
+        # keys of the first one's archives while the scheduler releases them; no broadcast
+        # (it can hang forever replicating, dask/distributed#4907): a worker fetches them
+        return client.scatter(archives, hash=False)
+
     try:
-        with open(args.controller, "rb") as fc, open(args.plant, "rb") as fp:
-            fmus = client.scatter({"controller": fc.read(), "plant": fp.read()}, broadcast=True)
+        fmus = scatter()
         futures = client.map(run_batch, batches, meta=meta, fmus=fmus, retries=args.retries, pure=False)
-        index = {fut.key: b for fut, b in zip(futures, batches)}
-        for fut in as_completed(futures):
+        index = {fut.key: (b, 0) for fut, b in zip(futures, batches)}
+        pending_futures = as_completed(futures)
+        for fut in pending_futures:
+            batch, resubmitted = index.pop(fut.key)
             try:
                 out = fut.result()
             except Exception as e:  # noqa: BLE001 - a lost worker or a crash: the batch's runs fail
-                out = [result_row(meta, r, None, f"task failed: {type(e).__name__}: {e}") for r in index[fut.key]]
+                if "lost dependencies" in str(e) and resubmitted < MAX_RESUBMIT:
+                    # the archives were lost with a worker (or released under it): send them
+                    # again and run the batch anew; its rows are not written twice
+                    print(f"a batch of {len(batch)} runs lost its FMU archives; sending it again "
+                          f"({resubmitted + 1}/{MAX_RESUBMIT})", file=sys.stderr)
+                    fmus = scatter()
+                    again = client.submit(run_batch, batch, meta=meta, fmus=fmus, retries=args.retries, pure=False)
+                    index[again.key] = (batch, resubmitted + 1)
+                    futures.append(again)
+                    pending_futures.add(again)
+                    continue
+                out = [result_row(meta, r, None, f"task failed: {type(e).__name__}: {e}") for r in batch]
                 lost += len(out)
             for row in out:
                 w.writerow(row)
