@@ -437,8 +437,7 @@ def run_campaign(client, args, meta, rows, on_result=None):
         bar = tqdm(total=len(rows), initial=len(done), unit="run", desc=meta["scenario"], file=sys.stderr)
     completed = lost = 0
     futures = []
-    with open(args.controller, "rb") as fc, open(args.plant, "rb") as fp:
-        archives = {"controller": fc.read(), "plant": fp.read()}
+    archives = {}
 
     def scatter():
         # unique keys (hash=False): a second campaign on the same client must not meet the
@@ -447,6 +446,8 @@ def run_campaign(client, args, meta, rows, on_result=None):
         return client.scatter(archives, hash=False)
 
     try:
+        with open(args.controller, "rb") as fc, open(args.plant, "rb") as fp:
+            archives.update(controller=fc.read(), plant=fp.read())
         fmus = scatter()
         futures = client.map(run_batch, batches, meta=meta, fmus=fmus, retries=args.retries, pure=False)
         index = {fut.key: (b, 0) for fut, b in zip(futures, batches)}
