@@ -426,7 +426,7 @@ impl PositionReference {
             } => {
                 point("center", center)?;
                 fin("radius", *radius, 0.0, 100.0)?;
-                fin("period", *period, 0.5, 1e4)?;
+                fin("period", *period, PERIOD_RANGE.0, PERIOD_RANGE.1)?;
                 fin("ramp", *ramp, 0.0, 1e4)?;
                 fin("psi", *psi, -10.0 * PI, 10.0 * PI)?;
                 let w = 2.0 * PI / period;
@@ -443,7 +443,7 @@ impl PositionReference {
                 point("center", center)?;
                 fin("a_x", *a_x, 0.0, 100.0)?;
                 fin("a_y", *a_y, 0.0, 100.0)?;
-                fin("period", *period, 0.5, 1e4)?;
+                fin("period", *period, PERIOD_RANGE.0, PERIOD_RANGE.1)?;
                 fin("ramp", *ramp, 0.0, 1e4)?;
                 fin("psi", *psi, -10.0 * PI, 10.0 * PI)?;
                 let w = 2.0 * PI / period;
@@ -475,6 +475,9 @@ fn ramp_rate(ramp: f64) -> f64 {
 
 /// Largest coordinate a reference may name (m).
 pub const MAX_COORD: f64 = 1e4;
+
+/// The range of a periodic reference's period (s): the circle's and the figure-eight's.
+pub const PERIOD_RANGE: (f64, f64) = (0.5, 1e4);
 
 fn periodic(center: Vec3, d: [Vec3; 5], psi: f64) -> FlatOutput {
     FlatOutput {

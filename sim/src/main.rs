@@ -215,8 +215,9 @@ fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
         if name != "figure-eight" {
             bail!("--eight-period applies to the `figure-eight` scenario only, not to `{name}`");
         }
-        if !(period.is_finite() && (0.5..=1e4).contains(&period)) {
-            bail!("--eight-period {period}: must be finite and in [0.5, 1e4] s");
+        let (lo, hi) = controller::flat::PERIOD_RANGE;
+        if !(period.is_finite() && (lo..=hi).contains(&period)) {
+            bail!("--eight-period {period}: must be finite and in [{lo}, {hi:e}] s");
         }
         let center = s.initial.xi;
         let m = s

@@ -6,7 +6,7 @@ use crate::vars::{get3, put3, put9};
 use controller::control::{AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
 use controller::estimation::position::PositionFilterConfig;
-use controller::flat::{FlatOutput, PositionReference, MAX_COORD};
+use controller::flat::{FlatOutput, PositionReference, MAX_COORD, PERIOD_RANGE};
 use controller::flight::{
     CoreConfig, CoreError, FlightCore, HealthConfig, Mission, PositionConfig, Source,
     CORE_STATE_LEN,
@@ -154,10 +154,11 @@ impl BicopterController {
         }
         let period = v[vr::EIGHT_PERIOD];
         if reference == REFERENCE_FIGURE_EIGHT
-            && !(period.is_finite() && (0.5..=1e4).contains(&period))
+            && !(period.is_finite() && (PERIOD_RANGE.0..=PERIOD_RANGE.1).contains(&period))
         {
+            let (lo, hi) = PERIOD_RANGE;
             return Err(format!(
-                "parameter `eight_period` = {period} s must be finite and in [0.5, 1e4] s"
+                "parameter `eight_period` = {period} s must be finite and in [{lo}, {hi:e}] s"
             ));
         }
         let reference = (reference == REFERENCE_FIGURE_EIGHT).then(|| {
