@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{76ef0cc6-453e-371c-be1b-51ebb7b7dfd9}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{8538d24b-008c-1073-57c9-f328a340cbfa}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -590,7 +590,7 @@
     <ScalarVariable name="flow_time" valueReference="173" description="Time of the flow sample: a sample enters the flight core once, when this advances" causality="input" variability="continuous">
       <Real start="-1.0" unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="failsafe" valueReference="174" description="Position-source failsafe (estimator mode, references 3, 4): 0 tracking (or on the ground), 1 descending (no accepted flow fix for position.failsafe.timeout_s), 2 landed, motors off" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="failsafe" valueReference="174" description="Position failsafe (references 3, 4): 0 tracking (or on the ground), 1 descending (in estimator mode no accepted flow fix for position.failsafe.timeout_s; in either mode a thrust demand beyond position.gains.max_thrust_to_weight for position.failsafe.shortfall_s), 2 landed, motors off" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="xy_hat[1]" valueReference="175" description="Position filter: x estimate (estimator mode, references 3, 4; 0 otherwise)" causality="output" variability="continuous" initial="calculated">
@@ -653,6 +653,21 @@
     <ScalarVariable name="psi_accel" valueReference="194" description="Acceleration of the reference heading psi_ref (reference 3; 0 unless set)" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s2"/>
     </ScalarVariable>
+    <ScalarVariable name="position.gains.hover_estimator" valueReference="195" description="Estimate the hover thrust online from the thrust applied and the vertical acceleration, and scale the desired force by it (references 3, 4); off: the model&apos;s mass m is taken as exact and only the integral trims a mass error" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.gains.hover_noise" valueReference="196" description="Process noise of the hover-thrust ratio: how fast the estimate may follow a mass change (P16), in [1e-5, 1] 1/s0.5 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.005" min="1e-5" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.gains.hover_acc_noise" valueReference="197" description="Noise of the vertical acceleration over one control period, for the hover-thrust estimate (P16), in [0.01, 10] m/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="m/s2" min="0.01" max="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.failsafe.shortfall_s" valueReference="198" description="A thrust demand beyond the position law&apos;s cap for longer than this is a shortfall: the failsafe&apos;s descent, flown with the estimated hover thrust, in [0.1, 10] s (references 3, 4); motors off below position.failsafe.landed_z" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="s" min="0.1" max="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hover_ratio" valueReference="199" description="The hover thrust as a ratio of the model&apos;s weight m g that the position law used: the online estimate, 1 with position.gains.hover_estimator off, and 1 until the vehicle is 0.15 m up (references 3, 4)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -714,6 +729,7 @@
       <Unknown index="179" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 132 133 134 135 136 137 138 139 140 141 142 143 144 145 146 147 169 170 171 172 173 174 182 183 188 189 190 191 192 193 194 195" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="180" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 132 133 134 135 136 137 138 139 140 141 142 143 144 145 146 147 169 170 171 172 173 174 182 183 188 189 190 191 192 193 194 195" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="184" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 132 133 134 135 136 137 138 139 140 141 142 143 144 145 146 147 169 170 171 172 173 174 182 183 188 189 190 191 192 193 194 195" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="200" dependencies="34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 132 133 134 135 136 137 138 139 140 141 142 143 144 145 146 147 169 170 171 172 173 174 182 183 188 189 190 191 192 193 194 195" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="76"/>
@@ -774,6 +790,7 @@
       <Unknown index="179"/>
       <Unknown index="180"/>
       <Unknown index="184"/>
+      <Unknown index="200"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

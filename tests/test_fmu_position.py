@@ -182,6 +182,50 @@ def test_a_side_force_from_the_master_is_rejected_by_the_integral(fmus):
     assert norm[-1] < 2e-3 and norm[t >= 35.0].max() < 0.02
 
 
+def test_a_plant_heavier_than_the_model_is_flown_by_the_hover_estimate(fmus):
+    """The plant's m set 20 % above the controller's, released in a hover at 0.6 m: the
+    controller's hover_ratio output converges to 1.2, the vehicle stays above 0.3 m and is
+    within 5 cm from 30 s on. With position.gains.hover_estimator off it sinks below the
+    ground before the integral catches it. At 35 % (beyond the 1.3 m g thrust cap, a plant
+    with a ground) the controller reports failsafe 1 (the shortfall's descent) within 1 s,
+    descends at no more than 0.5 m/s and stops the motors on the ground (failsafe 2)."""
+    h = closed_loop.header_for("position-hold-heavy")
+    col = lambda a, name: a[:, h.index(name)]  # noqa: E731
+    low = {}
+    for estimate in (True, False):
+        a = np.array(closed_loop.run("position-hold-heavy", fmus["controller"], fmus["plant"], 0.02, progress=False,
+                                     extra_ctrl={"position.gains.hover_estimator": estimate}), dtype=float)
+        t, z = a[:, 0], col(a, "z")
+        low[estimate] = z.min()
+        if estimate:
+            e = np.linalg.norm(a[:, [h.index(f"e_x[{i}]") for i in (1, 2, 3)]], axis=1)
+            ratio = col(a, "hover_ratio")
+            print(f"plant mass x1.2 from a hover through the FMUs: lowest {z.min():.3f} m, "
+                  f"largest error from 30 s {e[t >= 30.0].max() * 1000:.2f} mm, hover_ratio {ratio[-1]:.4f}")
+            assert abs(ratio[-1] - 1.2) < 0.005
+            assert z.min() >= 0.3 and e[t >= 30.0].max() <= 0.05
+    print(f"estimate off: lowest {low[False]:.3f} m")
+    assert low[False] < 0.0
+    # too heavy for the cap: a controlled landing
+    failsafe = []
+
+    def watch(t, ctrl, plant):
+        failsafe.append(ctrl.fmu.getInteger(ctrl.vr(["failsafe"]))[0])
+
+    rows = closed_loop.run("position-hold-overweight", fmus["controller"], fmus["plant"], 0.02, progress=False,
+                           on_sample=watch)
+    a = np.array(rows, dtype=float)
+    t, z, vz = a[:, 0], col(a, "z"), col(a, "v_z")
+    fs = np.array(failsafe)
+    start, landed = t[np.argmax(fs == 1)], t[np.argmax(fs == 2)]
+    assert (fs == 1).any() and (fs == 2).any()
+    flying = (t < landed) & (z > 0.05)
+    print(f"plant mass x1.35: shortfall descent from {start:.2f} s, motors off at {landed:.2f} s, "
+          f"fastest sink {-vz[flying].min():.3f} m/s")
+    assert start <= 1.0 and -vz[flying].min() <= 0.5
+    assert np.all(col(a, "f_l")[t > landed + 0.02] == 0.0)
+
+
 def test_a_master_turning_the_heading_with_its_rates_is_followed_closely(fmus):
     """A 180 deg heading turn in a hold at 0.6 m, sent through reference 3 as a degree-7 smooth
     step over 3 s: with psi_rate and psi_accel the attitude follows within a few mrad; with

@@ -61,7 +61,7 @@ fn bench(c: &mut Criterion) {
                 AttitudeLaw::Geometric,
                 black_box(&full),
                 &eight.at(black_box(13.1)),
-                0.02,
+                (1.0, 0.02),
             )
         })
     });

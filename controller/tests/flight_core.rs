@@ -11,8 +11,18 @@ use controller::position::PositionGains;
 use controller::reference::Trajectory;
 use controller::so3::Vec3;
 
-/// A flow-position core holding 0.6 m, with default settings.
+/// A flow-position core holding 0.6 m, with default settings but for the hover-thrust
+/// estimate: the sensor streams here do not answer the thrust (the vehicle sits at 0.3 m
+/// whatever it asks), which the estimate reads, rightly, as a vehicle too heavy to climb
+/// (`a_vehicle_that_does_not_climb_on_its_thrust_is_a_thrust_shortfall`).
 fn flow_config() -> CoreConfig {
+    let mut c = flow_config_with_hover_estimate();
+    c.position.as_mut().unwrap().gains.hover_estimator = false;
+    c
+}
+
+/// [`flow_config`] with every default, the hover-thrust estimate on.
+fn flow_config_with_hover_estimate() -> CoreConfig {
     CoreConfig {
         position: Some(PositionConfig {
             source: Source::Flow {
@@ -96,7 +106,8 @@ fn period(c: &mut FlightCore, k: usize) -> Tick {
 
 #[test]
 fn arms_after_calibration_and_a_restored_state_continues_bit_for_bit() {
-    let mut a = flow_core();
+    // with every default, the hover-thrust estimate's state too
+    let mut a = FlightCore::new(flow_config_with_hover_estimate()).unwrap();
     let mut armed_at = None;
     for k in 1..=200 {
         let tk = period(&mut a, k);
@@ -113,7 +124,7 @@ fn arms_after_calibration_and_a_restored_state_continues_bit_for_bit() {
     let k0 = armed_at.expect("the core never armed");
     assert!((100..=110).contains(&k0), "armed at tick {k0}");
     let saved = a.state();
-    let mut b = flow_core();
+    let mut b = FlightCore::new(flow_config_with_hover_estimate()).unwrap();
     b.set_state(&saved).unwrap();
     assert_eq!(b.state(), saved);
     for k in 201..=260 {
@@ -123,7 +134,7 @@ fn arms_after_calibration_and_a_restored_state_continues_bit_for_bit() {
     assert!(a.position_counters().unwrap().fixes > 0);
     // saved between two ticks: what has arrived and waits for the tick is part of the state
     arrivals(&mut a, 261);
-    let mut c = flow_core();
+    let mut c = FlightCore::new(flow_config_with_hover_estimate()).unwrap();
     c.set_state(&a.state()).unwrap();
     assert_eq!(c.state(), a.state());
     assert_eq!(a.tick(261.0 * 0.02), c.tick(261.0 * 0.02));
@@ -532,4 +543,51 @@ fn a_stuck_flow_module_is_judged_against_the_gyro_and_ends_in_the_failsafe() {
             assert!(!descending);
         }
     }
+}
+
+/// A vehicle that stays at 0.3 m whatever thrust it asks (the streams here do not answer
+/// it: as a vehicle too heavy for its rotors, or caught): the hover-thrust estimate rises
+/// until the law's demand meets its cap, and after `shortfall_s` the core reports a thrust
+/// shortfall and starts the failsafe's level descent; it is never a silent sink.
+#[test]
+fn a_vehicle_that_does_not_climb_on_its_thrust_is_a_thrust_shortfall() {
+    use controller::flight::{Note, PositionPhase};
+    let mut c = FlightCore::new(flow_config_with_hover_estimate()).unwrap();
+    let mut k = 1;
+    while c.mode() != Mode::Armed {
+        period(&mut c, k);
+        k += 1;
+        assert!(k < 300, "never armed");
+    }
+    let armed = k;
+    let mut shortfall = None;
+    let mut ratios = vec![];
+    for _ in 0..500 {
+        let tk = period(&mut c, k);
+        let pt = tk.position.unwrap();
+        ratios.push(pt.hover_ratio);
+        if let Some(Note::ThrustShortfall {
+            demand_n,
+            cap_n,
+            hover_ratio,
+            ..
+        }) = tk.note
+        {
+            assert!(
+                demand_n > cap_n && hover_ratio > 1.0,
+                "{demand_n} {cap_n} {hover_ratio}"
+            );
+            shortfall = Some(k);
+        }
+        if shortfall.is_some() {
+            assert_eq!(pt.phase, PositionPhase::Descending, "tick {k}");
+            assert!(tk.command.armed, "the descent keeps the motors on");
+            break;
+        }
+        k += 1;
+    }
+    let at = shortfall.expect("never reported a thrust shortfall");
+    // the estimate rose first; the report came within 10 s of arming
+    assert!(ratios.windows(2).any(|w| w[1] > w[0]));
+    assert!(at - armed < 500, "{}", at - armed);
 }

@@ -50,7 +50,7 @@ fn section(field: &str) -> &'static str {
     let name = field.split('[').next().unwrap_or(field);
     match name {
         "stale_s" | "max_tilt_deg" | "arm_max_tilt_deg" => "[failsafe]",
-        "timeout_s" | "descent_rate" | "landed_z" => "[position.failsafe]",
+        "timeout_s" | "descent_rate" | "landed_z" | "shortfall_s" => "[position.failsafe]",
         "mocap_latency_s" | "flow_rate_hz" | "flow_counts_per_deg" | "start_x" | "start_y" => {
             "[position]"
         }
@@ -62,7 +62,9 @@ fn section(field: &str) -> &'static str {
         | "tilt_max"
         | "min_thrust_to_weight"
         | "max_thrust_to_weight"
-        | "drag" => "[position.gains]",
+        | "drag"
+        | "hover_noise"
+        | "hover_acc_noise" => "[position.gains]",
         "z_d" => "[mission]",
         "lidar_offset_m" => "[lidar]",
         _ => "flight settings:",

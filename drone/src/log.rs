@@ -108,7 +108,10 @@ impl Track {
             event = n.to_string();
             eprintln!("t = {t:7.3} s: {event}");
             match n {
-                Note::PositionLost { .. } => self.position_failsafe_at = Some(t),
+                // the source's loss, or a thrust shortfall: the same level descent
+                Note::PositionLost { .. } | Note::ThrustShortfall { .. } => {
+                    self.position_failsafe_at = Some(t)
+                }
                 // the soft limit's descent: a failsafe, though the motors stay on
                 Note::TiltLimit { .. } => self.failsafes.push((t, Cause::TiltLimit)),
                 Note::Landed { .. } => self.landed_at = Some(t),

@@ -53,7 +53,7 @@ HEADER = (["t", "x", "y", "z", "v_x", "v_y", "v_z"] + [f"R[{i},{j}]" for i in (1
              "saturated", "faults"])
 # after HEADER in a position scenario, as bicopter-sim's POSITION_COLUMNS
 POSITION_COLUMNS = ["x_d", "y_d", "e_x[1]", "e_x[2]", "e_x[3]", "int_e_x[1]", "int_e_x[2]", "int_e_x[3]",
-                    "force_limit"]
+                    "force_limit", "hover_ratio"]
 
 
 def header_for(name):
@@ -61,8 +61,11 @@ def header_for(name):
     return HEADER + (POSITION_COLUMNS if SCENARIOS[name].get("position") else [])
 
 
-def run(name, controller_path, plant_path, step, duration=None, progress=True, extra_plant=None, extra_ctrl=None):
-    """Runs one scenario; returns the log as a list of rows (header_for(name) order)."""
+def run(name, controller_path, plant_path, step, duration=None, progress=True, extra_plant=None, extra_ctrl=None,
+        on_sample=None):
+    """Runs one scenario; returns the log as a list of rows (header_for(name) order).
+    `on_sample(t, ctrl, plant)`, if given, sees both FMUs at every logged instant (to read
+    more outputs)."""
     sc = SCENARIOS[name]
     t_end = duration if duration is not None else sc["duration"]
     n = int(round(t_end / step))
@@ -80,7 +83,7 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
         vr_flags = ctrl.vr(["saturation_bits", "faults"])
         if position:
             vr_pos = ctrl.vr(["xi_d[1]", "xi_d[2]", "xi_d[3]", "e_x[1]", "e_x[2]", "e_x[3]",
-                              "int_e_x[1]", "int_e_x[2]", "int_e_x[3]"])
+                              "int_e_x[1]", "int_e_x[2]", "int_e_x[3]", "hover_ratio"])
             vr_limit = ctrl.vr(["force_limit"])
         z_d = sc["inputs"].get("z_d")
         rows = []
@@ -100,7 +103,9 @@ def run(name, controller_path, plant_path, step, duration=None, progress=True, e
             pos = ctrl.fmu.getReal(vr_pos) if position else None
             rows.append([t] + ps[:21] + cs[:3] + [pos[2] if position else z_d] + cs[3:10] + [att] + cs[10:]
                         + ctrl.fmu.getInteger(vr_flags)
-                        + (pos[:2] + pos[3:] + [ctrl.fmu.getInteger(vr_limit)[0]] if position else []))
+                        + (pos[:2] + pos[3:9] + [ctrl.fmu.getInteger(vr_limit)[0], pos[9]] if position else []))
+            if on_sample is not None:
+                on_sample(t, ctrl, plant)
             if k == n:
                 break
             if plant_at is not None:

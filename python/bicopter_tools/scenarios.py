@@ -76,6 +76,14 @@ SCENARIOS = {
     "position-hold-side-force": dict(duration=60.0, controller={"reference": 3}, inputs={}, plant={"xi0[3]": 0.6},
                                      position=True, inputs_at=lambda t: {"x_d[3]": 0.6},
                                      plant_at=lambda t: {"f_ext[2]": 4.7 if t >= 5.0 else 0.0}),
+    # a plant 20 % heavier than the controller's model, released in a hover: the hover-thrust
+    # estimate takes it; and one 35 % heavier, beyond the thrust cap: a shortfall landing
+    "position-hold-heavy": dict(duration=40.0, controller={"reference": 3}, inputs={},
+                                plant={"xi0[3]": 0.6, "m": 1.2 * 4.7}, position=True,
+                                inputs_at=lambda t: {"x_d[3]": 0.6}),
+    "position-hold-overweight": dict(duration=6.0, controller={"reference": 3}, inputs={},
+                                     plant={"xi0[3]": 0.6, "m": 1.35 * 4.7, "ground": True}, position=True,
+                                     inputs_at=lambda t: {"x_d[3]": 0.6}),
     # and without jerk and snap, as a master that sends no more than the acceleration
     "figure-eight-master-no-jerk": dict(duration=40.0, controller={"reference": 3}, inputs={},
                                         plant={"xi0[3]": 0.6}, position=True,
@@ -88,7 +96,7 @@ GROUPS = {"track": ["track"], "stabilise": ["stabilise-geometric", "stabilise-lm
           "hover-drift": ["hover-drift"], "figure-eight": ["figure-eight", "figure-eight-5s"],
           "position-step": ["position-step"], "master-fed": ["figure-eight-master", "figure-eight-master-5s", "figure-eight-master-no-jerk",
                                                  "figure-eight-master-5s-no-jerk"]}
-GROUPS["disturbance"] = ["position-hold-side-force"]
+GROUPS["disturbance"] = ["position-hold-side-force", "position-hold-heavy", "position-hold-overweight"]
 GROUPS["all"] = (GROUPS["track"] + GROUPS["stabilise"] + GROUPS["hover-drift"] + GROUPS["figure-eight"]
                  + GROUPS["position-step"] + GROUPS["master-fed"] + GROUPS["disturbance"])
 

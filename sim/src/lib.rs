@@ -394,8 +394,11 @@ pub struct PositionSample {
     pub limit: u8,
     /// With the realistic profile: the position filter's `[x, y, v_x, v_y]`.
     pub estimate: Option<[f64; 4]>,
-    /// The failsafe: 0 tracking, 1 descending (source lost), 2 landed.
+    /// The failsafe: 0 tracking, 1 descending (source lost, or a thrust shortfall), 2
+    /// landed.
     pub failsafe: u8,
+    /// The hover thrust as a ratio of the model's weight that the laws used (P16).
+    pub hover_ratio: f64,
 }
 
 /// The estimator's view at a control instant (realistic profile).
@@ -587,6 +590,7 @@ pub fn run_ideal(
             v: s.v,
         });
         let tick = core.tick(t);
+        let pt = tick.position;
         let out = match (tick.law, tick.mode, last) {
             (Some(l), _, _) => l,
             (None, Mode::Landed, Some(mut l)) => {
@@ -604,13 +608,19 @@ pub fn run_ideal(
             desired: out.desired,
             control: out.control,
             estimate: None,
-            position: out.position.map(|p| PositionSample {
-                x_d: p.x_d,
-                e_x: p.e_x,
-                integral: p.integral,
-                limit: p.force_limit,
-                estimate: None,
-                failsafe: 0,
+            // in a failsafe's descent the position law does not run: the mission's point
+            position: scenario.position.as_ref().map(|mode| {
+                let pl = out.position;
+                let x_d = pl.map_or_else(|| mode.mission.at(t).x, |p| p.x_d);
+                PositionSample {
+                    x_d,
+                    e_x: pl.map_or(s.xi - x_d, |p| p.e_x),
+                    integral: pl.map_or(Vec3::zeros(), |p| p.integral),
+                    limit: pl.map_or(0, |p| p.force_limit),
+                    estimate: None,
+                    failsafe: pt.map_or(0, |p| p.phase.failsafe_code()),
+                    hover_ratio: pt.map_or(1.0, |p| p.hover_ratio),
+                }
             }),
         };
         on_sample(&sample, k == steps);

@@ -157,6 +157,8 @@ pub struct PositionCols {
     pub int_e_x3: f64,
     /// Limits of (P12) that acted (`ForceLimit` bits).
     pub force_limit: u8,
+    /// The hover thrust as a ratio of the model's weight that the laws used (P16).
+    pub hover_ratio: f64,
 }
 
 /// The position estimate of a realistic position-control run.
@@ -277,6 +279,7 @@ impl Record {
             int_e_x2: p.integral.y,
             int_e_x3: p.integral.z,
             force_limit: p.limit,
+            hover_ratio: p.hover_ratio,
         });
         let position_estimate = match (&s.estimate, &s.position) {
             (Some(_), Some(p)) => {

@@ -262,6 +262,7 @@ impl<'a, 'r> Host<'a, 'r> {
                 limit: pl.map_or(0, |p| p.force_limit),
                 estimate: measured.map(|_| [x, y, vx, vy]),
                 failsafe: pt.phase.failsafe_code(),
+                hover_ratio: pt.hover_ratio,
             }
         });
         Ok(Sample {

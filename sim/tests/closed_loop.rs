@@ -299,6 +299,7 @@ fn run_log_round_trips_through_its_serde_structs_by_column_name() {
         "int_e_x[2]",
         "int_e_x[3]",
         "force_limit",
+        "hover_ratio",
         "x_hat",
         "y_hat",
         "v_x_hat",

@@ -109,37 +109,58 @@ fn figure_eight_is_tracked_within_5_cm_rms() {
     assert!(v.iter().all(|x| x.control.allocation.saturation.is_none()));
 }
 
-/// A 10 % heavier vehicle than the law believes, in a 2 N side wind: the integral takes the
-/// steady error out; without it the error stays at (F / m) / k_x.
+/// A 10 % heavier vehicle than the law believes, in a 2 N side wind: the integral and the
+/// hover-thrust estimate (P16) take the steady error out. Without either the errors stay
+/// at F / (m k_x) and dm g / (m k_z); with the estimate alone the vertical error is gone
+/// and the side error is F / (m_true k_x).
 #[test]
-fn integral_rejects_mass_error_and_wind() {
+fn integral_and_hover_estimate_reject_mass_error_and_wind() {
     let mut s = Scenario::preset("position-hold").unwrap();
     s.duration = 60.0;
     s.disturbance.force_inertial = Vec3::new(0.0, 2.0, 0.0);
     let mut truth = Params::PAPER;
     truth.m *= 1.1;
-    let final_err = |s: &Scenario| {
+    let final_err = |k_i: bool, hover: bool| {
+        let mut s = s.clone();
+        let g = &mut s.position.as_mut().unwrap().gains;
+        if !k_i {
+            g.k_i = [0.0; 3];
+        }
+        g.hover_estimator = hover;
         let mut last = None;
-        run_ideal(&truth, &Params::PAPER, s, |x, _| last = Some(*x)).unwrap();
-        last.unwrap().position.unwrap().e_x
+        run_ideal(&truth, &Params::PAPER, &s, |x, _| last = Some(*x)).unwrap();
+        let p = last.unwrap().position.unwrap();
+        (p.e_x, p.hover_ratio)
     };
-    let with = final_err(&s);
-    assert!(with.norm() < 0.005, "with the integral: {with}");
-    let mut no_i = s.clone();
-    no_i.position.as_mut().unwrap().gains.k_i = [0.0; 3];
-    let without = final_err(&no_i);
+    for hover in [true, false] {
+        let (with, _) = final_err(true, hover);
+        assert!(
+            with.norm() < 0.005,
+            "with the integral (hover estimate {hover}): {with}"
+        );
+    }
     // steady state without the integral: m k_x e_y = F and m (g - k_z e_z) = m_true g
     let m = Params::PAPER.m;
     let ey = 2.0 / m / 4.0;
     let ez = -(truth.m - m) * Params::PAPER.g / m / 2.5;
+    let (neither, _) = final_err(false, false);
     assert!(
-        (without.y - ey).abs() < 0.01 * ey.abs(),
-        "{without} vs {ey}"
+        (neither.y - ey).abs() < 0.01 * ey.abs(),
+        "{neither} vs {ey}"
     );
     assert!(
-        (without.z - ez).abs() < 0.02 * ez.abs(),
-        "{without} vs {ez}"
+        (neither.z - ez).abs() < 0.02 * ez.abs(),
+        "{neither} vs {ez}"
     );
+    // with the estimate the law's force is theta m (...): the side error is F / (m_true k_x)
+    let (estimate, ratio) = final_err(false, true);
+    let ey_true = 2.0 / truth.m / 4.0;
+    assert!(
+        (estimate.y - ey_true).abs() < 0.01 * ey_true,
+        "{estimate} vs {ey_true}"
+    );
+    assert!(estimate.z.abs() < 0.002, "{estimate}");
+    assert!((ratio - 1.1).abs() < 0.002, "hover ratio {ratio}");
 }
 
 /// The reference's own pitch torque makes a body-x force F_x = tau_2 / l_p (eq. 12); the law

@@ -679,6 +679,7 @@ impl FlightCore {
             error: reference.map(|(_, e)| e.into()),
             phase: pc.phase,
             fix_age: pc.pf.fix_age(t),
+            hover_ratio: pc.hover_ratio(),
         });
         Tick {
             t,

@@ -5,12 +5,39 @@
 use super::config::{PositionConfig, Source};
 use super::flow::{FlowQualityGate, FlowRateMeter, FlowStuckDetector, OpticalFlow};
 use super::types::{LawOutput, Note, PositionCounters, PositionLawOutput, PositionPhase};
+use crate::allocation::forward;
 use crate::control::{self, AttitudeLaw, Measured};
 use crate::estimation::position::PositionFilter;
 use crate::flat::FlatOutput;
+use crate::math::clamp;
 use crate::params::Params;
-use crate::position::{Failsafe, FailsafeState, FullState, PositionLaw};
+use crate::position::{
+    Failsafe, FailsafeState, ForceLimit, FullState, HoverThrustEstimator, PositionLaw,
+    HOVER_MIN_Z_M, HOVER_RATIO_RANGE,
+};
 use crate::so3::Vec3;
+
+/// What one armed tick applied, for the hover-thrust estimate at the next (P16).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Applied {
+    /// The tick's time (s).
+    pub t: f64,
+    /// Vertical velocity and altitude then (m/s, m).
+    pub v_z: f64,
+    pub z: f64,
+    /// The vertical component of the thrust under the attitude then (N).
+    pub f_up: f64,
+    /// The body force of the command (N, body x and z).
+    pub f_body: [f64; 2],
+}
+
+/// A thrust demand beyond the cap: since when, and the last demand and cap (N).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Shortfall {
+    pub since: f64,
+    pub demand_n: f64,
+    pub cap_n: f64,
+}
 
 /// What one armed position tick asks for.
 pub(super) struct Step {
@@ -46,6 +73,15 @@ pub(super) struct PositionControl {
     pub(super) linear_acc: Option<Vec3>,
     /// A reference the host gives each tick in place of the mission (absolute, world).
     pub(super) external: Option<FlatOutput>,
+    /// The hover thrust (P16).
+    pub(super) hover: HoverThrustEstimator,
+    /// Whether the estimate has started in this flight (at lift-off it takes over the
+    /// integral's vertical trim).
+    pub(super) hover_started: bool,
+    /// What the last armed tick applied.
+    pub(super) applied: Option<Applied>,
+    /// A thrust demand beyond the cap, while it lasts.
+    pub(super) shortfall: Option<Shortfall>,
 }
 
 impl PositionControl {
@@ -68,7 +104,71 @@ impl PositionControl {
             counters: PositionCounters::default(),
             linear_acc: None,
             external: None,
+            hover: HoverThrustEstimator::new(),
+            hover_started: false,
+            applied: None,
+            shortfall: None,
         }
+    }
+
+    /// The hover thrust ratio the laws use: the estimate (P16), or 1 with it off.
+    pub(super) fn hover_ratio(&self) -> f64 {
+        if self.config.gains.hover_estimator {
+            self.hover.ratio()
+        } else {
+            1.0
+        }
+    }
+
+    /// (P16) The vertical acceleration since the last armed tick against the thrust it
+    /// applied (averaged over the attitudes at both ends), above [`HOVER_MIN_Z_M`] at both
+    /// ends and over about one control period.
+    fn update_hover(&mut self, p: &Params, t: f64, m: &Measured) {
+        let Some(a) = self.applied.take() else {
+            return;
+        };
+        let dt = t - a.t;
+        let period = p.control_period();
+        let airborne = a.z > HOVER_MIN_Z_M && m.z > HOVER_MIN_Z_M;
+        if !self.config.gains.hover_estimator || !airborne || (dt - period).abs() > 0.5 * period {
+            return;
+        }
+        let g = self.config.gains;
+        if !self.hover_started {
+            // lift-off: the integral's vertical trim, k_i int e_z, becomes the estimate's
+            // start, theta (g - k_i int e_z) / g, so the force does not jump, and the
+            // integral starts again from zero
+            let mut i = self.law.integral();
+            let (lo, hi) = HOVER_RATIO_RANGE;
+            let theta = clamp(self.hover.ratio() * (1.0 - g.k_i[2] * i.z / p.g), lo, hi);
+            self.hover = HoverThrustEstimator::with_ratio(theta);
+            i.z = 0.0;
+            // zero is always within the clamp
+            let _ = self.law.set_integral(i);
+            self.hover_started = true;
+        }
+        let f_up_now = m.r[(2, 0)] * a.f_body[0] + m.r[(2, 2)] * a.f_body[1];
+        let a_t = 0.5 * (a.f_up + f_up_now) / p.m;
+        let a_z = (m.v_z - a.v_z) / dt;
+        self.hover
+            .update(a_t, a_z, p.g, (g.hover_noise, g.hover_acc_noise), dt);
+    }
+
+    /// Records what this tick applies (none: the motors are off).
+    fn record(&mut self, p: &Params, t: f64, m: &Measured, out: &Result<Option<LawOutput>, ()>) {
+        self.applied = match out {
+            Ok(Some(l)) => {
+                let f = forward(p, &l.control.allocation.actuators).force;
+                Some(Applied {
+                    t,
+                    v_z: m.v_z,
+                    z: m.z,
+                    f_up: m.r[(2, 0)] * f.x + m.r[(2, 2)] * f.z,
+                    f_body: [f.x, f.z],
+                })
+            }
+            _ => None,
+        };
     }
 
     /// Whether the source is the optical-flow module.
@@ -107,6 +207,10 @@ impl PositionControl {
     pub(super) fn take_off_at(&mut self, t: f64, origin: [f64; 2], psi: f64) {
         self.takeoff = Some((t, origin, psi));
         self.law.reset();
+        self.hover = HoverThrustEstimator::new();
+        self.hover_started = false;
+        self.applied = None;
+        self.shortfall = None;
         self.fs = Failsafe::new(self.config.failsafe);
         self.phase = PositionPhase::Tracking;
     }
@@ -124,22 +228,60 @@ impl PositionControl {
         psi: f64,
         truth: Option<&FullState>,
     ) -> Step {
-        let (t0, origin, psi0) = self.takeoff.unwrap_or((t, self.pf.xy(), psi));
         // the source has timeout_s from take-off to deliver (the flow starts in the air)
+        let takeoff = self.takeoff.unwrap_or((t, self.pf.xy(), psi));
+        self.update_hover(p, t, m);
+        self.linear_acc = None;
+        let mut note = None;
+        if let Some(s) = self
+            .shortfall
+            .filter(|s| t - s.since >= self.fs.config.shortfall_s)
+        {
+            self.fs.land(t, m.z, psi);
+            note = Some(Note::ThrustShortfall {
+                demand_n: s.demand_n,
+                cap_n: s.cap_n,
+                hover_ratio: self.hover_ratio(),
+                z: m.z,
+            });
+        }
+        let step = self.step_state((p, law), (t, m, psi), takeoff, truth);
+        if self.fs.state() != FailsafeState::Tracking || !matches!(step.law, Ok(Some(_))) {
+            self.shortfall = None;
+        }
+        self.record(p, t, m, &step.law);
+        Step {
+            note: note.or(step.note),
+            ..step
+        }
+    }
+
+    /// The tick in the failsafe's state: tracking, the descent (with the hover thrust's
+    /// mass, P16), or landed.
+    fn step_state(
+        &mut self,
+        (p, law): (&Params, AttitudeLaw),
+        (t, m, psi): (f64, &Measured, f64),
+        (t0, origin, psi0): (f64, [f64; 2], f64),
+        truth: Option<&FullState>,
+    ) -> Step {
         let fix_age = match truth {
             Some(_) => Some(0.0),
             None => self.pf.fix_age(t).map(|a| a.min(t - t0)),
         };
         let before = self.fs.state();
-        self.linear_acc = None;
         match self.fs.update(t, fix_age, m.z, psi) {
-            FailsafeState::Tracking => self.track(p, law, t - t0, (origin, psi0), m, truth),
+            FailsafeState::Tracking => self.track(p, law, t, (t0, origin, psi0), m, truth),
             FailsafeState::Descending { .. } => {
                 let note = matches!(before, FailsafeState::Tracking)
                     .then_some(Note::PositionLost { fix_age, z: m.z });
                 self.phase = PositionPhase::Descending;
+                let p_hat = Params {
+                    m: p.m * self.hover_ratio(),
+                    ..*p
+                };
                 let out = match self.fs.descent_reference(t) {
-                    Some(d) => control::step(p, law, m, &d)
+                    Some(d) => control::step(&p_hat, law, m, &d)
                         .map(|control| {
                             Some(LawOutput {
                                 desired: d,
@@ -164,16 +306,18 @@ impl PositionControl {
         }
     }
 
-    /// Tracking, `tm` s after take-off: the mission's landing, or the law on its reference.
+    /// Tracking at `t`: the mission's landing, or the law on its reference; a thrust
+    /// demand beyond the cap starts or extends a shortfall.
     fn track(
         &mut self,
         p: &Params,
         law: AttitudeLaw,
-        tm: f64,
-        (origin, psi0): ([f64; 2], f64),
+        t: f64,
+        (t0, origin, psi0): (f64, [f64; 2], f64),
         m: &Measured,
         truth: Option<&FullState>,
     ) -> Step {
+        let tm = t - t0;
         let mission = &self.config.mission;
         if mission.lands() && tm >= mission.path_duration() && m.z <= self.fs.config.landed_z {
             self.phase = PositionPhase::MissionLanded;
@@ -206,8 +350,14 @@ impl PositionControl {
         };
         self.phase = PositionPhase::Tracking;
         let dt = p.control_period();
-        match self.law.step(p, law, &s, &flat, dt) {
+        let hover_ratio = self.hover_ratio();
+        match self.law.step(p, law, &s, &flat, (hover_ratio, dt)) {
             Ok(out) => {
+                self.shortfall = (out.limit.0 & ForceLimit::MAX_THRUST != 0).then(|| Shortfall {
+                    since: self.shortfall.map_or(t, |s| s.since),
+                    demand_n: out.demand,
+                    cap_n: out.thrust_cap,
+                });
                 // the reference's acceleration, not the commanded one (which depends on
                 // the estimate): docs/position-control.md (E7)
                 self.linear_acc = Some(flat.a);

@@ -5,17 +5,18 @@
 
 use super::flow::{FlowRateMeter, FlowStuckDetector, FlowWindow, OpticalFlow, Rangefinder};
 use super::inbox::{Inbox, BOARD_CAP, FLOW_CAP, IMU_CAP, LIDAR_CAP};
+use super::position::{Applied, Shortfall};
 use super::types::{Cause, Mode, PositionCounters, PositionPhase};
 use super::{BoardEvent, FlightCore, FlowMessage, ImuReading};
 use crate::estimation::lidar::LidarInvalid;
 use crate::estimation::position::{PositionFilter, POSITION_STATE_LEN, STATE_TIME_SLACK_S};
 use crate::estimation::state::{StateEstimator, STATE_LEN};
-use crate::position::FailsafeState;
+use crate::position::{FailsafeState, HoverThrustEstimator};
 use crate::so3::Vec3;
 
 /// Numbers of the position block of [`CORE_STATE_LEN`].
 const POSITION_LEN: usize =
-    POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 8 + 4 + 3 + 1 + 2 + 4 + 2 + 8 + 4;
+    POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 8 + 4 + 3 + 1 + 2 + 4 + 2 + 8 + 4 + 3 + 7 + 4;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1 + 4 + 2;
 /// Where the position block starts in [`FlightCore::state`]: the position filter's
@@ -282,6 +283,24 @@ impl FlightCore {
                 w.put(n as f64);
             }
             w.opt3(pc.linear_acc);
+            w.all(&pc.hover.parts());
+            w.put(pc.hover_started as u8 as f64);
+            let a = pc.applied.unwrap_or(Applied {
+                t: 0.0,
+                v_z: 0.0,
+                z: 0.0,
+                f_up: 0.0,
+                f_body: [0.0; 2],
+            });
+            w.put(pc.applied.is_some() as u8 as f64);
+            w.all(&[a.t, a.v_z, a.z, a.f_up, a.f_body[0], a.f_body[1]]);
+            let sf = pc.shortfall.unwrap_or(Shortfall {
+                since: 0.0,
+                demand_n: 0.0,
+                cap_n: 0.0,
+            });
+            w.put(pc.shortfall.is_some() as u8 as f64);
+            w.all(&[sf.since, sf.demand_n, sf.cap_n]);
         }
         w.at = INBOX_AT;
         w.opt(self.last_tick);
@@ -413,6 +432,33 @@ impl FlightCore {
             fixes_rejected: n[7],
         };
         pc.linear_acc = r.opt3()?;
+        pc.hover = HoverThrustEstimator::from_parts([r.finite()?, r.finite()?])
+            .ok_or("flight core state: the hover thrust estimate is out of its range")?;
+        pc.hover_started = r.flag()?;
+        let has_applied = r.flag()?;
+        let a = Applied {
+            t: r.finite()?,
+            v_z: r.finite()?,
+            z: r.finite()?,
+            f_up: r.finite()?,
+            f_body: [r.finite()?, r.finite()?],
+        };
+        if has_applied && !not_later(a.t) {
+            return Err(
+                "flight core state: the last applied command is later than the state's clock",
+            );
+        }
+        pc.applied = has_applied.then_some(a);
+        let has_shortfall = r.flag()?;
+        let sf = Shortfall {
+            since: r.finite()?,
+            demand_n: r.finite()?,
+            cap_n: r.finite()?,
+        };
+        if has_shortfall && !not_later(sf.since) {
+            return Err("flight core state: the thrust shortfall is later than the state's clock");
+        }
+        pc.shortfall = has_shortfall.then_some(sf);
         Ok(())
     }
 }

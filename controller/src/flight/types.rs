@@ -113,6 +113,20 @@ pub enum Note {
         /// How far the rotation the gyro predicted spread over them (raw counts).
         spread_counts: f64,
     },
+    /// Position control: the law asked for more thrust than its cap for longer than the
+    /// failsafe's `shortfall_s` (the vehicle is heavier than its cap can carry, or the
+    /// mission asks too much); the failsafe's descent starts, flown with the estimated
+    /// hover thrust.
+    ThrustShortfall {
+        /// The thrust `|A|` asked for (N).
+        demand_n: f64,
+        /// The cap, `max_thrust_to_weight m g` (N).
+        cap_n: f64,
+        /// The estimated hover thrust as a ratio of the model's weight.
+        hover_ratio: f64,
+        /// Altitude estimate at the start of the descent (m).
+        z: f64,
+    },
     /// Position control: landed, motors stopped (after the mission's landing, or after the
     /// failsafe's descent).
     Landed {
@@ -144,6 +158,10 @@ impl fmt::Display for Note {
             Note::FlowStuck { frames, spread_counts } => write!(
                 f,
                 "FLOW MODULE STUCK: the same motion for {frames} frames while the gyro saw its view turn by {spread_counts:.1} counts; its fixes are dropped (the position failsafe follows if it stays stuck)"
+            ),
+            Note::ThrustShortfall { demand_n, cap_n, hover_ratio, z } => write!(
+                f,
+                "THRUST SHORTFALL: the position law asks {demand_n:.1} N of thrust, beyond its cap of {cap_n:.1} N (max_thrust_to_weight; hover needs {hover_ratio:.2} x the model's weight); level descent from z = {z:.2} m"
             ),
             Note::TiltLimit { tilt_deg, z } => write!(f, "TILT FAILSAFE: tilt {tilt_deg:.1} deg beyond max_tilt_deg; level descent from z = {z:.2} m (motors off if it stays beyond for 1 s)"),
             Note::Landed { failsafe: true } => write!(f, "LANDED after the failsafe's descent; motors stopped"),
@@ -232,6 +250,9 @@ pub struct PositionTick {
     pub phase: PositionPhase,
     /// Age of the last accepted fix (s).
     pub fix_age: Option<f64>,
+    /// The hover thrust as a ratio of the model's weight that the laws use (P16; 1 with
+    /// the estimator off).
+    pub hover_ratio: f64,
 }
 
 /// Position-source counters.

@@ -24,6 +24,9 @@ pub struct FailsafeConfig {
     /// Below this altitude estimate the vehicle has landed: motors off (m), at most
     /// [`SAFE_CUT_HEIGHT_M`].
     pub landed_z: f64,
+    /// A thrust demand beyond the position law's cap (`max_thrust_to_weight`) for longer
+    /// than this is a thrust shortfall: reported, and the same descent starts (s).
+    pub shortfall_s: f64,
 }
 
 /// The highest altitude estimate at which a landing may stop the motors (m): a cut from
@@ -36,6 +39,7 @@ impl Default for FailsafeConfig {
             timeout_s: 0.5,
             descent_rate: 0.3,
             landed_z: 0.05,
+            shortfall_s: 0.5,
         }
     }
 }
@@ -44,15 +48,21 @@ impl FailsafeConfig {
     /// The schema: name as in files, range, unit and meaning, in
     /// [`FailsafeConfig::values`] order.
     #[rustfmt::skip]
-    pub const FIELDS: [Field; 3] = [
+    pub const FIELDS: [Field; 4] = [
         Field::closed("timeout_s", 0.02, 10.0, "s", "A position source without an accepted fix for longer than this is lost: the failsafe lands"),
         Field::closed("descent_rate", 0.05, 2.0, "m/s", "Descent rate of the failsafe landing"),
         Field::closed("landed_z", 0.0, SAFE_CUT_HEIGHT_M, "m", "Below this altitude estimate the failsafe has landed: motors off (a cut from higher is a drop)"),
+        Field::closed("shortfall_s", 0.1, 10.0, "s", "A thrust demand beyond the position law's cap for longer than this is a shortfall: the failsafe's descent, flown with the estimated hover thrust"),
     ];
 
     /// The values in [`FailsafeConfig::FIELDS`] order.
-    pub fn values(&self) -> [f64; 3] {
-        [self.timeout_s, self.descent_rate, self.landed_z]
+    pub fn values(&self) -> [f64; 4] {
+        [
+            self.timeout_s,
+            self.descent_rate,
+            self.landed_z,
+            self.shortfall_s,
+        ]
     }
 
     /// Checks each field against [`FailsafeConfig::FIELDS`].
@@ -129,11 +139,7 @@ impl Failsafe {
             FailsafeState::Tracking => {
                 let lost = fix_age.is_none_or(|a| a.is_nan() || a > self.config.timeout_s);
                 if lost {
-                    self.state = FailsafeState::Descending {
-                        t0: t,
-                        z0: if z.is_finite() { z } else { 0.0 },
-                        psi: if psi.is_finite() { psi } else { 0.0 },
-                    };
+                    self.land(t, z, psi);
                 }
             }
             FailsafeState::Descending { .. } => {
@@ -144,6 +150,18 @@ impl Failsafe {
             FailsafeState::Landed { .. } => {}
         }
         self.state
+    }
+
+    /// Starts the descent at `t` from altitude `z` at heading `psi` for a reason other than
+    /// the source (a thrust shortfall); nothing changes unless tracking.
+    pub fn land(&mut self, t: f64, z: f64, psi: f64) {
+        if self.state == FailsafeState::Tracking {
+            self.state = FailsafeState::Descending {
+                t0: t,
+                z0: if z.is_finite() { z } else { 0.0 },
+                psi: if psi.is_finite() { psi } else { 0.0 },
+            };
+        }
     }
 
     /// The descent's reference at `t` (attitude and altitude laws, eq. 27 and eq. 33):

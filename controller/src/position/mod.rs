@@ -4,7 +4,7 @@
 //! the stability argument are.
 //!
 //! The law replaces the altitude law (eq. 33) and feeds the attitude law (eq. 27):
-//! 1. a desired force `A = m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3)` (P10), less the
+//! 1. a desired force `A = theta m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3)` (P10), less the
 //!    body-x force the reference's own pitch torque makes, `F_x = tau_2 / l_p` (eq. 12,
 //!    P11);
 //! 2. tilt and thrust limits on `A` (P12);
@@ -13,7 +13,9 @@
 //! 4. the thrust along the body axis `F_z = A . R e3` (P13) replaces eq. (33);
 //! 5. the integral grows only while nothing saturates and the velocity error is within a
 //!    band, and is clamped (P14);
-//! 6. [`Failsafe`]: when the position source is lost, a level descent to a landing (P15).
+//! 6. [`Failsafe`]: when the position source is lost, a level descent to a landing (P15);
+//! 7. [`HoverThrustEstimator`]: the hover thrust as a ratio `theta` of the model's weight,
+//!    which scales `A` (P16); a demand the thrust cap cuts is a shortfall.
 
 use crate::altitude::AltitudeReference;
 use crate::attitude::AttitudeReference;
@@ -61,6 +63,13 @@ pub struct PositionGains {
     /// of the drag force `-m R D R^T v`, fed forward on the reference velocity (P10b,
     /// Faessler et al. 2018). Zero (the paper's vehicle has no drag) disables it.
     pub drag: [f64; 3],
+    /// Estimate the hover thrust online and scale the desired force by it (P16); off, the
+    /// law takes the model's mass as exact and only the integral trims a mass error.
+    pub hover_estimator: bool,
+    /// Process noise `q` of the hover-thrust ratio (1/sqrt(s)): how fast it may change.
+    pub hover_noise: f64,
+    /// Measurement noise `r` of the vertical acceleration over one period (m/s^2).
+    pub hover_acc_noise: f64,
 }
 
 impl Default for PositionGains {
@@ -83,12 +92,16 @@ impl PositionGains {
         max_thrust_to_weight: 1.3,
         fx_feedforward: true,
         drag: [0.0; 3],
+        hover_estimator: true,
+        hover_noise: 0.005,
+        hover_acc_noise: 0.5,
     };
 
     /// The schema: name as in files, range, unit and meaning of every number, in
-    /// [`PositionGains::values`] order (`fx_feedforward` is a switch).
+    /// [`PositionGains::values`] order (`fx_feedforward` and `hover_estimator` are
+    /// switches).
     #[rustfmt::skip]
-    pub const FIELDS: [Field; 17] = [
+    pub const FIELDS: [Field; 19] = [
         Field::closed("k_x[1]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
         Field::closed("k_x[2]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
         Field::closed("k_x[3]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
@@ -106,10 +119,12 @@ impl PositionGains {
         Field::closed("drag[1]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
         Field::closed("drag[2]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
         Field::closed("drag[3]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
+        Field::closed("hover_noise", 1e-5, 1.0, "1/s0.5", "Process noise of the hover-thrust ratio: how fast the estimate may follow a mass change (P16)"),
+        Field::closed("hover_acc_noise", 0.01, 10.0, "m/s2", "Noise of the vertical acceleration over one control period, for the hover-thrust estimate (P16)"),
     ];
 
     /// The values in [`PositionGains::FIELDS`] order.
-    pub fn values(&self) -> [f64; 17] {
+    pub fn values(&self) -> [f64; 19] {
         let (x, v, i, d) = (self.k_x, self.k_v, self.k_i, self.drag);
         [
             x[0],
@@ -129,6 +144,8 @@ impl PositionGains {
             d[0],
             d[1],
             d[2],
+            self.hover_noise,
+            self.hover_acc_noise,
         ]
     }
 
@@ -210,6 +227,11 @@ pub struct PositionOutput {
     pub f_x_ff: f64,
     /// Limits that acted on `A`.
     pub limit: ForceLimit,
+    /// The thrust `|A|` the law asked for before the limits (N); when the cap cut it
+    /// (`ForceLimit::MAX_THRUST`), the vehicle cannot give it (a thrust shortfall).
+    pub demand: f64,
+    /// The cap on the total thrust, `max_thrust_to_weight m g` (N).
+    pub thrust_cap: f64,
 }
 
 /// Why a position step could not run.
@@ -278,22 +300,29 @@ impl PositionLaw {
         self.integral = Vec3::zeros();
     }
 
-    /// One step of the law at the control period `dt` (s): desired force, `R_d`, torque of
-    /// the chosen attitude law, `F_z`, allocation; then the integral update.
+    /// One step of the law at the control period `dt` (s), with the hover thrust `hover` as
+    /// a ratio of the model's weight (1: the model is right; [`HoverThrustEstimator`]):
+    /// desired force, `R_d`, torque of the chosen attitude law, `F_z`, allocation; then the
+    /// integral update.
     pub fn step(
         &mut self,
         p: &Params,
         law: AttitudeLaw,
         s: &FullState,
         flat: &FlatOutput,
-        dt: f64,
+        (hover, dt): (f64, f64),
     ) -> Result<PositionOutput, PositionError> {
+        let (lo, hi) = HOVER_RATIO_RANGE;
         for (name, ok) in [
             ("R", s.r.iter().all(|c| c.is_finite())),
             ("Omega", s.omega.iter().all(|c| c.is_finite())),
             ("xi", s.xi.iter().all(|c| c.is_finite())),
             ("v", s.v.iter().all(|c| c.is_finite())),
             ("dt", dt.is_finite() && dt > 0.0),
+            (
+                "hover thrust ratio (in [0.5, 2])",
+                (lo..=hi).contains(&hover),
+            ),
         ] {
             if !ok {
                 return Err(PositionError::NonFinite(name));
@@ -303,7 +332,7 @@ impl PositionLaw {
         let ff = attitude_of(flat, p.g).map_err(PositionError::Reference)?;
         let e_x = s.xi - flat.x;
         let e_v = s.v - flat.v;
-        // (P10) A = m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3)
+        // (P10) A = theta m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3), theta of (P16)
         let kx = Vec3::from(g.k_x);
         let kv = Vec3::from(g.k_v);
         let ki = Vec3::from(g.k_i);
@@ -311,10 +340,11 @@ impl PositionLaw {
             - kx.component_mul(&e_x)
             - kv.component_mul(&e_v)
             - ki.component_mul(&self.integral);
-        let mut force = (a_cmd + Vec3::new(0.0, 0.0, p.g)) * p.m;
+        let m_hat = hover * p.m;
+        let mut force = (a_cmd + Vec3::new(0.0, 0.0, p.g)) * m_hat;
         // (P10b) the drag the reference velocity meets, -m R D R^T v_d, is fed forward
         let d = Vec3::from(g.drag);
-        force += ff.r * d.component_mul(&(ff.r.transpose() * flat.v)) * p.m;
+        force += ff.r * d.component_mul(&(ff.r.transpose() * flat.v)) * m_hat;
         // (P11) the reference's pitch torque makes F_x = tau_2 / l_p along body x (eq. 12)
         let j = Vec3::from(p.inertia);
         let tau_ff = j.component_mul(&ff.omega_dot) + ff.omega.cross(&j.component_mul(&ff.omega));
@@ -329,6 +359,7 @@ impl PositionLaw {
         let mut limit = ForceLimit::default();
         let fz_min = g.min_thrust_to_weight * w;
         let f_max = g.max_thrust_to_weight * w;
+        let demand = force.norm();
         if force.z < fz_min {
             force.z = fz_min;
             limit.0 |= ForceLimit::MIN_THRUST;
@@ -402,13 +433,20 @@ impl PositionLaw {
             e_v,
             f_x_ff,
             limit,
+            demand,
+            thrust_cap: f_max,
         })
     }
 }
 
 mod failsafe;
+mod hover;
 
 pub use failsafe::{Failsafe, FailsafeConfig, FailsafeState, SAFE_CUT_HEIGHT_M};
+pub use hover::{
+    HoverThrustEstimator, HoverUpdate, HOVER_GATE_SIGMA, HOVER_INITIAL_SIGMA, HOVER_MIN_Z_M,
+    HOVER_RATIO_RANGE,
+};
 
 #[cfg(test)]
 mod tests {
@@ -436,7 +474,7 @@ mod tests {
                 AttitudeLaw::Geometric,
                 &at(x),
                 &FlatOutput::at_rest(x, 0.0),
-                0.02,
+                (1.0, 0.02),
             )
             .unwrap();
         assert_eq!(out.control.f_z, p.m * p.g);
@@ -457,7 +495,7 @@ mod tests {
                 AttitudeLaw::Geometric,
                 &at(Vec3::zeros()),
                 &FlatOutput::at_rest(Vec3::new(0.2, 0.1, 0.0), 0.0),
-                0.02,
+                (1.0, 0.02),
             )
             .unwrap();
         let b3 = out.desired.attitude.r_d.column(2);
@@ -478,7 +516,13 @@ mod tests {
         let mut law = PositionLaw::new(gains);
         let far = FlatOutput::at_rest(Vec3::new(50.0, 0.0, 30.0), 0.0);
         let out = law
-            .step(&p, AttitudeLaw::Geometric, &at(Vec3::zeros()), &far, 0.02)
+            .step(
+                &p,
+                AttitudeLaw::Geometric,
+                &at(Vec3::zeros()),
+                &far,
+                (1.0, 0.02),
+            )
             .unwrap();
         assert!(!out.limit.is_none());
         let f = out.force;
@@ -489,7 +533,13 @@ mod tests {
         // a large descent demand keeps the floor
         let down = FlatOutput::at_rest(Vec3::new(0.0, 0.0, -50.0), 0.0);
         let out = law
-            .step(&p, AttitudeLaw::Geometric, &at(Vec3::zeros()), &down, 0.02)
+            .step(
+                &p,
+                AttitudeLaw::Geometric,
+                &at(Vec3::zeros()),
+                &down,
+                (1.0, 0.02),
+            )
             .unwrap();
         assert_eq!(out.force.z, gains.min_thrust_to_weight * p.m * p.g);
         assert!(out.limit.0 & ForceLimit::MIN_THRUST != 0);
@@ -507,7 +557,7 @@ mod tests {
                 AttitudeLaw::Geometric,
                 &at(Vec3::zeros()),
                 &target,
-                0.02,
+                (1.0, 0.02),
             )
             .unwrap();
         }
@@ -524,12 +574,24 @@ mod tests {
         let mut s = at(Vec3::zeros());
         s.r = rot_x(0.3);
         let out = law
-            .step(&p, AttitudeLaw::Geometric, &s, &FlatOutput::default(), 0.02)
+            .step(
+                &p,
+                AttitudeLaw::Geometric,
+                &s,
+                &FlatOutput::default(),
+                (1.0, 0.02),
+            )
             .unwrap();
         assert!((out.control.f_z - p.m * p.g * 0.3f64.cos()).abs() < 1e-12);
         s.v.y = f64::INFINITY;
         assert_eq!(
-            law.step(&p, AttitudeLaw::Geometric, &s, &FlatOutput::default(), 0.02),
+            law.step(
+                &p,
+                AttitudeLaw::Geometric,
+                &s,
+                &FlatOutput::default(),
+                (1.0, 0.02)
+            ),
             Err(PositionError::NonFinite("v"))
         );
     }
@@ -550,7 +612,9 @@ mod tests {
             xi: f.x,
             v: f.v,
         };
-        let out = law.step(&p, AttitudeLaw::Geometric, &s, &f, 0.02).unwrap();
+        let out = law
+            .step(&p, AttitudeLaw::Geometric, &s, &f, (1.0, 0.02))
+            .unwrap();
         let j = Vec3::from(p.inertia);
         let expect = j.component_mul(&ff.omega_dot) + ff.omega.cross(&j.component_mul(&ff.omega));
         assert!(

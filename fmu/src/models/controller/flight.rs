@@ -220,6 +220,7 @@ impl BicopterController {
             v[vr::V_XY_HAT + 1] = p.v_xy[1];
             v[vr::FLOW_FIX_AGE] = p.fix_age.unwrap_or(-1.0);
             v[vr::FAILSAFE] = p.phase.failsafe_code() as f64;
+            v[vr::HOVER_RATIO] = p.hover_ratio;
         }
     }
 

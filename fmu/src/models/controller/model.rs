@@ -116,6 +116,9 @@ impl BicopterController {
             max_thrust_to_weight: v[vr::MAX_TTW],
             fx_feedforward: v[vr::FX_FEEDFORWARD] != 0.0,
             drag: arr(vr::DRAG),
+            hover_estimator: v[vr::HOVER_ESTIMATOR] != 0.0,
+            hover_noise: v[vr::HOVER_NOISE],
+            hover_acc_noise: v[vr::HOVER_ACC_NOISE],
         };
         g.validate(p).map_err(|e| {
             format!(
@@ -204,9 +207,9 @@ impl BicopterController {
     }
 
     /// Position control: the mission (the built-in figure-eight flown from arming relative
-    /// to the take-off point, or the inputs' reference) and the law; in estimator mode the
-    /// flow module, the filter's start and the failsafe (the ideal core reads none of
-    /// them, so they keep their defaults there).
+    /// to the take-off point, or the inputs' reference), the law and the thrust shortfall's
+    /// time; in estimator mode the flow module, the filter's start and the rest of the
+    /// failsafe (the ideal core reads none of them, so they keep their defaults there).
     fn core_position(v: &[f64], pm: &PositionMode) -> Result<PositionConfig, String> {
         let mission = match &pm.reference {
             Some(r) => Mission::from_reference(r.clone()),
@@ -221,7 +224,10 @@ impl BicopterController {
                 mission,
                 filter: PositionFilterConfig::default(),
                 gains: pm.gains,
-                failsafe: FailsafeConfig::default(),
+                failsafe: FailsafeConfig {
+                    shortfall_s: v[vr::SHORTFALL_S],
+                    ..FailsafeConfig::default()
+                },
                 acc_compensation: false,
                 start_xy: [0.0, 0.0],
             });
@@ -238,6 +244,7 @@ impl BicopterController {
             timeout_s: v[vr::FAILSAFE_TIMEOUT],
             descent_rate: v[vr::DESCENT_RATE],
             landed_z: v[vr::LANDED_Z],
+            shortfall_s: v[vr::SHORTFALL_S],
         };
         Ok(PositionConfig {
             source: Source::Flow {

@@ -118,6 +118,11 @@ pub(crate) mod vr {
     pub(crate) const SNAP_D: usize = 190; // `snap_d[1]` .. `snap_d[3]`
     pub(crate) const PSI_RATE: usize = 193; // `psi_rate`
     pub(crate) const PSI_ACCEL: usize = 194; // `psi_accel`
+    pub(crate) const HOVER_ESTIMATOR: usize = 195; // `position.gains.hover_estimator`
+    pub(crate) const HOVER_NOISE: usize = 196; // `position.gains.hover_noise`
+    pub(crate) const HOVER_ACC_NOISE: usize = 197; // `position.gains.hover_acc_noise`
+    pub(crate) const SHORTFALL_S: usize = 198; // `position.failsafe.shortfall_s`
+    pub(crate) const HOVER_RATIO: usize = 199; // `hover_ratio`
 }
 
 /// The FMU's name of a position-law setting (a `PositionGains` field, `k_v[1]` and the
@@ -296,7 +301,7 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::FLOW_RANGE, t.add(Var::input("flow_range", -1.0, Some("m"), "Range along the flow module's axis (m); negative means invalid")));
         at(vr::FLOW_VALID, t.add(Var::bool_input("flow_valid", false, "The flow sample has a flow and a valid range")));
         at(vr::FLOW_TIME, t.add(Var::input("flow_time", -1.0, Some("s"), "Time of the flow sample: a sample enters the flight core once, when this advances")));
-        at(vr::FAILSAFE, t.add(Var::int_output("failsafe", true, "Position-source failsafe (estimator mode, references 3, 4): 0 tracking (or on the ground), 1 descending (no accepted flow fix for position.failsafe.timeout_s), 2 landed, motors off")));
+        at(vr::FAILSAFE, t.add(Var::int_output("failsafe", true, "Position failsafe (references 3, 4): 0 tracking (or on the ground), 1 descending (in estimator mode no accepted flow fix for position.failsafe.timeout_s; in either mode a thrust demand beyond position.gains.max_thrust_to_weight for position.failsafe.shortfall_s), 2 landed, motors off")));
         at(vr::XY_HAT, {
                 let f = t.add(Var::output("xy_hat[1]", Some("m"), true, "Position filter: x estimate (estimator mode, references 3, 4; 0 otherwise)"));
                 t.add(Var::output("xy_hat[2]", Some("m"), true, "Position filter: y estimate"));
@@ -319,6 +324,14 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::SNAP_D, t.add3("snap_d", |n, d| Var::input(n, 0.0, Some("m/s4"), d), "Reference snap (reference 3; 0 unless set)"));
         at(vr::PSI_RATE, t.add(Var::input("psi_rate", 0.0, Some("rad/s"), "Rate of the reference heading psi_ref (reference 3; 0 unless set)")));
         at(vr::PSI_ACCEL, t.add(Var::input("psi_accel", 0.0, Some("rad/s2"), "Acceleration of the reference heading psi_ref (reference 3; 0 unless set)")));
+        at(vr::HOVER_ESTIMATOR, t.add(Var::bool_param(gain("hover_estimator"), g.hover_estimator, "Estimate the hover thrust online from the thrust applied and the vertical acceleration, and scale the desired force by it (references 3, 4); off: the model's mass m is taken as exact and only the integral trims a mass error")));
+        at(vr::HOVER_NOISE, gains(&mut t, "hover_noise"));
+        at(vr::HOVER_ACC_NOISE, gains(&mut t, "hover_acc_noise"));
+        at(vr::SHORTFALL_S, {
+                let starts = FailsafeConfig::default().values();
+                rows(&mut t, (&FailsafeConfig::FIELDS, &starts), "shortfall_s", ("position.failsafe.", "", " (references 3, 4); motors off below position.failsafe.landed_z"))
+            });
+        at(vr::HOVER_RATIO, t.add(Var::output("hover_ratio", None, true, "The hover thrust as a ratio of the model's weight m g that the position law used: the online estimate, 1 with position.gains.hover_estimator off, and 1 until the vehicle is 0.15 m up (references 3, 4)")));
         t.vars
     })
 }
