@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{8538d24b-008c-1073-57c9-f328a340cbfa}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{cc7bd76b-fb92-53c5-a1cd-7c8d1b09799e}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -479,13 +479,13 @@
     <ScalarVariable name="v[3]" valueReference="136" description="Velocity (NWU), true state (references 3, 4), component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="x_d[1]" valueReference="137" description="Reference position of the flat output (reference 3), component 1" causality="input" variability="continuous">
+    <ScalarVariable name="x_d[1]" valueReference="137" description="Reference position of the flat output (reference 3); sent at rest (no derivatives), a jump is shaped into a segment smooth to snap (position.shaping), component 1" causality="input" variability="continuous">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="x_d[2]" valueReference="138" description="Reference position of the flat output (reference 3), component 2" causality="input" variability="continuous">
+    <ScalarVariable name="x_d[2]" valueReference="138" description="Reference position of the flat output (reference 3); sent at rest (no derivatives), a jump is shaped into a segment smooth to snap (position.shaping), component 2" causality="input" variability="continuous">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="x_d[3]" valueReference="139" description="Reference position of the flat output (reference 3), component 3" causality="input" variability="continuous">
+    <ScalarVariable name="x_d[3]" valueReference="139" description="Reference position of the flat output (reference 3); sent at rest (no derivatives), a jump is shaped into a segment smooth to snap (position.shaping), component 3" causality="input" variability="continuous">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="v_d[1]" valueReference="140" description="Reference velocity (reference 3), component 1" causality="input" variability="continuous">
@@ -667,6 +667,24 @@
     </ScalarVariable>
     <ScalarVariable name="hover_ratio" valueReference="199" description="The hover thrust as a ratio of the model&apos;s weight m g that the position law used: the online estimate, 1 with position.gains.hover_estimator off, and 1 until the vehicle is 0.15 m up (references 3, 4)" causality="output" variability="continuous" initial="calculated">
       <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="position.shaping.enabled" valueReference="200" description="Shape position and heading setpoints that jump (a step of x_d or psi_ref sent at rest, the start from where the vehicle is) into segments smooth to snap within the vehicle&apos;s limits (references 3, 4; docs/position-control.md P17); a moving reference (any derivative set) is flown as sent; off: a step is flown as given" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.shaping.margin" valueReference="201" description="Share of each limit (tilt, thrust margin, tilt rate, servo speed) a shaped setpoint may use (P17), in (0, 1] (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.6" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.shaping.tilt_rate_max" valueReference="202" description="Fastest turn of the thrust axis a shaped setpoint asks for: |jerk| &lt;= g tilt_rate_max (P17), in [0.05, 20] rad/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.8" unit="rad/s" min="0.05" max="20.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.shaping.servo_rate_max" valueReference="203" description="Speed of the tilt servos (AX-12A: 6.18 rad/s, 59 rpm); bounds the fifth derivative of a shaped setpoint (P17), in [0.1, 50] rad/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="6.18" unit="rad/s" min="0.1" max="50.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.shaping.psi_rate_max" valueReference="204" description="Fastest heading change of a shaped heading setpoint (P17), in [0.05, 20] rad/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.5" unit="rad/s" min="0.05" max="20.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="position.shaping.psi_accel_max" valueReference="205" description="Largest heading acceleration of a shaped heading setpoint (P17), in [0.05, 100] rad/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.0" unit="rad/s2" min="0.05" max="100.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

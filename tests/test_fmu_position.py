@@ -76,13 +76,38 @@ def test_fmu_figure_eight_is_tracked_within_5_cm_rms(runs):
     assert not a["saturated"].any() and not a["force_limit"].any()
 
 
-def test_fmu_step_settles_within_5_cm_in_4_s(runs):
-    a = nf.read_csv(runs["position-step"])
+def step_figures(a):
+    """Settle time after the 2 s step (within 5 cm of (1, 0) for good), overshoot along x,
+    the fastest tilt servo (rad/s over a 20 ms tick) and the largest rotor thrust (N)."""
     t, e = a["t"], np.hypot(a["x"] - 1.0, a["y"])
-    assert np.all(a["x_d"][t >= 2.0] == 1.0) and np.all(a["x_d"][t < 2.0] == 0.0)
-    late = t >= 6.0
-    assert e[late].max() < 0.05, e[late].max()
+    out = t[e > 0.05]
+    settle = (out.max() + 0.02 - 2.0) if out.size else 0.0
+    servo = max(np.max(np.abs(np.diff(a[b]))) for b in ("beta_l", "beta_r")) / 0.02
+    return settle, max(a["x"].max() - 1.0, 0.0), servo, max(a["f_l"].max(), a["f_r"].max())
+
+
+def test_fmu_step_is_shaped_within_the_servos_and_settles_by_2_2_s(runs, fmus, tmp_path):
+    """The master steps x_d by 1 m at 2 s (reference 3, at rest): the controller shapes it
+    (position.shaping, P17): xi_d rises smoothly from 0 to 1, the vehicle is within 5 cm by
+    2.2 s after the step with at most 3 cm of overshoot, the servos within the AX-12A's
+    6.18 rad/s, rotors within 28 N, nothing saturated. Flown raw, the servos are asked for
+    several times their speed."""
+    a = nf.read_csv(runs["position-step"])
+    t = a["t"]
+    assert np.all(a["x_d"][t <= 2.0] == 0.0) and np.all(np.diff(a["x_d"]) >= -1e-12)
+    assert a["x_d"][-1] == 1.0 and a["x_d"][np.argmax(t >= 2.1)] < 0.01
+    settle, over, servo, rotor = step_figures(a)
+    rows = closed_loop.run("position-step", fmus["controller"], fmus["plant"], 0.02, progress=False,
+                           extra_ctrl={"position.shaping.enabled": False})
+    path = tmp_path / "raw.csv"
+    closed_loop.write_csv(path, rows, closed_loop.header_for("position-step"))
+    r_settle, r_over, r_servo, r_rotor = step_figures(nf.read_csv(path))
+    print(f"1 m x step through the FMUs: within 5 cm {settle:.2f} s after, overshoot {over * 1e3:.1f} mm, "
+          f"servo up to {servo:.2f} rad/s, rotor up to {rotor:.2f} N; raw: {r_settle:.2f} s, {r_over * 1e3:.1f} mm, "
+          f"{r_servo:.2f} rad/s, {r_rotor:.2f} N")
+    assert settle <= 2.2 and over <= 0.03 and servo <= 6.18 and rotor <= 28.0
     assert not a["saturated"].any()
+    assert r_servo > 6.18
 
 
 FED = {10.0: ("figure-eight", "figure-eight-master", "figure-eight-master-no-jerk"),
@@ -226,10 +251,24 @@ def test_a_plant_heavier_than_the_model_is_flown_by_the_hover_estimate(fmus):
     assert np.all(col(a, "f_l")[t > landed + 0.02] == 0.0)
 
 
+def run_hold_with(fmus, inputs_at, duration, extra_ctrl):
+    """A hold at 0.6 m from a hover (reference 3) with the master's inputs `inputs_at(t)`:
+    the log rows and their header."""
+    scenarios.SCENARIOS["_hold"] = dict(duration=duration, controller={"reference": 3}, inputs={},
+                                        plant={"xi0[3]": 0.6}, position=True, inputs_at=inputs_at)
+    try:
+        rows = closed_loop.run("_hold", fmus["controller"], fmus["plant"], 0.02, progress=False,
+                               extra_ctrl=extra_ctrl)
+        return np.array(rows, dtype=float), closed_loop.header_for("_hold")
+    finally:
+        del scenarios.SCENARIOS["_hold"]
+
+
 def test_a_master_turning_the_heading_with_its_rates_is_followed_closely(fmus):
     """A 180 deg heading turn in a hold at 0.6 m, sent through reference 3 as a degree-7 smooth
     step over 3 s: with psi_rate and psi_accel the attitude follows within a few mrad; with
-    the heading alone (rates 0) the law lags the turn by tens of degrees."""
+    the heading alone (rates 0) the law lags the turn by tens of degrees. Both flown as sent
+    (shaping off)."""
     sigma = scenarios._SIGMA
 
     def turn(t, rates, t0=2.0, span=3.0, d=math.pi):
@@ -241,21 +280,39 @@ def test_a_master_turning_the_heading_with_its_rates_is_followed_closely(fmus):
 
     worst = {}
     for rates in (True, False):
-        scenarios.SCENARIOS["_turn"] = dict(duration=8.0, controller={"reference": 3}, inputs={},
-                                            plant={"xi0[3]": 0.6}, position=True,
-                                            inputs_at=lambda t, r=rates: turn(t, r))
-        try:
-            rows = closed_loop.run("_turn", fmus["controller"], fmus["plant"], 0.02, progress=False)
-            h = closed_loop.header_for("_turn")
-        finally:
-            del scenarios.SCENARIOS["_turn"]
-        a = np.array(rows, dtype=float)
+        # flown as sent (a heading at rest would otherwise be shaped, P17)
+        a, h = run_hold_with(fmus, lambda t, r=rates: turn(t, r), 8.0, {"position.shaping.enabled": False})
         worst[rates] = a[:, h.index("att_err")].max()
         assert abs(abs(a[-1, h.index("psi")]) - math.pi) < 1e-3
         assert np.max(np.abs(a[:, [h.index(f"e_x[{i}]") for i in (1, 2, 3)]])) < 1e-3
     print(f"180 deg heading turn in 3 s: largest attitude error {worst[True]:.1e} rad with psi_rate and psi_accel, "
           f"{worst[False]:.2f} rad without")
     assert worst[True] < 5e-3 and worst[False] > 100 * worst[True]
+
+
+def test_a_heading_step_in_a_hold_is_shaped_and_keeps_the_position(fmus):
+    """The master steps psi_ref in a hold at 0.6 m at 2 s (reference 3, no rates). Shaped
+    (P17), the vehicle turns within the heading's rate limit, with a small attitude error,
+    and stays within 5 cm of the hold, for 172 deg and for exactly 180 deg. Flown raw, the
+    attitude law meets the whole step at once (an attitude error of the step's size), and
+    exactly 180 deg starts on the antipodal equilibrium, from which it leaves only slowly:
+    12 s later it is still tens of degrees short. (On this plant a yaw torque is a
+    differential tilt with no net force, so the position holds either way.)"""
+    worst, att, final = {}, {}, {}
+    for shaped, d in ((True, math.pi), (True, 3.0), (False, 3.0), (False, math.pi)):
+        a, h = run_hold_with(fmus, lambda t, d=d: {"x_d[3]": 0.6, "psi_ref": d if t >= 2.0 else 0.0}, 14.0,
+                             {"position.shaping.enabled": shaped})
+        e = np.linalg.norm(a[:, [h.index(f"e_x[{i}]") for i in (1, 2, 3)]], axis=1)
+        k = (shaped, d)
+        worst[k], att[k], final[k] = e.max(), a[:, h.index("att_err")].max(), a[-1, h.index("psi")]
+        print(f"heading step of {math.degrees(d):.0f} deg in a hold, {'shaped' if shaped else 'raw'}: largest "
+              f"position error {worst[k] * 100:.2f} cm, attitude error {att[k]:.3f} rad, final heading "
+              f"{math.degrees(final[k]):.1f} deg")
+    for d in (math.pi, 3.0):
+        assert worst[(True, d)] <= 0.05 and att[(True, d)] < 1e-3
+        assert abs(math.remainder(final[(True, d)] - d, 2 * math.pi)) < 1e-3
+    assert att[(False, 3.0)] > 2.5
+    assert abs(math.remainder(final[(False, math.pi)] - math.pi, 2 * math.pi)) > 0.3
 
 
 def test_a_figure_eight_period_out_of_range_or_beyond_the_tilt_limit_is_refused_by_name(fmus):
@@ -305,6 +362,9 @@ def test_binary_logs_bad_gains_by_name_and_keeps_the_integral_in_its_state(fmus)
         assert d.fmi2SetInteger(c, mis.vrs(vr("reference")), 1, C.byref(ref)) == mis.OK
         for name, x in changes.items():
             assert d.fmi2SetReal(c, mis.vrs(vr(name)), 1, mis.reals(x)) == mis.OK
+        # the setpoint as given (not shaped from where the vehicle is)
+        off = C.c_int(0)
+        assert d.fmi2SetBoolean(c, mis.vrs(vr("position.shaping.enabled")), 1, C.byref(off)) == mis.OK
         assert d.fmi2EnterInitializationMode(c) == mis.OK
         return c
 

@@ -553,7 +553,9 @@ impl fmt::Display for ReferenceError {
 
 impl core::error::Error for ReferenceError {}
 
+mod shaper;
 mod waypoints;
+pub use shaper::{ShapeLimits, Shaper, ShapingConfig, MAX_TRIES, SHAPER_STATE_LEN, STEP9_PEAKS};
 pub use waypoints::{Waypoint, WaypointPath, MAX_WAYPOINTS, SMOOTHSTEP9_PEAK_ACCEL};
 
 #[cfg(test)]

@@ -36,6 +36,7 @@ fn flow_config_with_hover_estimate() -> CoreConfig {
             filter: Default::default(),
             gains: PositionGains::DEFAULT,
             failsafe: Default::default(),
+            shaping: Default::default(),
             acc_compensation: true,
             start_xy: [0.0, 0.0],
         }),
@@ -154,7 +155,8 @@ fn a_corrupt_state_is_refused_and_changes_nothing() {
     for (at, x) in [
         (0, 0.0),
         (1, f64::NAN),
-        (CORE_INBOX_AT - 4, 2.0),
+        // the setpoint shaper's first flag, the position block's last part
+        (CORE_INBOX_AT - controller::flat::SHAPER_STATE_LEN, 2.0),
         (CORE_INBOX_AT + 4, 65.0),
     ] {
         let mut bad = good;
@@ -467,17 +469,27 @@ fn the_ideal_core_is_the_law_on_the_true_state() {
     let mut cfg = flow_config();
     cfg.health.max_tilt_deg = 20.0; // not read by an ideal core (no sensors, no checks)
     assert!(FlightCore::new(cfg.clone()).is_err());
-    let mut c = FlightCore::ideal(cfg).unwrap();
     let off = FullState {
         xi: Vec3::new(0.05, -0.02, 0.6),
         ..s
     };
-    c.on_state(&off);
-    let p = c.tick(0.0).law.unwrap().position.unwrap();
-    assert_eq!(p.x_d, Vec3::new(0.0, 0.0, 0.6));
-    assert_eq!(p.e_x, off.xi - p.x_d);
-    let xy = c.tick(0.02).position.unwrap().xy;
-    assert_eq!(xy, [0.05, -0.02]);
+    // the setpoint as given (shaping off), and shaped from where the vehicle is (on)
+    for shaping in [false, true] {
+        let mut cfg = cfg.clone();
+        cfg.position.as_mut().unwrap().shaping.enabled = shaping;
+        let mut c = FlightCore::ideal(cfg).unwrap();
+        c.on_state(&off);
+        let p = c.tick(0.0).law.unwrap().position.unwrap();
+        let want = if shaping {
+            off.xi
+        } else {
+            Vec3::new(0.0, 0.0, 0.6)
+        };
+        assert_eq!(p.x_d, want);
+        assert_eq!(p.e_x, off.xi - p.x_d);
+        let xy = c.tick(0.02).position.unwrap().xy;
+        assert_eq!(xy, [0.05, -0.02]);
+    }
 }
 
 /// A flow module that keeps reporting the same motion (zero counts at full quality, at a

@@ -6,6 +6,7 @@ use controller::estimation::calibration::CalibrationConfig;
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
 use controller::field;
+use controller::flat::ShapingConfig;
 use controller::flight::board::{self, BoardMap, EscMap, ServoMap};
 use controller::flight::{CoreConfig, HealthConfig};
 use controller::params::Params;
@@ -101,8 +102,11 @@ pub struct Position {
     pub gains: PositionGains,
     /// The position filter's noise figures.
     pub filter: PositionFilterConfig,
-    /// Source-loss failsafe: timeout, descent rate, landed altitude.
+    /// Source-loss failsafe: timeout, descent rate, landed altitude; the thrust
+    /// shortfall's time.
     pub failsafe: FailsafeConfig,
+    /// Setpoint shaping (`[position.shaping]`).
+    pub shaping: ShapingConfig,
     /// Feed the reference's acceleration to the attitude estimator while tracking (E7,
     /// `StateEstimator::set_linear_acceleration`): without it a sustained horizontal
     /// acceleration tilts the estimate toward the thrust axis.
@@ -127,6 +131,7 @@ impl Default for Position {
             gains: PositionGains::default(),
             filter: PositionFilterConfig::default(),
             failsafe: FailsafeConfig::default(),
+            shaping: ShapingConfig::default(),
             acc_compensation: true,
         }
     }
@@ -158,6 +163,9 @@ impl Position {
         self.failsafe
             .validate()
             .map_err(Error::field("[position.failsafe]"))?;
+        self.shaping
+            .validate()
+            .map_err(Error::field("[position.shaping]"))?;
         if self.source != PositionSource::None && self.mission.is_none() {
             refuse!(
                 "[position] source = \"{}\" needs a mission file (mission = \"PATH\")",

@@ -51,6 +51,9 @@ fn section(field: &str) -> &'static str {
     match name {
         "stale_s" | "max_tilt_deg" | "arm_max_tilt_deg" => "[failsafe]",
         "timeout_s" | "descent_rate" | "landed_z" | "shortfall_s" => "[position.failsafe]",
+        "margin" | "tilt_rate_max" | "servo_rate_max" | "psi_rate_max" | "psi_accel_max" => {
+            "[position.shaping]"
+        }
         "mocap_latency_s" | "flow_rate_hz" | "flow_counts_per_deg" | "start_x" | "start_y" => {
             "[position]"
         }
@@ -95,6 +98,7 @@ pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig>
             filter: p.filter,
             gains: p.gains,
             failsafe: p.failsafe,
+            shaping: p.shaping,
             acc_compensation: p.acc_compensation,
             start_xy: [0.0, 0.0],
         }),

@@ -240,6 +240,21 @@ fn bad_position_gains_are_refused_with_the_parameter_name() {
         let mut v = values(&[("reference", 4.0), (name, bad)]);
         assert!(C::new().initialize(0.0, &mut v).is_ok(), "{name}");
     }
+    // the shaping's limits are read in either mode
+    for (name, bad) in [
+        ("position.shaping.margin", 0.0),
+        ("position.shaping.servo_rate_max", f64::NAN),
+    ] {
+        for estimator in [0.0, 1.0] {
+            let mut v = values(&[
+                ("reference", 4.0),
+                ("use_estimator", estimator),
+                (name, bad),
+            ]);
+            let err = C::new().initialize(0.0, &mut v).unwrap_err();
+            assert!(err.contains(&format!("`{name}`")), "{name}: {err}");
+        }
+    }
     let mut v = values(&[("reference", 5.0)]);
     let err = C::new().initialize(0.0, &mut v).unwrap_err();
     assert!(err.contains("`reference` = 5"), "{err}");
@@ -247,8 +262,14 @@ fn bad_position_gains_are_refused_with_the_parameter_name() {
 
 #[test]
 fn the_position_integral_is_saved_restored_and_validated() {
-    // hold 5 cm off the reference at rest: the integral grows (velocity error within i_zone)
-    let mut v = values(&[("reference", 3.0), ("x_d[3]", 0.6), ("xi[3]", 0.6)]);
+    // hold 5 cm off the reference at rest, flown as given (not shaped): the integral grows
+    // (velocity error within i_zone)
+    let mut v = values(&[
+        ("reference", 3.0),
+        ("x_d[3]", 0.6),
+        ("xi[3]", 0.6),
+        ("position.shaping.enabled", 0.0),
+    ]);
     v[vr("xi[1]") as usize] = 0.05;
     let mut a = C::new();
     a.initialize(0.0, &mut v).unwrap();

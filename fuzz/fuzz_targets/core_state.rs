@@ -61,6 +61,7 @@ fn flown() -> &'static (FlightCore, [f64; CORE_STATE_LEN]) {
                 filter: Default::default(),
                 gains: PositionGains::DEFAULT,
                 failsafe: Default::default(),
+                shaping: Default::default(),
                 acc_compensation: true,
                 start_xy: [0.0, 0.0],
             }),

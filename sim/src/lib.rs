@@ -24,7 +24,7 @@ use controller::allocation::Wrench;
 use controller::control::{AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::{EstimatorConfig, FilterGains};
 use controller::estimation::position::PositionFilterConfig;
-use controller::flat::PositionReference;
+use controller::flat::{PositionReference, ShapingConfig};
 use controller::flight::{
     CoreConfig, FlightCore, LawOutput, Mission, Mode, PositionConfig, Source,
 };
@@ -75,14 +75,17 @@ pub struct PositionMode {
     pub mission: Mission,
     /// Gains and limits of the position law.
     pub gains: PositionGains,
+    /// Setpoint shaping (P17).
+    pub shaping: ShapingConfig,
 }
 
 impl PositionMode {
-    /// `reference` flown from the start, with the default gains.
+    /// `reference` flown from the start, with the default gains and shaping.
     pub fn new(reference: PositionReference) -> Self {
         Self {
             mission: Mission::from_reference(reference),
             gains: PositionGains::DEFAULT,
+            shaping: ShapingConfig::default(),
         }
     }
 }
@@ -359,7 +362,11 @@ impl Scenario {
                 Some(PositionReference::FigureEight { period, .. }) => 2.0 * period,
                 _ => 3.0,
             };
-        s.position = Some(PositionMode { mission, gains });
+        s.position = Some(PositionMode {
+            mission,
+            gains,
+            shaping: ShapingConfig::default(),
+        });
         Ok(s)
     }
 }
@@ -540,6 +547,7 @@ pub fn ideal_core_config(ctrl: &Params, scenario: &Scenario) -> CoreConfig {
             filter: PositionFilterConfig::default(),
             gains: m.gains,
             failsafe: FailsafeConfig::default(),
+            shaping: m.shaping,
             acc_compensation: false,
             start_xy: [0.0, 0.0],
         }),

@@ -136,6 +136,11 @@ struct Cli {
     /// limit, periods under about 4.9 s). The run's duration stays 40 s unless --duration.
     #[arg(long, value_name = "SECONDS")]
     eight_period: Option<f64>,
+    /// Position scenarios: fly setpoints as given (a step as a step), without the shaping
+    /// that turns a jump of the position or heading setpoint into a segment smooth to snap
+    /// within the vehicle's limits (docs/position-control.md P17), for comparison.
+    #[arg(long)]
+    raw_setpoints: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -226,6 +231,13 @@ fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
             .expect("figure-eight is a position scenario");
         m.mission =
             Mission::from_reference(PositionReference::figure_eight_with_period(center, period));
+    }
+    if cli.raw_setpoints {
+        match s.position.as_mut() {
+            Some(m) => m.shaping.enabled = false,
+            None if cli.scenario == "all" => {}
+            None => bail!("--raw-setpoints applies to the position scenarios, not to `{name}`"),
+        }
     }
     if cli.profile == Profile::Realistic {
         let mut r = RealisticSetup::new(cli.seed);

@@ -5,6 +5,7 @@ use controller::estimation::calibration::CalibrationConfig;
 use controller::estimation::filter::EstimatorConfig;
 use controller::estimation::position::PositionFilterConfig;
 use controller::field::{Field, Interval, Num};
+use controller::flat::ShapingConfig;
 use controller::flight::{CoreConfig, HealthConfig};
 use controller::params::Params;
 use controller::position::{FailsafeConfig, PositionGains};
@@ -83,10 +84,16 @@ fn sets() -> Vec<Set> {
             defaults: some(&PositionFilterConfig::default().values()),
         },
         Set {
-            title: "Position-source failsafe (`FailsafeConfig`)",
+            title: "Position-source failsafe and thrust shortfall (`FailsafeConfig`)",
             set_in: "flight configuration `[position.failsafe]`; FMU `position.failsafe.*`",
             rows: &FailsafeConfig::FIELDS,
             defaults: some(&FailsafeConfig::default().values()),
+        },
+        Set {
+            title: "Setpoint shaping (`ShapingConfig`; the switch `enabled`, default true)",
+            set_in: "flight configuration `[position.shaping]`; FMU `position.shaping.*`; `bicopter-sim --raw-setpoints` turns it off",
+            rows: &ShapingConfig::FIELDS,
+            defaults: some(&ShapingConfig::default().values()),
         },
         Set {
             title: "Realistic unit (`Realistic`)",

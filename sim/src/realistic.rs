@@ -53,6 +53,7 @@ pub fn core_config(params: &Params, scenario: &Scenario, r: &RealisticSetup) -> 
         filter: pe.filter,
         gains: m.gains,
         failsafe: pe.failsafe,
+        shaping: m.shaping,
         acc_compensation: pe.acc_compensation,
         start_xy: [scenario.initial.xi.x, scenario.initial.xi.y],
     });

@@ -44,10 +44,12 @@ fn hold_at_0_6_m_for_120_s_within_2_cm() {
     assert!(d.final_xy_drift > 1.0, "drift {}", d.final_xy_drift);
 }
 
-/// Measured: 5.8 cm of overshoot, within 5 cm from 2.0 s after the step on.
+/// The raw step (shaping off; the shaped one is in `tests/shaping.rs`). Measured: 5.8 cm
+/// of overshoot, within 5 cm from 2.0 s after the step on.
 #[test]
 fn one_metre_step_settles_to_5_cm_within_4_s_without_saturation() {
-    let s = Scenario::preset("position-step").unwrap();
+    let mut s = Scenario::preset("position-step").unwrap();
+    s.position.as_mut().unwrap().shaping.enabled = false;
     let v = samples(&s);
     let t_step = 2.0;
     let after: Vec<&Sample> = v.iter().filter(|x| x.t >= t_step).collect();

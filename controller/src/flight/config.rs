@@ -8,6 +8,7 @@ use crate::control::AttitudeLaw;
 use crate::estimation::filter::EstimatorConfig;
 use crate::estimation::position::PositionFilterConfig;
 use crate::field::Field;
+use crate::flat::ShapingConfig;
 use crate::math::abs;
 use crate::params::{check, ParamError, Params};
 use crate::position::{FailsafeConfig, PositionGains};
@@ -72,8 +73,11 @@ pub struct PositionConfig {
     pub filter: PositionFilterConfig,
     /// The position law's gains and limits.
     pub gains: PositionGains,
-    /// The source-loss failsafe.
+    /// The source-loss failsafe and the thrust shortfall.
     pub failsafe: FailsafeConfig,
+    /// Setpoint shaping (P17): steps, jumps of a host's setpoint and heading changes
+    /// become segments smooth to snap within the vehicle's limits.
+    pub shaping: ShapingConfig,
     /// Feed the reference's acceleration to the attitude estimator while tracking (E7).
     pub acc_compensation: bool,
     /// Where the vehicle stands when the flow module's filter starts, on the ground (m,
@@ -223,6 +227,7 @@ impl CoreConfig {
             at("start_y", p.start_xy[1])?;
             p.gains.validate(&self.vehicle)?;
             p.failsafe.validate()?;
+            p.shaping.validate()?;
             match p.source {
                 Source::Flow {
                     rate_hz,

@@ -8,7 +8,7 @@ use super::types::{LawOutput, Note, PositionCounters, PositionLawOutput, Positio
 use crate::allocation::forward;
 use crate::control::{self, AttitudeLaw, Measured};
 use crate::estimation::position::PositionFilter;
-use crate::flat::FlatOutput;
+use crate::flat::{FlatOutput, ShapeLimits, Shaper};
 use crate::math::clamp;
 use crate::params::Params;
 use crate::position::{
@@ -82,6 +82,8 @@ pub(super) struct PositionControl {
     pub(super) applied: Option<Applied>,
     /// A thrust demand beyond the cap, while it lasts.
     pub(super) shortfall: Option<Shortfall>,
+    /// Setpoint shaping (P17).
+    pub(super) shaper: Shaper,
 }
 
 impl PositionControl {
@@ -108,6 +110,7 @@ impl PositionControl {
             hover_started: false,
             applied: None,
             shortfall: None,
+            shaper: Shaper::new(),
         }
     }
 
@@ -211,6 +214,7 @@ impl PositionControl {
         self.hover_started = false;
         self.applied = None;
         self.shortfall = None;
+        self.shaper = Shaper::new();
         self.fs = Failsafe::new(self.config.failsafe);
         self.phase = PositionPhase::Tracking;
     }
@@ -347,6 +351,19 @@ impl PositionControl {
                     v: Vec3::new(vx, vy, m.v_z),
                 }
             }
+        };
+        // (P17) a reference at rest that jumps is shaped, from the vehicle at take-off
+        let sh = &self.config.shaping;
+        let flat = if sh.enabled {
+            if !self.shaper.is_started() {
+                self.shaper.start(s.xi, flat.psi);
+            }
+            let g = &self.config.gains;
+            let ttw = (g.min_thrust_to_weight, g.max_thrust_to_weight);
+            self.shaper
+                .shape(t, &flat, &ShapeLimits::of(p, g.tilt_max, ttw, sh))
+        } else {
+            flat
         };
         self.phase = PositionPhase::Tracking;
         let dt = p.control_period();

@@ -11,12 +11,30 @@ use super::{BoardEvent, FlightCore, FlowMessage, ImuReading};
 use crate::estimation::lidar::LidarInvalid;
 use crate::estimation::position::{PositionFilter, POSITION_STATE_LEN, STATE_TIME_SLACK_S};
 use crate::estimation::state::{StateEstimator, STATE_LEN};
+use crate::flat::{Shaper, SHAPER_STATE_LEN};
 use crate::position::{FailsafeState, HoverThrustEstimator};
 use crate::so3::Vec3;
 
 /// Numbers of the position block of [`CORE_STATE_LEN`].
-const POSITION_LEN: usize =
-    POSITION_STATE_LEN + 3 + 4 + 5 + 1 + 1 + 8 + 4 + 3 + 1 + 2 + 4 + 2 + 8 + 4 + 3 + 7 + 4;
+const POSITION_LEN: usize = POSITION_STATE_LEN
+    + 3
+    + 4
+    + 5
+    + 1
+    + 1
+    + 8
+    + 4
+    + 3
+    + 1
+    + 2
+    + 4
+    + 2
+    + 8
+    + 4
+    + 3
+    + 7
+    + 4
+    + SHAPER_STATE_LEN;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1 + 4 + 2;
 /// Where the position block starts in [`FlightCore::state`]: the position filter's
@@ -301,6 +319,7 @@ impl FlightCore {
             });
             w.put(pc.shortfall.is_some() as u8 as f64);
             w.all(&[sf.since, sf.demand_n, sf.cap_n]);
+            w.all(&pc.shaper.parts());
         }
         w.at = INBOX_AT;
         w.opt(self.last_tick);
@@ -459,6 +478,8 @@ impl FlightCore {
             return Err("flight core state: the thrust shortfall is later than the state's clock");
         }
         pc.shortfall = has_shortfall.then_some(sf);
+        pc.shaper = Shaper::from_parts(r.slice::<SHAPER_STATE_LEN>())
+            .ok_or("flight core state: the setpoint shaper's state is not valid")?;
         Ok(())
     }
 }

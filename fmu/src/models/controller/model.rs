@@ -6,7 +6,7 @@ use crate::vars::{get3, put3, put9};
 use controller::control::{AttitudeLaw, ControlOutput, Measured};
 use controller::estimation::filter::EstimatorConfig;
 use controller::estimation::position::PositionFilterConfig;
-use controller::flat::{FlatOutput, PositionReference, MAX_COORD, PERIOD_RANGE};
+use controller::flat::{FlatOutput, PositionReference, ShapingConfig, MAX_COORD, PERIOD_RANGE};
 use controller::flight::{
     CoreConfig, CoreError, FlightCore, HealthConfig, Mission, PositionConfig, Source,
     CORE_STATE_LEN,
@@ -218,6 +218,15 @@ impl BicopterController {
                 psi: 0.0,
             }),
         };
+        let l = |k: usize| v[vr::SHAPING_LIMITS + k];
+        let shaping = ShapingConfig {
+            enabled: v[vr::SHAPING] != 0.0,
+            margin: l(0),
+            tilt_rate_max: l(1),
+            servo_rate_max: l(2),
+            psi_rate_max: l(3),
+            psi_accel_max: l(4),
+        };
         if v[vr::USE_ESTIMATOR] == 0.0 {
             return Ok(PositionConfig {
                 source: Source::Mocap { latency_s: 0.0 },
@@ -228,6 +237,7 @@ impl BicopterController {
                     shortfall_s: v[vr::SHORTFALL_S],
                     ..FailsafeConfig::default()
                 },
+                shaping,
                 acc_compensation: false,
                 start_xy: [0.0, 0.0],
             });
@@ -255,6 +265,7 @@ impl BicopterController {
             filter: PositionFilterConfig::default(),
             gains: pm.gains,
             failsafe,
+            shaping,
             acc_compensation: true,
             start_xy,
         })
@@ -322,13 +333,20 @@ fn core_error(e: CoreError) -> String {
             // the core names a failsafe setting as in its table; the FMU, as the flight
             // configuration's [position.failsafe]
             let s = p.to_string();
-            match FailsafeConfig::FIELDS.iter().find(|f| f.name == p.field) {
-                Some(f) => s.replacen(
+            let failsafe = FailsafeConfig::FIELDS.iter().find(|f| f.name == p.field);
+            let shaping = ShapingConfig::FIELDS.iter().find(|f| f.name == p.field);
+            match (failsafe, shaping) {
+                (Some(f), _) => s.replacen(
                     &format!("`{}`", f.name),
                     &format!("`{}`", variables::failsafe_name(f.name)),
                     1,
                 ),
-                None => s,
+                (None, Some(f)) => s.replacen(
+                    &format!("`{}`", f.name),
+                    &format!("`position.shaping.{}`", f.name),
+                    1,
+                ),
+                (None, None) => s,
             }
         }
         other => format!("parameter {other}"),

@@ -6,6 +6,7 @@ use crate::vars::{add_vehicle, schema_param};
 use controller::estimation::calibration::CalibrationConfig;
 use controller::estimation::filter::EstimatorConfig;
 use controller::field::{self, Field};
+use controller::flat::ShapingConfig;
 use controller::flight::flow::INAV_DEFAULT_OPFLOW_SCALE;
 use controller::flight::CoreConfig;
 use controller::params::Params;
@@ -123,6 +124,8 @@ pub(crate) mod vr {
     pub(crate) const HOVER_ACC_NOISE: usize = 197; // `position.gains.hover_acc_noise`
     pub(crate) const SHORTFALL_S: usize = 198; // `position.failsafe.shortfall_s`
     pub(crate) const HOVER_RATIO: usize = 199; // `hover_ratio`
+    pub(crate) const SHAPING: usize = 200; // `position.shaping.enabled`
+    pub(crate) const SHAPING_LIMITS: usize = 201; // `position.shaping.margin` .. `position.shaping.psi_accel_max`
 }
 
 /// The FMU's name of a position-law setting (a `PositionGains` field, `k_v[1]` and the
@@ -274,7 +277,7 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::EIGHT_CENTER, t.add3_start("eight_center", [0.0, 0.0, 0.6], Some("m"), "Centre of the built-in figure-eight, 2 m x 1 m, period eight_period with a speed ramp of one period, heading 0 (reference 4)"));
         at(vr::XI, t.add3("xi", |n, d| Var::input(n, 0.0, Some("m"), d), "Position xi (NWU), true state (references 3, 4)"));
         at(vr::VEL, t.add3("v", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Velocity (NWU), true state (references 3, 4)"));
-        at(vr::X_D, t.add3("x_d", |n, d| Var::input(n, 0.0, Some("m"), d), "Reference position of the flat output (reference 3)"));
+        at(vr::X_D, t.add3("x_d", |n, d| Var::input(n, 0.0, Some("m"), d), "Reference position of the flat output (reference 3); sent at rest (no derivatives), a jump is shaped into a segment smooth to snap (position.shaping)"));
         at(vr::V_D, t.add3("v_d", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Reference velocity (reference 3)"));
         at(vr::A_D, t.add3("a_d", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Reference acceleration (reference 3)"));
         at(vr::PSI_REF, t.add(Var::input("psi_ref", 0.0, Some("rad"), "Reference heading of the flat output (reference 3; its rates are psi_rate and psi_accel). Not psi_d: that is the desired-yaw output")));
@@ -332,6 +335,15 @@ pub(super) fn table() -> &'static Vec<Var> {
                 rows(&mut t, (&FailsafeConfig::FIELDS, &starts), "shortfall_s", ("position.failsafe.", "", " (references 3, 4); motors off below position.failsafe.landed_z"))
             });
         at(vr::HOVER_RATIO, t.add(Var::output("hover_ratio", None, true, "The hover thrust as a ratio of the model's weight m g that the position law used: the online estimate, 1 with position.gains.hover_estimator off, and 1 until the vehicle is 0.15 m up (references 3, 4)")));
+        at(vr::SHAPING, t.add(Var::bool_param("position.shaping.enabled", true, "Shape position and heading setpoints that jump (a step of x_d or psi_ref sent at rest, the start from where the vehicle is) into segments smooth to snap within the vehicle's limits (references 3, 4; docs/position-control.md P17); a moving reference (any derivative set) is flown as sent; off: a step is flown as given")));
+        at(vr::SHAPING_LIMITS, {
+                let starts = ShapingConfig::default().values();
+                let first = t.vars.len();
+                for f in ShapingConfig::FIELDS.iter() {
+                    rows(&mut t, (&ShapingConfig::FIELDS, &starts), f.name, ("position.shaping.", "", " (references 3, 4)"));
+                }
+                first
+            });
         t.vars
     })
 }
