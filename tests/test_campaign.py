@@ -156,6 +156,34 @@ def test_a_bad_spec_fails_before_any_worker_starts(fmus, tmp_path):
     assert not (tmp_path / "out3" / "results.csv").exists()
 
 
+def test_one_campaign_per_out_dir_and_no_rows_without_their_spec(fmus, tmp_path):
+    """The Dask engine takes the native engine's lock (OUT/.lock): while the native engine
+    holds it, a Dask campaign on the directory is refused before any worker starts; and
+    rows left without their spec.toml are not taken as a new spec's (on both engines)."""
+    import fcntl
+
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 4\nseed = 1\nduration = 1.0\n')
+    out = tmp_path / "out"
+    out.mkdir()
+    with open(out / ".lock", "a") as held:
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(SystemExit) as e:
+            campaign.main(dask_args(fmus, spec, out))
+        assert "in use by another campaign" in str(e.value)
+        assert not (out / "results.csv").exists()
+        # and the lock the Dask engine takes is the one the native engine respects
+        r = subprocess.run([BIN, "campaign", str(spec), "-q", "--out", str(out)], capture_output=True, text=True)
+        assert r.returncode != 0 and "in use by another campaign" in r.stderr, r.stderr
+    subprocess.run([BIN, "campaign", str(spec), "-q", "--out", str(out)], check=True, capture_output=True)
+    (out / "spec.toml").unlink()
+    other = tmp_path / "other.toml"
+    other.write_text('scenario = "stabilise-geometric"\nruns = 4\nseed = 2\nduration = 1.0\n')
+    with pytest.raises(SystemExit) as e:
+        campaign.main(dask_args(fmus, other, out))
+    assert "without the spec.toml" in str(e.value)
+
+
 def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text('scenario = "stabilise-geometric"\nruns = 3000\nseed = 9\nduration = 3.0\n'

@@ -392,16 +392,37 @@ def check_realistic(args, meta):
                              "(scripts/build_fmus.sh)")
 
 
+def lock_out_dir(out):
+    """The out directory's advisory lock, OUT/.lock (flock, the native engine's too), held
+    while the returned file is open: a second campaign on the directory is refused."""
+    import fcntl
+
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, ".lock")
+    f = open(path, "a")
+    try:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.close()
+        raise SystemExit(f"{out} is in use by another campaign (it holds {path}): wait for it to end, "
+                         "or choose another --out") from None
+    return f
+
+
 def check_spec_copy(args):
     os.makedirs(args.out, exist_ok=True)
     with open(args.spec) as f:
         text = f.read()
     path = os.path.join(args.out, "spec.toml")
+    results = os.path.join(args.out, "results.csv")
     if os.path.exists(path):
         with open(path) as f:
             if f.read() != text:
                 raise SystemExit(f"{args.out} holds a campaign of another spec ({path} differs): "
-                                 "choose another --out or remove it")
+                                 "choose another --out, or remove the directory (its results belong to the old spec)")
+    elif os.path.exists(results) and os.path.getsize(results) > 0:
+        raise SystemExit(f"{results} exists without the spec.toml that wrote it: whose runs it holds cannot be "
+                         "told; choose another --out, or remove the directory")
     else:
         tmp = path + f".tmp{os.getpid()}"
         with open(tmp, "w") as f:
@@ -529,7 +550,16 @@ def main(argv=None, client=None, on_result=None):
     args = parse_args(argv)
     meta, rows = plan(args)  # the spec is validated here, before any worker starts
     check_realistic(args, meta)
-    check_spec_copy(args)
+    lock = lock_out_dir(args.out)  # held until the campaign and its summary are written
+    try:
+        check_spec_copy(args)
+        return run_locked(args, meta, rows, client, on_result)
+    finally:
+        lock.close()
+
+
+def run_locked(args, meta, rows, client, on_result):
+    """The campaign on a cluster (`client`, or a LocalCluster of --workers), then its summary."""
     own = None
     if client is None:
         from dask.distributed import Client, LocalCluster

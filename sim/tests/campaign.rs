@@ -275,6 +275,22 @@ fn an_interrupted_campaign_resumed_equals_an_uninterrupted_one() {
     // a third run has nothing left to do and changes nothing
     run_bin(&spec, &parts, &[]);
     assert_eq!(sorted_rows(&parts.join("results.csv")), a);
+    // a last row that lacks only its newline (killed between its last digit and the
+    // newline) is dropped and run again, not glued to the next row written
+    let torn = dir.path().join("torn");
+    run_bin(&spec, &torn, &["--threads", "1", "--max-runs", "23"]);
+    let path = torn.join("results.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, text.strip_suffix('\n').unwrap()).unwrap();
+    let r = run_bin(&spec, &torn, &["--threads", "2"]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(stderr.contains("22 resumed, 38 now"), "{stderr}");
+    assert!(stderr.contains("without its newline"), "{stderr}");
+    assert_eq!(
+        sorted_rows(&path),
+        a,
+        "a torn resume differs from the uninterrupted run"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(parts.join("summary.json")).unwrap())
             .unwrap();
@@ -473,4 +489,54 @@ fn column_ranges_are_the_models_ranges() {
             );
         }
     }
+}
+
+/// One writer per out directory: while another campaign holds its lock, a second is refused
+/// before it writes anything; and rows left without the spec that wrote them (its copy
+/// removed to change the spec) are refused rather than taken as the new spec's.
+#[test]
+fn one_campaign_per_out_dir_and_no_rows_without_their_spec() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("a.toml");
+    std::fs::write(
+        &spec,
+        format!("{HEAD}[params.m]\ndist = \"uniform\"\nlo = 4.0\nhi = 5.0\n"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let held = sim::campaign::lock_out_dir(&out).unwrap();
+    let run = |spec: &Path| {
+        Command::new(BIN)
+            .args(["campaign", spec.to_str().unwrap(), "-q", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let r = run(&spec);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && stderr.contains("in use by another campaign"),
+        "{stderr}"
+    );
+    assert!(!out.join("results.csv").exists() && !out.join("spec.toml").exists());
+    drop(held);
+    assert!(run(&spec).status.success());
+    let (_, rows) = sorted_rows(&out.join("results.csv"));
+    assert_eq!(rows.len(), 4);
+    // the spec's copy removed, another spec: its rows are not taken as the new spec's
+    std::fs::remove_file(out.join("spec.toml")).unwrap();
+    let b = dir.path().join("b.toml");
+    std::fs::write(
+        &b,
+        format!("{HEAD}[params.m]\ndist = \"uniform\"\nlo = 8.0\nhi = 9.0\n"),
+    )
+    .unwrap();
+    let r = run(&b);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && stderr.contains("without the spec.toml"),
+        "{stderr}"
+    );
+    assert_eq!(sorted_rows(&out.join("results.csv")).1, rows);
 }

@@ -17,6 +17,31 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }
 
+/// The out directory's advisory lock (`OUT/.lock`, `flock`), held while a campaign writes
+/// there; the Dask engine takes the same one. A second campaign on the directory is refused.
+pub fn lock_out_dir(dir: &Path) -> Result<std::fs::File> {
+    let path = dir.join(".lock");
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    // the lock goes with the descriptor when `f` is dropped
+    match rustix::fs::flock(&f, rustix::fs::FlockOperation::NonBlockingLockExclusive) {
+        Ok(()) => Ok(f),
+        Err(e) if e == rustix::io::Errno::WOULDBLOCK => refuse!(
+            "{} is in use by another campaign (it holds {}): wait for it to end, or choose another --out",
+            dir.display(),
+            path.display()
+        ),
+        Err(e) => Err(SimError::file(
+            format!("cannot lock {}", path.display()),
+            std::io::Error::from(e),
+        )),
+    }
+}
+
 /// Options of [`run_campaign`].
 #[derive(Clone, Debug)]
 pub struct EngineOptions {
@@ -41,13 +66,55 @@ pub struct EngineReport {
     pub interrupted: bool,
 }
 
+/// Cuts a last record that lacks its newline (the process killed while writing it: even
+/// with every field there, its last number may be cut short, and the next row written would
+/// be glued onto it): the file is truncated after its last newline. Returns whether it was.
+fn drop_unterminated_tail(path: &Path) -> Result<bool> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    let len = f
+        .metadata()
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .len();
+    // a record is a few kB: the last newline is within the last 1 MiB unless the file is
+    // not one this engine wrote
+    let tail = len.min(1 << 20);
+    let mut buf = vec![0u8; tail as usize];
+    f.seek(SeekFrom::Start(len - tail))
+        .and_then(|_| f.read_exact(&mut buf))
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    if buf.last().is_none_or(|b| *b == b'\n') {
+        return Ok(false);
+    }
+    let Some(nl) = buf.iter().rposition(|b| *b == b'\n') else {
+        refuse!(
+            "{}: no complete line in its last MiB: not a file this engine wrote",
+            path.display()
+        );
+    };
+    let end = len - tail + nl as u64 + 1;
+    f.set_len(end)
+        .with_context(|| format!("cannot truncate {}", path.display()))?;
+    eprintln!(
+        "{}: dropped a last record without its newline at byte {end}",
+        path.display()
+    );
+    Ok(true)
+}
+
 /// Reads `results.csv` record by record, calling `on_row` on each well-formed one, and
-/// returns the header. A last record cut short (the process killed while writing it) is
-/// removed from the file; any other malformed record is an error.
+/// returns the header. A last record cut short (the process killed while writing it, also
+/// one that lacks only its newline) is removed from the file; any other malformed record is
+/// an error.
 pub fn scan_results(
     path: &Path,
     mut on_row: impl FnMut(&csv::StringRecord),
 ) -> Result<Vec<String>> {
+    let unterminated = drop_unterminated_tail(path)?;
     let mut rd = csv::ReaderBuilder::new()
         .flexible(true)
         .has_headers(true)
@@ -77,7 +144,7 @@ pub fn scan_results(
                 good_end = rd.position().byte();
             }
             _ => {
-                if cut.is_some() {
+                if cut.is_some() || unterminated {
                     refuse!("{}: more than one malformed record", path.display());
                 }
                 cut = Some(good_end);
@@ -177,17 +244,23 @@ pub fn run_campaign(
 ) -> Result<EngineReport> {
     use rayon::prelude::*;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // held until this function returns
+    let _lock = lock_out_dir(dir)?;
     let spec_path = dir.join("spec.toml");
+    let results = dir.join("results.csv");
     match std::fs::read_to_string(&spec_path) {
         Ok(old) if old != spec_text => refuse!(
-            "{} holds a campaign of another spec ({} differs): choose another --out or remove it",
+            "{} holds a campaign of another spec ({} differs): choose another --out, or remove the directory (its results belong to the old spec)",
             dir.display(),
             spec_path.display()
         ),
         Ok(_) => {}
+        Err(_) if results.metadata().is_ok_and(|m| m.len() > 0) => refuse!(
+            "{} exists without the spec.toml that wrote it: whose runs it holds cannot be told; choose another --out, or remove the directory",
+            results.display()
+        ),
         Err(_) => write_atomic(&spec_path, spec_text.as_bytes())?,
     }
-    let results = dir.join("results.csv");
     let header = results_header(spec);
     let total = spec.total_runs();
     let mut done = vec![false; total as usize];
