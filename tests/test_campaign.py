@@ -57,6 +57,9 @@ def assert_rows_equal(header, a, b, tol=1e-9):
                 assert (math.isnan(x) and math.isnan(y)) or x == y, (a[0], name, x, y)
             else:
                 assert abs(x - y) <= tol * max(1.0, abs(x)), (a[0], name, x, y)
+            # one value, one text (shortest round trip, as Python's repr): files compare with cmp
+            if x == y or (math.isnan(x) and math.isnan(y)):
+                assert a[c] == b[c], (a[0], name, a[c], b[c])
 
 
 def both_engines(fmus, client, spec, tmp_path):

@@ -266,7 +266,8 @@ def simulate_realistic(meta, p, ctrl_data, plant_data):
 
 
 def fmt(x):
-    """A float as the native engine prints it (numerically: Rust's shortest round trip)."""
+    """A float as both engines write it: the shortest round trip, as Python's repr writes it
+    (the native engine's sim::campaign::num writes the same text)."""
     if isinstance(x, bool):
         return "true" if x else "false"
     if math.isnan(x):

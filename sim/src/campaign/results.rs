@@ -20,14 +20,40 @@ pub fn results_header(spec: &Spec) -> Vec<String> {
     h
 }
 
-/// A plan row (floats in shortest round-trip form).
+/// `x` in shortest round-trip form, written as Python's `repr` writes it (the Dask
+/// engine's): fixed notation with at least one decimal for `1e-4 <= |x| < 1e16` (`0.0`,
+/// `12.5`), otherwise `d.ddde-XX` (`3.8e-17`, `1e+16`); `NaN`, `inf`, `-inf`. Both engines
+/// write one value as one text, so two results files compare with `cmp`.
+pub fn num(x: f64) -> String {
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf" } else { "-inf" }.into();
+    }
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e16).contains(&a) {
+        let s = format!("{x}");
+        return if s.contains('.') { s } else { s + ".0" };
+    }
+    let s = format!("{x:e}");
+    let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+    let e: i32 = e.parse().unwrap_or(0);
+    format!(
+        "{m}e{}{:02}",
+        if e < 0 { '-' } else { '+' },
+        e.unsigned_abs()
+    )
+}
+
+/// A plan row (floats in shortest round-trip form, [`num`]).
 pub fn plan_row(p: &RunPlan) -> Vec<String> {
     let mut r = vec![
         p.id.to_string(),
         p.grid_point.to_string(),
         p.draw.to_string(),
     ];
-    r.extend(p.values.iter().map(|x| x.to_string()));
+    r.extend(p.values.iter().map(|x| num(*x)));
     r
 }
 
@@ -38,7 +64,7 @@ pub fn result_row(spec: &Spec, p: &RunPlan, o: &Outcome) -> Vec<String> {
         if name == "success" {
             r.push(o.success.to_string());
         } else {
-            r.push(o.metrics.get(name).to_string());
+            r.push(num(o.metrics.get(name)));
         }
     }
     r.push(o.error.replace(['\n', '\r'], " "));
@@ -231,4 +257,38 @@ pub fn summarise_file(spec: &Spec, path: &Path) -> Result<serde_json::Value> {
         );
     }
     Ok(s.finish())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    /// The texts Python 3's `repr` gives (the Dask engine's `fmt`).
+    #[test]
+    fn numbers_are_written_as_python_writes_them() {
+        for (x, text) in [
+            (0.0, "0.0"),
+            (-0.0, "-0.0"),
+            (1.0, "1.0"),
+            (4.7, "4.7"),
+            (-123.456, "-123.456"),
+            (0.0001, "0.0001"),
+            (1e-5, "1e-05"),
+            (3.8e-17, "3.8e-17"),
+            (-2.5e-300, "-2.5e-300"),
+            (1e15, "1000000000000000.0"),
+            (1e16, "1e+16"),
+            (1.7976931348623157e308, "1.7976931348623157e+308"),
+            (5e-324, "5e-324"),
+            (0.1 + 0.2, "0.30000000000000004"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(num(x), text, "{x:e}");
+            if x.is_finite() {
+                assert_eq!(num(x).parse::<f64>().unwrap().to_bits(), x.to_bits());
+            }
+        }
+    }
 }
