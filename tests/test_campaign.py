@@ -187,6 +187,45 @@ def test_one_campaign_per_out_dir_and_no_rows_without_their_spec(fmus, tmp_path)
     assert "without the spec.toml" in str(e.value)
 
 
+def test_a_scheduler_without_workers_is_an_error_that_says_so(fmus, tmp_path):
+    """A cluster that never gets a worker: the client gives up after --worker-timeout with a
+    message naming the scheduler, instead of waiting at 0 %."""
+    from dask.distributed import Client, LocalCluster
+
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 4\nseed = 1\nduration = 1.0\n')
+    with LocalCluster(n_workers=0, processes=True, dashboard_address=None) as cluster, Client(cluster) as c:
+        t0 = time.perf_counter()
+        with pytest.raises(SystemExit) as e:
+            campaign.main(dask_args(fmus, spec, tmp_path / "out", "--worker-timeout", "2"), client=c)
+        waited = time.perf_counter() - t0
+    assert "no Dask worker joined the scheduler" in str(e.value) and cluster.scheduler_address in str(e.value)
+    assert waited < 60, waited
+
+
+def test_workers_extract_the_fmus_in_their_own_local_directory(fmus, tmp_path):
+    """Each worker extracts the FMU archives under its --local-directory (which it removes
+    when it closes), not in the system temp directory."""
+    import tempfile
+
+    from dask.distributed import Client, LocalCluster
+
+    def ours():
+        return {d for d in os.listdir(tempfile.gettempdir()) if d.startswith("bicopter-fmu-")}
+
+    before = ours()
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 8\nseed = 1\nduration = 1.0\n')
+    local = tmp_path / "workers"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      local_directory=str(local)) as cluster, Client(cluster) as c:
+        assert campaign.main(dask_args(fmus, spec, tmp_path / "out", "--batch", "2"), client=c) == (8, 0)
+        inside = [p for p in local.rglob("bicopter-fmu-*") if p.is_dir()]
+        assert len(inside) >= 2, inside  # both archives, in some worker's directory
+    assert ours() == before, ours() - before
+    assert not [p for p in local.rglob("bicopter-fmu-*")], "left behind after the workers closed"
+
+
 def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text('scenario = "stabilise-geometric"\nruns = 3000\nseed = 9\nduration = 3.0\n'

@@ -525,6 +525,8 @@ def parse_args(argv=None):
     ap.add_argument("--out", required=True, help="output directory (results.csv, summary.json, plan/)")
     ap.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a LocalCluster)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster worker processes")
+    ap.add_argument("--worker-timeout", type=float, default=60.0,
+                    help="seconds to wait for a first worker to join --scheduler before giving up (default 60)")
     ap.add_argument("--batch", type=int, default=0, help="runs per task (default: about 4 tasks per worker)")
     ap.add_argument("--retries", type=int, default=2, help="retries of a task that raised (Dask retries=)")
     ap.add_argument("--max-runs", type=int, help="stop after this many new runs (rerun to resume)")
@@ -535,6 +537,8 @@ def parse_args(argv=None):
     args = ap.parse_args(argv)
     if not 1 <= args.workers <= 256:
         ap.error(f"--workers {args.workers}: must be in [1, 256]")
+    if not (math.isfinite(args.worker_timeout) and 0.1 <= args.worker_timeout <= 86400):
+        ap.error(f"--worker-timeout {args.worker_timeout}: must be in [0.1, 86400] s")
     if not 0 <= args.batch <= MAX_BATCH:
         ap.error(f"--batch {args.batch}: must be in [0, {MAX_BATCH}]")
     if not 0 <= args.retries <= 10:
@@ -559,6 +563,16 @@ def main(argv=None, client=None, on_result=None):
         lock.close()
 
 
+def wait_for_a_worker(client, timeout):
+    """Returns once the cluster has a worker; a scheduler that gets none within `timeout`
+    seconds is an error that says so (a client would otherwise wait at 0 % without a word)."""
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        raise SystemExit(f"no Dask worker joined the scheduler {client.scheduler.address} within {timeout:g} s: "
+                         "start workers (`dask worker ADDRESS`), check the address, or raise --worker-timeout") from None
+
+
 def run_locked(args, meta, rows, client, on_result):
     """The campaign on a cluster (`client`, or a LocalCluster of --workers), then its summary."""
     own = None
@@ -573,6 +587,7 @@ def run_locked(args, meta, rows, client, on_result):
             client = own = Client(cluster)
     t0 = time.perf_counter()
     try:
+        wait_for_a_worker(client, args.worker_timeout)
         if args.batch == 0:  # about 4 tasks per worker of the cluster we got
             workers = max(1, len(client.scheduler_info().get("workers", {})) or args.workers)
             args.batch = max(1, min(MAX_BATCH, math.ceil(len(rows) / (4 * workers))))

@@ -22,6 +22,26 @@ def cached_archives():
     return fmpy.__dict__.setdefault("_bicopter_fmus", {})
 
 
+def _scratch_dir():
+    """Where this process extracts FMU archives: a Dask worker's own local directory (which
+    the worker removes when it closes, and which `dask worker --local-directory` places),
+    else the system temp directory, cleaned at exit."""
+    try:
+        from distributed import get_worker
+
+        return get_worker().local_directory
+    except (ImportError, ValueError):
+        import atexit
+
+        import fmpy
+
+        if not fmpy.__dict__.get("_bicopter_cleanup"):
+            fmpy.__dict__["_bicopter_cleanup"] = True
+            atexit.register(lambda: [shutil.rmtree(os.path.dirname(u), ignore_errors=True)
+                                     for u, _ in cached_archives().values()])
+        return None
+
+
 def _extracted(data):
     """The FMU archive `data` (bytes), extracted once per process: (unzipdir, model
     description). The cache lives on the fmpy module, which every Dask worker imports once,
@@ -32,7 +52,7 @@ def _extracted(data):
     cache = cached_archives()
     key = hashlib.sha256(data).hexdigest()
     if key not in cache:
-        d = tempfile.mkdtemp(prefix=f"bicopter-fmu-{key[:12]}-")
+        d = tempfile.mkdtemp(prefix=f"bicopter-fmu-{key[:12]}-", dir=_scratch_dir())
         path = os.path.join(d, "model.fmu")
         with open(path, "wb") as f:
             f.write(data)
