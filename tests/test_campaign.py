@@ -226,6 +226,25 @@ def test_workers_extract_the_fmus_in_their_own_local_directory(fmus, tmp_path):
     assert not [p for p in local.rglob("bicopter-fmu-*")], "left behind after the workers closed"
 
 
+def test_a_batch_is_released_once_its_rows_are_written(fmus, client, tmp_path):
+    """The client holds a batch's future only until its rows are written: a worker lost
+    later makes the scheduler recompute only batches not yet written (before, every batch
+    stayed held to the end, and a lost worker's already written batches ran again)."""
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 16\nseed = 1\nduration = 1.0\n')
+    held = []
+
+    def count(completed):
+        held.append((completed, sum(1 for k in client.futures if str(k).startswith("run_batch"))))
+
+    assert campaign.main(dask_args(fmus, spec, tmp_path / "out", "--batch", "2"), client=client,
+                         on_result=count) == (16, 0)
+    # after each batch of 2 runs is written, the client holds only the batches still to come
+    # (and perhaps the one just written: a release reaches the client's loop asynchronously)
+    assert all(h <= (16 - c) // 2 + 1 for c, h in held), held
+    assert held[-1][1] <= 1, held
+
+
 def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text('scenario = "stabilise-geometric"\nruns = 3000\nseed = 9\nduration = 3.0\n'

@@ -458,7 +458,9 @@ def run_campaign(client, args, meta, rows, on_result=None):
         from tqdm import tqdm
         bar = tqdm(total=len(rows), initial=len(done), unit="run", desc=meta["scenario"], file=sys.stderr)
     completed = lost = 0
-    futures = []
+    # the batches in flight; a batch's future is released once its rows are written, so
+    # that a worker lost later makes the scheduler recompute nothing already written
+    live = set()
     archives = {}
 
     def scatter():
@@ -473,9 +475,12 @@ def run_campaign(client, args, meta, rows, on_result=None):
         fmus = scatter()
         futures = client.map(run_batch, batches, meta=meta, fmus=fmus, retries=args.retries, pure=False)
         index = {fut.key: (b, 0) for fut, b in zip(futures, batches)}
+        live.update(futures)
         pending_futures = as_completed(futures)
+        del futures
         for fut in pending_futures:
             batch, resubmitted = index.pop(fut.key)
+            live.discard(fut)
             try:
                 out = fut.result()
             except Exception as e:  # noqa: BLE001 - a lost worker or a crash: the batch's runs fail
@@ -487,14 +492,17 @@ def run_campaign(client, args, meta, rows, on_result=None):
                     fmus = scatter()
                     again = client.submit(run_batch, batch, meta=meta, fmus=fmus, retries=args.retries, pure=False)
                     index[again.key] = (batch, resubmitted + 1)
-                    futures.append(again)
+                    live.add(again)
                     pending_futures.add(again)
+                    fut.release()
                     continue
                 out = [result_row(meta, r, None, f"task failed: {type(e).__name__}: {e}") for r in batch]
                 lost += len(out)
             for row in out:
                 w.writerow(row)
             f.flush()
+            fut.release()
+            del fut
             completed += len(out)
             if bar is not None:
                 bar.update(len(out))
@@ -503,7 +511,7 @@ def run_campaign(client, args, meta, rows, on_result=None):
     except KeyboardInterrupt:
         print(f"interrupt: cancelling; {completed} runs of this session are in {results}; rerun to resume",
               file=sys.stderr)
-        client.cancel(futures)
+        client.cancel(list(live))
         raise
     finally:
         f.close()
