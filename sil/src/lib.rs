@@ -186,6 +186,9 @@ pub struct SilRun {
     pub noise: SensorNoise,
     /// The realistic vehicle profile (None: the ideal vehicle with `noise`, the former SIL).
     pub profile: Option<Realistic>,
+    /// The wind (steady and Dryden turbulence, `vehicle::wind`), through the realistic
+    /// unit's rotor drag: only with a realistic `profile`.
+    pub wind: vehicle::wind::WindConfig,
     /// Replace the unit's gyro turn-on bias (rad/s), e.g. to exceed the datasheet range.
     pub gyro_bias: Option<[f64; 3]>,
     /// Lockstep (simulated time) instead of real time.
@@ -229,6 +232,12 @@ pub struct SilSummary {
 /// Checks a run's settings together before anything starts; returns the unit it flies and
 /// its position source.
 fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
+    if !r.wind.is_calm() && r.profile.is_none() {
+        refuse!("a wind needs the realistic profile: it acts through the unit's rotor drag, which the ideal vehicle does not have");
+    }
+    r.wind
+        .validate()
+        .map_err(|e| SilError::Setting(e.to_string()))?;
     if !(r.duration.is_finite() && r.duration > 0.0 && r.duration <= 3600.0) {
         refuse!("duration {} s: must be finite and in (0, 3600]", r.duration);
     }

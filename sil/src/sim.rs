@@ -28,6 +28,7 @@ impl SimVehicle {
             flow: fitted(PositionSource::Flow).map(|p| p.flow),
             flow_mount_m: position.map_or(0.0, |p| p.flow_mount_m),
             mocap: fitted(PositionSource::Mocap).map(|p| p.mocap),
+            wind: r.wind,
             ..Setup::on_ground(cfg.vehicle, unit, r.seed)
         };
         let mut vehicle = Vehicle::new(&setup)?;

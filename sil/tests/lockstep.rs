@@ -335,7 +335,16 @@ fn the_sil_flies_the_native_loops_truth_to_rounding() {
 /// binary's parser; the native loop hands the same raw counts in.
 #[test]
 fn the_sil_flies_the_native_loops_flow_mission_truth_to_rounding() {
-    mission_truth(drone::config::PositionSource::Flow);
+    mission_truth(drone::config::PositionSource::Flow, Default::default());
+}
+
+/// The same in a 4 m/s wind with light Dryden turbulence (`--wind 4,60 --turbulence
+/// light`): both hosts fly one wind field, drawn from the run's seed by the one vehicle
+/// assembly.
+#[test]
+fn the_sil_flies_the_native_loops_mission_in_a_gusty_wind_truth_to_rounding() {
+    let wind = vehicle::wind::WindConfig::parse("4,60", "light").unwrap();
+    mission_truth(drone::config::PositionSource::Mocap, wind);
 }
 
 /// The motion capture's poses cross loopback UDP as MAVLink ATT_POS_MOCAP datagrams and
@@ -345,7 +354,7 @@ fn the_sil_flies_the_native_loops_flow_mission_truth_to_rounding() {
 /// a sum of steps and the SIL's `k h`.)
 #[test]
 fn the_sil_flies_the_native_loops_mocap_mission_truth_to_rounding() {
-    mission_truth(drone::config::PositionSource::Mocap);
+    mission_truth(drone::config::PositionSource::Mocap, Default::default());
 }
 
 /// The same mission file, unit and seed flown with a position source by the flight binary
@@ -353,7 +362,7 @@ fn the_sil_flies_the_native_loops_mocap_mission_truth_to_rounding() {
 /// realistic loop (`bicopter-sim waypoints FILE --profile realistic`): the truth
 /// trajectories agree to rounding through the take-off, the square and the landing, until
 /// the landing stops the motors (measured: bit for bit).
-fn mission_truth(source: drone::config::PositionSource) {
+fn mission_truth(source: drone::config::PositionSource, wind: vehicle::wind::WindConfig) {
     use sim::{PositionSource as SimSource, RealisticSetup, Scenario};
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("mission-truth");
@@ -365,6 +374,7 @@ fn mission_truth(source: drone::config::PositionSource) {
         drone::config::PositionSource::Mocap => SimSource::Mocap,
         _ => SimSource::Flow,
     };
+    r.wind = wind;
     let scenario = Scenario::waypoints(&mission).unwrap().on_realistic(r, true);
     let params = controller::params::Params::PAPER;
     let native_core = sim::realistic::core_config(&params, &scenario, &r);
@@ -400,6 +410,7 @@ fn mission_truth(source: drone::config::PositionSource) {
     let run_cfg = sil::SilRun {
         arm_at: 0.0,
         auto_arm: true,
+        wind,
         // the whole mission: take-off, the square, the landing
         ..realistic_lockstep(cfg, t_arm + 37.0, seed, &out, Some(pos))
     };

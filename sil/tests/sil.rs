@@ -32,6 +32,7 @@ fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
             ..Default::default()
         },
         profile: None,
+        wind: Default::default(),
         gyro_bias: None,
         lockstep: false,
         seed: 3,

@@ -103,6 +103,8 @@ pub struct RealisticSetup {
     pub estimator: EstimatorConfig,
     /// Position estimation, for a scenario with position control.
     pub position: PositionEstimation,
+    /// The wind (steady and Dryden turbulence), acting through the unit's rotor drag.
+    pub wind: vehicle::wind::WindConfig,
 }
 
 /// Which position source the realistic vehicle carries.
@@ -161,6 +163,7 @@ impl RealisticSetup {
                 ..Default::default()
             },
             position: PositionEstimation::default(),
+            wind: Default::default(),
         }
     }
 }

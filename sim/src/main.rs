@@ -141,6 +141,14 @@ struct Cli {
     /// within the vehicle's limits (docs/position-control.md P17), for comparison.
     #[arg(long)]
     raw_setpoints: bool,
+    /// Realistic profile: a steady wind of SPEED m/s blowing toward DIRECTION_DEG (heading,
+    /// from +x toward +y; default 0), acting through the unit's rotor drag.
+    #[arg(long, value_name = "SPEED[,DIRECTION_DEG]")]
+    wind: Option<String>,
+    /// Realistic profile: Dryden turbulence (MIL-F-8785C, low altitude) on top of the wind:
+    /// none, light (W20 = 15 kt), moderate (30 kt) or severe (45 kt).
+    #[arg(long, default_value = "none", value_parser = ["none", "light", "moderate", "severe"])]
+    turbulence: String,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -247,7 +255,12 @@ fn configure(cli: &Cli, name: &str) -> Result<Scenario> {
         };
         r.position.source_lost_at = cli.source_lost_at;
         r.position.acc_compensation = !cli.no_acc_compensation;
+        r.wind =
+            vehicle::wind::WindConfig::parse(cli.wind.as_deref().unwrap_or("0"), &cli.turbulence)
+                .map_err(|e| anyhow::anyhow!("--wind / --turbulence: {e}"))?;
         s = s.on_realistic(r, !cli.no_drag_ff);
+    } else if cli.wind.is_some() || cli.turbulence != "none" {
+        bail!("--wind and --turbulence need --profile realistic: the wind acts through the realistic unit's rotor drag, which the paper's vehicle does not have");
     } else if cli.source_lost_at.is_some() {
         bail!("--source-lost-at needs --profile realistic and a position scenario");
     }

@@ -187,6 +187,7 @@ pub fn vehicle_setup(params: &Params, scenario: &Scenario, r: &RealisticSetup) -
     Setup {
         initial: scenario.initial,
         disturbance: scenario.disturbance,
+        wind: r.wind,
         h_max: scenario.h_max,
         flow: (position && pe.source == PositionSource::Flow).then_some(pe.flow),
         mocap: (position && pe.source == PositionSource::Mocap).then_some(pe.mocap),

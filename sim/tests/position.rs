@@ -346,8 +346,8 @@ fn drift(v: &[Sample]) -> (f64, f64) {
     (d, t0)
 }
 
-/// Measured over seeds 1-20: the drift of the 60 s holds is 0.071-0.187 m with optical
-/// flow (the position is the integral of a measured velocity: a random walk), 2.8-4.4 cm
+/// Measured over seeds 1-20: the drift of the 60 s holds is 0.089-0.219 m with optical
+/// flow (the position is the integral of a measured velocity: a random walk), 2.4-4.6 cm
 /// with motion capture (seeds 1-5). Without position control the same vehicle drifts metres
 /// (`sim/tests/realistic.rs`: 5.7 m in 30 s for seed 3; the SIL: 201 m in 90 s).
 #[test]

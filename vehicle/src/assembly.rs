@@ -21,6 +21,7 @@ use crate::link::{LinkFull, Links};
 use crate::mocap::{MocapConfig, MocapModel, MocapSample};
 use crate::profile::{FieldError, Unit};
 use crate::sensors::{MagneticModel, Readings, SensorModel, Truth};
+use crate::wind::{Wind, WindConfig, WindError};
 use controller::allocation::Actuators;
 use controller::flight::board::BoardMap;
 use controller::flight::Command;
@@ -39,8 +40,11 @@ pub struct Setup {
     pub actuators: Actuators,
     /// The unit: its IMU errors, actuator dynamics, servos, drag and link delays.
     pub unit: Unit,
-    /// Wind and external torque (the drag is the unit's).
+    /// External force and torque (the drag is the unit's, the wind is `wind`'s).
     pub disturbance: Disturbance,
+    /// The wind: steady and Dryden turbulence, through the unit's rotor drag (calm by
+    /// default).
+    pub wind: WindConfig,
     /// Ground contact at this height (m), or none (free flight).
     pub ground: Option<f64>,
     /// Largest RKMK4 sub-step (s), in [`H_MAX_RANGE`].
@@ -82,6 +86,7 @@ impl Setup {
             actuators: Actuators::default(),
             unit,
             disturbance: Disturbance::default(),
+            wind: WindConfig::default(),
             ground: Some(0.0),
             h_max: 1e-3,
             lever_arm: Vec3::zeros(),
@@ -109,6 +114,8 @@ pub enum SetupError {
     Flow(FieldError),
     /// The motion capture's.
     Mocap(FieldError),
+    /// The wind's.
+    Wind(WindError),
 }
 
 impl core::fmt::Display for SetupError {
@@ -117,6 +124,7 @@ impl core::fmt::Display for SetupError {
             Self::Setting(e) => write!(f, "vehicle: {e}"),
             Self::Flow(e) => write!(f, "flow module: {e}"),
             Self::Mocap(e) => write!(f, "motion capture: {e}"),
+            Self::Wind(e) => e.fmt(f),
         }
     }
 }
@@ -160,6 +168,8 @@ pub struct Vehicle {
     pub unit: Unit,
     /// IMU, lidar and servo-bus links.
     pub links: Links,
+    /// The wind field, unless calm.
+    pub wind: Option<Wind>,
     /// The flow module, if fitted.
     pub flow: Option<FlowSensor>,
     /// The motion capture, if any.
@@ -201,12 +211,15 @@ impl Vehicle {
             .map(|c| MocapModel::new(c, s.seed ^ 0x30CA))
             .transpose()
             .map_err(SetupError::Mocap)?;
+        s.wind.validate().map_err(SetupError::Wind)?;
+        let wind = (!s.wind.is_calm()).then(|| Wind::new(s.wind, s.seed ^ 0x5749_4E44));
         let zero = Vec3::zeros();
         Ok(Self {
             plant,
             sensors: SensorModel::new(s.params.g, s.lever_arm, s.unit.noise, s.magnetic, s.seed),
             unit: s.unit,
             links: Links::new(&s.unit, s.seed),
+            wind,
             flow,
             mocap,
             readings: Readings {
@@ -262,6 +275,10 @@ impl Vehicle {
         let now = self.plant.actuators;
         self.held.beta_l = self.unit.servo.target(goal.0, now.beta_l);
         self.held.beta_r = self.unit.servo.target(goal.1, now.beta_r);
+        if let Some(w) = self.wind.as_mut() {
+            // the air over the step, at the vehicle's altitude
+            self.plant.disturbance.wind = w.step(dt, self.plant.state.xi.z);
+        }
         self.plant
             .advance(&Input::Actuators(self.held), dt, self.h_max);
         self.sense(t + dt, dt, out)

@@ -100,6 +100,9 @@ pub struct Disturbance {
     /// the realistic profile sets it (Faessler, Franchi, Scaramuzza 2018, the rotor-drag
     /// model of a multirotor: `D = diag(d_x, d_y, d_z)`, eq. 2 there).
     pub drag: [f64; 3],
+    /// The air's velocity (m/s, world): the drag acts on the air-relative velocity,
+    /// `-m D R^T (v - wind)` (`crate::wind`).
+    pub wind: Vec3,
 }
 
 /// What drives the plant during a step.
@@ -267,7 +270,7 @@ impl Plant {
             *body_force // no drag: the term is zero
         } else {
             let d = Vec3::from(self.disturbance.drag);
-            body_force - d.component_mul(&att.to_body(v)) * p.m
+            body_force - d.component_mul(&att.to_body(&(v - self.disturbance.wind))) * p.m
         };
         (att.to_inertial(&force) + self.disturbance.force_inertial) / p.m - Vec3::new(0.0, 0.0, p.g)
     }

@@ -13,7 +13,7 @@ use crate::math::clamp;
 use crate::params::Params;
 use crate::position::{
     Failsafe, FailsafeState, ForceLimit, FullState, HoverThrustEstimator, PositionLaw,
-    HOVER_MIN_Z_M, HOVER_RATIO_RANGE,
+    HOVER_MIN_Z_M, HOVER_RATIO_RANGE, SHORTFALL_SHARE,
 };
 use crate::so3::Vec3;
 
@@ -370,7 +370,9 @@ impl PositionControl {
         let hover_ratio = self.hover_ratio();
         match self.law.step(p, law, &s, &flat, (hover_ratio, dt)) {
             Ok(out) => {
-                self.shortfall = (out.limit.0 & ForceLimit::MAX_THRUST != 0).then(|| Shortfall {
+                let capped = out.limit.0 & ForceLimit::MAX_THRUST != 0;
+                let weight_bound = out.demand_z >= SHORTFALL_SHARE * out.thrust_cap;
+                self.shortfall = (capped && weight_bound).then(|| Shortfall {
                     since: self.shortfall.map_or(t, |s| s.since),
                     demand_n: out.demand,
                     cap_n: out.thrust_cap,

@@ -210,6 +210,12 @@ impl ForceLimit {
     }
 }
 
+/// A thrust shortfall is a demand the cap cuts (`ForceLimit::MAX_THRUST`) whose vertical
+/// part is at least this share of the cap: the weight, not a horizontal push (a gust that
+/// the tilt and thrust limits cut while the vertical demand is well below the cap), is what
+/// the rotors cannot carry.
+pub const SHORTFALL_SHARE: f64 = 0.98;
+
 /// Everything a position step produces.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PositionOutput {
@@ -227,9 +233,11 @@ pub struct PositionOutput {
     pub f_x_ff: f64,
     /// Limits that acted on `A`.
     pub limit: ForceLimit,
-    /// The thrust `|A|` the law asked for before the limits (N); when the cap cut it
-    /// (`ForceLimit::MAX_THRUST`), the vehicle cannot give it (a thrust shortfall).
+    /// The thrust `|A|` the law asked for before the limits (N).
     pub demand: f64,
+    /// Its vertical part (N): within [`SHORTFALL_SHARE`] of the cap while the cap cuts the
+    /// demand, the vehicle cannot carry its weight and more (a thrust shortfall).
+    pub demand_z: f64,
     /// The cap on the total thrust, `max_thrust_to_weight m g` (N).
     pub thrust_cap: f64,
 }
@@ -360,6 +368,7 @@ impl PositionLaw {
         let fz_min = g.min_thrust_to_weight * w;
         let f_max = g.max_thrust_to_weight * w;
         let demand = force.norm();
+        let demand_z = force.z;
         if force.z < fz_min {
             force.z = fz_min;
             limit.0 |= ForceLimit::MIN_THRUST;
@@ -434,6 +443,7 @@ impl PositionLaw {
             f_x_ff,
             limit,
             demand,
+            demand_z,
             thrust_cap: f_max,
         })
     }

@@ -69,6 +69,14 @@ struct Cli {
     /// loopback UDP), and set the flight configuration's `[position] source` to it.
     #[arg(long, value_parser = ["flow", "mocap"])]
     position: Option<String>,
+    /// With --profile realistic: a steady wind of SPEED m/s blowing toward DIRECTION_DEG
+    /// (heading, from +x toward +y; default 0), acting through the unit's rotor drag.
+    #[arg(long, value_name = "SPEED[,DIRECTION_DEG]")]
+    wind: Option<String>,
+    /// With --profile realistic: Dryden turbulence (MIL-F-8785C, low altitude) on top of the
+    /// wind: none, light (W20 = 15 kt), moderate (30 kt) or severe (45 kt).
+    #[arg(long, default_value = "none", value_parser = ["none", "light", "moderate", "severe"])]
+    turbulence: String,
     /// The mission to fly with --position (sets `[position] mission`).
     #[arg(long)]
     mission: Option<PathBuf>,
@@ -217,6 +225,8 @@ fn run_cli() -> Result<ExitCode> {
             rock,
         },
         profile: (cli.profile == "realistic").then(vehicle::profile::Realistic::default),
+        wind: vehicle::wind::WindConfig::parse(cli.wind.as_deref().unwrap_or("0"), &cli.turbulence)
+            .map_err(|e| anyhow::anyhow!("--wind / --turbulence: {e}"))?,
         gyro_bias,
         lockstep: cli.lockstep,
         noise: vehicle::sensors::SensorNoise {

@@ -72,6 +72,7 @@ pub fn realistic_lockstep(
         faults: sil::SilFaults::default(),
         noise: Default::default(),
         profile: Some(vehicle::profile::Realistic::default()),
+        wind: Default::default(),
         gyro_bias: None,
         lockstep: true,
         seed,
