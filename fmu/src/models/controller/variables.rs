@@ -322,30 +322,40 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::FLIGHT_MODE, t.add(Var::int_output("flight_mode", true, "Estimator mode: the flight core's mode, 0 disarmed (calibrating, or not yet armed), 1 armed (flying), 2 failsafe (motors stopped: a sensor stale, tilt beyond 45 deg, a non-finite estimate), 3 landed (motors stopped)")));
         at(vr::FLOW_RATE_HZ, core(&mut t, "flow_rate_hz", 100.0, "; flow_rate is turned back into the module's raw counts over 1/flow_rate_hz, and arming waits until the flow samples arrive at this rate (within 20 %)"));
         at(vr::FLOW_COUNTS_PER_DEG, core(&mut t, "flow_counts_per_deg", INAV_DEFAULT_OPFLOW_SCALE, ""));
-        at(vr::EIGHT_PERIOD, t.add(Var::param("eight_period", 10.0, Some("s"), "Period of the built-in figure-eight, with a speed ramp of one period (reference 4), finite in [0.5, 1e4] s; its peak acceleration must keep the tilt within position.gains.tilt_max (with the default 25 deg, periods from about 4.9 s)")));
-        at(vr::JERK_D, t.add3("jerk_d", |n, d| Var::input(n, 0.0, Some("m/s3"), d), "Reference jerk (reference 3; 0 unless set, and an input keeps the last value set): with snap_d it gives the commanded attitude's rate and acceleration"));
-        at(vr::SNAP_D, t.add3("snap_d", |n, d| Var::input(n, 0.0, Some("m/s4"), d), "Reference snap (reference 3; 0 unless set)"));
-        at(vr::PSI_RATE, t.add(Var::input("psi_rate", 0.0, Some("rad/s"), "Rate of the reference heading psi_ref (reference 3; 0 unless set)")));
-        at(vr::PSI_ACCEL, t.add(Var::input("psi_accel", 0.0, Some("rad/s2"), "Acceleration of the reference heading psi_ref (reference 3; 0 unless set)")));
-        at(vr::HOVER_ESTIMATOR, t.add(Var::bool_param(gain("hover_estimator"), g.hover_estimator, "Estimate the hover thrust online from the thrust applied and the vertical acceleration, and scale the desired force by it (references 3, 4); off: the model's mass m is taken as exact and only the integral trims a mass error")));
-        at(vr::HOVER_NOISE, gains(&mut t, "hover_noise"));
-        at(vr::HOVER_ACC_NOISE, gains(&mut t, "hover_acc_noise"));
-        at(vr::SHORTFALL_S, {
-                let starts = FailsafeConfig::default().values();
-                rows(&mut t, (&FailsafeConfig::FIELDS, &starts), "shortfall_s", ("position.failsafe.", "", " (references 3, 4); motors off below position.failsafe.landed_z"))
-            });
-        at(vr::HOVER_RATIO, t.add(Var::output("hover_ratio", None, true, "The hover thrust as a ratio of the model's weight m g that the position law used: the online estimate, 1 with position.gains.hover_estimator off, and 1 until the vehicle is 0.15 m up (references 3, 4)")));
-        at(vr::SHAPING, t.add(Var::bool_param("position.shaping.enabled", true, "Shape position and heading setpoints that jump (a step of x_d or psi_ref sent at rest, the start from where the vehicle is) into segments smooth to snap within the vehicle's limits (references 3, 4; docs/position-control.md P17); a moving reference (any derivative set) is flown as sent; off: a step is flown as given")));
-        at(vr::SHAPING_LIMITS, {
-                let starts = ShapingConfig::default().values();
-                let first = t.vars.len();
-                for f in ShapingConfig::FIELDS.iter() {
-                    rows(&mut t, (&ShapingConfig::FIELDS, &starts), f.name, ("position.shaping.", "", " (references 3, 4)"));
-                }
-                first
-            });
+        later(&mut t);
         t.vars
     })
+}
+
+/// The variables appended after the first release's (from `eight_period` on, value
+/// references 186 and up): the figure's period, the full flat inputs, the hover-thrust
+/// estimate, the thrust shortfall and the setpoint shaping.
+#[rustfmt::skip]
+fn later(t: &mut Table) {
+    let at = |want: usize, got: usize| assert_eq!(want, got, "a group out of its value reference");
+    let g = PositionGains::DEFAULT;
+    at(vr::EIGHT_PERIOD, t.add(Var::param("eight_period", 10.0, Some("s"), "Period of the built-in figure-eight, with a speed ramp of one period (reference 4), finite in [0.5, 1e4] s; its peak acceleration must keep the tilt within position.gains.tilt_max (with the default 25 deg, periods from about 4.9 s)")));
+    at(vr::JERK_D, t.add3("jerk_d", |n, d| Var::input(n, 0.0, Some("m/s3"), d), "Reference jerk (reference 3; 0 unless set, and an input keeps the last value set): with snap_d it gives the commanded attitude's rate and acceleration"));
+    at(vr::SNAP_D, t.add3("snap_d", |n, d| Var::input(n, 0.0, Some("m/s4"), d), "Reference snap (reference 3; 0 unless set)"));
+    at(vr::PSI_RATE, t.add(Var::input("psi_rate", 0.0, Some("rad/s"), "Rate of the reference heading psi_ref (reference 3; 0 unless set)")));
+    at(vr::PSI_ACCEL, t.add(Var::input("psi_accel", 0.0, Some("rad/s2"), "Acceleration of the reference heading psi_ref (reference 3; 0 unless set)")));
+    at(vr::HOVER_ESTIMATOR, t.add(Var::bool_param(gain("hover_estimator"), g.hover_estimator, "Estimate the hover thrust online from the thrust applied and the vertical acceleration, and scale the desired force by it (references 3, 4); off: the model's mass m is taken as exact and only the integral trims a mass error")));
+    at(vr::HOVER_NOISE, gains(t, "hover_noise"));
+    at(vr::HOVER_ACC_NOISE, gains(t, "hover_acc_noise"));
+    at(vr::SHORTFALL_S, {
+            let starts = FailsafeConfig::default().values();
+            rows(t, (&FailsafeConfig::FIELDS, &starts), "shortfall_s", ("position.failsafe.", "", " (references 3, 4); motors off below position.failsafe.landed_z"))
+        });
+    at(vr::HOVER_RATIO, t.add(Var::output("hover_ratio", None, true, "The hover thrust as a ratio of the model's weight m g that the position law used: the online estimate, 1 with position.gains.hover_estimator off, and 1 until the vehicle is 0.15 m up (references 3, 4)")));
+    at(vr::SHAPING, t.add(Var::bool_param("position.shaping.enabled", true, "Shape position and heading setpoints that jump (a step of x_d or psi_ref sent at rest, the start from where the vehicle is) into segments smooth to snap within the vehicle's limits (references 3, 4; docs/position-control.md P17); a moving reference (any derivative set) is flown as sent; off: a step is flown as given")));
+    at(vr::SHAPING_LIMITS, {
+            let starts = ShapingConfig::default().values();
+            let first = t.vars.len();
+            for f in ShapingConfig::FIELDS.iter() {
+                rows(t, (&ShapingConfig::FIELDS, &starts), f.name, ("position.shaping.", "", " (references 3, 4)"));
+            }
+            first
+        });
 }
 
 fn identity_start(t: &mut Table, first: usize) -> usize {
