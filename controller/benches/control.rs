@@ -1,12 +1,14 @@
 //! One control step (attitude + altitude + allocation + power), one position-control step
 //! (figure-eight reference with flatness, the position law, attitude law, allocation), one
-//! position-filter prediction and flow update, and one RKMK4 plant step. The position step
+//! position-filter prediction and flow update, one RKMK4 plant step, and the setpoint
+//! shaper (P17): a tick that follows its plan, and the worst tick, a re-plan from a motion
+//! (a setpoint sent at rest that moves every tick re-plans every tick). The position step
 //! against the attitude step is the cost of position control per tick.
 
 use controller::allocation::Actuators;
 use controller::control::{step, AttitudeLaw, Measured};
 use controller::estimation::position::{FlowFix, PositionFilter, PositionFilterConfig};
-use controller::flat::PositionReference;
+use controller::flat::{FlatOutput, PositionReference, ShapeLimits, Shaper, ShapingConfig};
 use controller::params::Params;
 use controller::position::{FullState, PositionGains, PositionLaw};
 use controller::reference::{PaperTrajectory, Trajectory};
@@ -107,6 +109,32 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("plant_rkmk4_step", |b| {
         b.iter(|| plant.step(black_box(&input), 1e-3))
+    });
+    let g = PositionGains::DEFAULT;
+    let limits = ShapeLimits::of(
+        &p,
+        g.tilt_max,
+        (g.min_thrust_to_weight, g.max_thrust_to_weight),
+        &ShapingConfig::default(),
+    );
+    // a plan under way: 1 m ahead, 0.5 s into it
+    let mut sh = Shaper::new();
+    sh.start(Vec3::zeros(), 0.0);
+    let target = FlatOutput::at_rest(Vec3::new(1.0, 0.0, 0.0), 0.0);
+    sh.shape(0.0, &target, &limits);
+    sh.shape(0.5, &target, &limits);
+    let mid = sh;
+    c.bench_function("shaper_tick_following_its_plan", |b| {
+        let mut s = mid;
+        b.iter(|| s.shape(black_box(0.52), &target, &limits))
+    });
+    // the worst tick: the setpoint reverses mid-plan, at speed
+    let back = FlatOutput::at_rest(Vec3::new(-1.0, 0.5, 0.3), 0.0);
+    c.bench_function("shaper_replan_reversing_at_speed", |b| {
+        b.iter(|| {
+            let mut s = mid;
+            s.shape(black_box(0.52), black_box(&back), &limits)
+        })
     });
 }
 
