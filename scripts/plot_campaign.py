@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
-"""Plots of a campaign directory (either engine's results.csv): a histogram per metric, a
-success map over two parameters, and for a gain sweep the Pareto front of settle time
-against rotor energy (the median over each grid point's draws, successful runs only).
+"""Plots of a campaign directory (either engine's results.csv): a histogram per metric (the
+successful runs and, stacked on them, the failed ones, with the metric's unit, on a log axis
+when the values span more than three decades), a success map over two parameters, and for a
+gain sweep the Pareto front of settle time against rotor energy (the median over each grid
+point's draws, successful runs only; the front's points numbered, their gains listed).
 
-Writes OUT/plots/hist_<metric>.png, OUT/plots/success_map.png, and with a grid
-OUT/plots/pareto.png and OUT/pareto.csv (every grid point, `front` = 1 on the front).
+Writes OUT/plots/hist_<metric>.png, OUT/plots/success_map.png, with failures
+OUT/plots/failure_rates.png (the failure rate over each varied parameter, with the failures'
+causes from summary.json), and with a grid OUT/plots/pareto.png and OUT/pareto.csv (every
+grid point, `front` = 1 on the front).
 Each file is written to a temporary name and renamed.
 
-The success map's axes are the spec's [plot] success_map, else --map X,Y, else the first two
-varied parameters.
+The success map's axes are the spec's [plot] success_map, else --map X,Y, else the two varied
+parameters that separate the failed runs from the successful ones best (the largest
+difference of their mean ranks); the failed runs are drawn over the successful ones.
 
 Examples:
   .venv/bin/python scripts/plot_campaign.py out/campaign/small
@@ -51,6 +56,68 @@ def median(v):
     return v[len(v) // 2] if v else math.nan
 
 
+def separation(rows, c, good):
+    """How well column `c` separates failed from successful runs: the difference of their
+    mean ranks (tied values share their mid-rank), as a fraction of the runs (0: not at
+    all)."""
+    vals = sorted((float(r[c]), i) for i, r in enumerate(rows))
+    rank, k = {}, 0
+    while k < len(vals):
+        j = k
+        while j + 1 < len(vals) and vals[j + 1][0] == vals[k][0]:
+            j += 1
+        for m in range(k, j + 1):
+            rank[vals[m][1]] = (k + j) / 2
+        k = j + 1
+    bad = [rank[i] for i, r in enumerate(rows) if not good(r)]
+    ok = [rank[i] for i, r in enumerate(rows) if good(r)]
+    if not bad or not ok:
+        return 0.0
+    return abs(sum(bad) / len(bad) - sum(ok) / len(ok)) / len(rows)
+
+
+def failure_rates(rows, cols, col, good, title, path):
+    """One panel per parameter column: the failure rate over its values (each value when it
+    takes at most 6, else 5 bins of equal counts), the runs per bar on it."""
+    n = len(cols)
+    per_row = min(n, 6)
+    nrows = math.ceil(n / per_row)
+    fig, axs = plt.subplots(nrows, per_row, figsize=(2.2 * per_row + 0.5, 2.6 * nrows), squeeze=False, sharey=True)
+    flat = [a for row in axs for a in row]
+    for ax in flat[n:]:
+        ax.axis("off")
+    for ax, c in zip(flat, cols):
+        x = sorted(rows, key=lambda r: float(r[col[c]]))
+        distinct = sorted({float(r[col[c]]) for r in x})
+        if len(distinct) <= 6:
+            groups = [(f"{v:g}", [r for r in x if float(r[col[c]]) == v]) for v in distinct]
+        else:
+            k = len(x)
+            groups = []
+            for b in range(5):
+                sel = x[b * k // 5:(b + 1) * k // 5]
+                groups.append((f"{float(sel[0][col[c]]):.3g}-\n{float(sel[-1][col[c]]):.3g}", sel))
+        rates = [sum(not good(r) for r in g) / len(g) if g else 0.0 for _, g in groups]
+        ax.bar(range(len(groups)), rates, color="tab:red")
+        for i, (_, g) in enumerate(groups):
+            ax.text(i, rates[i], str(len(g)), ha="center", va="bottom", fontsize=6)
+        ax.set_xticks(range(len(groups)), [name for name, _ in groups], fontsize=5)
+        ax.set_title(c, fontsize=7)
+    for row in axs:
+        row[0].set_ylabel("failure rate")
+    fig.suptitle(title, fontsize=8)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def label(summary, m):
+    """An axis label: the metric's meaning and unit from summary.json."""
+    u = summary.get("units", {}).get(m)
+    if not u:
+        return m
+    return f"{m}: {u['meaning']}" + (f" ({u['unit']})" if u["unit"] else "")
+
+
 def pareto(points):
     """Indices of the non-dominated (settle, energy) points (both minimised)."""
     front = []
@@ -79,37 +146,61 @@ def main(argv=None):
         return r[col["success"]] == "true" if "success" in col else r[col["error"]] == ""
 
     ok = [r for r in rows if good(r)]
+    bad = [r for r in rows if not good(r)]
     metrics = [m for m in summary["metrics"]]
     for m in metrics:
-        v = [float(r[col[m]]) for r in ok]
-        v = [x for x in v if math.isfinite(x)]
-        fig, ax = plt.subplots(figsize=(5, 3.4))
-        ax.hist(v, bins=40, color="tab:blue")
-        ax.set_xlabel(m)
+        def finite(sel):
+            return [x for x in (float(r[col[m]]) for r in sel) if math.isfinite(x)]
+
+        v, w = finite(ok), finite(bad)
+        fig, ax = plt.subplots(figsize=(5.5, 3.6))
+        both = v + w
+        pos = [x for x in both if x > 0]
+        log = bool(pos) and len(pos) == len(both) and max(pos) / min(pos) > 1e3
+        if log:
+            lo, hi = math.log10(min(pos)), math.log10(max(pos))
+            bins = [10 ** (lo + (hi - lo) * k / 40) for k in range(41)]
+            ax.set_xscale("log")
+        else:
+            bins = 40
+        if both:
+            ax.hist([v, w], bins=bins, stacked=True, color=["tab:blue", "tab:red"],
+                    label=[f"successful ({len(v)})", f"failed ({len(w)})"])
+            ax.legend(fontsize=7)
+        ax.set_xlabel(label(summary, m), fontsize=8)
         ax.set_ylabel("runs")
-        ax.set_title(f"{m}: {len(v)} successful runs of {len(rows)}", fontsize=9)
+        ax.set_title(f"{m}: {len(rows)} runs" + (", log axis" if log else ""), fontsize=9)
         fig.tight_layout()
         save(fig, os.path.join(out, f"hist_{m}.png"))
-    axes = None
+    axes, how = None, ""
     if args.map:
         axes = args.map.split(",")
     elif spec.get("plot", {}).get("success_map"):
         axes = spec["plot"]["success_map"]
     elif len(summary["varied"]) >= 2:
-        axes = summary["varied"][:2]
+        varied = [c for c in summary["varied"] if c in col]
+        score = {c: separation(rows, col[c], good) for c in varied}
+        axes = sorted(varied, key=lambda c: -score[c])[:2]
+        how = " (the two that separate the failures best)" if bad else ""
+    if summary["varied"] and bad:
+        f = summary.get("failures", {})
+        why = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in f.items() if isinstance(v, int) and v)
+        failure_rates(rows, [c for c in summary["varied"] if c in col], col, good,
+                      f"{summary['scenario']}: {len(bad)} of {len(rows)} runs failed ({why}); failure rate per parameter",
+                      os.path.join(out, "failure_rates.png"))
     if axes:
         for a in axes:
             if a not in col:
                 raise SystemExit(f"--map: `{a}` is not a column of results.csv")
         fig, ax = plt.subplots(figsize=(5.5, 4.5))
-        for ok_flag, colour, label in [(True, "tab:green", "success"), (False, "tab:red", "failed")]:
-            sel = [r for r in rows if good(r) == ok_flag]
-            ax.scatter([float(r[col[axes[0]]]) for r in sel], [float(r[col[axes[1]]]) for r in sel], s=6,
-                       c=colour, label=f"{label} ({len(sel)})")
+        for sel, colour, marker, size, name, z in [(ok, "tab:green", "o", 6, "success", 1),
+                                                   (bad, "tab:red", "x", 28, "failed", 3)]:
+            ax.scatter([float(r[col[axes[0]]]) for r in sel], [float(r[col[axes[1]]]) for r in sel], s=size,
+                       c=colour, marker=marker, label=f"{name} ({len(sel)})", zorder=z)
         ax.set_xlabel(axes[0])
         ax.set_ylabel(axes[1])
         ax.legend(fontsize=8)
-        ax.set_title(f"{summary['scenario']}: success over {axes[0]} x {axes[1]}", fontsize=9)
+        ax.set_title(f"{summary['scenario']}: success over {axes[0]} x {axes[1]}{how}", fontsize=8)
         fig.tight_layout()
         save(fig, os.path.join(out, "success_map.png"))
     if summary["grid_points"] > 1 and "settle_time" in col and "energy" in col:
@@ -135,12 +226,16 @@ def main(argv=None):
                 r0 = gp[g][0]
                 w.writerow([g] + [r0[col[k]] for k in GAINS] + [rates[i], pts[i][0], pts[i][1], int(i in front)])
         os.replace(tmp, os.path.join(args.dir, "pareto.csv"))
-        fig, ax = plt.subplots(figsize=(7, 5))
+        fig, ax = plt.subplots(figsize=(10, 5))
         ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=14, c="tab:gray", label="grid point (median)")
         fr = sorted(front, key=lambda i: pts[i][0])
         ax.plot([pts[i][0] for i in fr], [pts[i][1] for i in fr], "o-", c="tab:red", label="Pareto front")
-        for i in fr:
-            ax.annotate(labels[i], pts[i], fontsize=6, xytext=(3, 3), textcoords="offset points")
+        # the front's points numbered, their gains listed beside the plot (labels at the
+        # points overlapped)
+        for n, i in enumerate(fr, 1):
+            ax.annotate(str(n), pts[i], fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.text(1.02, 1.0, "\n".join(f"{n}: {labels[i]}" for n, i in enumerate(fr, 1)), transform=ax.transAxes,
+                fontsize=6, va="top", family="monospace")
         ax.set_xlabel("settle time to 1 mrad (s, median over draws)")
         ax.set_ylabel("rotor energy (J, median over draws)")
         ax.legend(fontsize=8)

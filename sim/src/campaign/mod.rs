@@ -132,6 +132,32 @@ pub const METRICS: [&str; 12] = [
     "success",
 ];
 
+/// Each metric's unit and what it is, in [`METRICS`] order (`summary.json`'s `units`, the
+/// plots' axes).
+pub const METRIC_UNITS: [(&str, &str); 12] = [
+    ("s", "settle time to 1 mrad of attitude error"),
+    ("rad", "RMS attitude error"),
+    ("rad", "largest attitude error"),
+    ("rad", "final attitude error"),
+    ("m", "final altitude error"),
+    ("m", "largest altitude error"),
+    ("N", "largest commanded rotor thrust"),
+    (
+        "rad",
+        "largest commanded rotor tilt |beta| (the tilt servos, not the body)",
+    ),
+    ("", "fraction of instants the allocator saturated"),
+    (
+        "",
+        "fraction of instants with a law fault or the motors stopped",
+    ),
+    ("J", "rotor energy"),
+    (
+        "",
+        "no error, finite, final attitude error below the threshold, no fault",
+    ),
+];
+
 /// A distribution of one parameter.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "dist", rename_all = "kebab-case", deny_unknown_fields)]

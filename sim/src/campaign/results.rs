@@ -111,6 +111,11 @@ pub struct Summariser<'a> {
     rows: u64,
     ok: u64,
     errors: u64,
+    fault_col: Option<usize>,
+    /// Failed runs by reason: an error, the motors stopped or a law fault, or the attitude
+    /// not converged (or a metric not finite); and the errors by their first words.
+    failures: [u64; 3],
+    error_kinds: BTreeMap<String, u64>,
 }
 
 #[derive(Default)]
@@ -152,6 +157,9 @@ impl<'a> Summariser<'a> {
             rows: 0,
             ok: 0,
             errors: 0,
+            fault_col: col("fault_fraction"),
+            failures: [0; 3],
+            error_kinds: BTreeMap::new(),
         }
     }
 
@@ -177,6 +185,28 @@ impl<'a> Summariser<'a> {
                 .collect();
         }
         e.runs += 1;
+        if !ok {
+            let faulted = num(self.fault_col).is_some_and(|f| f > 0.0);
+            let reason = if has_err {
+                let msg = self.err.map_or("", get);
+                // the message up to its first number or colon: runs of one cause group
+                let kind: String = msg
+                    .split(|c: char| c == ':' || c == '=' || c.is_ascii_digit())
+                    .next()
+                    .unwrap_or("")
+                    .trim()
+                    .chars()
+                    .take(60)
+                    .collect();
+                *self.error_kinds.entry(kind).or_default() += 1;
+                0
+            } else if faulted {
+                1
+            } else {
+                2
+            };
+            self.failures[reason] += 1;
+        }
         if ok {
             self.ok += 1;
             e.successes += 1;
@@ -230,6 +260,15 @@ impl<'a> Summariser<'a> {
             "controller_model": spec.controller_model,
             "success_threshold": spec.success_threshold,
             "varied": varied_columns(spec),
+            "failures": {
+                "error": self.failures[0],
+                "faults_or_motors_stopped": self.failures[1],
+                "not_converged": self.failures[2],
+                "errors_by_kind": self.error_kinds,
+            },
+            "units": METRICS.iter().zip(METRIC_UNITS).map(|(m, (u, what))| {
+                (m.to_string(), json!({"unit": u, "meaning": what}))
+            }).collect::<serde_json::Map<_, _>>(),
             "metrics": metrics,
             "grid": grid,
         })

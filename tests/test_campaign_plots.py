@@ -1,0 +1,56 @@
+"""The campaign summary and plots: summary.json says why runs failed and in which units the
+metrics are; scripts/plot_campaign.py draws failed runs as well as successful ones and picks
+the success map's axes that separate the failures."""
+import importlib.util
+import json
+import os
+import subprocess
+
+from bicopter_tools import ROOT
+
+BIN = os.path.join(ROOT, "target", "release", "bicopter-sim")
+
+
+def plot_module():
+    spec = importlib.util.spec_from_file_location("plot_campaign", os.path.join(ROOT, "scripts", "plot_campaign.py"))
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
+def test_summary_breaks_failures_down_and_plots_show_them(tmp_path):
+    out = tmp_path / "small"
+    subprocess.run([BIN, "campaign", os.path.join(ROOT, "campaigns", "small.toml"), "--out", str(out), "-q"],
+                   check=True, capture_output=True)
+    s = json.loads((out / "summary.json").read_text())
+    f = s["failures"]
+    failed = s["completed_runs"] - s["successes"]
+    assert failed > 0
+    assert f["error"] + f["faults_or_motors_stopped"] + f["not_converged"] == failed
+    assert s["units"]["max_tilt"]["unit"] == "rad" and "rotor tilt" in s["units"]["max_tilt"]["meaning"]
+    assert s["units"]["energy"]["unit"] == "J"
+    m = plot_module()
+    m.main([str(out)])
+    for name in ["hist_final_att_err.png", "success_map.png", "failure_rates.png", "pareto.png"]:
+        assert (out / "plots" / name).stat().st_size > 0, name
+    # the failures of small.toml all have k_R = 9 and the slow servos: those columns separate
+    # them, a column drawn independently of the failures does not
+    h, rows = m.load(str(out))
+    col = {n: i for i, n in enumerate(h)}
+
+    def good(r):
+        return r[col["success"]] == "true"
+
+    score = {c: m.separation(rows, col[c], good) for c in s["varied"]}
+    print({c: round(v, 3) for c, v in score.items()})
+    assert score["k_R[1]"] > 2 * score["m"] and score["servo_rate_deg"] > 2 * score["m"]
+    bad = [r for r in rows if not good(r)]
+    assert all(float(r[col["k_R[1]"]]) == 9.0 and float(r[col["servo_rate_deg"]]) > 0 for r in bad)
+
+
+def test_separation_is_zero_without_failures_and_one_half_for_a_perfect_split():
+    m = plot_module()
+    rows = [[str(float(i))] for i in range(10)]
+    assert m.separation(rows, 0, lambda r: True) == 0.0
+    # the upper half fails: mean ranks 7 and 2, a difference of half the runs
+    assert abs(m.separation(rows, 0, lambda r: float(r[0]) < 5) - 0.5) < 1e-12
