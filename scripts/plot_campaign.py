@@ -110,6 +110,48 @@ def failure_rates(rows, cols, col, good, title, path):
     save(fig, path)
 
 
+def best_rule(rows, cols, col, good):
+    """The rule of one or two conditions (`column <= t` or `column >= t`, at up to 20
+    thresholds per column: its values, or quantiles) that best picks out the failed runs:
+    the highest F1 score of the runs it covers (the harmonic mean of the share of the
+    failures it covers and the share of failures among the runs it covers; a second
+    condition only when it scores higher). Returns (text, failures covered, failures, runs
+    covered), or None without failures."""
+    import numpy as np
+
+    bad = np.array([not good(r) for r in rows])
+    if not bad.any():
+        return None
+    masks = []
+    for c in cols:
+        x = np.array([float(r[col[c]]) for r in rows])
+        vals = np.unique(x)
+        if len(vals) > 21:
+            vals = np.unique(np.quantile(x, np.linspace(0, 1, 21)))
+        for t in vals[1:]:
+            masks.append((f"{c} >= {t:.4g}", c, x >= t))
+        for t in vals[:-1]:
+            masks.append((f"{c} <= {t:.4g}", c, x <= t))
+
+    n_bad = int(bad.sum())
+
+    def score(m):
+        f, n = int(np.sum(m & bad)), int(np.sum(m))
+        return (2.0 * f / (n + n_bad) if n else 0.0), f, n
+
+    ranked = sorted(((score(m), text, c, m) for text, c, m in masks), key=lambda x: -x[0][0])
+    best = (ranked[0][0], ranked[0][1])
+    for s1, t1, c1, m1 in ranked[:6]:
+        for t2, c2, m2 in masks:
+            if c2 == c1:
+                continue
+            s = score(m1 & m2)
+            if s[0] > best[0][0]:
+                best = (s, f"{t1} and {t2}")
+    (_, f, n), text = best
+    return text, f, n_bad, n
+
+
 def label(summary, m):
     """An axis label: the metric's meaning and unit from summary.json."""
     u = summary.get("units", {}).get(m)
@@ -185,8 +227,12 @@ def main(argv=None):
     if summary["varied"] and bad:
         f = summary.get("failures", {})
         why = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in f.items() if isinstance(v, int) and v)
-        failure_rates(rows, [c for c in summary["varied"] if c in col], col, good,
-                      f"{summary['scenario']}: {len(bad)} of {len(rows)} runs failed ({why}); failure rate per parameter",
+        varied = [c for c in summary["varied"] if c in col]
+        text, covered, failed, runs = best_rule(rows, varied, col, good)
+        rule = f"{text}: {covered} of {failed} failures ({runs} runs)"
+        print(f"failure rule: {rule}")
+        failure_rates(rows, varied, col, good,
+                      f"{summary['scenario']}: {len(bad)} of {len(rows)} runs failed ({why}); rule: {rule}",
                       os.path.join(out, "failure_rates.png"))
     if axes:
         for a in axes:

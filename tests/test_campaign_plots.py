@@ -46,6 +46,11 @@ def test_summary_breaks_failures_down_and_plots_show_them(tmp_path):
     assert score["k_R[1]"] > 2 * score["m"] and score["servo_rate_deg"] > 2 * score["m"]
     bad = [r for r in rows if not good(r)]
     assert all(float(r[col["k_R[1]"]]) == 9.0 and float(r[col["servo_rate_deg"]]) > 0 for r in bad)
+    # the rule printed first names a real driver and covers every failure
+    text, covered, failed, runs = m.best_rule(rows, s["varied"], col, good)
+    print(f"rule: {text}: {covered} of {failed} failures ({runs} runs)")
+    assert covered == failed == len(bad) and runs < 0.2 * len(rows)
+    assert "servo_rate_deg" in text or "k_R" in text
 
 
 def test_separation_is_zero_without_failures_and_one_half_for_a_perfect_split():
