@@ -245,6 +245,30 @@ def test_a_batch_is_released_once_its_rows_are_written(fmus, client, tmp_path):
     assert held[-1][1] <= 1, held
 
 
+def test_the_native_engine_on_dask_writes_the_rows_of_a_local_native_run(fmus, client, tmp_path):
+    """`--engine native`: the plan in contiguous run-id shards, each a `bicopter-sim campaign
+    --runs A..B` on a worker; 10^4 runs, byte for byte the rows of the local native engine
+    (header included), and a position scenario, which the FMU loop refuses, runs too."""
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "stabilise-geometric"\nruns = 5000\nseed = 3\nduration = 1.0\n'
+                    '[grid]\nk_Omega = [1.5, 2.5]\n[params.m]\ndist = "normal"\nmean = 4.7\nstd = 0.4\n'
+                    '[params."initial_euler_deg[1]"]\ndist = "uniform"\nlo = -60.0\nhi = 60.0\n')
+    subprocess.run([BIN, "campaign", str(spec), "--out", str(tmp_path / "local"), "-q"], check=True, capture_output=True)
+    completed, lost = campaign.main([str(spec), "--out", str(tmp_path / "dask"), "--quiet", "--engine", "native"],
+                                    client=client)
+    assert (completed, lost) == (10_000, 0)
+
+    def lines(d):
+        text = (d / "results.csv").read_text().splitlines()
+        return text[0], sorted(text[1:], key=lambda line: int(line.split(",", 1)[0]))
+
+    assert lines(tmp_path / "dask") == lines(tmp_path / "local")
+    pos = tmp_path / "pos.toml"
+    pos.write_text('scenario = "position-step"\nruns = 4\nseed = 1\nduration = 4.0\n')
+    assert campaign.main([str(pos), "--out", str(tmp_path / "pos"), "--quiet", "--engine", "native"],
+                         client=client) == (4, 0)
+
+
 def test_native_ctrl_c_keeps_every_completed_row_and_a_rerun_completes(fmus, tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text('scenario = "stabilise-geometric"\nruns = 3000\nseed = 9\nduration = 3.0\n'

@@ -1,6 +1,9 @@
-"""Distributed campaign engine: a campaign spec (docs/campaigns.md) run through the two FMUs
-(BicopterController + BicopterPlant, closed by name by `bicopter_tools.fmu.Pair`) on Dask
-distributed.
+"""Distributed campaign engine: a campaign spec (docs/campaigns.md) run on Dask distributed,
+through the two FMUs (BicopterController + BicopterPlant, closed by name by
+`bicopter_tools.fmu.Pair`; the default, and the path for a user's own plant FMU) or, with
+`--engine native`, through the native tool on each worker (`bicopter-sim campaign SPEC --runs
+A..B` on contiguous run-id shards: every scenario, and the rows of a local native run byte for
+byte; the workers need the binary at --bicopter-sim).
 
 The spec is validated and resolved by the native tool (`bicopter-sim campaign SPEC
 --plan-only`): every run's parameters come from the same plan the native engine runs, so
@@ -27,6 +30,7 @@ Examples:
   .venv/bin/python scripts/campaign.py campaigns/small.toml --out out/campaign/small-dask
   .venv/bin/python scripts/campaign.py campaigns/small.toml --out out/c --workers 2 --batch 10
   .venv/bin/python scripts/campaign.py campaigns/small.toml --out out/c --scheduler tcp://10.0.0.5:8786
+  .venv/bin/python scripts/campaign.py campaigns/robustness.toml --out out/c --engine native --workers 2
 """
 import argparse
 import csv
@@ -360,9 +364,11 @@ def plan(args):
         rd = csv.reader(f)
         meta["plan_header"] = next(rd)
         rows = list(rd)
-    if meta["direct_wrench"] or meta["scenario"] not in ATTITUDE_SCENARIOS:
+    fmu_engine = getattr(args, "engine", "fmu") == "fmu"
+    if fmu_engine and (meta["direct_wrench"] or meta["scenario"] not in ATTITUDE_SCENARIOS):
         raise SystemExit(f"scenario `{meta['scenario']}`: the FMU loop runs {', '.join(ATTITUDE_SCENARIOS)} "
-                         "(no direct-wrench input on the plant FMU, no position scenarios); use the native engine")
+                         "(no direct-wrench input on the plant FMU, no position scenarios); use the native engine "
+                         "(--engine native)")
     if len(rows) != meta["total_runs"]:
         raise SystemExit(f"plan has {len(rows)} rows, expected {meta['total_runs']}")
     return meta, rows
@@ -378,7 +384,7 @@ def check_realistic(args, meta):
     """A realistic campaign needs the plan's `realistic` block and FMUs with the realistic
     loop's variables: checked once before any worker starts (a stale build would otherwise
     fail every run, and a rerun would skip those failed rows)."""
-    if meta.get("profile", "paper") != "realistic":
+    if meta.get("profile", "paper") != "realistic" or args.engine == "native":
         return
     if "realistic" not in meta:
         raise SystemExit(f"{args.bicopter_sim}: its plan has no `realistic` block; rebuild it "
@@ -431,6 +437,37 @@ def check_spec_copy(args):
         os.replace(tmp, path)
 
 
+def run_native_shard(batch, spec_text, tool):
+    """A task of `--engine native`: the plan rows `batch` run by the native tool on this
+    worker (`bicopter-sim campaign SPEC --runs A..B`, one call per run of consecutive ids),
+    their results rows in order. The spec travels as text, written to the worker's own
+    local directory for the call."""
+    import tempfile
+
+    from bicopter_tools.fmu import _scratch_dir
+
+    ids = [int(r[0]) for r in batch]
+    ranges, start = [], ids[0]
+    for a, b in zip(ids, ids[1:] + [None]):
+        if b != a + 1:
+            ranges.append((start, a + 1))
+            start = b
+    with tempfile.NamedTemporaryFile("w", suffix=".toml", dir=_scratch_dir(), delete=False) as f:
+        f.write(spec_text)
+        path = f.name
+    try:
+        out = []
+        for a, b in ranges:
+            r = subprocess.run([tool, "campaign", path, "--runs", f"{a}..{b}", "--threads", "1"],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                raise RuntimeError(f"{tool} campaign --runs {a}..{b}: {r.stderr.strip()}")
+            out.extend(csv.reader(r.stdout.splitlines()))
+        return out
+    finally:
+        os.unlink(path)
+
+
 # how many times a batch whose FMU archives were lost is sent again before its runs fail
 MAX_RESUBMIT = 3
 
@@ -470,10 +507,17 @@ def run_campaign(client, args, meta, rows, on_result=None):
         return client.scatter(archives, hash=False)
 
     try:
-        with open(args.controller, "rb") as fc, open(args.plant, "rb") as fp:
-            archives.update(controller=fc.read(), plant=fp.read())
-        fmus = scatter()
-        futures = client.map(run_batch, batches, meta=meta, fmus=fmus, retries=args.retries, pure=False)
+        if args.engine == "native":
+            # the native tool on each worker, on contiguous run ids: the rows of a local run
+            with open(args.spec) as fs:
+                spec_text = fs.read()
+            futures = client.map(run_native_shard, batches, spec_text=spec_text, tool=os.path.abspath(native_tool(args)),
+                                 retries=args.retries, pure=False)
+        else:
+            with open(args.controller, "rb") as fc, open(args.plant, "rb") as fp:
+                archives.update(controller=fc.read(), plant=fp.read())
+            fmus = scatter()
+            futures = client.map(run_batch, batches, meta=meta, fmus=fmus, retries=args.retries, pure=False)
         index = {fut.key: (b, 0) for fut, b in zip(futures, batches)}
         live.update(futures)
         pending_futures = as_completed(futures)
@@ -484,7 +528,7 @@ def run_campaign(client, args, meta, rows, on_result=None):
             try:
                 out = fut.result()
             except Exception as e:  # noqa: BLE001 - a lost worker or a crash: the batch's runs fail
-                if "lost dependencies" in str(e) and resubmitted < MAX_RESUBMIT:
+                if args.engine == "fmu" and "lost dependencies" in str(e) and resubmitted < MAX_RESUBMIT:
                     # the archives were lost with a worker (or released under it): send them
                     # again and run the batch anew; its rows are not written twice
                     print(f"a batch of {len(batch)} runs lost its FMU archives; sending it again "
@@ -532,6 +576,10 @@ def parse_args(argv=None):
     ap.add_argument("spec", help="campaign spec (TOML, docs/campaigns.md)")
     ap.add_argument("--out", required=True, help="output directory (results.csv, summary.json, plan/)")
     ap.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a LocalCluster)")
+    ap.add_argument("--engine", choices=["fmu", "native"], default="fmu",
+                    help="fmu: the two FMUs closed by FMPy on each worker (default; a user's own plant FMU); "
+                         "native: bicopter-sim campaign --runs A..B on each worker (every scenario, the rows of a "
+                         "local native run; the workers need the bicopter-sim binary at --bicopter-sim)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster worker processes")
     ap.add_argument("--worker-timeout", type=float, default=60.0,
                     help="seconds to wait for a first worker to join --scheduler before giving up (default 60)")
@@ -553,7 +601,7 @@ def parse_args(argv=None):
         ap.error(f"--retries {args.retries}: must be in [0, 10]")
     if args.max_runs is not None and args.max_runs < 0:
         ap.error("--max-runs must be >= 0")
-    for p in (args.controller, args.plant):
+    for p in (args.controller, args.plant) if args.engine == "fmu" else ():
         if not os.path.isfile(p):
             ap.error(f"{p}: no such FMU (build ours with scripts/build_fmus.sh)")
     return args

@@ -338,9 +338,27 @@ struct CampaignCli {
     /// Only (re)write OUT/summary.json from OUT/results.csv (as the distributed engine does).
     #[arg(long, conflicts_with = "plan_only")]
     summary_only: bool,
+    /// Run only the run ids A..B (A included, B not) and print their results rows to
+    /// standard output, in run-id order and without a header, writing no file: a shard of the
+    /// campaign, as `scripts/campaign.py --engine native` runs it on a Dask worker.
+    #[arg(long, value_name = "A..B", conflicts_with_all = ["plan_only", "summary_only", "max_runs"])]
+    runs: Option<String>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// `A..B` as a range of run ids.
+fn parse_runs(s: &str) -> Result<std::ops::Range<u64>> {
+    let (a, b) = s
+        .split_once("..")
+        .with_context(|| format!("--runs {s}: give A..B (run ids, B excluded)"))?;
+    let n = |x: &str| {
+        x.trim()
+            .parse::<u64>()
+            .with_context(|| format!("--runs {s}: `{x}` is not a run id"))
+    };
+    Ok(n(a)?..n(b)?)
 }
 
 fn campaign_main(args: Vec<std::ffi::OsString>) -> Result<()> {
@@ -361,6 +379,16 @@ fn campaign_main(args: Vec<std::ffi::OsString>) -> Result<()> {
             spec.total_runs(),
             cli.out.join("plan.csv").display()
         );
+        return Ok(());
+    }
+    if let Some(r) = &cli.runs {
+        let rows = sim::campaign::run_rows(&spec, parse_runs(r)?, cli.threads)?;
+        let mut w = csv::Writer::from_writer(std::io::stdout().lock());
+        for row in rows {
+            w.write_record(&row)
+                .context("cannot write to standard output")?;
+        }
+        w.flush().context("cannot write to standard output")?;
         return Ok(());
     }
     if cli.summary_only {

@@ -42,6 +42,41 @@ pub fn lock_out_dir(dir: &Path) -> Result<std::fs::File> {
     }
 }
 
+/// Runs the run ids `ids` of `spec` (in parallel on `threads`, 0: every core) and returns
+/// their results rows in run-id order, writing nothing: a shard of a campaign, as the Dask
+/// engine's `--engine native` runs it on a worker. The rows are those [`run_campaign`]
+/// writes for the same ids.
+pub fn run_rows(
+    spec: &Spec,
+    ids: std::ops::Range<u64>,
+    threads: usize,
+) -> Result<Vec<Vec<String>>> {
+    use rayon::prelude::*;
+    let total = spec.total_runs();
+    if ids.start >= ids.end || ids.end > total {
+        refuse!(
+            "--runs {}..{}: must be a non-empty range within the campaign's 0..{total}",
+            ids.start,
+            ids.end
+        );
+    }
+    let base = spec.base(&Params::PAPER)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("thread pool")?;
+    Ok(pool.install(|| {
+        let ids: Vec<u64> = ids.collect();
+        ids.par_iter()
+            .with_max_len(1)
+            .map(|id| {
+                let plan = spec.resolve(&base, *id);
+                result_row(spec, &plan, &base.run(&plan))
+            })
+            .collect()
+    }))
+}
+
 /// Options of [`run_campaign`].
 #[derive(Clone, Debug)]
 pub struct EngineOptions {
