@@ -5,7 +5,10 @@ when the values span more than three decades), a success map over two parameters
 gain sweep the Pareto front of settle time against rotor energy (the median over each grid
 point's draws, successful runs only; the front's points numbered, their gains listed).
 
-Writes OUT/plots/hist_<metric>.png, OUT/plots/success_map.png, with failures
+Writes OUT/report/index.html (the plots, the failure rule, the counts and failures by cause,
+the metrics' statistics with their units, the engine, host and duration of the last session
+from OUT/session.json, and the spec), OUT/plots/hist_<metric>.png, OUT/plots/success_map.png,
+with failures
 OUT/plots/failure_rates.png (the failure rate over each varied parameter, with the failures'
 causes from summary.json), and with a grid OUT/plots/pareto.png and OUT/pareto.csv (every
 grid point, `front` = 1 on the front).
@@ -152,6 +155,50 @@ def best_rule(rows, cols, col, good):
     return text, f, n_bad, n
 
 
+def report(d, summary, spec_text, rule, plots):
+    """OUT/report/index.html: one page with everything a reader of the campaign needs."""
+    import html
+
+    session = {}
+    path = os.path.join(d, "session.json")
+    if os.path.exists(path):
+        with open(path) as f:
+            session = json.load(f)
+    e = html.escape
+    rows = "".join(f"<tr><th>{e(str(k))}</th><td>{e(str(v))}</td></tr>" for k, v in [
+        ("scenario", summary["scenario"]), ("runs", f"{summary['completed_runs']} of {summary['planned_runs']}"),
+        ("successes", f"{summary['successes']} ({summary['success_rate']:.1%})"),
+        ("failures", ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in summary.get("failures", {}).items()
+                              if isinstance(v, int))),
+        ("failure rule", rule or "no failures"),
+        ("engine", session.get("engine", "?")), ("host", session.get("host", "?")),
+        ("workers or threads", session.get("workers", session.get("threads", "?"))),
+        ("last session", f"{session['runs_now']} runs in {session['seconds']:.1f} s" if session else "?"),
+    ])
+    units = summary.get("units", {})
+    stats = "".join(
+        f"<tr><td>{e(m)}</td><td>{e(units.get(m, {}).get('unit', ''))}</td>"
+        + "".join(f"<td>{v[k]:.4g}</td>" if v else "<td></td>" for k in ("min", "median", "p95", "max"))
+        + f"<td>{e(units.get(m, {}).get('meaning', ''))}</td></tr>"
+        for m, v in summary["metrics"].items())
+    imgs = "".join(f'<figure><img src="../plots/{e(p)}" width="520"><figcaption>{e(p)}</figcaption></figure>'
+                   for p in plots)
+    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>{e(summary['scenario'])} campaign</title>
+<style>body{{font-family:sans-serif;margin:2em}} td,th{{padding:2px 8px;text-align:left}}
+figure{{display:inline-block;margin:4px}} pre{{background:#f4f4f4;padding:8px}}</style></head><body>
+<h1>Campaign: {e(summary['scenario'])}</h1><table>{rows}</table>
+<h2>Metrics of the successful runs</h2><table><tr><th>metric</th><th>unit</th><th>min</th><th>median</th>
+<th>p95</th><th>max</th><th>meaning</th></tr>{stats}</table>
+<h2>Plots</h2>{imgs}<h2>Spec</h2><pre>{e(spec_text)}</pre></body></html>"""
+    out = os.path.join(d, "report")
+    os.makedirs(out, exist_ok=True)
+    tmp = os.path.join(out, f"index.html.tmp{os.getpid()}")
+    with open(tmp, "w") as f:
+        f.write(page)
+    os.replace(tmp, os.path.join(out, "index.html"))
+    return os.path.join(out, "index.html")
+
+
 def label(summary, m):
     """An axis label: the metric's meaning and unit from summary.json."""
     u = summary.get("units", {}).get(m)
@@ -214,7 +261,7 @@ def main(argv=None):
         ax.set_title(f"{m}: {len(rows)} runs" + (", log axis" if log else ""), fontsize=9)
         fig.tight_layout()
         save(fig, os.path.join(out, f"hist_{m}.png"))
-    axes, how = None, ""
+    axes, how, rule_text = None, "", ""
     if args.map:
         axes = args.map.split(",")
     elif spec.get("plot", {}).get("success_map"):
@@ -230,6 +277,7 @@ def main(argv=None):
         varied = [c for c in summary["varied"] if c in col]
         text, covered, failed, runs = best_rule(rows, varied, col, good)
         rule = f"{text}: {covered} of {failed} failures ({runs} runs)"
+        rule_text = rule
         print(f"failure rule: {rule}")
         failure_rates(rows, varied, col, good,
                       f"{summary['scenario']}: {len(bad)} of {len(rows)} runs failed ({why}); rule: {rule}",
@@ -292,7 +340,10 @@ def main(argv=None):
         print("Pareto front (median settle time s, median energy J, success rate):")
         for i in fr:
             print(f"  {labels[i]:<40} {pts[i][0]:6.2f} s {pts[i][1]:9.1f} J {rates[i]:5.0%}")
-    print(f"plots in {out}", file=sys.stderr)
+    with open(os.path.join(args.dir, "spec.toml")) as f:
+        spec_text = f.read()
+    page = report(args.dir, summary, spec_text, rule_text, sorted(os.listdir(out)))
+    print(f"plots in {out}, report {page}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 spec, per run id; FMU errors and a lost worker recorded, never missing; Ctrl-C on the native
 engine keeps every completed row and a rerun completes the campaign."""
 import csv
+import json
 import math
 import os
 import signal
@@ -263,6 +264,8 @@ def test_the_native_engine_on_dask_writes_the_rows_of_a_local_native_run(fmus, c
         return text[0], sorted(text[1:], key=lambda line: int(line.split(",", 1)[0]))
 
     assert lines(tmp_path / "dask") == lines(tmp_path / "local")
+    session = json.loads((tmp_path / "dask" / "session.json").read_text())
+    assert session["engine"] == "dask-native" and session["runs_now"] == 10_000 and session["workers"] == 2
     pos = tmp_path / "pos.toml"
     pos.write_text('scenario = "position-step"\nruns = 4\nseed = 1\nduration = 4.0\n')
     assert campaign.main([str(pos), "--out", str(tmp_path / "pos"), "--quiet", "--engine", "native"],

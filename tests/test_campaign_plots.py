@@ -33,6 +33,13 @@ def test_summary_breaks_failures_down_and_plots_show_them(tmp_path):
     m.main([str(out)])
     for name in ["hist_final_att_err.png", "success_map.png", "failure_rates.png", "pareto.png"]:
         assert (out / "plots" / name).stat().st_size > 0, name
+    # the report: the plots, the rule, the engine and host of the session, the spec
+    page = (out / "report" / "index.html").read_text()
+    session = json.loads((out / "session.json").read_text())
+    assert session["engine"] == "native" and session["runs_now"] == s["completed_runs"]
+    for want in ["../plots/failure_rates.png", "servo_rate_deg &gt;= 355", "native", session["host"],
+                 "scenario = &quot;stabilise-geometric&quot;", "rotor energy"]:
+        assert want in page, want
     # the failures of small.toml all have k_R = 9 and the slow servos: those columns separate
     # them, a column drawn independently of the failures does not
     h, rows = m.load(str(out))

@@ -656,6 +656,18 @@ def run_locked(args, meta, rows, client, on_result):
                 cluster.close()
     dt = time.perf_counter() - t0
     summarise(args)
+    import platform
+
+    if own is None:  # the caller's client, still open
+        workers = len(client.scheduler_info().get("workers", {}))
+    else:
+        workers = None if args.scheduler else args.workers
+    session = {"engine": f"dask-{args.engine}", "host": platform.node(), "workers": workers,
+               "cores": os.cpu_count(), "seconds": dt, "runs_now": completed, "recorded_failed": lost}
+    tmp = os.path.join(args.out, f"session.json.tmp{os.getpid()}")
+    with open(tmp, "w") as f:
+        json.dump(session, f, indent=2)
+    os.replace(tmp, os.path.join(args.out, "session.json"))
     print(f"{completed} runs in {dt:.2f} s ({completed / max(dt, 1e-9):.1f} runs/s), {lost} recorded as failed "
           f"with their task -> {os.path.join(args.out, 'results.csv')}", file=sys.stderr)
     return completed, lost

@@ -418,6 +418,21 @@ fn campaign_main(args: Vec<std::ffi::OsString>) -> Result<()> {
     let t0 = std::time::Instant::now();
     let r = sim::campaign::run_campaign(&spec, &text, &cli.out, &opts, &stop)?;
     let dt = t0.elapsed().as_secs_f64();
+    // what ran this session, for the report (scripts/plot_campaign.py)
+    let session = serde_json::json!({
+        "engine": "native",
+        "host": std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default().trim(),
+        "threads": rayon::current_num_threads().max(cli.threads),
+        "cores": std::thread::available_parallelism().map_or(0, |n| n.get()),
+        "seconds": dt,
+        "runs_now": r.completed,
+        "resumed": r.resumed,
+        "interrupted": r.interrupted,
+    });
+    sim::campaign::write_atomic(
+        &cli.out.join("session.json"),
+        serde_json::to_string_pretty(&session)?.as_bytes(),
+    )?;
     eprintln!(
         "{} of {} runs done ({} resumed, {} now in {dt:.2} s, {:.0} runs/s) -> {}",
         r.resumed + r.completed,
