@@ -37,6 +37,11 @@ def test_summary_breaks_failures_down_and_plots_show_them(tmp_path):
     page = (out / "report" / "index.html").read_text()
     session = json.loads((out / "session.json").read_text())
     assert session["engine"] == "native" and session["runs_now"] == s["completed_runs"]
+    assert session["threads"] == session["cores"] == os.cpu_count()  # --threads 0: every core
+    one = tmp_path / "one"
+    subprocess.run([BIN, "campaign", os.path.join(ROOT, "campaigns", "small.toml"), "--out", str(one), "-q",
+                    "--threads", "1", "--max-runs", "4"], check=True, capture_output=True)
+    assert json.loads((one / "session.json").read_text())["threads"] == 1
     for want in ["../plots/failure_rates.png", "servo_rate_deg &gt;= 355", "native", session["host"],
                  "scenario = &quot;stabilise-geometric&quot;", "rotor energy"]:
         assert want in page, want

@@ -418,12 +418,14 @@ fn campaign_main(args: Vec<std::ffi::OsString>) -> Result<()> {
     let t0 = std::time::Instant::now();
     let r = sim::campaign::run_campaign(&spec, &text, &cli.out, &opts, &stop)?;
     let dt = t0.elapsed().as_secs_f64();
-    // what ran this session, for the report (scripts/plot_campaign.py)
+    // what ran this session, for the report (scripts/plot_campaign.py); --threads 0 is
+    // every core
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     let session = serde_json::json!({
         "engine": "native",
         "host": std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default().trim(),
-        "threads": rayon::current_num_threads().max(cli.threads),
-        "cores": std::thread::available_parallelism().map_or(0, |n| n.get()),
+        "threads": if cli.threads == 0 { cores } else { cli.threads },
+        "cores": cores,
         "seconds": dt,
         "runs_now": r.completed,
         "resumed": r.resumed,

@@ -166,7 +166,7 @@ impl<const N: usize> Segment<N> {
             // b_k = q^(k)(0) dur^k / k!
             let mut scale = 1.0;
             for k in 0..5 {
-                row[k] = start[n][k] * scale / falling(k, k).max(1.0);
+                row[k] = start[n][k] * scale / falling(k, k);
                 scale *= dur;
             }
             // at u = 1: q = end, q' .. q'''' = 0; unknown b_5 .. b_9

@@ -9,11 +9,10 @@ use crate::allocation::forward;
 use crate::control::{self, AttitudeLaw, Measured};
 use crate::estimation::position::PositionFilter;
 use crate::flat::{FlatOutput, ShapeLimits, Shaper};
-use crate::math::clamp;
 use crate::params::Params;
 use crate::position::{
     Failsafe, FailsafeState, ForceLimit, FullState, HoverThrustEstimator, PositionLaw,
-    HOVER_MIN_Z_M, HOVER_RATIO_RANGE, SHORTFALL_SHARE,
+    HOVER_MIN_Z_M, SHORTFALL_SHARE,
 };
 use crate::so3::Vec3;
 
@@ -29,6 +28,11 @@ pub(super) struct Applied {
     pub f_up: f64,
     /// The body force of the command (N, body x and z).
     pub f_body: [f64; 2],
+}
+
+/// The world-vertical component of the body force `(f_x, 0, f_z)` under the attitude of `m`.
+fn upward(m: &Measured, [f_x, f_z]: [f64; 2]) -> f64 {
+    m.r[(2, 0)] * f_x + m.r[(2, 2)] * f_z
 }
 
 /// A thrust demand beyond the cap: since when, and the last demand and cap (N).
@@ -141,17 +145,16 @@ impl PositionControl {
             // lift-off: the integral's vertical trim, k_i int e_z, becomes the estimate's
             // start, theta (g - k_i int e_z) / g, so the force does not jump, and the
             // integral starts again from zero
+            // (`with_ratio` clamps it to HOVER_RATIO_RANGE)
             let mut i = self.law.integral();
-            let (lo, hi) = HOVER_RATIO_RANGE;
-            let theta = clamp(self.hover.ratio() * (1.0 - g.k_i[2] * i.z / p.g), lo, hi);
+            let theta = self.hover.ratio() * (1.0 - g.k_i[2] * i.z / p.g);
             self.hover = HoverThrustEstimator::with_ratio(theta);
             i.z = 0.0;
             // zero is always within the clamp
             let _ = self.law.set_integral(i);
             self.hover_started = true;
         }
-        let f_up_now = m.r[(2, 0)] * a.f_body[0] + m.r[(2, 2)] * a.f_body[1];
-        let a_t = 0.5 * (a.f_up + f_up_now) / p.m;
+        let a_t = 0.5 * (a.f_up + upward(m, a.f_body)) / p.m;
         let a_z = (m.v_z - a.v_z) / dt;
         self.hover
             .update(a_t, a_z, p.g, (g.hover_noise, g.hover_acc_noise), dt);
@@ -166,7 +169,7 @@ impl PositionControl {
                     t,
                     v_z: m.v_z,
                     z: m.z,
-                    f_up: m.r[(2, 0)] * f.x + m.r[(2, 2)] * f.z,
+                    f_up: upward(m, [f.x, f.z]),
                     f_body: [f.x, f.z],
                 })
             }
