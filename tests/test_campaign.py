@@ -2,6 +2,7 @@
 spec, per run id; FMU errors and a lost worker recorded, never missing; Ctrl-C on the native
 engine keeps every completed row and a rerun completes the campaign."""
 import csv
+import hashlib
 import json
 import math
 import os
@@ -50,7 +51,7 @@ def assert_rows_equal(header, a, b, tol=1e-9):
     for c, name in enumerate(header):
         if name == "error":  # the engines word their errors differently; both fail or neither
             assert bool(a[c]) == bool(b[c]), (a[0], a[c], b[c])
-        elif name == "success":
+        elif name in ("success", "spec_sha256"):
             assert a[c] == b[c], (a[0], name)
         else:
             x, y = float(a[c]), float(b[c])
@@ -163,7 +164,7 @@ def test_a_bad_spec_fails_before_any_worker_starts(fmus, tmp_path):
 def test_one_campaign_per_out_dir_and_no_rows_without_their_spec(fmus, tmp_path):
     """The Dask engine takes the native engine's lock (OUT/.lock): while the native engine
     holds it, a Dask campaign on the directory is refused before any worker starts; and
-    rows left without their spec.toml are not taken as a new spec's (on both engines)."""
+    rows of another spec are refused by the hash they carry (on both engines)."""
     import fcntl
 
     spec = tmp_path / "s.toml"
@@ -185,7 +186,16 @@ def test_one_campaign_per_out_dir_and_no_rows_without_their_spec(fmus, tmp_path)
     other.write_text('scenario = "stabilise-geometric"\nruns = 4\nseed = 2\nduration = 1.0\n')
     with pytest.raises(SystemExit) as e:
         campaign.main(dask_args(fmus, other, out))
-    assert "without the spec.toml" in str(e.value)
+    assert "written by the spec with sha256" in str(e.value)
+    # nor when the copy is edited into the new spec: the rows carry the spec they came from
+    (out / "spec.toml").write_text(other.read_text())
+    with pytest.raises(SystemExit) as e:
+        campaign.main(dask_args(fmus, other, out))
+    assert "written by the spec with sha256" in str(e.value)
+    # the hash is that of `sha256sum spec.toml`, in every row
+    rows = list(csv.reader(open(out / "results.csv")))
+    assert rows[0][-1] == "spec_sha256"
+    assert {r[-1] for r in rows[1:]} == {hashlib.sha256(spec.read_bytes()).hexdigest()[:16]}
 
 
 def test_a_scheduler_without_workers_is_an_error_that_says_so(fmus, tmp_path):

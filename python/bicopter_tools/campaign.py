@@ -23,7 +23,7 @@ to rounding). A bad spec fails there, before any worker starts.
     allowed-failures) and, if it keeps failing, every run of the batch is recorded as failed
     with the reason: no run id is ever silently missing.
   * OUT/results.csv is appended and flushed row by row: a rerun resumes (run ids already
-    there are skipped); Ctrl-C cancels the pending tasks and keeps every completed row.
+    there are skipped; rows of another spec, told by their spec_sha256, are refused); Ctrl-C cancels the pending tasks and keeps every completed row.
   * OUT/summary.json is written by `bicopter-sim campaign SPEC --summary-only --out OUT`.
 
 Examples:
@@ -297,6 +297,7 @@ def result_row(meta, plan_row, metrics, error):
         else:
             out.append(fmt(NAN if metrics is None else metrics[name]))
     out.append(error.replace("\n", " ").replace("\r", " "))
+    out.append(meta["spec_sha256"])
     return out
 
 
@@ -317,8 +318,9 @@ def run_batch(rows, meta, fmus):
 
 # ---------------------------------------------------------------- client side
 
-def read_results(path, header):
-    """Run ids already in `path` (a last row cut short is dropped from the file)."""
+def read_results(path, header, sha256):
+    """Run ids already in `path` (a last row cut short is dropped from the file); a row
+    written by another spec (its last column, `spec_sha256`, is not `sha256`) is refused."""
     done = set()
     if not os.path.exists(path):
         return done
@@ -333,6 +335,9 @@ def read_results(path, header):
     for i, line in enumerate(lines[1:], 1):
         rec = next(csv.reader([line]), [])
         if len(rec) == len(header) and line.endswith("\n") and rec[0].isdigit():
+            if rec[-1] != sha256:
+                raise SystemExit(f"{path}: run {rec[0]} was written by the spec with sha256 {rec[-1]}..., not this one "
+                                 f"({sha256}...): choose another --out, or remove the directory")
             done.add(int(rec[0]))
             good += len(line)
         elif i == len(lines) - 1:
@@ -416,7 +421,9 @@ def lock_out_dir(out):
     return f
 
 
-def check_spec_copy(args):
+def check_spec_copy(args, meta):
+    """Refuses an out directory of another spec: its spec.toml differs, or its rows carry
+    another spec's hash; copies the spec there if it is missing."""
     os.makedirs(args.out, exist_ok=True)
     with open(args.spec) as f:
         text = f.read()
@@ -427,10 +434,9 @@ def check_spec_copy(args):
             if f.read() != text:
                 raise SystemExit(f"{args.out} holds a campaign of another spec ({path} differs): "
                                  "choose another --out, or remove the directory (its results belong to the old spec)")
-    elif os.path.exists(results) and os.path.getsize(results) > 0:
-        raise SystemExit(f"{results} exists without the spec.toml that wrote it: whose runs it holds cannot be "
-                         "told; choose another --out, or remove the directory")
     else:
+        # every row there (if any) is this spec's: the copy was lost, not the spec changed
+        read_results(results, meta["results_header"], meta["spec_sha256"])
         tmp = path + f".tmp{os.getpid()}"
         with open(tmp, "w") as f:
             f.write(text)
@@ -479,7 +485,7 @@ def run_campaign(client, args, meta, rows, on_result=None):
 
     results = os.path.join(args.out, "results.csv")
     header = meta["results_header"]
-    done = read_results(results, header)
+    done = read_results(results, header, meta["spec_sha256"])
     pending = [r for r in rows if int(r[0]) not in done]
     if args.max_runs is not None:
         pending = pending[: args.max_runs]
@@ -613,7 +619,7 @@ def main(argv=None, client=None, on_result=None):
     check_realistic(args, meta)
     lock = lock_out_dir(args.out)  # held until the campaign and its summary are written
     try:
-        check_spec_copy(args)
+        check_spec_copy(args, meta)
         return run_locked(args, meta, rows, client, on_result)
     finally:
         lock.close()

@@ -492,8 +492,8 @@ fn column_ranges_are_the_models_ranges() {
 }
 
 /// One writer per out directory: while another campaign holds its lock, a second is refused
-/// before it writes anything; and rows left without the spec that wrote them (its copy
-/// removed to change the spec) are refused rather than taken as the new spec's.
+/// before it writes anything; and rows of another spec (the copy removed or edited to change
+/// the spec) are refused by the hash they carry, rather than taken as the new spec's.
 #[test]
 fn one_campaign_per_out_dir_and_no_rows_without_their_spec() {
     let dir = tempfile::tempdir().unwrap();
@@ -532,11 +532,25 @@ fn one_campaign_per_out_dir_and_no_rows_without_their_spec() {
         format!("{HEAD}[params.m]\ndist = \"uniform\"\nlo = 8.0\nhi = 9.0\n"),
     )
     .unwrap();
-    let r = run(&b);
-    let stderr = String::from_utf8_lossy(&r.stderr);
-    assert!(
-        !r.status.success() && stderr.contains("without the spec.toml"),
-        "{stderr}"
-    );
+    let foreign = |r: std::process::Output| {
+        let stderr = String::from_utf8_lossy(&r.stderr).to_string();
+        assert!(
+            !r.status.success() && stderr.contains("written by the spec with sha256"),
+            "{stderr}"
+        );
+    };
+    foreign(run(&b));
     assert_eq!(sorted_rows(&out.join("results.csv")).1, rows);
+    // nor when the copy is edited into the new spec: the rows carry the spec they came from
+    std::fs::copy(&b, out.join("spec.toml")).unwrap();
+    foreign(run(&b));
+    assert_eq!(sorted_rows(&out.join("results.csv")).1, rows);
+    // the copy lost and the same spec again: its rows are its own, the campaign resumes
+    std::fs::remove_file(out.join("spec.toml")).unwrap();
+    assert!(run(&spec).status.success());
+    assert_eq!(sorted_rows(&out.join("results.csv")).1, rows);
+    assert_eq!(
+        std::fs::read(out.join("spec.toml")).unwrap(),
+        std::fs::read(&spec).unwrap()
+    );
 }

@@ -238,6 +238,7 @@ pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
                     "l_p": base.nominal.l_p},
         "metrics": spec.metrics,
         "results_header": results_header(spec),
+        "spec_sha256": spec.sha256,
         "total_runs": spec.total_runs(),
     });
     let mut meta = meta;
@@ -268,7 +269,8 @@ pub fn write_plan(spec: &Spec, dir: &Path) -> Result<()> {
 }
 
 /// Runs a campaign into `dir`: `results.csv` streamed row by row (resumable: run ids already
-/// there are skipped), `spec.toml` (a rerun with another spec is refused) and `summary.json`
+/// there are skipped; rows of another spec, told by their `spec_sha256`, are refused),
+/// `spec.toml` (a rerun with another spec is refused) and `summary.json`
 /// (atomic). `stop` (set by Ctrl-C) lets in-flight runs finish and starts no new one.
 pub fn run_campaign(
     spec: &Spec,
@@ -283,26 +285,26 @@ pub fn run_campaign(
     let _lock = lock_out_dir(dir)?;
     let spec_path = dir.join("spec.toml");
     let results = dir.join("results.csv");
-    match std::fs::read_to_string(&spec_path) {
+    let copied = match std::fs::read_to_string(&spec_path) {
         Ok(old) if old != spec_text => refuse!(
             "{} holds a campaign of another spec ({} differs): choose another --out, or remove the directory (its results belong to the old spec)",
             dir.display(),
             spec_path.display()
         ),
-        Ok(_) => {}
-        Err(_) if results.metadata().is_ok_and(|m| m.len() > 0) => refuse!(
-            "{} exists without the spec.toml that wrote it: whose runs it holds cannot be told; choose another --out, or remove the directory",
-            results.display()
-        ),
-        Err(_) => write_atomic(&spec_path, spec_text.as_bytes())?,
-    }
+        Ok(_) => true,
+        Err(_) => false,
+    };
     let header = results_header(spec);
     let total = spec.total_runs();
     let mut done = vec![false; total as usize];
     let mut resumed = 0;
     if results.exists() {
         let mut outside = None;
+        let mut foreign = None;
         let h = scan_results(&results, |r| {
+            if r.get(r.len() - 1) != Some(spec.sha256.as_str()) {
+                foreign.get_or_insert_with(|| (r[0].to_string(), r[r.len() - 1].to_string()));
+            }
             let id: u64 = r[0].parse().expect("checked by scan_results");
             match done.get_mut(id as usize) {
                 Some(d) => {
@@ -318,9 +320,20 @@ pub fn run_campaign(
                 results.display()
             );
         }
+        if let Some((id, hash)) = foreign {
+            refuse!(
+                "{}: run {id} was written by the spec with sha256 {hash}..., not this one ({}...): choose another --out, or remove the directory",
+                results.display(),
+                spec.sha256
+            );
+        }
         if let Some(id) = outside {
             refuse!("{}: run id {id} is not in this campaign", results.display());
         }
+    }
+    if !copied {
+        // every row there (if any) is this spec's: the copy was lost, not the spec changed
+        write_atomic(&spec_path, spec_text.as_bytes())?;
     }
     let file = std::fs::OpenOptions::new()
         .create(true)

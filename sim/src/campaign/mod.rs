@@ -313,6 +313,18 @@ pub struct Spec {
     pub grid: Vec<GridAxis>,
     /// Plot settings.
     pub plot: PlotSpec,
+    /// The spec text's SHA-256, its first 16 hex digits (those of `sha256sum spec.toml`):
+    /// written in every results row, so that rows of another spec are refused on resume.
+    pub sha256: String,
+}
+
+/// The first 16 hex digits of the SHA-256 of `text` ([`Spec::sha256`]).
+pub fn spec_sha256(text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(text.as_bytes())[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 fn range_index(key: &str) -> Option<usize> {
@@ -391,6 +403,7 @@ impl Spec {
             params,
             grid,
             plot,
+            sha256: spec_sha256(text),
         };
         // a run's sample count is bounded before anything runs
         let base = spec.base(&Params::PAPER)?;

@@ -12,11 +12,15 @@ pub fn plan_header() -> Vec<String> {
     h
 }
 
-/// Columns of the results: the plan's, then the spec's metrics, then `error`.
+/// The results' last column: the [`Spec::sha256`] of the spec that wrote the row.
+pub const SPEC_COLUMN: &str = "spec_sha256";
+
+/// Columns of the results: the plan's, then the spec's metrics, `error` and [`SPEC_COLUMN`].
 pub fn results_header(spec: &Spec) -> Vec<String> {
     let mut h = plan_header();
     h.extend(spec.metrics.iter().cloned());
     h.push("error".into());
+    h.push(SPEC_COLUMN.into());
     h
 }
 
@@ -68,6 +72,7 @@ pub fn result_row(spec: &Spec, p: &RunPlan, o: &Outcome) -> Vec<String> {
         }
     }
     r.push(o.error.replace(['\n', '\r'], " "));
+    r.push(spec.sha256.clone());
     r
 }
 
