@@ -5,12 +5,16 @@ when the values span more than three decades), a success map over two parameters
 gain sweep the Pareto front of settle time against rotor energy (the median over each grid
 point's draws, successful runs only; the front's points numbered, their gains listed).
 
-Writes OUT/report/index.html (the plots, the failure rule, the counts and failures by cause,
+With failures, it ranks what explains them (each parameter's, and the initial tilt's, mutual
+information with failure), fits a decision tree of depth 3 on failure and prints its leaves
+where most runs fail as rules, and the rule of one or two conditions of best F1 score.
+
+Writes OUT/report/index.html (the plots, the ranking and the rules, the counts and failures by cause,
 the metrics' statistics with their units, the engine, host and duration of the last session
 from OUT/session.json, and the spec), OUT/plots/hist_<metric>.png, OUT/plots/success_map.png,
 with failures
-OUT/plots/failure_rates.png (the failure rate over each varied parameter, with the failures'
-causes from summary.json), and with a grid OUT/plots/pareto.png and OUT/pareto.csv (every
+OUT/plots/failure_rates.png (the failure rate over each feature in the ranking's order, with
+the failures' causes from summary.json), and with a grid OUT/plots/pareto.png and OUT/pareto.csv (every
 grid point, `front` = 1 on the front).
 Each file is written to a temporary name and renamed.
 
@@ -79,28 +83,30 @@ def separation(rows, c, good):
     return abs(sum(bad) / len(bad) - sum(ok) / len(ok)) / len(rows)
 
 
-def failure_rates(rows, cols, col, good, title, path):
-    """One panel per parameter column: the failure rate over its values (each value when it
-    takes at most 6, else 5 bins of equal counts), the runs per bar on it."""
-    n = len(cols)
+def failure_rates(names, x, bad, title, path):
+    """One panel per feature (`names`, the columns of `x`; `bad` marks the failed runs): the
+    failure rate over its values (each value when it takes at most 6, else 5 bins of equal
+    counts), the runs per bar on it."""
+    import numpy as np
+
+    n = len(names)
     per_row = min(n, 6)
     nrows = math.ceil(n / per_row)
     fig, axs = plt.subplots(nrows, per_row, figsize=(2.2 * per_row + 0.5, 2.6 * nrows), squeeze=False, sharey=True)
     flat = [a for row in axs for a in row]
     for ax in flat[n:]:
         ax.axis("off")
-    for ax, c in zip(flat, cols):
-        x = sorted(rows, key=lambda r: float(r[col[c]]))
-        distinct = sorted({float(r[col[c]]) for r in x})
+    for j, (ax, c) in enumerate(zip(flat, names)):
+        order = np.argsort(x[:, j], kind="stable")
+        v = x[order, j]
+        distinct = np.unique(v)
         if len(distinct) <= 6:
-            groups = [(f"{v:g}", [r for r in x if float(r[col[c]]) == v]) for v in distinct]
+            groups = [(f"{d:g}", order[v == d]) for d in distinct]
         else:
-            k = len(x)
-            groups = []
-            for b in range(5):
-                sel = x[b * k // 5:(b + 1) * k // 5]
-                groups.append((f"{float(sel[0][col[c]]):.3g}-\n{float(sel[-1][col[c]]):.3g}", sel))
-        rates = [sum(not good(r) for r in g) / len(g) if g else 0.0 for _, g in groups]
+            k = len(v)
+            groups = [(f"{v[b * k // 5]:.3g}-\n{v[(b + 1) * k // 5 - 1]:.3g}", order[b * k // 5:(b + 1) * k // 5])
+                      for b in range(5)]
+        rates = [float(bad[g].mean()) if len(g) else 0.0 for _, g in groups]
         ax.bar(range(len(groups)), rates, color="tab:red")
         for i, (_, g) in enumerate(groups):
             ax.text(i, rates[i], str(len(g)), ha="center", va="bottom", fontsize=6)
@@ -114,8 +120,8 @@ def failure_rates(rows, cols, col, good, title, path):
 
 
 def best_rule(rows, cols, col, good):
-    """The rule of one or two conditions (`column <= t` or `column >= t`, at up to 20
-    thresholds per column: its values, or quantiles) that best picks out the failed runs:
+    """The rule of one or two conditions (`feature <= t` or `feature >= t`, over the
+    [`features`] of the columns `cols`, at up to 20 thresholds each: its values, or quantiles) that best picks out the failed runs:
     the highest F1 score of the runs it covers (the harmonic mean of the share of the
     failures it covers and the share of failures among the runs it covers; a second
     condition only when it scores higher). Returns (text, failures covered, failures, runs
@@ -126,8 +132,8 @@ def best_rule(rows, cols, col, good):
     if not bad.any():
         return None
     masks = []
-    for c in cols:
-        x = np.array([float(r[col[c]]) for r in rows])
+    names, xs = features(rows, cols, col)
+    for c, x in zip(names, xs.T):
         vals = np.unique(x)
         if len(vals) > 21:
             vals = np.unique(np.quantile(x, np.linspace(0, 1, 21)))
@@ -155,8 +161,100 @@ def best_rule(rows, cols, col, good):
     return text, f, n_bad, n
 
 
-def report(d, summary, spec_text, rule, plots):
-    """OUT/report/index.html: one page with everything a reader of the campaign needs."""
+def features(rows, cols, col):
+    """The columns the failure analysis looks at: each varied parameter and, when the initial
+    roll or pitch is drawn, the initial tilt they make (deg, the angle between the body and
+    the world z axes: a failure that depends on |roll| or |pitch| is one condition on it).
+    Returns (names, an array of runs x features)."""
+    import numpy as np
+
+    names = list(cols)
+    x = [[float(r[col[c]]) for c in cols] for r in rows]
+    eul = [c for c in ("initial_euler_deg[1]", "initial_euler_deg[2]") if c in col]
+    if any(c in cols for c in eul):
+        names.append("initial_tilt_deg")
+        for xr, r in zip(x, rows):
+            a = [math.radians(float(r[col[c]])) for c in eul]
+            xr.append(math.degrees(math.acos(max(-1.0, min(1.0, math.prod(math.cos(v) for v in a))))))
+    return names, np.array(x, dtype=float).reshape(len(rows), len(names))
+
+
+def information_share(v, bad):
+    """The mutual information of feature values `v` with failure (`bad`), as a share of the
+    failure's entropy: the plug-in estimate over the feature's values (at most 10) or its 10
+    bins of equal counts, less the Miller-Madow bias (bins - 1) / (2 n) a feature without
+    effect shows, and not below 0."""
+    import numpy as np
+
+    u = np.unique(v)
+    if len(u) <= 10:
+        codes = np.unique(v, return_inverse=True)[1]
+    else:
+        codes = np.searchsorted(np.quantile(v, np.linspace(0, 1, 11)[1:-1]), v, side="right")
+
+    def h(p):
+        return 0.0 if p <= 0.0 or p >= 1.0 else -(p * math.log(p) + (1 - p) * math.log(1 - p))
+
+    used = np.unique(codes)
+    given = sum(np.mean(codes == c) * h(np.mean(bad[codes == c])) for c in used)
+    total = h(np.mean(bad))
+    return max(0.0, (total - given - (len(used) - 1) / (2 * len(v))) / total) if total else 0.0
+
+
+def rank_failures(rows, cols, col, good, depth=3):
+    """Which parameters explain the failures, and how.
+
+    - The ranking: each feature's mutual information with failure, as a share of the
+      failure's entropy (1: the feature alone tells which runs fail; [`information_share`]),
+      with the importance a decision tree gives it.
+    - The rules: a decision tree of depth `depth` (leaves of at least 1 % of the runs, the
+      classes weighted by their counts) fitted on failure; every leaf where most runs fail
+      is a rule, its path's conditions merged per feature, with the failures it holds.
+
+    Returns (ranking [(feature, share, importance)] best first, rules [(text, failures,
+    runs)] most failures first, failures), or None without failures or successes."""
+    import numpy as np
+    from sklearn.tree import DecisionTreeClassifier
+
+    bad = np.array([not good(r) for r in rows])
+    if bad.all() or not bad.any():
+        return None
+    names, x = features(rows, cols, col)
+    shares = [information_share(x[:, j], bad) for j in range(len(names))]
+    tree = DecisionTreeClassifier(max_depth=depth, min_samples_leaf=max(2, len(rows) // 100),
+                                  class_weight="balanced", random_state=0).fit(x, bad)
+    ranking = sorted(zip(names, shares, tree.feature_importances_), key=lambda t: (-t[1], -t[2]))
+    t = tree.tree_
+    leaf = tree.apply(x)
+    rules = []
+
+    def walk(node, bounds):
+        if t.children_left[node] == -1:
+            inside = leaf == node
+            f, n = int(np.sum(bad & inside)), int(np.sum(inside))
+            if 2 * f > n:
+                rules.append((" and ".join(cond(names[j], lo, hi) for j, (lo, hi) in sorted(bounds.items())), f, n))
+            return
+        j, thr = t.feature[node], t.threshold[node]
+        lo, hi = bounds.get(j, (-math.inf, math.inf))
+        walk(t.children_left[node], {**bounds, j: (lo, min(hi, thr))})
+        walk(t.children_right[node], {**bounds, j: (max(lo, thr), hi)})
+
+    def cond(name, lo, hi):
+        if lo == -math.inf:
+            return f"{name} <= {hi:.4g}"
+        if hi == math.inf:
+            return f"{name} > {lo:.4g}"
+        return f"{lo:.4g} < {name} <= {hi:.4g}"
+
+    walk(0, {})
+    rules.sort(key=lambda r: (-r[1], r[2]))
+    return ranking, rules, int(bad.sum())
+
+
+def report(d, summary, spec_text, rule, plots, ranked=None):
+    """OUT/report/index.html: one page with everything a reader of the campaign needs
+    (`ranked`: what `rank_failures` returned)."""
     import html
 
     session = {}
@@ -181,6 +279,17 @@ def report(d, summary, spec_text, rule, plots):
         + "".join(f"<td>{v[k]:.4g}</td>" if v else "<td></td>" for k in ("min", "median", "p95", "max"))
         + f"<td>{e(units.get(m, {}).get('meaning', ''))}</td></tr>"
         for m, v in summary["metrics"].items())
+    why = ""
+    if ranked:
+        ranking, tree_rules, failed = ranked
+        why = ("<h2>What explains the failures</h2><p>Each parameter's mutual information with failure, as a "
+               "share of the failure's entropy (1: it alone tells which runs fail), and its importance in a "
+               "decision tree of depth 3 fitted on failure; then the tree's leaves where most runs fail.</p>"
+               "<table><tr><th>parameter</th><th>information share</th><th>tree importance</th></tr>"
+               + "".join(f"<tr><td>{e(n)}</td><td>{a:.3f}</td><td>{b:.3f}</td></tr>" for n, a, b in ranking)
+               + "</table><ul>"
+               + "".join(f"<li>{e(t)}: {fr} of {failed} failures ({n} runs)</li>" for t, fr, n in tree_rules)
+               + "</ul>")
     imgs = "".join(f'<figure><img src="../plots/{e(p)}" width="520"><figcaption>{e(p)}</figcaption></figure>'
                    for p in plots)
     page = f"""<!doctype html><html><head><meta charset="utf-8"><title>{e(summary['scenario'])} campaign</title>
@@ -188,7 +297,7 @@ def report(d, summary, spec_text, rule, plots):
 figure{{display:inline-block;margin:4px}} pre{{background:#f4f4f4;padding:8px}}</style></head><body>
 <h1>Campaign: {e(summary['scenario'])}</h1><table>{rows}</table>
 <h2>Metrics of the successful runs</h2><table><tr><th>metric</th><th>unit</th><th>min</th><th>median</th>
-<th>p95</th><th>max</th><th>meaning</th></tr>{stats}</table>
+<th>p95</th><th>max</th><th>meaning</th></tr>{stats}</table>{why}
 <h2>Plots</h2>{imgs}<h2>Spec</h2><pre>{e(spec_text)}</pre></body></html>"""
     out = os.path.join(d, "report")
     os.makedirs(out, exist_ok=True)
@@ -271,7 +380,10 @@ def main(argv=None):
         score = {c: separation(rows, col[c], good) for c in varied}
         axes = sorted(varied, key=lambda c: -score[c])[:2]
         how = " (the two that separate the failures best)" if bad else ""
+    ranked = None
     if summary["varied"] and bad:
+        import numpy as np
+
         f = summary.get("failures", {})
         why = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in f.items() if isinstance(v, int) and v)
         varied = [c for c in summary["varied"] if c in col]
@@ -279,7 +391,21 @@ def main(argv=None):
         rule = f"{text}: {covered} of {failed} failures ({runs} runs)"
         rule_text = rule
         print(f"failure rule: {rule}")
-        failure_rates(rows, varied, col, good,
+        ranked = rank_failures(rows, varied, col, good)
+        names, x = features(rows, varied, col)
+        if ranked:
+            ranking, tree_rules, _ = ranked
+            print("what explains the failures (mutual information as a share of the failure's entropy; "
+                  "decision-tree importance):")
+            for name, share, imp in ranking:
+                print(f"  {name:<24} {share:6.3f} {imp:6.3f}")
+            for t, fr, n in tree_rules:
+                print(f"  tree rule: {t}: {fr} of {failed} failures ({n} runs)")
+            # the panels in the ranking's order
+            where = {n: j for j, n in enumerate(names)}
+            names = [n for n, _, _ in ranking]
+            x = x[:, [where[n] for n in names]]
+        failure_rates(names, x, np.array([not good(r) for r in rows]),
                       f"{summary['scenario']}: {len(bad)} of {len(rows)} runs failed ({why}); rule: {rule}",
                       os.path.join(out, "failure_rates.png"))
     if axes:
@@ -342,7 +468,7 @@ def main(argv=None):
             print(f"  {labels[i]:<40} {pts[i][0]:6.2f} s {pts[i][1]:9.1f} J {rates[i]:5.0%}")
     with open(os.path.join(args.dir, "spec.toml")) as f:
         spec_text = f.read()
-    page = report(args.dir, summary, spec_text, rule_text, sorted(os.listdir(out)))
+    page = report(args.dir, summary, spec_text, rule_text, sorted(os.listdir(out)), ranked)
     print(f"plots in {out}, report {page}", file=sys.stderr)
 
 

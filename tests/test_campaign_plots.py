@@ -71,3 +71,53 @@ def test_separation_is_zero_without_failures_and_one_half_for_a_perfect_split():
     assert m.separation(rows, 0, lambda r: True) == 0.0
     # the upper half fails: mean ranks 7 and 2, a difference of half the runs
     assert abs(m.separation(rows, 0, lambda r: float(r[0]) < 5) - 0.5) < 1e-12
+
+
+def test_the_report_names_the_failure_drivers_of_the_robustness_campaign(tmp_path):
+    """robustness.toml (docs/campaign-findings.md): the servo slew limit erodes the envelope,
+    the more the larger the initial tilt; l_p above the model's matters only below 45 deg at
+    180 deg/s. The analysis ranks the slew limit and the initial tilt first, its first tree
+    rule is those two, and the report shows the ranking."""
+    out = tmp_path / "rob"
+    subprocess.run([BIN, "campaign", os.path.join(ROOT, "campaigns", "robustness.toml"), "--out", str(out), "-q"],
+                   check=True, capture_output=True)
+    m = plot_module()
+    h, rows = m.load(str(out))
+    col = {n: i for i, n in enumerate(h)}
+    s = json.loads((out / "summary.json").read_text())
+
+    def good(r):
+        return r[col["success"]] == "true"
+
+    ranking, rules, failed = m.rank_failures(rows, s["varied"], col, good)
+    print(ranking, rules)
+    assert {n for n, _, _ in ranking[:2]} == {"servo_rate_deg", "initial_tilt_deg"}
+    share = {n: a for n, a, _ in ranking}
+    # the secondary driver is seen, below the first two
+    assert 0.0 < share["l_p"] < 0.2 * share["servo_rate_deg"]
+    text, f, n = rules[0]
+    assert "servo_rate_deg" in text and "initial_tilt_deg" in text and 2 * f > n and f > 0.4 * failed
+    m.main([str(out)])
+    page = (out / "report" / "index.html").read_text()
+    assert "What explains the failures" in page and "<td>initial_tilt_deg</td>" in page
+
+
+def test_information_share_and_tree_rules_on_a_known_failure_law():
+    """Failure iff a > 0.6 and b = 1: a and b carry the information, c none; the tree's rule
+    is those two conditions and holds every failure."""
+    import random
+
+    m = plot_module()
+    rnd = random.Random(3)
+    rows = [[str(rnd.random()), str(float(rnd.randrange(3))), str(rnd.random())] for _ in range(2000)]
+    col = {"a": 0, "b": 1, "c": 2}
+
+    def good(r):
+        return not (float(r[0]) > 0.6 and float(r[1]) == 1.0)
+
+    ranking, rules, failed = m.rank_failures(rows, ["a", "b", "c"], col, good)
+    share = {n: a for n, a, _ in ranking}
+    assert share["c"] < 0.01 < share["a"] and share["b"] > 0.1
+    text, f, n = rules[0]
+    print(ranking, rules)
+    assert f == failed == n and "a > 0.6" in text and "0.5 < b <= 1.5" in text
