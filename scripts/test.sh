@@ -19,6 +19,8 @@ fi
 log "no_std builds of the control crate and the link layer for thumbv7em-none-eabihf"
 cargo build -p controller --no-default-features --target thumbv7em-none-eabihf --quiet
 cargo build -p links --target thumbv7em-none-eabihf --quiet
+log "the flight board's firmware core for the Cortex-M3 (thumbv7m-none-eabi) and its C ABI (scripts/build_board.sh)"
+scripts/build_board.sh >/dev/null
 log "cross build of bicopter-flight for the Pi (aarch64; installs the cross gcc and qemu-user)"
 scripts/build_drone.sh >/dev/null
 # the drone's SIL tests fly the aarch64 binary under qemu-aarch64

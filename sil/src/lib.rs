@@ -21,6 +21,7 @@ mod error;
 mod sim;
 mod wires;
 pub use error::{Result, SilError};
+pub use flight_board::Motors;
 
 /// Refuses a run setting: `return Err(SilError::Setting(format!(..)))`.
 macro_rules! refuse {
@@ -71,11 +72,12 @@ pub struct TruthRow {
     pub beta_l: f64,
     /// Right tilt (rad).
     pub beta_r: f64,
-    /// Left ESC pulse received from the flight program (us).
+    /// Left ESC pulse the board outputs (us).
     pub esc_l_us: u16,
     /// Right ESC pulse (us).
     pub esc_r_us: u16,
-    /// 1 while the board reports the motors armed.
+    /// 1 while the board lets the motors run (armed, commanded within its timeout, the
+    /// pilot's switch on).
     pub armed: u8,
     /// The unit's true gyro bias x (rad/s).
     pub bias_x: f64,
@@ -163,6 +165,9 @@ pub struct SilFaults {
     pub lidar_invalid_at: Option<f64>,
     /// Someone rocks the vehicle on the ground (+/-6 deg at 1 Hz about x) over this window (s).
     pub rock: Option<(f64, f64)>,
+    /// The flight program is killed (SIGKILL, as a crash ends it) at this time (s); the
+    /// board core, left without commands, must stop the motors by itself.
+    pub kill_flight_at: Option<f64>,
 }
 
 /// A SIL run.
@@ -215,8 +220,13 @@ pub struct SilSummary {
     pub max_tilt_deg: f64,
     /// Horizontal distance from the start at the end (m).
     pub xy_drift: f64,
-    /// The first time (s) after a fault at which the board received motors-off.
+    /// The first time (s) after a fault at which the board's ESC outputs stopped (a
+    /// disarmed command, or the board's own command timeout).
     pub motors_off_at: Option<f64>,
+    /// The time (s) of the last valid actuator command the board received.
+    pub last_command_at: Option<f64>,
+    /// The board's motors state at the end.
+    pub board_motors: flight_board::Motors,
     /// The time the first fault was injected.
     pub fault_at: Option<f64>,
     /// The flight binary's exit code.
@@ -316,8 +326,6 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
 /// The SIL's time step (s): the IMU period, the vehicle's step (its plant in 1 ms RKMK4
 /// sub-steps), as in the native realistic loop.
 const STEP: f64 = 5e-3;
-/// Steps between the board's 50 Hz frames.
-const BOARD_STEPS: u64 = 4;
 /// Steps between truth rows (100 Hz).
 const TRUTH_STEPS: u64 = 2;
 
@@ -351,7 +359,8 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
     truth.flush().map_err(csv::Error::from)?;
     let mut sim = SimVehicle::new(r, cfg, unit)?;
     let mut wires = Wires::open(r, source)?;
-    let mut board = BoardSide::new(cfg.board().map_err(SilError::Config)?);
+    let mut board = BoardSide::new(cfg.board().map_err(SilError::Config)?, !r.auto_arm)
+        .map_err(|e| SilError::Setting(format!("the board's limits: {e}")))?;
     let start = Instant::now();
     let mut max_tilt = 0.0f64;
     let looped = fly(
@@ -378,6 +387,8 @@ pub fn run(r: &SilRun) -> Result<SilSummary> {
         max_tilt_deg: max_tilt,
         xy_drift: s.xi.xy().norm(),
         motors_off_at: board.motors_off_at,
+        last_command_at: board.last_command_at(),
+        board_motors: board.motors(),
         fault_at: first_fault(&r.faults, r.position.as_ref().and_then(|p| p.cut_at)),
         flight_exit,
         flight_stderr,
@@ -411,7 +422,8 @@ fn fly(
         // end on a tick, where the flight program sees its duration reached
         n_steps = n_steps.div_ceil(tick_steps) * tick_steps;
     }
-    let (mut msgs, mut bytes, mut bad_pose_sent) = (Vec::new(), Vec::new(), false);
+    let (mut from_flight, mut bytes, mut bad_pose_sent) = (Vec::new(), Vec::new(), false);
+    let mut killed = false;
     for k in 0..=n_steps {
         let t = k as f64 * STEP;
         if !r.lockstep {
@@ -474,28 +486,35 @@ fn fly(
                 wires.mocap(&pose, system_id);
             }
         }
-        // board: status + heartbeat + arm switch at 50 Hz
-        if k % BOARD_STEPS == 0 && !past(r.faults.heartbeat_stop_at, t) {
-            let pilot_at = (!r.auto_arm).then_some(r.arm_at);
-            let out = board.frames(t, pilot_at, &sim.vehicle.plant);
+        if past(r.faults.kill_flight_at, t) && !killed {
+            wires.kill_flight();
+            killed = true;
+        }
+        // the board core: its reports (status, heartbeat, arm switch at 50 Hz) out
+        let pilot_at = (!r.auto_arm).then_some(r.arm_at);
+        let out = board.before_command(t, pilot_at, &sim.vehicle.plant);
+        let board_tx = !past(r.faults.heartbeat_stop_at, t);
+        if board_tx {
             wires.board(&out);
         }
         if k == n_steps {
-            if r.lockstep {
+            if r.lockstep && !killed {
                 // the last clock: the flight program reaches its duration and stops
                 let _ = wires.sync(t);
             }
             return Ok(());
         }
-        // actuator commands from the flight computer
-        if r.lockstep && k % tick_steps == 0 {
+        // actuator commands from the flight computer, into the board core
+        from_flight.clear();
+        if r.lockstep && k % tick_steps == 0 && !killed {
             wires.sync(t)?;
-            wires.wait_command(t, &mut msgs)?;
-        } else {
-            wires.read_board(&mut msgs);
+            wires.wait_command(t, &mut from_flight)?;
+        } else if !killed {
+            wires.read_board(&mut from_flight);
         }
-        for m in msgs.drain(..) {
-            board.receive(&m, t, fault_at);
+        let out = board.after_command(t, &from_flight, fault_at);
+        if board_tx {
+            wires.board(&out);
         }
         if k % TRUTH_STEPS == 0 {
             let b = sim.vehicle.sensors.gyro_bias();
@@ -513,16 +532,16 @@ fn fly(
                 f_r: a.f_r,
                 beta_l: a.beta_l,
                 beta_r: a.beta_r,
-                esc_l_us: board.esc[0],
-                esc_r_us: board.esc[1],
-                armed: board.armed as u8,
+                esc_l_us: board.esc_us()[0],
+                esc_r_us: board.esc_us()[1],
+                armed: board.running() as u8,
                 bias_x: b.x,
                 bias_y: b.y,
                 bias_z: b.z,
             })?;
         }
         sim.step(t, STEP, board.actuators())?;
-        if !r.lockstep {
+        if !r.lockstep && !killed {
             wires.exited_early()?;
         }
     }

@@ -126,6 +126,7 @@ pub(crate) fn first_fault(faults: &SilFaults, cut_at: Option<f64>) -> Option<f64
         faults.lidar_stop_at,
         faults.heartbeat_stop_at,
         faults.lidar_invalid_at,
+        faults.kill_flight_at,
         cut_at,
     ]
     .into_iter()

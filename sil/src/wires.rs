@@ -221,20 +221,27 @@ impl Wires {
             })
     }
 
-    /// Reads what the flight program sent to the board into `msgs`.
-    pub fn read_board(&mut self, msgs: &mut Vec<Message>) {
+    /// Appends what the flight program sent to the board to `bytes`; returns whether an
+    /// actuator command was among it (the link is watched as a bus analyser would: the
+    /// board's own decoding is the board core's).
+    pub fn read_board(&mut self, bytes: &mut Vec<u8>) -> bool {
+        let mut command = false;
         if let Ok(n) = self.board.read(&mut self.buf) {
-            self.parser.feed_into(&self.buf[..n], msgs);
+            bytes.extend_from_slice(&self.buf[..n]);
+            self.parser.feed_frames(&self.buf[..n], |m| {
+                command |= matches!(m, Message::Actuators { .. });
+            });
+            self.flight_spoke |= n > 0;
         }
-        self.flight_spoke |= !msgs.is_empty();
+        command
     }
 
-    /// Lockstep: waits for the flight program's actuator command of this tick (at `t`).
-    pub fn wait_command(&mut self, t: f64, msgs: &mut Vec<Message>) -> Result<()> {
+    /// Lockstep: waits for the flight program's actuator command of this tick (at `t`),
+    /// appending what it sent to `bytes`.
+    pub fn wait_command(&mut self, t: f64, bytes: &mut Vec<u8>) -> Result<()> {
         let t_wait = Instant::now();
         loop {
-            self.read_board(msgs);
-            if msgs.iter().any(|m| matches!(m, Message::Actuators { .. })) {
+            if self.read_board(bytes) {
                 return Ok(());
             }
             std::thread::sleep(Duration::from_micros(20));
@@ -244,6 +251,12 @@ impl Wires {
                 return Err(SilError::NoCommand { t });
             }
         }
+    }
+
+    /// Kills the flight program (SIGKILL), as a crash would end it; its wires stay open.
+    pub fn kill_flight(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 
     /// An error if the flight program has exited, with its stderr.

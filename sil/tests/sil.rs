@@ -17,6 +17,10 @@ fn config(z_d: f64) -> (Config, PathBuf) {
 }
 
 fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
+    sil_run(z_d, duration, faults, out, false)
+}
+
+fn sil_run(z_d: f64, duration: f64, faults: SilFaults, out: &Path, lockstep: bool) -> SilSummary {
     let (cfg, _) = config(z_d);
     let cfg_path = out.join("config.toml");
     std::fs::create_dir_all(out).unwrap();
@@ -34,7 +38,7 @@ fn sil(z_d: f64, duration: f64, faults: SilFaults, out: &Path) -> SilSummary {
         profile: None,
         wind: Default::default(),
         gyro_bias: None,
-        lockstep: false,
+        lockstep,
         seed: 3,
         out: out.to_path_buf(),
         flight: flight_command(&common::native_flight()),
@@ -230,4 +234,58 @@ fn the_sil_fails_when_the_flight_program_fails_or_is_killed() {
             assert!(rows.len() >= 100, "{} rows", rows.len());
         }
     }
+}
+
+/// The flight program killed in the air (SIGKILL, as a crash ends it), in lockstep: the
+/// board core, which the SIL runs in place of a board, stops the motors by itself 100 ms
+/// after the last command it received, and keeps them stopped; the truth log shows it.
+#[test]
+fn the_board_core_stops_the_motors_100_ms_after_a_flight_program_killed_in_the_air() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("killed");
+    let kill_at = 6.01;
+    let faults = SilFaults {
+        kill_flight_at: Some(kill_at),
+        ..SilFaults::default()
+    };
+    let s = sil_run(0.6, 9.0, faults, &out, true);
+    // killed: no exit code; its last command came at the tick before the kill
+    assert_eq!(s.flight_exit, None, "{}", s.flight_stderr);
+    let last = s.last_command_at.expect("commands before the kill");
+    assert!(
+        (kill_at - 0.02..kill_at).contains(&last),
+        "last command {last}"
+    );
+    let off = s.motors_off_at.expect("the board stopped the motors");
+    eprintln!(
+        "killed at {kill_at} s: last command {last:.3} s, motors stopped {:.0} ms after it",
+        (off - last) * 1e3
+    );
+    assert!(
+        (0.1 - 1e-9..=0.1 + 0.005).contains(&(off - last)),
+        "stopped {} s after the last command",
+        off - last
+    );
+    assert_eq!(s.board_motors, sil::Motors::TimedOut);
+    // the truth log: in the air at the kill, the pulses running until 100 ms after the last
+    // command, the stop pulse from then on, and the thrust gone (30 ms motor lag)
+    let truth = out.join("truth.csv");
+    let z = numbers(&truth, "z");
+    let z_kill = z.iter().find(|(t, _)| *t >= kill_at).unwrap().1;
+    assert!(z_kill > 0.5, "z {z_kill} m at the kill");
+    let esc = numbers(&truth, "esc_l_us");
+    let armed = numbers(&truth, "armed");
+    let f = numbers(&truth, "f_l");
+    for ((t, e), ((_, a), (_, f))) in esc.iter().zip(armed.iter().zip(f.iter())) {
+        if *t > 3.0 && *t < last + 0.1 - 1e-9 {
+            assert!(*e > 1100.0 && *a == 1.0, "{t}: ESC {e} us, armed {a}");
+        }
+        if *t >= last + 0.1 - 1e-9 {
+            assert!(*e == 1000.0 && *a == 0.0, "{t}: ESC {e} us, armed {a}");
+        }
+        if *t >= last + 0.4 {
+            assert!(*f < 0.05, "{t}: thrust {f} N after the stop");
+        }
+    }
+    assert!(esc.last().unwrap().0 > 8.9, "the truth log runs to the end");
 }

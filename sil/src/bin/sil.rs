@@ -43,6 +43,10 @@ struct Cli {
     /// The lidar returns only invalid readings from T s.
     #[arg(long)]
     lidar_invalid_at: Option<f64>,
+    /// Kill the flight program (SIGKILL, as a crash) at T s: the board core must stop the
+    /// motors by itself within its 100 ms command timeout.
+    #[arg(long)]
+    kill_flight_at: Option<f64>,
     /// Noise seed (with the realistic profile it also draws the unit: its gyro turn-on bias
     /// and accelerometer errors).
     #[arg(long, default_value_t = 1)]
@@ -130,6 +134,7 @@ fn run_cli() -> Result<ExitCode> {
         ("--lidar-stop-at", cli.lidar_stop_at),
         ("--heartbeat-stop-at", cli.heartbeat_stop_at),
         ("--lidar-invalid-at", cli.lidar_invalid_at),
+        ("--kill-flight-at", cli.kill_flight_at),
         ("--position-cut-at", cli.position_cut_at),
         ("--mocap-bad-pose-at", cli.mocap_bad_pose_at),
     ] {
@@ -222,6 +227,7 @@ fn run_cli() -> Result<ExitCode> {
             lidar_stop_at: cli.lidar_stop_at,
             heartbeat_stop_at: cli.heartbeat_stop_at,
             lidar_invalid_at: cli.lidar_invalid_at,
+            kill_flight_at: cli.kill_flight_at,
             rock,
         },
         profile: (cli.profile == "realistic").then(vehicle::profile::Realistic::default),
@@ -246,9 +252,35 @@ fn run_cli() -> Result<ExitCode> {
         s.final_z, s.max_tilt_deg, s.xy_drift, s.fault_at, s.motors_off_at, s.flight_exit, cli.out.display()
     );
     println!(
+        "board: last command at {:?} s, motors {:?} at the end",
+        s.last_command_at, s.board_motors
+    );
+    println!(
         "true gyro bias ({:.4}, {:.4}, {:.4}) rad/s; {:.1} s simulated in {:.2} s wall",
         s.gyro_bias[0], s.gyro_bias[1], s.gyro_bias[2], cli.duration, s.wall_s
     );
+    if let Some(k) = cli.kill_flight_at {
+        // the flight program was killed on purpose: the run passes if the board stopped
+        // the motors by itself within its command timeout of the last command
+        let stopped = s.motors_off_at.zip(s.last_command_at);
+        return Ok(match stopped {
+            Some((off, last)) if off - last <= 0.1 + 1e-9 => {
+                println!(
+                    "killed at {k} s: the board stopped the motors at {off:.3} s, {:.0} ms after the last command",
+                    (off - last) * 1e3
+                );
+                ExitCode::SUCCESS
+            }
+            None if s.board_motors != sil::Motors::Running => {
+                println!("killed at {k} s: the motors had not run");
+                ExitCode::SUCCESS
+            }
+            _ => {
+                eprintln!("error: killed at {k} s, the board did not stop the motors within 100 ms of the last command (last command {:?} s, stopped {:?} s)", s.last_command_at, s.motors_off_at);
+                ExitCode::FAILURE
+            }
+        });
+    }
     // 0: clean exit, 3: the flight program reported a failsafe; anything else (a crash, a
     // kill, an error) is this run's failure too
     Ok(match s.flight_exit {
