@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 /// Where IMU samples come from.
 pub enum ImuSource {
     /// The LSM9DS1 on an I2C bus (flight).
-    I2c(Box<imu::Lsm9ds1<imu::linux::LinuxI2c>>),
+    I2c(Box<imu::Lsm9ds1<imu::DynI2c>>),
     /// Samples framed as `Message::Imu` on a serial port (the SIL; the only transport that
     /// differs from flight).
     Stream(Uart, Box<board::Parser>),
@@ -37,7 +37,7 @@ impl ImuSource {
     /// `i2c:/dev/i2c-1` or `stream:/dev/pts/N`.
     pub fn open(spec: &str) -> Result<Self> {
         if let Some(path) = spec.strip_prefix("i2c:") {
-            let bus = imu::linux::LinuxI2c::open(path).map_err(Error::Imu)?;
+            let bus = imu::linux::open_dyn(path).map_err(Error::Imu)?;
             return Ok(ImuSource::I2c(Box::new(
                 imu::Lsm9ds1::new(bus, imu::Config::default()).map_err(Error::Imu)?,
             )));

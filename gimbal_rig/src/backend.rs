@@ -6,7 +6,7 @@ use crate::error::{refuse, Result, RigError};
 use crate::gimbal::Gimbal;
 use crate::simrig::{SimConfig, SimRig};
 use crate::simservo::{self, Faults, LoopbackPort};
-use imu::{AxisMap, I2cBus, Lsm9ds1};
+use imu::{AxisMap, DynI2c, Lsm9ds1};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -100,7 +100,7 @@ pub struct Rig {
     /// The servo bus.
     pub bus: Bus<Box<dyn Port>>,
     /// The IMU.
-    pub imu: Lsm9ds1<Box<dyn I2cBus>>,
+    pub imu: Lsm9ds1<DynI2c>,
     /// The simulated rig, if simulated.
     pub sim: Option<SimRig>,
     stop_sim: Option<Arc<AtomicBool>>,
@@ -176,8 +176,7 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                     )
                 })?;
             let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
-            let dev = imu::linux::LinuxI2c::open(i2c)?;
-            let imu = Lsm9ds1::new(Box::new(dev) as Box<dyn I2cBus>, imu_cfg)?;
+            let imu = Lsm9ds1::new(imu::linux::open_dyn(i2c)?, imu_cfg)?;
             Ok(Rig {
                 bus,
                 imu,
@@ -212,7 +211,7 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
             }
             // the simulated part's physical magnetometer mapping is the part's default
             let dev = rig.imu(*gimbal, &cfg, imu::G0);
-            let imu = Lsm9ds1::new(Box::new(dev) as Box<dyn I2cBus>, imu_cfg)?;
+            let imu = Lsm9ds1::new(DynI2c::new(dev), imu_cfg)?;
             if b.fast {
                 let port = LoopbackPort::new(rig.bus.clone(), false);
                 let bus = Bus::new(Box::new(port) as Box<dyn Port>, bus_cfg)?;

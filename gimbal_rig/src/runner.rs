@@ -13,7 +13,7 @@ use crate::log::{LogWriter, Row, RunSettings};
 use controller::estimation::filter::{ConfigError, Estimate, EstimatorError, ImuSample};
 use controller::estimation::state::StateEstimator;
 use controller::so3::Euler;
-use imu::{I2cBus, Lsm9ds1};
+use imu::{I2c, Lsm9ds1};
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -176,7 +176,7 @@ fn period_percentiles(mut periods: Vec<f64>) -> [f64; 3] {
 
 /// Runs the sinusoid segments. `progress(t, total)` is called every cycle.
 #[allow(clippy::too_many_arguments)]
-pub fn run<P: Port, B: I2cBus>(
+pub fn run<P: Port, B: I2c<Error = imu::BusError>>(
     bus: &mut Bus<P>,
     imu: &mut Lsm9ds1<B>,
     settings: &RunSettings,

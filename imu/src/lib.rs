@@ -1,25 +1,27 @@
 //! LSM9DS1 9-axis IMU driver (accelerometer + gyroscope at one I2C address, magnetometer
 //! at another), shared by the gimbal rig and the flight binary.
 //!
-//! - [`I2cBus`]: the two transactions the driver needs (write; write-then-read with a
-//!   repeated start). [`linux::LinuxI2c`] implements it over `/dev/i2c-N` with the
-//!   `I2C_RDWR` ioctl; [`sim::SimLsm9ds1`] is a register-level simulated device.
-//! - [`Lsm9ds1`]: WHO_AM_I checks, output data rate and full-scale configuration, burst
-//!   reads of the three vectors, conversion to SI (m/s^2, rad/s) and gauss, and a
-//!   configurable signed axis permutation for the magnetometer (the sources disagree on
-//!   its axes; docs/hardware.md 2) and for the whole IMU-to-body mounting.
+//! - [`Lsm9ds1`] works over any embedded-hal 1.0 [`I2c`] bus: WHO_AM_I checks, output data
+//!   rate and full-scale configuration, burst reads of the three vectors, conversion to SI
+//!   (m/s^2, rad/s) and gauss, and a configurable signed axis permutation for the
+//!   magnetometer (the sources disagree on its axes; docs/hardware.md 2) and for the whole
+//!   IMU-to-body mounting. Its errors are [`Error<E>`], `E` the bus's own.
+//! - [`linux::open`]: `/dev/i2c-N` on the Pi through linux-embedded-hal's `I2cdev` (the
+//!   i2c-dev `I2C_RDWR` ioctl, one transaction per write-read).
+//! - [`sim::SimLsm9ds1`]: a register-level simulated device on its own simulated bus.
+//! - [`DynI2c`]: any of them behind one type ([`BusError`] for the errors), for a program
+//!   that picks its bus at run time.
 //!
 //! Register facts: ST datasheet DocID025715, SparkFun_LSM9DS1_Arduino_Library.
-//!
-//! `unsafe` is denied in the whole crate except in [`linux`], the `open`/`ioctl`/`close`
-//! boundary with the kernel, where each block carries its `SAFETY:` argument.
 
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 
-#[allow(unsafe_code)]
+#[cfg(target_os = "linux")]
 pub mod linux;
 pub mod sim;
 
+pub use embedded_hal::i2c::I2c;
+use embedded_hal::i2c::{ErrorKind, ErrorType, Operation};
 use std::fmt;
 
 /// Accelerometer/gyroscope I2C address (SparkFun default; 0x6A with SDO_AG low).
@@ -58,28 +60,11 @@ pub const MAG_AUTO_INCREMENT: u8 = 0x80;
 /// Standard gravity used to convert g to m/s^2.
 pub const G0: f64 = 9.806_65;
 
-/// An I2C bus: what the driver needs.
-pub trait I2cBus {
-    /// Writes `data` (register address first) to the device at `addr`.
-    fn write(&mut self, addr: u8, data: &[u8]) -> Result<(), ImuError>;
-    /// Writes `wr` then reads `rd.len()` bytes with a repeated start.
-    fn write_read(&mut self, addr: u8, wr: &[u8], rd: &mut [u8]) -> Result<(), ImuError>;
-}
-
-impl<B: I2cBus + ?Sized> I2cBus for Box<B> {
-    fn write(&mut self, addr: u8, data: &[u8]) -> Result<(), ImuError> {
-        (**self).write(addr, data)
-    }
-    fn write_read(&mut self, addr: u8, wr: &[u8], rd: &mut [u8]) -> Result<(), ImuError> {
-        (**self).write_read(addr, wr, rd)
-    }
-}
-
-/// Driver errors.
+/// Driver errors; `E` is the bus's error.
 #[derive(Debug)]
-pub enum ImuError {
+pub enum Error<E> {
     /// The bus transaction failed (device gone, cable unplugged, permission).
-    Bus(String),
+    Bus(E),
     /// A part answered with the wrong WHO_AM_I value.
     WrongDevice {
         /// Which part.
@@ -95,20 +80,119 @@ pub enum ImuError {
     Config(String),
 }
 
-impl fmt::Display for ImuError {
+impl<E: fmt::Display> fmt::Display for Error<E> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ImuError::Bus(e) => write!(f, "I2C: {e}"),
-            ImuError::WrongDevice { part, addr, expected, found } => write!(
+            Error::Bus(e) => write!(f, "I2C: {e}"),
+            Error::WrongDevice { part, addr, expected, found } => write!(
                 f,
                 "LSM9DS1 {part} at 0x{addr:02X}: WHO_AM_I = 0x{found:02X}, expected 0x{expected:02X} (wrong address or not an LSM9DS1)"
             ),
-            ImuError::Config(e) => write!(f, "LSM9DS1 configuration: {e}"),
+            Error::Config(e) => write!(f, "LSM9DS1 configuration: {e}"),
         }
     }
 }
 
-impl std::error::Error for ImuError {}
+impl<E: fmt::Debug + fmt::Display> std::error::Error for Error<E> {}
+
+/// A bus error of any bus: its embedded-hal kind and its own words.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BusError {
+    /// What kind of failure.
+    pub kind: ErrorKind,
+    /// The bus's message.
+    pub message: String,
+}
+
+impl BusError {
+    /// An error of `kind` saying `message`.
+    pub fn new(kind: ErrorKind, message: impl Into<String>) -> Self {
+        Self {
+            kind,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for BusError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for BusError {}
+
+impl embedded_hal::i2c::Error for BusError {
+    fn kind(&self) -> ErrorKind {
+        self.kind
+    }
+}
+
+/// The driver over a bus chosen at run time.
+pub type ImuError = Error<BusError>;
+
+/// Any [`I2c`] bus behind one type, its errors as [`BusError`].
+pub struct DynI2c(Box<dyn I2c<Error = BusError> + Send>);
+
+struct Erased<B>(B);
+
+impl<B: I2c> ErrorType for Erased<B> {
+    type Error = BusError;
+}
+
+fn erase<E: embedded_hal::i2c::Error + fmt::Display>(e: E) -> BusError {
+    BusError::new(e.kind(), e.to_string())
+}
+
+impl<B: I2c> I2c for Erased<B>
+where
+    B::Error: fmt::Display,
+{
+    fn transaction(
+        &mut self,
+        address: u8,
+        operations: &mut [Operation<'_>],
+    ) -> Result<(), BusError> {
+        self.0.transaction(address, operations).map_err(erase)
+    }
+    fn write(&mut self, address: u8, write: &[u8]) -> Result<(), BusError> {
+        self.0.write(address, write).map_err(erase)
+    }
+    fn write_read(&mut self, address: u8, write: &[u8], read: &mut [u8]) -> Result<(), BusError> {
+        self.0.write_read(address, write, read).map_err(erase)
+    }
+}
+
+impl DynI2c {
+    /// `bus` behind the one type.
+    pub fn new<B>(bus: B) -> Self
+    where
+        B: I2c + Send + 'static,
+        B::Error: fmt::Display,
+    {
+        Self(Box::new(Erased(bus)))
+    }
+}
+
+impl ErrorType for DynI2c {
+    type Error = BusError;
+}
+
+impl I2c for DynI2c {
+    fn transaction(
+        &mut self,
+        address: u8,
+        operations: &mut [Operation<'_>],
+    ) -> Result<(), BusError> {
+        self.0.transaction(address, operations)
+    }
+    fn write(&mut self, address: u8, write: &[u8]) -> Result<(), BusError> {
+        self.0.write(address, write)
+    }
+    fn write_read(&mut self, address: u8, write: &[u8], read: &mut [u8]) -> Result<(), BusError> {
+        self.0.write_read(address, write, read)
+    }
+}
 
 /// A signed axis permutation: output axis `i` is `sign[i] * input[axis[i]]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,7 +214,7 @@ impl AxisMap {
     pub fn parse(s: &str) -> Result<AxisMap, ImuError> {
         let parts: Vec<&str> = s.split(',').map(str::trim).collect();
         let bad = || {
-            ImuError::Config(format!(
+            Error::Config(format!(
                 "axis map {s:?}: expected three of x, y, z with optional signs, e.g. \"-x,y,z\""
             ))
         };
@@ -257,14 +341,14 @@ impl Default for Config {
     }
 }
 
-fn lookup(table: &[(u32, u8, f64)], v: u32, what: &str) -> Result<(u8, f64), ImuError> {
+fn lookup<E>(table: &[(u32, u8, f64)], v: u32, what: &str) -> Result<(u8, f64), Error<E>> {
     table
         .iter()
         .find(|(fs, _, _)| *fs == v)
         .map(|(_, c, s)| (*c, *s))
         .ok_or_else(|| {
             let opts: Vec<String> = table.iter().map(|t| t.0.to_string()).collect();
-            ImuError::Config(format!(
+            Error::Config(format!(
                 "{what} full scale {v} not supported (choose {})",
                 opts.join(", ")
             ))
@@ -285,8 +369,8 @@ pub struct Reading {
 /// Raw counts `(acc, gyro, mag)` as read from the output registers.
 pub type RawCounts = ([f64; 3], [f64; 3], [f64; 3]);
 
-/// The LSM9DS1 driver over any [`I2cBus`].
-pub struct Lsm9ds1<B: I2cBus> {
+/// The LSM9DS1 driver over any embedded-hal 1.0 [`I2c`] bus.
+pub struct Lsm9ds1<B: I2c> {
     bus: B,
     cfg: Config,
     accel_scale: f64,
@@ -298,20 +382,20 @@ fn le3(b: &[u8; 6]) -> [f64; 3] {
     [0, 1, 2].map(|i| i16::from_le_bytes([b[2 * i], b[2 * i + 1]]) as f64)
 }
 
-impl<B: I2cBus> Lsm9ds1<B> {
+impl<B: I2c> Lsm9ds1<B> {
     /// Checks both WHO_AM_I registers and configures the part.
-    pub fn new(mut bus: B, cfg: Config) -> Result<Self, ImuError> {
+    pub fn new(mut bus: B, cfg: Config) -> Result<Self, Error<B::Error>> {
         let (xl_code, xl_mg) = lookup(&ACCEL_FS, cfg.accel_fs_g, "accelerometer")?;
         let (g_code, g_mdps) = lookup(&GYRO_FS, cfg.gyro_fs_dps, "gyroscope")?;
         let (m_code, m_mgauss) = lookup(&MAG_FS, cfg.mag_fs_gauss, "magnetometer")?;
         if !(1..=6).contains(&cfg.ag_odr) {
-            return Err(ImuError::Config(format!(
+            return Err(Error::Config(format!(
                 "accelerometer/gyro ODR code {} (use 1..=6)",
                 cfg.ag_odr
             )));
         }
         if cfg.mag_odr > 7 {
-            return Err(ImuError::Config(format!(
+            return Err(Error::Config(format!(
                 "magnetometer ODR code {} (use 0..=7)",
                 cfg.mag_odr
             )));
@@ -321,9 +405,10 @@ impl<B: I2cBus> Lsm9ds1<B> {
             ("magnetometer", cfg.m_addr, WHO_AM_I_M),
         ] {
             let mut id = [0u8];
-            bus.write_read(addr, &[WHO_AM_I], &mut id)?;
+            bus.write_read(addr, &[WHO_AM_I], &mut id)
+                .map_err(Error::Bus)?;
             if id[0] != expected {
-                return Err(ImuError::WrongDevice {
+                return Err(Error::WrongDevice {
                     part,
                     addr,
                     expected,
@@ -331,22 +416,26 @@ impl<B: I2cBus> Lsm9ds1<B> {
                 });
             }
         }
-        bus.write(cfg.ag_addr, &[CTRL_REG8, 0x44])?; // BDU + IF_ADD_INC
-        bus.write(
-            cfg.ag_addr,
-            &[CTRL_REG1_G, (cfg.ag_odr << 5) | (g_code << 3)],
-        )?;
-        bus.write(
-            cfg.ag_addr,
-            &[CTRL_REG6_XL, (cfg.ag_odr << 5) | (xl_code << 3)],
-        )?;
-        bus.write(
-            cfg.m_addr,
-            &[CTRL_REG1_M, 0x80 | (0b11 << 5) | (cfg.mag_odr << 2)],
-        )?; // temp comp, ultra-high perf
-        bus.write(cfg.m_addr, &[CTRL_REG2_M, m_code << 5])?;
-        bus.write(cfg.m_addr, &[CTRL_REG3_M, 0x00])?; // continuous conversion
-        bus.write(cfg.m_addr, &[CTRL_REG4_M, 0b11 << 2])?; // z ultra-high perf
+        for (addr, reg, value) in [
+            (cfg.ag_addr, CTRL_REG8, 0x44), // BDU + IF_ADD_INC
+            (cfg.ag_addr, CTRL_REG1_G, (cfg.ag_odr << 5) | (g_code << 3)),
+            (
+                cfg.ag_addr,
+                CTRL_REG6_XL,
+                (cfg.ag_odr << 5) | (xl_code << 3),
+            ),
+            // temperature compensation, ultra-high performance
+            (
+                cfg.m_addr,
+                CTRL_REG1_M,
+                0x80 | (0b11 << 5) | (cfg.mag_odr << 2),
+            ),
+            (cfg.m_addr, CTRL_REG2_M, m_code << 5),
+            (cfg.m_addr, CTRL_REG3_M, 0x00), // continuous conversion
+            (cfg.m_addr, CTRL_REG4_M, 0b11 << 2), // z ultra-high performance
+        ] {
+            bus.write(addr, &[reg, value]).map_err(Error::Bus)?;
+        }
         Ok(Self {
             bus,
             cfg,
@@ -362,19 +451,21 @@ impl<B: I2cBus> Lsm9ds1<B> {
     }
 
     /// The raw int16 counts `(acc, gyro, mag)` in the part's own axes.
-    pub fn read_raw(&mut self) -> Result<RawCounts, ImuError> {
+    pub fn read_raw(&mut self) -> Result<RawCounts, Error<B::Error>> {
         let (mut a, mut g, mut m) = ([0u8; 6], [0u8; 6], [0u8; 6]);
-        self.bus
-            .write_read(self.cfg.ag_addr, &[OUT_X_L_G], &mut g)?;
-        self.bus
-            .write_read(self.cfg.ag_addr, &[OUT_X_L_XL], &mut a)?;
-        self.bus
-            .write_read(self.cfg.m_addr, &[OUT_X_L_M | MAG_AUTO_INCREMENT], &mut m)?;
+        let (ag, mag) = (self.cfg.ag_addr, self.cfg.m_addr);
+        let bus = &mut self.bus;
+        bus.write_read(ag, &[OUT_X_L_G], &mut g)
+            .map_err(Error::Bus)?;
+        bus.write_read(ag, &[OUT_X_L_XL], &mut a)
+            .map_err(Error::Bus)?;
+        bus.write_read(mag, &[OUT_X_L_M | MAG_AUTO_INCREMENT], &mut m)
+            .map_err(Error::Bus)?;
         Ok((le3(&a), le3(&g), le3(&m)))
     }
 
     /// One reading in SI units, in body axes.
-    pub fn read(&mut self) -> Result<Reading, ImuError> {
+    pub fn read(&mut self) -> Result<Reading, Error<B::Error>> {
         let (a, g, m) = self.read_raw()?;
         let b = &self.cfg.body_axes;
         Ok(Reading {

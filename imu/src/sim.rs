@@ -4,7 +4,8 @@
 //! are refreshed from a sample source on each read of OUT_X_L_G, and one sample serves
 //! the gyro, accelerometer and magnetometer reads that follow it.
 
-use crate::{AxisMap, I2cBus, ImuError, ACCEL_FS, AG_ADDR, G0, GYRO_FS, MAG_FS, M_ADDR};
+use crate::{AxisMap, BusError, ACCEL_FS, AG_ADDR, G0, GYRO_FS, MAG_FS, M_ADDR};
+use embedded_hal::i2c::{ErrorKind, ErrorType, I2c, NoAcknowledgeSource, Operation};
 
 /// What the simulated part senses, in its own accelerometer axes: specific force (m/s^2),
 /// rate (rad/s), field (gauss).
@@ -87,45 +88,43 @@ impl SimLsm9ds1 {
         }
     }
 
-    fn tick(&mut self) -> Result<(), ImuError> {
+    fn tick(&mut self) -> Result<(), BusError> {
         self.transactions += 1;
         match self.fail_after {
-            Some(n) if self.transactions > n => Err(ImuError::Bus(
-                "simulated LSM9DS1: no acknowledge (device unplugged)".into(),
+            Some(n) if self.transactions > n => Err(BusError::new(
+                ErrorKind::NoAcknowledge(NoAcknowledgeSource::Address),
+                "simulated LSM9DS1: no acknowledge (device unplugged)",
             )),
             _ => Ok(()),
         }
     }
 
-    fn regs(&mut self, addr: u8) -> Result<&mut [u8; 256], ImuError> {
+    fn regs(&mut self, addr: u8) -> Result<&mut [u8; 256], BusError> {
         match addr {
             AG_ADDR => Ok(&mut self.ag),
             M_ADDR => Ok(&mut self.m),
-            other => Err(ImuError::Bus(format!(
-                "no device acknowledges at 0x{other:02X}"
-            ))),
+            other => Err(BusError::new(
+                ErrorKind::NoAcknowledge(NoAcknowledgeSource::Address),
+                format!("no device acknowledges at 0x{other:02X}"),
+            )),
         }
     }
-}
 
-impl I2cBus for SimLsm9ds1 {
-    fn write(&mut self, addr: u8, data: &[u8]) -> Result<(), ImuError> {
-        self.tick()?;
+    /// A write: the register address, then values written from it on (the part
+    /// auto-increments).
+    fn write_regs(&mut self, addr: u8, data: &[u8]) -> Result<u8, BusError> {
         let (reg, vals) = data
             .split_first()
-            .ok_or_else(|| ImuError::Bus("empty write".into()))?;
+            .ok_or_else(|| BusError::new(ErrorKind::Other, "empty write"))?;
         let regs = self.regs(addr)?;
         for (k, v) in vals.iter().enumerate() {
-            regs[(*reg as usize & 0x7F) + k] = *v;
+            regs[((*reg as usize & 0x7F) + k) & 0xFF] = *v;
         }
-        Ok(())
+        Ok(*reg)
     }
 
-    fn write_read(&mut self, addr: u8, wr: &[u8], rd: &mut [u8]) -> Result<(), ImuError> {
-        self.tick()?;
-        let reg = *wr
-            .first()
-            .ok_or_else(|| ImuError::Bus("empty write".into()))?;
+    /// A read after the register address `reg` (a repeated start).
+    fn read_regs(&mut self, addr: u8, reg: u8, rd: &mut [u8]) -> Result<(), BusError> {
         if addr == AG_ADDR && reg == crate::OUT_X_L_G {
             self.refresh();
         }
@@ -134,7 +133,32 @@ impl I2cBus for SimLsm9ds1 {
         let inc = addr == AG_ADDR || reg & crate::MAG_AUTO_INCREMENT != 0;
         let base = (reg & 0x7F) as usize;
         for (k, b) in rd.iter_mut().enumerate() {
-            *b = regs[if inc { base + k } else { base }];
+            *b = regs[if inc { (base + k) & 0xFF } else { base }];
+        }
+        Ok(())
+    }
+}
+
+impl ErrorType for SimLsm9ds1 {
+    type Error = BusError;
+}
+
+/// The two transactions the part answers: a write (register address and values), and a
+/// write of the register address followed by a read with a repeated start.
+impl I2c for SimLsm9ds1 {
+    fn transaction(&mut self, addr: u8, ops: &mut [Operation<'_>]) -> Result<(), BusError> {
+        self.tick()?;
+        let mut reg = None;
+        for op in ops {
+            match op {
+                Operation::Write(data) => reg = Some(self.write_regs(addr, data)?),
+                Operation::Read(buf) => {
+                    let r = reg.ok_or_else(|| {
+                        BusError::new(ErrorKind::Other, "a read without a register address")
+                    })?;
+                    self.read_regs(addr, r, buf)?;
+                }
+            }
         }
         Ok(())
     }

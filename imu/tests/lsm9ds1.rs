@@ -2,7 +2,7 @@
 
 use imu::sim::SimLsm9ds1;
 use imu::{
-    AxisMap, Config, I2cBus, ImuError, Lsm9ds1, AG_ADDR, CTRL_REG1_G, CTRL_REG2_M, CTRL_REG3_M,
+    AxisMap, Config, Error, I2c, Lsm9ds1, AG_ADDR, CTRL_REG1_G, CTRL_REG2_M, CTRL_REG3_M,
     CTRL_REG6_XL, CTRL_REG8, M_ADDR,
 };
 
@@ -80,7 +80,7 @@ fn full_scale_choice_changes_the_quantisation_and_saturates() {
                 ..Config::default()
             }
         ),
-        Err(ImuError::Config(_))
+        Err(Error::Config(_))
     ));
 }
 
@@ -123,21 +123,16 @@ fn body_mounting_map_applies_to_all_three_sensors() {
 
 #[test]
 fn wrong_device_and_unplugged_bus_are_named_errors() {
-    struct Other;
-    impl I2cBus for Other {
-        fn write(&mut self, _: u8, _: &[u8]) -> Result<(), ImuError> {
-            Ok(())
-        }
-        fn write_read(&mut self, _: u8, _: &[u8], rd: &mut [u8]) -> Result<(), ImuError> {
-            rd.fill(0x71); // an MPU-9250 would answer 0x71
-            Ok(())
-        }
-    }
-    let e = Lsm9ds1::new(Other, Config::default())
+    // an MPU-9250 at the address answers 0x71
+    use embedded_hal_mock::eh1::i2c::{Mock, Transaction};
+    let other = Mock::new(&[Transaction::write_read(AG_ADDR, vec![0x0F], vec![0x71])]);
+    let mut done = other.clone();
+    let e = Lsm9ds1::new(other, Config::default())
         .err()
         .unwrap()
         .to_string();
     assert!(e.contains("WHO_AM_I = 0x71") && e.contains("0x6B"), "{e}");
+    done.done();
     let mut dev = device();
     dev.fail_after = Some(12);
     let mut imu = Lsm9ds1::new(dev, Config::default()).unwrap();
@@ -151,7 +146,7 @@ fn wrong_device_and_unplugged_bus_are_named_errors() {
 
 #[test]
 fn linux_bus_reports_a_missing_device_file() {
-    let e = imu::linux::LinuxI2c::open("/dev/i2c-does-not-exist")
+    let e = imu::linux::open("/dev/i2c-does-not-exist")
         .err()
         .unwrap()
         .to_string();
