@@ -1,6 +1,7 @@
 //! One flight-loop iteration's compute: the IMU samples of a 20 ms cycle (4 at 200 Hz)
 //! through the estimator, the lidar fusion, control, allocation, ESC/servo mapping and the
-//! encoding of the command and heartbeat frames.
+//! encoding of the command and heartbeat frames; and the MAVLink telemetry of one tick with
+//! every stream due (all at the control rate: the worst tick), encoded and sent over UDP.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use drone::board::Message;
@@ -45,6 +46,28 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             t += 0.02;
             black_box(cycle(&mut core, t))
+        })
+    });
+    // a ground station that never reads: once its buffer is full the sends are dropped,
+    // which costs no more than a send
+    let gcs = std::net::UdpSocket::bind("127.0.0.1:0").expect("a loopback socket");
+    let cfg = drone::telemetry::TelemetryConfig {
+        enabled: true,
+        address: gcs.local_addr().expect("bound").to_string(),
+        bind: "127.0.0.1:0".into(),
+        heartbeat_hz: 10.0,
+        attitude_hz: 50.0,
+        position_hz: 50.0,
+        status_hz: 50.0,
+        ..Default::default()
+    };
+    let params = drone::params::Params::new(Config::default(), None).expect("the table");
+    let mut tel = drone::telemetry::Telemetry::open(&cfg, params, None).expect("telemetry");
+    let tick = core.tick(t);
+    c.bench_function("telemetry_tick_every_stream_due", |b| {
+        b.iter(|| {
+            t += 0.1;
+            black_box(tel.tick(t, &tick, "", drone::config::PositionSource::None))
         })
     });
 }

@@ -37,6 +37,8 @@ pub struct Config {
     /// Position control: the source and the mission. `source = "none"` (the
     /// default) keeps the paper's attitude + altitude hover of `[mission]`.
     pub position: Position,
+    /// MAVLink telemetry and parameters for a ground station (off by default).
+    pub telemetry: crate::telemetry::TelemetryConfig,
 }
 
 /// Where the horizontal position comes from.
@@ -467,13 +469,26 @@ impl Config {
         )?;
         core_row("[mission]", "z_d", self.mission.z_d)?;
         self.position.validate(&self.vehicle)?;
+        self.telemetry.validate(self.vehicle.control_rate_hz)?;
         Ok(())
     }
 
-    /// Reads and validates a file.
+    /// Reads and validates a file, with the ground station's parameter changes of its
+    /// overlay (`crate::params::overlay_path`) over it if there is one.
     pub fn load(path: &Path) -> Result<Config> {
         let text = read("config", path)?;
-        let mut c: Config = toml::from_str(&text).map_err(|e| {
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| {
+            Error::Setting(format!("{e}{}", renamed_hint(&text))).in_file("config", path)
+        })?;
+        let overlay = crate::params::overlay_path(path);
+        if overlay.exists() {
+            let over: toml::Table =
+                toml::from_str(&read("parameter overlay", &overlay)?).map_err(|e| {
+                    Error::Setting(e.to_string()).in_file("parameter overlay", &overlay)
+                })?;
+            crate::params::merge(&mut table, &over);
+        }
+        let mut c: Config = toml::Value::Table(table).try_into().map_err(|e| {
             Error::Setting(format!("{e}{}", renamed_hint(&text))).in_file("config", path)
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
@@ -482,7 +497,12 @@ impl Config {
                 *m = dir.join(&*m);
             }
         }
-        c.validate().map_err(|e| e.in_file("config", path))?;
+        let what = if overlay.exists() {
+            "config (with its parameter overlay)"
+        } else {
+            "config"
+        };
+        c.validate().map_err(|e| e.in_file(what, path))?;
         Ok(c)
     }
 

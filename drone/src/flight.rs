@@ -74,6 +74,18 @@ fn section(field: &str) -> &'static str {
     }
 }
 
+/// The mission of a configuration with a position source (read and checked against its
+/// gains), `None` without one.
+pub fn mission_of(cfg: &Config) -> Result<Option<Mission>> {
+    match (cfg.position.source, &cfg.position.mission) {
+        (PositionSource::None, _) => Ok(None),
+        (_, Some(p)) => crate::mission::load(p, cfg.vehicle.g, &cfg.position.gains)
+            .map(Some)
+            .map_err(|e| Error::Setting(format!("mission {}: {e}", p.display()))),
+        (s, None) => refuse!("[position] source = {:?} needs a mission file", s.name()),
+    }
+}
+
 /// The core's settings from the flight configuration (validated with `Config::validate`)
 /// and, with a position source, the mission.
 pub fn core_config(cfg: &Config, mission: Option<Mission>) -> Result<CoreConfig> {

@@ -136,6 +136,8 @@ pub struct Ports {
     flow_read: u64,
     mocap: Option<MocapReceiver>,
     mocap_seen: MocapCounters,
+    /// The ground station's link (`[telemetry]`), if enabled.
+    pub telemetry: Option<crate::telemetry::Telemetry>,
 }
 
 impl Ports {
@@ -153,7 +155,30 @@ impl Ports {
             flow_read: 0,
             mocap: None,
             mocap_seen: MocapCounters::default(),
+            telemetry: None,
         })
+    }
+
+    /// Opens the telemetry link of `cfg` if `[telemetry] enabled`, with the parameter table
+    /// of `cfg` persisted next to `config_path` (the file it was read from, if any). Call
+    /// before flying.
+    pub fn open_telemetry(&mut self, cfg: &Config, config_path: Option<&Path>) -> Result<()> {
+        if !cfg.telemetry.enabled {
+            return Ok(());
+        }
+        let params =
+            crate::params::Params::new(cfg.clone(), config_path.map(crate::params::overlay_path))?;
+        let flow = (cfg.position.source == PositionSource::Flow)
+            .then_some((cfg.position.flow_rate_hz, cfg.position.flow_counts_per_deg));
+        let t = crate::telemetry::Telemetry::open(&cfg.telemetry, params, flow)?;
+        if let Some(a) = t.local_addr() {
+            eprintln!(
+                "telemetry: MAVLink 2 to {} from {a} (system {})",
+                cfg.telemetry.address, cfg.telemetry.system_id
+            );
+        }
+        self.telemetry = Some(t);
+        Ok(())
     }
 
     /// Opens the position source of `p`: the flow module's UART (`flow_port`, or `flow`
@@ -539,6 +564,9 @@ fn feed_core(
     }
     feed_samples(core, samples);
     for f in inbox.flow.drain(..) {
+        if let (Some(tel), Ok(m)) = (ports.telemetry.as_mut(), msp::decode(&f.view())) {
+            tel.on_flow(&m);
+        }
         core.on_msp_frame(&f);
     }
     // a pose that arrived since the last tick (by arrival: the sender's clock is not
@@ -568,6 +596,9 @@ fn feed_core(
         ports.mocap_seen = c;
     }
     for m in inbox.board.drain(..) {
+        if let Some(tel) = ports.telemetry.as_mut() {
+            tel.on_board(&m);
+        }
         core.on_board(&m);
     }
     core.set_auto_arm(auto_arm_after.is_some_and(|a| t >= a));
@@ -608,7 +639,8 @@ pub fn fly(
     clock: Clock,
 ) -> Result<Summary> {
     let period = cfg.vehicle.control_period();
-    let mut core = core_for(cfg, mission, ports)?;
+    let source = cfg.position.source;
+    let mut core = core_for(cfg, mission.clone(), ports)?;
     let f = std::fs::File::create(log_path).map_err(Error::port(format!(
         "cannot create log {}",
         log_path.display()
@@ -659,7 +691,17 @@ pub fn fly(
             final_mode = tick.mode;
             let mut row = LogRow::of_tick(t, &tick, &command, overrun, compute_us);
             row.event = track.events(&tick, t);
+            let changed = ports
+                .telemetry
+                .as_mut()
+                .and_then(|tel| tel.tick(t, &tick, &row.event, source));
             log.serialize(row)?;
+            if let Some(new) = changed {
+                // a parameter set while disarmed: the core anew with it (its pre-arm
+                // calibration starts again)
+                core = core_for(new, mission.clone(), ports)?;
+                eprintln!("t = {t:7.3} s: parameters changed; the flight core restarted with them (recalibrating)");
+            }
             if t - last_flush > 1.0 {
                 log.flush().map_err(Error::port("flight log flush"))?;
                 last_flush = t;

@@ -25,5 +25,7 @@ pub mod log;
 pub mod mission;
 pub mod mocap;
 pub mod msp;
+pub mod params;
+pub mod telemetry;
 pub mod tfmini;
 pub mod uart;

@@ -687,6 +687,7 @@ impl FlightCore {
             event: (before != self.mode).then_some((before, self.mode)),
             command,
             euler: [euler.phi, euler.theta, euler.psi],
+            rates: measured.map_or([0.0; 3], |m| m.omega.into()),
             z: vz,
             v_z: vvz,
             actuators: [a.f_l, a.f_r, a.beta_l, a.beta_r],

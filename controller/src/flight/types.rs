@@ -291,6 +291,8 @@ pub struct Tick {
     pub command: Command,
     /// Estimated roll, pitch, yaw (rad).
     pub euler: [f64; 3],
+    /// The body rates the law takes (rad/s, body FLU; zero before the estimate is usable).
+    pub rates: [f64; 3],
     /// Estimated altitude and vertical velocity.
     pub z: f64,
     /// See `z`.

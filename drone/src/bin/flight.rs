@@ -52,6 +52,10 @@ struct Cli {
     /// Motion-capture UDP address to bind, overriding [position] mocap_bind.
     #[arg(long)]
     mocap: Option<String>,
+    /// Print the MAVLink parameter table of the configuration (name, type, value, setting;
+    /// docs/telemetry.md) and exit.
+    #[arg(long)]
+    params: bool,
 }
 
 fn main() -> ExitCode {
@@ -77,6 +81,20 @@ fn run() -> Result<ExitCode> {
     if let Some(g) = &cli.gains {
         cfg.apply_gains(g)?;
     }
+    if cli.params {
+        use std::io::Write as _;
+        let table = drone::params::Params::new(cfg, None)?;
+        let mut out = std::io::stdout().lock();
+        for p in table.all() {
+            let kind = format!("{:?}", p.kind);
+            // a closed pipe (`| head`) ends the listing
+            let line = format!("{:<16} {kind:<5} {:<12} {}", p.name, p.value, p.setting());
+            if writeln!(out, "{line}").is_err() {
+                break;
+            }
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     for (name, v) in [
         ("--duration", cli.duration),
         ("--auto-arm-after", cli.auto_arm_after),
@@ -91,11 +109,7 @@ fn run() -> Result<ExitCode> {
         anyhow::bail!("--lockstep needs the SIL's IMU stream (--imu stream:PATH)");
     }
     // the mission is read and checked before any port opens: a bad file moves nothing
-    let mission = match (cfg.position.source, &cfg.position.mission) {
-        (PositionSource::None, _) => None,
-        (_, Some(p)) => Some(drone::mission::load(p, cfg.vehicle.g, &cfg.position.gains)?),
-        (s, None) => anyhow::bail!("[position] source = {:?} needs a mission file", s.name()),
-    };
+    let mission = drone::flight::mission_of(&cfg)?;
     // every setting together and against the mission, before any port opens
     drone::flight::checked_core_config(&cfg, mission.clone())?;
     if cli.flow.is_some() && cfg.position.source != PositionSource::Flow {
@@ -113,6 +127,7 @@ fn run() -> Result<ExitCode> {
     ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))?;
     let mut ports = Ports::open(&cli.imu, &cli.lidar, &cli.board)?;
     ports.open_position(&cfg.position, cli.flow.as_deref(), cli.mocap.as_deref())?;
+    ports.open_telemetry(&cfg, cli.config.as_deref())?;
     match &mission {
         None => eprintln!(
             "bicopter-flight: {} Hz loop, hover at z_d = {} m; disarmed",

@@ -90,6 +90,11 @@ struct Cli {
     /// Motion capture sends one pose with a NaN position at T s (the flight must reject it).
     #[arg(long)]
     mocap_bad_pose_at: Option<f64>,
+    /// Watch the flight from a ground station: the flight program's MAVLink 2 telemetry and
+    /// parameters (`[telemetry]`) go to HOST:PORT over UDP (QGroundControl and MAVProxy
+    /// listen on 127.0.0.1:14550), from a port the system picks.
+    #[arg(long, value_name = "HOST:PORT")]
+    telemetry: Option<String>,
     /// Output directory (truth.csv, flight.csv, config.toml).
     #[arg(long, default_value = "out/sil")]
     out: PathBuf,
@@ -166,6 +171,14 @@ fn run_cli() -> Result<ExitCode> {
     }
     if cli.no_calibration {
         config.calibration.enabled = false;
+    }
+    if let Some(a) = &cli.telemetry {
+        a.parse::<std::net::SocketAddr>().map_err(|_| {
+            anyhow::anyhow!("--telemetry {a:?}: expected HOST:PORT, e.g. 127.0.0.1:14550")
+        })?;
+        config.telemetry.enabled = true;
+        config.telemetry.address = a.clone();
+        config.telemetry.bind = "127.0.0.1:0".into();
     }
     let position = match cli.position.as_deref() {
         None => {
