@@ -176,6 +176,16 @@ def test_parameters_from_a_ground_station(tmp_path):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         gcs.wait(lambda m: m.get_type() == "HEARTBEAT")
+        # what a ground station asks first: the autopilot's version and capabilities; an
+        # unsupported command is answered, not left to time out
+        gcs.send(mavlink2.MAVLink_command_long_message(1, 1, mavlink2.MAV_CMD_REQUEST_MESSAGE, 0,
+                                                       mavlink2.MAVLINK_MSG_ID_AUTOPILOT_VERSION, 0, 0, 0, 0, 0, 0))
+        v = gcs.wait(lambda m: m.get_type() == "AUTOPILOT_VERSION")[0]
+        assert v.capabilities & mavlink2.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+        assert v.capabilities & mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
+        gcs.send(mavlink2.MAVLink_command_long_message(1, 1, mavlink2.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 1))
+        acks = gcs.wait(lambda m: m.get_type() == "COMMAND_ACK" and m.command == mavlink2.MAV_CMD_NAV_TAKEOFF)
+        assert acks[0].result == mavlink2.MAV_RESULT_UNSUPPORTED
         gcs.send(mavlink2.MAVLink_param_request_list_message(1, 1))
         first = gcs.wait(lambda m: m.get_type() == "PARAM_VALUE")[0]
         count = first.param_count

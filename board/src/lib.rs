@@ -231,6 +231,9 @@ pub struct Outputs {
     pub servo_goal: Option<[u16; 2]>,
     /// A report is due: the frames of [`Board::report`] go to the Pi.
     pub report_due: bool,
+    /// The Pi's pre-arm state (0x04: 0 ready, 1 calibrating, else the refusal's code), for
+    /// the board to show the pilot (an LED).
+    pub prearm: u8,
     /// The loop is healthy: feed the watchdog (false only before [`Board::tick`] has seen a
     /// consistent clock: time running backwards).
     pub feed_watchdog: bool,
@@ -409,6 +412,7 @@ impl Board {
             motors,
             servo_goal: goal,
             report_due,
+            prearm: self.prearm,
             feed_watchdog: clock_ok,
         }
     }

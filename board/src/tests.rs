@@ -83,6 +83,16 @@ fn a_corrupted_command_does_not_refresh_the_timeout() {
 }
 
 #[test]
+fn the_pis_pre_arm_state_is_passed_to_the_outputs() {
+    let mut b = board();
+    assert_eq!(b.tick(0, on()).prearm, 1);
+    b.receive(MS, &Message::PreArm { status: 3 }.encode());
+    assert_eq!(b.tick(MS, on()).prearm, 3);
+    b.receive(2 * MS, &Message::PreArm { status: 0 }.encode());
+    assert_eq!(b.tick(2 * MS, on()).prearm, 0);
+}
+
+#[test]
 fn disarmed_is_the_stop_pulse_whatever_the_pulse_fields_say() {
     let mut b = board();
     assert_eq!(b.tick(0, on()).esc_us, [1000, 1000]);

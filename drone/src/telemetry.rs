@@ -34,7 +34,7 @@ use crate::error::{refuse, Error, Result};
 use crate::flight::{Mode, Tick};
 use crate::params::{Kind, Params};
 use mavlink::dialects::common::*;
-use mavlink::{MavHeader, Message as _};
+use mavlink::{MavHeader, Message as _, MessageData as _};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
@@ -574,9 +574,45 @@ impl Telemetry {
                     }
                 }
             }
+            MavMessage::COMMAND_LONG(c) if self.for_us(c.target_system, c.target_component) => {
+                self.command(c);
+            }
             _ => {}
         }
         None
+    }
+
+    /// COMMAND_LONG: AUTOPILOT_VERSION on request (ground stations ask for it before the
+    /// parameters), every other command answered `MAV_RESULT_UNSUPPORTED` so that the
+    /// station does not retry it.
+    fn command(&mut self, c: &COMMAND_LONG_DATA) {
+        // the superseded request is still what older stations send
+        #[allow(deprecated)]
+        let version = c.command == MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES
+            || (c.command == MavCmd::MAV_CMD_REQUEST_MESSAGE
+                && c.param1 == AUTOPILOT_VERSION_DATA::ID as f32);
+        if version {
+            let v = |s: &str| s.parse::<u32>().unwrap_or(0);
+            let sw = (v(env!("CARGO_PKG_VERSION_MAJOR")) << 24)
+                | (v(env!("CARGO_PKG_VERSION_MINOR")) << 16)
+                | (v(env!("CARGO_PKG_VERSION_PATCH")) << 8);
+            self.send(&MavMessage::AUTOPILOT_VERSION(AUTOPILOT_VERSION_DATA {
+                capabilities: MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MAVLINK2
+                    // integer parameters travel as their value in the float field
+                    | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST,
+                uid: self.cfg.system_id as u64,
+                flight_sw_version: sw,
+                ..Default::default()
+            }));
+        }
+        self.send(&MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
+            command: c.command,
+            result: if version {
+                MavResult::MAV_RESULT_ACCEPTED
+            } else {
+                MavResult::MAV_RESULT_UNSUPPORTED
+            },
+        }));
     }
 
     fn send_param(&mut self, i: usize) {

@@ -72,6 +72,8 @@ typedef struct fb_outputs {
     uint16_t esc_us[2];      /* ESC pulses to output (us): left, right */
     uint8_t motors;          /* FB_MOTORS_* */
     uint8_t feed_watchdog;   /* 1: the loop is healthy (the clock ran forward) */
+    uint8_t prearm;          /* the Pi's pre-arm state (0x04): 0 ready, 1 calibrating, else the refusal (an LED) */
+    uint8_t _reserved;
     uint16_t servo_len;      /* bytes of servo_packet to write to the servo bus (0 or 14) */
     uint16_t report_len;     /* bytes of report to write to the Pi (0: none due) */
     uint8_t servo_packet[FB_SERVO_BUF];

@@ -68,6 +68,8 @@ pub struct FbOutputs {
     pub esc_us: [u16; 2],
     pub motors: u8,
     pub feed_watchdog: u8,
+    pub prearm: u8,
+    pub _reserved: u8,
     pub servo_len: u16,
     pub report_len: u16,
     pub servo_packet: [u8; SERVO_BUF],
@@ -276,6 +278,8 @@ pub unsafe extern "C" fn fb_tick(
             Motors::Killed => 3,
         };
         out.feed_watchdog = o.feed_watchdog as u8;
+        out.prearm = o.prearm;
+        out._reserved = 0;
         out.servo_len = 0;
         if let Some(goal) = o.servo_goal {
             let p = board.servo_packet(goal);

@@ -82,6 +82,7 @@ int main(void) {
     CHECK(out.motors == FB_MOTORS_RUNNING);
     CHECK(out.esc_us[0] == 1500 && out.esc_us[1] == 1900);
     CHECK(out.feed_watchdog == 1);
+    CHECK(out.prearm == 1); /* calibrating until the Pi says otherwise */
     /* the SYNC WRITE: FF FF FE 0A 83 1E 02, ID 1 goal 600, ID 2 goal 424, checksum */
     CHECK(out.servo_len == 14);
     CHECK(out.servo_packet[0] == 0xFF && out.servo_packet[2] == 0xFE && out.servo_packet[4] == 0x83);
