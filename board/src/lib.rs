@@ -234,8 +234,8 @@ pub struct Outputs {
     /// The Pi's pre-arm state (0x04: 0 ready, 1 calibrating, else the refusal's code), for
     /// the board to show the pilot (an LED).
     pub prearm: u8,
-    /// The loop is healthy: feed the watchdog (false only before [`Board::tick`] has seen a
-    /// consistent clock: time running backwards).
+    /// The loop is healthy: feed the watchdog (false on a tick whose time is before the
+    /// previous tick's: a clock running backwards).
     pub feed_watchdog: bool,
 }
 
@@ -326,14 +326,24 @@ impl Board {
             prearm,
             pi_seq,
             counters,
+            limits,
             ..
         } = self;
+        let timeout = limits.timeout_us as u64;
         parser.feed_frames(bytes, |m| match m {
             Message::Actuators {
                 esc_us,
                 servo,
                 armed,
             } => {
+                // an armed command that had already expired latches the stop, even when
+                // no tick saw it expire (a pass that receives before it ticks)
+                if let Some(c) = last_cmd.filter(|c| c.armed && !*latched) {
+                    if now_us.saturating_sub(c.t_us) >= timeout {
+                        *latched = true;
+                        counters.timeouts += 1;
+                    }
+                }
                 *last_cmd = Some(Command {
                     t_us: now_us,
                     esc_us,

@@ -57,6 +57,19 @@ fn the_motors_stop_100_ms_after_the_last_command_and_stay_stopped_until_a_disarm
 }
 
 #[test]
+fn a_command_after_the_timeout_does_not_restart_the_motors_unticked() {
+    // the firmware's pass receives before it ticks: the stalled Pi's next command arrives in
+    // the same pass that would have seen the timeout
+    let mut b = board();
+    b.receive(0, &cmd([1500, 1500], [512, 512], true));
+    assert_eq!(b.tick(0, on()).motors, Motors::Running);
+    b.receive(150 * MS, &cmd([1500, 1500], [512, 512], true));
+    let o = b.tick(150 * MS, on());
+    assert_eq!((o.motors, o.esc_us), (Motors::TimedOut, [1000, 1000]));
+    assert_eq!(b.counters().timeouts, 1);
+}
+
+#[test]
 fn commands_at_50_hz_keep_the_motors_running() {
     let mut b = board();
     for k in 0..500u64 {

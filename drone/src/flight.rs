@@ -255,6 +255,14 @@ impl FlightCore {
         self.core.arm_refused()
     }
 
+    /// This core in place of `old` (its settings changed while disarmed): `old`'s arm
+    /// request stands, refused until the switch is cycled
+    /// ([`flight::FlightCore::take_over_arm_request`]).
+    pub fn replacing(mut self, old: &FlightCore) -> Self {
+        self.core.take_over_arm_request(old.core.arm_requested());
+        self
+    }
+
     /// Whether an arm request now would be accepted by the estimator (calibrated, with an
     /// altitude): what `--auto-arm-after` waits for.
     pub fn ready_to_arm(&self) -> bool {

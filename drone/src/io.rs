@@ -696,11 +696,19 @@ pub fn fly(
                 .as_mut()
                 .and_then(|tel| tel.tick(t, &tick, &row.event, source));
             log.serialize(row)?;
-            if let Some(new) = changed {
+            if let Some((new, new_mission)) = changed {
                 // a parameter set while disarmed: the core anew with it (its pre-arm
-                // calibration starts again)
-                core = core_for(new, mission.clone(), ports)?;
-                eprintln!("t = {t:7.3} s: parameters changed; the flight core restarted with them (recalibrating)");
+                // calibration starts again; an arm request that stands stays refused until
+                // the switch is cycled)
+                match core_for(new, new_mission, ports) {
+                    Ok(c) => {
+                        core = c.replacing(&core);
+                        eprintln!("t = {t:7.3} s: parameters changed; the flight core restarted with them (recalibrating)");
+                    }
+                    Err(e) => eprintln!(
+                        "t = {t:7.3} s: parameters changed but the core keeps its settings: {e}"
+                    ),
+                }
             }
             if t - last_flush > 1.0 {
                 log.flush().map_err(Error::port("flight log flush"))?;

@@ -21,6 +21,7 @@
 
 use crate::config::Config;
 use crate::error::{refuse, Error, Result};
+use crate::mission::Mission;
 use std::path::{Path, PathBuf};
 
 /// A parameter name's longest length (MAVLink's `param_id`).
@@ -126,6 +127,7 @@ impl Param {
 #[derive(Clone, Debug)]
 pub struct Params {
     config: Config,
+    running: Config,
     params: Vec<Param>,
     /// The overlay file (`None`: changes are not persisted, e.g. without `--config`).
     overlay: Option<PathBuf>,
@@ -230,12 +232,68 @@ pub fn merge(base: &mut toml::Table, over: &toml::Table) {
     }
 }
 
+/// Parameters read only when the flight program starts: the loop's period, the ports,
+/// the telemetry link, the motion-capture pin. A set of one is persisted and takes effect
+/// at the next start; the running core keeps the value it started with.
+pub const AT_RESTART: [&str; 7] = [
+    "CTRL_RATE_HZ",
+    "TEL_",
+    "POS_FLOW_BAUD",
+    "POS_FLOW_RATE_HZ",
+    "POS_FLOW_CPD",
+    "POS_MOCAP_SYSID",
+    "POS_MOCAP_COMPID",
+];
+
+/// Whether the parameter `name` takes effect only at the next start ([`AT_RESTART`]).
+pub fn at_restart(name: &str) -> bool {
+    AT_RESTART.iter().any(|r| {
+        if r.ends_with('_') {
+            name.starts_with(r)
+        } else {
+            name == *r
+        }
+    })
+}
+
+/// What an accepted set does.
+#[derive(Clone, Debug)]
+pub enum Applied {
+    /// In force now: the configuration and mission to run the core with.
+    Now(Box<(Config, Option<Mission>)>),
+    /// Persisted; in force at the next start.
+    AtRestart,
+}
+
+/// `cfg` with `value` at `at`, and its TOML tree.
+fn with_value(cfg: &Config, at: &[Step], value: &toml::Value) -> Result<(Config, toml::Value)> {
+    let mut tree = table_of(cfg)?;
+    let slot = leaf_mut(&mut tree, at)
+        .ok_or_else(|| Error::Setting("the parameter is not in the configuration".into()))?;
+    *slot = value.clone();
+    let c = tree
+        .clone()
+        .try_into()
+        .map_err(|e: toml::de::Error| Error::Setting(e.to_string()))?;
+    Ok((c, tree))
+}
+
+/// Every check of a configuration: its own, and the flight core's against its mission
+/// (which is returned).
+fn checked(cfg: &Config) -> Result<Option<Mission>> {
+    cfg.validate()?;
+    let mission = crate::flight::mission_of(cfg)?;
+    crate::flight::checked_core_config(cfg, mission.clone())?;
+    Ok(mission)
+}
+
 impl Params {
     /// The table of `config` (validated); changes persisted to `overlay` if given.
     pub fn new(config: Config, overlay: Option<PathBuf>) -> Result<Self> {
         let mut params = Vec::new();
         walk(&table_of(&config)?, &mut Vec::new(), &mut params);
         Ok(Self {
+            running: config.clone(),
             config,
             params,
             overlay,
@@ -252,16 +310,22 @@ impl Params {
         self.params.iter().enumerate().find(|(_, p)| p.name == name)
     }
 
-    /// The configuration the table holds.
+    /// The configuration the table holds (with the changes that await a restart).
     pub fn config(&self) -> &Config {
         &self.config
     }
 
+    /// The configuration the flight core runs with.
+    pub fn running(&self) -> &Config {
+        &self.running
+    }
+
     /// Sets `name` to `value` (as a ground station sends it): the value is checked for its
-    /// type, the configuration with it for every range and cross-check; on success it is
-    /// persisted to the overlay and the table updated. Returns the new configuration, or an
-    /// error that names the parameter, its setting and why.
-    pub fn set(&mut self, name: &str, value: f32) -> Result<Config> {
+    /// type, the configuration with it for every range and cross-check (the stored one, and
+    /// for a parameter in force now the running one); on success it is persisted to the
+    /// overlay and the table updated. Returns what the set does, or an error that names the
+    /// parameter, its setting and why.
+    pub fn set(&mut self, name: &str, value: f32) -> Result<Applied> {
         let Some((i, p)) = self.find(name) else {
             refuse!("parameter {name}: no such parameter");
         };
@@ -283,26 +347,34 @@ impl Params {
                 }
             ),
         };
-        let mut tree = table_of(&self.config)?;
-        let slot = leaf_mut(&mut tree, &p.path)
-            .ok_or_else(|| Error::Setting(format!("parameter {name}: not in the configuration")))?;
-        *slot = new;
-        let cfg: Config = tree.clone().try_into().map_err(|e: toml::de::Error| {
-            Error::Setting(format!("parameter {name} ({}) = {v}: {e}", p.setting()))
-        })?;
-        let checked = cfg.validate().and_then(|()| {
-            let mission = crate::flight::mission_of(&cfg)?;
-            crate::flight::checked_core_config(&cfg, mission).map(|_| ())
-        });
-        if let Err(e) = checked {
-            refuse!("parameter {name} ({}) = {v} refused: {e}", p.setting());
-        }
+        let refused = |e: Error| {
+            Error::Setting(format!(
+                "parameter {name} ({}) = {v} refused: {e}",
+                p.setting()
+            ))
+        };
+        let (stored, tree) = with_value(&self.config, &p.path, &new).map_err(refused)?;
+        checked(&stored).map_err(refused)?;
+        let now = !at_restart(name);
+        let running = if now {
+            let (r, _) = with_value(&self.running, &p.path, &new).map_err(refused)?;
+            let mission = checked(&r).map_err(refused)?;
+            Some((r, mission))
+        } else {
+            None
+        };
         if let Some(path) = &self.overlay {
             persist(path, &p.path, &tree)?;
         }
         self.params[i].value = v;
-        self.config = cfg.clone();
-        Ok(cfg)
+        self.config = stored;
+        Ok(match running {
+            Some((r, mission)) => {
+                self.running = r.clone();
+                Applied::Now(Box::new((r, mission)))
+            }
+            None => Applied::AtRestart,
+        })
     }
 }
 
@@ -354,13 +426,33 @@ fn persist(path: &Path, at: &[Step], tree: &toml::Value) -> Result<()> {
     cur.insert((*last).to_string(), value);
     let text =
         toml::to_string(&over).map_err(|e| Error::Setting(format!("parameter overlay: {e}")))?;
+    write_durably(path, text.as_bytes())
+}
+
+/// `bytes` to `path` through a temporary file beside it: written, synced, renamed, and the
+/// directory synced, so that a power cut leaves the old file or the new one (the temporary
+/// file is removed if anything fails).
+fn write_durably(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write as _;
     let tmp = path.with_extension(format!("toml.tmp{}", std::process::id()));
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(Error::port(format!(
-            "cannot write the parameter overlay {}",
-            path.display()
-        )))
+    let r = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
+        .and_then(|()| std::fs::rename(&tmp, path));
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    r.map_err(Error::port(format!(
+        "cannot write the parameter overlay {}",
+        path.display()
+    )))?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        // the rename itself made durable; a directory that cannot be opened for it (some
+        // file systems) still has the file
+        if let Ok(d) = std::fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

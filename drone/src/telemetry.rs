@@ -32,7 +32,8 @@ use crate::board::Message;
 use crate::config::PositionSource;
 use crate::error::{refuse, Error, Result};
 use crate::flight::{Mode, Tick};
-use crate::params::{Kind, Params};
+use crate::mission::Mission;
+use crate::params::{Applied, Kind, Params};
 use mavlink::dialects::common::*;
 use mavlink::{MavHeader, Message as _, MessageData as _};
 use serde::{Deserialize, Serialize};
@@ -41,6 +42,9 @@ use std::net::{SocketAddr, UdpSocket};
 
 /// Datagrams read from the ground station per tick, at most.
 pub const MAX_RX_PER_TICK: usize = 16;
+/// MAVLink frames handled per tick, at most (a datagram may hold many); the rest of a
+/// datagram is dropped and counted.
+pub const MAX_FRAMES_PER_TICK: usize = 32;
 /// Parameters sent per tick while a list is requested (1000 per second at 50 Hz).
 pub const PARAMS_PER_TICK: usize = 20;
 /// STATUSTEXT's text length.
@@ -170,6 +174,8 @@ pub struct TelemetryCounters {
     pub params_set: u64,
     /// Parameter sets refused.
     pub params_refused: u64,
+    /// Frames beyond a tick's budget, dropped (the station retries).
+    pub frames_dropped: u64,
 }
 
 /// The flow module's motion, integrated between OPTICAL_FLOW_RAD messages.
@@ -224,7 +230,10 @@ impl Telemetry {
             seq: 0,
             next: [0.0; 4],
             battery_mv: None,
-            flow: FlowSum::default(),
+            flow: FlowSum {
+                range_m: -1.0,
+                ..FlowSum::default()
+            },
             flow_scale: flow,
             params,
             queue: VecDeque::new(),
@@ -341,7 +350,7 @@ impl Telemetry {
         tick: &Tick,
         event: &str,
         source: PositionSource,
-    ) -> Option<crate::config::Config> {
+    ) -> Option<(crate::config::Config, Option<Mission>)> {
         let changed = self.receive(tick.mode);
         if !event.is_empty() {
             let sev = severity(tick, event);
@@ -446,7 +455,8 @@ impl Telemetry {
 
     fn sys_status(&self, tick: &Tick) -> MavMessage {
         use MavSysStatusSensor as S;
-        let stale = tick.ages.map(|a| a > 0.1);
+        let stale_s = self.params.running().failsafe.stale_s;
+        let stale = tick.ages.map(|a| a > stale_s);
         let mut present = S::MAV_SYS_STATUS_SENSOR_3D_GYRO
             | S::MAV_SYS_STATUS_SENSOR_3D_ACCEL
             | S::MAV_SYS_STATUS_SENSOR_3D_MAG
@@ -484,9 +494,11 @@ impl Telemetry {
         })
     }
 
-    /// The ground station's datagrams (at most [`MAX_RX_PER_TICK`]): the parameter protocol.
-    fn receive(&mut self, mode: Mode) -> Option<crate::config::Config> {
+    /// The ground station's datagrams (at most [`MAX_RX_PER_TICK`], and
+    /// [`MAX_FRAMES_PER_TICK`] frames in all, one PARAM_SET of them): the parameter protocol.
+    fn receive(&mut self, mode: Mode) -> Option<(crate::config::Config, Option<Mission>)> {
         let mut changed = None;
+        let (mut frames, mut set) = (0, false);
         let mut buf = [0u8; 1500];
         for _ in 0..MAX_RX_PER_TICK {
             let Ok((n, from)) = self.socket.recv_from(&mut buf) else {
@@ -509,6 +521,13 @@ impl Telemetry {
                 },
             );
             for m in msgs {
+                let a_set = matches!(m, MavMessage::PARAM_SET(_));
+                if frames >= MAX_FRAMES_PER_TICK || (a_set && set) {
+                    self.counters.frames_dropped += 1;
+                    continue;
+                }
+                frames += 1;
+                set |= a_set;
                 self.counters.received += 1;
                 if let Some(c) = self.handle(&m, mode) {
                     changed = Some(c);
@@ -523,7 +542,11 @@ impl Telemetry {
             && (component == 0 || component == self.cfg.component_id)
     }
 
-    fn handle(&mut self, m: &MavMessage, mode: Mode) -> Option<crate::config::Config> {
+    fn handle(
+        &mut self,
+        m: &MavMessage,
+        mode: Mode,
+    ) -> Option<(crate::config::Config, Option<Mission>)> {
         match m {
             MavMessage::PARAM_REQUEST_LIST(r)
                 if self.for_us(r.target_system, r.target_component) =>
@@ -539,8 +562,9 @@ impl Telemetry {
                     let name = r.param_id.to_str().unwrap_or("");
                     self.params.find(name).map(|(i, _)| i)
                 };
+                // answered with the tick's parameters, within their budget
                 if let Some(i) = i {
-                    self.send_param(i);
+                    self.queue.push_front(i);
                 }
             }
             MavMessage::PARAM_SET(s) if self.for_us(s.target_system, s.target_component) => {
@@ -553,16 +577,20 @@ impl Telemetry {
                     self.params.set(&name, s.param_value)
                 };
                 match result {
-                    Ok(cfg) => {
+                    Ok(applied) => {
                         self.counters.params_set += 1;
-                        self.text(
-                            MavSeverity::MAV_SEVERITY_INFO,
-                            &format!("parameter {name} set"),
-                        );
+                        let when = match applied {
+                            Applied::Now(..) => "set",
+                            Applied::AtRestart => "set; it takes effect at the next start",
+                        };
+                        let text = format!("parameter {name} {when}");
+                        self.text(MavSeverity::MAV_SEVERITY_INFO, &text);
                         if let Some((i, _)) = self.params.find(&name) {
                             self.send_param(i);
                         }
-                        return Some(cfg);
+                        if let Applied::Now(now) = applied {
+                            return Some(*now);
+                        }
                     }
                     Err(e) => {
                         self.counters.params_refused += 1;

@@ -502,3 +502,33 @@ fn a_flow_module_off_its_configured_rate_refuses_the_arm() {
         tk.note
     );
 }
+
+/// A core restarted with new settings (a parameter set while disarmed) in place of one whose
+/// pilot's switch is on: the request stands but stays refused until the switch is cycled, so
+/// the motors never start on a switch that was already on, even without a calibration to
+/// wait for.
+#[test]
+fn a_restarted_core_does_not_arm_on_a_switch_that_was_already_on() {
+    let mut cfg = quick();
+    cfg.calibration.enabled = false;
+    let mut old = FlightCore::new(cfg.clone()).unwrap();
+    old.request_arm(true);
+    feed(&mut old, 0.0, true, true, true);
+    let mut new = FlightCore::new(cfg).unwrap().replacing(&old);
+    assert!(new.arm_refused());
+    for k in 0..50 {
+        let tk = feed(&mut new, 0.02 * k as f64, true, true, true);
+        assert_eq!(
+            tk.mode,
+            Mode::Disarmed,
+            "armed at tick {k} on the old switch"
+        );
+    }
+    // the pilot cycles the switch: now it arms
+    new.request_arm(false);
+    feed(&mut new, 1.0, true, true, true);
+    new.request_arm(true);
+    let armed = (0..10)
+        .any(|k| feed(&mut new, 1.02 + 0.02 * k as f64, true, true, true).mode == Mode::Armed);
+    assert!(armed, "the cycled switch arms");
+}

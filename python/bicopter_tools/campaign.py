@@ -425,12 +425,13 @@ def check_spec_copy(args, meta):
     """Refuses an out directory of another spec: its spec.toml differs, or its rows carry
     another spec's hash; copies the spec there if it is missing."""
     os.makedirs(args.out, exist_ok=True)
-    with open(args.spec) as f:
+    # bytes, not text: the copy must hash as the spec does (CRLF kept)
+    with open(args.spec, "rb") as f:
         text = f.read()
     path = os.path.join(args.out, "spec.toml")
     results = os.path.join(args.out, "results.csv")
     if os.path.exists(path):
-        with open(path) as f:
+        with open(path, "rb") as f:
             if f.read() != text:
                 raise SystemExit(f"{args.out} holds a campaign of another spec ({path} differs): "
                                  "choose another --out, or remove the directory (its results belong to the old spec)")
@@ -438,7 +439,7 @@ def check_spec_copy(args, meta):
         # every row there (if any) is this spec's: the copy was lost, not the spec changed
         read_results(results, meta["results_header"], meta["spec_sha256"])
         tmp = path + f".tmp{os.getpid()}"
-        with open(tmp, "w") as f:
+        with open(tmp, "wb") as f:
             f.write(text)
         os.replace(tmp, path)
 

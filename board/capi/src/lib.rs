@@ -62,6 +62,13 @@ pub struct FbInputs {
 pub const SERVO_BUF: usize = 16;
 const _: () = assert!(SERVO_PACKET_LEN <= SERVO_BUF);
 
+// the header's constants and sizes (a change on either side must fail the build)
+const _: () = assert!(REPORT_MAX == 210);
+const _: () = assert!(BOARD_WORDS == 128);
+const _: () = assert!(size_of::<FbLimits>() == 24);
+const _: () = assert!(size_of::<FbInputs>() == 10);
+const _: () = assert!(size_of::<FbOutputs>() == 238);
+
 /// `fb_outputs`.
 #[repr(C)]
 pub struct FbOutputs {

@@ -56,6 +56,9 @@ int main(void) {
     uint8_t frame[16];
 
     CHECK(fb_board_size() <= sizeof(fb_board));
+    /* the library's struct sizes (asserted on the Rust side too) */
+    CHECK(sizeof(fb_limits) == 24 && sizeof(fb_inputs) == 10 && sizeof(fb_outputs) == 238);
+    CHECK(offsetof(fb_outputs, report) == 28 && offsetof(fb_outputs, servo_packet) == 12);
     memset(&in, 0, sizeof in);
     CHECK(fb_tick(&board, 0, &in, &out) == FB_ERR_NOT_INIT);
     CHECK(fb_limits_default(&lim) == FB_OK);

@@ -363,6 +363,19 @@ impl FlightCore {
         self.refused_request
     }
 
+    /// Whether an arm request stands (the pilot's switch, or a host's request).
+    pub fn arm_requested(&self) -> bool {
+        self.arm_request
+    }
+
+    /// A core that replaces one whose arm request was `requested` (its settings changed
+    /// while disarmed): the request stands, refused until it is withdrawn, so that the
+    /// motors never start on a switch that was already on.
+    pub fn take_over_arm_request(&mut self, requested: bool) {
+        self.arm_request = requested;
+        self.refused_request = requested;
+    }
+
     /// Whether the estimator would let an arm request through now (calibrated, with an
     /// altitude): what a host's auto-arm waits for.
     pub fn ready_to_arm(&self) -> bool {

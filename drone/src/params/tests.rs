@@ -62,9 +62,12 @@ fn a_set_is_checked_persisted_and_read_back_at_the_next_start() {
     let overlay = overlay_path(&cfg_path);
     assert_eq!(overlay, dir.path().join("flight.params.toml"));
     let mut p = Params::new(Config::load(&cfg_path).unwrap(), Some(overlay.clone())).unwrap();
-    // the f32 a station sends for 0.7 is taken as 0.7
-    let cfg = p.set("EST_K_P", 0.7).unwrap();
-    assert_eq!(cfg.estimator.k_p, 0.7);
+    // the f32 a station sends for 0.7 is taken as 0.7, in force now
+    let Applied::Now(now) = p.set("EST_K_P", 0.7).unwrap() else {
+        panic!("the estimator's gain is in force at once")
+    };
+    assert_eq!(now.0.estimator.k_p, 0.7);
+    assert_eq!(p.running().estimator.k_p, 0.7);
     assert_eq!(p.find("EST_K_P").unwrap().1.value, 0.7);
     // an element of an array: the whole array goes to the overlay
     p.set("K_R_2", 8.0).unwrap();
@@ -95,6 +98,40 @@ fn a_set_is_checked_persisted_and_read_back_at_the_next_start() {
     // nothing refused reached the file
     assert_eq!(Config::load(&cfg_path).unwrap().estimator.k_p, 0.7);
     assert_eq!(Config::load(&cfg_path).unwrap().esc.stop_us, 1000);
+    // the loop's rate is read at start: stored and persisted, not in force now
+    assert!(matches!(
+        p.set("CTRL_RATE_HZ", 100.0).unwrap(),
+        Applied::AtRestart
+    ));
+    assert_eq!(
+        (
+            p.config().vehicle.control_rate_hz,
+            p.running().vehicle.control_rate_hz
+        ),
+        (100.0, 50.0)
+    );
+    assert!(matches!(
+        p.set("TEL_STATUS_HZ", 1.0).unwrap(),
+        Applied::AtRestart
+    ));
+    // a later set in force now keeps the running rate
+    let Applied::Now(now) = p.set("EST_K_B", 0.02).unwrap() else {
+        panic!("in force now")
+    };
+    assert_eq!(
+        (now.0.vehicle.control_rate_hz, now.0.estimator.k_b),
+        (50.0, 0.02)
+    );
+    assert_eq!(
+        Config::load(&cfg_path).unwrap().vehicle.control_rate_hz,
+        100.0
+    );
+    // no temporary file is left beside the overlay
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 2, "{left:?}");
 }
 
 #[test]

@@ -86,3 +86,88 @@ fn settings_are_checked_alone_and_against_the_control_rate() {
         assert!(e.contains(says), "{e}");
     }
 }
+
+/// A datagram of 40 requests and 3 parameter sets: one tick handles 32 frames, sends at
+/// most 20 parameters, and the next ticks the rest of the reads it took; of 3 sets in one
+/// datagram one is taken.
+#[test]
+fn a_flood_from_the_station_is_bounded_per_tick() {
+    use mavlink::dialects::common::{MavMessage, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA};
+    let station = UdpSocket::bind("127.0.0.1:0").unwrap();
+    station.set_nonblocking(true).unwrap();
+    let cfg = TelemetryConfig {
+        enabled: true,
+        address: station.local_addr().unwrap().to_string(),
+        bind: "127.0.0.1:0".into(),
+        ..TelemetryConfig::default()
+    };
+    let config = crate::config::Config::default();
+    let params = Params::new(config.clone(), None).unwrap();
+    let mut tel = Telemetry::open(&cfg, params, None).unwrap();
+    let mut flood = Vec::new();
+    let header = MavHeader {
+        system_id: 255,
+        component_id: 190,
+        sequence: 0,
+    };
+    for i in 0..40 {
+        let m = MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+            param_index: i,
+            target_system: 1,
+            target_component: 1,
+            param_id: [0u8; 16].into(),
+        });
+        mavlink::write_v2_msg(&mut flood, header, &m).unwrap();
+    }
+    let reads = flood.len();
+    for v in [0.3f32, 0.4, 0.6] {
+        let mut id = [0u8; 16];
+        id[..7].copy_from_slice(b"EST_K_P");
+        let m = MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: v,
+            target_system: 1,
+            target_component: 1,
+            param_id: id.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        });
+        mavlink::write_v2_msg(&mut flood, header, &m).unwrap();
+    }
+    assert!(flood.len() < 1500);
+    station.send_to(&flood, tel.local_addr().unwrap()).unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    let tick = crate::flight::FlightCore::new(config).unwrap().tick(0.0);
+    let count_values = |s: &UdpSocket| {
+        let (mut n, mut buf) = (0, [0u8; 2048]);
+        while let Ok(k) = s.recv(&mut buf) {
+            // MAVLink 2: msgid in bytes 7..10; PARAM_VALUE is 22
+            n += usize::from(k >= 10 && buf[0] == 0xFD && buf[7..10] == [22, 0, 0]);
+        }
+        n
+    };
+    tel.tick(0.0, &tick, "", PositionSource::None);
+    let c = tel.counters();
+    assert_eq!(c.frames_dropped, 43 - MAX_FRAMES_PER_TICK as u64);
+    assert_eq!(
+        c.params_set + c.params_refused,
+        0,
+        "the sets came after the 32nd frame"
+    );
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let first = count_values(&station);
+    assert!(first <= PARAMS_PER_TICK, "{first} parameters in one tick");
+    // the reads it took are answered over the next ticks
+    let mut total = first;
+    for k in 1..5 {
+        tel.tick(0.02 * k as f64, &tick, "", PositionSource::None);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        total += count_values(&station);
+    }
+    assert_eq!(total, MAX_FRAMES_PER_TICK);
+    // three sets in one datagram: one is taken (the station retries the others)
+    station
+        .send_to(&flood[reads..], tel.local_addr().unwrap())
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    tel.tick(0.2, &tick, "", PositionSource::None);
+    assert_eq!(tel.counters().params_set, 1);
+}
