@@ -183,6 +183,12 @@ fn run() -> Result<ExitCode> {
             m.datagrams, m.accepted, m.rejected, m.foreign, m.duplicates, m.clock_resets, m.unsigned, m.bad_signature, m.replayed
         );
     }
+    if let Some(c) = ports.telemetry.as_ref().map(|t| t.counters()) {
+        eprintln!(
+            "telemetry: {} datagrams sent, {} dropped; {} frames from the ground station, {} dropped beyond the per-tick budget; {} parameters set, {} refused",
+            c.sent, c.dropped, c.received, c.frames_dropped, c.params_set, c.params_refused
+        );
+    }
     if let Some(t) = sum.position_failsafe_at {
         eprintln!("position failsafe at t = {t:.3} s");
     }
