@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{0ca96b0d-9e7c-fa86-9736-ebb689c99205}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{03434dc0-d333-1043-a2d6-0c485e1c9bf2}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -685,9 +685,6 @@
     </ScalarVariable>
     <ScalarVariable name="position.shaping.psi_accel_max" valueReference="205" description="Largest heading acceleration of a shaped heading setpoint (P17), in [0.05, 100] rad/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="3.0" unit="rad/s2" min="0.05" max="100.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="position.gains.disturbance_bw" valueReference="206" description="Bandwidth of the horizontal disturbance estimate flown against (P18); 0: none, the integral alone, in [0, 10] rad/s (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="rad/s" min="0.0" max="10.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

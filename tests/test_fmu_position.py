@@ -207,25 +207,6 @@ def test_a_side_force_from_the_master_is_rejected_by_the_integral(fmus):
     assert norm[-1] < 2e-3 and norm[t >= 35.0].max() < 0.02
 
 
-def test_a_side_force_from_the_master_is_held_by_the_disturbance_estimate(fmus):
-    """The same push with position.gains.disturbance_bw = 5 rad/s (P18): the peak stays
-    within 15 cm and the error within 1 cm from 30 s after the push; with the integral alone
-    (the default) the peak is the spring's F / (m k_x), about 25 cm."""
-    name = "position-hold-side-force"
-    h = closed_loop.header_for(name)
-    peaks = {}
-    for bw in (5.0, 0.0):
-        a = np.array(closed_loop.run(name, fmus["controller"], fmus["plant"], 0.02, progress=False,
-                                     extra_ctrl={"position.gains.disturbance_bw": bw}), dtype=float)
-        t, e = a[:, 0], a[:, [h.index(f"e_x[{i}]") for i in (1, 2, 3)]]
-        norm = np.linalg.norm(e[:, :2], axis=1)
-        peaks[bw] = (norm.max(), norm[t >= 35.0].max())
-        print(f"disturbance_bw {bw}: peak {peaks[bw][0] * 100:.1f} cm, {peaks[bw][1] * 1000:.2f} mm at most "
-              f"30 s after the push")
-    assert peaks[5.0][0] <= 0.15 and peaks[5.0][1] <= 0.01
-    assert peaks[0.0][0] > 0.2
-
-
 def test_a_plant_heavier_than_the_model_is_flown_by_the_hover_estimate(fmus):
     """The plant's m set 20 % above the controller's, released in a hover at 0.6 m: the
     controller's hover_ratio output converges to 1.2, the vehicle stays above 0.3 m and is

@@ -144,31 +144,6 @@ fn arms_after_calibration_and_a_restored_state_continues_bit_for_bit() {
     }
 }
 
-/// With the disturbance estimate on (P18) its state is part of the core's: a restored core
-/// ticks bit for bit with the one it was saved from, and the estimate acts (the streams here
-/// do not answer the thrust, so it has something to estimate).
-#[test]
-fn a_restored_state_with_the_disturbance_estimate_continues_bit_for_bit() {
-    let cfg = || {
-        let mut c = flow_config_with_hover_estimate();
-        c.position.as_mut().unwrap().gains.disturbance_bw = 5.0;
-        c
-    };
-    let mut a = FlightCore::new(cfg()).unwrap();
-    let mut off = FlightCore::new(flow_config_with_hover_estimate()).unwrap();
-    let mut differs = false;
-    for k in 1..=200 {
-        differs |= period(&mut a, k) != period(&mut off, k);
-    }
-    assert!(differs, "the estimate changed nothing");
-    let mut b = FlightCore::new(cfg()).unwrap();
-    b.set_state(&a.state()).unwrap();
-    assert_eq!(b.state(), a.state());
-    for k in 201..=260 {
-        assert_eq!(period(&mut a, k), period(&mut b, k), "tick {k}");
-    }
-}
-
 #[test]
 fn a_corrupt_state_is_refused_and_changes_nothing() {
     let mut a = flow_core();
@@ -180,12 +155,8 @@ fn a_corrupt_state_is_refused_and_changes_nothing() {
     for (at, x) in [
         (0, 0.0),
         (1, f64::NAN),
-        // the setpoint shaper's first flag, before the disturbance estimate (3 numbers, a
-        // flag and the last position tick's 12), the position block's last part
-        (CORE_INBOX_AT - 16 - controller::flat::SHAPER_STATE_LEN, 2.0),
-        // the disturbance estimate's z, which is always zero, and its x beyond the clamp
-        (CORE_INBOX_AT - 14, 0.5),
-        (CORE_INBOX_AT - 16, 30.0),
+        // the setpoint shaper's first flag, the position block's last part
+        (CORE_INBOX_AT - controller::flat::SHAPER_STATE_LEN, 2.0),
         (CORE_INBOX_AT + 4, 65.0),
     ] {
         let mut bad = good;

@@ -67,8 +67,7 @@ fn section(field: &str) -> &'static str {
         | "max_thrust_to_weight"
         | "drag"
         | "hover_noise"
-        | "hover_acc_noise"
-        | "disturbance_bw" => "[position.gains]",
+        | "hover_acc_noise" => "[position.gains]",
         "z_d" => "[mission]",
         "lidar_offset_m" => "[lidar]",
         _ => "flight settings:",

@@ -46,8 +46,7 @@ const SECTIONS: [(&str, &str); 14] = [
 ];
 
 /// Keys shortened to fit [`MAX_NAME`] with their prefix and index.
-const SHORT: [(&str, &str); 22] = [
-    ("disturbance_bw", "DIST_BW"),
+const SHORT: [(&str, &str); 21] = [
     ("acc_cutoff_hz", "ACC_CUT_HZ"),
     ("gyro_cutoff_hz", "GYRO_CUT_HZ"),
     ("mag_cutoff_hz", "MAG_CUT_HZ"),

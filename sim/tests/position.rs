@@ -165,47 +165,6 @@ fn integral_and_hover_estimate_reject_mass_error_and_wind() {
     assert!((ratio - 1.1).abs() < 0.002, "hover ratio {ratio}");
 }
 
-/// A 4.7 N side force (a tenth of the weight) on a hold: the disturbance estimate (P18) at
-/// 5 rad/s keeps the peak within 15 cm and the error within 1 cm after 30 s. The integral
-/// alone lets the push carry the vehicle F / (m k_x) = 25 cm before it wins, and is still
-/// a centimetre out after 30 s.
-#[test]
-fn the_disturbance_estimate_holds_against_a_side_force() {
-    let mut s = Scenario::preset("position-hold").unwrap();
-    s.duration = 60.0;
-    s.disturbance.force_inertial = Vec3::new(0.0, 4.7, 0.0);
-    let run = |bw: f64| {
-        let mut s = s.clone();
-        s.position.as_mut().unwrap().gains.disturbance_bw = bw;
-        let (mut peak, mut late, mut last) = (0.0f64, 0.0f64, 0.0);
-        run_ideal(&Params::PAPER, &Params::PAPER, &s, |x, _| {
-            if let Some(p) = x.position {
-                let e = p.e_x.xy().norm();
-                peak = peak.max(e);
-                if x.t >= 30.0 {
-                    late = late.max(e);
-                }
-                last = e;
-            }
-        })
-        .unwrap();
-        eprintln!(
-            "disturbance_bw {bw}: peak {:.1} cm, {:.2} mm at most after 30 s, {:.3} mm at 60 s",
-            peak * 100.0,
-            late * 1e3,
-            last * 1e3
-        );
-        (peak, late)
-    };
-    let (peak, late) = run(5.0);
-    assert!(peak <= 0.15 && late <= 0.01, "{peak} {late}");
-    let (peak0, late0) = run(0.0);
-    assert!(
-        peak0 > 0.2 && late0 > 0.005,
-        "the integral alone: {peak0} {late0}"
-    );
-}
-
 /// The reference's own pitch torque makes a body-x force F_x = tau_2 / l_p (eq. 12); the law
 /// feeds it forward (P11). On a figure-eight flown fast enough to need it, leaving it out
 /// makes the tracking error larger.

@@ -30,22 +30,6 @@ pub(super) struct Applied {
     pub f_body: [f64; 2],
 }
 
-/// What one position tick flew, for the disturbance estimate at the next (P18): its time,
-/// the velocity the law took, the command's body force over `theta m` (body x and z), that
-/// force under the attitude then (world), and the modelled drag then (world, m/s^2).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Flown {
-    pub t: f64,
-    pub v: Vec3,
-    pub f_body: [f64; 2],
-    pub a_thrust: Vec3,
-    pub drag: Vec3,
-}
-
-/// The largest horizontal disturbance the estimate takes (m/s^2, P18): about the push of a
-/// 17 deg lean; beyond it the thrust limits rule.
-pub(super) const DISTURBANCE_MAX: f64 = 3.0;
-
 /// The world-vertical component of the body force `(f_x, 0, f_z)` under the attitude of `m`.
 fn upward(m: &Measured, [f_x, f_z]: [f64; 2]) -> f64 {
     m.r[(2, 0)] * f_x + m.r[(2, 2)] * f_z
@@ -104,10 +88,6 @@ pub(super) struct PositionControl {
     pub(super) shortfall: Option<Shortfall>,
     /// Setpoint shaping (P17).
     pub(super) shaper: Shaper,
-    /// The horizontal disturbance estimate (m/s^2, world, z zero; P18).
-    pub(super) disturbance: Vec3,
-    /// What the last position tick flew.
-    pub(super) flown: Option<Flown>,
 }
 
 impl PositionControl {
@@ -135,8 +115,6 @@ impl PositionControl {
             applied: None,
             shortfall: None,
             shaper: Shaper::new(),
-            disturbance: Vec3::zeros(),
-            flown: None,
         }
     }
 
@@ -180,58 +158,6 @@ impl PositionControl {
         let a_z = (m.v_z - a.v_z) / dt;
         self.hover
             .update(a_t, a_z, p.g, (g.hover_noise, g.hover_acc_noise), dt);
-    }
-
-    /// (P18) The horizontal acceleration since the last position tick that the command and
-    /// the modelled drag do not explain, low-passed at `disturbance_bw`, clamped to
-    /// [`DISTURBANCE_MAX`]; over about one control period only.
-    fn update_disturbance(&mut self, g: f64, t: f64, s: &FullState, period: f64) {
-        let bw = self.config.gains.disturbance_bw;
-        let Some(f) = self.flown.take().filter(|_| bw > 0.0) else {
-            return;
-        };
-        let dt = t - f.t;
-        if !(dt > 0.0 && (dt - period).abs() <= 0.5 * period) {
-            return;
-        }
-        // the thrust under the attitudes at both ends of the period, the drag at its start
-        let [fx, fz] = f.f_body;
-        let a_thrust = 0.5 * (f.a_thrust + s.r * Vec3::new(fx, 0.0, fz));
-        let expected = a_thrust - f.drag - Vec3::new(0.0, 0.0, g);
-        let mut seen = (s.v - f.v) / dt - expected;
-        seen.z = 0.0;
-        let alpha = 1.0 - libm::exp(-bw * dt);
-        let mut d = self.disturbance + (seen - self.disturbance) * alpha;
-        let n = d.norm();
-        if !n.is_finite() {
-            return;
-        }
-        if n > DISTURBANCE_MAX {
-            d *= DISTURBANCE_MAX / n;
-        }
-        self.disturbance = d;
-    }
-
-    /// What a position command flies, for the next tick's estimate: its body force
-    /// `forward(...)` over `theta m`, under the attitude now, and the modelled drag
-    /// `R D R^T v` now (P18).
-    fn flown_now(
-        &self,
-        p: &Params,
-        t: f64,
-        s: &FullState,
-        out: &crate::position::PositionOutput,
-        theta: f64,
-    ) -> Flown {
-        let f = forward(p, &out.control.allocation.actuators).force / (theta * p.m);
-        let d = Vec3::from(self.config.gains.drag);
-        Flown {
-            t,
-            v: s.v,
-            f_body: [f.x, f.z],
-            a_thrust: s.r * Vec3::new(f.x, 0.0, f.z),
-            drag: s.r * d.component_mul(&(s.r.transpose() * s.v)),
-        }
     }
 
     /// Records what this tick applies (none: the motors are off).
@@ -292,8 +218,6 @@ impl PositionControl {
         self.applied = None;
         self.shortfall = None;
         self.shaper = Shaper::new();
-        self.disturbance = Vec3::zeros();
-        self.flown = None;
         self.fs = Failsafe::new(self.config.failsafe);
         self.phase = PositionPhase::Tracking;
     }
@@ -447,17 +371,7 @@ impl PositionControl {
         self.phase = PositionPhase::Tracking;
         let dt = p.control_period();
         let hover_ratio = self.hover_ratio();
-        // (P18) the reference's acceleration less the disturbance estimate: the law's force
-        // and R_d's tilt lean into it
-        self.update_disturbance(p.g, t, &s, dt);
-        let mut flat = flat;
-        flat.a -= self.disturbance;
-        let stepped = self.law.step(p, law, &s, &flat, (hover_ratio, dt));
-        self.flown = stepped
-            .as_ref()
-            .ok()
-            .map(|o| self.flown_now(p, t, &s, o, hover_ratio));
-        match stepped {
+        match self.law.step(p, law, &s, &flat, (hover_ratio, dt)) {
             Ok(out) => {
                 let capped = out.limit.0 & ForceLimit::MAX_THRUST != 0;
                 let weight_bound = out.demand_z >= SHORTFALL_SHARE * out.thrust_cap;

@@ -5,7 +5,7 @@
 
 use super::flow::{FlowRateMeter, FlowStuckDetector, FlowWindow, OpticalFlow, Rangefinder};
 use super::inbox::{Inbox, BOARD_CAP, FLOW_CAP, IMU_CAP, LIDAR_CAP};
-use super::position::{Applied, Flown, Shortfall, DISTURBANCE_MAX};
+use super::position::{Applied, Shortfall};
 use super::types::{Cause, Mode, PositionCounters, PositionPhase};
 use super::{BoardEvent, FlightCore, FlowMessage, ImuReading};
 use crate::estimation::lidar::LidarInvalid;
@@ -34,10 +34,7 @@ const POSITION_LEN: usize = POSITION_STATE_LEN
     + 3
     + 7
     + 4
-    + SHAPER_STATE_LEN
-    + 3
-    + 1
-    + 12;
+    + SHAPER_STATE_LEN;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1 + 4 + 2;
 /// Where the position block starts in [`FlightCore::state`]: the position filter's
@@ -323,21 +320,6 @@ impl FlightCore {
             w.put(pc.shortfall.is_some() as u8 as f64);
             w.all(&[sf.since, sf.demand_n, sf.cap_n]);
             w.all(&pc.shaper.parts());
-            let d = pc.disturbance;
-            w.all(&[d.x, d.y, d.z]);
-            let f = pc.flown.unwrap_or(Flown {
-                t: 0.0,
-                v: Vec3::zeros(),
-                f_body: [0.0; 2],
-                a_thrust: Vec3::zeros(),
-                drag: Vec3::zeros(),
-            });
-            w.put(pc.flown.is_some() as u8 as f64);
-            w.put(f.t);
-            for v in [f.v, f.a_thrust, f.drag] {
-                w.all(&[v.x, v.y, v.z]);
-            }
-            w.all(&f.f_body);
         }
         w.at = INBOX_AT;
         w.opt(self.last_tick);
@@ -498,25 +480,6 @@ impl FlightCore {
         pc.shortfall = has_shortfall.then_some(sf);
         pc.shaper = Shaper::from_parts(r.slice::<SHAPER_STATE_LEN>())
             .ok_or("flight core state: the setpoint shaper's state is not valid")?;
-        let d = Vec3::new(r.finite()?, r.finite()?, r.finite()?);
-        if d.z != 0.0 || d.norm() > DISTURBANCE_MAX * (1.0 + 1e-9) {
-            return Err("flight core state: the disturbance estimate is out of its range");
-        }
-        pc.disturbance = d;
-        let has_flown = r.flag()?;
-        let f = Flown {
-            t: r.finite()?,
-            v: r.vec3()?,
-            a_thrust: r.vec3()?,
-            drag: r.vec3()?,
-            f_body: [r.finite()?, r.finite()?],
-        };
-        if has_flown && !not_later(f.t) {
-            return Err(
-                "flight core state: the last position tick is later than the state's clock",
-            );
-        }
-        pc.flown = has_flown.then_some(f);
         Ok(())
     }
 }

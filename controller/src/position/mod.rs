@@ -70,10 +70,6 @@ pub struct PositionGains {
     pub hover_noise: f64,
     /// Measurement noise `r` of the vertical acceleration over one period (m/s^2).
     pub hover_acc_noise: f64,
-    /// Bandwidth of the horizontal disturbance estimate (rad/s, P18): the acceleration the
-    /// thrust and the modelled drag do not explain, low-passed and flown against. 0 (the
-    /// default) leaves a disturbance to the integral.
-    pub disturbance_bw: f64,
 }
 
 impl Default for PositionGains {
@@ -99,14 +95,13 @@ impl PositionGains {
         hover_estimator: true,
         hover_noise: 0.005,
         hover_acc_noise: 0.5,
-        disturbance_bw: 0.0,
     };
 
     /// The schema: name as in files, range, unit and meaning of every number, in
     /// [`PositionGains::values`] order (`fx_feedforward` and `hover_estimator` are
     /// switches).
     #[rustfmt::skip]
-    pub const FIELDS: [Field; 20] = [
+    pub const FIELDS: [Field; 19] = [
         Field::closed("k_x[1]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
         Field::closed("k_x[2]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
         Field::closed("k_x[3]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
@@ -126,11 +121,10 @@ impl PositionGains {
         Field::closed("drag[3]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
         Field::closed("hover_noise", 1e-5, 1.0, "1/s0.5", "Process noise of the hover-thrust ratio: how fast the estimate may follow a mass change (P16)"),
         Field::closed("hover_acc_noise", 0.01, 10.0, "m/s2", "Noise of the vertical acceleration over one control period, for the hover-thrust estimate (P16)"),
-        Field::closed("disturbance_bw", 0.0, 10.0, "rad/s", "Bandwidth of the horizontal disturbance estimate flown against (P18); 0: none, the integral alone"),
     ];
 
     /// The values in [`PositionGains::FIELDS`] order.
-    pub fn values(&self) -> [f64; 20] {
+    pub fn values(&self) -> [f64; 19] {
         let (x, v, i, d) = (self.k_x, self.k_v, self.k_i, self.drag);
         [
             x[0],
@@ -152,7 +146,6 @@ impl PositionGains {
             d[2],
             self.hover_noise,
             self.hover_acc_noise,
-            self.disturbance_bw,
         ]
     }
 

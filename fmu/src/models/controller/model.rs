@@ -119,7 +119,6 @@ impl BicopterController {
             hover_estimator: v[vr::HOVER_ESTIMATOR] != 0.0,
             hover_noise: v[vr::HOVER_NOISE],
             hover_acc_noise: v[vr::HOVER_ACC_NOISE],
-            disturbance_bw: v[vr::DISTURBANCE_BW],
         };
         g.validate(p).map_err(|e| {
             format!(

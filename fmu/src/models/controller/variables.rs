@@ -126,7 +126,6 @@ pub(crate) mod vr {
     pub(crate) const HOVER_RATIO: usize = 199; // `hover_ratio`
     pub(crate) const SHAPING: usize = 200; // `position.shaping.enabled`
     pub(crate) const SHAPING_LIMITS: usize = 201; // `position.shaping.margin` .. `position.shaping.psi_accel_max`
-    pub(crate) const DISTURBANCE_BW: usize = 206; // `position.gains.disturbance_bw`
 }
 
 /// The FMU's name of a position-law setting (a `PositionGains` field, `k_v[1]` and the
@@ -357,7 +356,6 @@ fn later(t: &mut Table) {
             }
             first
         });
-    at(vr::DISTURBANCE_BW, gains(t, "disturbance_bw"));
 }
 
 fn identity_start(t: &mut Table, first: usize) -> usize {
