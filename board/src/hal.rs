@@ -111,21 +111,7 @@ where
             servo_err,
         };
         let out = board.tick(now_us, inputs);
-        let p = self.pwm_period_us;
-        let esc_ok = [
-            {
-                let max = self.esc_l.max_duty_cycle();
-                self.esc_l
-                    .set_duty_cycle(duty(out.esc_us[0], p, max))
-                    .is_ok()
-            },
-            {
-                let max = self.esc_r.max_duty_cycle();
-                self.esc_r
-                    .set_duty_cycle(duty(out.esc_us[1], p, max))
-                    .is_ok()
-            },
-        ];
+        let esc_ok = self.set_escs(out.esc_us);
         if let Some(i) = esc_ok.iter().position(|ok| !ok) {
             fault = Some(Fault::Esc(i));
         }
@@ -152,10 +138,18 @@ where
     /// reset; whether both channels took it.
     pub fn stop(&mut self, board: &Board) -> bool {
         let stop = board.limits().esc_stop_us;
+        self.set_escs([stop; 2]) == [true, true]
+    }
+
+    /// Both ESC channels to the pulses `us` (left, right); whether each took it (both are
+    /// tried whatever the other did).
+    fn set_escs(&mut self, us: [u16; 2]) -> [bool; 2] {
         let p = self.pwm_period_us;
         let l = self.esc_l.max_duty_cycle();
         let r = self.esc_r.max_duty_cycle();
-        self.esc_l.set_duty_cycle(duty(stop, p, l)).is_ok()
-            & self.esc_r.set_duty_cycle(duty(stop, p, r)).is_ok()
+        [
+            self.esc_l.set_duty_cycle(duty(us[0], p, l)).is_ok(),
+            self.esc_r.set_duty_cycle(duty(us[1], p, r)).is_ok(),
+        ]
     }
 }

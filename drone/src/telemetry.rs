@@ -353,7 +353,7 @@ impl Telemetry {
     ) -> Option<(crate::config::Config, Option<Mission>)> {
         let changed = self.receive(tick.mode);
         if !event.is_empty() {
-            let sev = severity(tick, event);
+            let sev = severity(tick);
             // a pre-arm refusal with its code, as PX4's "Preflight Fail" texts
             let text = match &tick.note {
                 Some(
@@ -698,14 +698,25 @@ fn landed_state(tick: &Tick) -> MavLandedState {
     }
 }
 
-/// A note's severity: failsafes critical, refusals and losses warnings, the rest info.
-fn severity(tick: &Tick, event: &str) -> MavSeverity {
-    if event.contains("FAILSAFE") || matches!(tick.mode, Mode::Failsafe(_)) {
-        MavSeverity::MAV_SEVERITY_CRITICAL
-    } else if event.contains("REFUSED") || event.contains("refused") || event.contains("STUCK") {
-        MavSeverity::MAV_SEVERITY_WARNING
-    } else {
-        MavSeverity::MAV_SEVERITY_INFO
+/// A tick's severity, from its mode and note: a failsafe (the mode's, or the source's or
+/// the tilt limit's descent) critical, a refusal or a stuck module a warning, the rest info.
+fn severity(tick: &Tick) -> MavSeverity {
+    use crate::flight::Note as N;
+    match (tick.mode, &tick.note) {
+        (Mode::Failsafe(_), _) | (_, Some(N::PositionLost { .. } | N::TiltLimit { .. })) => {
+            MavSeverity::MAV_SEVERITY_CRITICAL
+        }
+        (
+            _,
+            Some(
+                N::ArmRefused(_)
+                | N::ArmRefusedUnhealthy(_)
+                | N::CalibrationRefused(_)
+                | N::FlowRateMismatch { .. }
+                | N::FlowStuck { .. },
+            ),
+        ) => MavSeverity::MAV_SEVERITY_WARNING,
+        _ => MavSeverity::MAV_SEVERITY_INFO,
     }
 }
 
