@@ -106,13 +106,13 @@ def test_a_lockstep_flight_seen_from_a_ground_station(tmp_path):
     assert hb[0].system_status == mavlink2.MAV_STATE_CALIBRATING
     assert any(m.system_status == mavlink2.MAV_STATE_ACTIVE for m in hb)
     # ATTITUDE: the estimate of the flight log in NED / FRD (roll, -pitch, -yaw) to f32
-    # rounding, and within 0.5 deg of the truth in NWU / FLU while taking off and holding
-    # (to 13 s; during the figure-eight the estimator's own error reaches 0.7 deg in roll)
+    # rounding, and within 0.5 deg of the truth in NWU / FLU in the air: take-off, hold,
+    # figure-eight and the failsafe's descent
     by_t = {round(float(x["t"]), 2): x for x in truth}
     est = {round(float(x["t"]), 2): x for x in log}
     att = gcs.of("ATTITUDE")
     assert len(att) > 0.9 * duration * 10
-    worst, worst_eight = 0.0, 0.0
+    worst = {"take-off and hold": 0.0, "figure-eight": 0.0, "descent": 0.0}
     for m in att:
         t = round(m.time_boot_ms / 1000, 2)
         e = est[t]
@@ -123,13 +123,12 @@ def test_a_lockstep_flight_seen_from_a_ground_station(tmp_path):
             continue  # on the ground
         d = max(abs(m.roll - float(x["phi"])), abs(m.pitch + float(x["theta"])),
                 abs(wrap(m.yaw + float(x["psi"]))))
-        if t < 13.0:
-            worst = max(worst, d)
-        else:
-            worst_eight = max(worst_eight, d)
-    print(f"ATTITUDE against the truth: {math.degrees(worst):.3f} deg at worst to 13 s, "
-          f"{math.degrees(worst_eight):.3f} deg in the figure-eight")
-    assert math.degrees(worst) < 0.5 and math.degrees(worst_eight) < 1.0
+        part = "take-off and hold" if t < 13.0 else "figure-eight" if t < 30.0 else "descent"
+        worst[part] = max(worst[part], d)
+    print("ATTITUDE against the truth, worst:",
+          ", ".join(f"{k} {math.degrees(v):.3f} deg" for k, v in worst.items()))
+    assert all(math.degrees(v) < 0.5 for v in worst.values()), worst
+    assert min(worst.values()) > 0.0  # every part was seen in the air
     # ATTITUDE_QUATERNION: the same attitude
     for m in gcs.of("ATTITUDE_QUATERNION")[::10]:
         assert abs(m.q1 ** 2 + m.q2 ** 2 + m.q3 ** 2 + m.q4 ** 2 - 1) < 1e-5
@@ -219,3 +218,4 @@ def test_parameters_from_a_ground_station(tmp_path):
             proc.kill()
         gcs.close()
     assert proc.returncode == 0, proc.stderr.read()
+

@@ -109,9 +109,10 @@ pub struct Position {
     pub failsafe: FailsafeConfig,
     /// Setpoint shaping (`[position.shaping]`).
     pub shaping: ShapingConfig,
-    /// Feed the reference's acceleration to the attitude estimator while tracking (E7,
-    /// `StateEstimator::set_linear_acceleration`): without it a sustained horizontal
-    /// acceleration tilts the estimate toward the thrust axis.
+    /// Tell the attitude estimator the vehicle's acceleration while tracking (E7,
+    /// `StateEstimator::set_linear_acceleration`): the estimated velocity's change while the
+    /// fix is fresh, else the reference's. Without it a sustained horizontal acceleration
+    /// tilts the estimate toward the thrust axis.
     pub acc_compensation: bool,
 }
 

@@ -159,8 +159,8 @@ fn mocap_hold_60_s_20_seeds() {
 /// point after a 5 s hold, flown for 4 loops, with the acceleration-compensated attitude
 /// (E7) and the nominal rotor-drag feed-forward (P10b) of flight.toml. Measured RMS of the
 /// true position against the reference over the loops after the ramp (seeds 1-3): flow
-/// 4.7-16.1 cm (worst 23 cm; the flow estimate's drift), motion capture 1.1-1.2 cm (worst
-/// 2.4 cm); tilt 5.3-6.3 deg. Asserted: 25 cm and 3 cm, tilt below 10 deg, no failsafe.
+/// 5.0-11.3 cm (worst 16.7 cm; the flow estimate's drift), motion capture 0.6-0.7 cm (worst
+/// 1.2 cm); tilt 5.1-6.2 deg. Asserted: 25 cm and 3 cm, tilt below 10 deg, no failsafe.
 #[test]
 fn figure_eight_tracked_with_flow_and_mocap() {
     let dir = tempfile::tempdir().unwrap();

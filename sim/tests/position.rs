@@ -346,8 +346,8 @@ fn drift(v: &[Sample]) -> (f64, f64) {
     (d, t0)
 }
 
-/// Measured over seeds 1-20: the drift of the 60 s holds is 0.089-0.219 m with optical
-/// flow (the position is the integral of a measured velocity: a random walk), 2.4-4.6 cm
+/// Measured over seeds 1-20: the drift of the 60 s holds is 0.083-0.222 m with optical
+/// flow (the position is the integral of a measured velocity: a random walk), 1.9-3.7 cm
 /// with motion capture (seeds 1-5). Without position control the same vehicle drifts metres
 /// (`sim/tests/realistic.rs`: 5.7 m in 30 s for seed 3; the SIL: 201 m in 90 s).
 #[test]
@@ -378,14 +378,14 @@ fn realistic_hold_drifts_at_most_0_3_m_in_60_s_with_flow_over_20_seeds() {
     }
 }
 
-/// Measured (seeds 1-5): RMS 4.2-9.9 cm with flow, 1.2-1.3 cm with motion capture, after the ramp
+/// Measured (seeds 1-5): RMS 3.3-9.7 cm with flow, 0.64-0.84 cm with motion capture, after the ramp
 /// (the ideal plant: 0.12 mm). Two things make the difference on the realistic vehicle, each
 /// switched off in turn here:
-/// - the attitude estimator told the reference's acceleration
-///   (`StateEstimator::set_linear_acceleration`): without it TRIAD reads the thrust axis as
+/// - the attitude estimator told the vehicle's acceleration (E7,
+///   `StateEstimator::set_linear_acceleration`): without it TRIAD reads the thrust axis as
 ///   vertical while the vehicle accelerates, the estimate shows half the true tilt, and the
-///   vehicle over-tilts: 20 cm RMS with motion capture (seed 1);
-/// - the drag feed-forward (P10b) with the profile's nominal drag: 7 cm without.
+///   vehicle over-tilts: 19.6 cm RMS with motion capture (seed 1);
+/// - the drag feed-forward (P10b) with the profile's nominal drag: 7.3 cm without.
 #[test]
 fn realistic_figure_eight_is_tracked_with_flow_and_with_mocap() {
     let run_rms = |s: &Scenario| {

@@ -1,8 +1,10 @@
 //! Wind on the realistic vehicle (`vehicle::wind`): a steady wind acts through the rotor
 //! drag on the air-relative velocity, so the vehicle holds its position by leaning into it
 //! at `atan(d |w| / g)`; a 60 s hold in a 5 m/s wind, with the optical flow and with motion
-//! capture: after the take-off, which the wind carries downwind, the hold comes back. (Dryden turbulence's statistics are tested in `vehicle::wind`; what it does to a
-//! hold is measured in docs/realistic-profile.md, not bounded here.)
+//! capture: after the take-off, which the wind carries downwind, the hold comes back; light
+//! Dryden turbulence on top is flown with both sources. (Dryden turbulence's statistics are
+//! tested in `vehicle::wind`; what moderate turbulence does to a hold is measured in
+//! docs/realistic-profile.md, not bounded here.)
 
 use controller::params::Params;
 use sim::{run, PositionSource, RealisticSetup, Sample, Scenario};
@@ -41,6 +43,36 @@ fn figures(v: &[Sample]) -> ([f64; 2], f64, f64) {
         / late.len() as f64;
     let tilt = axis.x.hypot(axis.y).atan2(axis.z).to_degrees();
     (drift, tilt, axis.y.atan2(axis.x))
+}
+
+/// Light turbulence (MIL-F-8785C, W20 = 15 kt) on a 5 m/s wind, seeds 1-3: the hold is flown
+/// to the end with either source, no failsafe. With the reference's acceleration alone as
+/// the attitude estimator's compensation (E7 before the velocity's change), motion capture's
+/// seed 2 ended in the failsafe's landing: the gusts' accelerations tilted the estimate.
+#[test]
+fn a_5_m_s_wind_with_light_turbulence_is_flown_with_both_sources() {
+    let wind = WindConfig::parse("5,30", "light").unwrap();
+    for source in [PositionSource::Flow, PositionSource::Mocap] {
+        for seed in 1..=3 {
+            let v = hold_in_wind(seed, source, wind);
+            let ([drift, late], _, _) = figures(&v);
+            eprintln!(
+                "5 m/s wind, light turbulence, {source:?} seed {seed}: drift {drift:.3} m (take-off included), {late:.3} m from 40 s on"
+            );
+            assert!(
+                v.iter().all(|x| x.position.unwrap().failsafe == 0),
+                "{source:?} seed {seed}: a failsafe in light turbulence"
+            );
+            assert!(
+                v.last().unwrap().state.xi.z > 0.3,
+                "{source:?} seed {seed}: not flying"
+            );
+            assert!(
+                late <= 1.0,
+                "{source:?} seed {seed}: {late} m off after 40 s"
+            );
+        }
+    }
 }
 
 #[test]

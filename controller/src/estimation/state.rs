@@ -188,9 +188,10 @@ impl StateEstimator {
     }
 
     /// The vehicle's linear acceleration in the world (m/s^2), or `None` (the default:
-    /// hover, the paper's laws). The position loop passes the reference's acceleration
-    /// `a_d`, not the commanded `A / m - g e3`: the command depends on the estimate, and the
-    /// estimate would then report the commanded tilt. The attitude filter (TRIAD and eq. 46)
+    /// hover, the paper's laws). The position loop passes the change of its estimated
+    /// velocity over the control period while the fix is fresh, else the reference's
+    /// acceleration `a_d`; never the commanded `A / m - g e3`, with which the estimate
+    /// would report the commanded tilt. The attitude filter (TRIAD and eq. 46)
     /// reads gravity's direction from the accelerometer, which in thrust-driven flight
     /// measures `R^T (a + g e3)`: without this, a sustained horizontal acceleration tilts the
     /// estimate toward the thrust axis and the vehicle over-tilts (docs/position-control.md,

@@ -78,7 +78,8 @@ pub struct PositionConfig {
     /// Setpoint shaping (P17): steps, jumps of a host's setpoint and heading changes
     /// become segments smooth to snap within the vehicle's limits.
     pub shaping: ShapingConfig,
-    /// Feed the reference's acceleration to the attitude estimator while tracking (E7).
+    /// Tell the attitude estimator the vehicle's acceleration while tracking (E7): the
+    /// estimated velocity's change while the fix is fresh, else the reference's.
     pub acc_compensation: bool,
     /// Where the vehicle stands when the flow module's filter starts, on the ground (m,
     /// world), each within 1e4 m; the flight binary starts at the origin. (Motion capture

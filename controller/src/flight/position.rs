@@ -16,6 +16,10 @@ use crate::position::{
 };
 use crate::so3::Vec3;
 
+/// A position fix at most this old (s) makes the estimated velocity's change the attitude
+/// estimator's linear acceleration (E7); an older one, the reference's.
+pub const FIX_FRESH_S: f64 = 0.1;
+
 /// What one armed tick applied, for the hover-thrust estimate at the next (P16).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Applied {
@@ -73,8 +77,11 @@ pub(super) struct PositionControl {
     /// The optical-flow module's frame rate, for the arming check.
     pub(super) flow_rate: FlowRateMeter,
     pub(super) counters: PositionCounters,
-    /// The reference's acceleration for the attitude estimator (E7), set by each step.
+    /// The linear acceleration for the attitude estimator (E7), set by each step.
     pub(super) linear_acc: Option<Vec3>,
+    /// The estimated horizontal velocity of the last tracking tick, with its time: the next
+    /// tick differences it for (E7).
+    pub(super) last_v: Option<(f64, [f64; 2])>,
     /// A reference the host gives each tick in place of the mission (absolute, world).
     pub(super) external: Option<FlatOutput>,
     /// The hover thrust (P16).
@@ -109,6 +116,7 @@ impl PositionControl {
             flow_rate: FlowRateMeter::default(),
             counters: PositionCounters::default(),
             linear_acc: None,
+            last_v: None,
             external: None,
             hover: HoverThrustEstimator::new(),
             hover_started: false,
@@ -313,6 +321,29 @@ impl PositionControl {
         }
     }
 
+    /// (E7) The world acceleration the attitude estimator takes out of the specific force:
+    /// horizontally, the change of the velocity the law flies on (the position filter's, or
+    /// the truth) over the last control period, while the position fix is fresh; vertically,
+    /// and at the first tick, after a gap or on a stale fix, the reference's. Never the
+    /// commanded acceleration, which points against the motion a disturbance causes.
+    fn linear_acceleration(
+        &mut self,
+        t: f64,
+        s: &FullState,
+        flat: &FlatOutput,
+        fresh: bool,
+        dt: f64,
+    ) -> Vec3 {
+        let v = [s.v.x, s.v.y];
+        match self.last_v.replace((t, v)) {
+            Some((t0, v0)) if fresh && t > t0 && t - t0 <= 1.5 * dt => {
+                let h = t - t0;
+                Vec3::new((v[0] - v0[0]) / h, (v[1] - v0[1]) / h, flat.a.z)
+            }
+            _ => flat.a,
+        }
+    }
+
     /// Tracking at `t`: the mission's landing, or the law on its reference; a thrust
     /// demand beyond the cap starts or extends a shortfall.
     fn track(
@@ -380,9 +411,8 @@ impl PositionControl {
                     demand_n: out.demand,
                     cap_n: out.thrust_cap,
                 });
-                // the reference's acceleration, not the commanded one (which depends on
-                // the estimate): docs/position-control.md (E7)
-                self.linear_acc = Some(flat.a);
+                let fresh = truth.is_some() || self.pf.fix_age(t).is_some_and(|a| a <= FIX_FRESH_S);
+                self.linear_acc = Some(self.linear_acceleration(t, &s, &flat, fresh, dt));
                 let position = PositionLawOutput {
                     x_d: flat.x,
                     e_x: out.e_x,

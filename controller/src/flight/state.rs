@@ -34,6 +34,7 @@ const POSITION_LEN: usize = POSITION_STATE_LEN
     + 3
     + 7
     + 4
+    + 4
     + SHAPER_STATE_LEN;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1 + 4 + 2;
@@ -301,6 +302,8 @@ impl FlightCore {
                 w.put(n as f64);
             }
             w.opt3(pc.linear_acc);
+            let (tv, v) = pc.last_v.unwrap_or((0.0, [0.0; 2]));
+            w.all(&[pc.last_v.is_some() as u8 as f64, tv, v[0], v[1]]);
             w.all(&pc.hover.parts());
             w.put(pc.hover_started as u8 as f64);
             let a = pc.applied.unwrap_or(Applied {
@@ -451,6 +454,12 @@ impl FlightCore {
             fixes_rejected: n[7],
         };
         pc.linear_acc = r.opt3()?;
+        let has_v = r.flag()?;
+        let last_v = (r.finite()?, [r.finite()?, r.finite()?]);
+        if has_v && !not_later(last_v.0) {
+            return Err("flight core state: the last velocity is later than the state's clock");
+        }
+        pc.last_v = has_v.then_some(last_v);
         pc.hover = HoverThrustEstimator::from_parts([r.finite()?, r.finite()?])
             .ok_or("flight core state: the hover thrust estimate is out of its range")?;
         pc.hover_started = r.flag()?;
