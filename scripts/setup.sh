@@ -30,11 +30,12 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 stamp=.venv/.requirements.sha
-want=$(sha256sum scripts/requirements.txt | cut -d' ' -f1)
+want=$(cat scripts/requirements.txt scripts/requirements-nodeps.txt | sha256sum | cut -d' ' -f1)
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   log "pip install -r scripts/requirements.txt"
   .venv/bin/python -m pip install --quiet --upgrade pip
   .venv/bin/python -m pip install --quiet -r scripts/requirements.txt
+  .venv/bin/python -m pip install --quiet --no-deps -r scripts/requirements-nodeps.txt
   echo "$want" > "$stamp"
 fi
 # the project's own Python package, editable: the tools, the tests and the scripts import it

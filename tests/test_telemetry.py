@@ -5,9 +5,11 @@ refusal and a failsafe, and the parameter protocol (the whole list; a set refuse
 armed, accepted and persisted while disarmed, a bad value refused by name)."""
 import csv
 import math
+import re
 import os
 import socket
 import subprocess
+import sys
 import threading
 import time
 
@@ -63,6 +65,31 @@ class Station:
                 return hit
             time.sleep(0.02)
         raise AssertionError("no such message within the timeout")
+
+    def texts(self):
+        """The STATUSTEXTs as (severity, text), joined the way QGroundControl and MAVProxy
+        join a long text: the chunks of one nonzero id in chunk_seq order, up to the first
+        shorter than 50 bytes; a text of id 0 is whole."""
+        whole, chunks = [], {}
+        for m in self.of("STATUSTEXT"):
+            if m.id == 0:
+                whole.append((m.severity, m.text))
+                continue
+            part = chunks.setdefault(m.id, [])
+            part.append((m.chunk_seq, m.text))
+            if len(m.text.encode()) < 50:
+                assert [c for c, _ in part] == list(range(len(part))), part
+                whole.append((m.severity, "".join(t for _, t in part)))
+        return whole
+
+    def wait_text(self, pred, timeout=20.0):
+        t0 = time.time()
+        while time.time() - t0 < timeout:
+            hit = [t for s, t in self.texts() if pred(s, t)]
+            if hit:
+                return hit
+            time.sleep(0.02)
+        raise AssertionError(f"no such text within the timeout: {self.texts()}")
 
     def close(self):
         self.stop = True
@@ -154,7 +181,7 @@ def test_a_lockstep_flight_seen_from_a_ground_station(tmp_path):
         assert state in landed, state
     assert landed[-1] == mavlink2.MAV_LANDED_STATE_ON_GROUND
     # STATUSTEXT: the pre-arm refusal with its code, the failsafe, the landing
-    texts = [(m.severity, m.text) for m in gcs.of("STATUSTEXT")]
+    texts = gcs.texts()
     print("\n".join(t for _, t in texts))
     assert any(t.startswith("PREARM 2: calibration refused") for _, t in texts), texts
     assert any(s == mavlink2.MAV_SEVERITY_CRITICAL and "POSITION FAILSAFE" in t for s, t in texts), texts
@@ -204,13 +231,12 @@ def test_parameters_from_a_ground_station(tmp_path):
         assert "k_b = 0.02" in overlay.read_text()
         # a bad value: refused by name, the value held is sent back
         gcs.send(mavlink2.MAVLink_param_set_message(1, 1, b"EST_K_P", -1.0, mavlink2.MAV_PARAM_TYPE_REAL32))
-        refusal = gcs.wait(lambda m: m.get_type() == "STATUSTEXT" and "EST_K_P" in m.text)[0]
-        assert "refused" in refusal.text and refusal.severity == mavlink2.MAV_SEVERITY_WARNING
+        refusal = gcs.wait_text(lambda s, t: "EST_K_P" in t and s == mavlink2.MAV_SEVERITY_WARNING)[0]
+        assert "refused" in refusal and "k_p" in refusal, refusal
         # armed: refused
         gcs.wait(lambda m: m.get_type() == "HEARTBEAT" and m.base_mode & mavlink2.MAV_MODE_FLAG_SAFETY_ARMED)
         gcs.send(mavlink2.MAVLink_param_set_message(1, 1, b"EST_K_B", 0.03, mavlink2.MAV_PARAM_TYPE_REAL32))
-        armed = gcs.wait(lambda m: m.get_type() == "STATUSTEXT" and "EST_K_B" in m.text and "armed" in m.text)
-        assert armed
+        gcs.wait_text(lambda s, t: "EST_K_B" in t and "armed (disarm first)" in t)
         assert "k_b = 0.02" in overlay.read_text()
         proc.wait(timeout=60)
     finally:
@@ -219,3 +245,142 @@ def test_parameters_from_a_ground_station(tmp_path):
         gcs.close()
     assert proc.returncode == 0, proc.stderr.read()
 
+
+def test_parameters_loaded_the_way_qgroundcontrol_loads_them(tmp_path):
+    """Real time, disarmed: QGroundControl's parameter manager (ParameterManager.cc) takes
+    the list from PARAM_REQUEST_LIST, then asks again by index, ten at a time, for every
+    index it lost; it reads one parameter by name (index -1) and sets integers by value in
+    the float field when AUTOPILOT_VERSION declares PARAM_ENCODE_C_CAST. Here every ninth
+    value of the stream is thrown away, as a lossy radio would."""
+    gcs = Station()
+    out = tmp_path / "qgc"
+    proc = subprocess.Popen([SIL, "--config", CONFIG, "--duration", "16", "--arm-at", "1000",
+                             "--telemetry", f"127.0.0.1:{gcs.port}", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        gcs.wait(lambda m: m.get_type() == "HEARTBEAT")
+        gcs.send(mavlink2.MAVLink_param_request_list_message(1, 1))
+        count = gcs.wait(lambda m: m.get_type() == "PARAM_VALUE")[0].param_count
+        t0 = time.time()
+        while len({m.param_index for m in gcs.of("PARAM_VALUE")}) < count and time.time() - t0 < 10:
+            time.sleep(0.05)
+        kept = {m.param_index: param_id(m) for m in gcs.of("PARAM_VALUE") if m.param_index % 9 != 0}
+        lost = sorted(set(range(count)) - set(kept))
+        assert len(lost) >= count // 9, (len(lost), count)
+        # the re-requests, a batch of ten at a time, each batch waited for before the next
+        n_before = len(gcs.of("PARAM_VALUE"))
+        rounds = 0
+        while lost and rounds < 20:
+            rounds += 1
+            batch = lost[:10]
+            for i in batch:
+                gcs.send(mavlink2.MAVLink_param_request_read_message(1, 1, b"", i))
+            t0 = time.time()
+            while time.time() - t0 < 3.0:
+                got = {m.param_index: param_id(m) for m in gcs.of("PARAM_VALUE")[n_before:]}
+                if all(i in got for i in batch):
+                    break
+                time.sleep(0.02)
+            for i in batch:
+                if i in got:
+                    kept[i] = got[i]
+            lost = sorted(set(range(count)) - set(kept))
+        assert not lost, f"indices never answered: {lost}"
+        assert rounds <= (count // 9) // 10 + 2, rounds
+        # an index answers with the name the list gave it: the list is one list
+        listed = {m.param_index: param_id(m) for m in gcs.of("PARAM_VALUE")[:n_before]}
+        assert all(kept[i] == listed[i] for i in kept if i in listed)
+        assert len(set(kept.values())) == count
+        # a read by name (index -1), as the editor refreshes one value
+        gcs.send(mavlink2.MAVLink_param_request_read_message(1, 1, b"EST_K_P", -1))
+        kp = gcs.wait(lambda m: m.get_type() == "PARAM_VALUE" and param_id(m) == "EST_K_P")[-1]
+        assert abs(kp.param_value - 0.5) < 1e-7 and kept[kp.param_index] == "EST_K_P"
+        # an integer set by its value (C cast), echoed as INT32; it is read at the next start
+        gcs.send(mavlink2.MAVLink_param_set_message(1, 1, b"POS_MOCAP_SYSID", 7.0, mavlink2.MAV_PARAM_TYPE_INT32))
+        echo = gcs.wait(lambda m: m.get_type() == "PARAM_VALUE" and param_id(m) == "POS_MOCAP_SYSID"
+                        and m.param_value == 7.0)[0]
+        assert echo.param_type == mavlink2.MAV_PARAM_TYPE_INT32
+        gcs.wait_text(lambda s, t: t == "parameter POS_MOCAP_SYSID set; it takes effect at the next start")
+        assert "mocap_sysid = 7" in (out / "config.params.toml").read_text()
+        # a fraction is no integer: refused by name, the value held sent back
+        n = len(gcs.of("PARAM_VALUE"))
+        gcs.send(mavlink2.MAVLink_param_set_message(1, 1, b"POS_MOCAP_SYSID", 7.5, mavlink2.MAV_PARAM_TYPE_INT32))
+        gcs.wait_text(lambda s, t: "POS_MOCAP_SYSID" in t and "refused" in t and "whole number" in t)
+        held = gcs.wait(lambda m: m.get_type() == "PARAM_VALUE" and param_id(m) == "POS_MOCAP_SYSID")
+        assert len(gcs.of("PARAM_VALUE")) > n and held[-1].param_value == 7.0
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        gcs.close()
+    assert proc.returncode == 0, proc.stderr.read()
+
+
+def test_mavproxy_fetches_and_sets_parameters(tmp_path):
+    """Real time, disarmed: MAVProxy itself (mavproxy.py, as a pilot starts it, its commands
+    typed on its console) as the ground station. It tries MAVLink FTP for the parameters,
+    gets a NAK and takes the stream at once; it sets a gain, shows a refusal whole (a text
+    longer than one STATUSTEXT, joined from its chunks), and the set is in the overlay."""
+    mavproxy = os.path.join(os.path.dirname(sys.executable), "mavproxy.py")
+    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    probe.bind(("127.0.0.1", 0))
+    port = probe.getsockname()[1]
+    probe.close()
+    out = tmp_path / "sil"
+    sil = subprocess.Popen([SIL, "--config", CONFIG, "--duration", "40", "--arm-at", "1000",
+                            "--telemetry", f"127.0.0.1:{port}", "--out", str(out)],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    gcs = subprocess.Popen([sys.executable, mavproxy, f"--master=udpin:127.0.0.1:{port}"],
+                           cwd=tmp_path, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, bufsize=1)
+    lines, lock = [], threading.Lock()
+
+    def read():
+        for line in gcs.stdout:
+            with lock:
+                # without its prompts ("MAV> ", "Mode(0)> ")
+                lines.append(re.sub(r"^(\S+> )+", "", line.rstrip("\n")))
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+
+    def expect(pred, timeout=25.0):
+        t0 = time.time()
+        while time.time() - t0 < timeout:
+            with lock:
+                hit = [ln for ln in lines if pred(ln)]
+            if hit:
+                return hit
+            time.sleep(0.05)
+        raise AssertionError("MAVProxy did not show it; its console:\n" + "\n".join(lines))
+
+    def command(text):
+        gcs.stdin.write(text + "\n")
+        gcs.stdin.flush()
+
+    try:
+        got = expect(lambda ln: ln.startswith("Received ") and ln.endswith(" parameters"))[0]
+        count = int(got.split()[1])
+        assert count > 100, got
+        saved = (tmp_path / "mav.parm").read_text().split("\n")
+        assert len([s for s in saved if s.strip()]) == count
+        saved = {s.split()[0]: float(s.split()[1]) for s in saved if s.strip()}
+        assert abs(saved["EST_K_B"] - 0.015) < 1e-6 and saved["EST_K_P"] == 0.5, saved
+        command("param set EST_K_B 0.02")
+        expect(lambda ln: "parameter EST_K_B set" in ln)
+        command("param set EST_K_P -1")
+        refusal = expect(lambda ln: "parameter EST_K_P" in ln and "refused" in ln)[0]
+        text = refusal.split("AP: ", 1)[1]
+        assert len(text) > 50 and text.rstrip().endswith("rad/s"), refusal
+        command("param show EST_K_*")
+        expect(lambda ln: ln.split()[:1] == ["EST_K_B"] and abs(float(ln.split()[1]) - 0.02) < 1e-6)
+        expect(lambda ln: ln.split()[:1] == ["EST_K_P"] and float(ln.split()[1]) == 0.5)
+        assert "k_b = 0.02" in (out / "config.params.toml").read_text()
+        with lock:
+            console = "\n".join(lines)
+        assert "timed out" not in console and "fence breach" not in console, console
+    finally:
+        for p in (gcs, sil):
+            if p.poll() is None:
+                p.kill()
+            p.wait(timeout=10)

@@ -175,8 +175,16 @@ pub fn att_pos_mocap_of(pose: &MocapPose) -> ATT_POS_MOCAP_DATA {
         x: pose.position[0] as f32,
         y: -pose.position[1] as f32,
         z: -pose.position[2] as f32,
+        covariance: UNKNOWN_COVARIANCE,
     }
 }
+
+/// A pose covariance not given: NaN first (MAVLink's convention for "unknown").
+const UNKNOWN_COVARIANCE: [f32; 21] = {
+    let mut c = [0.0; 21];
+    c[0] = f32::NAN;
+    c
+};
 
 /// MAVLink VISION_POSITION_ESTIMATE fields of a pose.
 pub fn vision_of(pose: &MocapPose) -> VISION_POSITION_ESTIMATE_DATA {
@@ -189,6 +197,8 @@ pub fn vision_of(pose: &MocapPose) -> VISION_POSITION_ESTIMATE_DATA {
         roll: e.phi as f32,
         pitch: -e.theta as f32,
         yaw: -e.psi as f32,
+        covariance: UNKNOWN_COVARIANCE,
+        reset_counter: 0,
     }
 }
 
@@ -330,6 +340,7 @@ mod tests {
             x: 1.5,
             y: -2.0,
             z: -0.75,
+            ..Default::default()
         };
         let b = encode(hdr(), &MavMessage::ATT_POS_MOCAP(m.clone()));
         let mut payload = Vec::new();
@@ -390,6 +401,7 @@ mod tests {
             roll: 0.1,
             pitch: -0.2,
             yaw: 0.0,
+            ..Default::default()
         };
         let b = encode(hdr(), &MavMessage::VISION_POSITION_ESTIMATE(m.clone()));
         let mut payload = Vec::new();
@@ -423,6 +435,7 @@ mod tests {
             x: 1.0,
             y: 2.0,
             z: -3.0,
+            ..Default::default()
         };
         let p = pose_from_att_pos_mocap(&m).unwrap();
         let r = p.attitude.unwrap();
@@ -440,6 +453,7 @@ mod tests {
             roll: 0.0,
             pitch: 30f32.to_radians(),
             yaw: 0.0,
+            ..Default::default()
         };
         let r = pose_from_vision(&v).unwrap().attitude.unwrap();
         assert!(((r * Vec3::x())[2] - 0.5).abs() < 1e-6);
@@ -468,6 +482,7 @@ mod tests {
             x: 0.0,
             y: 0.0,
             z: 0.0,
+            ..Default::default()
         };
         let e = pose_from_att_pos_mocap(&ATT_POS_MOCAP_DATA {
             x: f32::NAN,

@@ -327,7 +327,7 @@ impl Params {
     /// parameter, its setting and why.
     pub fn set(&mut self, name: &str, value: f32) -> Result<Applied> {
         let Some((i, p)) = self.find(name) else {
-            refuse!("parameter {name}: no such parameter");
+            refuse!("parameter {name} refused: no such parameter");
         };
         let p = p.clone();
         let v = decimal(value);
@@ -338,7 +338,7 @@ impl Params {
             }
             Kind::Flag if v == 0.0 || v == 1.0 => toml::Value::Boolean(v == 1.0),
             _ => refuse!(
-                "parameter {name} ({}) = {v}: must be {}",
+                "parameter {name} ({}) = {v} refused: must be {}",
                 p.setting(),
                 if p.kind == Kind::Flag {
                     "0 or 1"

@@ -197,6 +197,8 @@ pub struct Telemetry {
     /// The ground station that last spoke to us, if not `gcs`.
     peer: Option<SocketAddr>,
     seq: u8,
+    /// The id of the last long STATUSTEXT (its chunks share it; 0 is a text of one message).
+    text_id: u16,
     next: [f64; 4],
     battery_mv: Option<u16>,
     flow: FlowSum,
@@ -228,6 +230,7 @@ impl Telemetry {
             gcs,
             peer: None,
             seq: 0,
+            text_id: 0,
             next: [0.0; 4],
             battery_mv: None,
             flow: FlowSum {
@@ -304,25 +307,44 @@ impl Telemetry {
         }
     }
 
-    /// STATUSTEXT: a text in pieces of 50 bytes (this dialect's STATUSTEXT has no chunk
-    /// fields, so a long text is several messages in a row), cut at character boundaries.
+    /// STATUSTEXT: a text of at most 50 bytes in one message (`id` 0); a longer one in
+    /// chunks of 50 bytes (cut at character boundaries, padded with spaces), with one nonzero `id` and
+    /// `chunk_seq` 0, 1, ..., which a ground station joins until a chunk shorter than 50
+    /// bytes (one without text ends a text of a multiple of 50 bytes), as PX4 and ArduPilot
+    /// send them.
     pub fn text(&mut self, severity: MavSeverity, text: &str) {
+        let id = if text.len() <= TEXT {
+            0
+        } else {
+            self.text_id = self.text_id.checked_add(1).unwrap_or(1);
+            self.text_id
+        };
         let mut rest = text;
+        let mut chunk_seq = 0u8;
         loop {
             let mut cut = rest.len().min(TEXT);
             while !rest.is_char_boundary(cut) {
                 cut -= 1;
             }
             let (part, tail) = rest.split_at(cut);
-            let mut t = [0u8; TEXT];
+            // a chunk cut short by a character that does not fit is padded with spaces,
+            // so that only the last chunk is short
+            let mut t = [if tail.is_empty() { 0 } else { b' ' }; TEXT];
             t[..part.len()].copy_from_slice(part.as_bytes());
             self.send(&MavMessage::STATUSTEXT(STATUSTEXT_DATA {
                 severity,
                 text: t.into(),
+                id,
+                chunk_seq,
             }));
-            if tail.is_empty() {
+            // a full chunk of a long text says "more follows": the text ends with a short one
+            if tail.is_empty() && (id == 0 || cut < TEXT) {
                 break;
             }
+            if chunk_seq == u8::MAX {
+                break;
+            }
+            chunk_seq += 1;
             rest = tail;
         }
     }
@@ -389,6 +411,8 @@ impl Telemetry {
                 rollspeed: w[0] as f32,
                 pitchspeed: w[1] as f32,
                 yawspeed: w[2] as f32,
+                // no display offset
+                repr_offset_q: [0.0; 4],
             }));
         }
         if self.due(2, t, self.cfg.position_hz) {
@@ -435,6 +459,10 @@ impl Telemetry {
                 id: 0,
                 orientation: MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_270,
                 covariance: 255,
+                // TFmini-S: a 2 deg cone; the quality is unknown (0)
+                horizontal_fov: 2f32.to_radians(),
+                vertical_fov: 2f32.to_radians(),
+                ..Default::default()
             }));
         }
         if source == PositionSource::Flow && self.flow.frames > 0 {
@@ -468,7 +496,8 @@ impl Telemetry {
         if tick.position.is_some() {
             present |= S::MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL;
         }
-        let mut health = present;
+        // no geofence, so none breached (MAVProxy reads a clear bit as a breach)
+        let mut health = present | S::MAV_SYS_STATUS_GEOFENCE;
         if stale[0] {
             health &= !(S::MAV_SYS_STATUS_SENSOR_3D_GYRO
                 | S::MAV_SYS_STATUS_SENSOR_3D_ACCEL
@@ -515,12 +544,12 @@ impl Telemetry {
                         if let Ok(m) =
                             MavMessage::parse(mavlink::MavlinkVersion::V2, f.msgid, f.payload)
                         {
-                            msgs.push(m);
+                            msgs.push((m, (f.system_id, f.component_id)));
                         }
                     }
                 },
             );
-            for m in msgs {
+            for (m, sender) in msgs {
                 let a_set = matches!(m, MavMessage::PARAM_SET(_));
                 if frames >= MAX_FRAMES_PER_TICK || (a_set && set) {
                     self.counters.frames_dropped += 1;
@@ -529,7 +558,7 @@ impl Telemetry {
                 frames += 1;
                 set |= a_set;
                 self.counters.received += 1;
-                if let Some(c) = self.handle(&m, mode) {
+                if let Some(c) = self.handle(&m, sender, mode) {
                     changed = Some(c);
                 }
             }
@@ -542,9 +571,11 @@ impl Telemetry {
             && (component == 0 || component == self.cfg.component_id)
     }
 
+    /// One message from `sender` (its system and component).
     fn handle(
         &mut self,
         m: &MavMessage,
+        sender: (u8, u8),
         mode: Mode,
     ) -> Option<(crate::config::Config, Option<Mission>)> {
         match m {
@@ -603,7 +634,12 @@ impl Telemetry {
                 }
             }
             MavMessage::COMMAND_LONG(c) if self.for_us(c.target_system, c.target_component) => {
-                self.command(c);
+                self.command(c, sender);
+            }
+            MavMessage::FILE_TRANSFER_PROTOCOL(f)
+                if self.for_us(f.target_system, f.target_component) =>
+            {
+                self.send(&MavMessage::FILE_TRANSFER_PROTOCOL(ftp_nak(f, sender)));
             }
             _ => {}
         }
@@ -612,8 +648,8 @@ impl Telemetry {
 
     /// COMMAND_LONG: AUTOPILOT_VERSION on request (ground stations ask for it before the
     /// parameters), every other command answered `MAV_RESULT_UNSUPPORTED` so that the
-    /// station does not retry it.
-    fn command(&mut self, c: &COMMAND_LONG_DATA) {
+    /// station does not retry it. The answer is addressed to `sender`.
+    fn command(&mut self, c: &COMMAND_LONG_DATA, sender: (u8, u8)) {
         // the superseded request is still what older stations send
         #[allow(deprecated)]
         let version = c.command == MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES
@@ -640,6 +676,9 @@ impl Telemetry {
             } else {
                 MavResult::MAV_RESULT_UNSUPPORTED
             },
+            target_system: sender.0,
+            target_component: sender.1,
+            ..Default::default()
         }));
     }
 
@@ -662,6 +701,24 @@ impl Telemetry {
             },
         });
         self.send(&msg);
+    }
+}
+
+/// The answer to a MAVLink FTP request: there is no file system over the link, so a NAK
+/// "unknown command" (MAVLink FTP: opcode 129, error 7) with the next sequence number, upon
+/// which a station that tries FTP first (MAVProxy) takes the parameter stream at once.
+fn ftp_nak(f: &FILE_TRANSFER_PROTOCOL_DATA, sender: (u8, u8)) -> FILE_TRANSFER_PROTOCOL_DATA {
+    let mut payload = [0u8; 251];
+    let seq = u16::from_le_bytes([f.payload[0], f.payload[1]]).wrapping_add(1);
+    payload[..2].copy_from_slice(&seq.to_le_bytes());
+    // session, opcode NAK, one byte of data, the request's opcode, the error
+    payload[2] = f.payload[2];
+    (payload[3], payload[4], payload[5], payload[12]) = (129, 1, f.payload[3], 7);
+    FILE_TRANSFER_PROTOCOL_DATA {
+        target_network: 0,
+        target_system: sender.0,
+        target_component: sender.1,
+        payload,
     }
 }
 

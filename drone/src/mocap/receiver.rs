@@ -337,6 +337,7 @@ mod tests {
             x: 0.0,
             y: 0.0,
             z: 0.0,
+            ..Default::default()
         });
         tx.send_to(&encode(hdr(), &bad), to).unwrap();
         let mut got = None;

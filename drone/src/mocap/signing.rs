@@ -234,6 +234,7 @@ pub(crate) mod tests {
             x,
             y: 0.0,
             z: -1.0,
+            ..Default::default()
         });
         let mut raw = MAVLinkV2MessageRaw::new();
         raw.serialize_message_for_signing(hdr(), &m);
@@ -277,6 +278,7 @@ pub(crate) mod tests {
                 x: 0.0,
                 y: 0.0,
                 z: -1.0,
+                ..Default::default()
             }),
         );
         assert_eq!(decode(&mut v, &unsigned), 0);

@@ -89,7 +89,7 @@ fn a_set_is_checked_persisted_and_read_back_at_the_next_start() {
         ("NO_SUCH", 1.0, "no such parameter"),
     ] {
         let e = p.set(name, v).unwrap_err().to_string();
-        assert!(e.contains(says), "{name}: {e}");
+        assert!(e.contains(says) && e.contains("refused"), "{name}: {e}");
     }
     // a value each check passes alone but the settings together refuse: the ESC stop pulse
     // above the table's first pulse

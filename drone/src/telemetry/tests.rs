@@ -171,3 +171,76 @@ fn a_flood_from_the_station_is_bounded_per_tick() {
     tel.tick(0.2, &tick, "", PositionSource::None);
     assert_eq!(tel.counters().params_set, 1);
 }
+
+/// Texts of 1 to 2 STATUSTEXT lengths, one with a character cut by the 50-byte boundary:
+/// a ground station that joins the chunks of one id until a short chunk (QGroundControl,
+/// MAVProxy) reads each text whole; a text that fits is one message of id 0.
+#[test]
+fn long_texts_go_in_chunks_that_a_station_joins() {
+    use mavlink::dialects::common::MavMessage;
+    let station = UdpSocket::bind("127.0.0.1:0").unwrap();
+    station
+        .set_read_timeout(Some(std::time::Duration::from_millis(200)))
+        .unwrap();
+    let cfg = TelemetryConfig {
+        enabled: true,
+        address: station.local_addr().unwrap().to_string(),
+        bind: "127.0.0.1:0".into(),
+        ..TelemetryConfig::default()
+    };
+    let params = Params::new(crate::config::Config::default(), None).unwrap();
+    let mut tel = Telemetry::open(&cfg, params, None).unwrap();
+    let texts = [
+        "PREARM 2: calibration refused".to_string(),
+        "x".repeat(50),
+        "parameter EST_K_P refused: k_p = -1 must be in [0.01, 10] (the estimator's gain)"
+            .to_string(),
+        "y".repeat(100),
+        format!("{}\u{b0} tilt", "z".repeat(49)),
+    ];
+    for t in &texts {
+        tel.text(MavSeverity::MAV_SEVERITY_INFO, t);
+    }
+    let (mut got, mut open, mut ids) = (Vec::new(), Vec::<u8>::new(), Vec::new());
+    let mut seq = 0u8;
+    let mut buf = [0u8; 512];
+    while got.len() < texts.len() {
+        let n = station.recv(&mut buf).expect("a STATUSTEXT");
+        let mut msg = None;
+        links::scan_slice(
+            &crate::mocap::MAVLINK2,
+            &buf[..n],
+            &mut links::Counters::default(),
+            |found| {
+                if let links::Found::Frame(f) = found {
+                    msg = MavMessage::parse(mavlink::MavlinkVersion::V2, f.msgid, f.payload).ok();
+                }
+            },
+        );
+        let Some(MavMessage::STATUSTEXT(s)) = msg else {
+            continue;
+        };
+        let bytes = s.text.as_slice();
+        let len = bytes.iter().position(|b| *b == 0).unwrap_or(bytes.len());
+        if s.id == 0 {
+            assert!(open.is_empty() && s.chunk_seq == 0);
+            got.push(String::from_utf8(bytes[..len].to_vec()).unwrap());
+            continue;
+        }
+        assert_eq!(s.chunk_seq, seq, "chunks in order");
+        if seq == 0 {
+            ids.push(s.id);
+        }
+        open.extend_from_slice(&bytes[..len]);
+        seq += 1;
+        if len < 50 {
+            got.push(String::from_utf8(std::mem::take(&mut open)).unwrap());
+            seq = 0;
+        }
+    }
+    // the cut character is kept whole, after the padding
+    let padded = format!("{} \u{b0} tilt", "z".repeat(49));
+    assert_eq!(got[..4], texts[..4]);
+    assert_eq!(got[4], padded);
+    assert_eq!(ids, [1, 2, 3], "one nonzero id per long text");
+}
