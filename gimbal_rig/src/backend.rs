@@ -1,7 +1,7 @@
 //! Opening the rig: hardware (a serial port and an I2C bus) or the simulated rig (servos on
 //! a pseudo-terminal, or in process in simulated time), with fault injection.
 
-use crate::bus::{Bus, BusConfig, Port};
+use crate::bus::{Bus, BusConfig, DynPort, StdPort};
 use crate::error::{refuse, Result, RigError};
 use crate::gimbal::Gimbal;
 use crate::simrig::{SimConfig, SimRig};
@@ -98,7 +98,7 @@ pub fn parse_fault(s: &str) -> Result<(u8, FaultSetter)> {
 /// An open rig.
 pub struct Rig {
     /// The servo bus.
-    pub bus: Bus<Box<dyn Port>>,
+    pub bus: Bus<DynPort>,
     /// The IMU.
     pub imu: Lsm9ds1<DynI2c>,
     /// The simulated rig, if simulated.
@@ -175,7 +175,7 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                         e,
                     )
                 })?;
-            let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
+            let bus = Bus::new(Box::new(StdPort(sp)) as DynPort, bus_cfg)?;
             let imu = Lsm9ds1::new(imu::linux::open_dyn(i2c)?, imu_cfg)?;
             Ok(Rig {
                 bus,
@@ -214,7 +214,7 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
             let imu = Lsm9ds1::new(DynI2c::new(dev), imu_cfg)?;
             if b.fast {
                 let port = LoopbackPort::new(rig.bus.clone(), false);
-                let bus = Bus::new(Box::new(port) as Box<dyn Port>, bus_cfg)?;
+                let bus = Bus::new(Box::new(port) as DynPort, bus_cfg)?;
                 Ok(Rig {
                     bus,
                     imu,
@@ -247,7 +247,7 @@ pub fn open_rig(b: &BackendOptions, gimbal: &Gimbal) -> Result<Rig> {
                     timeout: SIM_PTY_TIMEOUT,
                     ..bus_cfg
                 };
-                let bus = Bus::new(Box::new(sp) as Box<dyn Port>, bus_cfg)?;
+                let bus = Bus::new(Box::new(StdPort(sp)) as DynPort, bus_cfg)?;
                 Ok(Rig {
                     bus,
                     imu,

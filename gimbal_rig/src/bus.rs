@@ -4,35 +4,85 @@
 
 use crate::dynamixel::{self, ErrorBits, Instruction, Packet, Parsed, Parser, BROADCAST};
 use std::fmt;
-use std::io::{self, Read, Write};
+use std::io;
 use std::time::{Duration, Instant};
 
-/// A byte port: serial device, pseudo-terminal, or an in-process simulator.
-pub trait Port: Read + Write + Send {
+/// A byte port on the embedded-io traits: a serial device or pseudo-terminal through
+/// [`StdPort`], or an in-process simulator; on a microcontroller, its UART driver.
+/// `read` returns an error of kind `TimedOut` when nothing arrived within the timeout.
+pub trait Port: embedded_io::Read + embedded_io::Write + Send {
     /// Drops bytes waiting in the input buffer.
-    fn clear_input(&mut self) -> io::Result<()>;
+    fn clear_input(&mut self) -> Result<(), Self::Error>;
     /// The read timeout per `read` call.
-    fn set_timeout(&mut self, t: Duration) -> io::Result<()>;
+    fn set_timeout(&mut self, t: Duration) -> Result<(), Self::Error>;
 }
 
-impl Port for Box<dyn serialport::SerialPort> {
+/// A port whose errors are `std::io::Error`, boxed: what the rig opens at run time
+/// (hardware, pseudo-terminal or in-process simulator).
+pub type DynPort = Box<dyn Port<Error = io::Error>>;
+
+/// A `serialport` device (a USB adapter or a pseudo-terminal) as an embedded-io [`Port`]:
+/// `WouldBlock` reads report `TimedOut`, a write of no bytes reports `WriteZero`.
+pub struct StdPort(pub Box<dyn serialport::SerialPort>);
+
+impl embedded_io::ErrorType for StdPort {
+    type Error = io::Error;
+}
+
+impl embedded_io::Read for StdPort {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        match io::Read::read(&mut self.0, buf) {
+            Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                Err(io::Error::new(io::ErrorKind::TimedOut, e))
+            }
+            r => r,
+        }
+    }
+}
+
+impl embedded_io::Write for StdPort {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        match io::Write::write(&mut self.0, buf) {
+            Ok(0) if !buf.is_empty() => Err(io::ErrorKind::WriteZero.into()),
+            r => r,
+        }
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        io::Write::flush(&mut self.0)
+    }
+}
+
+impl Port for StdPort {
     fn clear_input(&mut self) -> io::Result<()> {
-        self.clear(serialport::ClearBuffer::Input)
+        self.0
+            .clear(serialport::ClearBuffer::Input)
             .map_err(io::Error::other)
     }
     fn set_timeout(&mut self, t: Duration) -> io::Result<()> {
-        serialport::SerialPort::set_timeout(self.as_mut(), t).map_err(io::Error::other)
+        self.0.set_timeout(t).map_err(io::Error::other)
     }
 }
 
-impl Port for serialport::TTYPort {
+impl Port for DynPort {
     fn clear_input(&mut self) -> io::Result<()> {
-        serialport::SerialPort::clear(self, serialport::ClearBuffer::Input)
-            .map_err(io::Error::other)
+        (**self).clear_input()
     }
     fn set_timeout(&mut self, t: Duration) -> io::Result<()> {
-        serialport::SerialPort::set_timeout(self, t).map_err(io::Error::other)
+        (**self).set_timeout(t)
     }
+}
+
+/// A port's error as an `std::io::Error` of the same kind.
+fn io_error<E: embedded_io::Error>(e: E) -> io::Error {
+    io::Error::new(io::ErrorKind::from(e.kind()), format!("{e:?}"))
+}
+
+/// Whether a read error only means "nothing yet".
+fn is_idle<E: embedded_io::Error>(e: &E) -> bool {
+    matches!(
+        e.kind(),
+        embedded_io::ErrorKind::TimedOut | embedded_io::ErrorKind::Interrupted
+    )
 }
 
 /// Why a transaction failed.
@@ -137,7 +187,8 @@ pub struct Bus<P: Port> {
 impl<P: Port> Bus<P> {
     /// A bus over `port`.
     pub fn new(mut port: P, config: BusConfig) -> Result<Self, DxlError> {
-        port.set_timeout(Duration::from_millis(2))?;
+        port.set_timeout(Duration::from_millis(2))
+            .map_err(io_error)?;
         Ok(Self {
             port,
             parser: Parser::default(),
@@ -152,8 +203,14 @@ impl<P: Port> Bus<P> {
     }
 
     fn send(&mut self, packet: &[u8]) -> Result<(), DxlError> {
-        self.port.write_all(packet)?;
-        self.port.flush()?;
+        let mut rest = packet;
+        while !rest.is_empty() {
+            match self.port.write(rest).map_err(io_error)? {
+                0 => return Err(io::Error::from(io::ErrorKind::WriteZero).into()),
+                n => rest = &rest[n..],
+            }
+        }
+        self.port.flush().map_err(io_error)?;
         self.stats.sent += 1;
         if self.config.discard_echo {
             let mut echo = vec![0u8; packet.len()];
@@ -162,10 +219,8 @@ impl<P: Port> Bus<P> {
             while got < echo.len() && Instant::now() < deadline {
                 match self.port.read(&mut echo[got..]) {
                     Ok(n) => got += n,
-                    Err(e)
-                        if e.kind() == io::ErrorKind::TimedOut
-                            || e.kind() == io::ErrorKind::WouldBlock => {}
-                    Err(e) => return Err(e.into()),
+                    Err(e) if is_idle(&e) => {}
+                    Err(e) => return Err(io_error(e).into()),
                 }
             }
         }
@@ -199,11 +254,8 @@ impl<P: Port> Bus<P> {
             match self.port.read(&mut buf) {
                 Ok(0) => {}
                 Ok(n) => self.parser.feed(&buf[..n]),
-                Err(e)
-                    if e.kind() == io::ErrorKind::TimedOut
-                        || e.kind() == io::ErrorKind::WouldBlock
-                        || e.kind() == io::ErrorKind::Interrupted => {}
-                Err(e) => return Err(e.into()),
+                Err(e) if is_idle(&e) => {}
+                Err(e) => return Err(io_error(e).into()),
             }
         }
     }
@@ -312,14 +364,5 @@ impl<P: Port> Bus<P> {
     ) -> Result<(), DxlError> {
         let packet = dynamixel::sync_write(addr, len, entries);
         self.send(&packet)
-    }
-}
-
-impl Port for Box<dyn Port> {
-    fn clear_input(&mut self) -> io::Result<()> {
-        (**self).clear_input()
-    }
-    fn set_timeout(&mut self, t: Duration) -> io::Result<()> {
-        (**self).set_timeout(t)
     }
 }

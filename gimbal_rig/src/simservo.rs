@@ -398,7 +398,11 @@ impl LoopbackPort {
     }
 }
 
-impl Read for LoopbackPort {
+impl embedded_io::ErrorType for LoopbackPort {
+    type Error = std::io::Error;
+}
+
+impl embedded_io::Read for LoopbackPort {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         if self.pending.is_empty() {
             return Err(std::io::Error::new(std::io::ErrorKind::TimedOut, "no data"));
@@ -411,7 +415,7 @@ impl Read for LoopbackPort {
     }
 }
 
-impl Write for LoopbackPort {
+impl embedded_io::Write for LoopbackPort {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         let mut bus = self.bus.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(c) = self.clock {

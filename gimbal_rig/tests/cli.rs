@@ -217,7 +217,7 @@ fn serve_sim_prints_its_pty_path_and_speaks_protocol_1() {
         .open()
         .unwrap();
     let mut bus = gimbal_rig::bus::Bus::new(
-        port,
+        gimbal_rig::bus::StdPort(port),
         gimbal_rig::bus::BusConfig {
             timeout: Duration::from_millis(50),
             ..Default::default()

@@ -1,11 +1,11 @@
 //! The Dynamixel driver against the simulated AX-12A: in process (a loopback port) and end
 //! to end over a real pseudo-terminal pair opened by path.
 
+use embedded_io::{Read, Write};
 use gimbal_rig::ax12::{self, Ax12};
-use gimbal_rig::bus::{Bus, BusConfig, DxlError, Port};
+use gimbal_rig::bus::{Bus, BusConfig, DxlError, Port, StdPort};
 use gimbal_rig::dynamixel::{ErrorBits, BROADCAST};
 use gimbal_rig::simservo::{spawn_pty, LoopbackPort, SimBus};
-use std::io::{Read, Write};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -82,12 +82,15 @@ fn error_bits_are_surfaced_by_name() {
 /// Flips a byte of every outgoing packet: the servo sees a bad checksum.
 struct Corrupting(LoopbackPort);
 
-impl Read for Corrupting {
+impl embedded_io::ErrorType for Corrupting {
+    type Error = std::io::Error;
+}
+impl embedded_io::Read for Corrupting {
     fn read(&mut self, b: &mut [u8]) -> std::io::Result<usize> {
         self.0.read(b)
     }
 }
-impl Write for Corrupting {
+impl embedded_io::Write for Corrupting {
     fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
         let mut c = b.to_vec();
         if c.len() > 5 {
@@ -184,7 +187,7 @@ fn end_to_end_over_a_pseudo_terminal_opened_by_path() {
         .open()
         .unwrap();
     let mut bus = Bus::new(
-        port,
+        StdPort(port),
         BusConfig {
             timeout: Duration::from_millis(50),
             ..BusConfig::default()
@@ -243,4 +246,73 @@ fn end_to_end_over_a_pseudo_terminal_opened_by_path() {
     assert!(matches!(bus.ping(2), Err(DxlError::Timeout { id: 2, .. })));
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     handle.join().unwrap();
+}
+
+/// A port as a microcontroller's UART driver has it: embedded-io with an error type of its
+/// own (here `embedded_io::ErrorKind`), a timeout that reads as `TimedOut`, and a cable
+/// that comes out after a number of bytes.
+struct Uart {
+    inner: LoopbackPort,
+    left: usize,
+}
+
+impl embedded_io::ErrorType for Uart {
+    type Error = embedded_io::ErrorKind;
+}
+impl Read for Uart {
+    fn read(&mut self, b: &mut [u8]) -> Result<usize, Self::Error> {
+        self.inner
+            .read(b)
+            .map_err(|_| embedded_io::ErrorKind::TimedOut)
+    }
+}
+impl Write for Uart {
+    fn write(&mut self, b: &[u8]) -> Result<usize, Self::Error> {
+        if self.left == 0 {
+            return Err(embedded_io::ErrorKind::BrokenPipe);
+        }
+        // a UART takes what its FIFO holds: part of the packet at a time
+        let n = b.len().min(self.left).min(4);
+        self.left -= n;
+        self.inner
+            .write(&b[..n])
+            .map_err(|_| embedded_io::ErrorKind::Other)
+    }
+    fn flush(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+impl Port for Uart {
+    fn clear_input(&mut self) -> Result<(), Self::Error> {
+        self.inner
+            .clear_input()
+            .map_err(|_| embedded_io::ErrorKind::Other)
+    }
+    fn set_timeout(&mut self, _t: Duration) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+#[test]
+fn the_bus_runs_on_any_embedded_io_port_and_names_its_errors() {
+    let b = Arc::new(Mutex::new(SimBus::new(1)));
+    let mut bus = Bus::new(
+        Uart {
+            inner: LoopbackPort::new(b.clone(), false),
+            left: 100,
+        },
+        BusConfig::default(),
+    )
+    .unwrap();
+    // a PING is 6 bytes, written 4 and 2: the servo answers only if the bus writes on
+    // until the whole packet is out
+    bus.ping(1).unwrap();
+    assert_eq!(bus.read_u16(1, ax12::MODEL_NUMBER).unwrap(), 12);
+    assert_eq!(bus.stats.retries, 0);
+    // the cable comes out: the write error surfaces with its kind, not as a timeout
+    bus.port_mut().left = 0;
+    match bus.ping(1) {
+        Err(DxlError::Io(e)) => assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe),
+        other => panic!("expected the port's error, got {other:?}"),
+    }
 }
