@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{cc7bd76b-fb92-53c5-a1cd-7c8d1b09799e}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NullController" guid="{50d32cd5-9441-0ca6-336d-28433fa2eefb}" description="Benchmark baseline: the BicopterController interface, computing nothing" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NullController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -509,31 +509,31 @@
     <ScalarVariable name="psi_ref" valueReference="146" description="Reference heading of the flat output (reference 3; its rates are psi_rate and psi_accel). Not psi_d: that is the desired-yaw output" causality="input" variability="continuous">
       <Real start="0.0" unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="e_x[1]" valueReference="147" description="Position error e_x = xi - x_d (references 3, 4; 0 otherwise), component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_x[1]" valueReference="147" description="Position error e_x = xi - x_d (references 3, 4; 0 while the position law does not run: other references, on the ground, in the failsafe&apos;s descent), component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="e_x[2]" valueReference="148" description="Position error e_x = xi - x_d (references 3, 4; 0 otherwise), component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_x[2]" valueReference="148" description="Position error e_x = xi - x_d (references 3, 4; 0 while the position law does not run: other references, on the ground, in the failsafe&apos;s descent), component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="e_x[3]" valueReference="149" description="Position error e_x = xi - x_d (references 3, 4; 0 otherwise), component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_x[3]" valueReference="149" description="Position error e_x = xi - x_d (references 3, 4; 0 while the position law does not run: other references, on the ground, in the failsafe&apos;s descent), component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="e_v[1]" valueReference="150" description="Velocity error e_v = v - v_d (references 3, 4; 0 otherwise), component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_v[1]" valueReference="150" description="Velocity error e_v = v - v_d (references 3, 4; 0 while the position law does not run, as e_x), component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="e_v[2]" valueReference="151" description="Velocity error e_v = v - v_d (references 3, 4; 0 otherwise), component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_v[2]" valueReference="151" description="Velocity error e_v = v - v_d (references 3, 4; 0 while the position law does not run, as e_x), component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="e_v[3]" valueReference="152" description="Velocity error e_v = v - v_d (references 3, 4; 0 otherwise), component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_v[3]" valueReference="152" description="Velocity error e_v = v - v_d (references 3, 4; 0 while the position law does not run, as e_x), component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_d[1]" valueReference="153" description="Reference position the law used (references 3, 4; 0 otherwise), component 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi_d[1]" valueReference="153" description="Reference position the law used (references 3, 4; 0 while the position law does not run, as e_x), component 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_d[2]" valueReference="154" description="Reference position the law used (references 3, 4; 0 otherwise), component 2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi_d[2]" valueReference="154" description="Reference position the law used (references 3, 4; 0 while the position law does not run, as e_x), component 2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_d[3]" valueReference="155" description="Reference position the law used (references 3, 4; 0 otherwise), component 3" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="xi_d[3]" valueReference="155" description="Reference position the law used (references 3, 4; 0 while the position law does not run, as e_x), component 3" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="int_e_x[1]" valueReference="156" description="Position-error integral after this tick&apos;s update (references 3, 4), component 1" causality="output" variability="continuous" initial="calculated">

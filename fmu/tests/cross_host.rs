@@ -190,6 +190,10 @@ fn fmu_view(v: &[f64]) -> Vec<f64> {
         "xy_hat[2]",
         "v_xy_hat[1]",
         "v_xy_hat[2]",
+        "e_x[1]",
+        "e_x[2]",
+        "e_x[3]",
+        "e_v[1]",
     ]
     .iter()
     .map(|n| v[ix[*n]])
@@ -200,6 +204,11 @@ fn tick_view(t: &Tick) -> Vec<f64> {
     let a = t.command.actuators;
     let p = t.position.unwrap();
     let failsafe = p.phase.failsafe_code() as f64;
+    // the position law's errors while it runs, 0 when it does not (the failsafe's descent,
+    // the ground)
+    let law = t.law.and_then(|l| l.position);
+    let e_x = law.map_or([0.0; 3], |l| [l.e_x.x, l.e_x.y, l.e_x.z]);
+    let e_v = law.map_or(0.0, |l| l.e_v.x);
     vec![
         a.f_l,
         a.f_r,
@@ -211,6 +220,10 @@ fn tick_view(t: &Tick) -> Vec<f64> {
         p.xy[1],
         p.v_xy[0],
         p.v_xy[1],
+        e_x[0],
+        e_x[1],
+        e_x[2],
+        e_v,
     ]
 }
 

@@ -185,7 +185,9 @@ impl BicopterController {
         d
     }
 
-    /// The outputs of a tick.
+    /// The outputs of a tick (e_x, e_v, xi_d and force_limit 0 while the position law does
+    /// not run: on the ground, in the failsafe's descent, after it; int_e_x holds the
+    /// integral the core keeps).
     fn write_tick(&self, core: &FlightCore, tk: &Tick, v: &mut [f64]) {
         let est = core.estimator();
         v[vr::FLIGHT_MODE] = tk.mode.code() as f64;
@@ -199,10 +201,11 @@ impl BicopterController {
                     put3(v, vr::INT_E_X, &p.integral);
                     v[vr::FORCE_LIMIT] = p.force_limit as f64;
                 } else {
-                    v[vr::FORCE_LIMIT] = 0.0;
+                    no_position_law(v);
                 }
             }
             (_, m) => {
+                no_position_law(v);
                 motors_off(v, est.not_ready());
                 if tk.mode != Mode::Disarmed {
                     // flew, then stopped: a failsafe or landed, not a calibration
@@ -283,4 +286,12 @@ pub(super) fn motors_off(v: &mut [f64], why: Option<controller::estimation::cali
     v[vr::FAULTS] = FAULT_ESTIMATOR_NOT_READY as f64;
     // the calibration's state, as the flight binary reports it to its board
     v[vr::PREARM] = why.map_or(0.0, |r| r.code() as f64);
+}
+
+/// The position law's outputs while it does not run.
+fn no_position_law(v: &mut [f64]) {
+    put3(v, vr::E_X, &Vec3::zeros());
+    put3(v, vr::E_V, &Vec3::zeros());
+    put3(v, vr::XI_D, &Vec3::zeros());
+    v[vr::FORCE_LIMIT] = 0.0;
 }

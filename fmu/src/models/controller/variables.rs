@@ -281,9 +281,9 @@ pub(super) fn table() -> &'static Vec<Var> {
         at(vr::V_D, t.add3("v_d", |n, d| Var::input(n, 0.0, Some("m/s"), d), "Reference velocity (reference 3)"));
         at(vr::A_D, t.add3("a_d", |n, d| Var::input(n, 0.0, Some("m/s2"), d), "Reference acceleration (reference 3)"));
         at(vr::PSI_REF, t.add(Var::input("psi_ref", 0.0, Some("rad"), "Reference heading of the flat output (reference 3; its rates are psi_rate and psi_accel). Not psi_d: that is the desired-yaw output")));
-        at(vr::E_X, t.add3("e_x", |n, d| Var::output(n, Some("m"), true, d), "Position error e_x = xi - x_d (references 3, 4; 0 otherwise)"));
-        at(vr::E_V, t.add3("e_v", |n, d| Var::output(n, Some("m/s"), true, d), "Velocity error e_v = v - v_d (references 3, 4; 0 otherwise)"));
-        at(vr::XI_D, t.add3("xi_d", |n, d| Var::output(n, Some("m"), true, d), "Reference position the law used (references 3, 4; 0 otherwise)"));
+        at(vr::E_X, t.add3("e_x", |n, d| Var::output(n, Some("m"), true, d), "Position error e_x = xi - x_d (references 3, 4; 0 while the position law does not run: other references, on the ground, in the failsafe's descent)"));
+        at(vr::E_V, t.add3("e_v", |n, d| Var::output(n, Some("m/s"), true, d), "Velocity error e_v = v - v_d (references 3, 4; 0 while the position law does not run, as e_x)"));
+        at(vr::XI_D, t.add3("xi_d", |n, d| Var::output(n, Some("m"), true, d), "Reference position the law used (references 3, 4; 0 while the position law does not run, as e_x)"));
         at(vr::INT_E_X, t.add3("int_e_x", |n, d| Var::output(n, Some("m.s"), true, d), "Position-error integral after this tick's update (references 3, 4)"));
         at(vr::FORCE_LIMIT, t.add(Var::int_output("force_limit", true, "Limits that shaped the desired force (references 3, 4): 1 minimum thrust, 2 tilt, 4 maximum thrust")));
         at(vr::DRAG, gains(&mut t, "drag"));
