@@ -254,7 +254,7 @@ def test_parameters_loaded_the_way_qgroundcontrol_loads_them(tmp_path):
     value of the stream is thrown away, as a lossy radio would."""
     gcs = Station()
     out = tmp_path / "qgc"
-    proc = subprocess.Popen([SIL, "--config", CONFIG, "--duration", "16", "--arm-at", "1000",
+    proc = subprocess.Popen([SIL, "--config", CONFIG, "--duration", "30", "--arm-at", "1000",
                              "--telemetry", f"127.0.0.1:{gcs.port}", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -361,6 +361,8 @@ def test_mavproxy_fetches_and_sets_parameters(tmp_path):
     try:
         got = expect(lambda ln: ln.startswith("Received ") and ln.endswith(" parameters"))[0]
         count = int(got.split()[1])
+        # the list is written to mav.parm after the line above
+        expect(lambda ln: ln.startswith(f"Saved {count} parameters to"))
         assert count > 100, got
         saved = (tmp_path / "mav.parm").read_text().split("\n")
         assert len([s for s in saved if s.strip()]) == count

@@ -237,7 +237,8 @@ fn settings_in_range_that_disagree_are_refused_by_name() {
 /// A saved state whose numbers are each finite but do not fit together is refused and
 /// changes nothing: a fix dated in the far future (no failsafe would ever see the source
 /// silent), a failsafe descending from 1 km (the vehicle would climb to it), a covariance
-/// that is not positive semi-definite, an arming or failsafe time after the state's clock.
+/// that is not positive semi-definite, an arming, failsafe or velocity time after the
+/// state's clock.
 #[test]
 fn an_inconsistent_state_is_refused_and_changes_nothing() {
     use controller::estimation::position::POSITION_STATE_LEN;
@@ -260,7 +261,10 @@ fn an_inconsistent_state_is_refused_and_changes_nothing() {
         }
     };
     type Corrupt = Box<dyn Fn(&mut [f64; CORE_STATE_LEN])>;
-    let cases: [(&str, Corrupt); 6] = [
+    // the E7 velocity: after the position filter, the integral, the failsafe and the flow
+    // bookkeeping (controller::flight::state's POSITION_LEN, in the order written)
+    let last_v = pf + POSITION_STATE_LEN + 50;
+    let cases: [(&str, Corrupt); 7] = [
         ("last fix at 1e300", Box::new(move |s| s[pf + 27] = 1e300)),
         (
             "last fix 5 s ahead",
@@ -282,6 +286,10 @@ fn an_inconsistent_state_is_refused_and_changes_nothing() {
             }),
         ),
         (
+            "the last velocity dated after the clock",
+            Box::new(move |s| s[last_v..last_v + 2].copy_from_slice(&[1.0, now + 100.0])),
+        ),
+        (
             "landed in the future",
             Box::new(move |s| s[fs..fs + 2].copy_from_slice(&[2.0, now + 100.0])),
         ),
@@ -292,6 +300,11 @@ fn an_inconsistent_state_is_refused_and_changes_nothing() {
         assert!(a.set_state(&bad).is_err(), "{what}: accepted");
         assert_eq!(a.state(), good, "{what}: changed the core");
     }
+    // the velocity case is refused for what it is (its index is the one written)
+    let mut bad = good;
+    bad[last_v..last_v + 2].copy_from_slice(&[1.0, now + 100.0]);
+    let e = a.set_state(&bad).unwrap_err();
+    assert!(e.contains("last velocity"), "{e}");
     // the same kinds of value, consistent, are taken
     let mut ok = good;
     descending(0.6, now)(&mut ok);

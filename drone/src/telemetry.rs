@@ -49,6 +49,8 @@ pub const MAX_FRAMES_PER_TICK: usize = 32;
 pub const PARAMS_PER_TICK: usize = 20;
 /// STATUSTEXT's text length.
 const TEXT: usize = 50;
+/// The most chunks of one long STATUSTEXT.
+const TEXT_CHUNKS: usize = 20;
 
 /// The `[telemetry]` section.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -308,44 +310,45 @@ impl Telemetry {
     }
 
     /// STATUSTEXT: a text of at most 50 bytes in one message (`id` 0); a longer one in
-    /// chunks of 50 bytes (cut at character boundaries, padded with spaces), with one nonzero `id` and
-    /// `chunk_seq` 0, 1, ..., which a ground station joins until a chunk shorter than 50
-    /// bytes (one without text ends a text of a multiple of 50 bytes), as PX4 and ArduPilot
-    /// send them.
+    /// chunks of 50 bytes with one nonzero `id` and `chunk_seq` 0, 1, ..., which a ground
+    /// station joins until a chunk shorter than 50 bytes (one without text ends a text of a
+    /// multiple of 50 bytes), as PX4 and ArduPilot send them. Characters outside printable
+    /// ASCII go as `?`: QGroundControl counts a chunk's characters, not its bytes, to find
+    /// the last. A text beyond [`TEXT_CHUNKS`] chunks is cut, ending in `...`.
     pub fn text(&mut self, severity: MavSeverity, text: &str) {
-        let id = if text.len() <= TEXT {
+        let mut ascii: Vec<u8> = text
+            .chars()
+            .map(|c| {
+                if c == ' ' || c.is_ascii_graphic() {
+                    c as u8
+                } else {
+                    b'?'
+                }
+            })
+            .collect();
+        if ascii.len() >= TEXT * TEXT_CHUNKS {
+            ascii.truncate(TEXT * TEXT_CHUNKS - 4);
+            ascii.extend_from_slice(b"...");
+        }
+        let id = if ascii.len() <= TEXT {
             0
         } else {
             self.text_id = self.text_id.checked_add(1).unwrap_or(1);
             self.text_id
         };
-        let mut rest = text;
-        let mut chunk_seq = 0u8;
-        loop {
-            let mut cut = rest.len().min(TEXT);
-            while !rest.is_char_boundary(cut) {
-                cut -= 1;
-            }
-            let (part, tail) = rest.split_at(cut);
-            // a chunk cut short by a character that does not fit is padded with spaces,
-            // so that only the last chunk is short
-            let mut t = [if tail.is_empty() { 0 } else { b' ' }; TEXT];
-            t[..part.len()].copy_from_slice(part.as_bytes());
+        // a long text ends with a chunk shorter than TEXT: an empty one after a full last
+        let chunks = if id == 0 { 1 } else { ascii.len() / TEXT + 1 };
+        for (seq, chunk) in (0u8..).zip(0..chunks) {
+            let part = ascii.get(chunk * TEXT..).unwrap_or(&[]);
+            let part = &part[..part.len().min(TEXT)];
+            let mut t = [0u8; TEXT];
+            t[..part.len()].copy_from_slice(part);
             self.send(&MavMessage::STATUSTEXT(STATUSTEXT_DATA {
                 severity,
                 text: t.into(),
                 id,
-                chunk_seq,
+                chunk_seq: seq,
             }));
-            // a full chunk of a long text says "more follows": the text ends with a short one
-            if tail.is_empty() && (id == 0 || cut < TEXT) {
-                break;
-            }
-            if chunk_seq == u8::MAX {
-                break;
-            }
-            chunk_seq += 1;
-            rest = tail;
         }
     }
 
@@ -636,8 +639,10 @@ impl Telemetry {
             MavMessage::COMMAND_LONG(c) if self.for_us(c.target_system, c.target_component) => {
                 self.command(c, sender);
             }
+            // requests only: an ACK or NAK (opcode 128 and up) is never answered, so that
+            // two peers cannot bounce NAKs
             MavMessage::FILE_TRANSFER_PROTOCOL(f)
-                if self.for_us(f.target_system, f.target_component) =>
+                if self.for_us(f.target_system, f.target_component) && f.payload[3] < 128 =>
             {
                 self.send(&MavMessage::FILE_TRANSFER_PROTOCOL(ftp_nak(f, sender)));
             }

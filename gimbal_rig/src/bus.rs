@@ -8,13 +8,25 @@ use std::io;
 use std::time::{Duration, Instant};
 
 /// A byte port on the embedded-io traits: a serial device or pseudo-terminal through
-/// [`StdPort`], or an in-process simulator; on a microcontroller, its UART driver.
+/// [`StdPort`], the in-process simulator, or any driver with an error type of its own.
 /// `read` returns an error of kind `TimedOut` when nothing arrived within the timeout.
 pub trait Port: embedded_io::Read + embedded_io::Write + Send {
     /// Drops bytes waiting in the input buffer.
     fn clear_input(&mut self) -> Result<(), Self::Error>;
     /// The read timeout per `read` call.
     fn set_timeout(&mut self, t: Duration) -> Result<(), Self::Error>;
+    /// The port's error as the `std::io::Error` that [`DxlError::Io`] carries: by default
+    /// one of the same kind with the error's debug text; ports whose errors are
+    /// `std::io::Error` give theirs as they are, with the operating system's message.
+    fn io_error(e: Self::Error) -> io::Error
+    where
+        Self: Sized,
+    {
+        io::Error::new(
+            io::ErrorKind::from(embedded_io::Error::kind(&e)),
+            format!("{e:?}"),
+        )
+    }
 }
 
 /// A port whose errors are `std::io::Error`, boxed: what the rig opens at run time
@@ -53,6 +65,9 @@ impl embedded_io::Write for StdPort {
 }
 
 impl Port for StdPort {
+    fn io_error(e: io::Error) -> io::Error {
+        e
+    }
     fn clear_input(&mut self) -> io::Result<()> {
         self.0
             .clear(serialport::ClearBuffer::Input)
@@ -64,17 +79,15 @@ impl Port for StdPort {
 }
 
 impl Port for DynPort {
+    fn io_error(e: io::Error) -> io::Error {
+        e
+    }
     fn clear_input(&mut self) -> io::Result<()> {
         (**self).clear_input()
     }
     fn set_timeout(&mut self, t: Duration) -> io::Result<()> {
         (**self).set_timeout(t)
     }
-}
-
-/// A port's error as an `std::io::Error` of the same kind.
-fn io_error<E: embedded_io::Error>(e: E) -> io::Error {
-    io::Error::new(io::ErrorKind::from(e.kind()), format!("{e:?}"))
 }
 
 /// Whether a read error only means "nothing yet".
@@ -188,7 +201,7 @@ impl<P: Port> Bus<P> {
     /// A bus over `port`.
     pub fn new(mut port: P, config: BusConfig) -> Result<Self, DxlError> {
         port.set_timeout(Duration::from_millis(2))
-            .map_err(io_error)?;
+            .map_err(P::io_error)?;
         Ok(Self {
             port,
             parser: Parser::default(),
@@ -205,12 +218,12 @@ impl<P: Port> Bus<P> {
     fn send(&mut self, packet: &[u8]) -> Result<(), DxlError> {
         let mut rest = packet;
         while !rest.is_empty() {
-            match self.port.write(rest).map_err(io_error)? {
+            match self.port.write(rest).map_err(P::io_error)? {
                 0 => return Err(io::Error::from(io::ErrorKind::WriteZero).into()),
                 n => rest = &rest[n..],
             }
         }
-        self.port.flush().map_err(io_error)?;
+        self.port.flush().map_err(P::io_error)?;
         self.stats.sent += 1;
         if self.config.discard_echo {
             let mut echo = vec![0u8; packet.len()];
@@ -220,7 +233,7 @@ impl<P: Port> Bus<P> {
                 match self.port.read(&mut echo[got..]) {
                     Ok(n) => got += n,
                     Err(e) if is_idle(&e) => {}
-                    Err(e) => return Err(io_error(e).into()),
+                    Err(e) => return Err(P::io_error(e).into()),
                 }
             }
         }
@@ -255,7 +268,7 @@ impl<P: Port> Bus<P> {
                 Ok(0) => {}
                 Ok(n) => self.parser.feed(&buf[..n]),
                 Err(e) if is_idle(&e) => {}
-                Err(e) => return Err(io_error(e).into()),
+                Err(e) => return Err(P::io_error(e).into()),
             }
         }
     }

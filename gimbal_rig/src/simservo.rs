@@ -431,6 +431,9 @@ impl embedded_io::Write for LoopbackPort {
 }
 
 impl crate::bus::Port for LoopbackPort {
+    fn io_error(e: std::io::Error) -> std::io::Error {
+        e
+    }
     fn clear_input(&mut self) -> std::io::Result<()> {
         self.pending.clear();
         Ok(())

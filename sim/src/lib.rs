@@ -131,8 +131,9 @@ pub struct PositionEstimation {
     pub failsafe: FailsafeConfig,
     /// Cut the source at this time of the reference (s): the failsafe test.
     pub source_lost_at: Option<f64>,
-    /// Tell the attitude estimator the commanded linear acceleration
-    /// (`StateEstimator::set_linear_acceleration`).
+    /// Tell the attitude estimator the vehicle's linear acceleration
+    /// (`StateEstimator::set_linear_acceleration`; E7, docs/position-control.md: the change
+    /// of the estimated velocity while the fix is fresh, else the reference's).
     pub acc_compensation: bool,
 }
 

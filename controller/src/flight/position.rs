@@ -323,22 +323,28 @@ impl PositionControl {
 
     /// (E7) The world acceleration the attitude estimator takes out of the specific force:
     /// horizontally, the change of the velocity the law flies on (the position filter's, or
-    /// the truth) over the last control period, while the position fix is fresh; vertically,
-    /// and at the first tick, after a gap or on a stale fix, the reference's. Never the
-    /// commanded acceleration, which points against the motion a disturbance causes.
+    /// the truth) over the last control period, between two ticks with a fresh position fix,
+    /// bounded by what the tilt limit gives (`a_max`, g tan(tilt_max)); vertically, at the
+    /// first tick, after a gap, and on or just after a stale fix (whose first fresh fix jumps
+    /// the velocity), the reference's. Never the commanded acceleration, which points
+    /// against the motion a disturbance causes.
     fn linear_acceleration(
         &mut self,
-        t: f64,
+        (t, dt): (f64, f64),
         s: &FullState,
         flat: &FlatOutput,
         fresh: bool,
-        dt: f64,
+        a_max: f64,
     ) -> Vec3 {
         let v = [s.v.x, s.v.y];
-        match self.last_v.replace((t, v)) {
+        let last = core::mem::replace(&mut self.last_v, fresh.then_some((t, v)));
+        match last {
             Some((t0, v0)) if fresh && t > t0 && t - t0 <= 1.5 * dt => {
                 let h = t - t0;
-                Vec3::new((v[0] - v0[0]) / h, (v[1] - v0[1]) / h, flat.a.z)
+                let a = [(v[0] - v0[0]) / h, (v[1] - v0[1]) / h];
+                let n = crate::math::sqrt(a[0] * a[0] + a[1] * a[1]);
+                let k = if n > a_max { a_max / n } else { 1.0 };
+                Vec3::new(k * a[0], k * a[1], flat.a.z)
             }
             _ => flat.a,
         }
@@ -412,7 +418,8 @@ impl PositionControl {
                     cap_n: out.thrust_cap,
                 });
                 let fresh = truth.is_some() || self.pf.fix_age(t).is_some_and(|a| a <= FIX_FRESH_S);
-                self.linear_acc = Some(self.linear_acceleration(t, &s, &flat, fresh, dt));
+                let a_max = p.g * crate::math::tan(self.config.gains.tilt_max);
+                self.linear_acc = Some(self.linear_acceleration((t, dt), &s, &flat, fresh, a_max));
                 let position = PositionLawOutput {
                     x_d: flat.x,
                     e_x: out.e_x,

@@ -17,24 +17,24 @@ use crate::so3::Vec3;
 
 /// Numbers of the position block of [`CORE_STATE_LEN`].
 const POSITION_LEN: usize = POSITION_STATE_LEN
-    + 3
-    + 4
-    + 5
-    + 1
-    + 1
-    + 8
-    + 4
-    + 3
-    + 1
-    + 2
-    + 4
-    + 2
-    + 8
-    + 4
-    + 3
-    + 7
-    + 4
-    + 4
+    + 3 // the law's integral
+    + 4 // the failsafe
+    + 5 // the take-off
+    + 1 // the phase
+    + 1 // the quality gate
+    + 8 // the stuck-flow detector
+    + 4 // the pending flow frame
+    + 3 // the gyro sum
+    + 1 // its count
+    + 2 // the last frame
+    + 4 // the flow-rate window
+    + 2 // its complete rate
+    + 8 // the counters
+    + 4 // the linear acceleration (E7)
+    + 4 // the last fresh velocity (E7)
+    + 3 // the hover-thrust estimate
+    + 7 // the last applied command
+    + 4 // the thrust shortfall
     + SHAPER_STATE_LEN;
 /// Numbers before the position block.
 const HEAD_LEN: usize = 1 + STATE_LEN + 4 + 3 + 2 + 2 + 2 + 1 + 2 + 1 + 4 + 2;

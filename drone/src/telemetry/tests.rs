@@ -172,9 +172,10 @@ fn a_flood_from_the_station_is_bounded_per_tick() {
     assert_eq!(tel.counters().params_set, 1);
 }
 
-/// Texts of 1 to 2 STATUSTEXT lengths, one with a character cut by the 50-byte boundary:
-/// a ground station that joins the chunks of one id until a short chunk (QGroundControl,
-/// MAVProxy) reads each text whole; a text that fits is one message of id 0.
+/// Texts of 1 to 2 STATUSTEXT lengths, one with a character outside ASCII at the 50-byte
+/// boundary, one too long: a ground station that joins the chunks of one id until a short
+/// chunk (QGroundControl, MAVProxy) reads each text whole, the character as `?`, the long
+/// one cut with `...`; a text that fits is one message of id 0.
 #[test]
 fn long_texts_go_in_chunks_that_a_station_joins() {
     use mavlink::dialects::common::MavMessage;
@@ -197,6 +198,7 @@ fn long_texts_go_in_chunks_that_a_station_joins() {
             .to_string(),
         "y".repeat(100),
         format!("{}\u{b0} tilt", "z".repeat(49)),
+        "w".repeat(5000),
     ];
     for t in &texts {
         tel.text(MavSeverity::MAV_SEVERITY_INFO, t);
@@ -238,9 +240,9 @@ fn long_texts_go_in_chunks_that_a_station_joins() {
             seq = 0;
         }
     }
-    // the cut character is kept whole, after the padding
-    let padded = format!("{} \u{b0} tilt", "z".repeat(49));
     assert_eq!(got[..4], texts[..4]);
-    assert_eq!(got[4], padded);
-    assert_eq!(ids, [1, 2, 3], "one nonzero id per long text");
+    assert_eq!(got[4], format!("{}? tilt", "z".repeat(49)));
+    assert_eq!(got[5].len(), 999);
+    assert!(got[5].ends_with("w..."));
+    assert_eq!(ids, [1, 2, 3, 4], "one nonzero id per long text");
 }
