@@ -170,6 +170,28 @@ fn a_flood_from_the_station_is_bounded_per_tick() {
     std::thread::sleep(std::time::Duration::from_millis(50));
     tel.tick(0.2, &tick, "", PositionSource::None);
     assert_eq!(tel.counters().params_set, 1);
+    // the same read over and over, tick after tick: queued once, answered once per tick,
+    // and the queue never grows past the table
+    let mut same = Vec::new();
+    for _ in 0..MAX_FRAMES_PER_TICK {
+        let m = MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+            param_index: 7,
+            target_system: 1,
+            target_component: 1,
+            param_id: [0u8; 16].into(),
+        });
+        mavlink::write_v2_msg(&mut same, header, &m).unwrap();
+    }
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    count_values(&station);
+    for k in 0..5 {
+        station.send_to(&same, tel.local_addr().unwrap()).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        tel.tick(0.22 + 0.02 * k as f64, &tick, "", PositionSource::None);
+        assert!(tel.queued_params() == 0, "{} queued", tel.queued_params());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        assert_eq!(count_values(&station), 1, "tick {k}");
+    }
 }
 
 /// Texts of 1 to 2 STATUSTEXT lengths, one with a character outside ASCII at the 50-byte
@@ -179,6 +201,7 @@ fn a_flood_from_the_station_is_bounded_per_tick() {
 #[test]
 fn long_texts_go_in_chunks_that_a_station_joins() {
     use mavlink::dialects::common::MavMessage;
+    use mavlink::Message as _;
     let station = UdpSocket::bind("127.0.0.1:0").unwrap();
     station
         .set_read_timeout(Some(std::time::Duration::from_millis(200)))
