@@ -180,6 +180,12 @@ def test_a_lockstep_flight_seen_from_a_ground_station(tmp_path):
     for state in (mavlink2.MAV_LANDED_STATE_IN_AIR, mavlink2.MAV_LANDED_STATE_LANDING):
         assert state in landed, state
     assert landed[-1] == mavlink2.MAV_LANDED_STATE_ON_GROUND
+    # one flight: each state in its turn, none coming back (no flicker at the lidar's noise)
+    runs = [s for i, s in enumerate(landed) if i == 0 or landed[i - 1] != s]
+    order = [mavlink2.MAV_LANDED_STATE_ON_GROUND, mavlink2.MAV_LANDED_STATE_TAKEOFF,
+             mavlink2.MAV_LANDED_STATE_IN_AIR, mavlink2.MAV_LANDED_STATE_LANDING,
+             mavlink2.MAV_LANDED_STATE_ON_GROUND]
+    assert runs == [s for s in order if s in runs], runs
     # STATUSTEXT: the pre-arm refusal with its code, the failsafe, the landing
     texts = gcs.texts()
     print("\n".join(t for _, t in texts))

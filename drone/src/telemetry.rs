@@ -31,7 +31,7 @@
 use crate::board::Message;
 use crate::config::PositionSource;
 use crate::error::{refuse, Error, Result};
-use crate::flight::{Mode, Tick};
+use crate::flight::{Mode, PositionPhase, Tick};
 use crate::mission::Mission;
 use crate::params::Params;
 use mavlink::dialects::common::*;
@@ -209,6 +209,7 @@ pub struct Telemetry {
     queue: VecDeque<usize>,
     counters: TelemetryCounters,
     buf: Vec<u8>,
+    landed: Landed,
 }
 
 impl Telemetry {
@@ -244,6 +245,7 @@ impl Telemetry {
             queue: VecDeque::new(),
             counters: TelemetryCounters::default(),
             buf: Vec::with_capacity(512),
+            landed: Landed::default(),
         })
     }
 
@@ -394,6 +396,9 @@ impl Telemetry {
             self.text(sev, &text);
         }
         let ms = (t * 1e3).round().clamp(0.0, u32::MAX as f64) as u32;
+        let landed = self
+            .landed
+            .update(tick.mode, tick.position.map(|p| p.phase), tick.z);
         if self.due(0, t, self.cfg.heartbeat_hz) {
             self.send(&heartbeat(tick));
         }
@@ -430,7 +435,7 @@ impl Telemetry {
             self.send(&self.sys_status(tick));
             self.send(&MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
                 vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
-                landed_state: landed_state(tick),
+                landed_state: landed,
             }));
         }
         for _ in 0..PARAMS_PER_TICK {
@@ -555,13 +560,42 @@ fn heartbeat(tick: &Tick) -> MavMessage {
     })
 }
 
-fn landed_state(tick: &Tick) -> MavLandedState {
-    use crate::flight::PositionPhase as P;
-    match (tick.mode, tick.position.map(|p| p.phase)) {
-        (Mode::Armed, Some(P::Descending)) => MavLandedState::MAV_LANDED_STATE_LANDING,
-        (Mode::Armed, _) if tick.z > 0.05 => MavLandedState::MAV_LANDED_STATE_IN_AIR,
-        (Mode::Armed, _) => MavLandedState::MAV_LANDED_STATE_TAKEOFF,
-        _ => MavLandedState::MAV_LANDED_STATE_ON_GROUND,
+/// Heights (m) of the estimate above which an armed vehicle is in the air, and below which,
+/// once in the air, it is on its way down: the band keeps the lidar's noise at the boundary
+/// from flickering the landed state.
+const IN_AIR_ABOVE_M: f64 = 0.10;
+/// See `IN_AIR_ABOVE_M`.
+const DOWN_BELOW_M: f64 = 0.05;
+
+/// The landed state (EXTENDED_SYS_STATE), updated every tick: on the ground unless armed;
+/// armed, taking off until the estimate is above `IN_AIR_ABOVE_M`, then in the air until it
+/// is below `DOWN_BELOW_M`, landing after that (and in the failsafe's descent) until the
+/// motors stop.
+#[derive(Clone, Copy, Debug, Default)]
+struct Landed {
+    airborne: bool,
+    been_up: bool,
+}
+
+impl Landed {
+    fn update(&mut self, mode: Mode, phase: Option<PositionPhase>, z: f64) -> MavLandedState {
+        use MavLandedState as L;
+        if mode != Mode::Armed {
+            *self = Self::default();
+            return L::MAV_LANDED_STATE_ON_GROUND;
+        }
+        if z > IN_AIR_ABOVE_M {
+            self.airborne = true;
+            self.been_up = true;
+        } else if z < DOWN_BELOW_M || z.is_nan() {
+            self.airborne = false;
+        }
+        match (phase, self.airborne, self.been_up) {
+            (Some(PositionPhase::Descending), _, _) => L::MAV_LANDED_STATE_LANDING,
+            (_, true, _) => L::MAV_LANDED_STATE_IN_AIR,
+            (_, false, true) => L::MAV_LANDED_STATE_LANDING,
+            (_, false, false) => L::MAV_LANDED_STATE_TAKEOFF,
+        }
     }
 }
 

@@ -269,3 +269,61 @@ fn long_texts_go_in_chunks_that_a_station_joins() {
     assert!(got[5].ends_with("w..."));
     assert_eq!(ids, [1, 2, 3, 4], "one nonzero id per long text");
 }
+
+#[test]
+fn the_landed_state_does_not_flicker_at_the_boundary_and_tells_take_off_from_landing() {
+    use MavLandedState as L;
+    let mut s = Landed::default();
+    assert_eq!(
+        s.update(Mode::Disarmed, None, 0.0),
+        L::MAV_LANDED_STATE_ON_GROUND
+    );
+    // armed on the ground, then a lidar noisy around 5-9 cm on the way up
+    let mut seen = Vec::new();
+    for k in 0..200 {
+        let z = 0.07 + 0.02 * ((k as f64) * 1.7).sin();
+        seen.push(s.update(Mode::Armed, Some(PositionPhase::Tracking), z));
+    }
+    assert!(
+        seen.iter().all(|l| *l == L::MAV_LANDED_STATE_TAKEOFF),
+        "{seen:?}"
+    );
+    assert_eq!(
+        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.11),
+        L::MAV_LANDED_STATE_IN_AIR
+    );
+    // back in the band: still in the air, however it jitters
+    for k in 0..200 {
+        let z = 0.075 + 0.024 * ((k as f64) * 2.3).sin();
+        let l = s.update(Mode::Armed, Some(PositionPhase::Tracking), z);
+        assert_eq!(l, L::MAV_LANDED_STATE_IN_AIR, "z = {z}");
+    }
+    // the mission's landing: below the band it is landing, not taking off again
+    assert_eq!(
+        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.04),
+        L::MAV_LANDED_STATE_LANDING
+    );
+    assert_eq!(
+        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.08),
+        L::MAV_LANDED_STATE_LANDING
+    );
+    // a height that is not a number is not in the air
+    s.update(Mode::Armed, None, 0.5);
+    assert_eq!(
+        s.update(Mode::Armed, None, f64::NAN),
+        L::MAV_LANDED_STATE_LANDING
+    );
+    // the failsafe's descent is landing at any height; disarmed, on the ground and reset
+    assert_eq!(
+        s.update(Mode::Armed, Some(PositionPhase::Descending), 2.0),
+        L::MAV_LANDED_STATE_LANDING
+    );
+    assert_eq!(
+        s.update(Mode::Landed, Some(PositionPhase::FailsafeLanded), 0.0),
+        L::MAV_LANDED_STATE_ON_GROUND
+    );
+    assert_eq!(
+        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.0),
+        L::MAV_LANDED_STATE_TAKEOFF
+    );
+}
