@@ -239,6 +239,24 @@ pub struct SilSummary {
     pub wall_s: f64,
 }
 
+/// What in a run's settings is allowed but likely not meant, for the binary to say before
+/// the run: the flight configuration's drag feed-forward (P10b) against the simulated unit's
+/// rotor drag. The ideal vehicle has none, so `drone/flight.toml`'s 0.5 1/s (the realistic
+/// profile's, for the real vehicle) pushes it along the reference velocity by that much.
+pub fn warnings(r: &SilRun) -> Vec<String> {
+    let mut out = Vec::new();
+    let ff = r.config.position.gains.drag;
+    let plant = r.profile.as_ref().map_or([0.0; 3], |p| p.drag);
+    let flies_position = r.position.is_some() && r.config.position.source != PositionSource::None;
+    if flies_position && ff.iter().zip(plant).any(|(f, d)| (f - d).abs() > 0.05) {
+        out.push(format!(
+            "[position.gains] drag = {ff:?} 1/s is fed forward, but the simulated {} vehicle's rotor drag is {plant:?} 1/s: the vehicle is pushed along the reference velocity by the difference (set drag to the plant's to fly the law alone)",
+            if r.profile.is_some() { "realistic" } else { "ideal" }
+        ));
+    }
+    out
+}
+
 /// Checks a run's settings together before anything starts; returns the unit it flies and
 /// its position source.
 fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {

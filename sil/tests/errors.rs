@@ -29,3 +29,36 @@ fn a_bad_setting_and_a_missing_flight_program_are_typed_errors() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn the_drag_feed_forward_on_a_vehicle_without_drag_is_warned_about() {
+    use drone::config::PositionSource;
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = Config::load(&drone_dir().join("flight.toml")).unwrap();
+    cfg.position.source = PositionSource::Flow;
+    assert_eq!(
+        cfg.position.gains.drag,
+        [0.5, 0.5, 0.0],
+        "flight.toml's feed-forward"
+    );
+    let pos = Some(sil::SilPosition::new(PositionSource::Flow));
+    let mut r = realistic_lockstep(cfg, 1.0, 1, dir.path(), pos);
+    // the realistic unit has the drag flight.toml feeds forward
+    assert!(sil::warnings(&r).is_empty(), "{:?}", sil::warnings(&r));
+    // the ideal vehicle has none: said, with the setting's name
+    r.profile = None;
+    let w = sil::warnings(&r);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("[position.gains] drag") && w[0].contains("ideal"),
+        "{}",
+        w[0]
+    );
+    r.config.position.gains.drag = [0.0; 3];
+    assert!(sil::warnings(&r).is_empty());
+    // without position control the feed-forward does not fly
+    r.config.position.gains.drag = [0.5, 0.5, 0.0];
+    r.config.position.source = PositionSource::None;
+    r.position = None;
+    assert!(sil::warnings(&r).is_empty());
+}

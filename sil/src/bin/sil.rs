@@ -258,6 +258,9 @@ fn run_cli() -> Result<ExitCode> {
         config_path: Some(cfg_path),
         position,
     };
+    for w in sil::warnings(&r) {
+        eprintln!("warning: {w}");
+    }
     let s = run(&r)?;
     eprint!("{}", s.flight_stderr);
     println!(
