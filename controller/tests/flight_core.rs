@@ -616,3 +616,53 @@ fn a_vehicle_that_does_not_climb_on_its_thrust_is_a_thrust_shortfall() {
     assert!(ratios.windows(2).any(|w| w[1] > w[0]));
     assert!(at - armed < 500, "{}", at - armed);
 }
+
+#[test]
+fn the_landing_missions_descent_is_flagged_from_its_start() {
+    use controller::flat::{Waypoint, WaypointPath};
+    let wp = |z: f64, time: f64, hold: f64| Waypoint {
+        x: [0.0, 0.0, z],
+        psi_deg: 0.0,
+        time,
+        hold,
+    };
+    // up to 0.6 m in 1 s, hold 1 s, down in 2 s: the descent from 2 s after arming
+    let path = WaypointPath::new(&[wp(0.0, 0.0, 0.0), wp(0.6, 1.0, 1.0), wp(0.0, 2.0, 0.0)]);
+    let mission = Mission::new(path.unwrap(), None, true).unwrap();
+    assert_eq!(mission.landing_from(), Some(2.0));
+    let stays = Mission::new(
+        WaypointPath::new(&[wp(0.0, 0.0, 0.0), wp(0.6, 1.0, 0.0)]).unwrap(),
+        None,
+        false,
+    );
+    assert_eq!(stays.unwrap().landing_from(), None);
+    let mut cfg = flow_config();
+    cfg.position.as_mut().unwrap().mission = mission;
+    let mut c = FlightCore::new(cfg).unwrap();
+    let mut k = 1;
+    let armed_at = loop {
+        let tk = period(&mut c, k);
+        k += 1;
+        assert!(k < 300, "never armed");
+        if tk.mode == Mode::Armed {
+            break tk.t;
+        }
+    };
+    let (mut before, mut during) = (0, 0);
+    for _ in 0..150 {
+        let tk = period(&mut c, k);
+        k += 1;
+        assert_eq!(tk.mode, Mode::Armed, "{:?}", tk.note);
+        let p = tk.position.unwrap();
+        let since = tk.t - armed_at;
+        if since < 2.0 - 1e-9 {
+            assert!(!p.landing, "{since} s after arming");
+            before += 1;
+        } else {
+            // the streams keep the vehicle at 0.3 m: it tracks the ground point, landing
+            assert!(p.landing, "{since} s after arming");
+            during += 1;
+        }
+    }
+    assert!(before > 90 && during > 50, "{before} {during}");
+}

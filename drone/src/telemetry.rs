@@ -396,9 +396,11 @@ impl Telemetry {
             self.text(sev, &text);
         }
         let ms = (t * 1e3).round().clamp(0.0, u32::MAX as f64) as u32;
-        let landed = self
-            .landed
-            .update(tick.mode, tick.position.map(|p| p.phase), tick.z);
+        let landed = self.landed.update(
+            tick.mode,
+            tick.position.map(|p| (p.phase, p.landing)),
+            tick.z,
+        );
         if self.due(0, t, self.cfg.heartbeat_hz) {
             self.send(&heartbeat(tick));
         }
@@ -569,8 +571,10 @@ const DOWN_BELOW_M: f64 = 0.05;
 
 /// The landed state (EXTENDED_SYS_STATE), updated every tick: on the ground unless armed;
 /// armed, taking off until the estimate is above `IN_AIR_ABOVE_M`, then in the air until it
-/// is below `DOWN_BELOW_M`, landing after that (and in the failsafe's descent) until the
-/// motors stop.
+/// is below `DOWN_BELOW_M` (in the air again above `IN_AIR_ABOVE_M`), landing after that;
+/// landing too, at any height, in the landing mission's descent to the ground and in the
+/// failsafe's descent; on the ground once the motors stop after a landing or when disarmed,
+/// undefined when a failsafe stopped them (the vehicle may be falling).
 #[derive(Clone, Copy, Debug, Default)]
 struct Landed {
     airborne: bool,
@@ -578,11 +582,24 @@ struct Landed {
 }
 
 impl Landed {
-    fn update(&mut self, mode: Mode, phase: Option<PositionPhase>, z: f64) -> MavLandedState {
+    fn update(
+        &mut self,
+        mode: Mode,
+        position: Option<(PositionPhase, bool)>,
+        z: f64,
+    ) -> MavLandedState {
         use MavLandedState as L;
-        if mode != Mode::Armed {
-            *self = Self::default();
-            return L::MAV_LANDED_STATE_ON_GROUND;
+        match mode {
+            Mode::Armed => {}
+            // the motors stopped by a failsafe, perhaps in the air: the link cannot say
+            Mode::Failsafe(_) => {
+                *self = Self::default();
+                return L::MAV_LANDED_STATE_UNDEFINED;
+            }
+            Mode::Disarmed | Mode::Landed => {
+                *self = Self::default();
+                return L::MAV_LANDED_STATE_ON_GROUND;
+            }
         }
         if z > IN_AIR_ABOVE_M {
             self.airborne = true;
@@ -590,8 +607,8 @@ impl Landed {
         } else if z < DOWN_BELOW_M || z.is_nan() {
             self.airborne = false;
         }
-        match (phase, self.airborne, self.been_up) {
-            (Some(PositionPhase::Descending), _, _) => L::MAV_LANDED_STATE_LANDING,
+        match (position, self.airborne, self.been_up) {
+            (Some((PositionPhase::Descending, _) | (_, true)), _, _) => L::MAV_LANDED_STATE_LANDING,
             (_, true, _) => L::MAV_LANDED_STATE_IN_AIR,
             (_, false, true) => L::MAV_LANDED_STATE_LANDING,
             (_, false, false) => L::MAV_LANDED_STATE_TAKEOFF,

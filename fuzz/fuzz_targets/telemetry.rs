@@ -1,8 +1,9 @@
-//! The ground station's uplink (`drone::telemetry::Telemetry::handle_datagram`), the flight
-//! binary's one input from the network: any datagram, while disarmed or armed, raw or made
-//! of well-formed frames built from the input (PARAM_SET of a name of the table with any
-//! value, PARAM_REQUEST_READ of any index or name, PARAM_REQUEST_LIST, MAVLink FTP,
-//! COMMAND_LONG). No panic; at most the tick's frames taken; nothing set while armed; every
+//! The ground station's uplink (`drone::telemetry::Telemetry::handle_datagram`): any
+//! datagram, while disarmed or armed, raw or made of well-formed frames built from the input
+//! (PARAM_SET of a name of the table with any value as REAL32, or an integer as INT32;
+//! PARAM_REQUEST_READ of any index or name; PARAM_REQUEST_LIST; MAVLink FTP; COMMAND_LONG;
+//! each to our ids or to any system and component, broadcast 0 included). No panic; at most
+//! the tick's frames taken; nothing set while armed (counted or returned); every
 //! configuration a set yields validates; the parameter queue never outgrows the table.
 #![no_main]
 use drone::config::Config;
@@ -40,7 +41,8 @@ fn frames(data: &[u8]) -> Vec<u8> {
     for op in data.chunks(8) {
         let b = |i: usize| op.get(i).copied().unwrap_or(0);
         let f = f32::from_le_bytes([b(2), b(3), b(4), b(5)]);
-        let (ts, tc) = if b(7) & 1 == 0 { (1, 1) } else { (b(6), b(7)) };
+        // our ids, or any (the system from one byte, the component from another)
+        let (ts, tc) = if b(7) & 1 == 0 { (1, 1) } else { (b(6), b(7) >> 1) };
         let name = &names()[usize::from(b(1)) % names().len()];
         let m = match b(0) % 6 {
             0 => MavMessage::PARAM_SET(PARAM_SET_DATA {
@@ -128,4 +130,8 @@ fuzz_target!(|data: &[u8]| {
     }
     let c = tel.counters();
     assert!(c.received <= MAX_FRAMES_PER_TICK as u64, "{c:?}");
+    if mode != Mode::Disarmed {
+        // a set that takes effect at the next start returns nothing but is counted
+        assert_eq!(c.params_set, 0, "a parameter set while armed: {c:?}");
+    }
 });

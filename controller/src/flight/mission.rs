@@ -68,6 +68,13 @@ impl Mission {
         self.lands
     }
 
+    /// When a landing mission's descent to the ground (its last leg) starts (s after
+    /// arming); `None` for a mission that does not land.
+    pub fn landing_from(&self) -> Option<f64> {
+        let last = self.points().last()?;
+        self.lands.then_some(self.switch_at - last.time - last.hold)
+    }
+
     /// The path's waypoints (none for a mission from a plain reference).
     pub fn points(&self) -> &[Waypoint] {
         match &self.first {

@@ -693,6 +693,7 @@ impl FlightCore {
             phase: pc.phase,
             fix_age: pc.pf.fix_age(t),
             hover_ratio: pc.hover_ratio(),
+            landing: pc.landing(t),
         });
         Tick {
             t,

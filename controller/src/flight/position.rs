@@ -135,6 +135,16 @@ impl PositionControl {
         }
     }
 
+    /// Whether `t` is in the landing mission's descent to the ground, tracked (not the
+    /// failsafe's descent, nor once landed).
+    pub(super) fn landing(&self, t: f64) -> bool {
+        let from = self.config.mission.landing_from();
+        match (self.phase, self.takeoff, from) {
+            (PositionPhase::Tracking, Some((t0, ..)), Some(l)) => t - t0 >= l,
+            _ => false,
+        }
+    }
+
     /// (P16) The vertical acceleration since the last armed tick against the thrust it
     /// applied (averaged over the attitudes at both ends), above [`HOVER_MIN_Z_M`] at both
     /// ends and over about one control period.

@@ -253,6 +253,8 @@ pub struct PositionTick {
     /// The hover thrust as a ratio of the model's weight that the laws use (P16; 1 with
     /// the estimator off).
     pub hover_ratio: f64,
+    /// Tracking the landing mission's descent to the ground (its last leg).
+    pub landing: bool,
 }
 
 /// Position-source counters.

@@ -282,30 +282,40 @@ fn the_landed_state_does_not_flicker_at_the_boundary_and_tells_take_off_from_lan
     let mut seen = Vec::new();
     for k in 0..200 {
         let z = 0.07 + 0.02 * ((k as f64) * 1.7).sin();
-        seen.push(s.update(Mode::Armed, Some(PositionPhase::Tracking), z));
+        seen.push(s.update(Mode::Armed, Some((PositionPhase::Tracking, false)), z));
     }
     assert!(
         seen.iter().all(|l| *l == L::MAV_LANDED_STATE_TAKEOFF),
         "{seen:?}"
     );
     assert_eq!(
-        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.11),
+        s.update(Mode::Armed, Some((PositionPhase::Tracking, false)), 0.11),
         L::MAV_LANDED_STATE_IN_AIR
     );
     // back in the band: still in the air, however it jitters
     for k in 0..200 {
         let z = 0.075 + 0.024 * ((k as f64) * 2.3).sin();
-        let l = s.update(Mode::Armed, Some(PositionPhase::Tracking), z);
+        let l = s.update(Mode::Armed, Some((PositionPhase::Tracking, false)), z);
         assert_eq!(l, L::MAV_LANDED_STATE_IN_AIR, "z = {z}");
     }
-    // the mission's landing: below the band it is landing, not taking off again
+    // the landing mission's descent to the ground: landing at any height
     assert_eq!(
-        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.04),
+        s.update(Mode::Armed, Some((PositionPhase::Tracking, true)), 0.5),
+        L::MAV_LANDED_STATE_LANDING
+    );
+    // without it, down below the band after having been up: landing, not taking off again
+    assert_eq!(
+        s.update(Mode::Armed, Some((PositionPhase::Tracking, false)), 0.04),
         L::MAV_LANDED_STATE_LANDING
     );
     assert_eq!(
-        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.08),
+        s.update(Mode::Armed, Some((PositionPhase::Tracking, false)), 0.08),
         L::MAV_LANDED_STATE_LANDING
+    );
+    // a climb back above the band is in the air again
+    assert_eq!(
+        s.update(Mode::Armed, Some((PositionPhase::Tracking, false)), 0.12),
+        L::MAV_LANDED_STATE_IN_AIR
     );
     // a height that is not a number is not in the air
     s.update(Mode::Armed, None, 0.5);
@@ -313,17 +323,26 @@ fn the_landed_state_does_not_flicker_at_the_boundary_and_tells_take_off_from_lan
         s.update(Mode::Armed, None, f64::NAN),
         L::MAV_LANDED_STATE_LANDING
     );
+    // motors stopped by a failsafe, perhaps in the air: not said to be on the ground
+    assert_eq!(
+        s.update(Mode::Failsafe(crate::flight::Cause::ImuStale), None, 0.5),
+        L::MAV_LANDED_STATE_UNDEFINED
+    );
     // the failsafe's descent is landing at any height; disarmed, on the ground and reset
     assert_eq!(
-        s.update(Mode::Armed, Some(PositionPhase::Descending), 2.0),
+        s.update(Mode::Armed, Some((PositionPhase::Descending, false)), 2.0),
         L::MAV_LANDED_STATE_LANDING
     );
     assert_eq!(
-        s.update(Mode::Landed, Some(PositionPhase::FailsafeLanded), 0.0),
+        s.update(
+            Mode::Landed,
+            Some((PositionPhase::FailsafeLanded, false)),
+            0.0
+        ),
         L::MAV_LANDED_STATE_ON_GROUND
     );
     assert_eq!(
-        s.update(Mode::Armed, Some(PositionPhase::Tracking), 0.0),
+        s.update(Mode::Armed, Some((PositionPhase::Tracking, false)), 0.0),
         L::MAV_LANDED_STATE_TAKEOFF
     );
 }
