@@ -322,6 +322,34 @@ def test_parameters_loaded_the_way_qgroundcontrol_loads_them(tmp_path):
     assert proc.returncode == 0, proc.stderr.read()
 
 
+def test_a_mission_landing_reads_landing_all_the_way_down(tmp_path):
+    """A mission that lands (take-off to 0.6 m, hold, a 4 s descent), lockstep, motion
+    capture: EXTENDED_SYS_STATE says LANDING through the whole descent, not only its last
+    centimetres, and each landed state comes in its turn."""
+    mission = tmp_path / "land.toml"
+    mission.write_text("[mission]\ntakeoff_z = 0.6\ntakeoff_time = 3.0\nhold = 3.0\nland_time = 4.0\n")
+    gcs = Station()
+    out = tmp_path / "flight"
+    try:
+        r = subprocess.run([SIL, "--lockstep", "--config", CONFIG, "--position", "mocap",
+                            "--mission", str(mission), "--duration", "25",
+                            "--telemetry", f"127.0.0.1:{gcs.port}", "--out", str(out)],
+                           capture_output=True, text=True, timeout=300)
+        time.sleep(0.5)
+    finally:
+        gcs.close()
+    assert r.returncode == 0, r.stderr
+    assert "LANDED: mission complete" in r.stderr, r.stderr
+    landed = [m.landed_state for m in gcs.of("EXTENDED_SYS_STATE")]
+    runs = [s for i, s in enumerate(landed) if i == 0 or landed[i - 1] != s]
+    assert runs == [mavlink2.MAV_LANDED_STATE_ON_GROUND, mavlink2.MAV_LANDED_STATE_TAKEOFF,
+                    mavlink2.MAV_LANDED_STATE_IN_AIR, mavlink2.MAV_LANDED_STATE_LANDING,
+                    mavlink2.MAV_LANDED_STATE_ON_GROUND], runs
+    # 2 Hz over the 4 s descent (the height rule alone gave at most one, below 5 cm)
+    n = landed.count(mavlink2.MAV_LANDED_STATE_LANDING)
+    assert 7 <= n <= 9, n
+
+
 def test_mavproxy_fetches_and_sets_parameters(tmp_path):
     """Real time, disarmed: MAVProxy itself (mavproxy.py, as a pilot starts it, its commands
     typed on its console) as the ground station. It tries MAVLink FTP for the parameters,
