@@ -277,6 +277,11 @@ fn validate(r: &SilRun) -> Result<(Unit, PositionSource)> {
             .map_err(|e| SilError::Setting(format!("realistic profile: {e}")))?;
     }
     let cfg = &r.config;
+    // every flight setting together and against the mission, as the flight program checks
+    // them before it opens a port: refused here, before the SIL writes or starts anything
+    drone::flight::mission_of(cfg)
+        .and_then(|m| drone::flight::checked_core_config(cfg, m))
+        .map_err(|e| SilError::Setting(e.to_string()))?;
     let source = r
         .position
         .as_ref()

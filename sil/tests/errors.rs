@@ -62,3 +62,25 @@ fn the_drag_feed_forward_on_a_vehicle_without_drag_is_warned_about() {
     r.position = None;
     assert!(sil::warnings(&r).is_empty());
 }
+
+#[test]
+fn settings_that_disagree_are_refused_before_the_run_starts() {
+    use drone::config::PositionSource;
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = Config::load(&drone_dir().join("flight.toml")).unwrap();
+    cfg.position.source = PositionSource::Mocap;
+    cfg.position.mission = Some(drone_dir().join("missions/hold.toml"));
+    // each in range, but the position law may command 40 deg and the tilt failsafe is at
+    // 45 deg: every gust would end in the failsafe
+    cfg.position.gains.tilt_max = 40f64.to_radians();
+    cfg.position.gains.max_thrust_to_weight = 1.4;
+    cfg.validate().unwrap();
+    let out = dir.path().join("run");
+    let pos = Some(sil::SilPosition::new(PositionSource::Mocap));
+    let r = realistic_lockstep(cfg, 5.0, 1, &out, pos);
+    match run(&r) {
+        Err(SilError::Setting(m)) => assert!(m.contains("max_tilt_deg"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(!out.join("truth.csv").exists());
+}

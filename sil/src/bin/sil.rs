@@ -217,10 +217,9 @@ fn run_cli() -> Result<ExitCode> {
         }
     };
     config.validate()?;
-    // the mission is checked here too, before anything starts
-    if let Some(p) = &config.position.mission {
-        drone::mission::load(p, config.vehicle.g, &config.position.gains)?;
-    }
+    // the mission, and every setting together and against it, as the flight program
+    // checks them: before anything is written or started
+    drone::flight::checked_core_config(&config, drone::flight::mission_of(&config)?)?;
     std::fs::create_dir_all(&cli.out)?;
     let cfg_path = cli.out.join("config.toml");
     std::fs::write(&cfg_path, toml::to_string(&config)?)?;
