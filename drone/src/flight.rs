@@ -67,7 +67,8 @@ fn section(field: &str) -> &'static str {
         | "max_thrust_to_weight"
         | "drag"
         | "hover_noise"
-        | "hover_acc_noise" => "[position.gains]",
+        | "hover_acc_noise"
+        | "xy_error_max" => "[position.gains]",
         "z_d" => "[mission]",
         "lidar_offset_m" => "[lidar]",
         _ => "flight settings:",

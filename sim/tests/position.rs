@@ -3,6 +3,7 @@
 
 use controller::flat::PositionReference;
 use controller::params::Params;
+use controller::position::PositionGains;
 use controller::so3::Vec3;
 use sim::{run, run_ideal, PositionMode, PositionSource, RealisticSetup, Sample, Scenario};
 
@@ -83,6 +84,53 @@ fn one_metre_step_settles_to_5_cm_within_4_s_without_saturation() {
         .map(|x| x.desired.attitude.r_d[(2, 2)].acos())
         .fold(0.0, f64::max);
     assert!(tilt <= s.position.unwrap().gains.tilt_max + 1e-9, "{tilt}");
+}
+
+/// (P10c) Released 8 m from its hold, the shaping off (as a gust leaves it): the law acts on
+/// a horizontal error at most `xy_error_max` = 1.5 m long, so the vehicle comes back at
+/// about `k_x 1.5 / k_v` = 2 m/s and stops at the reference; without the limit it comes back
+/// at full tilt, faster, and overshoots further. Measured: 2.14 m/s and 6.2 cm past the
+/// reference; without the limit 5.50 m/s and 1.30 m.
+#[test]
+fn a_vehicle_far_from_its_reference_comes_back_at_a_bounded_speed() {
+    let fly = |limit: f64| {
+        let mut s = Scenario::preset("position-step").unwrap();
+        s.initial.xi.x = 8.0;
+        s.duration = 15.0;
+        let mut pm = PositionMode::new(PositionReference::Hold {
+            x: Vec3::new(0.0, 0.0, sim::HOVER_Z),
+            psi: 0.0,
+        });
+        pm.shaping.enabled = false;
+        pm.gains.xy_error_max = limit;
+        s.position = Some(pm);
+        let v = samples(&s);
+        let speed = v.iter().map(|x| x.state.v.x.abs()).fold(0.0, f64::max);
+        let overshoot = v.iter().map(|x| -x.state.xi.x).fold(0.0, f64::max);
+        let end = v.last().unwrap().state.xi;
+        eprintln!("released 8 m off, xy_error_max {limit} m: peak speed {speed:.3} m/s, overshoot {overshoot:.4} m, at 15 s {:.4} m off", end.x.hypot(end.y));
+        (speed, overshoot, end.x.hypot(end.y))
+    };
+    let (speed, overshoot, end) = fly(1.5);
+    let k = PositionGains::DEFAULT;
+    let bound = k.k_x[0] * 1.5 / k.k_v[0];
+    assert!(
+        speed < 1.1 * bound && speed > 0.9 * bound,
+        "peak speed {speed} m/s against {bound}"
+    );
+    assert!(
+        overshoot < 0.08 && end < 0.01,
+        "overshoot {overshoot} m, {end} m off at the end"
+    );
+    let (speed_free, overshoot_free, _) = fly(0.0);
+    assert!(
+        speed_free > 1.5 * speed,
+        "{speed_free} m/s without the limit"
+    );
+    assert!(
+        overshoot_free > 10.0 * overshoot,
+        "{overshoot_free} m without the limit"
+    );
 }
 
 /// Measured: RMS 0.12 mm over the three loops after the ramp (the law's flat feed-forward on

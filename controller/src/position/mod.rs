@@ -6,7 +6,8 @@
 //! The law replaces the altitude law (eq. 33) and feeds the attitude law (eq. 27):
 //! 1. a desired force `A = theta m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3)` (P10), less the
 //!    body-x force the reference's own pitch torque makes, `F_x = tau_2 / l_p` (eq. 12,
-//!    P11);
+//!    P11); the horizontal part of `e_x` it acts on is at most `xy_error_max` long (P10c,
+//!    [`limited_xy`]), so a vehicle far off comes back at a bounded speed;
 //! 2. tilt and thrust limits on `A` (P12);
 //! 3. `b3_d = A / |A|` and the heading give `R_d` (P2); `Omega_d`, `Omega_d_dot` come from
 //!    the reference's flat outputs in closed form (P4)-(P6);
@@ -70,6 +71,11 @@ pub struct PositionGains {
     pub hover_noise: f64,
     /// Measurement noise `r` of the vertical acceleration over one period (m/s^2).
     pub hover_acc_noise: f64,
+    /// Largest horizontal position error the law acts on (m, P10c): a longer one is scaled
+    /// down to this length, so a vehicle far from its reference (blown off by a gust,
+    /// released away from it) comes back at about `k_x xy_error_max / k_v` instead of at
+    /// full tilt and through the reference. Zero: no limit.
+    pub xy_error_max: f64,
 }
 
 impl Default for PositionGains {
@@ -95,13 +101,14 @@ impl PositionGains {
         hover_estimator: true,
         hover_noise: 0.005,
         hover_acc_noise: 0.5,
+        xy_error_max: 1.5,
     };
 
     /// The schema: name as in files, range, unit and meaning of every number, in
     /// [`PositionGains::values`] order (`fx_feedforward` and `hover_estimator` are
     /// switches).
     #[rustfmt::skip]
-    pub const FIELDS: [Field; 19] = [
+    pub const FIELDS: [Field; 20] = [
         Field::closed("k_x[1]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
         Field::closed("k_x[2]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
         Field::closed("k_x[3]", 1e-3, 100.0, "1/s2", "Position gain per world axis (P10)"),
@@ -121,10 +128,11 @@ impl PositionGains {
         Field::closed("drag[3]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
         Field::closed("hover_noise", 1e-5, 1.0, "1/s0.5", "Process noise of the hover-thrust ratio: how fast the estimate may follow a mass change (P16)"),
         Field::closed("hover_acc_noise", 0.01, 10.0, "m/s2", "Noise of the vertical acceleration over one control period, for the hover-thrust estimate (P16)"),
+        Field::closed("xy_error_max", 0.0, 1000.0, "m", "Largest horizontal position error the law acts on: a longer one is scaled down to it, and the vehicle comes back at about k_x xy_error_max / k_v (P10c); 0: no limit"),
     ];
 
     /// The values in [`PositionGains::FIELDS`] order.
-    pub fn values(&self) -> [f64; 19] {
+    pub fn values(&self) -> [f64; 20] {
         let (x, v, i, d) = (self.k_x, self.k_v, self.k_i, self.drag);
         [
             x[0],
@@ -146,6 +154,7 @@ impl PositionGains {
             d[2],
             self.hover_noise,
             self.hover_acc_noise,
+            self.xy_error_max,
         ]
     }
 
@@ -340,12 +349,13 @@ impl PositionLaw {
         let ff = attitude_of(flat, p.g).map_err(PositionError::Reference)?;
         let e_x = s.xi - flat.x;
         let e_v = s.v - flat.v;
-        // (P10) A = theta m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3), theta of (P16)
+        // (P10) A = theta m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3), theta of (P16),
+        // e_x's horizontal part at most xy_error_max long in the k_x term (P10c)
         let kx = Vec3::from(g.k_x);
         let kv = Vec3::from(g.k_v);
         let ki = Vec3::from(g.k_i);
         let a_cmd = flat.a
-            - kx.component_mul(&e_x)
+            - kx.component_mul(&limited_xy(e_x, g.xy_error_max))
             - kv.component_mul(&e_v)
             - ki.component_mul(&self.integral);
         let m_hat = hover * p.m;
@@ -457,6 +467,18 @@ pub use hover::{
     HoverThrustEstimator, HoverUpdate, HOVER_GATE_SIGMA, HOVER_INITIAL_SIGMA, HOVER_MIN_Z_M,
     HOVER_RATIO_RANGE,
 };
+
+/// (P10c) The position error the law acts on: `e_x` with its horizontal part scaled down to
+/// at most `max` long (0: as it is); the vertical part as it is.
+pub fn limited_xy(e_x: Vec3, max: f64) -> Vec3 {
+    let h = sqrt(e_x.x * e_x.x + e_x.y * e_x.y);
+    if max > 0.0 && h > max {
+        let k = max / h;
+        Vec3::new(e_x.x * k, e_x.y * k, e_x.z)
+    } else {
+        e_x
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -119,6 +119,7 @@ impl BicopterController {
             hover_estimator: v[vr::HOVER_ESTIMATOR] != 0.0,
             hover_noise: v[vr::HOVER_NOISE],
             hover_acc_noise: v[vr::HOVER_ACC_NOISE],
+            xy_error_max: v[vr::XY_ERROR_MAX],
         };
         g.validate(p).map_err(|e| {
             format!(

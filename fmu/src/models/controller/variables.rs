@@ -126,6 +126,7 @@ pub(crate) mod vr {
     pub(crate) const HOVER_RATIO: usize = 199; // `hover_ratio`
     pub(crate) const SHAPING: usize = 200; // `position.shaping.enabled`
     pub(crate) const SHAPING_LIMITS: usize = 201; // `position.shaping.margin` .. `position.shaping.psi_accel_max`
+    pub(crate) const XY_ERROR_MAX: usize = 206; // `position.gains.xy_error_max`
 }
 
 /// The FMU's name of a position-law setting (a `PositionGains` field, `k_v[1]` and the
@@ -329,7 +330,7 @@ pub(super) fn table() -> &'static Vec<Var> {
 
 /// The variables appended after the first release's (from `eight_period` on, value
 /// references 186 and up): the figure's period, the full flat inputs, the hover-thrust
-/// estimate, the thrust shortfall and the setpoint shaping.
+/// estimate, the thrust shortfall, the setpoint shaping and the position error limit.
 #[rustfmt::skip]
 fn later(t: &mut Table) {
     let at = |want: usize, got: usize| assert_eq!(want, got, "a group out of its value reference");
@@ -356,6 +357,7 @@ fn later(t: &mut Table) {
             }
             first
         });
+    at(vr::XY_ERROR_MAX, gains(t, "xy_error_max"));
 }
 
 fn identity_start(t: &mut Table, first: usize) -> usize {
