@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{a4174088-5db7-ddc1-03c7-1f264e67bffa}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BicopterController" guid="{38fa8ab3-3944-caf2-9b06-724e11068e2d}" description="Geometric attitude and altitude controller with exact control allocation for a tilt-rotor bicopter (Vundela &amp; Muralidharan 2024)" generationTool="bicopter fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BicopterController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -686,7 +686,7 @@
     <ScalarVariable name="position.shaping.psi_accel_max" valueReference="205" description="Largest heading acceleration of a shaped heading setpoint (P17), in [0.05, 100] rad/s2 (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="3.0" unit="rad/s2" min="0.05" max="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="position.gains.xy_error_max" valueReference="206" description="Largest horizontal position error the law acts on: a longer one is scaled down to it, and the vehicle comes back at about k_x xy_error_max / k_v (P10c); 0: no limit, in [0, 1000] m (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position.gains.xy_error_max" valueReference="206" description="Largest horizontal position error the law acts on: a longer one is scaled down to it, and the vehicle comes back at about k_x xy_error_max / k_v (P10c); at least g tan(tilt_max) / k_x; 0: no limit, in [0, 1000] m (references 3, 4)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.5" unit="m" min="0.0" max="1000.0"/>
     </ScalarVariable>
   </ModelVariables>

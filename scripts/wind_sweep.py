@@ -3,7 +3,7 @@
 realistic vehicle): how far the gusts blow it and which seeds end in a failsafe.
 
     scripts/wind_sweep.py                                   # drone/flight.toml, 20 seeds, both sources
-    scripts/wind_sweep.py --set position.gains.tilt_max=0.70 \\
+    scripts/wind_sweep.py --set position.gains.tilt_max=0.70 --set position.gains.xy_error_max=2.1 \\
         --set position.gains.max_thrust_to_weight=1.4 --set failsafe.max_tilt_deg=52
 
 Each run: `bicopter-sil --lockstep --profile realistic --mission drone/missions/hold.toml

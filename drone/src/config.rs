@@ -607,7 +607,7 @@ mod tests {
         assert!(toml::from_str::<Config>("[position]\nsource = \"gps\"").is_err());
         // round trip through the file the SIL writes
         let c: Config = toml::from_str(
-            "[position]\nsource = \"flow\"\nmission = \"/m.toml\"\n[position.gains]\nk_x = [3.0, 3.0, 2.5]",
+            "[position]\nsource = \"flow\"\nmission = \"/m.toml\"\n[position.gains]\nk_x = [3.5, 3.5, 2.5]",
         )
         .unwrap();
         c.validate().unwrap();

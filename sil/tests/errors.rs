@@ -74,6 +74,7 @@ fn settings_that_disagree_are_refused_before_the_run_starts() {
     // 45 deg: every gust would end in the failsafe
     cfg.position.gains.tilt_max = 40f64.to_radians();
     cfg.position.gains.max_thrust_to_weight = 1.4;
+    cfg.position.gains.xy_error_max = 2.1;
     cfg.validate().unwrap();
     let out = dir.path().join("run");
     let pos = Some(sil::SilPosition::new(PositionSource::Mocap));

@@ -49,6 +49,7 @@ fn accepted(d: &mut Draw) -> (Config, std::path::PathBuf, PositionSource) {
         cfg.position.failsafe.descent_rate = d.within(0.05, 1.5);
         cfg.position.failsafe.landed_z = d.within(0.0, 0.5);
         cfg.position.gains.tilt_max = d.within(0.05, 0.8);
+        cfg.position.gains.xy_error_max = d.within(0.0, 3.0);
         if cfg.validate().is_err() {
             continue;
         }
@@ -73,11 +74,12 @@ fn no_accepted_configuration_cuts_the_motors_in_the_air() {
         let cut_at = (k % 2 == 1).then(|| d.within(12.0, 30.0));
         let out = dir.path().join(format!("run{k}"));
         let what = format!(
-            "run {k}: {source:?}, mission {:?}, cut at {cut_at:?}, [failsafe] {:?}, [position.failsafe] {:?}, tilt_max {}",
+            "run {k}: {source:?}, mission {:?}, cut at {cut_at:?}, [failsafe] {:?}, [position.failsafe] {:?}, tilt_max {}, xy_error_max {}",
             cfg.position.mission.as_ref().unwrap().file_name().unwrap(),
             cfg.failsafe,
             cfg.position.failsafe,
-            cfg.position.gains.tilt_max
+            cfg.position.gains.tilt_max,
+            cfg.position.gains.xy_error_max
         );
         let position = SilPosition {
             cut_at,

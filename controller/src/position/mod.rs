@@ -74,7 +74,9 @@ pub struct PositionGains {
     /// Largest horizontal position error the law acts on (m, P10c): a longer one is scaled
     /// down to this length, so a vehicle far from its reference (blown off by a gust,
     /// released away from it) comes back at about `k_x xy_error_max / k_v` instead of at
-    /// full tilt and through the reference. Zero: no limit.
+    /// full tilt and through the reference. At least `g tan(tilt_max) / k_x` on each
+    /// horizontal axis, so that the bounded error still reaches the tilt limit. Zero: no
+    /// limit.
     pub xy_error_max: f64,
 }
 
@@ -128,7 +130,7 @@ impl PositionGains {
         Field::closed("drag[3]", 0.0, 5.0, "1/s", "Rotor drag D = diag(drag), mass-normalised, body axes, fed forward on the reference velocity (P10b); 0: none"),
         Field::closed("hover_noise", 1e-5, 1.0, "1/s0.5", "Process noise of the hover-thrust ratio: how fast the estimate may follow a mass change (P16)"),
         Field::closed("hover_acc_noise", 0.01, 10.0, "m/s2", "Noise of the vertical acceleration over one control period, for the hover-thrust estimate (P16)"),
-        Field::closed("xy_error_max", 0.0, 1000.0, "m", "Largest horizontal position error the law acts on: a longer one is scaled down to it, and the vehicle comes back at about k_x xy_error_max / k_v (P10c); 0: no limit"),
+        Field::closed("xy_error_max", 0.0, 1000.0, "m", "Largest horizontal position error the law acts on: a longer one is scaled down to it, and the vehicle comes back at about k_x xy_error_max / k_v (P10c); at least g tan(tilt_max) / k_x; 0: no limit"),
     ];
 
     /// The values in [`PositionGains::FIELDS`] order.
@@ -169,6 +171,18 @@ impl PositionGains {
                 ["k_i[1]", "k_i[2]", "k_i[3]"][k],
                 self.k_i[k],
                 "must be below k_x k_v on its axis (the integral loop's stability)",
+            )?;
+        }
+        // (P10c) the bounded error must still ask for the whole tilt the law may use: a
+        // smaller bound would leave a steady push between the two uncorrected (the integral
+        // is gated off while the vehicle drifts)
+        let full_tilt = p.g * tan(self.tilt_max);
+        for k in 0..2 {
+            check(
+                self.xy_error_max == 0.0 || self.k_x[k] * self.xy_error_max >= full_tilt,
+                "xy_error_max",
+                self.xy_error_max,
+                "must be 0 (no limit) or at least g tan(tilt_max) / k_x on each horizontal axis (the bounded error must still reach the tilt limit)",
             )?;
         }
         check(
@@ -350,12 +364,14 @@ impl PositionLaw {
         let e_x = s.xi - flat.x;
         let e_v = s.v - flat.v;
         // (P10) A = theta m (a_d - k_x e_x - k_v e_v - k_i int e_x + g e3), theta of (P16),
-        // e_x's horizontal part at most xy_error_max long in the k_x term (P10c)
+        // e_x's horizontal part at most xy_error_max long in the k_x term and the integral
+        // (P10c)
         let kx = Vec3::from(g.k_x);
         let kv = Vec3::from(g.k_v);
         let ki = Vec3::from(g.k_i);
+        let e_p = limited_xy(e_x, g.xy_error_max);
         let a_cmd = flat.a
-            - kx.component_mul(&limited_xy(e_x, g.xy_error_max))
+            - kx.component_mul(&e_p)
             - kv.component_mul(&e_v)
             - ki.component_mul(&self.integral);
         let m_hat = hover * p.m;
@@ -440,7 +456,8 @@ impl PositionLaw {
             for k in 0..3 {
                 if g.k_i[k] > 0.0 && abs(e_v[k]) <= g.i_zone {
                     let cap = g.i_max / g.k_i[k];
-                    self.integral[k] = clamp(self.integral[k] + e_x[k] * dt, -cap, cap);
+                    // the bounded error (P10c): a long one does not wind the cross axis up
+                    self.integral[k] = clamp(self.integral[k] + e_p[k] * dt, -cap, cap);
                 }
             }
         }
@@ -671,5 +688,26 @@ mod tests {
         let mut g = PositionGains::DEFAULT;
         g.tilt_max = f64::NAN;
         assert_eq!(g.validate(&p).unwrap_err().field, "tilt_max");
+        // (P10c) 40 deg of tilt needs k_x e_max >= g tan 40 deg = 8.2 m/s^2: 1.5 m is short
+        let mut g = PositionGains::DEFAULT;
+        g.tilt_max = 40f64.to_radians();
+        g.max_thrust_to_weight = 1.4;
+        assert_eq!(g.validate(&p).unwrap_err().field, "xy_error_max");
+        g.xy_error_max = 2.1;
+        g.validate(&p).unwrap();
+        g.xy_error_max = 0.0;
+        g.validate(&p).unwrap();
+    }
+
+    #[test]
+    fn the_bounded_error_keeps_its_direction_and_the_vertical() {
+        let e = Vec3::new(3.0, -4.0, 0.7);
+        let l = limited_xy(e, 1.5);
+        assert!((l.x.hypot(l.y) - 1.5).abs() < 1e-12);
+        assert!((l.x / l.y - e.x / e.y).abs() < 1e-12 && l.z == 0.7);
+        assert_eq!(limited_xy(e, 0.0), e);
+        assert_eq!(limited_xy(e, 5.0), e);
+        let near = Vec3::new(0.3, 0.4, -2.0);
+        assert_eq!(limited_xy(near, 1.5), near);
     }
 }
