@@ -102,6 +102,18 @@ def rows(path):
         return list(csv.DictReader(f))
 
 
+def landed_runs(gcs):
+    """The EXTENDED_SYS_STATE landed states as received, and their runs (each change once)."""
+    landed = [m.landed_state for m in gcs.of("EXTENDED_SYS_STATE")]
+    return landed, [s for i, s in enumerate(landed) if i == 0 or landed[i - 1] != s]
+
+
+# one flight: each landed state in its turn, none coming back
+FLIGHT_ORDER = [mavlink2.MAV_LANDED_STATE_ON_GROUND, mavlink2.MAV_LANDED_STATE_TAKEOFF,
+                mavlink2.MAV_LANDED_STATE_IN_AIR, mavlink2.MAV_LANDED_STATE_LANDING,
+                mavlink2.MAV_LANDED_STATE_ON_GROUND]
+
+
 def wrap(a):
     return (a + math.pi) % (2 * math.pi) - math.pi
 
@@ -175,17 +187,13 @@ def test_a_lockstep_flight_seen_from_a_ground_station(tmp_path):
     # SYS_STATUS with the board's battery; EXTENDED_SYS_STATE through the flight
     ss = gcs.of("SYS_STATUS")
     assert ss and all(m.voltage_battery == 22200 for m in ss[5:])
-    landed = [m.landed_state for m in gcs.of("EXTENDED_SYS_STATE")]
+    landed, runs = landed_runs(gcs)
     assert landed[0] == mavlink2.MAV_LANDED_STATE_ON_GROUND
     for state in (mavlink2.MAV_LANDED_STATE_IN_AIR, mavlink2.MAV_LANDED_STATE_LANDING):
         assert state in landed, state
     assert landed[-1] == mavlink2.MAV_LANDED_STATE_ON_GROUND
-    # one flight: each state in its turn, none coming back (no flicker at the lidar's noise)
-    runs = [s for i, s in enumerate(landed) if i == 0 or landed[i - 1] != s]
-    order = [mavlink2.MAV_LANDED_STATE_ON_GROUND, mavlink2.MAV_LANDED_STATE_TAKEOFF,
-             mavlink2.MAV_LANDED_STATE_IN_AIR, mavlink2.MAV_LANDED_STATE_LANDING,
-             mavlink2.MAV_LANDED_STATE_ON_GROUND]
-    assert runs == [s for s in order if s in runs], runs
+    # each state in its turn, none coming back (no flicker at the lidar's noise)
+    assert runs == [s for s in FLIGHT_ORDER if s in runs], runs
     # STATUSTEXT: the pre-arm refusal with its code, the failsafe, the landing
     texts = gcs.texts()
     print("\n".join(t for _, t in texts))
@@ -340,11 +348,8 @@ def test_a_mission_landing_reads_landing_all_the_way_down(tmp_path):
         gcs.close()
     assert r.returncode == 0, r.stderr
     assert "LANDED: mission complete" in r.stderr, r.stderr
-    landed = [m.landed_state for m in gcs.of("EXTENDED_SYS_STATE")]
-    runs = [s for i, s in enumerate(landed) if i == 0 or landed[i - 1] != s]
-    assert runs == [mavlink2.MAV_LANDED_STATE_ON_GROUND, mavlink2.MAV_LANDED_STATE_TAKEOFF,
-                    mavlink2.MAV_LANDED_STATE_IN_AIR, mavlink2.MAV_LANDED_STATE_LANDING,
-                    mavlink2.MAV_LANDED_STATE_ON_GROUND], runs
+    landed, runs = landed_runs(gcs)
+    assert runs == FLIGHT_ORDER, runs
     # 2 Hz over the 4 s descent (the height rule alone gave at most one, below 5 cm)
     n = landed.count(mavlink2.MAV_LANDED_STATE_LANDING)
     assert 7 <= n <= 9, n

@@ -24,7 +24,8 @@ use controller::so3::Vec3;
 
 pub use controller::flight::flow::{FLOW_RATE_TOLERANCE, FLOW_RATE_WINDOW_S};
 pub use controller::flight::{
-    Cause, Command, Mode, Note, PositionCounters, PositionPhase, PositionTick, Tick,
+    Cause, Command, LandedDetector, LandedState, Mode, Note, PositionCounters, PositionPhase,
+    PositionTick, Tick,
 };
 
 /// The core's settings, checked together ([`CoreConfig::validate`]: every range, and the

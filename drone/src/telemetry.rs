@@ -31,7 +31,7 @@
 use crate::board::Message;
 use crate::config::PositionSource;
 use crate::error::{refuse, Error, Result};
-use crate::flight::{Mode, PositionPhase, Tick};
+use crate::flight::{LandedDetector, LandedState, Mode, Tick};
 use crate::mission::Mission;
 use crate::params::Params;
 use mavlink::dialects::common::*;
@@ -209,7 +209,7 @@ pub struct Telemetry {
     queue: VecDeque<usize>,
     counters: TelemetryCounters,
     buf: Vec<u8>,
-    landed: Landed,
+    landed: LandedDetector,
 }
 
 impl Telemetry {
@@ -245,7 +245,7 @@ impl Telemetry {
             queue: VecDeque::new(),
             counters: TelemetryCounters::default(),
             buf: Vec::with_capacity(512),
-            landed: Landed::default(),
+            landed: LandedDetector::default(),
         })
     }
 
@@ -396,11 +396,7 @@ impl Telemetry {
             self.text(sev, &text);
         }
         let ms = (t * 1e3).round().clamp(0.0, u32::MAX as f64) as u32;
-        let landed = self.landed.update(
-            tick.mode,
-            tick.position.map(|p| (p.phase, p.landing)),
-            tick.z,
-        );
+        let landed = mav_landed(self.landed.update(tick));
         if self.due(0, t, self.cfg.heartbeat_hz) {
             self.send(&heartbeat(tick));
         }
@@ -562,57 +558,14 @@ fn heartbeat(tick: &Tick) -> MavMessage {
     })
 }
 
-/// Heights (m) of the estimate above which an armed vehicle is in the air, and below which,
-/// once in the air, it is on its way down: the band keeps the lidar's noise at the boundary
-/// from flickering the landed state.
-const IN_AIR_ABOVE_M: f64 = 0.10;
-/// See `IN_AIR_ABOVE_M`.
-const DOWN_BELOW_M: f64 = 0.05;
-
-/// The landed state (EXTENDED_SYS_STATE), updated every tick: on the ground unless armed;
-/// armed, taking off until the estimate is above `IN_AIR_ABOVE_M`, then in the air until it
-/// is below `DOWN_BELOW_M` (in the air again above `IN_AIR_ABOVE_M`), landing after that;
-/// landing too, at any height, in the landing mission's descent to the ground and in the
-/// failsafe's descent; on the ground once the motors stop after a landing or when disarmed,
-/// undefined when a failsafe stopped them (the vehicle may be falling).
-#[derive(Clone, Copy, Debug, Default)]
-struct Landed {
-    airborne: bool,
-    been_up: bool,
-}
-
-impl Landed {
-    fn update(
-        &mut self,
-        mode: Mode,
-        position: Option<(PositionPhase, bool)>,
-        z: f64,
-    ) -> MavLandedState {
-        use MavLandedState as L;
-        match mode {
-            Mode::Armed => {}
-            // the motors stopped by a failsafe, perhaps in the air: the link cannot say
-            Mode::Failsafe(_) => {
-                *self = Self::default();
-                return L::MAV_LANDED_STATE_UNDEFINED;
-            }
-            Mode::Disarmed | Mode::Landed => {
-                *self = Self::default();
-                return L::MAV_LANDED_STATE_ON_GROUND;
-            }
-        }
-        if z > IN_AIR_ABOVE_M {
-            self.airborne = true;
-            self.been_up = true;
-        } else if z < DOWN_BELOW_M || z.is_nan() {
-            self.airborne = false;
-        }
-        match (position, self.airborne, self.been_up) {
-            (Some((PositionPhase::Descending, _) | (_, true)), _, _) => L::MAV_LANDED_STATE_LANDING,
-            (_, true, _) => L::MAV_LANDED_STATE_IN_AIR,
-            (_, false, true) => L::MAV_LANDED_STATE_LANDING,
-            (_, false, false) => L::MAV_LANDED_STATE_TAKEOFF,
-        }
+/// MAVLink's name of the core's landed state.
+fn mav_landed(l: LandedState) -> MavLandedState {
+    match l {
+        LandedState::Undefined => MavLandedState::MAV_LANDED_STATE_UNDEFINED,
+        LandedState::OnGround => MavLandedState::MAV_LANDED_STATE_ON_GROUND,
+        LandedState::Takeoff => MavLandedState::MAV_LANDED_STATE_TAKEOFF,
+        LandedState::InAir => MavLandedState::MAV_LANDED_STATE_IN_AIR,
+        LandedState::Landing => MavLandedState::MAV_LANDED_STATE_LANDING,
     }
 }
 

@@ -37,6 +37,7 @@ pub mod board;
 mod config;
 pub mod flow;
 mod inbox;
+mod landed;
 mod mission;
 mod position;
 mod state;
@@ -46,6 +47,7 @@ mod types;
 
 pub use config::{CoreConfig, HealthConfig, PositionConfig, Source};
 pub use inbox::{imu_time, ImuReading, BOARD_CAP, FLOW_CAP, IMU_CAP, LIDAR_CAP};
+pub use landed::{LandedDetector, LandedState, DOWN_BELOW_M, IN_AIR_ABOVE_M};
 #[cfg(feature = "std")]
 pub use mission::file as mission_file;
 pub use mission::Mission;
