@@ -3,6 +3,7 @@ on SIL flights (`bicopter-sil --telemetry`): the messages against the truth and 
 logs after the NED / FRD conversion, the state in HEARTBEAT, STATUSTEXT for a pre-arm
 refusal and a failsafe, and the parameter protocol (the whole list; a set refused while
 armed, accepted and persisted while disarmed, a bad value refused by name)."""
+import contextlib
 import csv
 import math
 import re
@@ -206,15 +207,30 @@ def param_id(m):
     return m.param_id.rstrip("\x00") if isinstance(m.param_id, str) else m.param_id.decode().rstrip("\x00")
 
 
+@contextlib.contextmanager
+def real_time_sil(gcs, out, duration, arm_at):
+    """The SIL in real time with its telemetry to `gcs`, the pilot arming at `arm_at` s: at
+    the end of the block it must exit cleanly (waited for up to 60 s); killed if the block
+    failed first; `gcs` closed either way."""
+    proc = subprocess.Popen([SIL, "--config", CONFIG, "--duration", str(duration), "--arm-at", str(arm_at),
+                             "--telemetry", f"127.0.0.1:{gcs.port}", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        yield proc
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        gcs.close()
+    assert proc.returncode == 0, proc.stderr.read()
+
+
 def test_parameters_from_a_ground_station(tmp_path):
     """Real time: the list, a set while disarmed (persisted in the overlay next to the
     flight program's configuration), a bad value refused by name, a set while armed refused."""
     gcs = Station()
     out = tmp_path / "params"
-    proc = subprocess.Popen([SIL, "--config", CONFIG, "--duration", "14", "--arm-at", "5",
-                             "--telemetry", f"127.0.0.1:{gcs.port}", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
+    with real_time_sil(gcs, out, 14, 5):
         gcs.wait(lambda m: m.get_type() == "HEARTBEAT")
         # what a ground station asks first: the autopilot's version and capabilities; an
         # unsupported command is answered, not left to time out
@@ -252,12 +268,6 @@ def test_parameters_from_a_ground_station(tmp_path):
         gcs.send(mavlink2.MAVLink_param_set_message(1, 1, b"EST_K_B", 0.03, mavlink2.MAV_PARAM_TYPE_REAL32))
         gcs.wait_text(lambda s, t: "EST_K_B" in t and "armed (disarm first)" in t)
         assert "k_b = 0.02" in overlay.read_text()
-        proc.wait(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        gcs.close()
-    assert proc.returncode == 0, proc.stderr.read()
 
 
 def test_parameters_loaded_the_way_qgroundcontrol_loads_them(tmp_path):
@@ -268,10 +278,7 @@ def test_parameters_loaded_the_way_qgroundcontrol_loads_them(tmp_path):
     value of the stream is thrown away, as a lossy radio would."""
     gcs = Station()
     out = tmp_path / "qgc"
-    proc = subprocess.Popen([SIL, "--config", CONFIG, "--duration", "30", "--arm-at", "1000",
-                             "--telemetry", f"127.0.0.1:{gcs.port}", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
+    with real_time_sil(gcs, out, 30, 1000):
         gcs.wait(lambda m: m.get_type() == "HEARTBEAT")
         gcs.send(mavlink2.MAVLink_param_request_list_message(1, 1))
         count = gcs.wait(lambda m: m.get_type() == "PARAM_VALUE")[0].param_count
@@ -322,12 +329,6 @@ def test_parameters_loaded_the_way_qgroundcontrol_loads_them(tmp_path):
         gcs.wait_text(lambda s, t: "POS_MOCAP_SYSID" in t and "refused" in t and "whole number" in t)
         held = gcs.wait(lambda m: m.get_type() == "PARAM_VALUE" and param_id(m) == "POS_MOCAP_SYSID")
         assert len(gcs.of("PARAM_VALUE")) > n and held[-1].param_value == 7.0
-        proc.wait(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        gcs.close()
-    assert proc.returncode == 0, proc.stderr.read()
 
 
 def test_a_mission_landing_reads_landing_all_the_way_down(tmp_path):
